@@ -3,14 +3,22 @@ survives a SIGKILL of the recorder (see :mod:`gastro_bags.split_writer` for the 
 
 Thin shell: it discovers topics, matches each publisher's QoS, hands raw CDR bytes
 (``raw=True``) to :class:`~gastro_bags.split_writer.SplitBagWriter` and rotates splits on a steady
-timer (wall time: the loss bound is about wall time, whatever the graph's clock does). Message
-receive stamps come from the node clock, so they are sim time when ``use_sim_time`` is set.
+timer (wall time: the loss bound is about wall time, whatever the graph's clock does).
+
+Recorded subscriptions are polled, not waited on: they sit in a callback group the executor never
+runs (:class:`PolledGroup`), so DDS queues their samples (depth 1000 each) and a steady timer takes
+everything queued every ``poll_period_s``. Waking for each message cost one executor round (a
+wait-set rebuild over every entity) per message, which on 2 cores made the recorder the largest
+CPU user of a 200 Hz graph and slowed the lockstep loop it records to half speed.
+Receive stamps: on wall time the middleware's own receive time of each sample (what rosbag2
+records); on sim time the node clock when the sample is taken (sim time, at most one poll late).
 
 Parameters (all fixed for the duration of a recording):
   output (''): bag directory; default ``rosbag2_gastro_<UTC date-time>`` in the working dir
   storage ('mcap'): 'mcap' or 'sqlite3'
   compression ('none'): 'zstd' compresses each MCAP chunk (still plain .mcap files)
   split_duration_s (1.0): at most this much wall time of messages is lost on SIGKILL
+  poll_period_s (0.01): wall seconds between takes of the queued samples
   topics ([]): topics to record besides discovery (relative names resolve in the namespace)
   discover (true): also record everything under the node's namespace, /diagnostics and /clock
   exclude ([]): topics never recorded
@@ -25,13 +33,15 @@ from __future__ import annotations
 
 import importlib
 import sys
-from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.callback_groups import CallbackGroup
+from rclpy.exceptions import InvalidHandle
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -45,12 +55,13 @@ from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWri
 from gastro_bags.typesupport import jazzy_typestore, knows_type
 from gastro_description.node_support import DiagnosticsReporter, NodeStartupError, spin_node
 
-__all__ = ['RecorderNode', 'main', 'qos_to_rosbags', 'subscription_qos']
+__all__ = ['PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags', 'subscription_qos']
 
+RCLError = rclpy_implementation.RCLError
 GLOBAL_TOPICS = ('/diagnostics', '/clock')
 NEVER_DISCOVERED = ('/rosout', '/parameter_events')
 SUBSCRIPTION_DEPTH = 1000
-#: messages taken per executor callback before timers and services get a turn again
+#: messages taken per poll before timers and services get a turn again
 DRAIN_LIMIT = 20000
 # DiagnosticStatus levels as ints (DiagnosticsReporter.OK etc. are the message's bytes constants)
 LEVEL_OK = 0
@@ -82,6 +93,23 @@ def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
         history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class PolledGroup(CallbackGroup):
+    """A callback group the executor never runs: its entities stay out of every wait set.
+
+    rclpy's executor adds an entity to its wait set only when ``callback_group.can_execute``
+    says so; the recorder takes these subscriptions' samples itself, on its poll timer.
+    """
+
+    def can_execute(self, entity: object) -> bool:
+        return False
+
+    def beginning_execution(self, entity: object) -> bool:
+        return False
+
+    def ending_execution(self, entity: object) -> None:
+        pass
 
 
 def _message_class(msgtype: str) -> type | None:
@@ -117,6 +145,8 @@ class RecorderNode(Node):
         self._diagnostics = DiagnosticsReporter(self)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._split_timer = self.create_timer(self._split_duration_s, self._rotate, clock=steady)
+        self._polled = PolledGroup()
+        self._poll_timer = self.create_timer(self._poll_period_s, self._drain, clock=steady)
         self._discovery_timer = self.create_timer(
             self._discovery_period_s, self._discover, clock=steady)
         self.add_on_set_parameters_callback(self._refuse_changes)
@@ -143,6 +173,8 @@ class RecorderNode(Node):
         self._exclude = self._declare_string_array('exclude', 'topics never recorded')
         self._discovery_period_s = self._declare(
             'discovery_period_s', 0.5, 'seconds between looks for new topics')
+        self._poll_period_s = self._declare(
+            'poll_period_s', 0.01, 'wall seconds between takes of the queued samples')
         self._min_free_mb = self._declare(
             'min_free_space_mb', 20.0, 'refuse to start / stop below this free disk space')
         self._controller = self._declare('controller', '', 'run metadata: controller')
@@ -167,6 +199,7 @@ class RecorderNode(Node):
         for name, value, low, high in (
                 ('split_duration_s', self._split_duration_s, 0.05, 60.0),
                 ('discovery_period_s', self._discovery_period_s, 0.05, 60.0),
+                ('poll_period_s', self._poll_period_s, 0.001, 0.5),
                 ('min_free_space_mb', self._min_free_mb, 0.0, 1e9)):
             if not isinstance(value, (int, float)) or not low <= value <= high:
                 raise NodeStartupError(
@@ -273,25 +306,19 @@ class RecorderNode(Node):
                 self._stop(str(exc))
                 return
             self._recorded[topic] = self.create_subscription(
-                message_class, topic, self._recorder_for(topic), subscription_qos(offered),
-                raw=True)
+                message_class, topic, _never_called, subscription_qos(offered), raw=True,
+                callback_group=self._polled)
             self.get_logger().info(f'recording {topic} ({msgtype})')
 
     def _ignore(self, topic: str, reason: str) -> None:
         self._ignored.add(topic)
         self.get_logger().warning(f'not recording {topic}: {reason}')
 
-    def _recorder_for(self, topic: str) -> Callable[[bytes], None]:
-        def record(data: bytes) -> None:
-            if self._store(topic, data):
-                self._drain()
-        return record
-
-    def _store(self, topic: str, data: bytes) -> bool:
+    def _store(self, topic: str, timestamp_ns: int, data: bytes) -> bool:
         if self._stopped:
             return False
         try:
-            self._writer.write(topic, self.get_clock().now().nanoseconds, data)
+            self._writer.write(topic, timestamp_ns, data)
         except BagWriteError as exc:
             self._stop(str(exc))
             return False
@@ -299,14 +326,10 @@ class RecorderNode(Node):
         return True
 
     def _drain(self) -> None:
-        """Take every message already waiting on any recorded topic, in one callback.
-
-        One executor round per message costs a wait-set rebuild over every entity (~0.2 ms
-        with 25 topics), which caps an rclpy recorder near 1-2k messages/s and makes it lose
-        reliable samples once the publishers' history wraps. Taking the queued messages
-        directly (what the executor itself does, through ``Subscription.handle``) removes that
-        per-message cost.
-        """
+        """Take every sample queued on the recorded topics, oldest first per topic."""
+        clock = self.get_clock()
+        sim_time = clock.ros_time_is_active
+        now_ns = clock.now().nanoseconds
         taken = 0
         busy = True
         while busy and taken < DRAIN_LIMIT and not self._stopped:
@@ -314,11 +337,14 @@ class RecorderNode(Node):
             for topic, subscription in list(self._recorded.items()):
                 with subscription.handle:
                     message = subscription.handle.take_message(subscription.msg_type, True)
-                if message is not None:
-                    busy = True
-                    taken += 1
-                    if not self._store(topic, message[0]):
-                        return
+                if message is None:
+                    continue
+                busy = True
+                taken += 1
+                data, info = message
+                stamp_ns = now_ns if sim_time else int(info.get('received_timestamp') or now_ns)
+                if not self._store(topic, stamp_ns, data):
+                    return
 
     def _rotate(self) -> None:
         if self._stopped:
@@ -352,6 +378,10 @@ class RecorderNode(Node):
     def close_bag(self) -> None:
         """Close the last split (clean shutdown: SIGINT, SIGTERM, end of spin)."""
         try:
+            self._drain()  # what arrived since the last poll
+        except (RCLError, InvalidHandle):
+            pass  # the context is already gone: the queue went with it
+        try:
             self._writer.close()
         except BagWriteError as exc:
             if not self._failure:
@@ -360,6 +390,10 @@ class RecorderNode(Node):
             self.get_logger().info(
                 f'closed {self._writer.path}: {self._message_count} messages in '
                 f'{len(self._writer.closed_splits)} split(s)')
+
+
+def _never_called(message: object) -> None:
+    """The callback of a polled subscription (its group never runs)."""
 
 
 def main(args: list[str] | None = None) -> int:

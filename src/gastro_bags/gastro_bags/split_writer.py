@@ -6,7 +6,9 @@ leaves nothing readable. This writer bounds the loss instead.
 
 Flush policy:
 
-* Messages go to the *current split*, an ordinary rosbags bag in ``<bag>/.recording/<name>_<i>/``.
+* Messages go to the *current split*, one storage file in ``<bag>/.recording/<name>_<i>/``,
+  written by rosbags' MCAP or sqlite3 storage plugin (the layer under rosbags' ``Writer``; see
+  :class:`_OpenSplit` for why not the ``Writer`` itself).
 * :meth:`SplitBagWriter.rotate` (the recorder calls it every ``split_duration_s``, ~1 s) closes the
   current split (rosbags writes its summary / commits), fsyncs it, moves its storage file to
   ``<bag>/<name>_<i>.mcap`` (or ``.db3``) and rewrites ``<bag>/metadata.yaml`` atomically
@@ -25,16 +27,21 @@ files to the metadata by topic, type and QoS), ``files`` gives each split's time
 from __future__ import annotations
 
 import errno
+import functools
 import os
 import shutil
+import sqlite3
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from rosbags.interfaces import Qos
-from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
+from rosbags.interfaces import (Connection, ConnectionExtRosbag2, MessageDefinition,
+                                MessageDefinitionFormat, Qos)
+from rosbags.rosbag2 import CompressionMode, StoragePlugin
 from rosbags.rosbag2.metadata import dump_qos_v9
+from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys.store import Typestore
 
 __all__ = [
@@ -108,8 +115,8 @@ class SplitBagWriter:
         self._min_free_bytes = int(min_free_bytes)
         self._topics: dict[str, TopicSpec] = {}
         self._closed: list[ClosedSplit] = []
-        self._writer: Writer | None = None
-        self._connections: dict[str, object] = {}
+        self._writer: _OpenSplit | None = None
+        self._connections: dict[str, Connection] = {}
         self._split_counts: dict[str, int] = {}
         self._split_range = [2 ** 63 - 1, 0]
         self._failed: str | None = None
@@ -250,14 +257,9 @@ class SplitBagWriter:
         staging = self.path / STAGING_DIR / self._split_name(len(self._closed))
         if staging.exists():
             shutil.rmtree(staging)
-        writer = Writer(staging, version=BAG_VERSION, storage_plugin=self._plugin)
-        if self._compress:
-            writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        for key, value in self._custom_data.items():
-            writer.set_custom_data(key, value)
         try:
-            writer.open()
-        except WriterError as exc:
+            writer = _OpenSplit(staging, self._plugin, compress=self._compress)
+        except (OSError, sqlite3.Error) as exc:
             raise BagWriteError(f'cannot open split {staging}: {exc}') from None
         self._writer = writer
         self._connections = {}
@@ -268,9 +270,7 @@ class SplitBagWriter:
 
     def _add_connection(self, spec: TopicSpec) -> None:
         assert self._writer is not None
-        self._connections[spec.topic] = self._writer.add_connection(
-            spec.topic, spec.msgtype, msgdef=spec.msgdef, rihs01=spec.rihs01,
-            offered_qos_profiles=list(spec.offered_qos))
+        self._connections[spec.topic] = self._writer.add_connection(spec)
         self._split_counts.setdefault(spec.topic, 0)
 
     def _abort_split(self) -> None:
@@ -287,8 +287,8 @@ class SplitBagWriter:
         staging = writer.path
         file_name = self._split_name(len(self._closed)) + self._suffix
         try:
-            writer.close()
-            staged_file = staging / file_name
+            writer.close(self._split_metadata(file_name))
+            staged_file = writer.storage_file
             _fsync_file(staged_file)
             final = self.path / file_name
             os.replace(staged_file, final)
@@ -301,6 +301,31 @@ class SplitBagWriter:
             self._fail(exc)
         self._split_counts = {}
         return split
+
+    def _split_metadata(self, file_name: str) -> str:
+        """The split's own bagfile information, which rosbag2 embeds in every storage file."""
+        start, end = self._split_range
+        count = sum(self._split_counts.values())
+        return _dump_yaml({
+            'version': BAG_VERSION,
+            'storage_identifier': self.storage,
+            'relative_file_paths': [file_name],
+            'duration': {'nanoseconds': max(0, end - start)},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': count,
+            'topics_with_message_count': [
+                {'topic_metadata': _topic_metadata(spec),
+                 'message_count': self._split_counts.get(spec.topic, 0)}
+                for spec in self._topics.values()],
+            'compression_format': '',
+            'compression_mode': '',
+            'files': [{'path': file_name,
+                       'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': max(0, end - start)},
+                       'message_count': count}],
+            'custom_data': dict(self._custom_data) or None,
+            'ros_distro': 'jazzy',
+        }).strip()
 
     def _metadata(self) -> dict[str, object]:
         totals = {topic: 0 for topic in self._topics}
@@ -320,13 +345,8 @@ class SplitBagWriter:
             'starting_time': {'nanoseconds_since_epoch': start},
             'message_count': sum(totals.values()),
             'topics_with_message_count': [
-                {'topic_metadata': {
-                    'name': spec.topic,
-                    'type': spec.msgtype,
-                    'serialization_format': 'cdr',
-                    'offered_qos_profiles': dump_qos_v9(list(spec.offered_qos)),
-                    'type_description_hash': spec.rihs01,
-                }, 'message_count': totals.get(spec.topic, 0)}
+                {'topic_metadata': _topic_metadata(spec),
+                 'message_count': totals.get(spec.topic, 0)}
                 for spec in self._topics.values()],
             'compression_format': '',
             'compression_mode': '',
@@ -341,9 +361,7 @@ class SplitBagWriter:
         }}
 
     def _write_metadata(self) -> None:
-        # libyaml's emitter when present: this runs once per split, on the recorder's thread
-        text = yaml.dump(self._metadata(), Dumper=_SAFE_DUMPER, default_flow_style=False,
-                         sort_keys=False)
+        text = _dump_yaml(self._metadata())
         target = self.path / 'metadata.yaml'
         temporary = self.path / '.metadata.yaml.tmp'
         with open(temporary, 'w', encoding='utf-8') as stream:
@@ -354,7 +372,74 @@ class SplitBagWriter:
         _fsync_directory(self.path)
 
 
+class _OpenSplit:
+    """The split being written: one rosbags storage plugin (MCAP or sqlite3) driven directly.
+
+    rosbags' ``Writer`` on top of these plugins dumps YAML with ruamel's pure-Python emitter for
+    every connection it adds and twice more at close: with 25 topics that was ~0.25 s of the
+    recorder's CPU per split, every second, measured with py-spy. The plugins take the QoS and
+    metadata text ready-made; it is dumped here with libyaml, the QoS once per topic. The bytes
+    on disk are what the ``Writer`` writes (same records, same ``rosbag2`` metadata record).
+    """
+
+    def __init__(self, directory: Path, plugin: StoragePlugin, *, compress: bool) -> None:
+        directory.mkdir(parents=True)
+        mode = CompressionMode.STORAGE if compress else CompressionMode.NONE
+        storage_class = McapWriter if plugin == StoragePlugin.MCAP else Sqlite3Writer
+        self.path = directory
+        self._storage: McapWriter | Sqlite3Writer | None = storage_class(directory, mode)
+        self.storage_file: Path = self._storage.path
+        self._connections: list[Connection] = []
+        self._types: set[str] = set()
+
+    def add_connection(self, spec: TopicSpec) -> Connection:
+        assert self._storage is not None
+        connection = Connection(
+            id=len(self._connections) + 1, topic=spec.topic, msgtype=spec.msgtype,
+            msgdef=MessageDefinition(MessageDefinitionFormat.MSG, spec.msgdef),
+            digest=spec.rihs01, msgcount=0,
+            ext=ConnectionExtRosbag2(serialization_format='cdr',
+                                     offered_qos_profiles=list(spec.offered_qos)),
+            owner=self)
+        if spec.msgtype not in self._types:
+            self._storage.add_msgtype(connection)
+            self._types.add(spec.msgtype)
+        self._storage.add_connection(connection, _qos_text(spec.offered_qos))
+        self._connections.append(connection)
+        return connection
+
+    def write(self, connection: Connection, timestamp_ns: int, data: bytes | memoryview) -> None:
+        assert self._storage is not None
+        self._storage.write(connection, timestamp_ns, data)
+
+    def close(self, metadata_text: str) -> None:
+        storage, self._storage = self._storage, None
+        if storage is not None:
+            storage.close(BAG_VERSION, metadata_text)
+
+    def abort(self) -> None:
+        storage, self._storage = self._storage, None
+        if storage is not None:
+            storage.abort()
+
+
+def _topic_metadata(spec: TopicSpec) -> dict[str, object]:
+    return {'name': spec.topic, 'type': spec.msgtype, 'serialization_format': 'cdr',
+            'offered_qos_profiles': dump_qos_v9(list(spec.offered_qos)),
+            'type_description_hash': spec.rihs01}
+
+
+@functools.lru_cache(maxsize=256)
+def _qos_text(offered_qos: tuple[Qos, ...]) -> str:
+    return _dump_yaml(dump_qos_v9(list(offered_qos))).strip()
+
+
 _SAFE_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
+
+
+def _dump_yaml(data: object) -> str:
+    # libyaml's emitter when present: this runs for every split, on the recorder's thread
+    return yaml.dump(data, Dumper=_SAFE_DUMPER, default_flow_style=False, sort_keys=False)
 
 
 def _fsync_file(path: Path) -> None:

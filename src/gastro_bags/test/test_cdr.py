@@ -10,7 +10,7 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from gastro_bags.cdr import (CdrError, decode_fluid_pressure, decode_joint_state, decode_range,
+from gastro_description.cdr import (CdrError, decode_fluid_pressure, decode_joint_state, decode_range,
                              decode_trajectory)
 from gastro_bags.typesupport import jazzy_typestore
 

@@ -28,7 +28,6 @@ from collections.abc import Sequence
 from dataclasses import fields
 
 import numpy as np
-from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
 from rclpy.exceptions import InvalidParameterTypeException
@@ -42,16 +41,21 @@ from gastro_control.config import (FL_INPUT_WEIGHTS, SWITCHING_RULES, Controller
 from gastro_control.controllers import CONTROLLER_NAMES
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_control.switching import BumplessSwitcher
+from gastro_description.cdr import (CdrError, decode_range, encode_fluid_pressure,
+                                    encode_joint_state, header_stamp_ns)
 from gastro_description.signals import ChannelCommands, ReferenceSample
-from gastro_description.node_support import (BurstSubscriptions, COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
-                                             DiagnosticsReporter, NodeStartupError, declare_rig,
-                                             displacement_topic, pressure_cmd_topic,
-                                             spin_node, stamp_to_seconds,
-                                             vacuum_cmd_topic)
+from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
+                                             BurstSubscriptions, DiagnosticsReporter,
+                                             NodeStartupError, declare_rig, displacement_topic,
+                                             pressure_cmd_topic, publisher_events, spin_node,
+                                             stamp_to_seconds, vacuum_cmd_topic)
 
 __all__ = ['ControllerNode', 'main']
 
 TRIGGERS = ('timer', 'measurements')
+#: wall time a controller ticking on measurements keeps waiting for (and ticking on) them inside
+#: one callback before the executor gets a turn (reference, /clock, timers, parameters)
+MEASUREMENT_LINGER_S = 0.02
 # DiagnosticStatus levels as ints (the message constants are bytes in these bindings).
 LEVEL_OK = 0
 LEVEL_WARN = 1
@@ -93,7 +97,6 @@ class ControllerNode(Node):
         # lockstep and for the commands' header (float seconds lose ~0.2 us at epoch times).
         self._stamps = np.full(count, np.nan)
         self._stamp_ns: list[int | None] = [None] * count
-        self._stamp_msgs: list[TimeMsg | None] = [None] * count
         self._values = np.full(count, np.nan)
         self._first_stamp_ns: int | None = None
         self._last_tick_s: float | None = None
@@ -102,17 +105,24 @@ class ControllerNode(Node):
         self._channel_status: list[tuple[int, str]] = [(-1, '')] * count
 
         self.diagnostics = DiagnosticsReporter(self)
-        self._pressure_pubs = [self.create_publisher(FluidPressure, pressure_cmd_topic(name),
-                                                     COMMAND_QOS) for name in self.channel_names]
-        self._vacuum_pubs = [self.create_publisher(FluidPressure, vacuum_cmd_topic(name),
-                                                   COMMAND_QOS) for name in self.channel_names]
+        self._pressure_pubs = [
+            self.create_publisher(FluidPressure, pressure_cmd_topic(name), COMMAND_QOS,
+                                  event_callbacks=publisher_events(index))
+            for index, name in enumerate(self.channel_names)]
+        self._vacuum_pubs = [
+            self.create_publisher(FluidPressure, vacuum_cmd_topic(name), COMMAND_QOS,
+                                  event_callbacks=publisher_events(index))
+            for index, name in enumerate(self.channel_names)]
         self._state_pub = self.create_publisher(JointState, 'control/state', STATE_QOS)
-        # A sweep (or a lockstep step) delivers 7 displacements at once: take them as one burst.
-        self._measurements = BurstSubscriptions(self)
+        # A sweep (or a lockstep step) delivers 7 displacements at once: take them as one burst,
+        # and when ticking on measurements wait for the next ones right there.
+        self._measurements = BurstSubscriptions(
+            self, awaiting=self._awaiting_measurements, linger_s=MEASUREMENT_LINGER_S)
         for index, name in enumerate(self.channel_names):
             self._measurements.create(
                 Range, displacement_topic(name),
-                lambda msg, index=index: self._on_displacement(index, msg), SENSOR_QOS)
+                lambda data, index=index: self._on_displacement(index, data), SENSOR_QOS,
+                channel_index=index, raw=True)
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
         self._timer = None
         self._apply_trigger()
@@ -251,16 +261,23 @@ class ControllerNode(Node):
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_displacement(self, index: int, msg: Range) -> None:
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        self._stamps[index] = stamp_to_seconds(msg.header.stamp)
+    def _on_displacement(self, index: int, data: bytes) -> None:
+        # Serialized bytes (raw subscription, see gastro_description.cdr): 7 per tick.
+        try:
+            stamp_ns = header_stamp_ns(data)
+            stamp_s, value = decode_range(data)
+        except CdrError as exc:
+            self.get_logger().warning(
+                f'{self.channel_names[index]}: malformed displacement ignored ({exc})',
+                throttle_duration_sec=1.0)
+            return
+        self._stamps[index] = stamp_s
         self._stamp_ns[index] = stamp_ns
-        self._stamp_msgs[index] = msg.header.stamp
-        self._values[index] = float(msg.range)
+        self._values[index] = value
         if self._first_stamp_ns is None:
             self._first_stamp_ns = stamp_ns
         if self._trigger == 'measurements':
-            self._try_lockstep_tick(stamp_ns, msg.header.stamp)
+            self._try_lockstep_tick(stamp_ns)
 
     def _on_reference(self, msg: JointTrajectory) -> None:
         try:
@@ -295,9 +312,12 @@ class ControllerNode(Node):
                 reasons.append(f'stale: {age[index]:.3f} s old > {self._max_age_s:.3f} s')
             else:
                 reasons.append('')
-        self._tick(now, reasons, self.get_clock().now().to_msg())
+        self._tick(now, reasons, self.get_clock().now().nanoseconds)
 
-    def _try_lockstep_tick(self, stamp_ns: int, stamp_msg: TimeMsg) -> None:
+    def _awaiting_measurements(self) -> bool:
+        return self._trigger == 'measurements'
+
+    def _try_lockstep_tick(self, stamp_ns: int) -> None:
         if self._last_lockstep_ns is not None and stamp_ns <= self._last_lockstep_ns:
             return
         max_age_ns = self._max_age_s * 1e9
@@ -318,9 +338,9 @@ class ControllerNode(Node):
             else:
                 return
         self._last_lockstep_ns = stamp_ns
-        self._tick(stamp_ns * 1e-9, reasons, stamp_msg)
+        self._tick(stamp_ns * 1e-9, reasons, stamp_ns)
 
-    def _tick(self, t_s: float, reasons: list[str], tick_stamp: TimeMsg) -> None:
+    def _tick(self, t_s: float, reasons: list[str], tick_stamp_ns: int) -> None:
         count = len(self.channel_names)
         live = np.array([not reason for reason in reasons])
         measured = np.where(live, self._values, np.nan)
@@ -343,29 +363,22 @@ class ControllerNode(Node):
         self._last_tick_s = t_s
         commands = self.switcher.update(t_s, dt, measured, reference,
                                         sample_times_s=sample_times)
-        self._publish(t_s, tick_stamp, commands, measured, live)
+        self._publish(tick_stamp_ns, commands, measured, live)
         self._report_channels(reasons, exhausted & live)
 
-    def _publish(self, t_s: float, tick_stamp: TimeMsg, commands: ChannelCommands,
-                 measured: np.ndarray, live: np.ndarray) -> None:
+    def _publish(self, tick_stamp_ns: int, commands: ChannelCommands, measured: np.ndarray,
+                 live: np.ndarray) -> None:
+        # Serialized here (see gastro_description.cdr): 15 messages per tick.
         for index, name in enumerate(self.channel_names):
             # A live channel answers its measurement; a zeroed one answers the tick.
-            stamp = self._stamp_msgs[index] if live[index] else tick_stamp
-            for publisher, value in ((self._pressure_pubs[index], commands.pressure_cmd_pa[index]),
-                                     (self._vacuum_pubs[index], commands.vacuum_cmd_pa[index])):
-                msg = FluidPressure()
-                msg.header.stamp = stamp
-                msg.header.frame_id = name
-                msg.fluid_pressure = float(value)
-                msg.variance = 0.0
-                publisher.publish(msg)
-        state = JointState()
-        state.header.stamp = tick_stamp
-        state.name = list(self.channel_names)
-        state.position = [float(v) for v in measured]
-        state.velocity = [float(v) for v in self.switcher.velocity_estimate_m_s]
-        state.effort = [float(v) for v in commands.force_n]
-        self._state_pub.publish(state)
+            stamp_ns = self._stamp_ns[index] if live[index] else tick_stamp_ns
+            self._pressure_pubs[index].publish(encode_fluid_pressure(
+                stamp_ns, name, float(commands.pressure_cmd_pa[index])))
+            self._vacuum_pubs[index].publish(encode_fluid_pressure(
+                stamp_ns, name, float(commands.vacuum_cmd_pa[index])))
+        self._state_pub.publish(encode_joint_state(
+            tick_stamp_ns, '', self.channel_names, measured,
+            self.switcher.velocity_estimate_m_s, commands.force_n))
 
     def _report_channels(self, reasons: list[str], exhausted: np.ndarray) -> None:
         allocation = self.switcher.last_allocation

@@ -6,14 +6,18 @@ This is the one rclpy-importing module of gastro_description; the pure cores nev
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable, Iterable, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass
 from typing import TypeVar
 
 import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
@@ -34,10 +38,12 @@ __all__ = [
     'declare_rig',
     'displacement_topic',
     'pressure_cmd_topic',
+    'publisher_events',
     'raw_counts_topic',
     'seconds_to_stamp',
     'spin_node',
     'stamp_to_seconds',
+    'subscription_events',
     'vacuum_cmd_topic',
 ]
 
@@ -55,6 +61,22 @@ STATE_QOS = COMMAND_QOS
 DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 NodeT = TypeVar('NodeT', bound=Node)
+
+
+# rclpy gives every publisher and subscription default QoS-event handlers (incompatible QoS,
+# incompatible type): two waitables each, which every executor round enters, counts, adds to its
+# wait set and polls. A 200 Hz node with 14 per-channel topics spent ~15 % of its CPU there
+# (py-spy). Every channel's topics are made by the same code with the same QoS, so a peer with an
+# incompatible profile or type is incompatible on the first channel too: the first channel keeps
+# rclpy's warnings, the others go without the handlers.
+def subscription_events(channel_index: int) -> SubscriptionEventCallbacks | None:
+    """rclpy's default event handlers for channel 0's subscription, none for the others."""
+    return None if channel_index == 0 else SubscriptionEventCallbacks(use_default_callbacks=False)
+
+
+def publisher_events(channel_index: int) -> PublisherEventCallbacks | None:
+    """rclpy's default event handlers for channel 0's publisher, none for the others."""
+    return None if channel_index == 0 else PublisherEventCallbacks(use_default_callbacks=False)
 
 
 def displacement_topic(channel: str) -> str:
@@ -95,21 +117,40 @@ class BurstSubscriptions:
     most of a node's time. Here the first callback of a burst also takes every message already
     queued on the group's subscriptions, through ``Subscription.handle.take_message`` (what the
     executor itself calls), and hands each to its handler in arrival order per subscription.
+
+    The rest of a burst is usually still on its way (a peer publishes 14 commands over ~1 ms),
+    and in a closed loop the next burst follows within a step. With ``awaiting`` (true while the
+    node expects more of the group's messages: a lockstep loop, a controller ticking on
+    measurements) the group then waits for them on a wait set of its own subscriptions only, for
+    at most ``linger_s`` of wall time per callback, instead of going back to the executor for
+    every message. The hot path then costs one small wait per burst; the node's other entities
+    (timers, services, /clock, the reference) are served between lingers, at most ``linger_s``
+    late.
     """
 
-    def __init__(self, node: Node, *, limit: int = 1000) -> None:
+    def __init__(self, node: Node, *, limit: int = 1000,
+                 awaiting: Callable[[], bool] | None = None, linger_s: float = 0.0) -> None:
         self._node = node
         self._limit = limit
+        self._awaiting = awaiting
+        self._linger_ns = int(linger_s * 1e9)
         self._members: list[tuple[object, Callable[[object], None]]] = []
         self._draining = False
 
     def create(self, msg_type: type, topic: str, handler: Callable[[object], None],
-               qos: QoSProfile) -> object:
-        """Create a subscription of the group; ``handler`` gets every message of ``topic``."""
+               qos: QoSProfile, *, channel_index: int = 0, raw: bool = False) -> object:
+        """Create a subscription of the group; ``handler`` gets every message of ``topic``.
+
+        ``channel_index`` > 0 drops rclpy's default QoS-event handlers (see
+        :func:`subscription_events`); ``raw`` hands the handler CDR bytes (see
+        :mod:`gastro_description.cdr`).
+        """
         def callback(message: object) -> None:
             handler(message)
             self.drain()
-        subscription = self._node.create_subscription(msg_type, topic, callback, qos)
+        subscription = self._node.create_subscription(
+            msg_type, topic, callback, qos, event_callbacks=subscription_events(channel_index),
+            raw=raw)
         self._members.append((subscription, handler))
         return subscription
 
@@ -120,20 +161,51 @@ class BurstSubscriptions:
         self._draining = True
         taken = 0
         try:
-            busy = True
-            while busy and taken < self._limit:
-                busy = False
-                for subscription, handler in self._members:
-                    with subscription.handle:
-                        taken_message = subscription.handle.take_message(
-                            subscription.msg_type, subscription.raw)
-                    if taken_message is not None:
-                        busy = True
-                        taken += 1
-                        handler(taken_message[0])
+            deadline_ns = time.monotonic_ns() + self._linger_ns
+            while taken < self._limit:
+                taken_now = self._take_all(self._limit - taken)
+                taken += taken_now
+                if taken_now:
+                    continue
+                if self._awaiting is None or not self._awaiting():
+                    break
+                remaining_ns = deadline_ns - time.monotonic_ns()
+                if remaining_ns <= 0 or not self._wait(remaining_ns):
+                    break
         finally:
             self._draining = False
         return taken
+
+    def _take_all(self, limit: int) -> int:
+        taken = 0
+        busy = True
+        while busy and taken < limit:
+            busy = False
+            for subscription, handler in self._members:
+                with subscription.handle:
+                    taken_message = subscription.handle.take_message(
+                        subscription.msg_type, subscription.raw)
+                if taken_message is not None:
+                    busy = True
+                    taken += 1
+                    handler(taken_message[0])
+        return taken
+
+    def _wait(self, timeout_ns: int) -> bool:
+        """Block until one of the group's subscriptions has a message; False on timeout."""
+        context = self._node.context
+        if not context.ok():
+            return False
+        with ExitStack() as handles:
+            handles.enter_context(context.handle)
+            for subscription, _ in self._members:
+                handles.enter_context(subscription.handle)
+            wait_set = _rclpy.WaitSet(len(self._members), 0, 0, 0, 0, 0, context.handle)
+            wait_set.clear_entities()
+            for subscription, _ in self._members:
+                wait_set.add_subscription(subscription.handle)
+            wait_set.wait(timeout_ns)
+            return bool(wait_set.get_ready_entities('subscription'))
 
 
 class NodeStartupError(RuntimeError):

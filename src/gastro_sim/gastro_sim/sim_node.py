@@ -38,15 +38,18 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_description.node_support import (COMMAND_QOS, BurstSubscriptions, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
-                                             DiagnosticsReporter, NodeStartupError, declare_rig,
-                                             displacement_topic, pressure_cmd_topic,
-                                             seconds_to_stamp, spin_node,
-                                             vacuum_cmd_topic)
+from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
+                                             BurstSubscriptions, DiagnosticsReporter,
+                                             NodeStartupError, declare_rig, displacement_topic,
+                                             pressure_cmd_topic, publisher_events,
+                                             spin_node, vacuum_cmd_topic)
+from gastro_description.cdr import (CdrError, decode_fluid_pressure, encode_clock,
+                                    encode_joint_state, encode_range, header_stamp_ns)
 from gastro_sim.config import SimConfigError, default_sim_file, load_sim_config
 from gastro_sim.faults import REGULATOR_FAILURE_MODES, FaultError, Faults, parse_channel_list
 from gastro_sim.simulator import CommandError, Simulator
@@ -54,6 +57,10 @@ from gastro_sim.simulator import CommandError, Simulator
 __all__ = ['SimNode', 'main']
 
 MODES = ('realtime', 'lockstep')
+CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+#: wall time the lockstep loop keeps waiting for commands (and stepping) inside one callback
+#: before the executor gets a turn (watchdog, diagnostics, parameters, the reference)
+LOCKSTEP_LINGER_S = 0.02
 # diagnostic_msgs levels as ints (DiagnosticStatus.OK etc. are bytes in rclpy).
 _OK, _WARN = 0, 1
 _FAULT_LISTS = ('dropout', 'stuck', 'noise_burst', 'regulator_failure', 'leak')
@@ -166,20 +173,27 @@ class SimNode(Node):
         self._have_vacuum = np.zeros(channels, dtype=bool)
         self._wait_started = 0.0
 
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-        self._range_pubs = [self.create_publisher(Range, displacement_topic(name), SENSOR_QOS)
-                            for name in self._names]
+        # rclcpp's ClockQoS: every TimeSource subscribes best effort, depth 1 (a newer tick
+        # supersedes a lost one), and a reliable writer only adds acknowledgements to each step.
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self._range_pubs = [self.create_publisher(Range, displacement_topic(name), SENSOR_QOS,
+                                                  event_callbacks=publisher_events(index))
+                            for index, name in enumerate(self._names)]
         self._true_pub = self.create_publisher(JointState, 'sim/true_state', STATE_QOS)
         self._range_templates = [self._range_template(name) for name in self._names]
-        # 14 commands arrive per step: take them as one burst (see BurstSubscriptions).
-        self._commands = BurstSubscriptions(self)
+        # 14 commands arrive per step: take them as one burst (see BurstSubscriptions), and in
+        # lockstep wait for the rest of the step's commands right there.
+        self._commands = BurstSubscriptions(
+            self, awaiting=self._awaiting_commands, linger_s=LOCKSTEP_LINGER_S)
         for index, name in enumerate(self._names):
             self._commands.create(
                 FluidPressure, pressure_cmd_topic(name),
-                lambda msg, j=index: self._on_command(j, msg, pressure=True), COMMAND_QOS)
+                lambda data, j=index: self._on_command(j, data, pressure=True), COMMAND_QOS,
+                channel_index=index, raw=True)
             self._commands.create(
                 FluidPressure, vacuum_cmd_topic(name),
-                lambda msg, j=index: self._on_command(j, msg, pressure=False), COMMAND_QOS)
+                lambda data, j=index: self._on_command(j, data, pressure=False), COMMAND_QOS,
+                channel_index=index, raw=True)
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
         self._diagnostics = DiagnosticsReporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -259,9 +273,17 @@ class SimNode(Node):
 
     # -- commands ---------------------------------------------------------------------------
 
-    def _on_command(self, index: int, message: FluidPressure, *, pressure: bool) -> None:
-        value = float(message.fluid_pressure)
+    def _on_command(self, index: int, data: bytes, *, pressure: bool) -> None:
+        # Serialized bytes (raw subscription): this runs 14 times per lockstep step.
         name = self._names[index]
+        try:
+            stamp_ns = header_stamp_ns(data)
+            value = decode_fluid_pressure(data)[1]
+        except CdrError as exc:
+            self._refused_commands += 1
+            self.get_logger().warning(f'{name}: refused a malformed command ({exc})',
+                                      throttle_duration_sec=1.0)
+            return
         if not math.isfinite(value) or (value < 0.0 if pressure else value > 0.0):
             self._refused_commands += 1
             self.get_logger().warning(
@@ -274,7 +296,6 @@ class SimNode(Node):
             self._vacuum_cmd[index] = value
         if self._mode != 'lockstep' or self._sim is None or self._done:
             return
-        stamp_ns = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
         step_ns = int(round(self._t * 1e9))
         if stamp_ns != step_ns:
             if stamp_ns < step_ns:
@@ -283,6 +304,9 @@ class SimNode(Node):
         (self._have_pressure if pressure else self._have_vacuum)[index] = True
         if self._have_pressure.all() and self._have_vacuum.all():
             self._lockstep_step()
+
+    def _awaiting_commands(self) -> bool:
+        return self._mode == 'lockstep' and self._sim is not None and not self._done
 
     def _apply_commands(self) -> None:
         assert self._sim is not None
@@ -391,45 +415,30 @@ class SimNode(Node):
         return False
 
     def _publish_clock(self, t_s: float) -> None:
-        self._clock_pub.publish(ClockMsg(clock=seconds_to_stamp(t_s)))
+        self._clock_pub.publish(encode_clock(_stamp_ns(t_s)))
 
-    def _range_template(self, name: str) -> Range:
-        message = Range()
-        message.header.frame_id = f'{name}_proximity'
-        message.radiation_type = Range.INFRARED
-        message.field_of_view = self._config.sensor.field_of_view_rad
-        message.min_range = self._rig.course.min_m
-        message.max_range = self._rig.course.max_m
-        return message
+    def _range_template(self, name: str) -> dict[str, object]:
+        return {'frame_id': f'{name}_proximity', 'radiation_type': Range.INFRARED,
+                'field_of_view': self._config.sensor.field_of_view_rad,
+                'min_range': self._rig.course.min_m, 'max_range': self._rig.course.max_m}
 
     def _publish_measurements(self, stamp_s: float) -> None:
         assert self._sim is not None
         measurement = self._sim.measure()
-        stamp = seconds_to_stamp(stamp_s)
+        stamp_ns = _stamp_ns(stamp_s)
+        # Serialized here (see gastro_description.cdr): 8 messages per lockstep step.
         for j, publisher in enumerate(self._range_pubs):
             if not measurement.available[j]:
                 continue
-            template = self._range_templates[j]
-            message = Range()
-            message.header.stamp = stamp
-            message.header.frame_id = template.header.frame_id
-            message.radiation_type = template.radiation_type
-            message.field_of_view = template.field_of_view
-            message.min_range = template.min_range
-            message.max_range = template.max_range
-            message.range = float(measurement.position_m[j])
-            publisher.publish(message)
+            publisher.publish(encode_range(
+                stamp_ns, range_m=float(measurement.position_m[j]), **self._range_templates[j]))
         truth = self._sim.true_state()
         sensed = [c.sensed_rispa - 1 for c in self._rig.channels]
         others = [i for i in range(len(truth.position_m)) if i not in sensed]
-        state = JointState()
-        state.header.stamp = stamp
-        state.name = list(self._names) + [f'rispa{i + 1}' for i in others]
         order = sensed + others
-        state.position = truth.position_m[order].tolist()
-        state.velocity = truth.velocity_m_s[order].tolist()
-        state.effort = truth.pneumatic_force_n[order].tolist()
-        self._true_pub.publish(state)
+        self._true_pub.publish(encode_joint_state(
+            stamp_ns, '', list(self._names) + [f'rispa{i + 1}' for i in others],
+            truth.position_m[order], truth.velocity_m_s[order], truth.pneumatic_force_n[order]))
 
     def _report(self, faults: Faults | None = None) -> None:
         faults = faults or (self._sim.faults if self._sim is not None else self._initial_faults)
@@ -455,6 +464,11 @@ def _describe_faults(faults: Faults) -> str:
     parts = [f'{name}={",".join(sorted(getattr(faults, name)))}' for name in _FAULT_LISTS
              if getattr(faults, name)]
     return ' '.join(parts) or 'none'
+
+
+def _stamp_ns(seconds: float) -> int:
+    """Float seconds as integer stamp nanoseconds, rounded as ``seconds_to_stamp`` does."""
+    return int(round(seconds * 1e9))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -15,6 +15,7 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Range
 from std_msgs.msg import Header
@@ -26,6 +27,9 @@ from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_com
 
 RIG = load_rig()
 NAMES = RIG.channel_names
+
+# /clock is published best effort (rclcpp's ClockQoS), as every TimeSource subscribes
+CLOCK_SUBSCRIBER_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 @contextmanager
@@ -76,7 +80,8 @@ def test_realtime_publishes_ranges_like_the_sensors_and_ends_by_itself(tmp_path)
     clocks: list[int] = []
     with ros_context(env) as (node, executor):
         node.create_subscription(Range, displacement_topic('ma2'), ranges.append, SENSOR_QOS)
-        node.create_subscription(Clock, '/clock', lambda m: clocks.append(_ns(m.clock)), 10)
+        node.create_subscription(Clock, '/clock', lambda m: clocks.append(_ns(m.clock)),
+                                 CLOCK_SUBSCRIBER_QOS)
         sim = NodeProcess('gastro_sim', 'sim', '--ros-args', '-r', '__ns:=/gastro',
                           '-p', 'mode:=realtime', '-p', 'max_duration_s:=3.0',
                           env=env, log_path=tmp_path / 'sim.log')
@@ -137,7 +142,8 @@ def test_lockstep_waits_for_every_command_reports_timeouts_and_takes_faults(tmp_
         for name in NAMES:
             node.create_subscription(Range, displacement_topic(name),
                                      lambda m, n=name: on_range(n, m), SENSOR_QOS)
-        node.create_subscription(Clock, '/clock', lambda m: clocks.append(_ns(m.clock)), 100)
+        node.create_subscription(Clock, '/clock', lambda m: clocks.append(_ns(m.clock)),
+                                 CLOCK_SUBSCRIBER_QOS)
         node.create_subscription(
             DiagnosticArray, '/diagnostics',
             lambda m: statuses.extend(s.message for s in m.status), 50)

@@ -1,21 +1,32 @@
-"""Fast CDR decoding of the four high-rate gastro message types (plain tuples, no objects).
+"""Direct CDR encoding and decoding of gastro's high-rate message types (plain values, no objects).
 
-Pure module (no rclpy). The analysis reads millions of messages; rosbags' generic deserializer
-costs 30-500 us per message here, these direct decoders a few us. They follow the XCDR1 layout
-ROS 2 uses (4-byte encapsulation header, then every primitive aligned to its size relative to
-the end of that header; strings are uint32 length incl. the NUL, then the bytes). Tests check
-them field by field against rosbags' deserializer on bytes produced by rclpy and by rosbags.
+Pure module (no rclpy). Two users:
+
+* the bag analysis reads millions of messages: rosbags' generic deserializer costs 30-500 us per
+  message here, these decoders a few us;
+* the lockstep hot path (sim and controller exchange 7 displacements and 14 commands per 5 ms
+  step) publishes and takes serialized bytes (rclpy's ``raw=True`` subscriptions, ``publish``
+  of ``bytes``): rclpy's Python message classes cost ~20 us per message each way (setters with
+  type checks, then conversion to C), measured against ~8 us for the same publish or take of
+  bytes.
+
+They follow the XCDR1 layout ROS 2 uses (4-byte encapsulation header, then every primitive
+aligned to its size relative to the end of that header; strings are uint32 length incl. the NUL,
+then the bytes). Tests check the decoders field by field against rosbags' deserializer on bytes
+produced by rclpy and by rosbags, and the encoders byte for byte against rclpy's
+``serialize_message``.
 """
 
 from __future__ import annotations
 
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 __all__ = ['CdrError', 'DECODERS', 'decode_fluid_pressure', 'decode_joint_state',
-           'decode_range', 'decode_trajectory']
+           'decode_range', 'decode_trajectory', 'encode_clock', 'encode_fluid_pressure',
+           'encode_joint_state', 'encode_range', 'header_stamp_ns']
 
 
 class CdrError(ValueError):
@@ -93,6 +104,14 @@ def _header(data: bytes | memoryview) -> tuple[str, float, int]:
     endian = '<' if data[1] == 1 else '>'
     sec, nanosec, length = _STAMP[endian].unpack_from(data, 4)
     return endian, sec + nanosec * 1e-9, 16 + length
+
+
+def header_stamp_ns(data: bytes | memoryview) -> int:
+    """The header stamp (integer ns) of a message whose first field is a std_msgs/Header."""
+    if len(data) < 16 or data[0] != 0 or data[1] not in (0, 1):
+        raise CdrError('not a CDR message with a std_msgs/Header')
+    sec, nanosec, _ = _STAMP['<' if data[1] == 1 else '>'].unpack_from(data, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def decode_range(data: bytes | memoryview) -> tuple[float, float]:
@@ -173,6 +192,68 @@ def decode_trajectory(data: bytes | memoryview
         positions.append(arrays[0])
         velocities.append(arrays[1])
     return stamp, names, offsets, positions, velocities
+
+
+# ------------------------------------------------------------------------------- encoding
+# Little-endian XCDR1 (encapsulation 00 01 00 00), what rclpy and rosbags write on x86 and ARM.
+_ENCAPSULATION = b'\x00\x01\x00\x00'
+
+
+def _split_ns(stamp_ns: int) -> tuple[int, int]:
+    if stamp_ns < 0:
+        raise CdrError(f'negative stamp {stamp_ns} ns')
+    return divmod(int(stamp_ns), 1_000_000_000)
+
+
+def _header_bytes(stamp_ns: int, frame_id: str) -> bytes:
+    sec, nanosec = _split_ns(stamp_ns)
+    frame = frame_id.encode('utf-8') + b'\x00'
+    return _ENCAPSULATION + struct.pack('<iII', sec, nanosec, len(frame)) + frame
+
+
+def _pad(buffer: bytes, alignment: int) -> bytes:
+    """Zero bytes that align the next primitive (offsets count from after the encapsulation)."""
+    return b'\x00' * (-(len(buffer) - 4) % alignment)
+
+
+def encode_clock(stamp_ns: int) -> bytes:
+    """rosgraph_msgs/Clock."""
+    sec, nanosec = _split_ns(stamp_ns)
+    return _ENCAPSULATION + struct.pack('<iI', sec, nanosec)
+
+
+def encode_range(stamp_ns: int, frame_id: str, *, radiation_type: int, field_of_view: float,
+                 min_range: float, max_range: float, range_m: float,
+                 variance: float = 0.0) -> bytes:
+    """sensor_msgs/Range (float32 fields, as on the wire)."""
+    buffer = _header_bytes(stamp_ns, frame_id) + struct.pack('<B', radiation_type)
+    buffer += _pad(buffer, 4)
+    return buffer + struct.pack('<fffff', field_of_view, min_range, max_range, range_m, variance)
+
+
+def encode_fluid_pressure(stamp_ns: int, frame_id: str, fluid_pressure: float,
+                          variance: float = 0.0) -> bytes:
+    """sensor_msgs/FluidPressure."""
+    buffer = _header_bytes(stamp_ns, frame_id)
+    buffer += _pad(buffer, 8)
+    return buffer + struct.pack('<dd', fluid_pressure, variance)
+
+
+def encode_joint_state(stamp_ns: int, frame_id: str, names: Sequence[str],
+                       position: Sequence[float], velocity: Sequence[float],
+                       effort: Sequence[float]) -> bytes:
+    """sensor_msgs/JointState."""
+    parts = bytearray(_header_bytes(stamp_ns, frame_id))
+    parts += _pad(parts, 4) + struct.pack('<I', len(names))
+    for name in names:
+        encoded = name.encode('utf-8') + b'\x00'
+        parts += _pad(parts, 4) + struct.pack('<I', len(encoded)) + encoded
+    for values in (position, velocity, effort):
+        parts += _pad(parts, 4) + struct.pack('<I', len(values))
+        if len(values):
+            parts += _pad(parts, 8)
+            parts += np.asarray(values, dtype='<f8').tobytes()
+    return bytes(parts)
 
 
 DECODERS: dict[str, Callable[[bytes | memoryview], tuple]] = {
