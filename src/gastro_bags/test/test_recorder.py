@@ -183,6 +183,29 @@ def test_records_namespace_diagnostics_with_matched_qos_and_run_info(env, graph,
     assert mcap_values == values
 
 
+def test_wall_time_receive_stamps_are_the_middlewares_not_the_poll(env, graph, tmp_path):
+    # The recorder takes queued samples every poll_period_s; on wall time each sample still gets
+    # its own receive time (rosbag2's), not the time of the poll that took it.
+    bag = tmp_path / 'bag'
+    process = recorder(env, bag, 'poll_period_s:=0.05').start()
+    try:
+        assert graph.wait_recorder(), process.output()
+        graph.spin(1.5)
+    finally:
+        code = process.stop(signal.SIGINT)
+    assert code == 0, process.output()
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        rows = [(timestamp, reader.deserialize(raw, c.msgtype).header.stamp)
+                for c, timestamp, raw in reader.messages() if c.topic == DISPLACEMENT]
+    assert len(rows) > 100
+    received = [timestamp for timestamp, _ in rows]
+    # published every 5 ms, polled every 50 ms: poll-time stamps would come ~10 to a value
+    assert len(set(received)) > 0.9 * len(received)
+    for timestamp, stamp in rows:
+        age_s = (timestamp - (stamp.sec * 1_000_000_000 + stamp.nanosec)) * 1e-9
+        assert 0.0 <= age_s < 0.5, age_s
+
+
 def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     bag = tmp_path / 'bag'
     process = recorder(env, bag, 'split_duration_s:=1.0').start()
