@@ -4,13 +4,16 @@
 For each rate: the simulator in ``realtime`` mode (wall clock, like the rig, one measurement set
 per step) at step 1/rate, the sequencer, and the controller with ``trigger:=measurements`` (it
 answers each measurement set as it arrives, as it would answer a sensor sweep) run as separate
-processes. A probe node here subscribes to every displacement and every command. For every command
-the probe computes
+processes. A probe node here stands in for the actuation node: it subscribes to every command (and, for the
+list of ticks, to the first channel's displacement; the sim stamps a set alike), raw, and reads
+for each sample the middleware's own receive time (``received_timestamp`` of the message info,
+system clock), so the probe's Python work is not part of the figure. For every command
 
-    latency = (probe's receive time of the command) - (stamp of the measurement it answers)
+    latency = (middleware receive time of the command at the probe) - (stamp of the measurement
+              it answers)
 
-which covers sim -> controller transport, the controller's work, and controller -> probe
-transport (one hop more than the rig's actuation node sees, so it overstates a little).
+which covers the measurement leaving the sim, sim -> controller transport, the controller's work,
+and controller -> probe transport (the same one hop the rig's actuation node sees).
 A measurement set that no command answers is a missed tick.
 
 Prints one line per rate and writes JSON (``--json``).
@@ -25,17 +28,18 @@ import signal
 import subprocess
 import sys
 import tempfile
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
 import rclpy
 import yaml
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from sensor_msgs.msg import FluidPressure, Range
 
-from gastro_description.node_support import (COMMAND_QOS, BurstSubscriptions, SENSOR_QOS, displacement_topic,
-                                             pressure_cmd_topic, stamp_to_seconds,
-                                             vacuum_cmd_topic)
+from gastro_description.cdr import header_stamp_ns
+from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, displacement_topic,
+                                             pressure_cmd_topic, vacuum_cmd_topic)
 from gastro_description.rig import load_rig
 from gastro_description.testing import default_signals, isolated_ros_env
 
@@ -64,54 +68,62 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) 
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node('latency_probe', namespace='/gastro', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
     clock = node.get_clock()
     measured_stamps: set[tuple[str, int]] = set()
     answered: dict[tuple[str, int], float] = {}
-    recording = [False]
-
-    def on_measurement(channel: str):
-        def callback(message: Range) -> None:
-            if recording[0]:
-                measured_stamps.add((channel, _nanoseconds(message)))
-        return callback
-
-    def on_command(channel: str):
-        def callback(message: FluidPressure) -> None:
-            if not recording[0]:
-                return
-            key = (channel, _nanoseconds(message))
-            if key not in answered:  # the first of the pair (pressure/vacuum) answers it
-                answered[key] = clock.now().nanoseconds * 1e-9 - stamp_to_seconds(
-                    message.header.stamp)
-        return callback
-
-    # The probe takes each burst of messages in one callback, so that its own executor is not
-    # what the latency measures.
-    measurements = BurstSubscriptions(node)
-    commands = BurstSubscriptions(node)
+    # Never spun by an executor: the loop below waits on these subscriptions alone and takes
+    # each sample with its message info.
+    subscriptions = []
+    first = rig.channel_names[0]
+    subscriptions.append((first, False, node.create_subscription(
+        Range, displacement_topic(first), _unused, SENSOR_QOS, raw=True)))
     for channel in rig.channel_names:
-        measurements.create(Range, displacement_topic(channel), on_measurement(channel),
-                            SENSOR_QOS)
         for topic in (pressure_cmd_topic(channel), vacuum_cmd_topic(channel)):
-            commands.create(FluidPressure, topic, on_command(channel), COMMAND_QOS)
+            subscriptions.append((channel, True, node.create_subscription(
+                FluidPressure, topic, _unused, COMMAND_QOS, raw=True)))
+
+    def take_all(recording: bool) -> None:
+        for channel, is_command, subscription in subscriptions:
+            while True:
+                with subscription.handle:
+                    taken = subscription.handle.take_message(subscription.msg_type, True)
+                if taken is None:
+                    break
+                if not recording:
+                    continue
+                data, info = taken
+                key = (channel, header_stamp_ns(data))
+                if not is_command:
+                    measured_stamps.update((name, key[1]) for name in rig.channel_names)
+                elif key not in answered:  # the first of the pair (pressure/vacuum) answers it
+                    answered[key] = (info['received_timestamp'] - key[1]) * 1e-9
+
+    def wait(timeout_s: float) -> None:
+        with ExitStack() as handles:
+            handles.enter_context(context.handle)
+            for _, _, subscription in subscriptions:
+                handles.enter_context(subscription.handle)
+            wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, context.handle)
+            wait_set.clear_entities()
+            for _, _, subscription in subscriptions:
+                wait_set.add_subscription(subscription.handle)
+            wait_set.wait(int(timeout_s * 1e9))
+
     try:
         # warm-up: until commands flow (discovery, first reference), then measure
         warm_until = clock.now().nanoseconds + int(30e9)
         while not answered and clock.now().nanoseconds < warm_until:
-            recording[0] = True
-            executor.spin_once(timeout_sec=0.05)
+            wait(0.05)
+            take_all(True)
         if not answered:
             raise RuntimeError(f'no command within 30 s at {rate_hz:g} Hz (see {work})')
         measured_stamps.clear()
         answered.clear()
         end = clock.now().nanoseconds + int(duration_s * 1e9)
         while clock.now().nanoseconds < end:
-            executor.spin_once(timeout_sec=0.01)
-        recording[0] = False
+            wait(0.01)
+            take_all(True)
     finally:
-        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
         graph.send_signal(signal.SIGTERM)
@@ -140,8 +152,8 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) 
     }
 
 
-def _nanoseconds(message) -> int:
-    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+def _unused(message: object) -> None:
+    """Callback of the probe's subscriptions, which no executor runs."""
 
 
 def main(argv: list[str] | None = None) -> int:

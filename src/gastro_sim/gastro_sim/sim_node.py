@@ -202,7 +202,9 @@ class SimNode(Node):
             # The plant keeps its own time from 0 (float resolution stays fine); the messages
             # carry the node clock.
             self._start(0.0)
-            self._last_tick_s = self.get_clock().now().nanoseconds * 1e-9
+            now_s = self.get_clock().now().nanoseconds * 1e-9
+            self._plant_wall_s = now_s
+            self._advance_realtime(now_s)
             self._timer = self.create_timer(self._dt, self._on_realtime_tick)
         else:
             # The watchdog and the warm-up tick on the steady clock: sim time is ours to move.
@@ -385,20 +387,30 @@ class SimNode(Node):
         if self._done or self._sim is None:
             return
         now_s = self.get_clock().now().nanoseconds * 1e-9
-        # The timer's period on a loaded machine stretches; the plant follows the real clock,
-        # bounded so that a stall does not become one huge step.
-        dt = min(max(now_s - self._last_tick_s, 0.2 * self._dt), 5.0 * self._dt)
-        self._last_tick_s = now_s
-        self._apply_commands()
-        self._sim.advance(self._t, dt)
-        self._t = self._sim.t_s
-        self._steps += 1
-        if self._finished():
-            return
-        self._publish_clock(now_s)
+        # The state for this tick was integrated during the previous one: the measurement
+        # leaves at the tick, not one plant step (~1 ms of CPU) after it, as a sensor's would.
         self._publish_measurements(now_s)
+        self._publish_clock(now_s)
         if self._steps % 200 == 0:
             self._report()
+        # Commands act from now on (zero-order hold, causal): the plant integrates up to the
+        # next tick with what has arrived by this one.
+        self._apply_commands()
+        self._advance_realtime(now_s)
+        self._finished()
+
+    def _advance_realtime(self, now_s: float) -> None:
+        """Integrate the plant up to the next tick (``now_s`` + one step) on the wall clock.
+
+        A late tick makes a longer step, bounded to 5 steps so that a stall does not become one
+        huge step; the plant then catches up with the wall clock over the following ticks.
+        """
+        assert self._sim is not None
+        dt = min(max(now_s + self._dt - self._plant_wall_s, 0.2 * self._dt), 5.0 * self._dt)
+        self._sim.advance(self._t, dt)
+        self._t = self._sim.t_s
+        self._plant_wall_s += dt
+        self._steps += 1
 
     # -- outputs ----------------------------------------------------------------------------
 
