@@ -16,6 +16,7 @@ import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -37,6 +38,7 @@ __all__ = [
     'NodeStartupError',
     'declare_rig',
     'displacement_topic',
+    'parameter_files',
     'pressure_cmd_topic',
     'publisher_events',
     'raw_counts_topic',
@@ -274,6 +276,11 @@ class DiagnosticsReporter:
         self._publisher.publish(array)
 
 
+def parameter_files(args: Sequence[str]) -> list[str]:
+    """The ``--params-file`` arguments of a ROS command line, in order."""
+    return [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == '--params-file']
+
+
 def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = None,
               *, on_shutdown: Callable[[NodeT], None] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C / shutdown, clean up; the body of every main().
@@ -286,8 +293,15 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
     try:
         node = node_factory()
         rclpy.spin(node)
-    except NodeStartupError as exc:
-        print(f'error: {exc}', file=sys.stderr)
+    except (NodeStartupError, InvalidParameterTypeException,
+            InvalidParameterValueException) as exc:
+        # rclpy's own exceptions come from declare_parameter (a value of the wrong type, say
+        # 30 for a double, in a parameter file): name the file too, not only the key.
+        message = str(exc) if isinstance(exc, NodeStartupError) else f'parameter: {exc}'
+        files = parameter_files(sys.argv if args is None else args)
+        if files and 'parameter' in message:
+            message += f' (parameter files given: {", ".join(files)})'
+        print(f'error: {message}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

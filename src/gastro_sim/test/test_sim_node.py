@@ -74,6 +74,17 @@ def test_bad_parameters_stop_the_node_with_one_line(arguments, message) -> None:
     assert len(lines) == 1 and message in lines[0], done.stderr
 
 
+def test_a_wrong_type_in_a_parameter_file_names_the_key_and_the_file(tmp_path) -> None:
+    params = tmp_path / 'graph.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    max_duration_s: 30\n')  # int, not double
+    done = run_to_completion(['ros2', 'run', 'gastro_sim', 'sim', '--ros-args', '--params-file',
+                              str(params)], env=isolated_ros_env(), timeout_s=60)
+    assert done.returncode == 2
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, done.stderr
+    assert 'max_duration_s' in lines[0] and str(params) in lines[0], lines[0]
+
+
 def test_realtime_publishes_ranges_like_the_sensors_and_ends_by_itself(tmp_path) -> None:
     env = isolated_ros_env()
     ranges: list[Range] = []
