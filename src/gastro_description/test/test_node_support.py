@@ -80,3 +80,46 @@ def test_burst_subscriptions_deliver_every_message_in_order_per_topic() -> None:
         executor.shutdown()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_burst_subscriptions_linger_for_the_rest_of_a_burst_within_one_callback() -> None:
+    import threading
+    import time
+
+    from std_msgs.msg import Int32
+
+    from gastro_description.node_support import COMMAND_QOS, BurstSubscriptions
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        sender = rclpy.create_node('linger_sender', context=context)
+        receiver = rclpy.create_node('linger_receiver', context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(receiver)
+        received: list[int] = []
+        group = BurstSubscriptions(receiver, awaiting=lambda: len(received) < 6, linger_s=5.0)
+        group.create(Int32, 'linger/a', lambda m: received.append(m.data), COMMAND_QOS)
+        group.create(Int32, 'linger/b', lambda m: received.append(m.data), COMMAND_QOS,
+                     channel_index=1)
+        publishers = [sender.create_publisher(Int32, f'linger/{t}', COMMAND_QOS) for t in 'ab']
+        assert wait_for(lambda: all(p.get_subscription_count() == 1 for p in publishers),
+                        timeout_s=5.0)
+
+        def rest_of_burst() -> None:
+            for value in range(1, 6):
+                time.sleep(0.02)
+                publishers[value % 2].publish(Int32(data=value))
+        publishers[0].publish(Int32(data=0))
+        later = threading.Thread(target=rest_of_burst)
+        later.start()
+        # One executor round: the first message's callback waits for the five that follow.
+        executor.spin_once(timeout_sec=5.0)
+        later.join()
+        assert sorted(received) == list(range(6)), received
+        # Not awaiting any more: the next round returns at once with nothing to take.
+        started = time.monotonic()
+        executor.spin_once(timeout_sec=0.0)
+        assert time.monotonic() - started < 1.0
+        executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=context)
