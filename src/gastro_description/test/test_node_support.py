@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import threading
+import time
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
+
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from std_msgs.msg import Int32
 
-from gastro_description.node_support import (DiagnosticsReporter, seconds_to_stamp,
+from gastro_description.node_support import (COMMAND_QOS, BurstSubscriptions,
+                                             DiagnosticsReporter, seconds_to_stamp,
                                              stamp_to_seconds)
 from gastro_description.testing import wait_for
 
@@ -43,29 +52,39 @@ def test_diagnostics_accepts_int_and_message_levels() -> None:
         rclpy.try_shutdown(context=context)
 
 
-def test_burst_subscriptions_deliver_every_message_in_order_per_topic() -> None:
-    from std_msgs.msg import Int32
-
-    from gastro_description.node_support import COMMAND_QOS, BurstSubscriptions
+@contextmanager
+def _sender_and_receiver(name: str) -> Iterator[tuple[Node, Node, SingleThreadedExecutor]]:
+    """Two nodes in a context of their own; the executor spins the receiver only."""
     context = rclpy.Context()
     rclpy.init(context=context)
     try:
-        sender = rclpy.create_node('burst_sender', context=context)
-        receiver = rclpy.create_node('burst_receiver', context=context)
+        sender = rclpy.create_node(f'{name}_sender', context=context)
+        receiver = rclpy.create_node(f'{name}_receiver', context=context)
         executor = SingleThreadedExecutor(context=context)
-        executor.add_node(sender)
         executor.add_node(receiver)
+        yield sender, receiver, executor
+        executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def _publishers_matched(sender: Node, topics: Iterable[str]) -> list[Publisher]:
+    publishers = [sender.create_publisher(Int32, topic, COMMAND_QOS) for topic in topics]
+    assert wait_for(lambda: all(p.get_subscription_count() == 1 for p in publishers),
+                    timeout_s=5.0)
+    return publishers
+
+
+def test_burst_subscriptions_deliver_every_message_in_order_per_topic() -> None:
+    with _sender_and_receiver('burst') as (sender, receiver, executor):
         group = BurstSubscriptions(receiver)
         received: dict[str, list[int]] = {'a': [], 'b': [], 'c': []}
         for topic in received:
             group.create(Int32, f'burst/{topic}', lambda m, t=topic: received[t].append(m.data),
                          COMMAND_QOS)
-        publishers = {t: sender.create_publisher(Int32, f'burst/{t}', COMMAND_QOS)
-                      for t in received}
-        assert wait_for(lambda: all(p.get_subscription_count() == 1
-                                    for p in publishers.values()), timeout_s=5.0)
+        publishers = _publishers_matched(sender, [f'burst/{t}' for t in received])
         for value in range(8):  # within the depth-10 history, so nothing may be dropped
-            for publisher in publishers.values():
+            for publisher in publishers:
                 publisher.publish(Int32(data=value))
         rounds = [0]
 
@@ -77,33 +96,16 @@ def test_burst_subscriptions_deliver_every_message_in_order_per_topic() -> None:
         assert all(values == list(range(8)) for values in received.values()), received
         # 24 messages in far fewer executor rounds than one per message
         assert rounds[0] < 24, rounds[0]
-        executor.shutdown()
-    finally:
-        rclpy.try_shutdown(context=context)
 
 
 def test_burst_subscriptions_linger_for_the_rest_of_a_burst_within_one_callback() -> None:
-    import threading
-    import time
-
-    from std_msgs.msg import Int32
-
-    from gastro_description.node_support import COMMAND_QOS, BurstSubscriptions
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        sender = rclpy.create_node('linger_sender', context=context)
-        receiver = rclpy.create_node('linger_receiver', context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(receiver)
+    with _sender_and_receiver('linger') as (sender, receiver, executor):
         received: list[int] = []
         group = BurstSubscriptions(receiver, awaiting=lambda: len(received) < 6, linger_s=5.0)
         group.create(Int32, 'linger/a', lambda m: received.append(m.data), COMMAND_QOS)
         group.create(Int32, 'linger/b', lambda m: received.append(m.data), COMMAND_QOS,
                      channel_index=1)
-        publishers = [sender.create_publisher(Int32, f'linger/{t}', COMMAND_QOS) for t in 'ab']
-        assert wait_for(lambda: all(p.get_subscription_count() == 1 for p in publishers),
-                        timeout_s=5.0)
+        publishers = _publishers_matched(sender, ['linger/a', 'linger/b'])
 
         def rest_of_burst() -> None:
             for value in range(1, 6):
@@ -120,6 +122,3 @@ def test_burst_subscriptions_linger_for_the_rest_of_a_burst_within_one_callback(
         started = time.monotonic()
         executor.spin_once(timeout_sec=0.0)
         assert time.monotonic() - started < 1.0
-        executor.shutdown()
-    finally:
-        rclpy.try_shutdown(context=context)
