@@ -28,18 +28,17 @@ import signal
 import subprocess
 import sys
 import tempfile
-from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
 import rclpy
 import yaml
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from sensor_msgs.msg import FluidPressure, Range
 
 from gastro_description.cdr import header_stamp_ns
 from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, displacement_topic,
-                                             pressure_cmd_topic, vacuum_cmd_topic)
+                                             pressure_cmd_topic, vacuum_cmd_topic,
+                                             wait_for_messages)
 from gastro_description.rig import load_rig
 from gastro_description.testing import default_signals, isolated_ros_env
 
@@ -99,15 +98,8 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) 
                     answered[key] = (info['received_timestamp'] - key[1]) * 1e-9
 
     def wait(timeout_s: float) -> None:
-        with ExitStack() as handles:
-            handles.enter_context(context.handle)
-            for _, _, subscription in subscriptions:
-                handles.enter_context(subscription.handle)
-            wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, context.handle)
-            wait_set.clear_entities()
-            for _, _, subscription in subscriptions:
-                wait_set.add_subscription(subscription.handle)
-            wait_set.wait(int(timeout_s * 1e9))
+        wait_for_messages(context, [subscription for _, _, subscription in subscriptions],
+                          int(timeout_s * 1e9))
 
     try:
         # warm-up: until commands flow (discovery, first reference), then measure

@@ -286,15 +286,15 @@ class SplitBagWriter:
         writer, self._writer = self._writer, None
         staging = writer.path
         file_name = self._split_name(len(self._closed)) + self._suffix
+        split = ClosedSplit(file_name, self._split_range[0], self._split_range[1],
+                            dict(self._split_counts))
         try:
-            writer.close(self._split_metadata(file_name))
+            # rosbag2 embeds the split's own bagfile information in every storage file
+            writer.close(_dump_yaml(self._bag_information([split])).strip())
             staged_file = writer.storage_file
             _fsync_file(staged_file)
-            final = self.path / file_name
-            os.replace(staged_file, final)
+            os.replace(staged_file, self.path / file_name)
             shutil.rmtree(staging, ignore_errors=True)
-            split = ClosedSplit(file_name, self._split_range[0], self._split_range[1],
-                                dict(self._split_counts))
             self._closed.append(split)
             self._write_metadata()
         except OSError as exc:
@@ -302,45 +302,24 @@ class SplitBagWriter:
         self._split_counts = {}
         return split
 
-    def _split_metadata(self, file_name: str) -> str:
-        """The split's own bagfile information, which rosbag2 embeds in every storage file."""
-        start, end = self._split_range
-        count = sum(self._split_counts.values())
-        return _dump_yaml({
-            'version': BAG_VERSION,
-            'storage_identifier': self.storage,
-            'relative_file_paths': [file_name],
-            'duration': {'nanoseconds': max(0, end - start)},
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': count,
-            'topics_with_message_count': [
-                {'topic_metadata': _topic_metadata(spec),
-                 'message_count': self._split_counts.get(spec.topic, 0)}
-                for spec in self._topics.values()],
-            'compression_format': '',
-            'compression_mode': '',
-            'files': [{'path': file_name,
-                       'starting_time': {'nanoseconds_since_epoch': start},
-                       'duration': {'nanoseconds': max(0, end - start)},
-                       'message_count': count}],
-            'custom_data': dict(self._custom_data) or None,
-            'ros_distro': 'jazzy',
-        }).strip()
-
     def _metadata(self) -> dict[str, object]:
+        return {'rosbag2_bagfile_information': self._bag_information(self._closed)}
+
+    def _bag_information(self, splits: list[ClosedSplit]) -> dict[str, object]:
+        """rosbag2's bagfile information for a bag made of ``splits``."""
         totals = {topic: 0 for topic in self._topics}
-        for split in self._closed:
+        for split in splits:
             for topic, count in split.counts.items():
                 totals[topic] = totals.get(topic, 0) + count
-        if self._closed:
-            start = min(split.start_ns for split in self._closed)
-            end = max(split.end_ns for split in self._closed)
+        if splits:
+            start = min(split.start_ns for split in splits)
+            end = max(split.end_ns for split in splits)
         else:
             start, end = 0, 0
-        return {'rosbag2_bagfile_information': {
+        return {
             'version': BAG_VERSION,
             'storage_identifier': self.storage,
-            'relative_file_paths': [split.path for split in self._closed],
+            'relative_file_paths': [split.path for split in splits],
             'duration': {'nanoseconds': max(0, end - start)},
             'starting_time': {'nanoseconds_since_epoch': start},
             'message_count': sum(totals.values()),
@@ -355,10 +334,10 @@ class SplitBagWriter:
                  'starting_time': {'nanoseconds_since_epoch': split.start_ns},
                  'duration': {'nanoseconds': max(0, split.end_ns - split.start_ns)},
                  'message_count': split.message_count}
-                for split in self._closed],
+                for split in splits],
             'custom_data': dict(self._custom_data) or None,
             'ros_distro': 'jazzy',
-        }}
+        }
 
     def _write_metadata(self) -> None:
         text = _dump_yaml(self._metadata())

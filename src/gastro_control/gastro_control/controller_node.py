@@ -41,8 +41,8 @@ from gastro_control.config import (FL_INPUT_WEIGHTS, SWITCHING_RULES, Controller
 from gastro_control.controllers import CONTROLLER_NAMES
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_control.switching import BumplessSwitcher
-from gastro_description.cdr import (CdrError, decode_range, encode_fluid_pressure,
-                                    encode_joint_state, header_stamp_ns)
+from gastro_description.cdr import (CdrError, decode_range_ns, encode_fluid_pressure,
+                                    encode_joint_state)
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
                                              BurstSubscriptions, DiagnosticsReporter,
@@ -264,14 +264,14 @@ class ControllerNode(Node):
     def _on_displacement(self, index: int, data: bytes) -> None:
         # Serialized bytes (raw subscription, see gastro_description.cdr): 7 per tick.
         try:
-            stamp_ns = header_stamp_ns(data)
-            stamp_s, value = decode_range(data)
+            stamp_ns, value = decode_range_ns(data)
         except CdrError as exc:
             self.get_logger().warning(
                 f'{self.channel_names[index]}: malformed displacement ignored ({exc})',
                 throttle_duration_sec=1.0)
             return
-        self._stamps[index] = stamp_s
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        self._stamps[index] = sec + nanosec * 1e-9  # as stamp_to_seconds rounds it
         self._stamp_ns[index] = stamp_ns
         self._values[index] = value
         if self._first_stamp_ns is None:

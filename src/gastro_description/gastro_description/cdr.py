@@ -24,8 +24,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-__all__ = ['CdrError', 'DECODERS', 'decode_fluid_pressure', 'decode_joint_state',
-           'decode_range', 'decode_trajectory', 'encode_clock', 'encode_fluid_pressure',
+__all__ = ['CdrError', 'DECODERS', 'decode_fluid_pressure', 'decode_fluid_pressure_ns',
+           'decode_joint_state', 'decode_range', 'decode_range_ns', 'decode_trajectory', 'encode_clock', 'encode_fluid_pressure',
            'encode_joint_state', 'encode_range', 'header_stamp_ns']
 
 
@@ -97,43 +97,63 @@ _U32 = {'<': struct.Struct('<I'), '>': struct.Struct('>I')}
 _DURATION = {'<': struct.Struct('<iI'), '>': struct.Struct('>iI')}
 
 
-def _header(data: bytes | memoryview) -> tuple[str, float, int]:
-    """Endianness, header stamp and the offset just past header.frame_id."""
+def _header(data: bytes | memoryview) -> tuple[str, int, int, int]:
+    """Endianness, header stamp (sec, nanosec) and the offset just past header.frame_id."""
     if len(data) < 16 or data[0] != 0 or data[1] not in (0, 1):
         raise CdrError('not a CDR message with a std_msgs/Header')
     endian = '<' if data[1] == 1 else '>'
     sec, nanosec, length = _STAMP[endian].unpack_from(data, 4)
-    return endian, sec + nanosec * 1e-9, 16 + length
+    return endian, sec, nanosec, 16 + length
 
 
 def header_stamp_ns(data: bytes | memoryview) -> int:
     """The header stamp (integer ns) of a message whose first field is a std_msgs/Header."""
-    if len(data) < 16 or data[0] != 0 or data[1] not in (0, 1):
-        raise CdrError('not a CDR message with a std_msgs/Header')
-    sec, nanosec, _ = _STAMP['<' if data[1] == 1 else '>'].unpack_from(data, 4)
+    _, sec, nanosec, _ = _header(data)
     return sec * 1_000_000_000 + nanosec
 
 
-def decode_range(data: bytes | memoryview) -> tuple[float, float]:
-    """sensor_msgs/Range -> (header stamp s, range m)."""
-    endian, stamp, position = _header(data)
+def _range(data: bytes | memoryview) -> tuple[int, int, float]:
+    endian, sec, nanosec, position = _header(data)
     position += 1  # radiation_type (uint8)
     position += -(position - 4) % 4  # float32 alignment
     try:
         # field_of_view, min_range, max_range, then range
-        return stamp, _FLOAT[endian].unpack_from(data, position + 12)[0]
+        return sec, nanosec, _FLOAT[endian].unpack_from(data, position + 12)[0]
     except struct.error:
         raise CdrError('sensor_msgs/Range truncated') from None
 
 
-def decode_fluid_pressure(data: bytes | memoryview) -> tuple[float, float]:
-    """sensor_msgs/FluidPressure -> (header stamp s, fluid_pressure Pa)."""
-    endian, stamp, position = _header(data)
+def _fluid_pressure(data: bytes | memoryview) -> tuple[int, int, float]:
+    endian, sec, nanosec, position = _header(data)
     position += -(position - 4) % 8  # float64 alignment
     try:
-        return stamp, _DOUBLE[endian].unpack_from(data, position)[0]
+        return sec, nanosec, _DOUBLE[endian].unpack_from(data, position)[0]
     except struct.error:
         raise CdrError('sensor_msgs/FluidPressure truncated') from None
+
+
+def decode_range(data: bytes | memoryview) -> tuple[float, float]:
+    """sensor_msgs/Range -> (header stamp s, range m)."""
+    sec, nanosec, value = _range(data)
+    return sec + nanosec * 1e-9, value
+
+
+def decode_range_ns(data: bytes | memoryview) -> tuple[int, float]:
+    """sensor_msgs/Range -> (header stamp ns, range m)."""
+    sec, nanosec, value = _range(data)
+    return sec * 1_000_000_000 + nanosec, value
+
+
+def decode_fluid_pressure(data: bytes | memoryview) -> tuple[float, float]:
+    """sensor_msgs/FluidPressure -> (header stamp s, fluid_pressure Pa)."""
+    sec, nanosec, value = _fluid_pressure(data)
+    return sec + nanosec * 1e-9, value
+
+
+def decode_fluid_pressure_ns(data: bytes | memoryview) -> tuple[int, float]:
+    """sensor_msgs/FluidPressure -> (header stamp ns, fluid_pressure Pa)."""
+    sec, nanosec, value = _fluid_pressure(data)
+    return sec * 1_000_000_000 + nanosec, value
 
 
 def decode_joint_state(data: bytes | memoryview

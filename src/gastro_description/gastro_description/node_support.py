@@ -19,9 +19,11 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
+from rclpy.subscription import Subscription
 from rclpy.time import Time
 
 from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, load_rig
@@ -47,6 +49,7 @@ __all__ = [
     'stamp_to_seconds',
     'subscription_events',
     'vacuum_cmd_topic',
+    'wait_for_messages',
 ]
 
 #: displacement and raw counts: best effort, keep the newest (sensor-data QoS).
@@ -194,20 +197,29 @@ class BurstSubscriptions:
         return taken
 
     def _wait(self, timeout_ns: int) -> bool:
-        """Block until one of the group's subscriptions has a message; False on timeout."""
-        context = self._node.context
-        if not context.ok():
-            return False
-        with ExitStack() as handles:
-            handles.enter_context(context.handle)
-            for subscription, _ in self._members:
-                handles.enter_context(subscription.handle)
-            wait_set = _rclpy.WaitSet(len(self._members), 0, 0, 0, 0, 0, context.handle)
-            wait_set.clear_entities()
-            for subscription, _ in self._members:
-                wait_set.add_subscription(subscription.handle)
-            wait_set.wait(timeout_ns)
-            return bool(wait_set.get_ready_entities('subscription'))
+        return wait_for_messages(self._node.context,
+                                 [subscription for subscription, _ in self._members], timeout_ns)
+
+
+def wait_for_messages(context: Context, subscriptions: Sequence[Subscription],
+                      timeout_ns: int) -> bool:
+    """Block until one of ``subscriptions`` has a message, on a wait set of those alone.
+
+    False on timeout or when the context is shut down. The executor's wait set holds every
+    entity of every node and is rebuilt each round; this one costs a few microseconds.
+    """
+    if not context.ok():
+        return False
+    with ExitStack() as handles:
+        handles.enter_context(context.handle)
+        for subscription in subscriptions:
+            handles.enter_context(subscription.handle)
+        wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, context.handle)
+        wait_set.clear_entities()
+        for subscription in subscriptions:
+            wait_set.add_subscription(subscription.handle)
+        wait_set.wait(timeout_ns)
+        return bool(wait_set.get_ready_entities('subscription'))
 
 
 class NodeStartupError(RuntimeError):

@@ -11,7 +11,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Header
 
-from gastro_description.cdr import (CdrError, decode_fluid_pressure, decode_range,
+from gastro_description.cdr import (CdrError, decode_fluid_pressure,
+                                    decode_fluid_pressure_ns, decode_range, decode_range_ns,
                                     encode_clock, encode_fluid_pressure, encode_joint_state,
                                     encode_range, header_stamp_ns)
 
@@ -45,6 +46,7 @@ def test_range_is_rclpy_bytes(frame):
         serialize_message(message), Range)
     assert header_stamp_ns(ours) == STAMP_NS
     assert decode_range(ours)[1] == pytest.approx(0.0123, rel=1e-7)
+    assert decode_range_ns(ours) == (STAMP_NS, decode_range(ours)[1])
 
 
 @pytest.mark.parametrize('frame', FRAMES)
@@ -54,6 +56,7 @@ def test_fluid_pressure_is_rclpy_bytes(frame):
     _same_bytes(ours, message)
     assert deserialize_message(ours, FluidPressure) == message
     assert decode_fluid_pressure(ours) == (pytest.approx(12.345678901, abs=1e-9), -41234.5)
+    assert decode_fluid_pressure_ns(ours) == (STAMP_NS, -41234.5)
 
 
 @pytest.mark.parametrize('frame', FRAMES)

@@ -48,8 +48,8 @@ from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_
                                              NodeStartupError, declare_rig, displacement_topic,
                                              pressure_cmd_topic, publisher_events,
                                              spin_node, vacuum_cmd_topic)
-from gastro_description.cdr import (CdrError, decode_fluid_pressure, encode_clock,
-                                    encode_joint_state, encode_range, header_stamp_ns)
+from gastro_description.cdr import (CdrError, decode_fluid_pressure_ns, encode_clock,
+                                    encode_joint_state, encode_range)
 from gastro_sim.config import SimConfigError, default_sim_file, load_sim_config
 from gastro_sim.faults import REGULATOR_FAILURE_MODES, FaultError, Faults, parse_channel_list
 from gastro_sim.simulator import CommandError, Simulator
@@ -279,8 +279,7 @@ class SimNode(Node):
         # Serialized bytes (raw subscription): this runs 14 times per lockstep step.
         name = self._names[index]
         try:
-            stamp_ns = header_stamp_ns(data)
-            value = decode_fluid_pressure(data)[1]
+            stamp_ns, value = decode_fluid_pressure_ns(data)
         except CdrError as exc:
             self._refused_commands += 1
             self.get_logger().warning(f'{name}: refused a malformed command ({exc})',
