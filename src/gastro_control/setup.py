@@ -23,6 +23,9 @@ setup(
     entry_points={
         'console_scripts': [
             'controller = gastro_control.controller_node:main',
+            'exciter = gastro_control.exciter_node:main',
+            'identify = gastro_control.identify:main',
+            'tune = gastro_control.tune:main',
         ],
     },
 )

@@ -52,7 +52,7 @@ the radial rows of A(x) and B(x) are constant. :meth:`ChannelModel.radial_block`
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
@@ -203,11 +203,19 @@ class ChannelModel:
 
 
 def build_channel_models(rig: Rig) -> tuple[ChannelModel, ...]:
-    """One :class:`ChannelModel` per rig channel, in channel order."""
-    params = RispaParameters.from_rig(rig)
+    """One :class:`ChannelModel` per rig channel, in channel order.
+
+    A channel with an ``identified`` model in the rig file (``gastro_control identify``) uses
+    its k_t and c_t instead of Table 3's; mass and the angular constants stay Table 3's.
+    """
+    nominal = RispaParameters.from_rig(rig)
     course = (rig.course.min_m * MM_PER_M, rig.course.max_m * MM_PER_M)
     models = []
     for channel in rig.channels:
+        params = nominal
+        if channel.identified is not None:
+            params = replace(nominal, k_t=channel.identified.k_t_n_per_m / MM_PER_M,
+                             c_t=channel.identified.c_t_ns_per_m / MM_PER_M)
         infos = [rig.rispa_info(index) for index in channel.rispas]
         radii = tuple(info.radius_m * MM_PER_M for info in infos)
         if any(course[1] >= radius for radius in radii):

@@ -24,6 +24,8 @@ __all__ = [
     'Channel',
     'Course',
     'Hardware',
+    'IDENTIFIED_KEYS',
+    'IdentifiedModel',
     'Limits',
     'Mcp4728Config',
     'Pneumatics',
@@ -108,6 +110,38 @@ class RispaInfo:
     radius_m: float
 
 
+#: what ``gastro_control identify`` writes per channel (``channels.<ch>.identified``), SI:
+#: k_t and c_t per RiSPA against the channel's effective_area_m2 (the force scale is not
+#: observable from pressure and displacement alone, so the rig's area fixes it), stiffening as
+#: the plant's (spring rate rises by this fraction toward max_m), vacuum_gain the vacuum line's
+#: gain relative to the pressure line's, the pneumatic path as a dead time followed by a
+#: second-order lag 1 / (lag_product_s2 s^2 + lag_s s + 1), offset_m the measured rest position
+#: minus neutral_m.
+IDENTIFIED_KEYS = ('k_t_n_per_m', 'c_t_ns_per_m', 'stiffening', 'vacuum_gain', 'dead_time_s',
+                   'lag_s', 'lag_product_s2', 'offset_m')
+
+
+@dataclass(frozen=True)
+class IdentifiedModel:
+    """One channel's identified model with 95 % confidence half-widths (same keys)."""
+
+    k_t_n_per_m: float
+    c_t_ns_per_m: float
+    stiffening: float
+    vacuum_gain: float
+    dead_time_s: float
+    lag_s: float
+    lag_product_s2: float
+    offset_m: float
+    ci95: tuple[tuple[str, float], ...] = ()
+    heldout_nrmse: float = math.nan
+    quality: str = 'good'
+
+    def half_width(self, key: str) -> float:
+        """The 95 % half-width of ``key`` (0 when the file gives none)."""
+        return dict(self.ci95).get(key, 0.0)
+
+
 @dataclass(frozen=True)
 class Channel:
     """One control channel: one sensor, one pressure and one vacuum regulator, one solenoid."""
@@ -123,6 +157,7 @@ class Channel:
     effective_area_m2: float
     calibration: Calibration
     position_m: float
+    identified: IdentifiedModel | None = None
 
 
 @dataclass(frozen=True)
@@ -345,6 +380,9 @@ class _Reader:
     def key(self, name: str) -> str:
         return f'{self._prefix}{name}'
 
+    def __contains__(self, name: str) -> bool:
+        return name in self._mapping
+
     def error(self, name: str, problem: str) -> RigDescriptionError:
         return RigDescriptionError(self._source, self.key(name), problem)
 
@@ -515,6 +553,8 @@ def _read_channels(
             effective_area_m2=ch.float('effective_area_m2', positive=True),
             calibration=calibration,
             position_m=sum(positions[index] for index in rispas) / len(rispas),
+            identified=(_read_identified(ch.section('identified')) if 'identified' in ch
+                        else None),
             **pins,
         )
         ch.done()
@@ -528,6 +568,30 @@ def _read_channels(
         raise RigDescriptionError(
             source, 'channels.names', 'channels must be listed in propagation order (PA -> TA)')
     return tuple(channels)
+
+
+def _read_identified(reader: _Reader) -> IdentifiedModel:
+    values = {key: reader.float(key) for key in IDENTIFIED_KEYS}
+    for key in ('k_t_n_per_m', 'c_t_ns_per_m', 'vacuum_gain'):
+        if values[key] <= 0.0:
+            raise reader.error(key, f'must be > 0, got {values[key]}')
+    for key in ('stiffening', 'dead_time_s', 'lag_s', 'lag_product_s2'):
+        if values[key] < 0.0:
+            raise reader.error(key, f'must be >= 0, got {values[key]}')
+    ci95: list[tuple[str, float]] = []
+    if 'ci95' in reader:
+        ci = reader.section('ci95')
+        for key in IDENTIFIED_KEYS:
+            if key in ci:
+                width = ci.float(key)
+                if width < 0.0:
+                    raise ci.error(key, f'a half-width must be >= 0, got {width}')
+                ci95.append((key, width))
+        ci.done()
+    nrmse = reader.float('heldout_nrmse') if 'heldout_nrmse' in reader else math.nan
+    quality = reader.str('quality', choices=('good', 'poor')) if 'quality' in reader else 'good'
+    reader.done()
+    return IdentifiedModel(**values, ci95=tuple(ci95), heldout_nrmse=nrmse, quality=quality)
 
 
 def _read_hardware(reader: _Reader, source: str) -> Hardware:

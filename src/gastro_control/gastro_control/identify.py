@@ -1,0 +1,493 @@
+"""``identify``: fit each channel's model to a recorded excitation run (works without ROS).
+
+    ros2 run gastro_control identify BAG... --out identified_rig.yaml [--plot fit.png]
+
+Pure module (no rclpy): rosbags + numpy + scipy. Per channel, from the recorded commands
+(``<ch>/pressure_cmd`` + ``<ch>/vacuum_cmd``, stamped with the measurement they answer) and
+displacements (``<ch>/displacement``), it fits by nonlinear least squares
+(``scipy.optimize.least_squares``) the model of :mod:`gastro_control.channel_model`: bellows
+compliance K = A g / k and time constant T = c / k, the vacuum line's relative gain, the
+pneumatic dead time and second-order lag, the rest offset, and the stiffening when the data
+support it. Definitions printed with the results:
+
+* **fit / held-out**: the last ``holdout_fraction`` (default 20 %) of each run is left out of the
+  fit; the model is simulated over the whole run (so the held-out part starts from the right
+  state) and scored there.
+* **NRMSE** = RMSE(measured - predicted) / std(measured), over the held-out part.
+* **Confidence intervals** (95 %): +-1.96 sigma from the sandwich covariance
+  (J^T J)^-1 J^T Omega J (J^T J)^-1 with Omega the residuals' autocovariance (Newey-West,
+  Bartlett weights, bandwidth = the lag where the residuals' autocorrelation falls below 0.05):
+  the residuals of a filtered sensor are not white, and the plain s^2 (J^T J)^-1 would be
+  several times too narrow.
+* **Stiffening supported**: the fit with the stiffening term lowers the fit's sum of squares by
+  more than 2 % and the term's interval excludes 0; otherwise the linear fit is kept and the
+  stiffening written is 0.
+* **Poor channel**: held-out NRMSE above ``poor_nrmse`` (default 0.10), or K's or T's half-width
+  above 25 % of its value. Poor channels are listed and marked ``quality: poor`` in the file.
+
+Output: the input rig file with each channel's ``identified`` section (k_t, c_t against the
+channel's effective area, see :data:`gastro_description.rig.IDENTIFIED_KEYS`) and Table 3's
+``rispa.k_t_n_per_m`` / ``c_t_ns_per_m`` replaced by the channels' means, so the controllers
+(per channel) and the simulator (its nominal) load it with ``rig_file:=``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import yaml
+from scipy import optimize, signal
+
+from gastro_control.channel_model import (PARAMETER_NAMES, ChannelModelParameters, ModelGrid,
+                                          SensorFilter, simulate_channel)
+from gastro_description.rig import IDENTIFIED_KEYS, Rig, RigDescriptionError, load_rig
+
+__all__ = [
+    'ChannelFit',
+    'ChannelRecord',
+    'IdentifyError',
+    'Identification',
+    'fit_channel',
+    'identify_records',
+    'main',
+    'read_records',
+    'write_rig_file',
+]
+
+Z95 = 1.959963984540054
+NRMSE_DEFINITION = 'NRMSE = RMSE(measured - predicted) / std(measured) on the held-out part'
+
+
+class IdentifyError(ValueError):
+    """Input that cannot be identified (no such bag, no commands, too short, ...)."""
+
+
+@dataclass(frozen=True)
+class ChannelRecord:
+    """One channel of one run on a uniform grid: signed command (Pa) and measurement (m)."""
+
+    channel: str
+    dt_s: float
+    command_pa: np.ndarray
+    measured_m: np.ndarray
+    source: str = '<memory>'
+
+    def __post_init__(self) -> None:
+        if self.command_pa.shape != self.measured_m.shape or self.command_pa.ndim != 1:
+            raise IdentifyError(f'{self.source}: {self.channel}: command and measurement must '
+                                'be 1-D arrays of one length')
+
+
+@dataclass(frozen=True)
+class ChannelFit:
+    """What the fit found for one channel."""
+
+    channel: str
+    params: ChannelModelParameters
+    half_width: dict[str, float]        # 95 % half-widths, keys = PARAMETER_NAMES
+    heldout_nrmse: float
+    fit_nrmse: float
+    stiffening_supported: bool
+    poor: bool
+    reasons: tuple[str, ...]
+    samples: int
+    predicted_m: tuple[np.ndarray, ...]  # per record, the whole run
+    records: tuple[ChannelRecord, ...]
+    fit_samples: tuple[int, ...]         # per record, where the held-out part starts
+
+    def rig_values(self, area_m2: float) -> tuple[dict[str, float], dict[str, float]]:
+        """The rig file's ``identified`` values and their 95 % half-widths (delta method)."""
+        p = self.params
+        gain = p.gain_mm_per_kpa * 1e-6           # m/Pa
+        k = area_m2 / gain
+        c = p.time_constant_s * k
+        w = self.half_width
+        dk = area_m2 * w['gain_mm_per_kpa'] * 1e-6 / gain ** 2
+        dc = math.hypot(c * dk / k, k * w['time_constant_s'])
+        values = {'k_t_n_per_m': k, 'c_t_ns_per_m': c, 'stiffening': p.stiffening,
+                  'vacuum_gain': p.vacuum_gain, 'dead_time_s': p.dead_time_s, 'lag_s': p.lag_s,
+                  'lag_product_s2': p.lag_product_s2, 'offset_m': p.offset_mm * 1e-3}
+        widths = {'k_t_n_per_m': dk, 'c_t_ns_per_m': dc, 'stiffening': w['stiffening'],
+                  'vacuum_gain': w['vacuum_gain'], 'dead_time_s': w['dead_time_s'],
+                  'lag_s': w['lag_s'], 'lag_product_s2': w['lag_product_s2'],
+                  'offset_m': w['offset_mm'] * 1e-3}
+        return values, widths
+
+
+@dataclass(frozen=True)
+class Identification:
+    fits: tuple[ChannelFit, ...]
+    holdout_fraction: float
+
+    @property
+    def poor_channels(self) -> tuple[str, ...]:
+        return tuple(fit.channel for fit in self.fits if fit.poor)
+
+
+# --------------------------------------------------------------------------- reading bags
+def read_records(paths: Sequence[str | Path], rig: Rig, *,
+                 namespace: str = '/gastro') -> dict[str, list[ChannelRecord]]:
+    """Every channel's record from each bag (rosbag2 directory, MCAP or sqlite3)."""
+    from rosbags.highlevel import AnyReader
+
+    from gastro_description.cdr import decode_fluid_pressure_ns, decode_range_ns
+
+    records: dict[str, list[ChannelRecord]] = {name: [] for name in rig.channel_names}
+    ns = namespace.rstrip('/')
+    for path in paths:
+        bag = Path(path)
+        if not bag.exists():
+            raise IdentifyError(f'{bag}: no such bag')
+        streams: dict[str, list[tuple[int, float]]] = {}
+        try:
+            with AnyReader([bag]) as reader:
+                wanted = [c for c in reader.connections if c.topic.startswith(f'{ns}/') and
+                          c.topic.rsplit('/', 1)[-1] in ('displacement', 'pressure_cmd',
+                                                         'vacuum_cmd')]
+                for connection, _t, raw in reader.messages(connections=wanted):
+                    decode = (decode_range_ns if connection.topic.endswith('/displacement')
+                              else decode_fluid_pressure_ns)
+                    streams.setdefault(connection.topic, []).append(decode(bytes(raw)))
+        except IdentifyError:
+            raise
+        except Exception as exc:  # noqa: BLE001 rosbags raises many kinds
+            detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise IdentifyError(f'{bag}: not a readable rosbag2 bag ({detail})') from None
+        for name in rig.channel_names:
+            topics = [f'{ns}/{name}/{kind}' for kind in ('displacement', 'pressure_cmd',
+                                                         'vacuum_cmd')]
+            missing = [topic for topic in topics if not streams.get(topic)]
+            if missing:
+                raise IdentifyError(f'{bag}: no messages on {", ".join(missing)}')
+            records[name].append(_record(name, *(streams[t] for t in topics), source=str(bag)))
+    return records
+
+
+def _record(name: str, displacement: list, pressure: list, vacuum: list, *,
+            source: str) -> ChannelRecord:
+    y = np.array(sorted(displacement), dtype=float)
+    stamps = y[:, 0] * 1e-9
+    values = y[:, 1]
+    command_stamps = []
+    command_values = []
+    for series in (pressure, vacuum):
+        array = np.array(sorted(series), dtype=float)
+        command_stamps.append(array[:, 0] * 1e-9)
+        command_values.append(array[:, 1])
+    if stamps.size < 100:
+        raise IdentifyError(f'{source}: {name}: only {stamps.size} measurements')
+    dt = float(np.median(np.diff(stamps)))
+    if not dt > 0.0:
+        raise IdentifyError(f'{source}: {name}: measurement stamps do not advance')
+    # Commands are stamped with the measurement they answer: the command of grid time t is the
+    # latest one stamped at or before t (held, as a regulator holds its input).
+    first = max(stamps[0], command_stamps[0][0], command_stamps[1][0])
+    last = min(stamps[-1], command_stamps[0][-1], command_stamps[1][-1])
+    grid = np.arange(first, last, dt)
+    if grid.size < 100:
+        raise IdentifyError(f'{source}: {name}: commands and measurements overlap for only '
+                            f'{grid.size} samples')
+    ok = np.isfinite(values)
+    measured = np.interp(grid, stamps[ok], values[ok])
+    command = np.zeros(grid.size)
+    for times, series in zip(command_stamps, command_values):
+        index = np.searchsorted(times, grid + 1e-9, side='right') - 1
+        command += np.where(index >= 0, series[np.clip(index, 0, None)], 0.0)
+    return ChannelRecord(name, dt, command, measured, source)
+
+
+# --------------------------------------------------------------------------- fitting
+@dataclass(frozen=True)
+class FitOptions:
+    holdout_fraction: float = 0.2
+    poor_nrmse: float = 0.10
+    sensor: SensorFilter = SensorFilter()
+
+
+_LOWER = np.array([1e-4, 0.02, 0.0, 1e-3, 1e-7, 0.2, -5.0, 0.0])
+_UPPER = np.array([1e2, 50.0, 0.3, 1.0, 0.1, 5.0, 5.0, 5.0])
+
+
+def _initial_guess(records: Sequence[ChannelRecord], grid: ModelGrid) -> np.ndarray:
+    """Compliance and time constant from a coarse scan of first-order responses."""
+    best = (math.inf, 0.1, 1.0)
+    for tau in (0.3, 0.7, 1.5, 3.0, 6.0):
+        theta = ChannelModelParameters(1.0, tau, 0.02, 0.1, 0.0025, 1.0, 0.0, 0.0)
+        unit = np.concatenate([simulate_channel(theta, r.command_pa, grid) - grid.neutral_m
+                               for r in records])
+        measured = np.concatenate([r.measured_m - grid.neutral_m for r in records])
+        design = np.column_stack([unit, np.ones_like(unit)])
+        coef, *_ = np.linalg.lstsq(design, measured, rcond=None)
+        cost = float(np.sum((design @ coef - measured) ** 2))
+        if cost < best[0] and coef[0] > 0:
+            best = (cost, float(coef[0]), tau)
+    offset = float(np.median(np.concatenate([r.measured_m[:20] for r in records]))
+                   - grid.neutral_m) * 1e3
+    return np.array([best[1], best[2], 0.02, 0.1, 0.0025, 1.0, offset, 0.0])
+
+
+def _bandwidth(residuals: np.ndarray, cap: int) -> int:
+    r = residuals - residuals.mean()
+    n = r.size
+    spectrum = np.fft.rfft(r, 2 * n)
+    acov = np.fft.irfft(spectrum * np.conj(spectrum))[:n]
+    rho = acov / acov[0]
+    below = np.nonzero(np.abs(rho[1:]) < 0.05)[0]
+    lag = int(below[0]) + 1 if below.size else cap
+    return max(1, min(lag, cap))
+
+
+def _sandwich_half_widths(jac: np.ndarray, residuals: np.ndarray) -> np.ndarray:
+    n, p = jac.shape
+    bread = np.linalg.pinv(jac.T @ jac)
+    scores = jac * residuals[:, None]
+    bandwidth = _bandwidth(residuals, cap=max(10, n // 20))
+    meat = scores.T @ scores
+    for lag in range(1, bandwidth + 1):
+        weight = 1.0 - lag / (bandwidth + 1.0)
+        gamma = scores[lag:].T @ scores[:-lag]
+        meat += weight * (gamma + gamma.T)
+    cov = bread @ meat @ bread
+    # A small-sample correction (n / (n - p)) like the plain estimate's.
+    cov *= n / max(n - p, 1)
+    return Z95 * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
+def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
+                options: FitOptions = FitOptions()) -> ChannelFit:
+    """Fit one channel over one or more runs (see the module docstring)."""
+    name = records[0].channel
+    splits = [int(round(r.command_pa.size * (1.0 - options.holdout_fraction))) for r in records]
+
+    def residual(theta: np.ndarray, free: np.ndarray, fixed: np.ndarray) -> np.ndarray:
+        full = fixed.copy()
+        full[free] = theta
+        params = ChannelModelParameters.from_vector(full)
+        parts = [(simulate_channel(params, r.command_pa, grid)[:s] - r.measured_m[:s]) * 1e3
+                 for r, s in zip(records, splits)]
+        return np.concatenate(parts)
+
+    x0 = _initial_guess(records, grid)
+    linear_free = np.array([True] * 7 + [False])
+    solutions = {}
+    for label, free, start in (('linear', linear_free, x0), ('stiffening', None, None)):
+        if label == 'stiffening':
+            free = np.ones(8, dtype=bool)
+            start = solutions['linear'][0].copy()
+            start[7] = 0.3
+        theta0 = np.clip(start[free], _LOWER[free] + 1e-9, _UPPER[free] - 1e-9)
+        result = optimize.least_squares(
+            residual, theta0, bounds=(_LOWER[free], _UPPER[free]), args=(free, start),
+            x_scale='jac', method='trf', xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=200)
+        full = start.copy()
+        full[free] = result.x
+        solutions[label] = (full, result, free)
+    linear, nonlinear = solutions['linear'], solutions['stiffening']
+    cost_linear = float(np.sum(linear[1].fun ** 2))
+    cost_nonlinear = float(np.sum(nonlinear[1].fun ** 2))
+    widths_nonlinear = _sandwich_half_widths(nonlinear[1].jac, nonlinear[1].fun)
+    supported = (cost_nonlinear < 0.98 * cost_linear and
+                 nonlinear[0][7] - widths_nonlinear[-1] > 0.0)
+    chosen = nonlinear if supported else linear
+    full, result, free = chosen
+    widths = np.zeros(8)
+    widths[free] = widths_nonlinear if supported else _sandwich_half_widths(result.jac, result.fun)
+    params = ChannelModelParameters.from_vector(full)
+    predicted = tuple(simulate_channel(params, r.command_pa, grid) for r in records)
+    held_err = np.concatenate([(p[s:] - r.measured_m[s:]) for p, r, s in
+                               zip(predicted, records, splits)])
+    held_y = np.concatenate([r.measured_m[s:] for r, s in zip(records, splits)])
+    fit_err = np.concatenate([(p[:s] - r.measured_m[:s]) for p, r, s in
+                              zip(predicted, records, splits)])
+    fit_y = np.concatenate([r.measured_m[:s] for r, s in zip(records, splits)])
+    heldout = float(np.sqrt(np.mean(held_err ** 2)) / max(np.std(held_y), 1e-12))
+    fit_nrmse = float(np.sqrt(np.mean(fit_err ** 2)) / max(np.std(fit_y), 1e-12))
+    half_width = dict(zip(PARAMETER_NAMES, widths.tolist()))
+    reasons = []
+    if not heldout <= options.poor_nrmse:
+        reasons.append(f'held-out NRMSE {heldout:.3f} > {options.poor_nrmse:g}')
+    for key in ('gain_mm_per_kpa', 'time_constant_s'):
+        value = getattr(params, key)
+        if half_width[key] > 0.25 * value:
+            reasons.append(f'{key} +-{half_width[key]:.3g} is over 25 % of {value:.3g}')
+    return ChannelFit(channel=name, params=params, half_width=half_width,
+                      heldout_nrmse=heldout, fit_nrmse=fit_nrmse,
+                      stiffening_supported=bool(supported), poor=bool(reasons),
+                      reasons=tuple(reasons), samples=int(sum(splits)), predicted_m=predicted,
+                      records=tuple(records), fit_samples=tuple(splits))
+
+
+def model_grid(rig: Rig, dt_s: float, sensor: SensorFilter = SensorFilter()) -> ModelGrid:
+    return ModelGrid(dt_s=dt_s, neutral_m=rig.course.neutral_m,
+                     span_m=rig.course.max_m - rig.course.neutral_m, sensor=sensor)
+
+
+def identify_records(rig: Rig, records: dict[str, list[ChannelRecord]], *,
+                     channels: Sequence[str] | None = None,
+                     options: FitOptions = FitOptions()) -> Identification:
+    """Fit every channel (or ``channels``) of the rig."""
+    fits = []
+    for name in channels or rig.channel_names:
+        runs = records[name]
+        if not runs:
+            raise IdentifyError(f'{name}: no record')
+        dts = {round(run.dt_s, 6) for run in runs}
+        if len(dts) != 1:
+            raise IdentifyError(f'{name}: runs sampled at different rates {sorted(dts)}')
+        fits.append(fit_channel(runs, model_grid(rig, runs[0].dt_s, options.sensor),
+                                options=options))
+    return Identification(tuple(fits), options.holdout_fraction)
+
+
+# --------------------------------------------------------------------------- output
+def write_rig_file(rig: Rig, identification: Identification, out: str | Path) -> Path:
+    """The rig file at ``rig.source`` with the identified sections (see module docstring)."""
+    source = Path(rig.source)
+    try:
+        document = yaml.safe_load(source.read_text(encoding='utf-8'))
+    except OSError as exc:
+        raise IdentifyError(f'{source}: cannot read the rig file ({exc.strerror})') from None
+    rig_map = _rig_mapping(document)
+    ks, cs = [], []
+    for fit in identification.fits:
+        area = rig.channel(fit.channel).effective_area_m2
+        values, widths = fit.rig_values(area)
+        ks.append(values['k_t_n_per_m'])
+        cs.append(values['c_t_ns_per_m'])
+        section = {key: _clean(values[key]) for key in IDENTIFIED_KEYS}
+        section['ci95'] = {key: _clean(widths[key]) for key in IDENTIFIED_KEYS}
+        section['heldout_nrmse'] = _clean(fit.heldout_nrmse)
+        section['quality'] = 'poor' if fit.poor else 'good'
+        rig_map['channels'][fit.channel]['identified'] = section
+    if ks:
+        rig_map['rispa']['k_t_n_per_m'] = _clean(float(np.mean(ks)))
+        rig_map['rispa']['c_t_ns_per_m'] = _clean(float(np.mean(cs)))
+    rig_map['name'] = f'{rig.name} (identified)'
+    header = (f'# Identified by gastro_control identify from {source.name}: every channel\'s\n'
+              '# `identified` section holds its fitted model and 95 % half-widths (ci95);\n'
+              '# rispa.k_t_n_per_m / c_t_ns_per_m are the channels\' means. Load it with\n'
+              '# rig_file:=<this file>.\n')
+    path = Path(out)
+    path.write_text(header + yaml.safe_dump(document, sort_keys=False, width=100),
+                    encoding='utf-8')
+    load_rig(path)  # what we wrote must load: fail here, not in a node
+    return path
+
+
+def _clean(value: float) -> float:
+    return float(f'{value:.6g}')
+
+
+def _rig_mapping(document: object) -> dict:
+    if isinstance(document, dict):
+        if isinstance(document.get('rig'), dict):
+            return document['rig']
+        for value in document.values():
+            if isinstance(value, dict) and isinstance(value.get('ros__parameters'), dict) and \
+                    isinstance(value['ros__parameters'].get('rig'), dict):
+                return value['ros__parameters']['rig']
+    raise IdentifyError('the rig file has no rig mapping')
+
+
+def write_plot(identification: Identification, out: str | Path) -> Path:
+    """Measured vs predicted per channel, the held-out part shaded."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fits = identification.fits
+    figure, axes = plt.subplots(len(fits), 1, figsize=(11, 1.9 * len(fits) + 0.6), sharex=True,
+                                squeeze=False)
+    for axis, fit in zip(axes[:, 0], fits):
+        record, predicted, split = fit.records[0], fit.predicted_m[0], fit.fit_samples[0]
+        t = np.arange(record.measured_m.size) * record.dt_s
+        axis.plot(t, record.measured_m * 1e3, lw=0.8, label='measured')
+        axis.plot(t, predicted * 1e3, lw=0.8, label='predicted')
+        axis.axvspan(t[split], t[-1], color='0.9', zorder=0)
+        axis.set_ylabel(f'{fit.channel}\nmm')
+        axis.set_title(f'{fit.channel}: held-out NRMSE {fit.heldout_nrmse:.3f}'
+                       + (' (POOR)' if fit.poor else ''), fontsize=9, loc='left')
+    axes[0, 0].legend(loc='upper right', fontsize=8)
+    axes[-1, 0].set_xlabel('time in the run (s); shaded: held out of the fit')
+    figure.tight_layout()
+    path = Path(out)
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+    return path
+
+
+def format_report(rig: Rig, identification: Identification) -> str:
+    lines = [f'{"channel":<7} {"k_t N/m":>16} {"c_t N.s/m":>17} {"dead ms":>11} '
+             f'{"lag ms":>11} {"lag2 ms^2":>12} {"vac gain":>11} {"stiffening":>13} '
+             f'{"NRMSE":>6}']
+    for fit in identification.fits:
+        values, widths = fit.rig_values(rig.channel(fit.channel).effective_area_m2)
+
+        def pm(key: str, scale: float = 1.0, digits: int = 1) -> str:
+            return f'{values[key] * scale:.{digits}f}+-{widths[key] * scale:.{digits}f}'
+        stiff = pm('stiffening', 1.0, 2) if fit.stiffening_supported else 'not supported'
+        lines.append(f'{fit.channel:<7} {pm("k_t_n_per_m"):>16} {pm("c_t_ns_per_m"):>17} '
+                     f'{pm("dead_time_s", 1e3):>11} {pm("lag_s", 1e3):>11} '
+                     f'{pm("lag_product_s2", 1e6, 0):>12} {pm("vacuum_gain", 1.0, 3):>11} '
+                     f'{stiff:>13} {fit.heldout_nrmse:>6.3f}' + ('  POOR' if fit.poor else ''))
+    lines.append(f'+- = 95 % interval (Newey-West sandwich covariance); k_t, c_t against each '
+                 f'channel\'s effective area; held out: last '
+                 f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')
+    poor = [f for f in identification.fits if f.poor]
+    if poor:
+        lines.append('poor fits: ' + '; '.join(f'{f.channel} ({", ".join(f.reasons)})'
+                                                for f in poor))
+    else:
+        lines.append('poor fits: none')
+    return '\n'.join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``identify``: fit each channel's model to recorded excitation runs."""
+    parser = argparse.ArgumentParser(prog='identify', description=main.__doc__)
+    parser.add_argument('bags', nargs='+', metavar='BAG', help='recorded excitation run(s)')
+    parser.add_argument('--out', required=True, help='identified rig file to write (YAML)')
+    parser.add_argument('--rig-file', default=None, help='the rig file the run used')
+    parser.add_argument('--plot', default=None, help='overlay plot (PNG) to write')
+    parser.add_argument('--channels', default=None, help='comma-separated subset')
+    parser.add_argument('--namespace', default='/gastro')
+    parser.add_argument('--holdout', type=float, default=0.2,
+                        help='fraction of each run held out of the fit (default 0.2)')
+    parser.add_argument('--poor-nrmse', type=float, default=0.10)
+    parser.add_argument('--sensor-filter-hz', type=float, default=10.0,
+                        help="the sensors' low-pass cutoff (0 = none; default 10, as "
+                             'gastro_sensors and the simulator run it)')
+    parser.add_argument('--sensor-filter-order', type=int, default=2)
+    args = parser.parse_args(argv)
+    if not 0.05 <= args.holdout <= 0.5:
+        print('error: --holdout must be in 0.05..0.5', file=sys.stderr)
+        return 2
+    try:
+        rig = load_rig(args.rig_file)
+        channels = args.channels.split(',') if args.channels else None
+        for name in channels or ():
+            if name not in rig.channel_names:
+                raise IdentifyError(f'--channels: no channel {name!r} in {rig.source}')
+        records = read_records(args.bags, rig, namespace=args.namespace)
+        options = FitOptions(holdout_fraction=args.holdout, poor_nrmse=args.poor_nrmse,
+                             sensor=SensorFilter(args.sensor_filter_hz, args.sensor_filter_order))
+        identification = identify_records(rig, records, channels=channels, options=options)
+        out = write_rig_file(rig, identification, args.out)
+    except (IdentifyError, RigDescriptionError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return 2
+    print(format_report(rig, identification))
+    print(f'wrote {out}')
+    if args.plot:
+        print(f'wrote {write_plot(identification, args.plot)}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
