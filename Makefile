@@ -10,7 +10,7 @@ BUILD_STAMP := install/.gastro-built
 ENV := source scripts/env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: all venv build test demo bench clean distclean
+.PHONY: all venv build test demo bench identify-demo clean distclean
 
 all: test
 
@@ -35,6 +35,9 @@ test: build
 
 demo: build
 	$(ENV) scripts/demo.sh $(if $(FULL),--full,)
+
+identify-demo: build
+	$(ENV) scripts/identify_demo.sh
 
 bench: build
 	$(ENV) scripts/bench.sh

@@ -6,7 +6,8 @@ to measured displacement y (m):
     u_eff = u            (u >= 0)      the vacuum line's gain relative to the pressure line's
             g_v u        (u < 0)
     p     = 1 / (P s^2 + S s + 1)  u_eff(t - T_d)        regulator + tubing: dead time, lag
-    T dd/dt + d + beta d+^3 / (3 D^2) = K p               bellows, d from neutral, D = max - neutral
+    T dd/dt + d + beta d+^3 / (3 D^2) + rho (d - s) = K p  bellows, d from neutral, D = max - neutral
+    tau_ve ds/dt = d - s                                   viscoelastic (Maxwell) branch, rho = k_ve / k
     y     = sensor low-pass(neutral + offset + d)         the sensors node's Butterworth
 
 K = A g / k (m/Pa: effective area x regulator gain over stiffness) and T = c / k (s) are what
@@ -38,7 +39,8 @@ __all__ = [
 
 #: the fitted vector's entries, in order, with their units (gain in mm/kPa so all are ~1)
 PARAMETER_NAMES = ('gain_mm_per_kpa', 'time_constant_s', 'dead_time_s', 'lag_s',
-                   'lag_product_s2', 'vacuum_gain', 'offset_mm', 'stiffening')
+                   'lag_product_s2', 'vacuum_gain', 'offset_mm', 'stiffening',
+                   'viscoelastic_ratio', 'viscoelastic_time_constant_s')
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,8 @@ class ChannelModelParameters:
     vacuum_gain: float
     offset_mm: float
     stiffening: float
+    viscoelastic_ratio: float = 0.0
+    viscoelastic_time_constant_s: float = 5.0
 
     @classmethod
     def from_vector(cls, theta: np.ndarray) -> ChannelModelParameters:
@@ -112,11 +116,20 @@ def simulate_channel(params: ChannelModelParameters, command_pa: np.ndarray,
     b_lag, a_lag = _lag_filter(grid.dt_s, params.lag_s, params.lag_product_s2)
     pressure = _steady_filter(b_lag, a_lag, u_d)
     gain_m_per_pa = params.gain_mm_per_kpa * 1e-6
-    keep = math.exp(-grid.dt_s / params.time_constant_s)
-    # d[k+1] = keep d[k] + (1 - keep) (K p[k] - stiffening term(d[k])): exact ZOH of the linear
-    # part; the whole-record map is a contraction while beta (d/D)^2 < 1.
-    b_mech = np.array([0.0, 1.0 - keep])
-    a_mech = np.array([1.0, -keep])
+    # Exact ZOH of the linear part, forcing F -> d:
+    #   d = F (tau s + 1) / ((T s + 1)(tau s + 1) + rho tau s)
+    # with the stiffening term moved into F; the whole-record map is a contraction while
+    # beta (d/D)^2 < 1.
+    tau, rho, big_t = (params.viscoelastic_time_constant_s, params.viscoelastic_ratio,
+                       params.time_constant_s)
+    if rho > 0.0:
+        numd, dend, _ = signal.cont2discrete(
+            ([tau, 1.0], [big_t * tau, big_t + tau + rho * tau, 1.0]), grid.dt_s, method='zoh')
+        b_mech, a_mech = np.atleast_1d(np.squeeze(numd)), np.atleast_1d(np.squeeze(dend))
+    else:
+        keep = math.exp(-grid.dt_s / big_t)
+        b_mech = np.array([0.0, 1.0 - keep])
+        a_mech = np.array([1.0, -keep])
     drive = gain_m_per_pa * pressure
     zi = signal.lfilter_zi(b_mech, a_mech) * drive[0]
     d = signal.lfilter(b_mech, a_mech, drive, zi=zi)[0]

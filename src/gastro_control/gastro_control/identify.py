@@ -19,9 +19,9 @@ support it. Definitions printed with the results:
   Bartlett weights, bandwidth = the lag where the residuals' autocorrelation falls below 0.05):
   the residuals of a filtered sensor are not white, and the plain s^2 (J^T J)^-1 would be
   several times too narrow.
-* **Stiffening supported**: the fit with the stiffening term lowers the fit's sum of squares by
-  more than 2 % and the term's interval excludes 0; otherwise the linear fit is kept and the
-  stiffening written is 0.
+* **Optional terms** (stiffening; a viscoelastic branch): kept when the fit with them lowers the
+  fit's sum of squares by more than 2 % against the linear model and each term's interval
+  excludes 0; a term that fails is dropped (written as 0) and the rest refitted.
 * **Poor channel**: held-out NRMSE above ``poor_nrmse`` (default 0.10), or K's or T's half-width
   above 25 % of its value. Poor channels are listed and marked ``quality: poor`` in the file.
 
@@ -112,11 +112,15 @@ class ChannelFit:
         dc = math.hypot(c * dk / k, k * w['time_constant_s'])
         values = {'k_t_n_per_m': k, 'c_t_ns_per_m': c, 'stiffening': p.stiffening,
                   'vacuum_gain': p.vacuum_gain, 'dead_time_s': p.dead_time_s, 'lag_s': p.lag_s,
-                  'lag_product_s2': p.lag_product_s2, 'offset_m': p.offset_mm * 1e-3}
+                  'lag_product_s2': p.lag_product_s2, 'offset_m': p.offset_mm * 1e-3,
+                  'viscoelastic_ratio': p.viscoelastic_ratio,
+                  'viscoelastic_time_constant_s': p.viscoelastic_time_constant_s}
         widths = {'k_t_n_per_m': dk, 'c_t_ns_per_m': dc, 'stiffening': w['stiffening'],
                   'vacuum_gain': w['vacuum_gain'], 'dead_time_s': w['dead_time_s'],
                   'lag_s': w['lag_s'], 'lag_product_s2': w['lag_product_s2'],
-                  'offset_m': w['offset_mm'] * 1e-3}
+                  'offset_m': w['offset_mm'] * 1e-3,
+                  'viscoelastic_ratio': w['viscoelastic_ratio'],
+                  'viscoelastic_time_constant_s': w['viscoelastic_time_constant_s']}
         return values, widths
 
 
@@ -210,8 +214,10 @@ class FitOptions:
     sensor: SensorFilter = SensorFilter()
 
 
-_LOWER = np.array([1e-4, 0.02, 0.0, 1e-3, 1e-7, 0.2, -5.0, 0.0])
-_UPPER = np.array([1e2, 50.0, 0.3, 1.0, 0.1, 5.0, 5.0, 5.0])
+_LOWER = np.array([1e-4, 0.02, 0.0, 1e-3, 1e-7, 0.2, -5.0, 0.0, 0.0, 0.3])
+_UPPER = np.array([1e2, 50.0, 0.3, 1.0, 0.1, 5.0, 5.0, 5.0, 3.0, 60.0])
+#: the optional terms: index of the term's size in the vector, its start, what else it frees
+_OPTIONAL = {'stiffening': (7, 0.3, ()), 'viscoelastic': (8, 0.2, (9,))}
 
 
 def _initial_guess(records: Sequence[ChannelRecord], grid: ModelGrid) -> np.ndarray:
@@ -229,7 +235,7 @@ def _initial_guess(records: Sequence[ChannelRecord], grid: ModelGrid) -> np.ndar
             best = (cost, float(coef[0]), tau)
     offset = float(np.median(np.concatenate([r.measured_m[:20] for r in records]))
                    - grid.neutral_m) * 1e3
-    return np.array([best[1], best[2], 0.02, 0.1, 0.0025, 1.0, offset, 0.0])
+    return np.array([best[1], best[2], 0.02, 0.1, 0.0025, 1.0, offset, 0.0, 0.0, 5.0])
 
 
 def _bandwidth(residuals: np.ndarray, cap: int) -> int:
@@ -274,30 +280,51 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         return np.concatenate(parts)
 
     x0 = _initial_guess(records, grid)
-    linear_free = np.array([True] * 7 + [False])
-    solutions = {}
-    for label, free, start in (('linear', linear_free, x0), ('stiffening', None, None)):
-        if label == 'stiffening':
-            free = np.ones(8, dtype=bool)
-            start = solutions['linear'][0].copy()
-            start[7] = 0.3
+
+    def solve(terms: tuple[str, ...], start: np.ndarray):
+        free = np.array([True] * 7 + [False] * 3)
+        start = start.copy()
+        for term in terms:
+            index, initial, also = _OPTIONAL[term]
+            free[index] = True
+            free[list(also)] = True
+            if start[index] == 0.0:
+                start[index] = initial
         theta0 = np.clip(start[free], _LOWER[free] + 1e-9, _UPPER[free] - 1e-9)
         result = optimize.least_squares(
             residual, theta0, bounds=(_LOWER[free], _UPPER[free]), args=(free, start),
-            x_scale='jac', method='trf', xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=200)
+            x_scale='jac', method='trf', xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=300)
         full = start.copy()
         full[free] = result.x
-        solutions[label] = (full, result, free)
-    linear, nonlinear = solutions['linear'], solutions['stiffening']
-    cost_linear = float(np.sum(linear[1].fun ** 2))
-    cost_nonlinear = float(np.sum(nonlinear[1].fun ** 2))
-    widths_nonlinear = _sandwich_half_widths(nonlinear[1].jac, nonlinear[1].fun)
-    supported = (cost_nonlinear < 0.98 * cost_linear and
-                 nonlinear[0][7] - widths_nonlinear[-1] > 0.0)
-    chosen = nonlinear if supported else linear
-    full, result, free = chosen
-    widths = np.zeros(8)
-    widths[free] = widths_nonlinear if supported else _sandwich_half_widths(result.jac, result.fun)
+        widths = np.zeros(full.size)
+        # A parameter held at a bound is fixed there for the covariance (its column would make
+        # J^T J singular and spill into the others' intervals); its half-width is written as 0.
+        span = _UPPER[free] - _LOWER[free]
+        active = (result.x - _LOWER[free] < 1e-6 * span) | (_UPPER[free] - result.x < 1e-6 * span)
+        inner = np.flatnonzero(free)[~active]
+        widths[inner] = _sandwich_half_widths(result.jac[:, ~active], result.fun)
+        return full, widths, float(np.sum(result.fun ** 2))
+
+    linear = solve((), x0)
+    # An optional term is kept when its fit lowers the sum of squares by > 2 % against the
+    # linear model and its interval excludes 0; the terms that fail are dropped and the rest
+    # refitted once.
+    terms = tuple(_OPTIONAL)
+    chosen = linear
+    for _ in range(2):
+        if not terms:
+            break
+        trial = solve(terms, linear[0])
+        kept = tuple(term for term in terms
+                     if trial[0][_OPTIONAL[term][0]] - trial[1][_OPTIONAL[term][0]] > 0.0)
+        if kept == terms and trial[2] < 0.98 * linear[2]:
+            chosen = trial
+            break
+        if kept == terms:
+            break
+        terms = kept
+    full, widths, _ = chosen
+    supported = bool(full[7] > 0.0)
     params = ChannelModelParameters.from_vector(full)
     predicted = tuple(simulate_channel(params, r.command_pa, grid) for r in records)
     held_err = np.concatenate([(p[s:] - r.measured_m[s:]) for p, r, s in
@@ -425,17 +452,20 @@ def write_plot(identification: Identification, out: str | Path) -> Path:
 def format_report(rig: Rig, identification: Identification) -> str:
     lines = [f'{"channel":<7} {"k_t N/m":>16} {"c_t N.s/m":>17} {"dead ms":>11} '
              f'{"lag ms":>11} {"lag2 ms^2":>12} {"vac gain":>11} {"stiffening":>13} '
-             f'{"NRMSE":>6}']
+             f'{"visco ratio / s":>22} {"NRMSE":>6}']
     for fit in identification.fits:
         values, widths = fit.rig_values(rig.channel(fit.channel).effective_area_m2)
 
         def pm(key: str, scale: float = 1.0, digits: int = 1) -> str:
             return f'{values[key] * scale:.{digits}f}+-{widths[key] * scale:.{digits}f}'
         stiff = pm('stiffening', 1.0, 2) if fit.stiffening_supported else 'not supported'
+        visco = (f'{pm("viscoelastic_ratio", 1.0, 2)} / '
+                 f'{pm("viscoelastic_time_constant_s", 1.0, 1)}'
+                 if values['viscoelastic_ratio'] > 0.0 else 'not supported')
         lines.append(f'{fit.channel:<7} {pm("k_t_n_per_m"):>16} {pm("c_t_ns_per_m"):>17} '
                      f'{pm("dead_time_s", 1e3):>11} {pm("lag_s", 1e3):>11} '
                      f'{pm("lag_product_s2", 1e6, 0):>12} {pm("vacuum_gain", 1.0, 3):>11} '
-                     f'{stiff:>13} {fit.heldout_nrmse:>6.3f}' + ('  POOR' if fit.poor else ''))
+                     f'{stiff:>13} {visco:>22} {fit.heldout_nrmse:>6.3f}' + ('  POOR' if fit.poor else ''))
     lines.append(f'+- = 95 % interval (Newey-West sandwich covariance); k_t, c_t against each '
                  f'channel\'s effective area; held out: last '
                  f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')

@@ -116,9 +116,11 @@ class RispaInfo:
 #: the plant's (spring rate rises by this fraction toward max_m), vacuum_gain the vacuum line's
 #: gain relative to the pressure line's, the pneumatic path as a dead time followed by a
 #: second-order lag 1 / (lag_product_s2 s^2 + lag_s s + 1), offset_m the measured rest position
-#: minus neutral_m.
+#: minus neutral_m, and a viscoelastic (Maxwell) branch of stiffness viscoelastic_ratio x k_t
+#: relaxing with viscoelastic_time_constant_s (0 ratio: none).
 IDENTIFIED_KEYS = ('k_t_n_per_m', 'c_t_ns_per_m', 'stiffening', 'vacuum_gain', 'dead_time_s',
-                   'lag_s', 'lag_product_s2', 'offset_m')
+                   'lag_s', 'lag_product_s2', 'offset_m', 'viscoelastic_ratio',
+                   'viscoelastic_time_constant_s')
 
 
 @dataclass(frozen=True)
@@ -133,6 +135,8 @@ class IdentifiedModel:
     lag_s: float
     lag_product_s2: float
     offset_m: float
+    viscoelastic_ratio: float
+    viscoelastic_time_constant_s: float
     ci95: tuple[tuple[str, float], ...] = ()
     heldout_nrmse: float = math.nan
     quality: str = 'good'
@@ -572,10 +576,10 @@ def _read_channels(
 
 def _read_identified(reader: _Reader) -> IdentifiedModel:
     values = {key: reader.float(key) for key in IDENTIFIED_KEYS}
-    for key in ('k_t_n_per_m', 'c_t_ns_per_m', 'vacuum_gain'):
+    for key in ('k_t_n_per_m', 'c_t_ns_per_m', 'vacuum_gain', 'viscoelastic_time_constant_s'):
         if values[key] <= 0.0:
             raise reader.error(key, f'must be > 0, got {values[key]}')
-    for key in ('stiffening', 'dead_time_s', 'lag_s', 'lag_product_s2'):
+    for key in ('stiffening', 'dead_time_s', 'lag_s', 'lag_product_s2', 'viscoelastic_ratio'):
         if values[key] < 0.0:
             raise reader.error(key, f'must be >= 0, got {values[key]}')
     ci95: list[tuple[str, float]] = []

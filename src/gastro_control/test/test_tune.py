@@ -1,0 +1,126 @@
+"""tune's vectorised closed loop against the real controller cores, and the tuner's contract."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.linalg
+from scipy import signal
+
+from gastro_control.config import ControllerConfig
+from gastro_control.controllers import make_controller
+from gastro_control.tune import (TuneError, main, run_ensemble, sample_plants, tune_controller,
+                                 write_parameter_file)
+from gastro_description.rig import IdentifiedModel, load_rig
+from gastro_sim.batch import sequencer_reference
+
+MODEL = dict(k_t_n_per_m=760.0, c_t_ns_per_m=950.0, stiffening=0.5, vacuum_gain=0.95,
+             dead_time_s=0.0174, lag_s=0.1, lag_product_s2=0.0025, offset_m=1e-4,
+             viscoelastic_ratio=0.2, viscoelastic_time_constant_s=5.0)
+WIDTHS = dict(k_t_n_per_m=20.0, c_t_ns_per_m=30.0, dead_time_s=0.004, lag_s=0.005)
+
+
+def identified_rig():
+    rig = load_rig()
+    channels = []
+    for j, channel in enumerate(rig.channels):
+        values = dict(MODEL, k_t_n_per_m=MODEL['k_t_n_per_m'] * (1.0 + 0.03 * j),
+                      lag_s=0.1 if channel.segment == 'pa' else 0.075,
+                      lag_product_s2=0.0025 if channel.segment == 'pa' else 0.00125)
+        channels.append(dataclasses.replace(channel, identified=IdentifiedModel(
+            **values, ci95=tuple(WIDTHS.items()))))
+    return dataclasses.replace(rig, channels=tuple(channels))
+
+
+def discrete(a, b, dt):
+    """Exact ZOH by the augmented matrix exponential (not the tuner's cont2discrete)."""
+    n = a.shape[0]
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = a
+    m[:n, n] = b
+    e = scipy.linalg.expm(m * dt)
+    return e[:n, :n], e[:n, n]
+
+
+def reference_loop(rig, controller_name, config, duration_s, dt=0.005):
+    """One channel at a time in plain loops, the real controller core in the loop."""
+    core = make_controller(controller_name, rig, config)
+    reference = sequencer_reference(rig, wave_established=True)
+    steps = int(round(duration_s / dt))
+    channels = len(rig.channels)
+    span = rig.course.max_m - rig.course.neutral_m
+    plants = []
+    for channel in rig.channels:
+        m = channel.identified
+        gain = channel.effective_area_m2 / m.k_t_n_per_m
+        big_t = m.c_t_ns_per_m / m.k_t_n_per_m
+        lag = discrete(np.array([[0.0, 1.0], [-1.0 / m.lag_product_s2, -m.lag_s / m.lag_product_s2]]),
+                       np.array([0.0, 1.0 / m.lag_product_s2]), dt)
+        rho, tau = m.viscoelastic_ratio, m.viscoelastic_time_constant_s
+        mech = discrete(np.array([[-(1 + rho) / big_t, rho / big_t], [1 / tau, -1 / tau]]),
+                        np.array([1.0 / big_t, 0.0]), dt)
+        plants.append(dict(m=m, gain=gain, lag=lag, mech=mech, x=np.zeros(2), z=np.zeros(2),
+                           history=[0.0] * 200))
+    sos = signal.butter(2, 10.0, fs=1.0 / dt, output='sos')
+    zis = [signal.sosfilt_zi(sos) * (rig.course.neutral_m + p['m'].offset_m) for p in plants]
+    measured = np.array([rig.course.neutral_m + p['m'].offset_m for p in plants])
+    trace = np.zeros((steps, channels))
+    for k in range(steps):
+        t = k * dt
+        out = core.update(t, 0.0 if k == 0 else dt, measured, reference(t))
+        trace[k] = measured
+        for j, p in enumerate(plants):
+            m = p['m']
+            u = out.pressure_cmd_pa[j] + m.vacuum_gain * out.vacuum_cmd_pa[j]
+            p['history'].insert(0, u)
+            p['history'].pop()
+            n = m.dead_time_s / dt
+            whole = int(np.floor(n))
+            frac = n - whole
+            delayed = (1 - frac) * p['history'][whole] + frac * p['history'][whole + 1]
+            pressure = p['x'][0]
+            d = p['z'][0]
+            drive = p['gain'] * pressure - m.stiffening / (3 * span ** 2) * max(d, 0.0) ** 3
+            p['z'] = p['mech'][0] @ p['z'] + p['mech'][1] * drive
+            p['x'] = p['lag'][0] @ p['x'] + p['lag'][1] * delayed
+            y, zis[j] = signal.sosfilt(sos, [rig.course.neutral_m + m.offset_m + p['z'][0]],
+                                       zi=zis[j])
+            measured[j] = y[0]
+    return trace
+
+
+@pytest.mark.parametrize('controller', ['fh_sdre', 'fl_lqr', 'pd'])
+def test_vectorised_loop_matches_the_real_cores(controller):
+    rig = identified_rig()
+    config = ControllerConfig()
+    plants = sample_plants(rig, 1)
+    figures = run_ensemble(rig, controller, [config], plants, duration_s=12.0, skip_s=0.0,
+                           keep_traces=True)
+    expected = reference_loop(rig, controller, config, 12.0)
+    got = figures.measured_m[:, 0, :]
+    assert np.max(np.abs(got - expected)) < 2e-6      # m, float32 traces
+
+
+def test_tuning_removes_the_ringing_and_improves_the_objective(tmp_path):
+    rig = identified_rig()
+    plants = sample_plants(rig, 3, seed=1)
+    result = tune_controller(rig, 'fh_sdre', plants=plants, duration_s=25.0, skip_s=5.0,
+                             points=5)
+    before = result.before_figures.ringing_mm[0]
+    after = result.after_figures.ringing_mm
+    assert before.max() > 0.05                 # the paper's gains ring on this plant ...
+    assert after.max() < 0.02                  # ... the tuned ones on none of the plants
+    assert result.objective_after < result.objective_before
+    path = write_parameter_file(result, rig, tmp_path / 'tuned.yaml')
+    text = path.read_text()
+    assert 'q_weight' in text and 'controller: fh_sdre' in text
+
+
+def test_tune_refuses_a_rig_without_identification(tmp_path, capsys):
+    from gastro_description.rig import default_rig_file
+    assert main(['--rig-file', str(default_rig_file()), '--out', str(tmp_path / 'x.yaml')]) == 2
+    assert 'identified: missing' in capsys.readouterr().err
+    with pytest.raises(TuneError):
+        sample_plants(load_rig(), 2)
