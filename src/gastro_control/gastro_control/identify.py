@@ -297,10 +297,11 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         full = start.copy()
         full[free] = result.x
         widths = np.zeros(full.size)
-        # A parameter held at a bound is fixed there for the covariance (its column would make
-        # J^T J singular and spill into the others' intervals); its half-width is written as 0.
+        # A parameter held at a bound (within 0.1 % of its range) is fixed there for the
+        # covariance (its column would make J^T J singular and spill into the others'
+        # intervals); its half-width is written as 0.
         span = _UPPER[free] - _LOWER[free]
-        active = (result.x - _LOWER[free] < 1e-6 * span) | (_UPPER[free] - result.x < 1e-6 * span)
+        active = (result.x - _LOWER[free] < 1e-3 * span) | (_UPPER[free] - result.x < 1e-3 * span)
         inner = np.flatnonzero(free)[~active]
         widths[inner] = _sandwich_half_widths(result.jac[:, ~active], result.fun)
         return full, widths, float(np.sum(result.fun ** 2))

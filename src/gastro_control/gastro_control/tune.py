@@ -102,15 +102,36 @@ def _identified(rig: Rig) -> list[IdentifiedModel]:
     return models
 
 
+#: a half-width above this fraction of its value says "not identified": it is capped there
+UNIDENTIFIED_FRACTION = 0.5
+
+
+def unidentified(rig: Rig) -> list[str]:
+    """``channel.key`` of every identified value whose interval is wider than the cap."""
+    names = []
+    for channel, model in zip(rig.channels, _identified(rig)):
+        for key, width in model.ci95:
+            value = abs(getattr(model, key))
+            if value > 0.0 and width > UNIDENTIFIED_FRACTION * value:
+                names.append(f'{channel.name}.{key}')
+    return names
+
+
 def sample_plants(rig: Rig, count: int, *, seed: int = 0) -> EnsemblePlants:
-    """Plant 0 = the identified values; the others drawn from their 95 % intervals."""
+    """Plant 0 = the identified values; the others drawn from their 95 % intervals.
+
+    An interval wider than :data:`UNIDENTIFIED_FRACTION` of its value (a parameter the run did
+    not pin down, e.g. a dead time traded against a lag) is capped there, and ``tune`` names it.
+    """
     models = _identified(rig)
     area = np.array([channel.effective_area_m2 for channel in rig.channels])
     rng = np.random.default_rng(seed)
 
     def draw(key: str, low: float) -> np.ndarray:
         value = np.array([getattr(m, key) for m in models])
-        sigma = np.array([m.half_width(key) for m in models]) / 1.959964
+        width = np.minimum([m.half_width(key) for m in models],
+                           UNIDENTIFIED_FRACTION * np.abs(value))
+        sigma = width / 1.959964
         out = np.tile(value, (count, 1))
         if count > 1:
             out[1:] += sigma * rng.standard_normal((count - 1, len(models)))
@@ -518,6 +539,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise TuneError('--plants must be >= 1 and --duration exceed --skip by 5 s')
         rig = load_rig(args.rig_file)
         plants = sample_plants(rig, args.plants, seed=args.seed)
+        poor = [ch.name for ch in rig.channels if ch.identified.quality == 'poor']
+        if poor:
+            print(f'note: identify marked {", ".join(poor)} poor: their plants are the best fit, '
+                  'not a good one')
+        loose = unidentified(rig)
+        if loose:
+            print(f'note: intervals capped at {UNIDENTIFIED_FRACTION:.0%} of the value (not '
+                  f'identified): {", ".join(loose)}')
         out = Path(args.out)
         for name in names:
             result = tune_controller(rig, name, plants=plants, lam=args.lam,

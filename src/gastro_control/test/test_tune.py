@@ -14,7 +14,8 @@ from gastro_control.controllers import make_controller
 from gastro_control.tune import (TuneError, main, run_ensemble, sample_plants, tune_controller,
                                  write_parameter_file)
 from gastro_description.rig import IdentifiedModel, load_rig
-from gastro_sim.batch import sequencer_reference
+from gastro_description.signals import ReferenceSample
+from gastro_control.tune import reference_arrays
 
 MODEL = dict(k_t_n_per_m=760.0, c_t_ns_per_m=950.0, stiffening=0.5, vacuum_gain=0.95,
              dead_time_s=0.0174, lag_s=0.1, lag_product_s2=0.0025, offset_m=1e-4,
@@ -47,8 +48,9 @@ def discrete(a, b, dt):
 def reference_loop(rig, controller_name, config, duration_s, dt=0.005):
     """One channel at a time in plain loops, the real controller core in the loop."""
     core = make_controller(controller_name, rig, config)
-    reference = sequencer_reference(rig, wave_established=True)
     steps = int(round(duration_s / dt))
+    times = np.arange(steps) * dt
+    positions, velocities, accelerations = reference_arrays(rig, times)
     channels = len(rig.channels)
     span = rig.course.max_m - rig.course.neutral_m
     plants = []
@@ -69,7 +71,8 @@ def reference_loop(rig, controller_name, config, duration_s, dt=0.005):
     trace = np.zeros((steps, channels))
     for k in range(steps):
         t = k * dt
-        out = core.update(t, 0.0 if k == 0 else dt, measured, reference(t))
+        reference = ReferenceSample(t, positions[k], velocities[k], accelerations[k])
+        out = core.update(t, 0.0 if k == 0 else dt, measured, reference)
         trace[k] = measured
         for j, p in enumerate(plants):
             m = p['m']
