@@ -30,7 +30,7 @@ from pathlib import Path
 
 import yaml
 
-from gastro_description.testing import isolated_ros_env
+from gastro_testing.processes import isolated_ros_env
 
 ROOT = Path(__file__).resolve().parent.parent
 GRAPH_DOMAINS = (102, 215)  # tests use 1..101
@@ -103,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
                                     check=False, timeout=1800)
             output = (result.stdout + (result.stderr if result.returncode else '')).strip()
             print(output, flush=True)
-            sections.append({'title': title, 'command': ' '.join(command), 'exit': result.returncode,
+            sections.append({'title': title, 'command': ' '.join(command),
+                             'exit': result.returncode,
                              'seconds': round(time.monotonic() - begin, 1),
                              'load_before': round(load_before, 2), 'output': output})
             if title.startswith('Closed loop') and Path(tmp, 'latency.json').exists():
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
 
     machine = (f'{platform.node()}: {os.cpu_count()} cores, {platform.machine()}, '
                f'Python {platform.python_version()}')
-    report = [f'# gastro benchmarks', '',
+    report = ['# gastro benchmarks', '',
               f'Measured {started:%Y-%m-%d %H:%M} UTC on {machine} with `make bench` (one run; '
               'each figure beside its reference; the machine may be shared, so the load average '
               'before each benchmark is given).', '']

@@ -4,7 +4,8 @@
 For each rate: the simulator in ``realtime`` mode (wall clock, like the rig, one measurement set
 per step) at step 1/rate, the sequencer, and the controller with ``trigger:=measurements`` (it
 answers each measurement set as it arrives, as it would answer a sensor sweep) run as separate
-processes. A probe node here stands in for the actuation node: it subscribes to every command (and, for the
+processes. A probe node here stands in for the actuation node: it subscribes to every command
+(and, for the
 list of ticks, to the first channel's displacement; the sim stamps a set alike), raw, and reads
 for each sample the middleware's own receive time (``received_timestamp`` of the message info,
 system clock), so the probe's Python work is not part of the figure. For every command
@@ -35,12 +36,12 @@ import rclpy
 import yaml
 from sensor_msgs.msg import FluidPressure, Range
 
-from gastro_description.cdr import header_stamp_ns
-from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, displacement_topic,
-                                             pressure_cmd_topic, vacuum_cmd_topic,
-                                             wait_for_messages)
 from gastro_description.rig import load_rig
-from gastro_description.testing import default_signals, isolated_ros_env
+from gastro_ros.bursts import wait_for_messages
+from gastro_ros.cdr import header_stamp_ns
+from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
+from gastro_testing.processes import default_signals, isolated_ros_env
 
 ROOT = Path(__file__).resolve().parent.parent
 GOAL_P99_MS = 2.0

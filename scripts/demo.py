@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import os
 import subprocess
 import sys
 import time
@@ -25,7 +24,7 @@ from pathlib import Path
 
 import yaml
 
-from gastro_description.testing import isolated_ros_env
+from gastro_testing.processes import isolated_ros_env
 
 ROOT = Path(__file__).resolve().parent.parent
 GRAPH_DOMAINS = (102, 215)  # tests use 1..101

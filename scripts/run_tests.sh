@@ -7,5 +7,8 @@ export ROS_DOMAIN_ID="${GASTRO_TEST_DOMAIN_ID:-$(( (RANDOM % 100) + 1 ))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export MPLBACKEND=Agg
+# Lint first (configured in ruff.toml, pinned in requirements.txt): a second, not a test run.
+ruff check --quiet .
+echo "lint: ruff clean"
 echo "tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID, discovery LOCALHOST"
 exec python -m pytest "$@"

@@ -8,17 +8,19 @@
   <license>Apache-2.0</license>
 
   <exec_depend>gastro_description</exec_depend>
+  <exec_depend>gastro_ros</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-smbus2</exec_depend>
-  <exec_depend>rcl_interfaces</exec_depend>
 
-  <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-numpy</test_depend>
-  <test_depend>python3-yaml</test_depend>
+  <test_depend>gastro_testing</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-yaml</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

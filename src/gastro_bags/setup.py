@@ -19,7 +19,8 @@ setup(
     zip_safe=True,
     maintainer='gastro developers',
     maintainer_email='gastro-dev@example.org',
-    description=('rosbag2 recorder (rosbags) that survives SIGKILL, and replay analysis with the paper tables and figures.'),
+    description=('rosbag2 recorder (rosbags) that survives SIGKILL, and replay analysis with the '
+                 'paper tables and figures.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

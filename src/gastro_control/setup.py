@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='gastro developers',
     maintainer_email='gastro-dev@example.org',
-    description=('Controllers for the gastric simulator: FH-SDRE, feedback linearization + LQR, PD, open loop.'),
+    description=('Controllers for the gastric simulator: FH-SDRE, feedback linearization + LQR, '
+                 'PD, open loop.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

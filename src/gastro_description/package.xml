@@ -3,20 +3,15 @@
 <package format="3">
   <name>gastro_description</name>
   <version>0.1.0</version>
-  <description>The rig description (channel map, Table 1-3 constants, hardware, limits) every gastro node loads, and shared node support.</description>
+  <description>The rig description (channel map, Table 1-3 constants, hardware, limits) every gastro node loads.</description>
   <maintainer email="gastro-dev@example.org">gastro developers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
-  <test_depend>sensor_msgs</test_depend>
-  <test_depend>rosgraph_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='gastro developers',
     maintainer_email='gastro-dev@example.org',
-    description=('The rig description (channel map, Table 1-3 constants, hardware, limits) every gastro node loads, and shared node support.'),
+    description=('The rig description (channel map, Table 1-3 constants, hardware, limits) every '
+                 'gastro node loads.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

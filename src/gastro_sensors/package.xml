@@ -8,16 +8,18 @@
   <license>Apache-2.0</license>
 
   <exec_depend>gastro_description</exec_depend>
+  <exec_depend>gastro_ros</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-smbus2</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-rosbags</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-smbus2</exec_depend>
 
+  <test_depend>gastro_testing</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='gastro developers',
     maintainer_email='gastro-dev@example.org',
-    description=('VCNL4040 proximity sensors behind a TCA9548A multiplexer over smbus2: displacement publisher.'),
+    description=('VCNL4040 proximity sensors behind a TCA9548A multiplexer over smbus2: '
+                 'displacement publisher.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

@@ -8,14 +8,20 @@
   <license>Apache-2.0</license>
 
   <exec_depend>gastro_description</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>gastro_ros</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
 
+  <test_depend>gastro_testing</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-yaml</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

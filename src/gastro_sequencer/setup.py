@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='gastro developers',
     maintainer_email='gastro-dev@example.org',
-    description=('ACW reference sequencer: sinusoid, sawtooth and recorded trajectories with per-channel phase.'),
+    description=('ACW reference sequencer: sinusoid, sawtooth and recorded trajectories with '
+                 'per-channel phase.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

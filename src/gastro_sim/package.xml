@@ -7,18 +7,23 @@
   <maintainer email="gastro-dev@example.org">gastro developers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_control</exec_depend>
+  <exec_depend>gastro_description</exec_depend>
+  <exec_depend>gastro_ros</exec_depend>
   <exec_depend>gastro_sequencer</exec_depend>
-  <exec_depend>gastro_sensors</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
+  <test_depend>gastro_testing</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
+  <test_depend>std_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

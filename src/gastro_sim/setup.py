@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='gastro developers',
     maintainer_email='gastro-dev@example.org',
-    description=('Simulated rig: truth plant, pneumatics, sensor model, food content, lockstep sim time.'),
+    description=('Simulated rig: truth plant, pneumatics, sensor model, food content, lockstep sim '
+                 'time.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

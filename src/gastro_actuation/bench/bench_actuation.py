@@ -16,10 +16,10 @@ from __future__ import annotations
 import math
 import time
 
-from gastro_description.rig import load_rig
-from gastro_actuation.fake_devices import FakeI2cBus, FakeMcp23017, FakePca9685
 from gastro_actuation.outputs import I2cBackend
 from gastro_actuation.safety import SafetyConfig, SafetyCore
+from gastro_description.rig import load_rig
+from gastro_testing.fake_actuation_bus import FakeI2cBus, FakeMcp23017, FakePca9685
 
 RATE_HZ = 200.0
 I2C_HZ = 400e3

@@ -18,20 +18,33 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import SetBool
 
-from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, STATE_QOS,
-                                             DiagnosticsReporter, NodeStartupError, declare_rig,
-                                             displacement_topic, pressure_cmd_topic,
-                                             spin_node, stamp_to_seconds, vacuum_cmd_topic)
-from gastro_actuation.fake_devices import FakeI2cBus, FakeMcp23017, FakeMcp4728, FakePca9685
 from gastro_actuation.i2c import open_bus, parse_bus_spec
 from gastro_actuation.outputs import ActuationBackend, DryRunBackend, I2cBackend
 from gastro_actuation.pca9685 import Pca9685, PwmFrequencyError
-from gastro_actuation.safety import (ChannelStatus, SafetyConfig, SafetyConfigError, SafetyCore,
-                                     SafetyFrame, Verdict)
+from gastro_actuation.safety import (
+    ChannelStatus,
+    SafetyConfig,
+    SafetyConfigError,
+    SafetyCore,
+    SafetyFrame,
+    Verdict,
+)
+from gastro_description.bus_providers import (
+    BusProviderError,
+    open_provided_bus,
+    split_provider_spec,
+)
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.stamps import stamp_to_seconds
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
-__all__ = ['BACKENDS', 'ActuationNode', 'main']
+__all__ = ['BACKENDS', 'BUS_PROVIDER_GROUP', 'ActuationNode', 'main']
 
-BACKENDS = ('pca9685', 'mcp4728', 'dry_run', 'fake')
+BACKENDS = ('pca9685', 'mcp4728', 'dry_run')
+#: entry-point group of the ``<provider>:<options>`` buses (gastro_testing provides ``fake``)
+BUS_PROVIDER_GROUP = 'gastro_actuation.buses'
 # diagnostic_msgs levels as ints (the message constants are bytes in rclpy)
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2
 #: how long a refused command stays the channel's diagnostics message
@@ -56,13 +69,12 @@ class ActuationNode(Node):
         read_only = ParameterDescriptor(read_only=True)
         backend_name = self._declare('backend', 'pca9685', read_only,
                                      'pca9685 or mcp4728 (real I2C bus; must match the rig '
-                                     'hardware.regulator_output), dry_run (record only), '
-                                     'fake (register-level fakes, for tests)')
+                                     'hardware.regulator_output), dry_run (record only)')
         bus_spec = self._declare('bus', '', read_only,
-                                 "I2C adapter: '/dev/i2c-1' or '1'; empty: rig hardware.i2c_bus")
+                                 "I2C adapter: '/dev/i2c-1' or '1'; empty: rig hardware.i2c_bus; "
+                                 "'<provider>:<options>': a bus from an installed provider "
+                                 "(gastro_testing's 'fake:' = register-level fakes)")
         rate_hz = self._declare('rate_hz', 200.0, read_only, 'safety/output update rate (Hz)')
-        fake_state_file = self._declare('fake_state_file', '', read_only,
-                                        'fake backend: write the fake registers here (JSON)')
         values = {
             'command_timeout_s': self._declare(
                 'command_timeout_s', self.rig.limits.command_timeout_s, None,
@@ -88,7 +100,7 @@ class ActuationNode(Node):
             self.core = SafetyCore(self.rig.channel_names, self._config(values))
         except SafetyConfigError as exc:
             raise NodeStartupError(f'parameter {exc}') from None
-        self.backend = self._make_backend(backend_name, bus_spec, fake_state_file)
+        self.backend = self._make_backend(backend_name, bus_spec)
         try:
             self.backend.start()
         except OSError as exc:
@@ -176,22 +188,20 @@ class ActuationNode(Node):
         self.core.reconfigure(config)
         return SetParametersResult(successful=True)
 
-    def _make_backend(self, name: str, bus_spec: str, fake_state_file: str) -> ActuationBackend:
+    def _make_backend(self, name: str, bus_spec: str) -> ActuationBackend:
         hardware = self.rig.hardware
         if name == 'dry_run':
             return DryRunBackend(self.rig)
-        if name == 'fake':
-            if hardware.regulator_output == 'mcp4728':
-                regulators = [FakeMcp4728(address) for address in hardware.mcp4728.addresses]
-            else:
-                regulators = [FakePca9685(hardware.pwm_address)]
-            bus = FakeI2cBus([*regulators, FakeMcp23017(hardware.gpio_address)],
-                             state_file=fake_state_file or None)
-            return I2cBackend(self.rig, bus, name='fake')
         if name != hardware.regulator_output:
             raise NodeStartupError(
                 f"parameter 'backend': {name!r} but the rig ({self.rig.source}) drives the "
                 f'regulators with hardware.regulator_output {hardware.regulator_output!r}')
+        if split_provider_spec(bus_spec) is not None:
+            try:
+                bus = open_provided_bus(BUS_PROVIDER_GROUP, bus_spec, rig=self.rig)
+            except BusProviderError as exc:
+                raise NodeStartupError(f"parameter 'bus': {exc}") from None
+            return I2cBackend(self.rig, bus, name=name)
         try:
             number = parse_bus_spec(bus_spec) if bus_spec else hardware.i2c_bus
         except ValueError as exc:

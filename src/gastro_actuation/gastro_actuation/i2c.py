@@ -1,7 +1,7 @@
 """The I2C bus as the drivers see it: the part of smbus2.SMBus they use, and its errors.
 
 Drivers take the bus injected, so the same driver code runs on ``/dev/i2c-N`` (smbus2) and on the
-register-level fakes in :mod:`gastro_actuation.fake_devices`.
+register-level fakes in :mod:`gastro_testing.fake_actuation_bus`.
 """
 
 from __future__ import annotations

@@ -21,8 +21,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from gastro_actuation import mcp23017_registers as reg
 from gastro_actuation.i2c import I2cBus, I2cDeviceError, write_register
+from gastro_description.registers import mcp23017 as reg
 
 __all__ = ['Mcp23017', 'pin_mask']
 

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from gastro_actuation import mcp4728_registers as reg
 from gastro_actuation.i2c import I2cBus, I2cDeviceError
+from gastro_description.registers import mcp4728 as reg
 
 __all__ = ['Mcp4728', 'Mcp4728Bank', 'VREF_CHOICES']
 

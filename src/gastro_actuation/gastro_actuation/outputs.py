@@ -21,13 +21,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from gastro_description.rig import Pneumatics, Rig
-
 from gastro_actuation.i2c import I2cBus
-from gastro_actuation.mcp23017 import Mcp23017
 from gastro_actuation.mcp4728 import Mcp4728Bank
+from gastro_actuation.mcp23017 import Mcp23017
 from gastro_actuation.pca9685 import Pca9685
 from gastro_actuation.safety import ChannelOutput, Line
+from gastro_description.rig import Pneumatics, Rig
 
 __all__ = [
     'ActuationBackend',

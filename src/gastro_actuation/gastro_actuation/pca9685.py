@@ -30,8 +30,8 @@ import math
 import time
 from collections.abc import Callable, Mapping
 
-from gastro_actuation import pca9685_registers as reg
 from gastro_actuation.i2c import I2cBus, I2cDeviceError, write_register
+from gastro_description.registers import pca9685 as reg
 
 __all__ = [
     'MAX_BLOCK_OUTPUTS',

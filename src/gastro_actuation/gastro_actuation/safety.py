@@ -289,7 +289,6 @@ class SafetyCore:
     # ------------------------------------------------------------------------- the tick
     def update(self, t_s: float) -> SafetyFrame:
         """Outputs and statuses at ``t_s``."""
-        config = self.config
         if self._last_t is not None and t_s < self._last_t - _TIME_EPS_S:
             self.clock_resets += 1
             for state in self._channels.values():

@@ -18,11 +18,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import SetBool
 
-from gastro_description.node_support import (COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS,
-                                             STATE_QOS, seconds_to_stamp)
-from gastro_description.rig import load_rig
-from gastro_description.testing import wait_for
 from gastro_actuation.actuation_node import ActuationNode
+from gastro_description.rig import load_rig
+from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, STATE_QOS
+from gastro_ros.stamps import seconds_to_stamp
+from gastro_testing.processes import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -36,10 +36,12 @@ WAIT_S = 10.0
 class Harness:
     """An actuation node with the fake backend, and a driver node playing sim + controller."""
 
-    def __init__(self, backend: str = 'fake', **parameters) -> None:
+    def __init__(self, backend: str = 'pca9685', **parameters) -> None:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         overrides = [Parameter('backend', value=backend), Parameter('use_sim_time', value=True)]
+        if backend != 'dry_run':
+            overrides.append(Parameter('bus', value='fake'))   # gastro_testing's fake rig
         overrides += [Parameter(name, value=value) for name, value in parameters.items()]
         self.node = ActuationNode(namespace='gastro', context=self.context,
                                   parameter_overrides=overrides)
@@ -61,7 +63,7 @@ class Harness:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.driver)
-        if backend == 'fake':
+        if backend != 'dry_run':
             self.pwm = self.node.backend.bus.devices[RIG.hardware.pwm_address]
             self.gpio = self.node.backend.bus.devices[RIG.hardware.gpio_address]
         pubs = [self.clock_pub, *self.pressure_pubs.values(), *self.vacuum_pubs.values(),
@@ -354,8 +356,9 @@ def test_dry_run_publishes_what_would_be_written() -> None:
 
 
 def test_shipped_parameter_file_names_only_declared_parameters() -> None:
-    import yaml
     from pathlib import Path
+
+    import yaml
     path = Path(__file__).resolve().parents[1] / 'config' / 'actuation.yaml'
     parameters = yaml.safe_load(path.read_text())['/**/actuation']['ros__parameters']
     assert parameters['backend'] == 'pca9685'

@@ -1,6 +1,7 @@
 """The installed ``actuation`` executable: safe registers after SIGINT/SIGTERM, startup errors.
 
-The node runs the real drivers against the register-level fakes (``backend:=fake``) and the fake
+The node runs the real drivers against the register-level fakes (``bus:=fake``, from
+gastro_testing) and the fake
 bus writes the chips' register state to a file; the file after the process ended is what the
 chips would hold.
 """
@@ -16,9 +17,9 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import FluidPressure
 
-from gastro_description.node_support import COMMAND_QOS
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_completion, wait_for
+from gastro_ros.qos import COMMAND_QOS
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -41,7 +42,7 @@ def test_outputs_are_safe_after_the_process_is_signalled(tmp_path: Path, sig: in
     env = isolated_ros_env()
     node = NodeProcess(
         'gastro_actuation', 'actuation', '--ros-args', '-r', '__ns:=/gastro',
-        '-p', 'backend:=fake', '-p', f'fake_state_file:={state_file}',
+        '-p', f'bus:=fake:state_file={state_file}',
         '-p', 'require_displacement:=false', env=env, log_path=tmp_path / 'node.log')
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
@@ -86,14 +87,15 @@ def test_outputs_are_safe_after_the_process_is_signalled(tmp_path: Path, sig: in
 
 
 @pytest.mark.parametrize('arguments, message', [
-    (['-p', 'backend:=fake', '-p', 'rate_hz:=0.0'], "parameter 'rate_hz'"),
+    (['-p', 'bus:=fake', '-p', 'rate_hz:=0.0'], "parameter 'rate_hz'"),
     (['-p', 'backend:=bogus'], "parameter 'backend'"),
-    (['-p', 'backend:=fake', '-p', 'command_timeout_s:=-1.0'], 'command_timeout_s'),
-    (['-p', 'backend:=fake', '-p', 'rate_hz:=10.0', '-p', 'command_timeout_s:=0.1'],
+    (['-p', 'bus:=fake', '-p', 'command_timeout_s:=-1.0'], 'command_timeout_s'),
+    (['-p', 'bus:=fake', '-p', 'rate_hz:=10.0', '-p', 'command_timeout_s:=0.1'],
      'shorter than two ticks'),
     (['-p', 'backend:=pca9685', '-p', 'bus:=/dev/i2c-x'], "parameter 'bus'"),
-    (['-p', 'backend:=fake', '-p', 'fake_state_file:=/nonexistent/dir/state.json'],
-     'backend fake'),
+    (['-p', 'bus:=fake:state_file=/nonexistent/dir/state.json'], 'backend pca9685'),
+    (['-p', 'bus:=fake:no_such_option=1'], "unknown fake bus option 'no_such_option'"),
+    (['-p', 'bus:=nothing'], "no bus provider 'nothing'"),
 ])
 def test_bad_parameters_at_start_give_one_line_and_exit_2(arguments: list[str],
                                                           message: str) -> None:

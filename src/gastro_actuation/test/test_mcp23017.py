@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from gastro_actuation import mcp23017_registers as reg
-from gastro_actuation.fake_devices import FakeI2cBus, FakeMcp23017, Transaction
 from gastro_actuation.i2c import I2cDeviceError
 from gastro_actuation.mcp23017 import Mcp23017, pin_mask
+from gastro_description.registers import mcp23017 as reg
+from gastro_testing.fake_actuation_bus import FakeI2cBus, FakeMcp23017, Transaction
 
 ADDRESS = 0x20
 SOLENOIDS = range(7)  # GPA0..GPA6, as in the rig

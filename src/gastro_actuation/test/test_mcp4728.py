@@ -7,12 +7,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gastro_description.rig import default_rig_file, load_rig, parse_rig
-from gastro_actuation.fake_devices import FakeI2cBus, FakeMcp23017, FakeMcp4728, Transaction
 from gastro_actuation.i2c import I2cDeviceError
 from gastro_actuation.mcp4728 import Mcp4728, Mcp4728Bank
 from gastro_actuation.outputs import I2cBackend
 from gastro_actuation.safety import ChannelOutput, Line
+from gastro_description.rig import default_rig_file, load_rig, parse_rig
+from gastro_testing.fake_actuation_bus import FakeI2cBus, FakeMcp4728, FakeMcp23017, Transaction
 
 ADDRESS = 0x61
 
@@ -125,7 +125,7 @@ def test_backend_on_dacs_scales_and_keeps_the_switching_order() -> None:
 
 
 def test_node_backend_must_match_the_rig(tmp_path: Path) -> None:
-    from gastro_description.testing import isolated_ros_env, run_to_completion
+    from gastro_testing.processes import isolated_ros_env, run_to_completion
     _, document = dac_rig()
     rig_file = tmp_path / 'dac_rig.yaml'
     rig_file.write_text(yaml.safe_dump(document))

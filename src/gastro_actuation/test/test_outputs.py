@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from gastro_description.rig import load_rig
-from gastro_actuation.fake_devices import FakeI2cBus, FakeMcp23017, FakePca9685
 from gastro_actuation.outputs import DryRunBackend, I2cBackend, RegulatorScaling, volts_to_counts
 from gastro_actuation.safety import ChannelOutput, Line
+from gastro_description.rig import load_rig
+from gastro_testing.fake_actuation_bus import FakeI2cBus, FakeMcp23017, FakePca9685
 
 RIG = load_rig()
 PWM, GPIO = RIG.hardware.pwm_address, RIG.hardware.gpio_address

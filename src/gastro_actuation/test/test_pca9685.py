@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import pytest
 
-from gastro_actuation import pca9685_registers as reg
-from gastro_actuation.fake_devices import FakeI2cBus, FakeMcp23017, FakePca9685, Transaction
 from gastro_actuation.i2c import I2cDeviceError
-from gastro_actuation.pca9685 import (Pca9685, PwmFrequencyError, frequency_for_prescale,
-                                      led_bytes, prescale_for_frequency)
+from gastro_actuation.pca9685 import (
+    Pca9685,
+    PwmFrequencyError,
+    frequency_for_prescale,
+    led_bytes,
+    prescale_for_frequency,
+)
+from gastro_description.registers import pca9685 as reg
+from gastro_testing.fake_actuation_bus import FakeI2cBus, FakeMcp23017, FakePca9685, Transaction
 
 ADDRESS = 0x40
 

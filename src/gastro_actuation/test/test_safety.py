@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
+from gastro_actuation.safety import Line, SafetyConfig, SafetyConfigError, SafetyCore, Verdict
 from gastro_description.rig import load_rig
-from gastro_actuation.safety import (Line, SafetyConfig, SafetyConfigError, SafetyCore, Verdict)
 
 RIG = load_rig()
 CHANNELS = RIG.channel_names

@@ -17,7 +17,8 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
   segment's resting lumen radius R (half its average diameter) closed by the bellows.
 * **Wave period**: the first peak of the autocorrelation of the displacement (resampled on a
   uniform grid; at least two periods in the window, correlation >= 0.5), median over the
-  channels where the reference itself shows a period in the window. **Wave speed**: the cross-correlation lag between
+  channels where the reference itself shows a period in the window. **Wave speed**: the
+  cross-correlation lag between
   adjacent channels, searched in [0, period) since the wave travels PA -> TA (valid while the
   wave needs less than one period between adjacent channels, i.e. speed > spacing x frequency,
   1 mm/s for the paper's wave), accumulated into arrival times; the speed is the least-squares

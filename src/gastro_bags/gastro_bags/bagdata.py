@@ -22,11 +22,15 @@ import numpy as np
 import yaml
 from mcap.reader import make_reader
 
-from gastro_description.cdr import (decode_fluid_pressure, decode_joint_state, decode_range,
-                             decode_trajectory)
 from gastro_bags.mcap_scan import scan_messages
 from gastro_bags.run_info import CUSTOM_DATA_KEY, RunInfo, RunInfoError
 from gastro_bags.typesupport import jazzy_typestore
+from gastro_ros.cdr import (
+    decode_fluid_pressure,
+    decode_joint_state,
+    decode_range,
+    decode_trajectory,
+)
 
 __all__ = [
     'BagData',

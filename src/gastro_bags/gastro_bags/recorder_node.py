@@ -40,20 +40,34 @@ from typing import Any
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.callback_groups import CallbackGroup
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
-                                QosTime)
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 
-from gastro_bags.run_info import (CUSTOM_DATA_KEY, RUN_INFO_TOPIC, RUN_INFO_TYPE, RunInfo,
-                                  RunInfoError, git_revision, parse_key_values)
+from gastro_bags.run_info import (
+    CUSTOM_DATA_KEY,
+    RUN_INFO_TOPIC,
+    RUN_INFO_TYPE,
+    RunInfo,
+    RunInfoError,
+    git_revision,
+    parse_key_values,
+)
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
-from gastro_description.node_support import DiagnosticsReporter, NodeStartupError, spin_node
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.spin import NodeStartupError, spin_node
 
 __all__ = ['PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags', 'subscription_qos']
 

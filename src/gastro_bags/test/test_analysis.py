@@ -5,12 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from gastro_bags.analysis import (AnalysisError, analyze_run, autocorrelation_period,
-                                  evaluate_reference, forward_lag)
+from gastro_bags.analysis import (
+    AnalysisError,
+    analyze_run,
+    autocorrelation_period,
+    evaluate_reference,
+    forward_lag,
+)
 from gastro_bags.bagdata import ReferenceMessages, load_bag
 from gastro_bags.run_info import RunInfo
-from gastro_bags.synthetic import SyntheticRun, channel_lags, write_synthetic_bag
 from gastro_description.rig import load_rig
+from gastro_testing.synthetic_bags import SyntheticRun, channel_lags, write_synthetic_bag
 
 RIG = load_rig()
 BIAS = (0.001, -0.0005, 0.0, 0.002, 0.001, -0.001, 0.0015)

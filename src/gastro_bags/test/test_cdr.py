@@ -10,9 +10,14 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from gastro_description.cdr import (CdrError, decode_fluid_pressure, decode_joint_state, decode_range,
-                             decode_trajectory)
 from gastro_bags.typesupport import jazzy_typestore
+from gastro_ros.cdr import (
+    CdrError,
+    decode_fluid_pressure,
+    decode_joint_state,
+    decode_range,
+    decode_trajectory,
+)
 
 STORE = jazzy_typestore()
 # frame ids of every length mod 8, so each alignment case after the string is exercised

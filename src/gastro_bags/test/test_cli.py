@@ -10,9 +10,9 @@ import pytest
 
 from gastro_bags.cli import main
 from gastro_bags.run_info import RunInfo
-from gastro_bags.synthetic import SyntheticRun, write_synthetic_bag
 from gastro_description.rig import load_rig
-from gastro_description.testing import run_to_completion
+from gastro_testing.processes import run_to_completion
+from gastro_testing.synthetic_bags import SyntheticRun, write_synthetic_bag
 
 RIG = load_rig()
 SHORT = dict(duration_s=60.0, rate_hz=5.0, preview_points=4, commands=False)

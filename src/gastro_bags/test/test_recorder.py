@@ -27,9 +27,8 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from gastro_bags.typesupport import jazzy_typestore
-from gastro_description.node_support import REFERENCE_QOS, SENSOR_QOS
-from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_completion, \
-    wait_for
+from gastro_ros.qos import REFERENCE_QOS, SENSOR_QOS
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 pytestmark = pytest.mark.ros
 DISPLACEMENT = '/gastro/pa1/displacement'

@@ -28,27 +28,35 @@ from collections.abc import Sequence
 from dataclasses import fields
 
 import numpy as np
-from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_control.config import (FL_INPUT_WEIGHTS, SWITCHING_RULES, ControllerConfig,
-                                   ControllerConfigError)
+from gastro_control.config import (
+    FL_INPUT_WEIGHTS,
+    SWITCHING_RULES,
+    ControllerConfig,
+    ControllerConfigError,
+)
 from gastro_control.controllers import CONTROLLER_NAMES
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_control.switching import BumplessSwitcher
-from gastro_description.cdr import (CdrError, decode_range_ns, encode_fluid_pressure,
-                                    encode_joint_state)
 from gastro_description.signals import ChannelCommands, ReferenceSample
-from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
-                                             BurstSubscriptions, DiagnosticsReporter,
-                                             NodeStartupError, declare_rig, displacement_topic,
-                                             pressure_cmd_topic, publisher_events, spin_node,
-                                             stamp_to_seconds, vacuum_cmd_topic)
+from gastro_ros.bursts import BurstSubscriptions
+from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.stamps import stamp_to_seconds
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ControllerNode', 'main']
 
@@ -262,7 +270,7 @@ class ControllerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_displacement(self, index: int, data: bytes) -> None:
-        # Serialized bytes (raw subscription, see gastro_description.cdr): 7 per tick.
+        # Serialized bytes (raw subscription, see gastro_ros.cdr): 7 per tick.
         try:
             stamp_ns, value = decode_range_ns(data)
         except CdrError as exc:
@@ -368,7 +376,7 @@ class ControllerNode(Node):
 
     def _publish(self, tick_stamp_ns: int, commands: ChannelCommands, measured: np.ndarray,
                  live: np.ndarray) -> None:
-        # Serialized here (see gastro_description.cdr): 15 messages per tick.
+        # Serialized here (see gastro_ros.cdr): 15 messages per tick.
         for index, name in enumerate(self.channel_names):
             # A live channel answers its measurement; a zeroed one answers the tick.
             stamp_ns = self._stamp_ns[index] if live[index] else tick_stamp_ns

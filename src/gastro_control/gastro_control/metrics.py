@@ -1,4 +1,5 @@
-"""Figures of merit, defined once: the controllers' tests, the batch runner and bag analysis use these.
+"""Figures of merit, defined once: the controllers' tests, the batch runner and bag analysis use
+these.
 
 Pure module (no rclpy). Definitions (printed beside every figure by the analysis):
 

@@ -10,7 +10,8 @@ State-transition-matrix method (Nekoo 2019). The costate lambda = P x obeys the 
 system [x; lambda]' = H [x; lambda], H = [[A, -G], [-Q, -A^T]], and the textbook formula
 P = (Phi21 + Phi22 S)(Phi11 + Phi12 S)^-1 with Phi = exp(-H tau) needs the exponential of H,
 whose eigenvalues come in pairs +-lambda_i. With this model's stiff pole (|lambda| ~ 1e7 1/s)
-exp(-H tau) overflows after a microsecond (:func:`naive_hamiltonian_solution` shows it).
+exp(-H tau) overflows after a microsecond (test_riccati.py's ``naive_hamiltonian_solution``
+shows it).
 
 The same STM is used here in its block-triangular form: the similarity transform
 T = [[I, 0], [P_inf, I]] (P_inf the stabilizing ARE solution) turns H into
@@ -35,7 +36,6 @@ __all__ = [
     'FiniteHorizonRiccati',
     'RiccatiError',
     'lqr_gain',
-    'naive_hamiltonian_solution',
 ]
 
 
@@ -184,25 +184,3 @@ class FiniteHorizonRiccati:
     def gain(self, time_to_go_s: float) -> np.ndarray:
         """K(tau) = R^-1 B^T P(tau); the control is u = -K x."""
         return self._r_inv_bt @ self.solution(time_to_go_s)
-
-
-def naive_hamiltonian_solution(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray,
-                               s: np.ndarray, time_to_go_s: float) -> np.ndarray:
-    """The textbook STM formula with exp(-H tau): correct for mild problems, overflows here.
-
-    Kept as the reference that shows the stiffness trap (tests) and as a benchmark baseline.
-    """
-    a, b, q, r, s = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (a, b, q, r, s))
-    n = a.shape[0]
-    g = b @ np.linalg.solve(r, b.T)
-    hamiltonian = np.block([[a, -g], [-q, -a.T]])
-    with np.errstate(all='ignore'):
-        phi = scipy.linalg.expm(-hamiltonian * time_to_go_s)
-        top = phi[:n, :n] + phi[:n, n:] @ s
-        bottom = phi[n:, :n] + phi[n:, n:] @ s
-        if not (np.all(np.isfinite(top)) and np.all(np.isfinite(bottom))):
-            return np.full((n, n), np.nan)
-        try:
-            return np.linalg.solve(top.T, bottom.T).T
-        except np.linalg.LinAlgError:
-            return np.full((n, n), np.nan)

@@ -20,8 +20,12 @@ import numpy as np
 
 from gastro_control.allocation import Allocation, ForceAllocator
 from gastro_control.config import ControllerConfig
-from gastro_control.controllers import (CONTROLLER_NAMES, Controller, UnknownControllerError,
-                                        make_controller)
+from gastro_control.controllers import (
+    CONTROLLER_NAMES,
+    Controller,
+    UnknownControllerError,
+    make_controller,
+)
 from gastro_description.rig import Rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 

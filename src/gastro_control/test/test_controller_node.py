@@ -16,11 +16,10 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from gastro_description.node_support import (COMMAND_QOS, DIAGNOSTICS_QOS, REFERENCE_QOS,
-                                             SENSOR_QOS, STATE_QOS, seconds_to_stamp,
-                                             stamp_to_seconds)
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env, wait_for
+from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS
+from gastro_ros.stamps import seconds_to_stamp, stamp_to_seconds
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 pytestmark = pytest.mark.ros
 

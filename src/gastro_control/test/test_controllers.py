@@ -30,8 +30,12 @@ from scipy.integrate import solve_ivp
 from scipy.signal import cont2discrete
 
 from gastro_control.config import ControllerConfig
-from gastro_control.controllers import (CONTROLLER_NAMES, ControllerInputError,
-                                        UnknownControllerError, make_controller)
+from gastro_control.controllers import (
+    CONTROLLER_NAMES,
+    ControllerInputError,
+    UnknownControllerError,
+    make_controller,
+)
 from gastro_control.metrics import rmse
 from gastro_description.rig import load_rig
 from gastro_description.signals import ReferenceSample

@@ -7,8 +7,15 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from gastro_control.model import (ChannelModel, ModelError, RispaParameters, build_channel_models,
-                                  inertia_coefficient, polar_inertia, zoh_discretization)
+from gastro_control.model import (
+    ChannelModel,
+    ModelError,
+    RispaParameters,
+    build_channel_models,
+    inertia_coefficient,
+    polar_inertia,
+    zoh_discretization,
+)
 from gastro_description.rig import load_rig
 
 RIG_FILE = Path(__file__).resolve().parents[2] / 'gastro_description' / 'config' / 'rig.yaml'

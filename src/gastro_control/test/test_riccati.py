@@ -12,9 +12,36 @@ from scipy.integrate import solve_ivp
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
 from gastro_control.model import build_channel_models
-from gastro_control.riccati import (FiniteHorizonRiccati, RiccatiError, lqr_gain,
-                                    naive_hamiltonian_solution)
+from gastro_control.riccati import (
+    FiniteHorizonRiccati,
+    RiccatiError,
+    lqr_gain,
+)
 from gastro_description.rig import load_rig
+
+
+def naive_hamiltonian_solution(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray,
+                               s: np.ndarray, time_to_go_s: float) -> np.ndarray:
+    """The textbook STM formula with exp(-H tau): correct for mild problems, overflows here.
+
+    The reference that shows the stiffness trap the solver avoids.
+    """
+    a, b, q, r, s = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (a, b, q, r, s))
+    n = a.shape[0]
+    g = b @ np.linalg.solve(r, b.T)
+    hamiltonian = np.block([[a, -g], [-q, -a.T]])
+    with np.errstate(all='ignore'):
+        phi = scipy.linalg.expm(-hamiltonian * time_to_go_s)
+        top = phi[:n, :n] + phi[:n, n:] @ s
+        bottom = phi[n:, :n] + phi[n:, n:] @ s
+        if not (np.all(np.isfinite(top)) and np.all(np.isfinite(bottom))):
+            return np.full((n, n), np.nan)
+        try:
+            return np.linalg.solve(top.T, bottom.T).T
+        except np.linalg.LinAlgError:
+            return np.full((n, n), np.nan)
+
+
 
 RIG_FILE = Path(__file__).resolve().parents[2] / 'gastro_description' / 'config' / 'rig.yaml'
 MASS, K_T, C_T = 1e-6, 0.65, 1.0

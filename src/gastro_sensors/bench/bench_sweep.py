@@ -25,8 +25,8 @@ from pathlib import Path
 
 from gastro_description.rig import load_rig
 from gastro_sensors.drivers import ps_sample_period_s
-from gastro_sensors.fake_bus import build_fake_rig_bus, i2c_bits
 from gastro_sensors.sweep import SensorSweep, SweepOptions
+from gastro_testing.fake_sensor_bus import build_fake_rig_bus, i2c_bits
 
 RIG_FILE = Path(__file__).resolve().parents[2] / 'gastro_description' / 'config' / 'rig.yaml'
 
@@ -62,7 +62,8 @@ def measure_publishing(channels: int, sweeps: int = 500) -> float | None:
         from sensor_msgs.msg import Range
         from std_msgs.msg import UInt16
 
-        from gastro_description.node_support import SENSOR_QOS, seconds_to_stamp
+        from gastro_ros.qos import SENSOR_QOS
+        from gastro_ros.stamps import seconds_to_stamp
     except ImportError:
         return None
     context = rclpy.Context()

@@ -33,9 +33,14 @@ import numpy as np
 
 from gastro_description.calibration import Calibration
 from gastro_description.rig import RigDescriptionError, load_rig
-
-from gastro_sensors.calibration_fit import (FAMILIES, CalibrationFitError, FitResult,
-                                            choose_fit, fit_all, fit_family)
+from gastro_sensors.calibration_fit import (
+    FAMILIES,
+    CalibrationFitError,
+    FitResult,
+    choose_fit,
+    fit_all,
+    fit_family,
+)
 
 __all__ = [
     'CalibrationInputError',

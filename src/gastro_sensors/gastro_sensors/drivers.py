@@ -1,7 +1,7 @@
 """Pure drivers (no rclpy) for the TCA9548A I2C multiplexer and the VCNL4040 proximity sensor.
 
 Both talk to an injected bus object with smbus2's interface (``smbus2.SMBus`` on a real board,
-:class:`gastro_sensors.fake_bus.FakeI2CBus` in tests). Only four SMBus calls are used:
+:class:`gastro_testing.fake_sensor_bus.FakeI2CBus` in tests). Only four SMBus calls are used:
 
 * TCA9548A: ``write_byte(mux, mask)`` selects (bit n = channel n), ``read_byte(mux)`` reads the
   control register back; ``write_byte(mux, 0x00)`` deselects everything.
@@ -20,9 +20,8 @@ import os
 import re
 from typing import Protocol
 
+from gastro_description.registers import vcnl4040_tca9548a as reg
 from gastro_description.rig import Vcnl4040Config
-
-from gastro_sensors import registers as reg
 
 __all__ = [
     'BusOpenError',

@@ -47,11 +47,6 @@ class LowPassFilter:
         self._state: np.ndarray | None = None
 
     @property
-    def transfer_function(self) -> tuple[np.ndarray, np.ndarray]:
-        """(b, a) of the same filter, for analysis."""
-        return signal.sos2tf(self.sos)
-
-    @property
     def primed(self) -> bool:
         """True once a sample went through (the state holds history)."""
         return self._state is not None

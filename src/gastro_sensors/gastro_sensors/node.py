@@ -12,8 +12,9 @@ Thin shell over :class:`gastro_sensors.sweep.SensorSweep`: parameters, messages,
   the chip gives (lossless, no unit to invent) and the calibration holds each displacement for
   seconds, so the bag's receive time locates it; the stamped stream is ``displacement``.
 
-``bus:=fake`` runs this same code against the register-level fake bus with a slowly moving
-target (for tests and demos on machines without I2C; never the default).
+``bus:=fake:<options>`` runs this same code against the register-level fakes of the whole rig,
+provided by the test package gastro_testing through the ``gastro_sensors.buses`` entry point
+(see :mod:`gastro_description.bus_providers`); never the default.
 """
 
 from __future__ import annotations
@@ -21,28 +22,44 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType, SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Range
 from std_msgs.msg import UInt16
 
-from gastro_description.node_support import (SENSOR_QOS, DiagnosticsReporter, NodeStartupError,
-                                             declare_rig, displacement_topic, raw_counts_topic,
-                                             seconds_to_stamp, spin_node)
+from gastro_description.bus_providers import (
+    BusProviderError,
+    open_provided_bus,
+    split_provider_spec,
+)
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import SENSOR_QOS
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.stamps import seconds_to_stamp
+from gastro_ros.topics import displacement_topic, raw_counts_topic
 from gastro_sensors.drivers import BusOpenError, I2CBus, open_bus, parse_bus_spec
-from gastro_sensors.fake_bus import (DEFAULT_ORIGIN_OFFSET_M, FakeVcnl4040, MovingTarget,
-                                     build_fake_rig_bus)
-from gastro_sensors.sweep import (ChannelHealth, NoDeviceError, SensorSweep, SweepOptions,
-                                  SweepOptionsError, SweepResult)
+from gastro_sensors.sweep import (
+    ChannelHealth,
+    NoDeviceError,
+    SensorSweep,
+    SweepOptions,
+    SweepOptionsError,
+    SweepResult,
+)
 
-__all__ = ['FAKE_BUS', 'SensorsNode', 'main']
+__all__ = ['BUS_PROVIDER_GROUP', 'SensorsNode', 'main']
 
-FAKE_BUS = 'fake'
+#: entry-point group of the ``<provider>:<options>`` buses (gastro_testing provides ``fake``)
+BUS_PROVIDER_GROUP = 'gastro_sensors.buses'
 MISSING_DEVICE_POLICIES = ('error', 'retry')
 #: VCNL4040 emitter half-angle is about +-15 degrees (Vishay application note 84307).
 FIELD_OF_VIEW_RAD = math.radians(30.0)
@@ -51,7 +68,7 @@ LEVEL_OK = DiagnosticStatus.OK[0]
 LEVEL_WARN = DiagnosticStatus.WARN[0]
 LEVEL_ERROR = DiagnosticStatus.ERROR[0]
 LEVEL_STALE = DiagnosticStatus.STALE[0]
-#: Sweep options that can change while running (bus, policy and fake motion are read-only).
+#: Sweep options that can change while running (bus and policy are read-only).
 _SWEEP_PARAMETERS = ('rate_hz', 'retries', 'filter_cutoff_hz', 'filter_order',
                      'range_tolerance_m', 'verify_select')
 
@@ -82,14 +99,7 @@ class SensorsNode(Node):
         except SweepOptionsError as exc:
             raise NodeStartupError(f'parameter {exc}') from None
 
-        self._fake_sensors: dict[str, FakeVcnl4040] = {}
-        self._fake_target: MovingTarget | None = None
         self._bus = self._open_bus()
-        try:
-            self._apply_fake_dead_channels(self.get_parameter('fake_dead_channels').value)
-        except ValueError as exc:
-            self._bus.close()
-            raise NodeStartupError(f'parameter fake_dead_channels: {exc}') from None
         self._sweep = SensorSweep(self._bus, self._rig, clock=self._now_s, options=options)
         try:
             missing = self._sweep.initialise(require_all=policy == 'error')
@@ -138,7 +148,8 @@ class SensorsNode(Node):
         integer, boolean = ParameterType.PARAMETER_INTEGER, ParameterType.PARAMETER_BOOL
         self.declare_parameter('bus', '', describe(
             "I2C bus: number (1) or device (/dev/i2c-1); '' = the rig's hardware.i2c_bus; "
-            "'fake' = register-level fake bus (tests, demos)", string, read_only=True))
+            "'<provider>:<options>' = a bus from an installed provider (gastro_testing's "
+            "'fake:' = register-level fakes of the rig)", string, read_only=True))
         self.declare_parameter('on_missing_device', 'error', describe(
             "a mux or sensor missing at start: 'error' (exit with one line) or 'retry' (start, "
             'mark it stale, retry every sweep)', string, read_only=True))
@@ -158,23 +169,12 @@ class SensorsNode(Node):
             float_range=(0.0, 0.01)))
         self.declare_parameter('verify_select', True, describe(
             'read the mux control register back after every select', boolean))
-        self.declare_parameter('fake_period_s', 20.0, describe(
-            'bus:=fake only: period of the moving target, s', double, read_only=True,
-            float_range=(0.1, 3600.0)))
-        self.declare_parameter('fake_amplitude_m', 0.004, describe(
-            'bus:=fake only: amplitude of the moving target around neutral, m', double,
-            read_only=True, float_range=(0.0, 0.012)))
-        self.declare_parameter('fake_noise_counts', 0.0, describe(
-            'bus:=fake only: standard deviation of Gaussian count noise', double,
-            read_only=True, float_range=(0.0, 1000.0)))
-        self.declare_parameter('fake_dead_channels', '', describe(
-            'bus:=fake only: comma-separated channels whose sensor stops answering', string))
 
     def _read_bus_spec(self) -> str:
         spec = str(self.get_parameter('bus').value).strip()
         if not spec:
             return f'/dev/i2c-{self._rig.hardware.i2c_bus}'
-        if spec == FAKE_BUS:
+        if split_provider_spec(spec) is not None:
             return spec
         try:
             parse_bus_spec(spec)
@@ -193,22 +193,13 @@ class SensorsNode(Node):
 
     def _on_set_parameters(self, parameters: Sequence[Parameter]) -> SetParametersResult:
         values = {name: self.get_parameter(name).value for name in _SWEEP_PARAMETERS}
-        dead_channels = None
         for parameter in parameters:
             if parameter.name in values:
                 values[parameter.name] = parameter.value
-            elif parameter.name == 'fake_dead_channels':
-                dead_channels = parameter.value
         try:
             options = self._options_from(values)
         except SweepOptionsError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        if dead_channels is not None:
-            try:
-                self._apply_fake_dead_channels(dead_channels, dry_run=True)
-            except ValueError as exc:
-                return SetParametersResult(successful=False, reason=f'fake_dead_channels: {exc}')
-            self._apply_fake_dead_channels(dead_channels)
         old_rate = self._sweep.options.rate_hz
         self._sweep.set_options(options)
         if options.rate_hz != old_rate:
@@ -219,54 +210,23 @@ class SensorsNode(Node):
 
     # --- bus --------------------------------------------------------------------------------
     def _open_bus(self) -> I2CBus:
-        if self._bus_spec != FAKE_BUS:
-            self._bus_name = self._bus_spec
+        self._bus_name = self._bus_spec
+        if split_provider_spec(self._bus_spec) is not None:
             try:
-                return open_bus(self._bus_spec)
-            except BusOpenError as exc:
-                raise NodeStartupError(str(exc)) from None
-        self._bus_name = 'fake bus'
-        noise_counts = float(self.get_parameter('fake_noise_counts').value)
-        rng = np.random.default_rng(20260101)
-        noise = (lambda: float(rng.normal(0.0, noise_counts))) if noise_counts > 0 else None
-        hardware = self._rig.hardware
-        bus, _mux, self._fake_sensors = build_fake_rig_bus(
-            {channel.name: channel.mux_port for channel in self._rig.channels},
-            mux_address=hardware.mux_address, sensor_address=hardware.sensor_address,
-            neutral_m=self._rig.course.neutral_m, noise=noise, clock=self._now_s)
-        self._fake_target = MovingTarget(
-            neutral_m=self._rig.course.neutral_m,
-            amplitude_m=float(self.get_parameter('fake_amplitude_m').value),
-            period_s=float(self.get_parameter('fake_period_s').value))
-        self._move_fake_target(self._now_s())
-        return bus
-
-    def _apply_fake_dead_channels(self, text: str, *, dry_run: bool = False) -> None:
-        names = [name.strip() for name in str(text).split(',') if name.strip()]
-        if names and self._bus_spec != FAKE_BUS:
-            raise ValueError('only valid with bus:=fake')
-        unknown = [name for name in names if name not in self._rig.channel_names]
-        if unknown:
-            raise ValueError(f'unknown channels {unknown} (known: '
-                             f'{", ".join(self._rig.channel_names)})')
-        if dry_run:
-            return
-        for name, sensor in self._fake_sensors.items():
-            sensor.responsive = name not in names
-
-    def _move_fake_target(self, t_s: float) -> None:
-        if self._fake_target is None:
-            return
-        for index, channel in enumerate(self._rig.channels):
-            self._fake_sensors[channel.name].distance_m = (
-                DEFAULT_ORIGIN_OFFSET_M + self._fake_target.displacement_m(t_s, index))
+                return open_provided_bus(BUS_PROVIDER_GROUP, self._bus_spec, rig=self._rig,
+                                         clock=self._now_s)
+            except BusProviderError as exc:
+                raise NodeStartupError(f'parameter bus: {exc}') from None
+        try:
+            return open_bus(self._bus_spec)
+        except BusOpenError as exc:
+            raise NodeStartupError(str(exc)) from None
 
     # --- running ----------------------------------------------------------------------------
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_timer(self) -> None:
-        self._move_fake_target(self._now_s())
         result = self._sweep.sweep()
         if result.duration_s > 1.0 / self._sweep.options.rate_hz:
             self._overruns += 1

@@ -22,7 +22,8 @@ Faults:
   verified) and the selection retried, once per sweep; if that fails too, every channel not yet
   read this sweep fails.
 * A reading outside the calibrated course (beyond ``range_tolerance_m``), or saturated (PS_Data
-  at 4095 / 65535: the target is closer than the sensor resolves), is flagged, never clipped; a reading where the calibration is undefined (counts at or below its ambient term)
+  at 4095 / 65535: the target is closer than the sensor resolves), is flagged, never clipped; a
+  reading where the calibration is undefined (counts at or below its ambient term)
   has NaN displacement and is not filtered.
 """
 
@@ -33,9 +34,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from gastro_description.rig import Channel, Rig
-
-from gastro_sensors.drivers import (I2CBus, MuxError, SensorBusError, SensorError, Tca9548a,
-                                    Vcnl4040, ps_sample_period_s)
+from gastro_sensors.drivers import (
+    I2CBus,
+    MuxError,
+    SensorBusError,
+    SensorError,
+    Tca9548a,
+    Vcnl4040,
+    ps_sample_period_s,
+)
 from gastro_sensors.filters import LowPassFilter
 
 __all__ = [

@@ -11,10 +11,9 @@ from scipy import optimize
 
 from gastro_description.calibration import Calibration
 from gastro_description.rig import load_rig
-from gastro_description.testing import run_to_completion
 from gastro_sensors.calibrate_cli import replace_calibrations
-from gastro_sensors.calibration_fit import (CalibrationFitError, choose_fit, fit_all,
-                                            fit_family)
+from gastro_sensors.calibration_fit import CalibrationFitError, choose_fit, fit_all, fit_family
+from gastro_testing.processes import run_to_completion
 
 RIG_FILE = Path(__file__).resolve().parents[2] / 'gastro_description' / 'config' / 'rig.yaml'
 # Counts stay inside 16 bits over the whole course (48 700 at 0 mm, 2 900 at 18 mm).

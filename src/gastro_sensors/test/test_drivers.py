@@ -7,13 +7,22 @@ from dataclasses import replace
 
 import pytest
 
+from gastro_description.registers import vcnl4040_tca9548a as reg
 from gastro_description.rig import Vcnl4040Config
-from gastro_sensors import registers as reg
-from gastro_sensors.drivers import (BusOpenError, MuxError, SensorConfigurationError,
-                                    SensorError, SensorIdentityError, Tca9548a, Vcnl4040,
-                                    encode_ps_words, open_bus, parse_bus_spec,
-                                    ps_sample_period_s)
-from gastro_sensors.fake_bus import FakeI2CBus, FakeTca9548a, FakeVcnl4040, Transaction
+from gastro_sensors.drivers import (
+    BusOpenError,
+    MuxError,
+    SensorConfigurationError,
+    SensorError,
+    SensorIdentityError,
+    Tca9548a,
+    Vcnl4040,
+    encode_ps_words,
+    open_bus,
+    parse_bus_spec,
+    ps_sample_period_s,
+)
+from gastro_testing.fake_sensor_bus import FakeI2CBus, FakeTca9548a, FakeVcnl4040, Transaction
 
 RIG_CONFIG = Vcnl4040Config(integration_time='1T', duty=40, high_resolution=True,
                             led_current_a=0.2, multi_pulse=1, persistence=1)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import signal
 from collections import defaultdict
@@ -16,10 +17,10 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import Range
 from std_msgs.msg import UInt16
 
-from gastro_description.node_support import DIAGNOSTICS_QOS, SENSOR_QOS, stamp_to_seconds
 from gastro_description.rig import load_rig
-from gastro_description.testing import (NodeProcess, isolated_ros_env, run_to_completion,
-                                        wait_for)
+from gastro_ros.qos import DIAGNOSTICS_QOS, SENSOR_QOS
+from gastro_ros.stamps import stamp_to_seconds
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -90,12 +91,15 @@ def ros_env() -> dict[str, str]:
 def test_fake_rig_publishes_and_a_dead_sensor_goes_stale_then_comes_back(
         ros_env: dict[str, str], tmp_path: Path) -> None:
     listener = Listener(int(ros_env['ROS_DOMAIN_ID']))
-    # The shipped parameter file first (it must be valid for the node), then the fake rig.
+    # The shipped parameter file first (it must be valid for the node), then the fake rig
+    # (gastro_testing's bus provider), whose dead sensors follow a control file.
+    control_file = tmp_path / 'fake_bus.json'
+    control_file.write_text(json.dumps({'dead': ['ta2']}))
     process = NodeProcess(
         'gastro_sensors', 'sensors', '--ros-args', '-r', '__ns:=/gastro', '--params-file',
-        str(PARAMS_FILE), '-p', 'bus:=fake',
-        '-p', 'on_missing_device:=retry', '-p', 'fake_dead_channels:=ta2', '-p', 'rate_hz:=50.0',
-        '-p', 'fake_period_s:=4.0', env=ros_env, log_path=tmp_path / 'sensors.log')
+        str(PARAMS_FILE), '-p', f'bus:=fake:period_s=4.0,control_file={control_file}',
+        '-p', 'on_missing_device:=retry', '-p', 'rate_hz:=50.0',
+        env=ros_env, log_path=tmp_path / 'sensors.log')
     try:
         process.start()
         alive = [name for name in CHANNELS if name != 'ta2']
@@ -137,8 +141,7 @@ def test_fake_rig_publishes_and_a_dead_sensor_goes_stale_then_comes_back(
         assert listener.wait(lambda: listener.statuses['sensors: sweep'][2]['rate_hz'] == '25')
 
         # The sensor answers again: it comes back by itself.
-        successful, reason = listener.set('fake_dead_channels', '')
-        assert successful, reason
+        control_file.write_text(json.dumps({'dead': []}))
         assert listener.wait(lambda: len(listener.ranges['ta2']) >= 5), process.output()
         assert listener.wait(lambda: listener.statuses['sensors: ta2'][0] == 0)
         assert int(listener.statuses['sensors: ta2'][2]['recoveries']) == 1
@@ -150,12 +153,12 @@ def test_fake_rig_publishes_and_a_dead_sensor_goes_stale_then_comes_back(
 
 def test_missing_sensor_at_start_is_one_line_and_exit_2(ros_env: dict[str, str]) -> None:
     result = run_to_completion(
-        ['ros2', 'run', 'gastro_sensors', 'sensors', '--ros-args', '-p', 'bus:=fake', '-p',
-         'fake_dead_channels:=ma1'], env=ros_env, timeout_s=60.0)
+        ['ros2', 'run', 'gastro_sensors', 'sensors', '--ros-args', '-p', 'bus:=fake:dead=ma1'],
+        env=ros_env, timeout_s=60.0)
     assert result.returncode == 2
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr
-    assert lines[0].startswith('error: fake bus: no sensor answers on ma1 (mux port 2)')
+    assert lines[0].startswith('error: fake:dead=ma1: no sensor answers on ma1 (mux port 2)')
 
 
 @pytest.mark.parametrize('arguments, message', [

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from gastro_description.registers import vcnl4040_tca9548a as reg
 from gastro_description.rig import load_rig
-from gastro_sensors import registers as reg
-from gastro_sensors.fake_bus import DEFAULT_ORIGIN_OFFSET_M, build_fake_rig_bus
 from gastro_sensors.sweep import NoDeviceError, SensorSweep, SweepOptions, SweepOptionsError
+from gastro_testing.fake_sensor_bus import DEFAULT_ORIGIN_OFFSET_M, build_fake_rig_bus
 
 RIG = load_rig(Path(__file__).resolve().parents[2] / 'gastro_description' / 'config' /
                'rig.yaml')

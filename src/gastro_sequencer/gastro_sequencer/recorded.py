@@ -40,7 +40,6 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from gastro_description.rig import Rig
-
 from gastro_sequencer.waves import TrajectoryArrays
 
 __all__ = [

@@ -31,7 +31,6 @@ from typing import Protocol
 import numpy as np
 
 from gastro_description.signals import ReferenceSample
-
 from gastro_sequencer.waves import TrajectoryArrays
 
 __all__ = [

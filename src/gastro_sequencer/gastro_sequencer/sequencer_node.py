@@ -29,13 +29,12 @@ from rclpy.time import Time
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from gastro_description.node_support import (REFERENCE_QOS, DiagnosticsReporter,
-                                             NodeStartupError, declare_rig, spin_node)
-
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import REFERENCE_QOS
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_sequencer.presets import PRESETS
 from gastro_sequencer.sequencer import Sequencer, SequencerState
-from gastro_sequencer.settings import (FROM_PRESET, SequencerSettings, SettingsError,
-                                       build_source)
+from gastro_sequencer.settings import FROM_PRESET, SequencerSettings, SettingsError, build_source
 from gastro_sequencer.waves import TrajectoryArrays
 
 __all__ = ['SequencerNode', 'main', 'reference_message']

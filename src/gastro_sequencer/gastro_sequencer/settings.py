@@ -14,12 +14,21 @@ from dataclasses import dataclass
 import numpy as np
 
 from gastro_description.rig import Rig
-
 from gastro_sequencer.presets import PRESETS, preset
-from gastro_sequencer.recorded import (EndMode, RecordedTrajectory, RecordedTrajectoryError,
-                                       load_recorded_csv)
-from gastro_sequencer.waves import (TravellingWave, WaveError, WaveShape, WaveSpec,
-                                    lags_from_segments, lags_from_speed)
+from gastro_sequencer.recorded import (
+    EndMode,
+    RecordedTrajectory,
+    RecordedTrajectoryError,
+    load_recorded_csv,
+)
+from gastro_sequencer.waves import (
+    TravellingWave,
+    WaveError,
+    WaveShape,
+    WaveSpec,
+    lags_from_segments,
+    lags_from_speed,
+)
 
 __all__ = [
     'FROM_PRESET',

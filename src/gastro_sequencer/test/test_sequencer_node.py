@@ -20,11 +20,12 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_description.node_support import DIAGNOSTICS_QOS, REFERENCE_QOS, seconds_to_stamp
 from gastro_description.rig import default_rig_file, load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_completion, wait_for
+from gastro_ros.qos import DIAGNOSTICS_QOS, REFERENCE_QOS
+from gastro_ros.stamps import seconds_to_stamp
 from gastro_sequencer.sequencer import Sequencer
 from gastro_sequencer.settings import SequencerSettings, build_source
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 pytestmark = pytest.mark.ros
 

@@ -10,8 +10,15 @@ from scipy import signal
 from scipy.integrate import cumulative_trapezoid
 
 from gastro_description.rig import load_rig
-from gastro_sequencer.waves import (TravellingWave, WaveError, WaveShape, WaveSpec,
-                                    lags_from_segments, lags_from_speed, waveform)
+from gastro_sequencer.waves import (
+    TravellingWave,
+    WaveError,
+    WaveShape,
+    WaveSpec,
+    lags_from_segments,
+    lags_from_speed,
+    waveform,
+)
 
 RIG = load_rig()
 PAPER = WaveSpec(WaveShape.SINUSOID, 0.05, 0.004, 0.006)

@@ -37,8 +37,14 @@ from typing import Protocol
 
 import numpy as np
 
-from gastro_control.metrics import (CONTROL_NORM_DEFINITION, RMSE_DEFINITION, control_norm,
-                                    control_rms, rmse, segment_means)
+from gastro_control.metrics import (
+    CONTROL_NORM_DEFINITION,
+    RMSE_DEFINITION,
+    control_norm,
+    control_rms,
+    rmse,
+    segment_means,
+)
 from gastro_description.rig import Rig, RigDescriptionError, load_rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_sim.config import SimConfig, SimConfigError, load_sim_config

@@ -43,13 +43,18 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
-                                             BurstSubscriptions, DiagnosticsReporter,
-                                             NodeStartupError, declare_rig, displacement_topic,
-                                             pressure_cmd_topic, publisher_events,
-                                             spin_node, vacuum_cmd_topic)
-from gastro_description.cdr import (CdrError, decode_fluid_pressure_ns, encode_clock,
-                                    encode_joint_state, encode_range)
+from gastro_ros.bursts import BurstSubscriptions
+from gastro_ros.cdr import (
+    CdrError,
+    decode_fluid_pressure_ns,
+    encode_clock,
+    encode_joint_state,
+    encode_range,
+)
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 from gastro_sim.config import SimConfigError, default_sim_file, load_sim_config
 from gastro_sim.faults import REGULATOR_FAILURE_MODES, FaultError, Faults, parse_channel_list
 from gastro_sim.simulator import CommandError, Simulator
@@ -64,10 +69,6 @@ LOCKSTEP_LINGER_S = 0.02
 # diagnostic_msgs levels as ints (DiagnosticStatus.OK etc. are bytes in rclpy).
 _OK, _WARN = 0, 1
 _FAULT_LISTS = ('dropout', 'stuck', 'noise_burst', 'regulator_failure', 'leak')
-_READ_ONLY = ('mode', 'sim_file', 'seed', 'food_volume_m3', 'step_s', 'lockstep_timeout_s',
-              'warmup_period_s', 'start_after_reference', 'start_delay_s', 'max_duration_s',
-              'min_displacement_subscribers',
-              'rig_file')
 
 
 def _describe(text: str, *, read_only: bool = False) -> ParameterDescriptor:
@@ -437,7 +438,7 @@ class SimNode(Node):
         assert self._sim is not None
         measurement = self._sim.measure()
         stamp_ns = _stamp_ns(stamp_s)
-        # Serialized here (see gastro_description.cdr): 8 messages per lockstep step.
+        # Serialized here (see gastro_ros.cdr): 8 messages per lockstep step.
         for j, publisher in enumerate(self._range_pubs):
             if not measurement.available[j]:
                 continue

@@ -21,13 +21,18 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import signal
 
 from gastro_description.rig import Rig
-from scipy import signal
 from gastro_sim.config import SimConfig
 from gastro_sim.faults import Faults
-from gastro_sim.plant import (PlantInputs, PlantParameters, TruthPlant, build_plant_parameters,
-                              rosenbrock2_step)
+from gastro_sim.plant import (
+    PlantInputs,
+    PlantParameters,
+    TruthPlant,
+    build_plant_parameters,
+    rosenbrock2_step,
+)
 from gastro_sim.sensor import SensorModel
 
 __all__ = [

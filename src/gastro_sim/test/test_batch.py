@@ -8,10 +8,10 @@ import pytest
 from gastro_control.controllers import make_controller
 from gastro_control.metrics import rmse
 from gastro_description.rig import load_rig
-from gastro_description.testing import run_to_completion
 from gastro_sim.batch import BatchError, run_batch, sequencer_reference, wire_time_s
 from gastro_sim.config import load_sim_config
 from gastro_sim.faults import Faults
+from gastro_testing.processes import run_to_completion
 
 RIG = load_rig()
 CONFIG = load_sim_config()

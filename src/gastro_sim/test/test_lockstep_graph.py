@@ -29,11 +29,11 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from gastro_control.switching import BumplessSwitcher
-from gastro_description.node_support import STATE_QOS
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env
+from gastro_ros.qos import STATE_QOS
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
+from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 DURATION_S = 4.0
 SEED = 11

@@ -32,7 +32,8 @@ def make_plant(config=CONFIG, seed: int = 3) -> TruthPlant:
 
 
 def inputs(pressure_pa, vacuum_pa=0.0, *, line=True, rate=20.0, leak=0.0) -> PlantInputs:
-    full = lambda value: np.broadcast_to(np.asarray(value, dtype=float), (CHANNELS,)).copy()
+    def full(value) -> np.ndarray:
+        return np.broadcast_to(np.asarray(value, dtype=float), (CHANNELS,)).copy()
     return PlantInputs(full(pressure_pa), full(vacuum_pa), full(rate), full(rate),
                        np.broadcast_to(np.asarray(line, dtype=bool), (CHANNELS,)).copy(),
                        full(leak))

@@ -20,10 +20,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Range
 from std_msgs.msg import Header
 
-from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, displacement_topic,
-                                             pressure_cmd_topic, vacuum_cmd_topic)
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_completion, wait_for
+from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 RIG = load_rig()
 NAMES = RIG.channel_names

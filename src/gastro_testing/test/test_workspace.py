@@ -12,8 +12,7 @@ from pathlib import Path
 import pytest
 from catkin_pkg.package import parse_package
 
-from gastro_description.testing import (default_signals, isolated_ros_env, run_to_completion,
-                                        wait_for)
+from gastro_testing.processes import default_signals, isolated_ros_env, run_to_completion, wait_for
 
 ROOT = Path(__file__).resolve().parents[3]
 PACKAGES = sorted(p.parent for p in (ROOT / 'src').glob('*/package.xml'))

@@ -11,17 +11,28 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
 
-from gastro_bags.run_info import CUSTOM_DATA_KEY, RunInfo
-from gastro_bags.typesupport import jazzy_typestore
 from gastro_description.rig import Rig
 
-__all__ = ['SyntheticRun', 'reference_value', 'write_synthetic_bag']
+__all__ = ['RUN_INFO_CUSTOM_DATA_KEY', 'RunInfoLike', 'SyntheticRun', 'reference_value',
+           'write_synthetic_bag']
+
+#: Where the recorder keeps the run's metadata in the bag's metadata.yaml (custom_data). Written
+#: here from the format, not imported from the recorder, so a change there fails the tests.
+RUN_INFO_CUSTOM_DATA_KEY = 'gastro.run_info'
+
+
+class RunInfoLike(Protocol):
+    """Run metadata as the recorder writes it (``gastro_bags.run_info.RunInfo``)."""
+
+    def to_json(self) -> str: ...
 
 
 @dataclass(frozen=True)
@@ -44,7 +55,7 @@ class SyntheticRun:
     episodes: Sequence[tuple[str, int, str, float, float]] = ()
     #: (channel, start_s, end_s): that channel publishes no displacement in [start, end)
     dropout: tuple[str, float, float] | None = None
-    run_info: RunInfo = field(default_factory=RunInfo)
+    run_info: RunInfoLike | None = None
     start_s: float = 100.0
     storage: str = 'mcap'
 
@@ -65,7 +76,7 @@ def _reference_velocity(run: SyntheticRun, t_s: np.ndarray, lag_s: float) -> np.
 def write_synthetic_bag(path: str | Path, rig: Rig, run: SyntheticRun,
                         *, namespace: str = '/gastro') -> int:
     """Write ``run`` as a rosbag2 bag at ``path``; returns the number of messages."""
-    store = jazzy_typestore()
+    store = get_typestore(Stores.ROS2_JAZZY)
     types = store.types
     names = rig.channel_names
     positions = np.array([channel.position_m for channel in rig.channels])
@@ -95,7 +106,8 @@ def write_synthetic_bag(path: str | Path, rig: Rig, run: SyntheticRun,
 
     count = 0
     with Writer(Path(path), version=9, storage_plugin=plugin) as writer:
-        writer.set_custom_data(CUSTOM_DATA_KEY, run.run_info.to_json())
+        if run.run_info is not None:
+            writer.set_custom_data(RUN_INFO_CUSTOM_DATA_KEY, run.run_info.to_json())
         c_info = writer.add_connection(f'{namespace}/run_info', 'std_msgs/msg/String',
                                        typestore=store)
         c_ref = writer.add_connection(f'{namespace}/reference',
@@ -118,7 +130,8 @@ def write_synthetic_bag(path: str | Path, rig: Rig, run: SyntheticRun,
             writer.write(connection, int(round(t * 1e9)), serialize(message, msgtype))
             count += 1
 
-        put(c_info, run.start_s, String(data=run.run_info.to_json()), 'std_msgs/msg/String')
+        if run.run_info is not None:
+            put(c_info, run.start_s, String(data=run.run_info.to_json()), 'std_msgs/msg/String')
         ticks = int(round(run.duration_s * run.rate_hz))
         offsets = np.arange(run.preview_points) * run.preview_dt_s
         areas = np.array([channel.effective_area_m2 for channel in rig.channels])

@@ -20,13 +20,13 @@ produced by rclpy and by rosbags, and the encoders byte for byte against rclpy's
 from __future__ import annotations
 
 import struct
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ['CdrError', 'DECODERS', 'decode_fluid_pressure', 'decode_fluid_pressure_ns',
-           'decode_joint_state', 'decode_range', 'decode_range_ns', 'decode_trajectory', 'encode_clock', 'encode_fluid_pressure',
-           'encode_joint_state', 'encode_range', 'header_stamp_ns']
+__all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
+           'decode_range', 'decode_range_ns', 'decode_trajectory', 'encode_clock',
+           'encode_fluid_pressure', 'encode_joint_state', 'encode_range', 'header_stamp_ns']
 
 
 class CdrError(ValueError):
@@ -274,11 +274,3 @@ def encode_joint_state(stamp_ns: int, frame_id: str, names: Sequence[str],
             parts += _pad(parts, 8)
             parts += np.asarray(values, dtype='<f8').tobytes()
     return bytes(parts)
-
-
-DECODERS: dict[str, Callable[[bytes | memoryview], tuple]] = {
-    'sensor_msgs/msg/Range': decode_range,
-    'sensor_msgs/msg/FluidPressure': decode_fluid_pressure,
-    'sensor_msgs/msg/JointState': decode_joint_state,
-    'trajectory_msgs/msg/JointTrajectory': decode_trajectory,
-}

@@ -6,10 +6,17 @@ import errno
 
 import pytest
 
-from gastro_sensors import registers as reg
-from gastro_sensors.fake_bus import (BusConflictError, FakeI2CBus, FakeProtocolError,
-                                     FakeTca9548a, FakeVcnl4040, Transaction, i2c_bits,
-                                     inverse_square_response)
+from gastro_description.registers import vcnl4040_tca9548a as reg
+from gastro_testing.fake_sensor_bus import (
+    BusConflictError,
+    FakeI2CBus,
+    FakeProtocolError,
+    FakeTca9548a,
+    FakeVcnl4040,
+    Transaction,
+    i2c_bits,
+    inverse_square_response,
+)
 
 
 def rig_of_two() -> tuple[FakeI2CBus, FakeTca9548a, FakeVcnl4040, FakeVcnl4040]:

@@ -14,10 +14,11 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from std_msgs.msg import Int32
 
-from gastro_description.node_support import (COMMAND_QOS, BurstSubscriptions,
-                                             DiagnosticsReporter, seconds_to_stamp,
-                                             stamp_to_seconds)
-from gastro_description.testing import wait_for
+from gastro_ros.bursts import BurstSubscriptions
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import COMMAND_QOS
+from gastro_ros.stamps import seconds_to_stamp, stamp_to_seconds
+from gastro_testing.processes import wait_for
 
 
 def test_stamp_round_trip() -> None:

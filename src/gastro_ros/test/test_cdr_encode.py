@@ -11,10 +11,18 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Header
 
-from gastro_description.cdr import (CdrError, decode_fluid_pressure,
-                                    decode_fluid_pressure_ns, decode_range, decode_range_ns,
-                                    encode_clock, encode_fluid_pressure, encode_joint_state,
-                                    encode_range, header_stamp_ns)
+from gastro_ros.cdr import (
+    CdrError,
+    decode_fluid_pressure,
+    decode_fluid_pressure_ns,
+    decode_range,
+    decode_range_ns,
+    encode_clock,
+    encode_fluid_pressure,
+    encode_joint_state,
+    encode_range,
+    header_stamp_ns,
+)
 
 # frame ids of every length mod 8, so each alignment case after the string is exercised
 FRAMES = ['', 'a', 'ab', 'abc', 'pa1', 'frame', 'gastro', 'antrum_', 'ta3_proximity']

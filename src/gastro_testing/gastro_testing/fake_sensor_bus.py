@@ -2,7 +2,8 @@
 
 It implements the smbus2 calls the drivers use (``read_byte``, ``write_byte``,
 ``read_word_data``, ``write_word_data``, ``close``), routes each transaction by address and
-models the two chips as their datasheets describe them (see :mod:`gastro_sensors.registers`):
+models the two chips as their datasheets describe them (see
+:mod:`gastro_description.registers.vcnl4040_tca9548a`):
 
 * TCA9548A: one control register, no register pointer; the last byte written is stored; a
   read returns it; power-up value 0x00. Downstream devices are reachable only while their
@@ -32,7 +33,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 
-from gastro_sensors import registers as reg
+from gastro_description.registers import vcnl4040_tca9548a as reg
 
 __all__ = [
     'DEFAULT_GAIN_COUNTS_M2',

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
-from gastro_actuation import mcp23017_registers as mcp
-from gastro_actuation import mcp4728_registers as dac
-from gastro_actuation import pca9685_registers as pca
+from gastro_description.registers import mcp4728 as dac
+from gastro_description.registers import mcp23017 as mcp
+from gastro_description.registers import pca9685 as pca
 
 __all__ = [
     'FakeDevice',

@@ -1,0 +1,68 @@
+"""Every private (underscore or C-extension) rclpy API gastro uses, in one place.
+
+rclpy's public API has no way to take the messages already queued on a subscription without
+going through the executor, nor to wait on a handful of subscriptions alone; the hot paths
+(bursts of 7-14 messages per 5 ms step) need both. They come from rclpy's C extension
+(``rclpy.impl.implementation_singleton.rclpy_implementation``) and the ``handle`` attribute of
+entities. ``test_rclpy_private.py`` checks each against the pinned rclpy and fails naming the
+missing one, so an rclpy upgrade that drops one shows up there, not as an AttributeError in a
+running node.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from contextlib import ExitStack
+
+from rclpy.context import Context
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
+
+__all__ = ['PRIVATE_APIS', 'RCLError', 'take_message', 'wait_for_subscriptions']
+
+#: rclpy's C-extension exception (raised e.g. by a publish on a context being shut down).
+RCLError: type[Exception] = _rclpy.RCLError
+
+#: (owner, attribute) of every private API used here, for the compatibility test.
+PRIVATE_APIS: tuple[tuple[str, str], ...] = (
+    ('rclpy_implementation', 'RCLError'),
+    ('rclpy_implementation', 'WaitSet'),
+    ('WaitSet', 'clear_entities'),
+    ('WaitSet', 'add_subscription'),
+    ('WaitSet', 'wait'),
+    ('WaitSet', 'get_ready_entities'),
+    ('Subscription.handle', 'take_message'),
+    ('Context', 'handle'),
+)
+
+
+def take_message(subscription: Subscription) -> tuple[object, dict] | None:
+    """Take one queued message of ``subscription`` (what the executor calls), or None.
+
+    Returns ``(message, message_info)``; the message is bytes for a ``raw`` subscription.
+    ``message_info`` holds the middleware's ``source_timestamp`` and ``received_timestamp``
+    (ns).
+    """
+    with subscription.handle:
+        return subscription.handle.take_message(subscription.msg_type, subscription.raw)
+
+
+def wait_for_subscriptions(context: Context, subscriptions: Sequence[Subscription],
+                           timeout_ns: int) -> bool:
+    """Block until one of ``subscriptions`` has a message, on a wait set of those alone.
+
+    False on timeout or when the context is shut down. The executor's wait set holds every
+    entity of every node and is rebuilt each round; this one costs a few microseconds.
+    """
+    if not context.ok():
+        return False
+    with ExitStack() as handles:
+        handles.enter_context(context.handle)
+        for subscription in subscriptions:
+            handles.enter_context(subscription.handle)
+        wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, context.handle)
+        wait_set.clear_entities()
+        for subscription in subscriptions:
+            wait_set.add_subscription(subscription.handle)
+        wait_set.wait(timeout_ns)
+        return bool(wait_set.get_ready_entities('subscription'))

@@ -1,0 +1,28 @@
+"""Relative topic names of the per-channel streams (the graph runs in namespace ``/gastro``).
+
+Pure module (no rclpy): the bag analysis finds its topics with the same functions.
+"""
+
+from __future__ import annotations
+
+__all__ = ['displacement_topic', 'pressure_cmd_topic', 'raw_counts_topic', 'vacuum_cmd_topic']
+
+
+def displacement_topic(channel: str) -> str:
+    """Relative topic of a channel's displacement (sensor_msgs/Range)."""
+    return f'{channel}/displacement'
+
+
+def raw_counts_topic(channel: str) -> str:
+    """Relative topic of a channel's raw proximity counts (for calibration)."""
+    return f'{channel}/raw_counts'
+
+
+def pressure_cmd_topic(channel: str) -> str:
+    """Relative topic of a channel's pressure command (sensor_msgs/FluidPressure, Pa >= 0)."""
+    return f'{channel}/pressure_cmd'
+
+
+def vacuum_cmd_topic(channel: str) -> str:
+    """Relative topic of a channel's vacuum command (sensor_msgs/FluidPressure, Pa <= 0)."""
+    return f'{channel}/vacuum_cmd'
