@@ -50,6 +50,17 @@ class ForceAllocator:
 
     def __init__(self, rig: Rig, *, rule: str, force_deadband_n: float,
                  measurement_deadband_m: float) -> None:
+        self.retune(rule=rule, force_deadband_n=force_deadband_n,
+                    measurement_deadband_m=measurement_deadband_m)
+        self.area_m2 = np.array([channel.effective_area_m2 for channel in rig.channels])
+        self.neutral_m = rig.course.neutral_m
+        self.pressure_max_pa = rig.limits.pressure_max_pa
+        self.vacuum_min_pa = rig.limits.vacuum_min_pa
+        self._line = np.full(len(rig.channels), LINE_NONE, dtype=int)
+
+    def retune(self, *, rule: str, force_deadband_n: float,
+               measurement_deadband_m: float) -> None:
+        """New rule and deadbands from the next tick on; the channels keep their lines."""
         if rule not in SWITCHING_RULES:
             raise ValueError(f'switching rule must be one of {SWITCHING_RULES}, got {rule!r}')
         if force_deadband_n < 0.0 or measurement_deadband_m < 0.0:
@@ -57,11 +68,6 @@ class ForceAllocator:
         self.rule = rule
         self.force_deadband_n = float(force_deadband_n)
         self.measurement_deadband_m = float(measurement_deadband_m)
-        self.area_m2 = np.array([channel.effective_area_m2 for channel in rig.channels])
-        self.neutral_m = rig.course.neutral_m
-        self.pressure_max_pa = rig.limits.pressure_max_pa
-        self.vacuum_min_pa = rig.limits.vacuum_min_pa
-        self._line = np.full(len(rig.channels), LINE_NONE, dtype=int)
 
     @property
     def line(self) -> np.ndarray:

@@ -11,13 +11,41 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-__all__ = ['FL_INPUT_WEIGHTS', 'SWITCHING_RULES', 'ControllerConfig', 'ControllerConfigError']
+__all__ = [
+    'FL_INPUT_WEIGHTS',
+    'PROFILES',
+    'PROFILE_DEFAULT',
+    'SWITCHING_RULES',
+    'U_UNITS',
+    'ControllerConfig',
+    'ControllerConfigError',
+]
 
+#: ``engineered``: the laws in tracking form with the model's feedforward, FL's R on the force,
+#: lines by the force's sign; ``paper``: the laws as printed (Eqs. 5, 7, 10, PD), lines by the
+#: measurement against 6 mm (Fig. 5c). See the package README for every difference.
+PROFILES = ('engineered', 'paper')
+#: the value of an option that takes what the profile says
+PROFILE_DEFAULT = 'profile'
 #: how a channel picks its pneumatic line: by the sign of the force, or (the paper) by the
 #: measured displacement against the 6 mm neutral.
 SWITCHING_RULES = ('force', 'measurement')
 #: what FL's R weighs: the force the outer loop asks (M v, N) or v itself (mm/s^2).
 FL_INPUT_WEIGHTS = ('force', 'acceleration')
+#: the unit of the laws' input u (the paper never states it): N per bellows, or kPa of chamber
+#: pressure, which acts on the bellows through its effective area.
+U_UNITS = ('newton', 'kilopascal')
+#: each profile's choices for the options left at ``'profile'``
+_PROFILE_CHOICES = {
+    'engineered': {'switching_rule': 'force', 'fl_input_weight': 'force'},
+    'paper': {'switching_rule': 'measurement', 'fl_input_weight': 'acceleration'},
+}
+_CHOICES = {
+    'profile': PROFILES,
+    'u_unit': U_UNITS,
+    'switching_rule': (PROFILE_DEFAULT,) + SWITCHING_RULES,
+    'fl_input_weight': (PROFILE_DEFAULT,) + FL_INPUT_WEIGHTS,
+}
 
 
 class ControllerConfigError(ValueError):
@@ -31,7 +59,16 @@ class ControllerConfigError(ValueError):
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Gains and options of all four controllers (defaults = the paper, Fig. 7 text).
+    """Gains and options of all four controllers (gains = the paper's, Fig. 7 text).
+
+    Profile: ``profile`` picks the laws' form (``engineered`` or ``paper``, see
+    :mod:`gastro_control.laws`); ``switching_rule`` and ``fl_input_weight`` left at
+    ``'profile'`` take the profile's choice (:attr:`line_rule`, :attr:`fl_weighting`), an
+    explicit value overrides it. ``u_unit``: what one unit of the laws' input u is, N per
+    bellows (``newton``) or kPa of chamber pressure (``kilopascal``, acting through each
+    channel's effective area). The gains that multiply or weigh u are in that unit: with
+    ``kilopascal``, ``kp_n_per_mm`` is kPa/mm, ``kd_ns_per_mm`` kPa.s/mm and ``r_weight``
+    weighs kPa^2 (the field names keep the newton reading, the default).
 
     Weights (FH-SDRE and FL-LQR): Q = ``q_weight`` I on every bellows' [r, r_dot] (mm, mm/s),
     S = ``s_weight`` I the terminal weight, R = ``r_weight`` on every bellows' input (the paper's
@@ -41,8 +78,10 @@ class ControllerConfig:
     numbers have m = 1, where v and the force M v are the same number; in consistent units
     M = 1e-6 N.s^2/mm, so R on v literally (``fl_input_weight='acceleration'``) makes the outer
     loop's force M v ~ 1e-5 N per mm of error: nothing restores an error, it wanders with the
-    sampling's hold errors (``test_controllers.py`` shows it). The default ``'force'`` weighs
-    the same physical quantity as the FH-SDRE's R, the force: R_v = M^T R M.
+    sampling's hold errors (``test_controllers.py`` shows it). The engineered profile's
+    ``'force'`` weighs the same physical quantity as the FH-SDRE's R, the force:
+    R_v = M^T R M (in u_unit: R_v = (M / b)^T R (M / b), b the N per unit of u); the paper
+    profile weighs v as Eq. 10 prints it.
 
     FH-SDRE horizon: the horizon ends ``sdre_horizon_s`` after it is armed; when the time to go
     falls below ``sdre_rearm_s`` it is re-armed to a full horizon (the gains then start again from
@@ -59,6 +98,8 @@ class ControllerConfig:
     change the outgoing command's difference fades with this time constant.
     """
 
+    profile: str = 'engineered'
+    u_unit: str = 'newton'
     q_weight: float = 100.0
     s_weight: float = 100.0
     r_weight: float = 1.0
@@ -67,8 +108,8 @@ class ControllerConfig:
     sdre_horizon_s: float = 20.0
     sdre_rearm_s: float = 0.05
     velocity_filter_s: float = 1.0
-    fl_input_weight: str = 'force'
-    switching_rule: str = 'force'
+    fl_input_weight: str = PROFILE_DEFAULT
+    switching_rule: str = PROFILE_DEFAULT
     force_deadband_n: float = 0.02
     measurement_deadband_m: float = 2e-4
     bumpless_time_constant_s: float = 0.5
@@ -76,8 +117,7 @@ class ControllerConfig:
     def __post_init__(self) -> None:
         for item in fields(self):
             value = getattr(self, item.name)
-            choices = {'switching_rule': SWITCHING_RULES,
-                       'fl_input_weight': FL_INPUT_WEIGHTS}.get(item.name)
+            choices = _CHOICES.get(item.name)
             if choices is not None:
                 if value not in choices:
                     raise ControllerConfigError(
@@ -100,6 +140,30 @@ class ControllerConfig:
             raise ControllerConfigError(
                 'sdre_rearm_s', f'must be shorter than sdre_horizon_s ({self.sdre_horizon_s}), '
                 f'got {self.sdre_rearm_s}')
+
+    @property
+    def line_rule(self) -> str:
+        """The switching rule in force: the explicit one, or the profile's."""
+        return self._resolved('switching_rule')
+
+    @property
+    def fl_weighting(self) -> str:
+        """What FL's R weighs in force: the explicit choice, or the profile's."""
+        return self._resolved('fl_input_weight')
+
+    @property
+    def feedforward(self) -> bool:
+        """Whether the model-based laws add the model's feedforward (engineered only)."""
+        return self.profile == 'engineered'
+
+    def _resolved(self, name: str) -> str:
+        value = getattr(self, name)
+        return _PROFILE_CHOICES[self.profile][name] if value == PROFILE_DEFAULT else value
+
+    @classmethod
+    def string_choices(cls) -> dict[str, tuple[str, ...]]:
+        """The options that take one of a few strings, with their choices."""
+        return dict(_CHOICES)
 
     def with_changes(self, **changes: Any) -> ControllerConfig:
         """A validated copy with some fields changed (unknown names raise)."""

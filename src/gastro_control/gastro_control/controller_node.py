@@ -1,6 +1,6 @@
 """The ``controller`` node: measurements + reference in, pressure / vacuum commands out.
 
-Thin shell over :class:`gastro_control.switching.BumplessSwitcher`. Topics (relative, the graph
+Thin shell over :class:`gastro_control.controllers.Controller`. Topics (relative, the graph
 runs in ``/gastro``): subscribes ``<ch>/displacement`` (sensor_msgs/Range, sensor QoS) for every
 channel and ``reference`` (trajectory_msgs/JointTrajectory); publishes ``<ch>/pressure_cmd`` and
 ``<ch>/vacuum_cmd`` (sensor_msgs/FluidPressure, Pa; header.stamp = the stamp of the measurement the
@@ -8,6 +8,8 @@ command answers), ``control/state`` (sensor_msgs/JointState: position = measured
 estimate m/s, effort = commanded force N) and ``/diagnostics``.
 
 Parameters: ``controller`` (fh_sdre | fl_lqr | pd | open_loop, switchable at run time, bumpless),
+``profile`` (``engineered`` | ``paper``: the laws' form, see :mod:`gastro_control.laws`),
+``u_unit`` (``newton`` | ``kilopascal``: the unit of the laws' input u),
 ``trigger`` (``timer``: tick at ``rate_hz`` on the node clock with the latest measurements;
 ``measurements``: tick as soon as every live channel has a measurement with one new stamp, for the
 lockstep simulator), ``rate_hz``, ``measurement_max_age_s`` (default: the rig's limit), and every
@@ -25,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
@@ -36,11 +38,9 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_control.config import (FL_INPUT_WEIGHTS, SWITCHING_RULES, ControllerConfig,
-                                   ControllerConfigError)
-from gastro_control.controllers import CONTROLLER_NAMES
+from gastro_control.config import ControllerConfig, ControllerConfigError
+from gastro_control.controllers import CONTROLLER_NAMES, Controller
 from gastro_control.reference import ReferenceError, ReferencePreview
-from gastro_control.switching import BumplessSwitcher
 from gastro_description.cdr import (CdrError, decode_range_ns, encode_fluid_pressure,
                                     encode_joint_state)
 from gastro_description.signals import ChannelCommands, ReferenceSample
@@ -60,21 +60,23 @@ MEASUREMENT_LINGER_S = 0.02
 LEVEL_OK = 0
 LEVEL_WARN = 1
 _CONFIG_HELP = {
+    'profile': 'engineered (tracking form + model feedforward) or paper (the laws as printed)',
+    'u_unit': 'unit of the laws\' input u: newton (per bellows) or kilopascal (chamber pressure)',
     'q_weight': 'Q = q I on every bellows [r, r_dot] (mm, mm/s), FH-SDRE and FL-LQR',
     's_weight': 'FH-SDRE terminal weight S = s I',
-    'r_weight': 'R = r on every bellows input (N^2; FL: see fl_input_weight)',
-    'kp_n_per_mm': 'PD proportional gain (N/mm)',
-    'kd_ns_per_mm': 'PD derivative gain (N.s/mm)',
+    'r_weight': 'R = r on every bellows input (u_unit^2; FL: see fl_input_weight)',
+    'kp_n_per_mm': 'PD proportional gain (u_unit per mm: N/mm or kPa/mm)',
+    'kd_ns_per_mm': 'PD derivative gain (u_unit.s per mm)',
     'sdre_horizon_s': 'FH-SDRE horizon length (s)',
     'sdre_rearm_s': 'FH-SDRE re-arms a full horizon when the time to go falls below this (s)',
     'velocity_filter_s': 'time constant of the error-rate filter (s)',
-    'fl_input_weight': 'what FL R weighs: force (M v) or acceleration (v)',
-    'switching_rule': 'pneumatic line by force sign or by measurement vs 6 mm',
+    'fl_input_weight': 'what FL R weighs: profile, force (M v) or acceleration (v, Eq. 10)',
+    'switching_rule': 'pneumatic line: profile, force (its sign) or measurement (vs 6 mm)',
     'force_deadband_n': 'force rule hysteresis (N)',
     'measurement_deadband_m': 'measurement rule hysteresis around neutral (m)',
     'bumpless_time_constant_s': 'fade time constant of the switch offset (s)',
 }
-_STRING_CHOICES = {'switching_rule': SWITCHING_RULES, 'fl_input_weight': FL_INPUT_WEIGHTS}
+_STRING_CHOICES = ControllerConfig.string_choices()
 
 
 class ControllerNode(Node):
@@ -84,14 +86,29 @@ class ControllerNode(Node):
         super().__init__(node_name)
         self.rig = declare_rig(self)
         self.channel_names = self.rig.channel_names
+        self._read_parameters()
+        self.controller = Controller(self.rig, self._config, active=self._active_at_start)
+        self._reset_inputs()
+        self.diagnostics = DiagnosticsReporter(self)
+        self._create_publishers()
+        self._create_subscriptions()
+        self._timer = None
+        self._apply_trigger()
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._report_controller()
+        self.diagnostics.set('controller: reference', LEVEL_WARN, 'no reference yet')
+
+    def _read_parameters(self) -> None:
+        """Declare every parameter and read the start values (a bad one stops the node)."""
         self._declare_parameters()
         self._config = self._read_config()
-        active = self._read_choice('controller', CONTROLLER_NAMES)
+        self._active_at_start = self._read_choice('controller', CONTROLLER_NAMES)
         self._trigger = self._read_choice('trigger', TRIGGERS)
         self._rate_hz = self._read_positive('rate_hz', upper=5000.0)
         self._max_age_s = self._read_positive('measurement_max_age_s')
-        self.switcher = BumplessSwitcher(self.rig, self._config, active=active)
 
+    def _reset_inputs(self) -> None:
+        """The latest measurement per channel, the reference and the tick bookkeeping."""
         count = len(self.channel_names)
         # float seconds for ages and the reference; the exact stamps (ns and message) for the
         # lockstep and for the commands' header (float seconds lose ~0.2 us at epoch times).
@@ -104,7 +121,8 @@ class ControllerNode(Node):
         self._preview: ReferencePreview | None = None
         self._channel_status: list[tuple[int, str]] = [(-1, '')] * count
 
-        self.diagnostics = DiagnosticsReporter(self)
+    def _create_publishers(self) -> None:
+        """Per channel pressure_cmd and vacuum_cmd, and control/state."""
         self._pressure_pubs = [
             self.create_publisher(FluidPressure, pressure_cmd_topic(name), COMMAND_QOS,
                                   event_callbacks=publisher_events(index))
@@ -114,6 +132,9 @@ class ControllerNode(Node):
                                   event_callbacks=publisher_events(index))
             for index, name in enumerate(self.channel_names)]
         self._state_pub = self.create_publisher(JointState, 'control/state', STATE_QOS)
+
+    def _create_subscriptions(self) -> None:
+        """Per channel displacement (one burst per sweep), and the reference."""
         # A sweep (or a lockstep step) delivers 7 displacements at once: take them as one burst,
         # and when ticking on measurements wait for the next ones right there.
         self._measurements = BurstSubscriptions(
@@ -124,11 +145,6 @@ class ControllerNode(Node):
                 lambda data, index=index: self._on_displacement(index, data), SENSOR_QOS,
                 channel_index=index, raw=True)
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
-        self._timer = None
-        self._apply_trigger()
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self._report_controller()
-        self.diagnostics.set('controller: reference', LEVEL_WARN, 'no reference yet')
 
     # -- parameters ---------------------------------------------------------------------------
     def _declare_parameters(self) -> None:
@@ -193,55 +209,56 @@ class ControllerNode(Node):
             raise NodeStartupError(f'parameter {exc.field}: {exc.problem}') from None
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        changes: dict[str, object] = {}
-        controller = trigger = None
-        rate_hz = max_age = None
+        # Check everything first, then apply: a refused set changes nothing.
+        try:
+            changes = self._checked_changes(parameters)
+        except _Refusal as refusal:
+            return SetParametersResult(successful=False, reason=str(refusal))
+        self._apply_changes(changes)
+        return SetParametersResult(successful=True)
+
+    def _checked_changes(self, parameters: list[Parameter]) -> _Changes:
+        """The requested changes, validated; :class:`_Refusal` names the first bad one."""
+        changes = _Changes(config=self._config)
+        options: dict[str, object] = {}
         config_names = set(ControllerConfig.field_names())
         for parameter in parameters:
             name, value = parameter.name, parameter.value
             if name == 'rig_file':
-                return SetParametersResult(successful=False,
-                                           reason='rig_file is read at start only')
+                raise _Refusal('rig_file is read at start only')
             if name == 'controller':
-                if value not in CONTROLLER_NAMES:
-                    return _refuse(name, f'must be one of {", ".join(CONTROLLER_NAMES)}', value)
-                controller = value
+                changes.controller = _checked_choice(name, value, CONTROLLER_NAMES)
             elif name == 'trigger':
-                if value not in TRIGGERS:
-                    return _refuse(name, f'must be one of {", ".join(TRIGGERS)}', value)
-                trigger = value
-            elif name in ('rate_hz', 'measurement_max_age_s'):
-                problem = _positive_problem(value, 5000.0 if name == 'rate_hz' else math.inf)
-                if problem:
-                    return _refuse(name, problem, value)
-                if name == 'rate_hz':
-                    rate_hz = float(value)
-                else:
-                    max_age = float(value)
+                changes.trigger = _checked_choice(name, value, TRIGGERS)
+            elif name == 'rate_hz':
+                changes.rate_hz = _checked_positive(name, value, 5000.0)
+            elif name == 'measurement_max_age_s':
+                changes.max_age_s = _checked_positive(name, value, math.inf)
             elif name in config_names:
-                changes[name] = value
-        config = self._config
-        if changes:
+                options[name] = value
+        if options:
             try:
-                config = self._config.with_changes(**_coerce_config(changes))
+                changes.config = self._config.with_changes(**_coerce_config(options))
             except ControllerConfigError as exc:
-                return _refuse(exc.field, exc.problem, changes.get(exc.field))
-        # Everything is valid: apply.
-        if changes and config != self._config:
-            self._config = config
-            self.switcher.reconfigure(config)
-            self.get_logger().info(f'controller options changed: {sorted(changes)}')
-        if controller is not None and controller != self.switcher.active:
-            self.switcher.switch(controller)
-            self.get_logger().info(f'switching to {controller} (bumpless)')
-        if max_age is not None:
-            self._max_age_s = max_age
-        if trigger is not None or rate_hz is not None:
-            self._trigger = trigger or self._trigger
-            self._rate_hz = rate_hz or self._rate_hz
+                raise _Refusal(_reason(exc.field, exc.problem, options.get(exc.field))) from None
+            changes.option_names = tuple(sorted(options))
+        return changes
+
+    def _apply_changes(self, changes: _Changes) -> None:
+        if changes.config != self._config:
+            self._config = changes.config
+            self.controller.reconfigure(changes.config)
+            self.get_logger().info(f'controller options changed: {list(changes.option_names)}')
+        if changes.controller is not None and changes.controller != self.controller.active:
+            self.controller.switch(changes.controller)
+            self.get_logger().info(f'switching to {changes.controller} (bumpless)')
+        if changes.max_age_s is not None:
+            self._max_age_s = changes.max_age_s
+        if changes.trigger is not None or changes.rate_hz is not None:
+            self._trigger = changes.trigger or self._trigger
+            self._rate_hz = changes.rate_hz or self._rate_hz
             self._apply_trigger()
         self._report_controller()
-        return SetParametersResult(successful=True)
 
     def _apply_trigger(self) -> None:
         if self._timer is not None:
@@ -252,8 +269,10 @@ class ControllerNode(Node):
 
     def _report_controller(self) -> None:
         self.diagnostics.set('controller', LEVEL_OK,
-                             f'{self.switcher.active} ({self._trigger})', [
-                                 ('controller', self.switcher.active),
+                             f'{self.controller.active} ({self._trigger})', [
+                                 ('controller', self.controller.active),
+                                 ('profile', self._config.profile),
+                                 ('u_unit', self._config.u_unit),
                                  ('trigger', self._trigger), ('rate_hz', self._rate_hz),
                                  ('measurement_max_age_s', self._max_age_s)])
 
@@ -361,7 +380,7 @@ class ControllerNode(Node):
         measured = np.where(live, measured, np.nan)
         dt = 0.0 if self._last_tick_s is None else max(0.0, t_s - self._last_tick_s)
         self._last_tick_s = t_s
-        commands = self.switcher.update(t_s, dt, measured, reference,
+        commands = self.controller.update(t_s, dt, measured, reference,
                                         sample_times_s=sample_times)
         self._publish(tick_stamp_ns, commands, measured, live)
         self._report_channels(reasons, exhausted & live)
@@ -378,10 +397,10 @@ class ControllerNode(Node):
                 stamp_ns, name, float(commands.vacuum_cmd_pa[index])))
         self._state_pub.publish(encode_joint_state(
             tick_stamp_ns, '', self.channel_names, measured,
-            self.switcher.velocity_estimate_m_s, commands.force_n))
+            self.controller.velocity_estimate_m_s, commands.force_n))
 
     def _report_channels(self, reasons: list[str], exhausted: np.ndarray) -> None:
-        allocation = self.switcher.last_allocation
+        allocation = self.controller.last_allocation
         for index, name in enumerate(self.channel_names):
             if reasons[index]:
                 status = (LEVEL_WARN, f'commands zeroed: {reasons[index]}')
@@ -419,8 +438,37 @@ def _coerce_config(values: dict[str, object]) -> dict[str, object]:
     return coerced
 
 
-def _refuse(name: str, problem: str, value: object) -> SetParametersResult:
-    return SetParametersResult(successful=False, reason=f'{name}: {problem} (got {value!r})')
+class _Refusal(ValueError):
+    """A run-time parameter change refused; the message is the reason given back."""
+
+
+@dataclass
+class _Changes:
+    """What one set-parameters request changes (None: unchanged)."""
+
+    config: ControllerConfig
+    option_names: tuple[str, ...] = ()
+    controller: str | None = None
+    trigger: str | None = None
+    rate_hz: float | None = None
+    max_age_s: float | None = None
+
+
+def _reason(name: str, problem: str, value: object) -> str:
+    return f'{name}: {problem} (got {value!r})'
+
+
+def _checked_choice(name: str, value: object, choices: Sequence[str]) -> str:
+    if value not in choices:
+        raise _Refusal(_reason(name, f'must be one of {", ".join(choices)}', value))
+    return str(value)
+
+
+def _checked_positive(name: str, value: object, upper: float) -> float:
+    problem = _positive_problem(value, upper)
+    if problem:
+        raise _Refusal(_reason(name, problem, value))
+    return float(value)
 
 
 def main(args: list[str] | None = None) -> int:

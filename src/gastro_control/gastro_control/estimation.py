@@ -44,6 +44,16 @@ class ErrorRateEstimator:
         self._time_constant_s = float(time_constant_s)
         self.reset()
 
+    @property
+    def time_constant_s(self) -> float:
+        return self._time_constant_s
+
+    def retune(self, *, time_constant_s: float) -> None:
+        """A new filter time constant from the next sample on; the estimate is kept."""
+        if time_constant_s < 0.0:
+            raise ValueError(f'time constant must be >= 0, got {time_constant_s}')
+        self._time_constant_s = float(time_constant_s)
+
     def reset(self) -> None:
         self._last_error = np.full(self._channels, np.nan)
         self._last_time = np.full(self._channels, np.nan)

@@ -192,7 +192,7 @@ def test_feedback_linearization_cancels_the_model_exactly(rig) -> None:
     # Continuous time, true state: with u from the FL law the error must obey e'' = v = -k e.
     config = ControllerConfig(fl_input_weight='acceleration')
     controller = make_controller('fl_lqr', rig, config)
-    gain = controller.lqr_gain
+    gain = controller.active_law.lqr_gain
     channels = len(rig.channels)
     e0 = np.linspace(-1.0, 1.5, channels)            # mm
 

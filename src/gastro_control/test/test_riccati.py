@@ -69,7 +69,7 @@ def test_fl_controller_uses_the_are_gain(rig) -> None:
         a = np.array([[0.0, 1.0], [0.0, 0.0]])
         b = np.array([[0.0], [1.0]])
         p = scipy.linalg.solve_continuous_are(a, b, 100.0 * np.eye(2), r_v * np.eye(1))
-        np.testing.assert_allclose(controller.lqr_gain, (b.T @ p)[0] / r_v, rtol=1e-9)
+        np.testing.assert_allclose(controller.active_law.lqr_gain, (b.T @ p)[0] / r_v, rtol=1e-9)
 
 
 def test_stm_riccati_matches_backward_integration_of_eq6_over_the_horizon() -> None:
@@ -130,7 +130,7 @@ def test_gains_vary_as_the_horizon_runs_out() -> None:
 
 def test_fh_sdre_controller_gain_follows_its_horizon(rig) -> None:
     config = ControllerConfig(sdre_horizon_s=2.0, sdre_rearm_s=0.1)
-    controller = make_controller('fh_sdre', rig, config)
+    controller = make_controller('fh_sdre', rig, config).active_law
     solver = FiniteHorizonRiccati(RADIAL_A, RADIAL_B, 100.0 * np.eye(2), np.eye(1),
                                   100.0 * np.eye(2))
     assert controller.time_to_go(10.0) == pytest.approx(2.0)      # armed at t = 10 s

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from gastro_control.config import ControllerConfig, ControllerConfigError
-from gastro_control.controllers import UnknownControllerError, make_controller
-from gastro_control.switching import BumplessSwitcher
+from gastro_control.controllers import Controller, UnknownControllerError, make_controller
 from gastro_description.rig import load_rig
 from gastro_description.signals import ReferenceSample
 
@@ -45,7 +44,7 @@ def drive(switcher, start_s, steps, channels):
 def test_switching_controller_is_bumpless_and_then_hands_over(rig) -> None:
     channels = len(rig.channels)
     config = ControllerConfig(bumpless_time_constant_s=0.2)
-    switcher = BumplessSwitcher(rig, config, active='fh_sdre')
+    switcher = Controller(rig, config, active='fh_sdre')
     before = drive(switcher, 0.0, 400, channels)
     switcher.switch('pd')
     after = drive(switcher, 400 * DT, 400, channels)
@@ -72,7 +71,7 @@ def drive_plain(controller, start_s, steps, channels):
 
 def test_retuning_is_bumpless_too(rig) -> None:
     channels = len(rig.channels)
-    switcher = BumplessSwitcher(rig, ControllerConfig(), active='pd')
+    switcher = Controller(rig, ControllerConfig(), active='pd')
     before = drive(switcher, 0.0, 200, channels)
     switcher.reconfigure(ControllerConfig(kp_n_per_mm=20.0))
     after = drive(switcher, 200 * DT, 600, channels)
@@ -84,11 +83,11 @@ def test_retuning_is_bumpless_too(rig) -> None:
 
 
 def test_switch_rejects_unknown_names(rig) -> None:
-    switcher = BumplessSwitcher(rig)
+    switcher = Controller(rig)
     with pytest.raises(UnknownControllerError):
         switcher.switch('mpc')
     with pytest.raises(UnknownControllerError):
-        BumplessSwitcher(rig, active='mpc')
+        Controller(rig, active='mpc')
     assert switcher.active == 'fh_sdre'
 
 

@@ -62,7 +62,8 @@ class BatchError(ValueError):
 
 
 class ControllerCore(Protocol):
-    """What the batch runner needs of a controller (gastro_control's cores are this)."""
+    """What the batch runner needs of a controller: :class:`gastro_control.controllers.Controller`,
+    the core the controller node runs, is this."""
 
     def update(self, t_s: float, dt_s: float, measured_position_m: np.ndarray,
                reference: ReferenceSample, *,
@@ -256,12 +257,16 @@ def _table(rows: list[tuple[str, Figures]], segments: Sequence[str]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``batch``: run controllers on the simulated rig in-process and print their figures."""
-    from gastro_control.config import ControllerConfig
+    from gastro_control.config import ControllerConfig, ControllerConfigError
     from gastro_control.controllers import CONTROLLER_NAMES, make_controller
 
     parser = argparse.ArgumentParser(prog='batch', description=main.__doc__)
     parser.add_argument('--controller', default='all',
                         help=f'one of {", ".join(CONTROLLER_NAMES)} or all (default)')
+    parser.add_argument('--profile', default='engineered',
+                        help='controller profile: engineered (default) | paper')
+    parser.add_argument('--u-unit', default='newton',
+                        help="the laws' input unit: newton (default) | kilopascal")
     parser.add_argument('--wave', default='sinusoid', help='sinusoid | sawtooth (default sinusoid)')
     parser.add_argument('--preset', default='paper', help='sequencer preset (default paper)')
     parser.add_argument('--duration', type=float, default=40.0, help='simulated seconds')
@@ -290,6 +295,11 @@ def main(argv: Sequence[str] | None = None) -> int:
               f'{", ".join(CONTROLLER_NAMES)}, all)', file=sys.stderr)
         return 2
     try:
+        controller_config = ControllerConfig(profile=args.profile, u_unit=args.u_unit)
+    except ControllerConfigError as exc:
+        print(f'error: --{exc.field.replace("_", "-")}: {exc.problem}', file=sys.stderr)
+        return 2
+    try:
         reference = sequencer_reference(rig, wave=args.wave, preset=args.preset)
     except ValueError as exc:
         print(f'error: --wave/--preset: {exc}', file=sys.stderr)
@@ -299,9 +309,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     rows = []
     for name in names:
-        controller = make_controller(name, rig, ControllerConfig())
+        controller = make_controller(name, rig, controller_config)
         result = run_batch(rig, config, controller, reference, duration_s=args.duration,
-                           metadata={'controller': name, 'wave': args.wave})
+                           metadata={'controller': name, 'wave': args.wave,
+                                     'profile': args.profile, 'u_unit': args.u_unit})
         rows.append((name, result.figures(skip_s=args.skip)))
         if args.out_dir:
             out_dir = Path(args.out_dir)
@@ -309,9 +320,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             result.write_csv(out_dir / f'{name}.csv')
     segments = [segment.name for segment in rig.segments]
     figures = rows[0][1]
-    print(f'{args.wave}, {args.duration:g} s simulated, figures over '
-          f'{figures.window_s[0]:g}..{figures.window_s[1]:g} s, seed {config.seed}, '
-          f'food {config.food.volume_m3 * 1e6:g} ml')
+    print(f'{args.profile} profile, u in {args.u_unit}; {args.wave}, {args.duration:g} s '
+          f'simulated, figures over {figures.window_s[0]:g}..{figures.window_s[1]:g} s, '
+          f'seed {config.seed}, food {config.food.volume_m3 * 1e6:g} ml')
     print(_table(rows, segments))
     print(f'RMSE in mm: {RMSE_DEFINITION}')
     print(f'norm: {CONTROL_NORM_DEFINITION}; here {figures.samples} ticks at '

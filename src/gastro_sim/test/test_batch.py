@@ -108,3 +108,14 @@ def test_cli_prints_the_table_and_refuses_bad_arguments(tmp_path) -> None:
     bad_file = run_to_completion(['ros2', 'run', 'gastro_sim', 'batch', '--sim-file',
                                   str(tmp_path / 'none.yaml')], timeout_s=60)
     assert bad_file.returncode == 2 and 'none.yaml' in bad_file.stderr
+
+
+def test_cli_runs_the_paper_profile_and_refuses_an_unknown_unit() -> None:
+    done = run_to_completion(['ros2', 'run', 'gastro_sim', 'batch', '--controller', 'pd',
+                              '--profile', 'paper', '--u-unit', 'kilopascal',
+                              '--duration', '2', '--skip', '1'], timeout_s=120)
+    assert done.returncode == 0, done.stderr
+    assert 'paper profile, u in kilopascal' in done.stdout
+    bad = run_to_completion(['ros2', 'run', 'gastro_sim', 'batch', '--u-unit', 'psi',
+                             '--duration', '2', '--skip', '1'], timeout_s=60)
+    assert bad.returncode == 2 and '--u-unit' in bad.stderr and 'psi' in bad.stderr

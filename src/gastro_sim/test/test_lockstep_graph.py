@@ -3,7 +3,7 @@
 The graph: the installed ``sim`` (lockstep), ``controller`` (trigger:=measurements) and
 ``sequencer`` executables over DDS, each its own process. The test listens to what they publish
 and compares every sample it heard, matched by stamp, with :func:`gastro_sim.batch.run_batch`
-fed the same controller core (the node's :class:`BumplessSwitcher`), the sequencer's own core
+fed the same controller core (the node's :class:`Controller`), the sequencer's own core
 started at the phase zero the sequencer reported, and the same seed.
 
 Tolerance: 1e-9 m and 1e-6 N. The two runs do the same arithmetic in the same order (the batch
@@ -28,7 +28,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from gastro_control.switching import BumplessSwitcher
+from gastro_control.controllers import Controller
 from gastro_description.node_support import STATE_QOS
 from gastro_description.rig import load_rig
 from gastro_description.testing import NodeProcess, isolated_ros_env
@@ -129,7 +129,7 @@ def test_graph_lockstep_equals_batch(tmp_path) -> None:
     assert min(truth) >= t_start_ns
     reference = sequencer_reference(rig, segment_lags_s=LAGS,
                                     phase_zero_s=phase_zero[-1])
-    result = run_batch(rig, config, BumplessSwitcher(rig, active='pd'), reference,
+    result = run_batch(rig, config, Controller(rig, active='pd'), reference,
                        duration_s=DURATION_S, t0_s=t_start_ns * 1e-9)
     batch_ns = np.round(result.t_s * 1e9).astype(np.int64)
     index = {int(ns): k for k, ns in enumerate(batch_ns)}

@@ -1,0 +1,268 @@
+"""The control laws as pure strategies: ``force_n = law.update(t_s, dt_s, state, reference)``.
+
+Pure module (no rclpy). In ros2_control's sense each law is a controller's ``update(time,
+period)``: it reads the state (:class:`TrackingState`: the tracking error and its rate, the
+measured position and its estimated velocity) and the reference (:class:`ReferenceState`), and
+writes one command, the force per bellows (N) of every channel. A law owns no estimator, no
+allocator and no switching: :class:`gastro_control.controllers.Controller` composes those once
+around the laws (one estimator, one allocator, bumpless transfer).
+
+Units: the controllers' mm, N, s (see :mod:`gastro_control.model`), positions from the 6 mm
+neutral where the spring rests. The law's input u is in ``config.u_unit``: one unit of u is
+``b`` newtons on the bellows, b = 1 (``newton``) or b = A * 1e3 (``kilopascal``: 1 kPa of chamber
+pressure on the channel's effective area A in m^2). The model-based laws design with the input
+matrix b B (the radial rows of Eq. 1 with that input), so R weighs u in its unit; the command
+handed back is always the force b u.
+
+Profiles (``config.profile``), e = y - r_ref, e_dot = y_dot - r_ref_dot; every law returns
+the force b u:
+
+* ``fh_sdre`` (Eqs. 4-6): ``paper`` u = -R^-1 (b B)^T P(tau) [e, e_dot] (Eq. 5 on the tracking
+  error); ``engineered`` adds the nominal feedforward u_ff = m r_ref'' + c_t r_ref' + k_t r_ref
+  (in N), which makes the nominal model follow the reference exactly. P(tau) by the stable
+  state-transition-matrix form (:class:`gastro_control.riccati.FiniteHorizonRiccati`) with the
+  time to go tau of the current horizon. The radial rows of A(x), B(x) do not depend on x
+  (:mod:`gastro_control.model`), so the gain is the radial 2x2 block's.
+* ``fl_lqr`` (Eqs. 7-11): v = -k [e, e_dot], k the LQR gain of the double integrator (Eq. 9)
+  from Eq. 11 (``solve_continuous_are``) with R on v (``fl_weighting == 'acceleration'``, Eq. 10)
+  or on the force M v / b (``'force'``). ``paper``: u b = M v + K q + C q_dot (Eq. 7, with the sign
+  of v that Eq. 8 needs, q the measured position, q_dot its estimate); ``engineered``:
+  u b = M (r_ref'' + v) + K q + C q_dot in tracking form (the model's feedforward plus the error
+  part). FL cancels forces, so its command does not depend on u_unit except through R.
+* ``pd``: u = -kp e - kd e_dot, model free, the same in both profiles.
+* ``open_loop``: the feedforward alone (not in the paper; a baseline, the same in both profiles).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from gastro_control.config import ControllerConfig
+from gastro_control.model import ChannelModel, RadialBlock, build_channel_models
+from gastro_control.riccati import FiniteHorizonRiccati, lqr_gain
+from gastro_description.rig import Rig
+
+__all__ = [
+    'LAW_NAMES',
+    'FeedbackLinearizationLaw',
+    'FhSdreLaw',
+    'Law',
+    'NominalPlant',
+    'OpenLoopLaw',
+    'PdLaw',
+    'ReferenceState',
+    'TrackingState',
+    'build_laws',
+]
+
+LAW_NAMES = ('fh_sdre', 'fl_lqr', 'pd', 'open_loop')
+#: N per kPa on 1 m^2
+_N_PER_KPA_M2 = 1e3
+
+
+@dataclass(frozen=True)
+class TrackingState:
+    """What a law reads of the plant, per channel (mm, mm/s from the 6 mm neutral)."""
+
+    error_mm: np.ndarray
+    error_rate_mm_s: np.ndarray
+    position_mm: np.ndarray
+    velocity_mm_s: np.ndarray
+
+
+@dataclass(frozen=True)
+class ReferenceState:
+    """The reference per channel (mm from neutral, mm/s, mm/s^2)."""
+
+    position_mm: np.ndarray
+    velocity_mm_s: np.ndarray
+    acceleration_mm_s2: np.ndarray
+
+
+class Law(Protocol):
+    """A control law: force per bellows (N) from the state and the reference."""
+
+    name: str
+
+    def update(self, t_s: float, dt_s: float, state: TrackingState,
+               reference: ReferenceState) -> np.ndarray: ...
+
+    def reset(self) -> None: ...
+
+
+@dataclass(frozen=True)
+class NominalPlant:
+    """The radial model the laws design with, per channel, and the unit of their input."""
+
+    blocks: tuple[RadialBlock, ...]
+    mass: np.ndarray
+    k_t: np.ndarray
+    c_t: np.ndarray
+    #: N on the bellows per unit of u (1 for newton, A * 1e3 for kilopascal)
+    input_gain: np.ndarray
+
+    @classmethod
+    def from_rig(cls, rig: Rig, *, u_unit: str,
+                 models: tuple[ChannelModel, ...] | None = None) -> NominalPlant:
+        models = models if models is not None else build_channel_models(rig)
+        blocks = tuple(model.radial_block() for model in models)
+        if u_unit == 'newton':
+            gain = np.ones(len(blocks))
+        elif u_unit == 'kilopascal':
+            gain = np.array([channel.effective_area_m2 * _N_PER_KPA_M2
+                             for channel in rig.channels])
+        else:
+            raise ValueError(f'u_unit must be newton or kilopascal, got {u_unit!r}')
+        return cls(blocks=blocks, mass=np.array([block.mass for block in blocks]),
+                   k_t=np.array([block.k_t for block in blocks]),
+                   c_t=np.array([block.c_t for block in blocks]), input_gain=gain)
+
+    def feedforward_n(self, reference: ReferenceState) -> np.ndarray:
+        """Force that makes the nominal bellows follow the reference exactly."""
+        return (self.mass * reference.acceleration_mm_s2 + self.c_t * reference.velocity_mm_s
+                + self.k_t * reference.position_mm)
+
+
+class FhSdreLaw:
+    """Finite-horizon SDRE (Eqs. 4-6), P by the stable STM method, re-armed horizon."""
+
+    name = 'fh_sdre'
+
+    def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
+        self._plant = plant
+        self._feedforward = config.feedforward
+        self._horizon_s = config.sdre_horizon_s
+        self._rearm_s = config.sdre_rearm_s
+        solvers: dict[bytes, FiniteHorizonRiccati] = {}
+        self._solver_of_channel: list[FiniteHorizonRiccati] = []
+        for block, gain in zip(plant.blocks, plant.input_gain):
+            # the radial rows of Eq. 1 with u in its unit: b B
+            b = block.b * gain
+            key = block.a.tobytes() + b.tobytes()
+            if key not in solvers:
+                solvers[key] = FiniteHorizonRiccati(
+                    block.a, b, config.q_weight * np.eye(2), config.r_weight * np.eye(1),
+                    config.s_weight * np.eye(2))
+            self._solver_of_channel.append(solvers[key])
+        self._solvers = tuple(solvers.values())
+        self.horizon_end_s: float | None = None
+        #: K(tau) per channel after the last update, u = -K [e, e_dot] (u_unit per mm, mm/s)
+        self.last_gain = np.zeros((len(plant.blocks), 2))
+
+    def reset(self) -> None:
+        self.horizon_end_s = None
+
+    def time_to_go(self, t_s: float) -> float:
+        """Time left in the current horizon at ``t_s``, re-arming it when it runs short."""
+        if self.horizon_end_s is None or self.horizon_end_s - t_s < self._rearm_s:
+            self.horizon_end_s = t_s + self._horizon_s
+        return self.horizon_end_s - t_s
+
+    def update(self, t_s: float, dt_s: float, state: TrackingState,
+               reference: ReferenceState) -> np.ndarray:
+        tau = self.time_to_go(t_s)
+        gains = {id(solver): solver.gain(tau)[0] for solver in self._solvers}
+        self.last_gain = np.array([gains[id(solver)] for solver in self._solver_of_channel])
+        feedback_n = (self.last_gain[:, 0] * state.error_mm
+                      + self.last_gain[:, 1] * state.error_rate_mm_s) * self._plant.input_gain
+        if self._feedforward:
+            return self._plant.feedforward_n(reference) - feedback_n
+        return -feedback_n
+
+
+class FeedbackLinearizationLaw:
+    """Feedback linearization (Eq. 7) with LQR (Eqs. 9-11) on the double integrator."""
+
+    name = 'fl_lqr'
+
+    def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
+        self._plant = plant
+        self._feedforward = config.feedforward
+        double_integrator = np.array([[0.0, 1.0], [0.0, 0.0]])
+        gains: dict[float, np.ndarray] = {}
+        per_channel = []
+        for mass, input_gain in zip(plant.mass, plant.input_gain):
+            weight = config.r_weight
+            if config.fl_weighting == 'force':
+                # R on the outer loop's u = M v / b: R_v = (M / b)^T R (M / b)
+                weight *= (mass / input_gain) ** 2
+            if weight not in gains:
+                gain, _ = lqr_gain(double_integrator, np.array([[0.0], [1.0]]),
+                                   config.q_weight * np.eye(2), weight * np.eye(1))
+                gains[weight] = gain[0]
+            per_channel.append(gains[weight])
+        #: v = -gain [e, e_dot] per channel (1/s^2, 1/s)
+        self.gain = np.array(per_channel)
+
+    @property
+    def lqr_gain(self) -> np.ndarray:
+        """The one LQR gain every channel uses (the rig has one RiSPA mass and area)."""
+        if not np.all(self.gain == self.gain[0]):
+            raise ValueError('the channels have different LQR gains; use .gain per channel')
+        return self.gain[0]
+
+    def reset(self) -> None:
+        """No state."""
+
+    def update(self, t_s: float, dt_s: float, state: TrackingState,
+               reference: ReferenceState) -> np.ndarray:
+        plant = self._plant
+        outer = -(self.gain[:, 0] * state.error_mm + self.gain[:, 1] * state.error_rate_mm_s)
+        if self._feedforward:
+            # M (r_ref'' + v) + K q + C q_dot, with q = r_ref + e: feedforward plus error part.
+            return (plant.feedforward_n(reference) + plant.mass * outer
+                    + plant.k_t * state.error_mm + plant.c_t * state.error_rate_mm_s)
+        # Eq. 7 as printed but for the sign of v (Eq. 8 needs q'' = +v): M v + K q + C q_dot.
+        return (plant.mass * outer + plant.k_t * state.position_mm
+                + plant.c_t * state.velocity_mm_s)
+
+
+class PdLaw:
+    """The paper's model-free PD: u = -kp e - kd e_dot (in u_unit)."""
+
+    name = 'pd'
+
+    def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
+        self._input_gain = plant.input_gain
+        self._kp = config.kp_n_per_mm
+        self._kd = config.kd_ns_per_mm
+
+    def reset(self) -> None:
+        """No state."""
+
+    def update(self, t_s: float, dt_s: float, state: TrackingState,
+               reference: ReferenceState) -> np.ndarray:
+        return -(self._kp * state.error_mm + self._kd * state.error_rate_mm_s) * self._input_gain
+
+
+class OpenLoopLaw:
+    """Model feedforward from the reference alone (the measurement only gates validity)."""
+
+    name = 'open_loop'
+
+    def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
+        self._plant = plant
+
+    def reset(self) -> None:
+        """No state."""
+
+    def update(self, t_s: float, dt_s: float, state: TrackingState,
+               reference: ReferenceState) -> np.ndarray:
+        return self._plant.feedforward_n(reference)
+
+
+_FACTORIES: dict[str, Callable[[NominalPlant, ControllerConfig], Law]] = {
+    'fh_sdre': FhSdreLaw,
+    'fl_lqr': FeedbackLinearizationLaw,
+    'pd': PdLaw,
+    'open_loop': OpenLoopLaw,
+}
+
+
+def build_laws(plant: NominalPlant, config: ControllerConfig) -> dict[str, Law]:
+    """Every law of :data:`LAW_NAMES` for ``plant`` with ``config``'s gains and profile."""
+    return {name: _FACTORIES[name](plant, config) for name in LAW_NAMES}
