@@ -243,6 +243,18 @@ def test_timer_mode_stamps_stale_channels_and_parameters(env, tmp_path) -> None:
                         and harness.diagnostic('controller').message.startswith('pd'),
                         timeout_s=5.0, spin=harness.spin)
         assert harness.set('kp_n_per_mm', 8.0)
+        # the profile and the unit of u switch at run time too, and /diagnostics says which
+        assert not harness.set('profile', 'textbook')
+        assert not harness.set('u_unit', 'psi')
+        assert harness.set('profile', 'paper')
+        assert harness.set('u_unit', 'kilopascal')
+
+        def reported(key: str, value: str) -> bool:
+            status = harness.diagnostic('controller')
+            return status is not None and any(kv.key == key and kv.value == value
+                                              for kv in status.values)
+        assert wait_for(lambda: reported('profile', 'paper') and reported('u_unit', 'kilopascal'),
+                        timeout_s=5.0, spin=harness.spin)
         assert process.running()
     finally:
         harness.close()
@@ -255,3 +267,11 @@ def test_bad_start_parameter_is_one_line(env, tmp_path) -> None:
     assert process.stop() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
     assert lines[-1].startswith('error: parameter trigger: must be one of timer, measurements')
+
+
+def test_bad_start_profile_is_one_line(env, tmp_path) -> None:
+    process = start_controller(env, tmp_path, '-p', 'profile:=textbook')
+    assert wait_for(lambda: not process.running(), timeout_s=20.0)
+    assert process.stop() == 2
+    lines = [line for line in process.output().splitlines() if line.strip()]
+    assert lines[-1].startswith('error: parameter profile: must be one of engineered, paper')
