@@ -30,8 +30,12 @@ from scipy.integrate import solve_ivp
 from scipy.signal import cont2discrete
 
 from gastro_control.config import ControllerConfig
-from gastro_control.controllers import (CONTROLLER_NAMES, ControllerInputError,
-                                        UnknownControllerError, make_controller)
+from gastro_control.controllers import (
+    CONTROLLER_NAMES,
+    ControllerInputError,
+    UnknownControllerError,
+    make_controller,
+)
 from gastro_control.metrics import rmse
 from gastro_description.rig import load_rig
 from gastro_description.signals import ReferenceSample
@@ -192,7 +196,7 @@ def test_feedback_linearization_cancels_the_model_exactly(rig) -> None:
     # Continuous time, true state: with u from the FL law the error must obey e'' = v = -k e.
     config = ControllerConfig(fl_input_weight='acceleration')
     controller = make_controller('fl_lqr', rig, config)
-    gain = controller.lqr_gain
+    gain = controller.active_law.lqr_gain
     channels = len(rig.channels)
     e0 = np.linspace(-1.0, 1.5, channels)            # mm
 
