@@ -9,12 +9,16 @@
 
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
+  <exec_depend>gastro_sequencer</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rosbags</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>gastro_testing</test_depend>
   <test_depend>builtin_interfaces</test_depend>

@@ -6,8 +6,10 @@ to measured displacement y (m):
     u_eff = u            (u >= 0)      the vacuum line's gain relative to the pressure line's
             g_v u        (u < 0)
     p     = 1 / (P s^2 + S s + 1)  u_eff(t - T_d)        regulator + tubing: dead time, lag
-    T dd/dt + d + beta d+^3 / (3 D^2) + rho (d - s) = K p  bellows, d from neutral, D = max - neutral
-    tau_ve ds/dt = d - s                                   viscoelastic (Maxwell) branch, rho = k_ve / k
+    T dd/dt + d + beta d+^3 / (3 D^2) + rho (d - s) = K p  bellows, d from neutral,
+                                                           D = max - neutral
+    tau_ve ds/dt = d - s                                   viscoelastic (Maxwell) branch,
+                                                           rho = k_ve / k
     y     = sensor low-pass(neutral + offset + d)         the sensors node's Butterworth
 
 K = A g / k (m/Pa: effective area x regulator gain over stiffness) and T = c / k (s) are what

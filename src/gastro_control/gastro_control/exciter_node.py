@@ -23,11 +23,12 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Range
 
 from gastro_control.excitation import ExcitationError, ExcitationPlan, Exciter
-from gastro_description.cdr import CdrError, decode_range_ns, encode_fluid_pressure
-from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, BurstSubscriptions,
-                                             DiagnosticsReporter, NodeStartupError, declare_rig,
-                                             displacement_topic, pressure_cmd_topic,
-                                             publisher_events, spin_node, vacuum_cmd_topic)
+from gastro_ros.bursts import BurstSubscriptions
+from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure
+from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, publisher_events
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ExciterNode', 'main']
 

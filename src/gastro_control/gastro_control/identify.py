@@ -37,15 +37,20 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import yaml
-from scipy import optimize, signal
+from scipy import optimize
 
-from gastro_control.channel_model import (PARAMETER_NAMES, ChannelModelParameters, ModelGrid,
-                                          SensorFilter, simulate_channel)
+from gastro_control.channel_model import (
+    PARAMETER_NAMES,
+    ChannelModelParameters,
+    ModelGrid,
+    SensorFilter,
+    simulate_channel,
+)
 from gastro_description.rig import IDENTIFIED_KEYS, Rig, RigDescriptionError, load_rig
 
 __all__ = [
@@ -140,7 +145,7 @@ def read_records(paths: Sequence[str | Path], rig: Rig, *,
     """Every channel's record from each bag (rosbag2 directory, MCAP or sqlite3)."""
     from rosbags.highlevel import AnyReader
 
-    from gastro_description.cdr import decode_fluid_pressure_ns, decode_range_ns
+    from gastro_ros.cdr import decode_fluid_pressure_ns, decode_range_ns
 
     records: dict[str, list[ChannelRecord]] = {name: [] for name in rig.channel_names}
     ns = namespace.rstrip('/')
@@ -466,7 +471,8 @@ def format_report(rig: Rig, identification: Identification) -> str:
         lines.append(f'{fit.channel:<7} {pm("k_t_n_per_m"):>16} {pm("c_t_ns_per_m"):>17} '
                      f'{pm("dead_time_s", 1e3):>11} {pm("lag_s", 1e3):>11} '
                      f'{pm("lag_product_s2", 1e6, 0):>12} {pm("vacuum_gain", 1.0, 3):>11} '
-                     f'{stiff:>13} {visco:>22} {fit.heldout_nrmse:>6.3f}' + ('  POOR' if fit.poor else ''))
+                     f'{stiff:>13} {visco:>22} {fit.heldout_nrmse:>6.3f}'
+                     + ('  POOR' if fit.poor else ''))
     lines.append(f'+- = 95 % interval (Newey-West sandwich covariance); k_t, c_t against each '
                  f'channel\'s effective area; held out: last '
                  f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')

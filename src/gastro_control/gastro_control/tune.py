@@ -32,7 +32,7 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,10 +40,9 @@ import yaml
 from scipy import signal
 
 from gastro_control.config import ControllerConfig
-from gastro_control.controllers import FeedbackLinearizationController, make_controller
-from gastro_control.model import MM_PER_M
+from gastro_control.laws import NominalPlant, ReferenceState, TrackingState, build_laws
 from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
-from gastro_control.riccati import FiniteHorizonRiccati
+from gastro_control.model import MM_PER_M
 from gastro_description.rig import IdentifiedModel, Rig, RigDescriptionError, load_rig
 
 __all__ = [
@@ -176,31 +175,42 @@ class LoopFigures:
     measured_m: np.ndarray | None = None   # (T, N, C) when asked
 
 
-def _gain_tables(controller: str, rig: Rig, configs: Sequence[ControllerConfig]) -> np.ndarray:
-    """Per config and channel, the law's [gain_e, gain_rate] at every _TAU_POINTS (K, C, T, 2)."""
-    tables = np.zeros((len(configs), len(rig.channels), _TAU_POINTS.size, 2))
+def _law_tables(controller: str, rig: Rig,
+                configs: Sequence[ControllerConfig]) -> tuple[np.ndarray, np.ndarray]:
+    """Each config's law as linear coefficients, read by probing the law itself.
+
+    Every law is linear in the error, its rate and the reference (FL's paper form through the
+    measured position q = r + e and its rate): force = F . [r, r', r''] - G(tau) . [e, e'].
+    Returns G (K, C, T, 2) at every :data:`_TAU_POINTS` (FH-SDRE's time to go; the others do
+    not depend on it) and F (K, C, 3).
+    """
+    gains = np.zeros((len(configs), len(rig.channels), _TAU_POINTS.size, 2))
+    feedforward = np.zeros((len(configs), len(rig.channels), 3))
+    channels = len(rig.channels)
+    zero = np.zeros(channels)
+    one = np.ones(channels)
     for i, config in enumerate(configs):
-        core = make_controller(controller, rig, config)
-        if controller == 'fh_sdre':
-            cache: dict[bytes, np.ndarray] = {}
-            for j, block in enumerate(core.blocks):
-                key = block.a.tobytes()
-                if key not in cache:
-                    solver = FiniteHorizonRiccati(
-                        block.a, block.b, config.q_weight * np.eye(2),
-                        config.r_weight * np.eye(1), config.s_weight * np.eye(2))
-                    cache[key] = np.array([solver.gain(float(tau))[0] for tau in _TAU_POINTS])
-                tables[i, j] = cache[key]
-        elif controller == 'fl_lqr':
-            assert isinstance(core, FeedbackLinearizationController)
-            for j, block in enumerate(core.blocks):
-                # u - ff = m v + k e + c e_dot, v = -g [e, e_dot]
-                tables[i, j, :, 0] = block.mass * core.lqr_gain[0] - block.k_t
-                tables[i, j, :, 1] = block.mass * core.lqr_gain[1] - block.c_t
-        else:
-            tables[i, :, :, 0] = config.kp_n_per_mm
-            tables[i, :, :, 1] = config.kd_ns_per_mm
-    return tables
+        plant = NominalPlant.from_rig(rig, u_unit=config.u_unit)
+        law = build_laws(plant, config)[controller]
+
+        def probe(tau: float, e=zero, rate=zero, pos=zero, vel=zero, acc=zero) -> np.ndarray:
+            law.reset()
+            if controller == 'fh_sdre':
+                # the law re-arms below sdre_rearm_s, as it does when running
+                law.horizon_end_s = 100.0 + tau
+            state = TrackingState(error_mm=e, error_rate_mm_s=rate, position_mm=pos + e,
+                                  velocity_mm_s=vel + rate)
+            return law.update(100.0, 0.005, state, ReferenceState(pos, vel, acc))
+
+        feedforward[i] = np.stack([probe(1.0, pos=one), probe(1.0, vel=one),
+                                   probe(1.0, acc=one)], axis=-1)
+        taus = _TAU_POINTS if controller == 'fh_sdre' else _TAU_POINTS[:1]
+        for t_index, tau in enumerate(taus):
+            gains[i, :, t_index, 0] = -probe(float(tau), e=one)
+            gains[i, :, t_index, 1] = -probe(float(tau), rate=one)
+        if controller != 'fh_sdre':
+            gains[i] = gains[i, :, :1, :]
+    return gains, feedforward
 
 
 def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
@@ -221,13 +231,14 @@ def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
     def per_plant(values: np.ndarray) -> np.ndarray:
         return np.tile(values, (n_cfg, 1))
 
-    tables = _gain_tables(controller, rig, configs)             # (K, C, T, 2)
+    tables, feedforward = _law_tables(controller, rig, configs)   # (K, C, T, 2), (K, C, 3)
     tables = np.repeat(tables, n_plant, axis=0)                 # (N, C, T, 2)
-    feedforward = controller in ('fh_sdre', 'fl_lqr')
-    core = make_controller(controller, rig, configs[0])
-    mass = np.array([b.mass for b in core.blocks])
-    k_t = np.array([b.k_t for b in core.blocks])
-    c_t = np.array([b.c_t for b in core.blocks])
+    feedforward = np.repeat(feedforward, n_plant, axis=0)       # (N, C, 3)
+    measurement_rule = [c.line_rule for c in configs]
+    if len(set(measurement_rule)) != 1:
+        raise TuneError('every candidate must use one switching rule')
+    measurement_rule = measurement_rule[0] == 'measurement'
+    band = configs[0].measurement_deadband_m
     filter_tau = np.repeat(np.array([c.velocity_filter_s for c in configs]), n_plant)[:, None]
     keep_rate = np.exp(-dt_s / filter_tau) if np.all(filter_tau > 0) else np.zeros_like(filter_tau)
     horizon = configs[0].sdre_horizon_s
@@ -320,11 +331,16 @@ def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
         w = (tau - _TAU_POINTS[position]) / (_TAU_POINTS[position + 1] - _TAU_POINTS[position])
         w = min(max(w, 0.0), 1.0)
         g = (1.0 - w) * tables[:, :, position, :] + w * tables[:, :, position + 1, :]
-        force = -(g[..., 0] * error + g[..., 1] * rate)
-        if feedforward:
-            force = force + (mass * ref_a[k] * MM_PER_M + c_t * ref_v[k] * MM_PER_M
-                             + k_t * ref_mm)
-        line = np.where(force > deadband, 1, np.where(force < -deadband, -1, line))
+        force = (feedforward[..., 0] * ref_mm + feedforward[..., 1] * ref_v[k] * MM_PER_M
+                 + feedforward[..., 2] * ref_a[k] * MM_PER_M
+                 - (g[..., 0] * error + g[..., 1] * rate))
+        by_force = np.where(force > deadband, 1, np.where(force < -deadband, -1, line))
+        if measurement_rule:
+            above = measured > neutral + band
+            below = measured < neutral - band
+            line = np.where(above, 1, np.where(below, -1, np.where(line == 0, by_force, line)))
+        else:
+            line = by_force
         demand = force / area
         pressure = np.where(line == 1, np.clip(demand, 0.0, limits.pressure_max_pa), 0.0)
         vacuum = np.where(line == -1, np.clip(demand, limits.vacuum_min_pa, 0.0), 0.0)
@@ -372,7 +388,8 @@ def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
         if not np.all(np.isfinite(measured)):
             measured = np.nan_to_num(measured, nan=limits.displacement_interlock_m)
     highpass = signal.butter(4, RINGING_HZ, btype='highpass', fs=1.0 / dt_s, output='sos')
-    ringing = np.sqrt(np.mean(signal.sosfiltfilt(highpass, measured_trace.astype(float), axis=0) ** 2,
+    highpassed = signal.sosfiltfilt(highpass, measured_trace.astype(float), axis=0)
+    ringing = np.sqrt(np.mean(highpassed ** 2,
                               axis=0)) * MM_PER_M
     return LoopFigures(rmse_mm=np.sqrt(sq_err / n_win), control_norm=np.sqrt(sq_force),
                        ringing_mm=ringing, saturated_fraction=saturated / n_win,
@@ -478,10 +495,12 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
     lines = [f'{result.controller}: {result.feasible_candidates} of {result.candidates} '
              'candidates stable and within limits on every plant']
     names = ([('kp_n_per_mm', 'kp'), ('kd_ns_per_mm', 'kd')] if result.controller == 'pd'
-             else [('q_weight', 'q (= s)'), ('r_weight', 'r'), ('velocity_filter_s', 'rate filter s')])
+             else [('q_weight', 'q (= s)'), ('r_weight', 'r'),
+                   ('velocity_filter_s', 'rate filter s')])
     header = f'{"":<7}' + ''.join(f' {label:>14}' for _, label in names) + \
-        f' {"objective":>10}' + ''.join(f' {s.name.upper() + " RMSE":>9} {s.name.upper() + " norm":>9}'
-                                        f' {s.name.upper() + " ring":>9}' for s in rig.segments)
+        f' {"objective":>10}' + ''.join(
+            f' {s.name.upper() + " RMSE":>9} {s.name.upper() + " norm":>9}'
+            f' {s.name.upper() + " ring":>9}' for s in rig.segments)
     lines.append(header)
     for label, config, figures, value in (
             ('before', result.before, result.before_figures, result.objective_before),

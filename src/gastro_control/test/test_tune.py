@@ -11,11 +11,17 @@ from scipy import signal
 
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
-from gastro_control.tune import (TuneError, main, run_ensemble, sample_plants, tune_controller,
-                                 write_parameter_file)
+from gastro_control.tune import (
+    TuneError,
+    main,
+    reference_arrays,
+    run_ensemble,
+    sample_plants,
+    tune_controller,
+    write_parameter_file,
+)
 from gastro_description.rig import IdentifiedModel, load_rig
 from gastro_description.signals import ReferenceSample
-from gastro_control.tune import reference_arrays
 
 MODEL = dict(k_t_n_per_m=760.0, c_t_ns_per_m=950.0, stiffening=0.5, vacuum_gain=0.95,
              dead_time_s=0.0174, lag_s=0.1, lag_product_s2=0.0025, offset_m=1e-4,
@@ -58,7 +64,8 @@ def reference_loop(rig, controller_name, config, duration_s, dt=0.005):
         m = channel.identified
         gain = channel.effective_area_m2 / m.k_t_n_per_m
         big_t = m.c_t_ns_per_m / m.k_t_n_per_m
-        lag = discrete(np.array([[0.0, 1.0], [-1.0 / m.lag_product_s2, -m.lag_s / m.lag_product_s2]]),
+        p2 = m.lag_product_s2
+        lag = discrete(np.array([[0.0, 1.0], [-1.0 / p2, -m.lag_s / p2]]),
                        np.array([0.0, 1.0 / m.lag_product_s2]), dt)
         rho, tau = m.viscoelastic_ratio, m.viscoelastic_time_constant_s
         mech = discrete(np.array([[-(1 + rho) / big_t, rho / big_t], [1 / tau, -1 / tau]]),
