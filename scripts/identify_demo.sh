@@ -2,6 +2,7 @@
 # make identify-demo: excitation run on the simulated rig -> identify -> tune -> graph runs with
 # the paper's and the tuned FH-SDRE gains on the same simulated plant, compared.
 #   scripts/identify_demo.sh [OUT_DIR]      (default log/identify-demo/<date>)
+# An OUT_DIR that already holds excite_bag reuses that excitation run (steps 2-5 only).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 # shellcheck disable=SC1091
@@ -13,9 +14,13 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$((RANDOM % 100 + 101))}"
 recorder() {  # a parameter file pointing the recorder at one bag
   printf '/**/recorder:\n  ros__parameters:\n    output: "%s"\n' "$2" > "$1"
 }
-echo "== 1. excitation run (simulated rig, lockstep) -> $out/excite_bag"
-recorder "$out/excite.yaml" "$out/excite_bag"
-"$root/scripts/identify_sim_graph.sh" --params "$out/excite.yaml" --log-dir "$out/excite_log"
+if [ -d "$out/excite_bag" ]; then
+  echo "== 1. excitation run: reusing $out/excite_bag"
+else
+  echo "== 1. excitation run (simulated rig, lockstep) -> $out/excite_bag"
+  recorder "$out/excite.yaml" "$out/excite_bag"
+  "$root/scripts/identify_sim_graph.sh" --params "$out/excite.yaml" --log-dir "$out/excite_log"
+fi
 echo "== 2. identify"
 ros2 run gastro_control identify "$out/excite_bag" --out "$out/identified_rig.yaml" \
   --plot "$out/identify_fit.png" | tee "$out/identify.txt"
@@ -23,6 +28,7 @@ echo "== 3. tune (FH-SDRE on the identified rig and its uncertainty)"
 ros2 run gastro_control tune --rig-file "$out/identified_rig.yaml" --controller fh_sdre \
   --out "$out/tuned_fh_sdre.yaml" | tee "$out/tune.txt"
 echo "== 4. graph runs on the same simulated plant: paper's gains, then the tuned file"
+rm -rf "$out/paper_bag" "$out/tuned_bag"
 recorder "$out/paper.yaml" "$out/paper_bag"
 "$root/scripts/sim_graph.sh" --params "$out/paper.yaml" --log-dir "$out/paper_log"
 recorder "$out/tuned.yaml" "$out/tuned_bag"

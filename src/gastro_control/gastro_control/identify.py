@@ -221,6 +221,8 @@ class FitOptions:
 
 _LOWER = np.array([1e-4, 0.02, 0.0, 1e-3, 1e-7, 0.2, -5.0, 0.0, 0.0, 0.3])
 _UPPER = np.array([1e2, 50.0, 0.3, 1.0, 0.1, 5.0, 5.0, 5.0, 3.0, 60.0])
+#: how close to a bound a parameter counts as held there (units of PARAMETER_NAMES)
+_AT_BOUND = np.array([1e-6, 1e-4, 1e-4, 1e-4, 1e-7, 1e-4, 1e-4, 1e-3, 1e-3, 1e-3])
 #: the optional terms: index of the term's size in the vector, its start, what else it frees
 _OPTIONAL = {'stiffening': (7, 0.3, ()), 'viscoelastic': (8, 0.2, (9,))}
 
@@ -302,11 +304,15 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         full = start.copy()
         full[free] = result.x
         widths = np.zeros(full.size)
-        # A parameter held at a bound (within 0.1 % of its range) is fixed there for the
-        # covariance (its column would make J^T J singular and spill into the others'
-        # intervals); its half-width is written as 0.
-        span = _UPPER[free] - _LOWER[free]
-        active = (result.x - _LOWER[free] < 1e-3 * span) | (_UPPER[free] - result.x < 1e-3 * span)
+        # A parameter held at a bound is fixed there for the covariance (its column would make
+        # J^T J singular and spill into the others' intervals); its half-width is written as 0.
+        # The second lag counts as absent (at its bound) when its time constant, about
+        # lag_product / lag, is shorter than one sample: nothing in the record can show it.
+        x_full = start.copy()
+        x_full[free] = result.x
+        at_bound = (x_full - _LOWER < _AT_BOUND) | (_UPPER - x_full < _AT_BOUND)
+        at_bound[4] |= x_full[4] / x_full[3] < grid.dt_s
+        active = at_bound[free]
         inner = np.flatnonzero(free)[~active]
         widths[inner] = _sandwich_half_widths(result.jac[:, ~active], result.fun)
         return full, widths, float(np.sum(result.fun ** 2))

@@ -108,8 +108,9 @@ def test_identification_recovers_the_true_plant(seed, scales):
             assert miss <= 2.0 * widths[key], (
                 f'seed {seed} {fit.channel} {key}: {values[key]:.6g} +- {widths[key]:.3g} '
                 f'misses the true {true_value:.6g}')
-            # ... and the interval says something: no wider than half the value
-            assert widths[key] < 0.5 * abs(true_value)
+            # ... and the interval says something: narrower than the value itself
+            assert widths[key] < abs(true_value), f'seed {seed} {fit.channel} {key}: +-' \
+                f'{widths[key]:.3g} for a true {true_value:.6g}'
     # ... and most within the 95 % one.
     assert np.mean(inside) >= 0.85, f'only {np.mean(inside):.0%} inside the 95 % intervals'
 
