@@ -34,7 +34,7 @@ test: build
 	$(ENV) scripts/run_tests.sh $(PYTEST_ARGS)
 
 demo: build
-	$(ENV) scripts/demo.sh $(if $(FULL),--full,)
+	$(ENV) scripts/demo.sh $(if $(FULL),--full,) $(if $(PROFILES),--profiles $(PROFILES),)
 
 bench: build
 	$(ENV) scripts/bench.sh

@@ -7,9 +7,12 @@ run is recorded to ``bags/runs/<stamp>/<run>/`` and the set is analysed by repla
 ``gastro_bags analyze``: a Table 4-style table with the paper's figures beside ours, CSV, JSON,
 Markdown and plots (Figs. 8-10).
 
-Default: the four controllers on the paper's sinusoid. ``--full`` adds the sawtooth, food volumes
+Default: the paper's sinusoid with the four controllers in the ``engineered`` profile beside the
+three closed-loop laws in the ``paper`` profile (the laws as printed, u in ``--u-unit``), one
+graph run each, labelled ``<controller> [<profile>]``. ``--full`` adds the sawtooth, food volumes
 40/60/80 ml with repeats (Fig. 10), open loop against closed loop under food content, and
-pathologic presets.
+pathologic presets (engineered profile), and the paper profile on the sinusoid in the other
+reading of u.
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ ROOT = Path(__file__).resolve().parent.parent
 GRAPH_DOMAINS = (102, 215)  # tests use 1..101
 CLOSED_LOOP = ('fh_sdre', 'fl_lqr', 'pd')
 ALL_CONTROLLERS = CLOSED_LOOP + ('open_loop',)
+UNIT_SYMBOLS = {'newton': 'N', 'kilopascal': 'kPa'}
+PROFILES = ('engineered', 'paper')
 
 
 @dataclass(frozen=True)
@@ -44,14 +49,33 @@ class Run:
     food_ml: float
     seed: int
     experiment: str
+    profile: str = 'engineered'
+    u_unit: str = 'newton'
+
+    @property
+    def label(self) -> str:
+        """The row label in the tables: controller and profile (and the paper's unit of u)."""
+        if self.profile == 'engineered':
+            return f'{self.controller} [engineered]'
+        return f'{self.controller} [paper laws, u in {UNIT_SYMBOLS[self.u_unit]}]'
 
 
-def plan(*, full: bool, repeats: int) -> list[Run]:
+def plan(*, full: bool, repeats: int, u_unit: str = 'newton',
+         profiles: tuple[str, ...] = PROFILES) -> list[Run]:
     """The runs of the default set, and of the full set."""
-    runs = [Run(f'sinusoid_{c}', c, 'paper', 'sinusoid', 0.0, 7, 'sinusoid')
-            for c in ALL_CONTROLLERS]
+    paper = 'paper' in profiles
+    runs = []
+    for c in ALL_CONTROLLERS:
+        runs.append(Run(f'sinusoid_{c}', c, 'paper', 'sinusoid', 0.0, 7, 'sinusoid'))
+        if paper and c in CLOSED_LOOP:   # the paper profile beside it (it has no open loop)
+            runs.append(Run(f'sinusoid_paper_{c}', c, 'paper', 'sinusoid', 0.0, 7, 'sinusoid',
+                            profile='paper', u_unit=u_unit))
     if not full:
         return runs
+    other_unit = next(unit for unit in UNIT_SYMBOLS if unit != u_unit)
+    if paper:
+        runs += [Run(f'sinusoid_paper_{other_unit}_{c}', c, 'paper', 'sinusoid', 0.0, 7,
+                     'sinusoid', profile='paper', u_unit=other_unit) for c in CLOSED_LOOP]
     runs += [Run(f'sawtooth_{c}', c, 'paper', 'sawtooth', 0.0, 7, 'sawtooth')
              for c in ALL_CONTROLLERS]
     for volume in (40.0, 60.0, 80.0):
@@ -73,13 +97,15 @@ def overlay(run: Run, *, bag_dir: Path, duration_s: float, git_revision: str) ->
         '/**/sim': {'ros__parameters': {
             'max_duration_s': duration_s, 'food_volume_m3': run.food_ml * 1e-6,
             'seed': run.seed}},
-        '/**/controller': {'ros__parameters': {'controller': run.controller}},
+        '/**/controller': {'ros__parameters': {
+            'controller': run.controller, 'profile': run.profile, 'u_unit': run.u_unit}},
         '/**/sequencer': {'ros__parameters': sequencer},
         '/**/recorder': {'ros__parameters': {
             'output': str(bag_dir), 'controller': run.controller, 'preset': run.preset,
             'reference': run.wave or run.preset, 'seed': run.seed, 'git_revision': git_revision,
             'run_info': [f'experiment={run.experiment}', f'food_ml={run.food_ml:g}',
-                         f'run={run.name}', f'duration_s={duration_s:g}']}},
+                         f'run={run.name}', f'duration_s={duration_s:g}',
+                         f'profile={run.profile}', f'u_unit={run.u_unit}']}},
     }
 
 
@@ -103,12 +129,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', type=Path, default=None, help='default bags/runs/<stamp>')
     parser.add_argument('--only', default='', metavar='TEXT',
                         help='run only the runs whose name contains TEXT (e.g. food60ml)')
+    parser.add_argument('--u-unit', choices=tuple(UNIT_SYMBOLS), default='newton',
+                        help="the paper profile's unit of u (default newton; --full adds the "
+                        'other)')
+    parser.add_argument('--profiles', default=','.join(PROFILES), metavar='LIST',
+                        help='engineered,paper (default) or engineered: skip the paper '
+                        "profile's runs (the shorter demo)")
     options = parser.parse_args(argv)
+    profiles = tuple(name.strip() for name in options.profiles.split(',') if name.strip())
+    if 'engineered' not in profiles or not set(profiles) <= set(PROFILES):
+        parser.error(f'--profiles: engineered or engineered,paper, got {options.profiles!r}')
 
     stamp = datetime.datetime.now().strftime('%Y%m%d-%H%M%S')
     out_dir = (options.out or ROOT / 'bags' / 'runs' / stamp).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
-    runs = [run for run in plan(full=options.full, repeats=options.repeats)
+    runs = [run for run in plan(full=options.full, repeats=options.repeats,
+                                u_unit=options.u_unit, profiles=profiles)
             if options.only in run.name]
     if not runs:
         print(f'demo: no run matches --only {options.only!r}', file=sys.stderr)
@@ -121,6 +157,7 @@ def main(argv: list[str] | None = None) -> int:
           flush=True)
 
     bags: list[Path] = []
+    labels: list[str] = []
     started = time.monotonic()
     for number, run in enumerate(runs, start=1):
         run_dir = out_dir / run.name
@@ -130,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         params.write_text(yaml.safe_dump(
             overlay(run, bag_dir=bag_dir, duration_s=options.duration, git_revision=revision),
             sort_keys=False))
-        label = (f'[{number}/{len(runs)}] {run.name}: {run.controller}, {run.wave or run.preset}'
+        label = (f'[{number}/{len(runs)}] {run.name}: {run.label}, {run.wave or run.preset}'
                  f'{f", {run.food_ml:g} ml food" if run.food_ml else ""}')
         print(f'{label} ...', end='', flush=True)
         begin = time.monotonic()
@@ -147,6 +184,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f' done in {wall_s:.0f} s wall ({options.duration / wall_s:.2f}x real time)',
               flush=True)
         bags.append(bag_dir)
+        labels.append(run.label)
 
     print(f'demo: {len(runs)} runs recorded in {time.monotonic() - started:.0f} s; '
           'analysing the bags by replay', flush=True)
@@ -154,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
                '--transient', f'{options.transient:g}',
                '--csv', str(out_dir / 'summary.csv'), '--json', str(out_dir / 'summary.json'),
                '--markdown', str(out_dir / 'summary.md'), '--plots', str(out_dir / 'plots')]
+    analyze += [option for label in labels for option in ('--label', label)]
     result = subprocess.run(analyze, env=env, check=False)
     if result.returncode != 0:
         print(f'demo: analysis failed (exit {result.returncode})', file=sys.stderr)
