@@ -101,6 +101,8 @@ def test_switch_rejects_unknown_names(rig) -> None:
     ({'velocity_filter_s': -0.1}, 'velocity_filter_s'),
     ({'kd_ns_per_mm': 'one'}, 'kd_ns_per_mm'),
     ({'gain': 3.0}, 'gain'),
+    ({'profile': 'textbook'}, 'profile'),
+    ({'u_unit': 'psi'}, 'u_unit'),
 ])
 def test_config_errors_name_the_field(changes, field) -> None:
     with pytest.raises(ControllerConfigError) as info:
