@@ -20,6 +20,7 @@ from scipy.optimize import brentq
 
 from gastro_description.rig import load_rig
 from gastro_sim.config import load_sim_config
+from gastro_sim.fast_plant import PlantArrays, ros2_step_members
 from gastro_sim.plant import PlantInputs, TruthPlant, build_plant_parameters, rosenbrock2_step
 
 RIG = load_rig()
@@ -38,13 +39,26 @@ def inputs(pressure_pa, vacuum_pa=0.0, *, line=True, rate=20.0, leak=0.0) -> Pla
                        full(leak))
 
 
-def integrate(plant: TruthPlant, y0: np.ndarray, plan, h_s: float) -> np.ndarray:
+def structured_step(plant: TruthPlant, y: np.ndarray, u: PlantInputs, h_s: float) -> np.ndarray:
+    """The simulator's step (gastro_sim.fast_plant): the same ROS2 on the block structure."""
+    stacked = np.stack([u.pressure_setpoint_pa, u.vacuum_setpoint_pa, u.pressure_rate_per_s,
+                        u.vacuum_rate_per_s, u.line_is_pressure.astype(float),
+                        u.leak_rate_per_s])[:, None, :]
+    return ros2_step_members(np.ascontiguousarray(y[None, :]), h_s,
+                             PlantArrays.stack([plant.params]), np.ascontiguousarray(stacked))[0]
+
+
+STEPPERS = {'dense': rosenbrock2_step, 'structured': structured_step}
+
+
+def integrate(plant: TruthPlant, y0: np.ndarray, plan, h_s: float,
+              step=rosenbrock2_step) -> np.ndarray:
     """ROS2 over a list of (inputs, duration); the x rows at the end of each segment."""
     y = y0.copy()
     ends = []
     for segment_inputs, duration in plan:
         for _ in range(int(round(duration / h_s))):
-            y = rosenbrock2_step(plant, y, segment_inputs, h_s)
+            y = step(plant, y, segment_inputs, h_s)
         ends.append(y[plant.layout.block('x')].copy())
     return np.array(ends)
 
@@ -86,7 +100,8 @@ def test_jacobian_matches_finite_differences() -> None:
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-5
 
 
-def test_rosenbrock_matches_radau_and_converges_with_order_two() -> None:
+@pytest.mark.parametrize('stepper', sorted(STEPPERS))
+def test_rosenbrock_matches_radau_and_converges_with_order_two(stepper: str) -> None:
     plant = make_plant(CONFIG.with_food(8e-5))
     rng = np.random.default_rng(5)
     plan = [(inputs(rng.uniform(0, 1.5e5, CHANNELS), rng.uniform(-8e4, 0, CHANNELS),
@@ -97,7 +112,8 @@ def test_rosenbrock_matches_radau_and_converges_with_order_two() -> None:
     reference = radau(plant, plant.rest_state(), plan)
     assert reference.min() < RIG.course.min_m + 1e-4      # the lower stop was reached
     assert reference.max() > RIG.course.max_m            # pressed into the upper stop
-    ends = {h: integrate(plant, plant.rest_state(), plan, h) for h in (0.005, 0.0025)}
+    ends = {h: integrate(plant, plant.rest_state(), plan, h, STEPPERS[stepper])
+            for h in (0.005, 0.0025)}
     errors = {h: np.abs(x - reference).max() for h, x in ends.items()}
     smooth = np.abs(ends[0.005][:3] - reference[:3]).max()
     # At the shipped 5 ms step: far below one sensor count (~0.4 um at 6 mm) on smooth motion;

@@ -1,0 +1,476 @@
+"""N simulated rigs stepped at once: the simulator's engine, vectorised across members (pure).
+
+:class:`SimulatorEnsemble` is what :class:`gastro_sim.simulator.Simulator` runs (a simulator is
+an ensemble of one), so a member of an ensemble and the same run done alone go through the same
+code: every array here is (members, channels) or (members, state), and no operation mixes
+members, so member m gets the numbers it gets alone (``test_ensemble.py`` checks it to 1e-12).
+
+Members may differ in everything that is a number in their :class:`SimConfig` (seed, plant
+mismatch and spread, mechanics, food, pneumatics' levels and lags, sensor curve and noise); they
+share what sets the event schedule: the step, the substeps, the regulators' dead time, the
+sensor's sample period and the filter's design, and the faults (one :class:`Faults` for all).
+
+Each step is split into the pieces the rig has, as replaceable functions:
+
+* :func:`actuation_step`: the actuation rules (command clamps, interlock, PWM resolution,
+  regulator range and supply, solenoid line choice) on arrays of all members and channels;
+* the measurement filter (``ChannelLowPass``, one filter over members x channels);
+* the plant (:func:`gastro_sim.fast_plant.ros2_step_members`) and the sensor model.
+
+API::
+
+    ensemble = SimulatorEnsemble(rig, [config.with_seed(s) for s in range(64)])
+    m = ensemble.measure()                        # EnsembleMeasurement, arrays (64, 7)
+    ensemble.command(ensemble.t_s, pressure_pa, vacuum_pa)    # (64, 7) each
+    ensemble.advance(ensemble.t_s, dt_s)
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from gastro_description.rig import Rig
+from gastro_sim.config import SimConfig
+from gastro_sim.fast_plant import PlantArrays, ros2_step_members
+from gastro_sim.faults import Faults
+from gastro_sim.plant import PlantParameters, TruthPlant, build_plant_parameters
+
+__all__ = [
+    'ActuationLimits',
+    'EnsembleError',
+    'EnsembleMeasurement',
+    'EnsembleTruth',
+    'SimulatorEnsemble',
+    'actuation_step',
+]
+
+TIME_TOLERANCE_S = 1e-9
+# Normal draws fetched per member at once (the stream is the same as drawing 7 at a time).
+_NOISE_BLOCK_READS = 256
+
+
+class EnsembleError(ValueError):
+    """Members that cannot share one ensemble (schedule differs), or inputs of the wrong shape."""
+
+
+@dataclass(frozen=True)
+class EnsembleMeasurement:
+    """What the sensors report at ``t_s``: arrays (members, channels)."""
+
+    t_s: float
+    position_m: np.ndarray
+    counts: np.ndarray
+    available: np.ndarray
+    sample_time_s: np.ndarray
+
+
+@dataclass(frozen=True)
+class EnsembleTruth:
+    """The plants' true state at ``t_s``: (members, rispas) and (members, channels)."""
+
+    t_s: float
+    position_m: np.ndarray
+    velocity_m_s: np.ndarray
+    chamber_pressure_pa: np.ndarray
+    pressure_regulator_pa: np.ndarray
+    vacuum_regulator_pa: np.ndarray
+    line_is_pressure: np.ndarray
+    sensed_position_m: np.ndarray
+
+
+@dataclass(frozen=True)
+class ActuationLimits:
+    """What the actuation rules need, per member (arrays (members, 1)) or rig-wide (floats)."""
+
+    pressure_max_pa: float
+    vacuum_min_pa: float
+    displacement_interlock_m: float
+    command_resolution_pa: np.ndarray
+    pressure_regulator_min_pa: np.ndarray
+    vacuum_regulator_min_pa: np.ndarray
+    pressure_supply_pa: np.ndarray
+    vacuum_supply_pa: np.ndarray
+    switching_deadband_pa: np.ndarray
+
+
+def actuation_step(limits: ActuationLimits, pressure_pa: np.ndarray, vacuum_pa: np.ndarray,
+                   last_measured_m: np.ndarray, line_wanted: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rig's actuation rules on checked commands (all members, all channels at once).
+
+    Returns (pressure setpoint, vacuum setpoint, clamped, interlocked, line wanted): the
+    regulators' setpoints after clamps to the rig limits, the displacement interlock (no
+    pressure above it), PWM resolution, the regulators' lower end (a smaller command vents) and
+    the supply; the solenoid's wanted line (pressure when the pressure command is above the
+    deadband, vacuum when the vacuum command is below minus it, else unchanged).
+    """
+    clamped = (pressure_pa > limits.pressure_max_pa) | (vacuum_pa < limits.vacuum_min_pa)
+    pressure = np.minimum(pressure_pa, limits.pressure_max_pa)
+    vacuum = np.maximum(vacuum_pa, limits.vacuum_min_pa)
+    interlocked = last_measured_m > limits.displacement_interlock_m
+    pressure = np.where(interlocked, 0.0, pressure)
+    resolution = limits.command_resolution_pa
+    if np.any(resolution > 0.0):
+        step = np.where(resolution > 0.0, resolution, 1.0)
+        pressure = np.where(resolution > 0.0, np.round(pressure / step) * step, pressure)
+        vacuum = np.where(resolution > 0.0, np.round(vacuum / step) * step, vacuum)
+    setpoint = np.where(pressure < limits.pressure_regulator_min_pa, 0.0,
+                        np.minimum(pressure, limits.pressure_supply_pa))
+    setpoint_vac = np.where(vacuum > limits.vacuum_regulator_min_pa, 0.0,
+                            np.maximum(vacuum, limits.vacuum_supply_pa))
+    band = limits.switching_deadband_pa
+    wanted = np.where(pressure > band, True, np.where(vacuum < -band, False, line_wanted))
+    return setpoint, setpoint_vac, clamped, interlocked, wanted
+
+
+def _column(configs: Sequence[SimConfig], getter) -> np.ndarray:
+    return np.array([[float(getter(config))] for config in configs])
+
+
+class SimulatorEnsemble:
+    """N simulated rigs in lockstep (see the module docstring)."""
+
+    def __init__(self, rig: Rig, configs: Sequence[SimConfig], *, faults: Faults | None = None,
+                 t0_s: float = 0.0,
+                 params: Sequence[PlantParameters] | None = None) -> None:
+        from gastro_sim.simulator import ChannelLowPass
+
+        if not configs:
+            raise EnsembleError('an ensemble needs at least one member')
+        configs = [config.check_against(rig.lumen_volume_m3) for config in configs]
+        first = configs[0]
+        for index, config in enumerate(configs[1:], start=1):
+            for what, get in (('step_s', lambda c: c.step_s), ('substeps', lambda c: c.substeps),
+                              ('pneumatics.regulator_dead_time_s',
+                               lambda c: c.pneumatics.regulator_dead_time_s),
+                              ('sensor.sample_period_s', lambda c: c.sensor.sample_period_s),
+                              ('sensor.filter_cutoff_hz', lambda c: c.sensor.filter_cutoff_hz),
+                              ('sensor.filter_order', lambda c: c.sensor.filter_order)):
+                if get(config) != get(first):
+                    raise EnsembleError(
+                        f'member {index}: {what} = {get(config)!r} differs from member 0\'s '
+                        f'{get(first)!r} (members share the step and event schedule)')
+        self.rig = rig
+        self.configs = tuple(configs)
+        self.channel_names = rig.channel_names
+        members, channels = len(configs), len(rig.channels)
+        self.members = members
+        seeds = [np.random.SeedSequence(config.seed).spawn(2) for config in configs]
+        if params is None:
+            params = [build_plant_parameters(rig, config, np.random.default_rng(plant_seed))
+                      for config, (plant_seed, _) in zip(configs, seeds)]
+        self.params = tuple(params)
+        self.plants = tuple(TruthPlant(p) for p in self.params)
+        self._arrays = PlantArrays.stack(self.params)
+        lay = self._arrays.layout
+        self.layout = lay
+        n = lay.rispas
+        self._x = slice(0, n)
+        self._pc = lay.block('p_chamber')
+        self._noise_rngs = [np.random.default_rng(noise_seed) for _, noise_seed in seeds]
+        self._noise = np.empty((members, 0))
+        self._noise_used = 0
+        self._sensed = np.array([c.sensed_rispa - 1 for c in rig.channels])
+        self._faults = (faults or Faults()).validate(self.channel_names)
+        self._masks = self._fault_masks(self._faults)
+        self._y = np.ascontiguousarray(np.stack([plant.rest_state() for plant in self.plants]))
+        self._t = float(t0_s)
+        self._step_s = first.step_s
+        self._h_nominal = first.step_s / first.substeps
+        self._dead_time_s = first.pneumatics.regulator_dead_time_s
+        self._switch_time_s = rig.pneumatics.solenoid_switch_time_s
+        limits = rig.limits
+        self.limits = ActuationLimits(
+            pressure_max_pa=limits.pressure_max_pa, vacuum_min_pa=limits.vacuum_min_pa,
+            displacement_interlock_m=limits.displacement_interlock_m,
+            command_resolution_pa=_column(configs, lambda c: c.pneumatics.command_resolution_pa),
+            pressure_regulator_min_pa=_column(
+                configs, lambda c: c.pneumatics.pressure_regulator_min_pa),
+            vacuum_regulator_min_pa=_column(
+                configs, lambda c: c.pneumatics.vacuum_regulator_min_pa),
+            pressure_supply_pa=_column(configs, lambda c: c.pneumatics.pressure_supply_pa),
+            vacuum_supply_pa=_column(configs, lambda c: c.pneumatics.vacuum_supply_pa),
+            switching_deadband_pa=_column(configs, lambda c: c.pneumatics.switching_deadband_pa))
+        self._regulator_rate = np.broadcast_to(
+            1.0 / _column(configs, lambda c: c.pneumatics.regulator_time_constant_s),
+            (members, channels)).copy()
+        sensor = [config.sensor for config in configs]
+        self._sensor_offset = _column(sensor, lambda s: s.offset_m)
+        self._sensor_gain = _column(sensor, lambda s: s.gain)
+        self._sensor_exponent = _column(sensor, lambda s: s.exponent)
+        self._sensor_ambient = _column(sensor, lambda s: s.ambient_counts)
+        self._sensor_noise = _column(sensor, lambda s: s.noise_counts)
+        self._sensor_noise_fraction = _column(sensor, lambda s: s.noise_fraction)
+        self._sensor_counts_max = _column(sensor, lambda s: s.counts_max)
+        self._calibration = _VectorCalibration(tuple(c.calibration for c in rig.channels))
+        # Regulator setpoints act after the dead time; the solenoid after its switching time.
+        self._pending: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+        self._setpoint_pa = np.zeros((members, channels))
+        self._setpoint_vac_pa = np.zeros((members, channels))
+        de_energized_is_pressure = rig.pneumatics.solenoid_energized_line == 'vacuum'
+        self._line = np.full((members, channels), de_energized_is_pressure)
+        self._line_wanted = self._line.copy()
+        self._line_switch_at = np.full((members, channels), math.inf)
+        self._inputs = np.zeros((6, members, channels))
+        self._inputs_dirty = True
+        # The sensors convert in turn (one mux sweep per period): channel j at phase j/C.
+        self._period_s = first.sensor.sample_period_s
+        self._next_conversion = self._t + self._period_s * (1.0 + np.arange(channels) / channels)
+        self._sample_time = np.full(channels, self._t)
+        self._counts = self._read(self._y[:, self._sensed])
+        self._last_measured = self._calibration(self._counts)
+        # gastro_sensors low-passes what it publishes; the simulated rig does the same, once per
+        # step (the publishing rate), one filter over members x channels.
+        self._lowpass = None
+        if first.sensor.filter_cutoff_hz > 0.0:
+            self._lowpass = ChannelLowPass(cutoff_hz=first.sensor.filter_cutoff_hz,
+                                           sample_rate_hz=1.0 / first.step_s,
+                                           order=first.sensor.filter_order,
+                                           channels=members * channels)
+        self._published = self._filtered(self._last_measured)
+
+    # -- time and faults --------------------------------------------------------------------
+
+    @property
+    def t_s(self) -> float:
+        return self._t
+
+    def check_time(self, t_s: float, what: str) -> None:
+        from gastro_sim.simulator import SimulationTimeError
+
+        if not math.isfinite(t_s) or abs(t_s - self._t) > TIME_TOLERANCE_S:
+            raise SimulationTimeError(
+                f'{what} at t={t_s!r} s, but the simulator is at t={self._t!r} s')
+
+    @property
+    def faults(self) -> Faults:
+        return self._faults
+
+    def set_faults(self, faults: Faults) -> None:
+        """Change the active faults of every member (validated; the old ones stay on error)."""
+        faults.validate(self.channel_names)
+        self._faults = faults
+        self._masks = self._fault_masks(faults)
+        self._inputs_dirty = True
+
+    def _fault_masks(self, faults: Faults) -> dict[str, np.ndarray]:
+        def mask(names: frozenset[str]) -> np.ndarray:
+            return np.array([name in names for name in self.channel_names])
+        masks = {name: mask(getattr(faults, name))
+                 for name in ('dropout', 'stuck', 'noise_burst', 'regulator_failure', 'leak')}
+        masks['extra_noise'] = masks['noise_burst'] * faults.noise_burst_counts
+        masks['leak_rate'] = masks['leak'] / faults.leak_time_constant_s
+        return masks
+
+    # -- actuation --------------------------------------------------------------------------
+
+    def command(self, t_s: float, pressure_cmd_pa: np.ndarray, vacuum_cmd_pa: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Apply one set of commands (members, channels) at ``t_s``: setpoints, clamped,
+        interlocked. Commands must be finite, pressure >= 0, vacuum <= 0, not both non-zero
+        (checked: :class:`gastro_sim.simulator.CommandError`)."""
+        from gastro_sim.simulator import CommandError
+
+        self.check_time(t_s, 'command')
+        shape = (self.members, len(self.channel_names))
+        pressure = np.asarray(pressure_cmd_pa, dtype=float)
+        vacuum = np.asarray(vacuum_cmd_pa, dtype=float)
+        for what, values in (('pressure_cmd_pa', pressure), ('vacuum_cmd_pa', vacuum)):
+            if values.shape != shape:
+                raise CommandError(f'{what} must have shape {shape} (members, channels), got '
+                                   f'{values.shape}')
+        bad = ~np.isfinite(pressure) | ~np.isfinite(vacuum) | (pressure < 0.0) | (vacuum > 0.0) \
+            | ((pressure != 0.0) & (vacuum != 0.0))
+        if bad.any():
+            m, j = (int(i) for i in np.argwhere(bad)[0])
+            raise CommandError(f'member {m}, {self.channel_names[j]}: pressure {pressure[m, j]} '
+                               f'Pa / vacuum {vacuum[m, j]} Pa refused (finite, pressure >= 0, '
+                               'vacuum <= 0, not both non-zero)')
+        return self.apply_checked(t_s, pressure, vacuum)
+
+    def apply_checked(self, t_s: float, pressure: np.ndarray, vacuum: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`command` on commands already checked (the Simulator checks its own)."""
+        setpoint, setpoint_vac, clamped, interlocked, wanted = actuation_step(
+            self.limits, pressure, vacuum, self._last_measured, self._line_wanted)
+        self._pending.append((t_s + self._dead_time_s, setpoint, setpoint_vac))
+        changed = wanted != self._line_wanted
+        if changed.any():
+            self._line_switch_at = np.where(changed, t_s + self._switch_time_s,
+                                            self._line_switch_at)
+        self._line_wanted = wanted
+        return setpoint, setpoint_vac, clamped, interlocked
+
+    def _plant_inputs(self) -> np.ndarray:
+        if not self._inputs_dirty:
+            return self._inputs
+        masks = self._masks
+        failed = masks['regulator_failure']
+        setpoint, setpoint_vac = self._setpoint_pa, self._setpoint_vac_pa
+        rate_p = rate_v = self._regulator_rate
+        if failed.any():
+            mode = self._faults.regulator_failure_mode
+            if mode == 'stuck':
+                rate_p = rate_v = np.where(failed, 0.0, self._regulator_rate)
+            elif mode == 'vent':
+                setpoint = np.where(failed, 0.0, setpoint)
+                setpoint_vac = np.where(failed, 0.0, setpoint_vac)
+            else:
+                supply = self.limits
+                setpoint = np.where(failed, supply.pressure_supply_pa, setpoint)
+                setpoint_vac = np.where(failed, supply.vacuum_supply_pa, setpoint_vac)
+        inputs = self._inputs
+        inputs[0] = setpoint
+        inputs[1] = setpoint_vac
+        inputs[2] = rate_p
+        inputs[3] = rate_v
+        inputs[4] = self._line
+        inputs[5] = masks['leak_rate']
+        self._inputs_dirty = False
+        return inputs
+
+    def _apply_due_events(self, t_s: float) -> None:
+        due = t_s + TIME_TOLERANCE_S
+        while self._pending and self._pending[0][0] <= due:
+            _, self._setpoint_pa, self._setpoint_vac_pa = self._pending.popleft()
+            self._inputs_dirty = True
+        switching = self._line_switch_at <= due
+        if switching.any():
+            self._line = np.where(switching, self._line_wanted, self._line)
+            self._line_switch_at = np.where(switching, math.inf, self._line_switch_at)
+            self._inputs_dirty = True
+
+    # -- integration ------------------------------------------------------------------------
+
+    def advance(self, t_s: float, dt_s: float) -> None:
+        """Integrate every member from ``t_s`` (the current time) to ``t_s + dt_s``."""
+        from gastro_sim.simulator import SimulationTimeError
+
+        self.check_time(t_s, 'advance')
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
+        substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
+        h = dt_s / substeps
+        for k in range(substeps):
+            t_start = t_s + k * h
+            self._apply_due_events(t_start)
+            y_start = self._y
+            self._y = ros2_step_members(y_start, h, self._arrays, self._plant_inputs())
+            if not np.isfinite(self._y).all():
+                bad = int(np.argwhere(~np.isfinite(self._y).all(axis=1))[0, 0])
+                raise FloatingPointError(
+                    f'the plant state became non-finite at t={t_start} s (member {bad})')
+            self._convert(t_start, t_start + h, y_start)
+        self._t = t_s + dt_s
+        self._apply_due_events(self._t)
+        self._published = self._filtered(self._last_measured)
+
+    def _filtered(self, values: np.ndarray) -> np.ndarray:
+        if self._lowpass is None:
+            return values.copy()
+        return self._lowpass.update(values.reshape(-1)).reshape(values.shape)
+
+    def _read(self, displacement_m: np.ndarray) -> np.ndarray:
+        """Integer counts as the chip reports them (gastro_sim.sensor.SensorModel, per member)."""
+        distance = np.maximum(displacement_m - self._sensor_offset, 1e-6)
+        ideal = self._sensor_ambient + (self._sensor_gain / distance) ** self._sensor_exponent
+        sd = self._sensor_noise + self._sensor_noise_fraction * ideal + self._masks['extra_noise']
+        noisy = ideal + sd * self._normal(ideal.shape[1])
+        return np.clip(np.rint(noisy), 0.0, self._sensor_counts_max)
+
+    def _normal(self, count: int) -> np.ndarray:
+        # Each member's own stream, fetched in blocks: the same numbers as `count` at a time.
+        if self._noise_used + count > self._noise.shape[1]:
+            block = count * _NOISE_BLOCK_READS
+            rest = self._noise[:, self._noise_used:]
+            fresh = np.stack([rng.standard_normal(block) for rng in self._noise_rngs])
+            self._noise = np.concatenate([rest, fresh], axis=1)
+            self._noise_used = 0
+        out = self._noise[:, self._noise_used:self._noise_used + count]
+        self._noise_used += count
+        return out
+
+    def _convert(self, t_start: float, t_end: float, y_start: np.ndarray) -> None:
+        """Sensor conversions completing inside (t_start, t_end]: linear in time between."""
+        if not (self._next_conversion <= t_end + TIME_TOLERANCE_S).any():
+            return
+        span = t_end - t_start
+        x0 = y_start[:, self._sensed]
+        x1 = self._y[:, self._sensed]
+        stuck = self._masks['stuck']
+        while True:
+            due = self._next_conversion <= t_end + TIME_TOLERANCE_S
+            if not due.any():
+                return
+            when = np.where(due, self._next_conversion, t_end)
+            x = x0 + (x1 - x0) * (when - t_start) / span
+            counts = self._read(x)
+            self._counts = np.where(due & ~stuck, counts, self._counts)
+            self._sample_time = np.where(due, when, self._sample_time)
+            self._next_conversion = np.where(due, self._next_conversion + self._period_s,
+                                             self._next_conversion)
+            self._last_measured = self._calibration(self._counts)
+
+    # -- outputs ----------------------------------------------------------------------------
+
+    def measure(self) -> EnsembleMeasurement:
+        """Every member's latest conversions, through the rig's calibration and filter."""
+        available = ~self._masks['dropout'] & np.isfinite(self._published)
+        position = np.where(available, self._published, np.nan)
+        return EnsembleMeasurement(self._t, position, self._counts.copy(), available,
+                                   np.broadcast_to(self._sample_time, position.shape).copy())
+
+    def true_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """(sensed RiSPA's true position, chamber pressure), both (members, channels)."""
+        return self._y[:, self._sensed], self._y[:, self._pc]
+
+    def true_state(self) -> EnsembleTruth:
+        lay = self.layout
+        y = self._y
+        position = y[:, lay.block('x')].copy()
+        return EnsembleTruth(
+            t_s=self._t, position_m=position, velocity_m_s=y[:, lay.block('v')].copy(),
+            chamber_pressure_pa=y[:, self._pc].copy(),
+            pressure_regulator_pa=y[:, lay.block('p_pressure')].copy(),
+            vacuum_regulator_pa=y[:, lay.block('p_vacuum')].copy(),
+            line_is_pressure=self._line.copy(), sensed_position_m=position[:, self._sensed])
+
+    @property
+    def state_vectors(self) -> np.ndarray:
+        """A copy of every member's ODE state (members, state)."""
+        return self._y.copy()
+
+
+class _VectorCalibration:
+    """The channels' calibrations (gastro_description.calibration) on arrays (.., channels).
+
+    The same arithmetic, in the same order, as ``Calibration.counts_to_displacement_m``.
+    """
+
+    def __init__(self, calibrations) -> None:
+        self.calibrations = calibrations
+        self._inverse = np.array([cal.model == 'inverse_sqrt' for cal in calibrations])
+        coefficients = [cal.coefficients if cal.model == 'inverse_sqrt' else (0.0, 1.0, 0.0)
+                        for cal in calibrations]
+        self._offset, self._gain, self._ambient = (np.array(c, dtype=float)
+                                                   for c in zip(*coefficients))
+        self._all_inverse = bool(self._inverse.all())
+
+    def __call__(self, counts: np.ndarray) -> np.ndarray:
+        signal = counts - self._ambient
+        positive = signal > 0.0
+        with np.errstate(invalid='ignore', divide='ignore'):
+            value = np.where(positive, self._offset + self._gain / np.sqrt(
+                np.where(positive, signal, 1.0)), np.nan)
+        if self._all_inverse:
+            return value
+        for j, cal in enumerate(self.calibrations):
+            if not self._inverse[j]:
+                value[..., j] = [cal.counts_to_displacement_m(float(c))
+                                 for c in np.ravel(counts[..., j])]
+        return value
