@@ -1,53 +1,172 @@
 #!/usr/bin/env python3
-"""How fast the simulated rig steps, against what real time needs (run by hand).
+"""How fast the simulated rig steps, against what real time needs (``make bench`` runs it).
 
-    python src/gastro_sim/bench/step_rate.py [--seconds 10]
+    python src/gastro_sim/bench/step_rate.py [--seconds 10] [--members 64] [--ensemble-seconds 5]
 
-Prints the wall time per 5 ms step of the plant alone (Simulator.command + advance + measure)
-and with a PD and an FH-SDRE controller core in the loop (run_batch), each beside the real-time
-budget (one step per 5 ms) as a ratio: a ratio above 1 means faster than real time.
+Prints, each beside the real-time budget (one 5 ms step per 5 ms) as a ratio (above 1 = faster
+than real time), all measured in this one run:
+
+* the plant's ROS2 step alone: the dense reference (69x69 LU, gastro_sim.plant), the structured
+  step in numpy and compiled (gastro_sim.fast_plant), and their ratio;
+* one batch run (run_batch: plant + sensor model + actuation rules + controller core +
+  reference) with PD and FH-SDRE, and where its time goes per component;
+* an ensemble of N members (run_ensemble, FH-SDRE, one seed each): the aggregate simulated
+  seconds per wall second.
+
+Wall time (perf_counter) and this process's CPU time (process_time) are both printed: the
+machine is shared, so the CPU figure is the one that does not depend on the others' load.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+from functools import partial
 
 import numpy as np
 
 from gastro_control.controllers import make_controller
 from gastro_description.rig import load_rig
-from gastro_sim.batch import run_batch, sequencer_reference
+from gastro_sim import fast_plant
+from gastro_sim.batch import run_batch, sequencer_reference, wire_time_s
 from gastro_sim.config import load_sim_config
+from gastro_sim.ensemble_batch import run_ensemble
+from gastro_sim.fast_plant import PlantArrays
+from gastro_sim.plant import PlantInputs, rosenbrock2_step
 from gastro_sim.simulator import Simulator
+
+
+class Clock:
+    """Wall and CPU seconds since start."""
+
+    def __init__(self) -> None:
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+
+    def read(self) -> tuple[float, float]:
+        return time.perf_counter() - self.wall, time.process_time() - self.cpu
+
+
+def line(label: str, wall_s: float, cpu_s: float, steps: int, dt: float, *,
+         per: str = 'step') -> None:
+    per_wall, per_cpu = wall_s / steps, cpu_s / steps
+    print(f'{label:<34} {per_wall * 1e6:8.1f} us/{per} wall {per_cpu * 1e6:8.1f} us cpu   '
+          f'budget {dt * 1e6:g} us   ratio {dt / per_wall:7.1f}x real time '
+          f'({dt / per_cpu:.1f}x on cpu)')
+
+
+def plant_steps(rig, config, steps: int) -> None:
+    sim = Simulator(rig, config)
+    plant = sim.plant
+    c = len(rig.channels)
+    u = PlantInputs(np.full(c, 6e4), np.zeros(c), np.full(c, 20.0), np.full(c, 20.0),
+                    np.ones(c, dtype=bool), np.zeros(c))
+    stacked = np.ascontiguousarray(np.stack([
+        u.pressure_setpoint_pa, u.vacuum_setpoint_pa, u.pressure_rate_per_s,
+        u.vacuum_rate_per_s, u.line_is_pressure.astype(float), u.leak_rate_per_s])[:, None, :])
+    arrays = PlantArrays.stack([plant.params])
+    dt = config.step_s
+    linear = plant.linear_jacobian(u)
+    cases = {
+        'plant step, dense LU (reference)': lambda y: rosenbrock2_step(plant, y, u, dt,
+                                                                        linear_part=linear),
+        'plant step, structured numpy': lambda y: fast_plant.ros2_step_members_numpy(
+            y[None, :], dt, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
+            arrays.channel_of_rispa, stacked)[0],
+    }
+    if fast_plant.compiled():
+        cases['plant step, structured compiled'] = lambda y: fast_plant.ros2_step_members(
+            y[None, :], dt, arrays, stacked)[0]
+    per = {}
+    for label, step in cases.items():
+        y = plant.rest_state()
+        step(y)                                      # compile / warm up outside the clock
+        clock = Clock()
+        for _ in range(steps):
+            y = step(y)
+        wall, cpu = clock.read()
+        per[label] = cpu / steps
+        line(label, wall, cpu, steps, dt)
+    reference = per['plant step, dense LU (reference)']
+    for label, cost in per.items():
+        if 'reference' not in label:
+            print(f'  {label}: {reference / cost:.1f}x faster than the dense step (cpu)')
+
+
+def components(rig, config, reference, steps: int) -> None:
+    """run_batch's loop with a clock around each part (FH-SDRE)."""
+    sim = Simulator(rig, config)
+    controller = make_controller('fh_sdre', rig)
+    parts = dict.fromkeys(('measure', 'reference', 'controller core', 'actuation (command)',
+                           'plant + sensors (advance)'), 0.0)
+    dt = config.step_s
+    previous = None
+    total = time.process_time()
+    for _ in range(steps):
+        t_k = sim.t_s
+        stamp = wire_time_s(t_k)
+        c0 = time.process_time()
+        measurement = sim.measure()
+        measured = measurement.position_m.astype(np.float32).astype(np.float64)
+        c1 = time.process_time()
+        ref = reference(stamp)
+        c2 = time.process_time()
+        out = controller.update(stamp, 0.0 if previous is None else stamp - previous, measured,
+                                ref, sample_times_s=np.where(measurement.available, stamp,
+                                                             np.nan))
+        previous = stamp
+        c3 = time.process_time()
+        sim.command(t_k, out.pressure_cmd_pa, out.vacuum_cmd_pa)
+        c4 = time.process_time()
+        sim.advance(t_k, dt)
+        c5 = time.process_time()
+        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3, c5 - c4)):
+            parts[key] += value
+    total = time.process_time() - total
+    print(f'where one FH-SDRE batch step goes (cpu, {steps} steps; process_time resolution '
+          'blurs single parts, their sum is exact):')
+    for key, value in parts.items():
+        print(f'  {key:<28} {value / steps * 1e6:8.1f} us')
+    print(f'  {"(loop, recording)":<28} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated seconds per case')
+    parser.add_argument('--members', type=int, default=64, help='ensemble size')
+    parser.add_argument('--ensemble-seconds', type=float, default=5.0,
+                        help='simulated seconds of the ensemble run')
     args = parser.parse_args()
     rig = load_rig()
     config = load_sim_config()
     dt = config.step_s
     steps = int(round(args.seconds / dt))
-    sim = Simulator(rig, config)
-    pressure = np.zeros(len(rig.channels))
-    vacuum = np.zeros(len(rig.channels))
-    started = time.perf_counter()
-    for k in range(steps):
-        pressure[:] = 4e4 * (1.0 + np.sin(2 * np.pi * 0.05 * k * dt))
-        sim.command(sim.t_s, pressure, vacuum)
-        sim.advance(sim.t_s, dt)
-        sim.measure()
-    figures = [('plant only', (time.perf_counter() - started) / steps)]
-    reference = sequencer_reference(rig, segment_lags_s=(0.0, 1.0, 2.0))
+    print(f'numba compiled step: {fast_plant.compiled()} '
+          f'(GASTRO_SIM_NUMBA={os.environ.get("GASTRO_SIM_NUMBA", "unset")}); '
+          f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
+    plant_steps(rig, config, min(steps, 1000))
+    reference = sequencer_reference(rig)
     for name in ('pd', 'fh_sdre'):
-        started = time.perf_counter()
+        run_batch(rig, config, make_controller(name, rig), reference, duration_s=0.1)  # warm
+        clock = Clock()
         run_batch(rig, config, make_controller(name, rig), reference, duration_s=args.seconds)
-        figures.append((f'batch with {name}', (time.perf_counter() - started) / steps))
-    for label, per_step in figures:
-        print(f'{label:<20} {per_step * 1e3:7.3f} ms/step   real-time budget {dt * 1e3:g} ms   '
-              f'ratio {dt / per_step:5.2f}x real time')
+        wall, cpu = clock.read()
+        line(f'batch run with {name}', wall, cpu, steps, dt)
+    components(rig, config, reference, steps)
+    members = args.members
+    configs = [config.with_seed(seed) for seed in range(members)]
+    factory = partial(make_controller, 'fh_sdre')
+    run_ensemble(rig, configs, factory, reference, duration_s=0.1)          # warm up
+    clock = Clock()
+    run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds)
+    wall, cpu = clock.read()
+    simulated = members * args.ensemble_seconds
+    ensemble_steps = int(round(args.ensemble_seconds / dt))
+    line(f'ensemble of {members} (fh_sdre), per step', wall, cpu, ensemble_steps, dt)
+    print(f'ensemble of {members}: {simulated / wall:8.0f} simulated s per wall s '
+          f'({simulated / cpu:.0f} per cpu s), goal 2000: ratio {simulated / wall / 2000:.2f} '
+          f'({simulated / cpu / 2000:.2f} on cpu); {simulated / wall:.0f}x real time in '
+          'aggregate')
     return 0
 
 

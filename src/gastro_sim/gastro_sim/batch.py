@@ -197,15 +197,15 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
             if np.shape(values) != (channels,):
                 raise BatchError(f'controller returned {what} of shape {np.shape(values)}, '
                                  f'expected ({channels},)')
-        truth = sim.true_state()
+        sensed_true_m, chamber_pa = sim.true_positions()
         t[k] = t_k
         arrays['reference'][k] = ref.position_m
         arrays['measured'][k] = measured
-        arrays['true'][k] = truth.sensed_position_m
+        arrays['true'][k] = sensed_true_m
         arrays['force'][k] = out.force_n
         arrays['pressure'][k] = out.pressure_cmd_pa
         arrays['vacuum'][k] = out.vacuum_cmd_pa
-        arrays['chamber'][k] = truth.chamber_pressure_pa
+        arrays['chamber'][k] = chamber_pa
         sim.command(t_k, out.pressure_cmd_pa, out.vacuum_cmd_pa)
         sim.advance(t_k, dt)
     info = {'seed': str(sim_config.seed), 'step_s': repr(dt),

@@ -31,6 +31,7 @@ import math
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -97,6 +98,16 @@ class ActuationLimits:
     vacuum_supply_pa: np.ndarray
     switching_deadband_pa: np.ndarray
 
+    @cached_property
+    def rounding(self) -> str:
+        """PWM resolution applies to 'all' members, 'some' or 'none' (resolution 0 = off)."""
+        on = self.command_resolution_pa > 0.0
+        return 'all' if on.all() else 'some' if on.any() else 'none'
+
+    @cached_property
+    def negative_deadband_pa(self) -> np.ndarray:
+        return -self.switching_deadband_pa
+
 
 def actuation_step(limits: ActuationLimits, pressure_pa: np.ndarray, vacuum_pa: np.ndarray,
                    last_measured_m: np.ndarray, line_wanted: np.ndarray
@@ -115,16 +126,20 @@ def actuation_step(limits: ActuationLimits, pressure_pa: np.ndarray, vacuum_pa: 
     interlocked = last_measured_m > limits.displacement_interlock_m
     pressure = np.where(interlocked, 0.0, pressure)
     resolution = limits.command_resolution_pa
-    if np.any(resolution > 0.0):
-        step = np.where(resolution > 0.0, resolution, 1.0)
-        pressure = np.where(resolution > 0.0, np.round(pressure / step) * step, pressure)
-        vacuum = np.where(resolution > 0.0, np.round(vacuum / step) * step, vacuum)
+    if limits.rounding == 'all':
+        pressure = np.round(pressure / resolution) * resolution
+        vacuum = np.round(vacuum / resolution) * resolution
+    elif limits.rounding == 'some':
+        on = resolution > 0.0
+        step = np.where(on, resolution, 1.0)
+        pressure = np.where(on, np.round(pressure / step) * step, pressure)
+        vacuum = np.where(on, np.round(vacuum / step) * step, vacuum)
     setpoint = np.where(pressure < limits.pressure_regulator_min_pa, 0.0,
                         np.minimum(pressure, limits.pressure_supply_pa))
     setpoint_vac = np.where(vacuum > limits.vacuum_regulator_min_pa, 0.0,
                             np.maximum(vacuum, limits.vacuum_supply_pa))
-    band = limits.switching_deadband_pa
-    wanted = np.where(pressure > band, True, np.where(vacuum < -band, False, line_wanted))
+    wanted = np.where(pressure > limits.switching_deadband_pa, True,
+                      np.where(vacuum < limits.negative_deadband_pa, False, line_wanted))
     return setpoint, setpoint_vac, clamped, interlocked, wanted
 
 

@@ -222,6 +222,12 @@ class Simulator:
             sensed_position_m=truth.sensed_position_m[0],
         )
 
+    def true_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """(true position of each channel's sensed RiSPA, chamber pressure): what the batch
+        runner records every step, without building a whole :class:`TrueState`."""
+        sensed, chamber = self._ensemble.true_positions()
+        return sensed[0], chamber[0]
+
     @property
     def state_vector(self) -> np.ndarray:
         """A copy of the full ODE state (for tests and reproducibility checks)."""
