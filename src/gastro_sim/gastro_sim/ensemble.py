@@ -231,11 +231,14 @@ class SimulatorEnsemble:
         self._line = np.full((members, channels), de_energized_is_pressure)
         self._line_wanted = self._line.copy()
         self._line_switch_at = np.full((members, channels), math.inf)
+        self._next_switch_s = math.inf           # the earliest of _line_switch_at
         self._inputs = np.zeros((6, members, channels))
         self._inputs_dirty = True
+        self._setpoints_dirty = False
         # The sensors convert in turn (one mux sweep per period): channel j at phase j/C.
         self._period_s = first.sensor.sample_period_s
         self._next_conversion = self._t + self._period_s * (1.0 + np.arange(channels) / channels)
+        self._next_conversion_min_s = float(self._next_conversion.min())
         self._sample_time = np.full(channels, self._t)
         self._counts = self._read(self._y[:, self._sensed])
         self._last_measured = self._calibration(self._counts)
@@ -256,9 +259,8 @@ class SimulatorEnsemble:
         return self._t
 
     def check_time(self, t_s: float, what: str) -> None:
-        from gastro_sim.simulator import SimulationTimeError
-
         if not math.isfinite(t_s) or abs(t_s - self._t) > TIME_TOLERANCE_S:
+            from gastro_sim.simulator import SimulationTimeError  # (a cycle at import time)
             raise SimulationTimeError(
                 f'{what} at t={t_s!r} s, but the simulator is at t={self._t!r} s')
 
@@ -279,6 +281,8 @@ class SimulatorEnsemble:
         masks = {name: mask(getattr(faults, name))
                  for name in ('dropout', 'stuck', 'noise_burst', 'regulator_failure', 'leak')}
         masks['extra_noise'] = masks['noise_burst'] * faults.noise_burst_counts
+        masks['regulator_failure_any'] = bool(masks['regulator_failure'].any())
+        masks['available'] = ~masks['dropout']
         masks['leak_rate'] = masks['leak'] / faults.leak_time_constant_s
         return masks
 
@@ -289,12 +293,11 @@ class SimulatorEnsemble:
         """Apply one set of commands (members, channels) at ``t_s``: setpoints, clamped,
         interlocked. Commands must be finite, pressure >= 0, vacuum <= 0, not both non-zero
         (checked: :class:`gastro_sim.simulator.CommandError`)."""
-        from gastro_sim.simulator import CommandError
-
         self.check_time(t_s, 'command')
         shape = (self.members, len(self.channel_names))
         pressure = np.asarray(pressure_cmd_pa, dtype=float)
         vacuum = np.asarray(vacuum_cmd_pa, dtype=float)
+        from gastro_sim.simulator import CommandError  # (a cycle at import time)
         for what, values in (('pressure_cmd_pa', pressure), ('vacuum_cmd_pa', vacuum)):
             if values.shape != shape:
                 raise CommandError(f'{what} must have shape {shape} (members, channels), got '
@@ -318,17 +321,24 @@ class SimulatorEnsemble:
         if changed.any():
             self._line_switch_at = np.where(changed, t_s + self._switch_time_s,
                                             self._line_switch_at)
+            self._next_switch_s = float(self._line_switch_at.min())
         self._line_wanted = wanted
         return setpoint, setpoint_vac, clamped, interlocked
 
     def _plant_inputs(self) -> np.ndarray:
         if not self._inputs_dirty:
+            if self._setpoints_dirty:
+                # only the setpoints moved (the common step): two rows, unless a failed
+                # regulator overrides them
+                self._inputs[0] = self._setpoint_pa
+                self._inputs[1] = self._setpoint_vac_pa
+                self._setpoints_dirty = False
             return self._inputs
         masks = self._masks
         failed = masks['regulator_failure']
         setpoint, setpoint_vac = self._setpoint_pa, self._setpoint_vac_pa
         rate_p = rate_v = self._regulator_rate
-        if failed.any():
+        if masks['regulator_failure_any']:
             mode = self._faults.regulator_failure_mode
             if mode == 'stuck':
                 rate_p = rate_v = np.where(failed, 0.0, self._regulator_rate)
@@ -347,27 +357,32 @@ class SimulatorEnsemble:
         inputs[4] = self._line
         inputs[5] = masks['leak_rate']
         self._inputs_dirty = False
+        self._setpoints_dirty = False
         return inputs
 
     def _apply_due_events(self, t_s: float) -> None:
         due = t_s + TIME_TOLERANCE_S
         while self._pending and self._pending[0][0] <= due:
             _, self._setpoint_pa, self._setpoint_vac_pa = self._pending.popleft()
-            self._inputs_dirty = True
+            if self._masks['regulator_failure_any']:
+                self._inputs_dirty = True
+            else:
+                self._setpoints_dirty = True
+        if due < self._next_switch_s:
+            return
         switching = self._line_switch_at <= due
-        if switching.any():
-            self._line = np.where(switching, self._line_wanted, self._line)
-            self._line_switch_at = np.where(switching, math.inf, self._line_switch_at)
-            self._inputs_dirty = True
+        self._line = np.where(switching, self._line_wanted, self._line)
+        self._line_switch_at = np.where(switching, math.inf, self._line_switch_at)
+        self._next_switch_s = float(self._line_switch_at.min())
+        self._inputs_dirty = True
 
     # -- integration ------------------------------------------------------------------------
 
     def advance(self, t_s: float, dt_s: float) -> None:
         """Integrate every member from ``t_s`` (the current time) to ``t_s + dt_s``."""
-        from gastro_sim.simulator import SimulationTimeError
-
         self.check_time(t_s, 'advance')
         if not (math.isfinite(dt_s) and dt_s > 0.0):
+            from gastro_sim.simulator import SimulationTimeError
             raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
         substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
         h = dt_s / substeps
@@ -412,16 +427,16 @@ class SimulatorEnsemble:
 
     def _convert(self, t_start: float, t_end: float, y_start: np.ndarray) -> None:
         """Sensor conversions completing inside (t_start, t_end]: linear in time between."""
-        if not (self._next_conversion <= t_end + TIME_TOLERANCE_S).any():
+        if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
             return
         span = t_end - t_start
         x0 = y_start[:, self._sensed]
         x1 = self._y[:, self._sensed]
         stuck = self._masks['stuck']
         while True:
-            due = self._next_conversion <= t_end + TIME_TOLERANCE_S
-            if not due.any():
+            if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
                 return
+            due = self._next_conversion <= t_end + TIME_TOLERANCE_S
             when = np.where(due, self._next_conversion, t_end)
             x = x0 + (x1 - x0) * (when - t_start) / span
             counts = self._read(x)
@@ -429,13 +444,14 @@ class SimulatorEnsemble:
             self._sample_time = np.where(due, when, self._sample_time)
             self._next_conversion = np.where(due, self._next_conversion + self._period_s,
                                              self._next_conversion)
+            self._next_conversion_min_s = float(self._next_conversion.min())
             self._last_measured = self._calibration(self._counts)
 
     # -- outputs ----------------------------------------------------------------------------
 
     def measure(self) -> EnsembleMeasurement:
         """Every member's latest conversions, through the rig's calibration and filter."""
-        available = ~self._masks['dropout'] & np.isfinite(self._published)
+        available = self._masks['available'] & np.isfinite(self._published)
         position = np.where(available, self._published, np.nan)
         return EnsembleMeasurement(self._t, position, self._counts.copy(), available,
                                    np.broadcast_to(self._sample_time, position.shape).copy())
