@@ -51,8 +51,12 @@ def wide_rig(rig: Rig, members: int) -> Rig:
     return dataclasses.replace(rig, channels=channels)
 
 
-def _groups(items: Sequence[object]) -> list[tuple[object, np.ndarray]]:
-    """(item, member indices) for each distinct object, in order of first use."""
+def _groups(items: Sequence[object]) -> list[tuple[object, np.ndarray | slice]]:
+    """(item, member rows) for each distinct object, in order of first use.
+
+    Rows that are one contiguous range come as a slice: indexing with it makes views, not
+    copies (the common case: one controller and one reference for the whole ensemble).
+    """
     order: list[object] = []
     members: dict[int, list[int]] = {}
     for m, item in enumerate(items):
@@ -60,7 +64,17 @@ def _groups(items: Sequence[object]) -> list[tuple[object, np.ndarray]]:
             order.append(item)
             members[id(item)] = []
         members[id(item)].append(m)
-    return [(item, np.array(members[id(item)])) for item in order]
+    groups: list[tuple[object, np.ndarray | slice]] = []
+    for item in order:
+        rows = members[id(item)]
+        contiguous = rows == list(range(rows[0], rows[0] + len(rows)))
+        groups.append((item, slice(rows[0], rows[0] + len(rows)) if contiguous
+                       else np.array(rows)))
+    return groups
+
+
+def _count(rows: np.ndarray | slice) -> int:
+    return rows.stop - rows.start if isinstance(rows, slice) else len(rows)
 
 
 def _per_member(value, members: int, what: str) -> list:
@@ -92,7 +106,7 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     channels = len(rig.channels)
     controller_groups = []
     for factory, rows in _groups(factories):
-        core = factory(wide_rig(rig, len(rows)))
+        core = factory(wide_rig(rig, _count(rows)))
         controller_groups.append((core, rows))
     reference_groups = _groups(reference_of)
     shape = (steps, members, channels)
@@ -125,14 +139,14 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
                                         ref_vel[rows].reshape(-1), ref_acc[rows].reshape(-1))
             out = core.update(stamp_s, tick_dt, measured[rows].reshape(-1), group_ref,
                               sample_times_s=sample_times[rows].reshape(-1))
-            width = len(rows) * channels
+            width = _count(rows) * channels
             for what, values, target in (('force_n', out.force_n, force),
                                          ('pressure_cmd_pa', out.pressure_cmd_pa, pressure),
                                          ('vacuum_cmd_pa', out.vacuum_cmd_pa, vacuum)):
                 if np.shape(values) != (width,):
                     raise BatchError(f'controller returned {what} of shape {np.shape(values)}, '
                                      f'expected ({width},)')
-                target[rows] = np.reshape(values, (len(rows), channels))
+                target[rows] = np.reshape(values, (_count(rows), channels))
         true_position, chamber = ensemble.true_positions()
         t[k] = t_k
         arrays['reference'][k] = ref_pos
