@@ -41,7 +41,7 @@ BENCHES = [
       '--json', '{tmp}/latency.json']),
     ('Controller cost per tick (gastro_control)',
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
-    ('Simulator real-time factor, batch (gastro_sim)',
+    ('Simulator: plant step, batch run and its parts, ensemble of 64 (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
     ('Analysis throughput (gastro_bags)',
      [sys.executable, 'src/gastro_bags/bench/bench_analysis.py']),
