@@ -3,9 +3,11 @@
 The truth is gastro_sim's plant (known, since the simulator is ours), excited in-process by the
 exciter core exactly as the lockstep graph steps it. Effects the identified model does not have
 (Dahl friction, the viscoelastic branch, coupling between RiSPAs, the area's fall with extension,
-the sensor curve's mismatch against the calibration) are switched off here, so that each fitted
-number has one true value to be compared with; what the model lumps on the full plant is shown
-in the README. Three plants differ by seed (per-RiSPA spread) and by their mismatch scales.
+the sensor curve's mismatch against the calibration, a solenoid slower than the regulators' dead
+time, which drops the first milliseconds of each vacuum step) are switched off here, so that
+each fitted number has one true value to be compared with; what the model lumps on the full
+plant is shown in the README. Three plants differ by seed (per-RiSPA spread) and by their
+mismatch scales.
 """
 
 from __future__ import annotations
@@ -21,7 +23,10 @@ from gastro_description.rig import load_rig
 from gastro_sim.config import load_sim_config
 from gastro_sim.simulator import Simulator
 
-PLAN = ExcitationPlan(step_hold_s=4.0, chirp_start_hz=0.02, chirp_s=40.0, prbs_s=12.0)
+# Step levels on the PWM's 122 Pa grid (sim.yaml command_resolution_pa): a rounded vacuum step
+# would be a vacuum gain of 1.0004, not the plant's 1.
+PLAN = ExcitationPlan(step_hold_s=4.0, chirp_start_hz=0.02, chirp_s=40.0, prbs_s=12.0,
+                      step_pressure_pa=122.0 * 328, step_vacuum_pa=-122.0 * 246)
 CHANNELS = ('pa1', 'ma2', 'ta3')
 
 
@@ -37,6 +42,13 @@ def identifiable_config(seed: int, stiffness_scale: float, damping_scale: float,
                                    damping_scale=damping_scale, area_scale=area_scale)
     return dataclasses.replace(config, mechanics=mechanics, sensor=sensor, mismatch=mismatch,
                                seed=seed)
+
+
+def identifiable_rig():
+    rig = load_rig()
+    # the 3/2 valve switches within the regulators' 15 ms dead time: no vacuum is lost
+    return dataclasses.replace(rig, pneumatics=dataclasses.replace(
+        rig.pneumatics, solenoid_switch_time_s=0.01))
 
 
 def excite(rig, config, plan=PLAN):
@@ -84,7 +96,7 @@ def truth(rig, sim, config, age, name):
 @pytest.mark.parametrize('seed,scales', [(3, (1.05, 0.85, 0.93)), (17, (0.8, 1.2, 1.1)),
                                          (29, (1.3, 0.7, 0.85))])
 def test_identification_recovers_the_true_plant(seed, scales):
-    rig = load_rig()
+    rig = identifiable_rig()
     config = identifiable_config(seed, *scales)
     sim, exciter, command, measured, age = excite(rig, config)
     assert not exciter.interlock_events.any()
@@ -116,7 +128,7 @@ def test_identification_recovers_the_true_plant(seed, scales):
 
 
 def test_linear_plant_reports_no_stiffening():
-    rig = load_rig()
+    rig = identifiable_rig()
     config = identifiable_config(5, 1.0, 1.0, 1.0)
     config = dataclasses.replace(config, mechanics=dataclasses.replace(config.mechanics,
                                                                        stiffening=0.0))
