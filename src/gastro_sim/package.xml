@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>gastro_description</exec_depend>
+  <exec_depend>gastro_actuation</exec_depend>
   <exec_depend>gastro_control</exec_depend>
   <exec_depend>gastro_sequencer</exec_depend>
   <exec_depend>gastro_sensors</exec_depend>

@@ -16,7 +16,8 @@ from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, Range
-from std_srvs.srv import SetBool
+from rclpy.clock import Clock, ClockType
+from std_srvs.srv import SetBool, Trigger
 
 from gastro_description.node_support import (COMMAND_QOS, SENSOR_QOS, STATE_QOS,
                                              DiagnosticsReporter, NodeStartupError, declare_rig,
@@ -63,6 +64,9 @@ class ActuationNode(Node):
         rate_hz = self._declare('rate_hz', 200.0, read_only, 'safety/output update rate (Hz)')
         fake_state_file = self._declare('fake_state_file', '', read_only,
                                         'fake backend: write the fake registers here (JSON)')
+        self._declare('release_latch', '', None,
+                      "set to a channel name, a comma-separated list or 'all' to release the "
+                      'motion check latch of those channels (every set releases)')
         values = {
             'command_timeout_s': self._declare(
                 'command_timeout_s', self.rig.limits.command_timeout_s, None,
@@ -116,20 +120,28 @@ class ActuationNode(Node):
         # rebuilds on every spin; with 21 subscriptions at 200 Hz they were most of the node's
         # CPU. A QoS mismatch still shows: commands stop arriving and the watchdog reports it.
         quiet = SubscriptionEventCallbacks(use_default_callbacks=False)
+        # The watchdog measures a command's age from when the middleware received it (the
+        # message info's received_timestamp), and every tick first takes the commands already
+        # received: on a loaded machine the timer can run before queued command callbacks, and
+        # commands that arrived on time must not look late (or trip the watchdog) for that.
+        self._wall_clock = Clock(clock_type=ClockType.SYSTEM_TIME)
+        self._command_subscriptions: list[tuple[object, str, bool]] = []
         for channel in self.rig.channel_names:
-            self.create_subscription(
-                FluidPressure, pressure_cmd_topic(channel),
-                lambda msg, ch=channel: self._on_command(ch, msg, pressure=True), COMMAND_QOS,
-                event_callbacks=quiet)
-            self.create_subscription(
-                FluidPressure, vacuum_cmd_topic(channel),
-                lambda msg, ch=channel: self._on_command(ch, msg, pressure=False), COMMAND_QOS,
-                event_callbacks=quiet)
+            for pressure, topic in ((True, pressure_cmd_topic(channel)),
+                                    (False, vacuum_cmd_topic(channel))):
+                subscription = self.create_subscription(
+                    FluidPressure, topic,
+                    lambda msg, info, ch=channel, p=pressure: self._on_command(
+                        ch, msg, pressure=p, info=info),
+                    COMMAND_QOS, event_callbacks=quiet)
+                self._command_subscriptions.append((subscription, channel, pressure))
+        for channel in self.rig.channel_names:
             self.create_subscription(
                 Range, displacement_topic(channel),
                 lambda msg, ch=channel: self._on_displacement(ch, msg), SENSOR_QOS,
                 event_callbacks=quiet)
         self.create_service(SetBool, '~/emergency_stop', self._on_emergency_stop)
+        self.create_service(Trigger, '~/release_latch', self._on_release_latch)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.timer = self.create_timer(1.0 / rate_hz, self._on_timer)
         self._set_backend_status()
@@ -166,14 +178,30 @@ class ActuationNode(Node):
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         values = {name: getattr(self.core.config, name) for name in _TUNABLE}
+        release: list[str] | None = None
         for parameter in parameters:
             if parameter.name in _TUNABLE:
                 values[parameter.name] = parameter.value
+            if parameter.name == 'release_latch':
+                if not isinstance(parameter.value, str):
+                    return SetParametersResult(successful=False,
+                                               reason='release_latch must be a string')
+                names = [part.strip() for part in parameter.value.split(',') if part.strip()]
+                if names == ['all']:
+                    names = list(self.rig.channel_names)
+                unknown = [name for name in names if name not in self.rig.channel_names]
+                if unknown:
+                    return SetParametersResult(
+                        successful=False, reason=f'release_latch: unknown channel(s) '
+                        f'{", ".join(unknown)} (known: {", ".join(self.rig.channel_names)}, all)')
+                release = names
         try:
             config = self._config(values)
         except (SafetyConfigError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.core.reconfigure(config)
+        if release:
+            self._release_latch(release)
         return SetParametersResult(successful=True)
 
     def _make_backend(self, name: str, bus_spec: str, fake_state_file: str) -> ActuationBackend:
@@ -216,9 +244,38 @@ class ActuationNode(Node):
         self.core.submit_displacement(channel, self._now_s(), msg.range)
         self.displacements_received += 1
 
-    def _on_command(self, channel: str, msg: FluidPressure, *, pressure: bool) -> None:
-        self.commands_received += 1
+    def _received_s(self, info: object) -> float:
+        """When the middleware received a message, on the node clock (sim time aware).
+
+        The receive stamp is wall time (rmw's system clock): its age on the wall clock, taken
+        off the node clock's now, places it on the node clock whatever that clock runs on. No
+        stamp (an rmw that does not fill it) or one from the future counts as now.
+        """
         now = self._now_s()
+        received_ns = info.get('received_timestamp', 0) if isinstance(info, dict) else 0
+        if not received_ns:
+            return now
+        age_s = (self._wall_clock.now().nanoseconds - received_ns) * 1e-9
+        return now - age_s if age_s > 0.0 else now
+
+    def _take_queued_commands(self) -> int:
+        """Hand every command the middleware already holds to the core (before a tick)."""
+        taken = 0
+        for subscription, channel, pressure in self._command_subscriptions:
+            while True:
+                with subscription.handle:
+                    message = subscription.handle.take_message(subscription.msg_type,
+                                                               subscription.raw)
+                if message is None:
+                    break
+                self._on_command(channel, message[0], pressure=pressure, info=message[1])
+                taken += 1
+        return taken
+
+    def _on_command(self, channel: str, msg: FluidPressure, *, pressure: bool,
+                    info: object = None) -> None:
+        self.commands_received += 1
+        now = self._received_s(info)
         stamp = stamp_to_seconds(msg.header.stamp)
         submit = self.core.submit_pressure if pressure else self.core.submit_vacuum
         verdict = submit(channel, now, stamp, msg.fluid_pressure)
@@ -226,6 +283,24 @@ class ActuationNode(Node):
             self._refused_at[channel] = now
             self.get_logger().warning(f'{channel}: refused: {verdict.reason}',
                                       throttle_duration_sec=1.0)
+
+    def _on_release_latch(self, request: Trigger.Request,
+                          response: Trigger.Response) -> Trigger.Response:
+        response.success, response.message = self._release_latch(None)
+        return response
+
+    def _release_latch(self, channels: Sequence[str] | None) -> tuple[bool, str]:
+        latched = self.core.motion_latched
+        released = self.core.release_motion_latch(channels)
+        if not released:
+            message = (f'nothing released: latched {", ".join(latched)}' if latched
+                       else 'nothing was latched')
+            return True, message
+        message = (f'motion latch released on {", ".join(released)}: they resume with the next '
+                   'fresh command')
+        self.get_logger().warning(message)
+        self._apply(self.core.update(self._now_s()))
+        return True, message
 
     def _on_emergency_stop(self, request: SetBool.Request,
                            response: SetBool.Response) -> SetBool.Response:
@@ -250,6 +325,7 @@ class ActuationNode(Node):
         return response
 
     def _on_timer(self) -> None:
+        self._take_queued_commands()
         now = self._now_s()
         try:
             self._apply(self.core.update(now))
@@ -322,6 +398,9 @@ class ActuationNode(Node):
         refused_at = self._refused_at.get(status.channel)
         if status.mode == 'emergency_stop':
             return LEVEL_ERROR, 'emergency stop: regulators 0, safe line'
+        if status.mode == 'motion_latch':
+            return LEVEL_ERROR, (f'vented and latched (release: ~/release_latch): '
+                                 f'{status.motion_latch}')
         if refused_at is not None and 0.0 <= t_s - refused_at <= REFUSAL_DISPLAY_S:
             return LEVEL_WARN, f'refused: {status.last_refusal}'
         if status.mode == 'watchdog':
@@ -351,6 +430,8 @@ class ActuationNode(Node):
             ('refusals', status.refusals),
             ('last_refusal', status.last_refusal or 'none'),
             ('line_switches', status.line_switches),
+            ('motion_latch', status.motion_latch or 'none'),
+            ('motion_trips', status.motion_trips),
             ('pressure_max_pa', f'{self.core.config.pressure_max_pa:.0f}'),
             ('vacuum_min_pa', f'{self.core.config.vacuum_min_pa:.0f}'),
             ('displacement_interlock_m', f'{self.core.config.displacement_interlock_m:.4f}'),

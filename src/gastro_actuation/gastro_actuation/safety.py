@@ -26,6 +26,11 @@ Time is passed in (``t_s``, the node clock: sim time aware). Per channel:
   that changes its mind while switching restarts the wait. So the old regulator is zeroed, the
   solenoid switched, its switching time waited, and only then the new regulator set; never both.
   A zero demand keeps the current line (no chatter).
+* **Motion check** (:mod:`gastro_actuation.motion_check`, independent of the controller): a
+  channel whose bellows does not move the way the pressure (or vacuum) applied to it must move
+  it, or whose reading stays bit-identical while its commands change, is vented (regulators 0,
+  safe line) and latched with a reason until :meth:`SafetyCore.release_motion_latch`; demands are
+  cleared so nothing resumes from an old command.
 * **Emergency stop**: latched until :meth:`SafetyCore.release`; every channel safe, demands
   cleared so nothing resumes from an old command.
 * **Clock jumps back** (sim restarted, bag replay looped): every demand and measurement is
@@ -36,8 +41,12 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+
+import numpy as np
+
+from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig
 
 __all__ = [
     'ChannelOutput',
@@ -88,6 +97,8 @@ class SafetyConfig:
     solenoid_switch_time_s: float
     safe_line: Line
     require_displacement: bool = True
+    #: the motion check's expectations (None: no motion check)
+    motion_check: MotionCheckConfig | None = None
 
     def __post_init__(self) -> None:
         checks = [
@@ -117,7 +128,7 @@ class SafetyConfig:
     @classmethod
     def from_rig(cls, rig, *, interlock_hysteresis_m: float = 0.0005,
                  displacement_timeout_s: float = 0.2, command_timeout_s: float | None = None,
-                 require_displacement: bool = True) -> SafetyConfig:
+                 require_displacement: bool = True, motion_check: bool = True) -> SafetyConfig:
         """Limits from the rig description; the safe line is the solenoid's de-energized line."""
         energized = Line(rig.pneumatics.solenoid_energized_line)
         return cls(
@@ -131,6 +142,7 @@ class SafetyConfig:
             solenoid_switch_time_s=rig.pneumatics.solenoid_switch_time_s,
             safe_line=energized.other,
             require_displacement=require_displacement,
+            motion_check=MotionCheckConfig.from_rig(rig) if motion_check else None,
         )
 
 
@@ -179,6 +191,8 @@ class ChannelStatus:
     refusals: int
     last_refusal: str
     line_switches: int
+    motion_latch: str = ''
+    motion_trips: int = 0
 
 
 @dataclass(frozen=True)
@@ -213,6 +227,7 @@ class _Channel:
         self.refused_stamp: float | None = None
         self.displacement_m = math.nan
         self.displacement_t: float | None = None
+        self.displacement_samples = 0
         self.line = safe_line
         self.switch_since: float | None = None  # None: settled on self.line
         self.watchdog_tripped = False
@@ -244,12 +259,22 @@ class SafetyCore:
         self._estop_reason = ''
         self._last_t: float | None = None
         self.clock_resets = 0
+        self._motion: MotionCheck | None = None
+        self._applied_pa = np.zeros(len(self._order))
+        self._samples_seen = np.zeros(len(self._order), dtype=np.int64)
+        if config.motion_check is not None:
+            if config.motion_check.channels != len(self._order):
+                raise SafetyConfigError(f'motion_check has {config.motion_check.channels} '
+                                        f'channels for {len(self._order)} channel names')
+            self._motion = MotionCheck(config.motion_check)
 
     # ----------------------------------------------------------------- configuration at run time
     def reconfigure(self, config: SafetyConfig) -> None:
         """New limits/timings (already validated by SafetyConfig); the safe line cannot change."""
         if config.safe_line is not self.config.safe_line:
             raise SafetyConfigError('safe_line cannot change while running')
+        if (config.motion_check is None) != (self.config.motion_check is None):
+            raise SafetyConfigError('the motion check cannot be switched on or off while running')
         self.config = config
 
     # ------------------------------------------------------------------------- inputs
@@ -268,6 +293,7 @@ class SafetyCore:
         state = self._channel(channel)
         state.displacement_m = float(displacement_m)
         state.displacement_t = t_s
+        state.displacement_samples += 1
 
     def emergency_stop(self, reason: str = 'emergency stop') -> None:
         """Latch the emergency stop: every channel safe until :meth:`release`."""
@@ -286,6 +312,30 @@ class SafetyCore:
     def emergency_stopped(self) -> bool:
         return bool(self._estop_reason)
 
+    def release_motion_latch(self, channels: Iterable[str] | None = None) -> tuple[str, ...]:
+        """Release the motion check's latch on ``channels`` (default: all); returns those released.
+
+        The released channels resume with the next fresh command (old demands are cleared).
+        """
+        names = self._order if channels is None else tuple(channels)
+        for name in names:
+            self._channel(name)
+        if self._motion is None:
+            return ()
+        mask = np.array([name in names for name in self._order])
+        released = self._motion.release(mask)
+        for name, was in zip(self._order, released):
+            if was:
+                self._channels[name].clear_demand()
+        return tuple(name for name, was in zip(self._order, released) if was)
+
+    @property
+    def motion_latched(self) -> tuple[str, ...]:
+        """The channels the motion check holds vented."""
+        if self._motion is None:
+            return ()
+        return tuple(name for name, latched in zip(self._order, self._motion.latched) if latched)
+
     # ------------------------------------------------------------------------- the tick
     def update(self, t_s: float) -> SafetyFrame:
         """Outputs and statuses at ``t_s``."""
@@ -298,11 +348,18 @@ class SafetyCore:
                 if state.switch_since is not None:
                     state.switch_since = t_s
         self._last_t = t_s
+        latched = self._check_motion(t_s)
         outputs = []
         statuses = []
-        for name in self._order:
+        for index, name in enumerate(self._order):
             state = self._channels[name]
             mode, inhibit = self._evaluate(state, t_s)
+            reason = ''
+            if latched[index]:
+                reason = self._motion.reason(index)
+                state.clear_demand()
+                if mode != 'emergency_stop':
+                    mode = 'motion_latch'
             output = self._step_line(state, t_s, mode)
             if output.switching and mode == 'active':
                 mode = 'switching'
@@ -312,7 +369,11 @@ class SafetyCore:
                 displacement_m=state.displacement_m, watchdog_trips=state.watchdog_trips,
                 interlock_trips=state.interlock_trips, clamps=state.clamps,
                 refusals=state.refusals, last_refusal=state.last_refusal,
-                line_switches=state.line_switches))
+                line_switches=state.line_switches, motion_latch=reason,
+                motion_trips=0 if self._motion is None else int(self._motion.trips[index])))
+        self._applied_pa = np.array([
+            output.pressure_pa if output.solenoid_line is Line.PRESSURE else output.vacuum_pa
+            for output in outputs])
         return SafetyFrame(t_s, tuple(outputs), tuple(statuses), self.emergency_stopped,
                            self._estop_reason)
 
@@ -321,6 +382,22 @@ class SafetyCore:
         return tuple(ChannelOutput(name, 0.0, 0.0, self.config.safe_line) for name in self._order)
 
     # ------------------------------------------------------------------------- internals
+    def _check_motion(self, t_s: float) -> np.ndarray:
+        """Run the motion check on what was applied since the last tick; the latched mask."""
+        if self._motion is None:
+            return np.zeros(len(self._order), dtype=bool)
+        config = self.config
+        states = [self._channels[name] for name in self._order]
+        reading = np.array([state.displacement_m for state in states])
+        valid = np.array([state.displacement_t is not None and
+                          t_s - state.displacement_t <= config.displacement_timeout_s + _TIME_EPS_S
+                          for state in states])
+        samples = np.array([state.displacement_samples for state in states])
+        new_sample = samples != self._samples_seen
+        self._samples_seen = samples
+        self._motion.update(t_s, self._applied_pa, reading, valid, new_sample)
+        return self._motion.latched
+
     def _channel(self, name: str) -> _Channel:
         try:
             return self._channels[name]
@@ -414,8 +491,7 @@ class SafetyCore:
             elif d < config.displacement_interlock_m - config.interlock_hysteresis_m:
                 state.interlocked = False
         if state.interlocked:
-            inhibit = (f'interlock: displacement {d * 1e3:.2f} mm above '
-                       f'{config.displacement_interlock_m * 1e3:.2f} mm')
+            inhibit = self._interlock_message(d)
         if self.emergency_stopped:
             return 'emergency_stop', inhibit
         if state.last_command_t is None:
@@ -429,11 +505,23 @@ class SafetyCore:
             return ('interlock' if state.interlocked else 'pressure_inhibited'), inhibit
         return 'active', inhibit
 
+    def _interlock_message(self, d: float) -> str:
+        """Why the interlock holds, true in every band (above the limit, inside the hysteresis)."""
+        limit_mm = self.config.displacement_interlock_m * 1e3
+        release_mm = limit_mm - self.config.interlock_hysteresis_m * 1e3
+        if not math.isfinite(d):
+            return (f'interlock: displacement invalid, held until a reading below '
+                    f'{release_mm:.2f} mm')
+        if d * 1e3 > limit_mm:
+            return f'interlock: displacement {d * 1e3:.2f} mm above {limit_mm:.2f} mm'
+        return (f'interlock: displacement {d * 1e3:.2f} mm, not yet below the {release_mm:.2f} mm '
+                f'release (tripped above {limit_mm:.2f} mm)')
+
     def _step_line(self, state: _Channel, t_s: float, mode: str) -> ChannelOutput:
         config = self.config
         pressure_pa = state.demand_pressure_pa
         vacuum_pa = state.demand_vacuum_pa
-        if mode in ('emergency_stop', 'idle', 'watchdog'):
+        if mode in ('emergency_stop', 'idle', 'watchdog', 'motion_latch'):
             pressure_pa = vacuum_pa = 0.0
             target = config.safe_line
         else:

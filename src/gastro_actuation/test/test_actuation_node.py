@@ -155,21 +155,21 @@ def run(h: Harness, seconds: float, commands=None, displacement=None, dt: float 
 
 
 def pressurize_pa1(h: Harness, duration_s: float = 0.04) -> None:
-    """Command 100 kPa on pa1 until it is through the solenoid switch: 819 counts on its PWM."""
-    run(h, duration_s, commands={'pa1': (100e3, 0.0)})
-    # 100 kPa of 500 kPa full scale: 2 V of 10 V -> 0.2 * 4096 = 819.2 -> 819 counts.
-    assert h.counts(PA1.pressure_regulator_pin) == 819
+    """Command 75 kPa on pa1 until it is through the solenoid switch: 614 counts on its PWM."""
+    run(h, duration_s, commands={'pa1': (75e3, 0.0)})
+    # 75 kPa of 500 kPa full scale: 1.5 V of 10 V -> 0.15 * 4096 = 614.4 -> 614 counts.
+    assert h.counts(PA1.pressure_regulator_pin) == 614
 
 
 def test_pressure_command_reaches_the_registers_after_the_switching_time(harness: Harness) -> None:
     h = harness
-    h.step(commands={'pa1': (100e3, 0.0)})
+    h.step(commands={'pa1': (75e3, 0.0)})
     # Solenoid energized at once, the pressure regulator still at 0 V during the switch.
     assert h.gpio.driven_high(PA1.solenoid_pin)
     assert h.counts(PA1.pressure_regulator_pin) == 0
-    run(h, 0.03, commands={'pa1': (100e3, 0.0)})
-    # 100 kPa of 500 kPa full scale: 2 V of 10 V -> 0.2 * 4096 = 819.2 -> 819 counts.
-    assert h.counts(PA1.pressure_regulator_pin) == 819
+    run(h, 0.03, commands={'pa1': (75e3, 0.0)})
+    # 75 kPa of 500 kPa full scale: 1.5 V of 10 V -> 0.15 * 4096 = 614.4 -> 614 counts.
+    assert h.counts(PA1.pressure_regulator_pin) == 614
     assert h.counts(PA1.vacuum_regulator_pin) == 0
 
 
@@ -178,30 +178,30 @@ def test_watchdog_on_sim_time_zeroes_and_recovers(harness: Harness) -> None:
     pressurize_pa1(h, 0.05)
     last_command_t = h.t - 0.005
     run(h, 0.09)  # silence, shorter than the 0.1 s timeout
-    assert h.counts(PA1.pressure_regulator_pin) == 819
+    assert h.counts(PA1.pressure_regulator_pin) == 614
     while h.t <= last_command_t + 0.1 + 0.006:
         h.step()
     assert h.counts(PA1.pressure_regulator_pin) == 0
     assert not h.gpio.driven_high(PA1.solenoid_pin)  # safe (vacuum) line
     status = h.channel_diagnostic('pa1')
     assert 'watchdog' in status.message and values(status)['watchdog_trips'] == '1'
-    run(h, 0.04, commands={'pa1': (100e3, 0.0)})
-    assert h.counts(PA1.pressure_regulator_pin) == 819
+    run(h, 0.04, commands={'pa1': (75e3, 0.0)})
+    assert h.counts(PA1.pressure_regulator_pin) == 614
 
 
 def test_interlock_cuts_pressure_until_the_bellows_falls_back(harness: Harness) -> None:
     h = harness
     limit = RIG.limits.displacement_interlock_m
     pressurize_pa1(h)
-    h.step(commands={'pa1': (100e3, 0.0)}, displacement={'pa1': limit + 2e-4})
-    h.step(commands={'pa1': (100e3, 0.0)}, displacement={'pa1': limit + 2e-4})
+    h.step(commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit + 2e-4})
+    h.step(commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit + 2e-4})
     assert h.counts(PA1.pressure_regulator_pin) == 0
     status = h.channel_diagnostic('pa1')
     assert 'interlock' in status.message and values(status)['interlock_trips'] == '1'
-    run(h, 0.02, commands={'pa1': (100e3, 0.0)}, displacement={'pa1': limit - 2e-4})
+    run(h, 0.02, commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit - 2e-4})
     assert h.counts(PA1.pressure_regulator_pin) == 0  # within the hysteresis band
-    run(h, 0.02, commands={'pa1': (100e3, 0.0)}, displacement={'pa1': limit - 1e-3})
-    assert h.counts(PA1.pressure_regulator_pin) == 819
+    run(h, 0.02, commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit - 1e-3})
+    assert h.counts(PA1.pressure_regulator_pin) == 614
 
 
 def test_switching_order_at_the_registers(harness: Harness) -> None:
@@ -240,10 +240,10 @@ def test_switching_order_at_the_registers(harness: Harness) -> None:
 def test_clamping_and_refusals_are_reported(harness: Harness) -> None:
     h = harness
     run(h, 0.04, commands={'pa1': (400e3, 0.0)})
-    # Clamped to 150 kPa: 3 V -> 1229 counts.
-    assert h.counts(PA1.pressure_regulator_pin) == 1229
+    # Clamped to the rig limit 95 kPa: 1.9 V -> 0.19 * 4096 = 778.24 -> 778 counts.
+    assert h.counts(PA1.pressure_regulator_pin) == 778
     h.step(commands={'pa1': (math.nan, 0.0)})
-    assert h.counts(PA1.pressure_regulator_pin) == 1229  # kept, not applied
+    assert h.counts(PA1.pressure_regulator_pin) == 778  # kept, not applied
     status = h.channel_diagnostic('pa1')
     assert status.message.startswith('refused: pressure_cmd is nan')
     assert int(values(status)['limits_hit']) >= 1
@@ -295,7 +295,7 @@ def test_parameters_are_validated_at_run_time(harness: Harness) -> None:
 
 def test_destroying_the_node_leaves_outputs_safe(harness: Harness) -> None:
     h = harness
-    run(h, 0.04, commands={'pa1': (100e3, 0.0)})
+    run(h, 0.04, commands={'pa1': (75e3, 0.0)})
     assert h.gpio.driven_high(PA1.solenoid_pin)
     h.node.destroy_node()
     assert all(h.pwm.duty(pin) == 0.0 for pin in range(16))
@@ -314,10 +314,10 @@ def test_a_vanished_chip_latches_the_emergency_stop_until_it_answers_again(
         assert wait_for(future.done, timeout_s=WAIT_S, spin=h.spin)
         return future.result()
 
-    run(h, 0.04, commands={'pa1': (100e3, 0.0)})
+    run(h, 0.04, commands={'pa1': (75e3, 0.0)})
     devices = h.node.backend.bus.devices
     pwm = devices.pop(RIG.hardware.pwm_address)  # PCA9685 unplugged / brown-out
-    h.step(commands={'pa1': (120e3, 0.0)})
+    h.step(commands={'pa1': (90e3, 0.0)})
     assert not h.gpio.driven_high(PA1.solenoid_pin)  # solenoids still went safe
     assert h.node.core.emergency_stopped
     h.node.diagnostics.publish()
@@ -330,24 +330,24 @@ def test_a_vanished_chip_latches_the_emergency_stop_until_it_answers_again(
     devices[RIG.hardware.pwm_address] = pwm
     assert call(False).success
     assert pwm.registers[0xFE] == 5 and not pwm.asleep  # reconfigured before release
-    run(h, 0.04, commands={'pa1': (100e3, 0.0)})
-    assert h.counts(PA1.pressure_regulator_pin) == 819
+    run(h, 0.04, commands={'pa1': (75e3, 0.0)})
+    assert h.counts(PA1.pressure_regulator_pin) == 614
 
 
 def test_dry_run_publishes_what_would_be_written() -> None:
     h = Harness(backend='dry_run')
     try:
-        run(h, 0.04, commands={'pa1': (100e3, 0.0), 'ta3': (0.0, -25e3)})
+        run(h, 0.04, commands={'pa1': (75e3, 0.0), 'ta3': (0.0, -25e3)})
         assert wait_for(lambda: len(h.outputs) > 0, timeout_s=WAIT_S, spin=h.spin)
         msg = h.outputs[-1]
         levels = dict(zip(msg.name, msg.position))
-        assert levels['pa1/pressure_regulator_v'] == pytest.approx(2.0)
+        assert levels['pa1/pressure_regulator_v'] == pytest.approx(1.5)
         assert levels['pa1/solenoid_energized'] == 1.0
         assert levels['ta3/vacuum_regulator_v'] == pytest.approx(2.5)
         assert levels['ta3/solenoid_energized'] == 0.0
         last = h.node.backend.last_write
         counts = dict(last.pwm_counts)
-        assert counts[PA1.pressure_regulator_pin] == 819
+        assert counts[PA1.pressure_regulator_pin] == 614
         assert last.solenoid_levels == 1 << PA1.solenoid_pin
     finally:
         h.close()

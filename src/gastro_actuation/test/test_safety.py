@@ -18,8 +18,11 @@ TIMEOUT_S = RIG.limits.command_timeout_s          # 0.1 s
 NEUTRAL_M = RIG.course.neutral_m
 
 
-def make_core(**overrides) -> SafetyCore:
-    config = dataclasses.replace(SafetyConfig.from_rig(RIG), **overrides)
+def make_core(*, motion_check: bool = False, **overrides) -> SafetyCore:
+    # These tests feed a fixed displacement whatever the commands (a pretend sensor): the motion
+    # check would rightly call that a stuck sensor. It has its own tests (test_motion_check.py).
+    config = dataclasses.replace(SafetyConfig.from_rig(RIG, motion_check=motion_check),
+                                 **overrides)
     core = SafetyCore(CHANNELS, config)
     return core
 
@@ -67,7 +70,7 @@ def test_clamping_to_the_rig_limits_is_counted() -> None:
     assert p.verdict is Verdict.CLAMPED
     t = settle(core, 0.0, pressure=300e3)
     out, status = output(core, t)
-    assert out.pressure_pa == RIG.limits.pressure_max_pa == 150e3
+    assert out.pressure_pa == RIG.limits.pressure_max_pa == 95e3
     assert status.clamps >= 1
     t = settle(core, t, vacuum=-95e3)
     out, _ = output(core, t)

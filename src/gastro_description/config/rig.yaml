@@ -185,9 +185,34 @@
         solenoid_switch_time_s: 0.02     # 3/2-way valve response
         solenoid_energized_line: "pressure"   # de-energized = vacuum line = safe line
 
+      # The bellows' statics beyond Table 3's linear spring (gastro_description/bellows.py):
+      #   A (1 - area_slope d / D) P = k_t (d + stiffening d^3 / (3 D^2)),  d = x - neutral_m > 0,
+      #   D = max_m - neutral_m. Elastomer strain stiffening near full extension; the bellows'
+      #   effective area shrinks as it extends. The pressure limit below is derived from it.
+      bellows:
+        stiffening: 0.6                  # spring rate +60 % at max_m
+        area_slope: 0.10                 # effective area -10 % at max_m
+
       # Safety limits every node enforces or respects.
       limits:
-        pressure_max_pa: 150000.0        # command clamp (12 mm of course needs ~100 kPa)
+        # Command clamp. A stuck sensor can make a controller ask this indefinitely while the
+        # interlock (reading that sensor) never fires, so the loader refuses a value that would
+        # hold a bellows `stiffness_margin` softer than k_t past displacement_interlock_m at
+        # equilibrium (bellows model above): here at most 99.1 kPa (17.50 mm). 95 kPa holds such a
+        # bellows at 17.2 mm and a nominal one at 15.5 mm: 9.5 mm of course above neutral stays
+        # reachable (the paper's waves use 4 mm).
+        pressure_max_pa: 95000.0
+        stiffness_margin: 0.2            # bellows may be 20 % softer (spread, softening over
+                                         # cycles) or 20 % stiffer than Table 3's k_t
+        # The actuation's motion check (gastro_actuation/motion_check.py): a held pressure must
+        # move the bellows at least expected_fraction of what it moves one stiffness_margin
+        # stiffer, as fast as the slowest plausible one (c_t (1 + margin) / (k_t (1 - margin))),
+        # within tolerance_m (sensor noise, filter and pneumatic delay); an identical reading for
+        # stuck_time_s while the commands change is a stuck sensor. Latched until released.
+        motion_check:
+          expected_fraction: 0.5
+          tolerance_m: 0.001
+          stuck_time_s: 0.5
         vacuum_min_pa: -80000.0          # ITV0090 usable range ends near -80 kPa
         displacement_interlock_m: 0.0175 # pressure cut above this (rupture at 0.018)
         command_timeout_s: 0.1           # actuation watchdog

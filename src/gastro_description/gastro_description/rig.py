@@ -12,20 +12,25 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
+from gastro_description.bellows import BellowsStatics
 from gastro_description.calibration import Calibration, CalibrationError
 
 __all__ = [
+    'Bellows',
     'Channel',
     'Course',
     'Hardware',
     'Limits',
+    'MIN_STIFFNESS_MARGIN',
     'Mcp4728Config',
+    'MotionCheckLimits',
     'Pneumatics',
     'Rig',
     'RigDescriptionError',
@@ -47,6 +52,9 @@ SOLENOID_LINES = ('pressure', 'vacuum')
 #: chip family driving the regulators' 0-10 V inputs (through an op-amp)
 REGULATOR_OUTPUTS = ('pca9685', 'mcp4728')
 MCP4728_VREFS = ('internal', 'vdd')
+#: the least softening/spread a pressure limit must allow for (issue: cast silicone varies and
+#: softens over cycles)
+MIN_STIFFNESS_MARGIN = 0.2
 
 
 class RigDescriptionError(ValueError):
@@ -173,6 +181,29 @@ class Pneumatics:
 
 
 @dataclass(frozen=True)
+class Bellows:
+    """The bellows' statics beyond Table 3's linear spring (see gastro_description.bellows)."""
+
+    stiffening: float
+    area_slope: float
+
+
+@dataclass(frozen=True)
+class MotionCheckLimits:
+    """The actuation's motion check (gastro_actuation.motion_check), in the rig's terms.
+
+    A held pressure must move a bellows at least ``expected_fraction`` of what it moves one
+    stiffer than nominal by ``Limits.stiffness_margin``, within what the slowest plausible bellows
+    needs, give or take ``tolerance_m``; a displacement repeating the identical value for
+    ``stuck_time_s`` while the commands change that much is a stuck sensor.
+    """
+
+    expected_fraction: float
+    tolerance_m: float
+    stuck_time_s: float
+
+
+@dataclass(frozen=True)
 class Limits:
     """Safety limits."""
 
@@ -181,6 +212,10 @@ class Limits:
     displacement_interlock_m: float
     command_timeout_s: float
     measurement_max_age_s: float
+    stiffness_margin: float
+    motion_check: MotionCheckLimits
+    #: the largest pressure_max_pa the loader accepts (derived, see Rig.safe_pressure_max_pa)
+    safe_pressure_max_pa: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -197,7 +232,20 @@ class Rig:
     hardware: Hardware
     pneumatics: Pneumatics
     limits: Limits
+    bellows: Bellows
     source: str = field(default='<memory>', compare=False)
+
+    def bellows_statics(self) -> BellowsStatics:
+        """The static force balance of this rig's bellows (Table 3 spring, course, stiffening)."""
+        return BellowsStatics(
+            stiffness_n_per_m=self.rispa.k_t_n_per_m, stiffening=self.bellows.stiffening,
+            area_slope=self.bellows.area_slope, min_m=self.course.min_m,
+            neutral_m=self.course.neutral_m, max_m=self.course.max_m)
+
+    @property
+    def effective_areas_m2(self) -> tuple[float, ...]:
+        """Each channel's bellows effective area, in channel order."""
+        return tuple(channel.effective_area_m2 for channel in self.channels)
 
     @property
     def channel_names(self) -> tuple[str, ...]:
@@ -299,6 +347,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
                 f'regulator pin {highest} needs {highest // 4 + 1} MCP4728s (4 channels each), '
                 f'{len(hardware.mcp4728.addresses)} listed')
     pneumatics = _read_pneumatics(reader.section('pneumatics'), source)
+    bellows = _read_bellows(reader.section('bellows'))
     limits = _read_limits(reader.section('limits'), course, pneumatics, source)
     rig = Rig(
         name=reader.str('name'),
@@ -311,10 +360,11 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
         hardware=hardware,
         pneumatics=pneumatics,
         limits=limits,
+        bellows=bellows,
         source=source,
     )
     reader.done()
-    return rig
+    return _check_pressure_limit(rig)
 
 
 def _find_rig_mapping(document: Any, source: str) -> Mapping[str, Any]:
@@ -606,6 +656,66 @@ def _read_pneumatics(reader: _Reader, source: str) -> Pneumatics:
     return pneumatics
 
 
+def _check_pressure_limit(rig: Rig) -> Rig:
+    """Refuse a pressure limit that could hold a soft bellows past the interlock on its own.
+
+    A stuck sensor can make a controller ask the limit indefinitely while the interlock, reading
+    that same sensor, never fires: then only the limit bounds the course. At the equilibrium of
+    a bellows ``stiffness_margin`` softer than Table 3 (gastro_description.bellows: stiffening
+    and area slope included) the limit must stay below ``displacement_interlock_m``. The
+    pressure's dynamics cannot overshoot that equilibrium (the regulator and the chamber are
+    first-order lags, the bellows is overdamped), and neighbours pulling, food and the inner
+    conduit only hold a bellows back.
+    """
+    limits = rig.limits
+    statics = rig.bellows_statics()
+    softer = 1.0 - limits.stiffness_margin
+    interlock_d = limits.displacement_interlock_m - rig.course.neutral_m
+    safe = [float(statics.pressure_for_displacement_pa(interlock_d, channel.effective_area_m2,
+                                                        stiffness_scale=softer))
+            for channel in rig.channels]
+    worst = int(np.argmin(safe))
+    if limits.pressure_max_pa > safe[worst]:
+        channel = rig.channels[worst]
+        reached = rig.course.neutral_m + float(statics.displacement_from_neutral_m(
+            limits.pressure_max_pa, channel.effective_area_m2, stiffness_scale=softer))
+        where = ('the stop' if reached >= rig.course.max_m - 1e-12 else f'{reached * 1e3:.2f} mm')
+        raise RigDescriptionError(
+            rig.source, 'limits.pressure_max_pa',
+            f'{limits.pressure_max_pa:.0f} Pa would hold a {channel.name} bellows '
+            f'{limits.stiffness_margin:.0%} softer than k_t '
+            f'({statics.stiffness_n_per_m * softer:.0f} N/m, area '
+            f'{channel.effective_area_m2 * 1e6:.1f} mm^2, stiffening {statics.stiffening:g}, '
+            f'area slope {statics.area_slope:g}) at {where}, past the interlock at '
+            f'{limits.displacement_interlock_m * 1e3:.2f} mm; at most {safe[worst]:.0f} Pa '
+            'cannot pass it')
+    return replace(rig, limits=replace(limits, safe_pressure_max_pa=min(safe)))
+
+
+def _read_bellows(reader: _Reader) -> Bellows:
+    bellows = Bellows(stiffening=reader.float('stiffening'),
+                      area_slope=reader.float('area_slope'))
+    if bellows.stiffening < 0.0:
+        raise reader.error('stiffening', f'must be >= 0, got {bellows.stiffening}')
+    if not 0.0 <= bellows.area_slope < 1.0:
+        raise reader.error('area_slope', f'must be in [0, 1), got {bellows.area_slope}')
+    reader.done()
+    return bellows
+
+
+def _read_motion_check(reader: _Reader) -> MotionCheckLimits:
+    check = MotionCheckLimits(
+        expected_fraction=reader.float('expected_fraction', positive=True),
+        tolerance_m=reader.float('tolerance_m', positive=True),
+        stuck_time_s=reader.float('stuck_time_s', positive=True),
+    )
+    if check.expected_fraction > 1.0:
+        raise reader.error('expected_fraction', f'must be in (0, 1], got '
+                           f'{check.expected_fraction}')
+    reader.done()
+    return check
+
+
 def _read_limits(
         reader: _Reader, course: Course, pneumatics: Pneumatics, source: str) -> Limits:
     limits = Limits(
@@ -614,7 +724,15 @@ def _read_limits(
         displacement_interlock_m=reader.float('displacement_interlock_m', positive=True),
         command_timeout_s=reader.float('command_timeout_s', positive=True),
         measurement_max_age_s=reader.float('measurement_max_age_s', positive=True),
+        stiffness_margin=reader.float('stiffness_margin'),
+        motion_check=_read_motion_check(reader.section('motion_check')),
     )
+    if not MIN_STIFFNESS_MARGIN <= limits.stiffness_margin < 1.0:
+        # Cast silicone varies bellows to bellows and softens over cycles: a limit derived for
+        # the nominal spring alone is one soft bellows away from rupture.
+        raise reader.error('stiffness_margin', f'must be in [{MIN_STIFFNESS_MARGIN}, 1) (a limit '
+                           f'must hold for bellows at least {MIN_STIFFNESS_MARGIN:.0%} softer '
+                           f'than nominal), got {limits.stiffness_margin}')
     if limits.pressure_max_pa > pneumatics.pressure_full_scale_pa:
         raise reader.error('pressure_max_pa', 'exceeds the pressure regulator full scale')
     if not pneumatics.vacuum_full_scale_pa <= limits.vacuum_min_pa < 0.0:

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig
 from gastro_description.rig import Rig
 from scipy import signal
 from gastro_sim.config import SimConfig
@@ -85,6 +86,8 @@ class ActuationReport:
     vacuum_setpoint_pa: np.ndarray
     clamped: np.ndarray
     interlocked: np.ndarray
+    #: vented and latched by gastro_actuation's motion check (see :mod:`~.motion_check`)
+    motion_latched: np.ndarray
 
 
 class ChannelLowPass:
@@ -167,6 +170,10 @@ class Simulator:
                                            sample_rate_hz=1.0 / config.step_s,
                                            order=config.sensor.filter_order, channels=channels)
         self._published = self._filtered(self._last_measured)
+        # gastro_actuation's motion check, on what the actuation node would see: the published
+        # (filtered, float32 on the wire) displacement and what it applied since last time.
+        self.motion_check = MotionCheck(MotionCheckConfig.from_rig(rig))
+        self._applied_pa = np.zeros(channels)
 
     def _filtered(self, values: np.ndarray) -> np.ndarray:
         if self._lowpass is None:
@@ -228,6 +235,13 @@ class Simulator:
         vacuum = np.maximum(vacuum, limits.vacuum_min_pa)
         interlocked = self._last_measured > limits.displacement_interlock_m
         pressure = np.where(interlocked, 0.0, pressure)
+        seen = self.measure()
+        reading = seen.position_m.astype(np.float32).astype(np.float64)
+        self.motion_check.update(t_s, self._applied_pa, reading, seen.available,
+                                 np.ones(len(reading), dtype=bool))
+        latched = self.motion_check.latched
+        pressure = np.where(latched, 0.0, pressure)
+        vacuum = np.where(latched, 0.0, vacuum)
         if pneu.command_resolution_pa > 0.0:
             pressure = np.round(pressure / pneu.command_resolution_pa) * pneu.command_resolution_pa
             vacuum = np.round(vacuum / pneu.command_resolution_pa) * pneu.command_resolution_pa
@@ -244,7 +258,8 @@ class Simulator:
         self._line_switch_at = np.where(
             changed, t_s + self.rig.pneumatics.solenoid_switch_time_s, self._line_switch_at)
         self._line_wanted = wanted
-        return ActuationReport(setpoint, setpoint_vac, clamped, interlocked)
+        self._applied_pa = np.where(setpoint > 0.0, setpoint, setpoint_vac)
+        return ActuationReport(setpoint, setpoint_vac, clamped, interlocked, latched.copy())
 
     def _checked(self, values: np.ndarray, what: str) -> np.ndarray:
         array = np.asarray(values, dtype=float)
