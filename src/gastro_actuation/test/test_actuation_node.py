@@ -371,3 +371,62 @@ def test_shipped_parameter_file_names_only_declared_parameters() -> None:
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_a_stalled_executor_does_not_trip_the_watchdog_while_commands_arrive_on_time() -> None:
+    """Load, made deterministic: the node's executor is held for 2.5 watchdog timeouts while a
+    publisher in another context keeps sending on time. The tick after the stall first takes
+    the commands the middleware received meanwhile and ages them from their receive stamps."""
+    import threading
+    import time
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = ActuationNode(namespace='gastro', context=context,
+                         parameter_overrides=[Parameter('backend', value='fake')])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    sender_context = rclpy.Context()
+    rclpy.init(context=sender_context)
+    sender = rclpy.create_node('watchdog_test_sender', namespace='gastro',
+                               context=sender_context)
+    pubs = [sender.create_publisher(FluidPressure, f'pa1/{topic}', COMMAND_QOS)
+            for topic in ('pressure_cmd', 'vacuum_cmd')]
+    displacement_pub = sender.create_publisher(Range, 'pa1/displacement', SENSOR_QOS)
+    running = True
+
+    def send() -> None:
+        while running:
+            stamp = sender.get_clock().now().to_msg()
+            for pub in pubs:
+                msg = FluidPressure(fluid_pressure=0.0)
+                msg.header.stamp = stamp
+                pub.publish(msg)
+            displacement_pub.publish(Range(range=NEUTRAL_M))
+            time.sleep(0.005)
+    thread = threading.Thread(target=send, daemon=True)
+    try:
+        assert wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs),
+                        timeout_s=WAIT_S, spin=lambda s: executor.spin_once(timeout_sec=s))
+        thread.start()
+        assert wait_for(lambda: node.core.update(node._now_s()).statuses[0].mode == 'active',
+                        timeout_s=WAIT_S, spin=lambda s: executor.spin_once(timeout_sec=s))
+        timeout = node.core.config.command_timeout_s
+        for _ in range(3):
+            # The executor is held (nothing of the node runs) while commands keep arriving; then
+            # the tick runs first, before any queued command callback, as a loaded executor may.
+            time.sleep(2.5 * timeout)
+            node._on_timer()
+            for _ in range(20):
+                executor.spin_once(timeout_sec=0.01)
+        status = node.core.update(node._now_s()).statuses[0]
+        assert status.watchdog_trips == 0, status
+        assert status.mode == 'active'
+    finally:
+        running = False
+        thread.join(timeout=2.0)
+        executor.shutdown()
+        node.destroy_node()
+        sender.destroy_node()
+        rclpy.try_shutdown(context=context)
+        rclpy.try_shutdown(context=sender_context)

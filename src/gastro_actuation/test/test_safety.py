@@ -330,3 +330,23 @@ def test_config_is_validated() -> None:
             dataclasses.replace(base, **{field: value})
     with pytest.raises(KeyError):
         SafetyCore(CHANNELS, base).submit_pressure('xx9', 0.0, 0.0, 1.0)
+
+
+def test_interlock_messages_are_true_in_every_band() -> None:
+    core = make_core()
+    limit = RIG.limits.displacement_interlock_m
+    hysteresis = core.config.interlock_hysteresis_m
+
+    def inhibit_at(t: float, displacement: float) -> str:
+        feed_displacement(core, t, displacement)
+        command(core, t, pressure=50e3)
+        return output(core, t)[1].pressure_inhibit
+
+    assert inhibit_at(0.0, limit + 3e-4) == 'interlock: displacement 17.80 mm above 17.50 mm'
+    # Inside the hysteresis band: below the limit, still held, and the message says so.
+    assert inhibit_at(0.005, limit - 3e-4) == (
+        'interlock: displacement 17.20 mm, not yet below the 17.00 mm release '
+        '(tripped above 17.50 mm)')
+    assert inhibit_at(0.010, math.nan) == (
+        'interlock: displacement invalid, held until a reading below 17.00 mm')
+    assert inhibit_at(0.015, limit - hysteresis - 1e-4) == ''
