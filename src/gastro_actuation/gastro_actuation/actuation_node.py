@@ -247,13 +247,15 @@ class ActuationNode(Node):
     def _received_s(self, info: object) -> float:
         """When the middleware received a message, on the node clock (sim time aware).
 
-        The receive stamp is wall time (rmw's system clock): its age on the wall clock, taken
-        off the node clock's now, places it on the node clock whatever that clock runs on. No
-        stamp (an rmw that does not fill it) or one from the future counts as now.
+        The receive stamp is wall time (rmw's system clock). On wall time its age, taken off
+        the node clock's now, places it on the node clock. On sim time the clock stands still or
+        jumps with /clock, so wall seconds mean nothing there: the message counts at the sim
+        time it is taken (the tick still takes every queued command first). No stamp (an rmw
+        that does not fill it) or one from the future counts as now.
         """
         now = self._now_s()
         received_ns = info.get('received_timestamp', 0) if isinstance(info, dict) else 0
-        if not received_ns:
+        if not received_ns or self.get_clock().ros_time_is_active:
             return now
         age_s = (self._wall_clock.now().nanoseconds - received_ns) * 1e-9
         return now - age_s if age_s > 0.0 else now
