@@ -41,6 +41,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import FluidPressure, JointState, Range
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from gastro_description.node_support import (COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS,
@@ -62,7 +63,7 @@ CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 #: before the executor gets a turn (watchdog, diagnostics, parameters, the reference)
 LOCKSTEP_LINGER_S = 0.02
 # diagnostic_msgs levels as ints (DiagnosticStatus.OK etc. are bytes in rclpy).
-_OK, _WARN = 0, 1
+_OK, _WARN, _ERROR = 0, 1, 2
 _FAULT_LISTS = ('dropout', 'stuck', 'noise_burst', 'regulator_failure', 'leak')
 _READ_ONLY = ('mode', 'sim_file', 'seed', 'food_volume_m3', 'step_s', 'lockstep_timeout_s',
               'warmup_period_s', 'start_after_reference', 'start_delay_s', 'max_duration_s',
@@ -197,6 +198,10 @@ class SimNode(Node):
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
         self._diagnostics = DiagnosticsReporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        # gastro_actuation's motion check runs inside the simulator (as on the rig's actuation
+        # node): its latch is reported here and released only by this explicit call.
+        self._latched_reported: tuple[str, ...] | None = None
+        self.create_service(Trigger, '~/release_latch', self._on_release_latch)
 
         if self._mode == 'realtime':
             # The plant keeps its own time from 0 (float resolution stays fine); the messages
@@ -325,6 +330,38 @@ class SimNode(Node):
             self.get_logger().error(f'commands refused: {exc}')
             return
         self._interlock_steps += int(report.interlocked.any())
+        self._report_motion_latch()
+
+    def _report_motion_latch(self) -> None:
+        if self._sim is None:
+            return
+        check = self._sim.motion_check
+        latched = tuple(name for name, flag in zip(self._names, check.latched) if flag)
+        if latched == self._latched_reported:
+            return
+        self._latched_reported = latched
+        if latched:
+            reasons = '; '.join(f'{name}: {check.reason(self._names.index(name))}'
+                                for name in latched)
+            self._diagnostics.set('sim: motion check', _ERROR,
+                                  f'vented and latched (release: ~/release_latch): {reasons}',
+                                  [('latched', ' '.join(latched))], publish_now=True)
+        else:
+            self._diagnostics.set('sim: motion check', _OK, 'no channel latched',
+                                  [('latched', 'none')], publish_now=True)
+
+    def _on_release_latch(self, request: Trigger.Request,
+                          response: Trigger.Response) -> Trigger.Response:
+        if self._sim is None:
+            response.success, response.message = True, 'nothing was latched'
+            return response
+        released = [name for name, flag in zip(self._names, self._sim.motion_check.release())
+                    if flag]
+        response.success = True
+        response.message = (f'motion latch released on {", ".join(released)}' if released
+                            else 'nothing was latched')
+        self._report_motion_latch()
+        return response
 
     # -- lockstep ---------------------------------------------------------------------------
 
