@@ -16,9 +16,9 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import FluidPressure, Range
 from std_srvs.srv import Trigger
 
-from gastro_description.node_support import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS
+from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env, wait_for
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 from gastro_actuation.actuation_node import ActuationNode
 
 pytestmark = pytest.mark.ros
@@ -37,7 +37,7 @@ def test_stuck_vcnl4040_under_pressure_is_vented_and_latched(tmp_path: Path) -> 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
     node = ActuationNode(namespace='gastro', context=context,
-                         parameter_overrides=[Parameter('backend', value='fake')])
+                         parameter_overrides=[Parameter('bus', value='fake')])
     driver = rclpy.create_node('stuck_test_driver', namespace='gastro', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
