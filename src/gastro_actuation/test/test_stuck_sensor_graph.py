@@ -1,6 +1,8 @@
-"""A stuck VCNL4040 on the register-level fakes: the sensors node (a process, bus:=fake, the
-target still and no read noise: constant counts) and the actuation node (fake PCA9685/MCP23017)
-over DDS; pressure commanded on pa1 -> its regulator output goes to 0 and the latch is reported.
+"""A stuck VCNL4040 on the register-level fakes (gastro_testing's fake buses) over DDS.
+
+The sensors node (a process, bus:=fake:, the target still and no read noise: constant counts) and
+the actuation node (fake PCA9685/MCP23017); pressure commanded on pa1 -> its regulator output
+goes to 0 and the latch is reported.
 """
 
 from __future__ import annotations
@@ -31,8 +33,8 @@ PRESSURE_PA = 60e3
 def test_stuck_vcnl4040_under_pressure_is_vented_and_latched(tmp_path: Path) -> None:
     env = isolated_ros_env()
     sensors = NodeProcess(
-        'gastro_sensors', 'sensors', '--ros-args', '-r', '__ns:=/gastro', '-p', 'bus:=fake',
-        '-p', 'fake_amplitude_m:=0.0', '-p', 'fake_noise_counts:=0.0', env=env,
+        'gastro_sensors', 'sensors', '--ros-args', '-r', '__ns:=/gastro',
+        '-p', 'bus:=fake:amplitude_m=0.0,noise_counts=0.0', env=env,
         log_path=tmp_path / 'sensors.log')
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
