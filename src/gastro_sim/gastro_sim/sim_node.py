@@ -337,12 +337,12 @@ class SimNode(Node):
         if self._sim is None:
             return
         check = self._sim.motion_check
-        latched = tuple(name for name, flag in zip(self._names, check.latched) if flag)
+        latched = tuple(name for name, flag in zip(self._names, check.latched[0]) if flag)
         if latched == self._latched_reported:
             return
         self._latched_reported = latched
         if latched:
-            reasons = '; '.join(f'{name}: {check.reason(self._names.index(name))}'
+            reasons = '; '.join(f'{name}: {check.reason((0, self._names.index(name)))}'
                                 for name in latched)
             self._diagnostics.set('sim: motion check', _ERROR,
                                   f'vented and latched (release: ~/release_latch): {reasons}',
@@ -356,7 +356,7 @@ class SimNode(Node):
         if self._sim is None:
             response.success, response.message = True, 'nothing was latched'
             return response
-        released = [name for name, flag in zip(self._names, self._sim.motion_check.release())
+        released = [name for name, flag in zip(self._names, self._sim.motion_check.release()[0])
                     if flag]
         response.success = True
         response.message = (f'motion latch released on {", ".join(released)}' if released

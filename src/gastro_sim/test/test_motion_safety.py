@@ -67,7 +67,7 @@ def test_stuck_sensor_on_a_soft_bellows_latches_before_the_interlock() -> None:
     interlock = RIG.limits.displacement_interlock_m
     pa1_highest = highest[PA1_RISPAS].max()
     print(f'\nstuck pa1, stiffness -20 %: latched after {latched_at[0]:.3f} s '
-          f'({sim.motion_check.reason(0)}); largest true pa1 displacement '
+          f'({sim.motion_check.reason((0, 0))}); largest true pa1 displacement '
           f'{pa1_highest * 1e3:.2f} mm (interlock {interlock * 1e3:.2f} mm)')
     assert latched_at[0] < 2.0
     assert np.isnan(latched_at[1:]).all()
@@ -93,5 +93,6 @@ def test_a_clean_minute_latches_nothing(wave: str, food_ml: float) -> None:
     sim, highest, latched_at = run(CONFIG.with_food(food_ml * 1e-6),
                                    sequencer_reference(RIG, wave=wave), 60.0)
     check = sim.motion_check
-    assert not check.latched.any(), [check.reason(j) for j in range(N) if check.latched[j]]
+    assert not check.latched.any(), [check.reason((0, j)) for j in range(N)
+                                     if check.latched[0, j]]
     assert np.isnan(latched_at).all()
