@@ -12,6 +12,7 @@
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
   <exec_depend>gastro_sequencer</exec_depend>
+  <exec_depend>gastro_sensors</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>

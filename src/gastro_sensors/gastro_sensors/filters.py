@@ -1,4 +1,4 @@
-"""Per-channel low-pass filter: a scipy-designed Butterworth run one sample at a time.
+"""Low-pass filter: a scipy-designed Butterworth run one sample at a time, on arrays or one channel.
 
 Pure module (no rclpy). The filter is designed for the sweep rate (its sample rate), kept as
 second-order sections (numerically safer than a transfer function at low cutoff/rate ratios),
@@ -14,7 +14,7 @@ import math
 import numpy as np
 from scipy import signal
 
-__all__ = ['FilterDesignError', 'FilterInputError', 'LowPassFilter']
+__all__ = ['FilterDesignError', 'FilterInputError', 'LowPassBank', 'LowPassFilter']
 
 
 class FilterDesignError(ValueError):
@@ -25,42 +25,95 @@ class FilterInputError(ValueError):
     """A sample the filter cannot take (NaN or infinite): it would poison the state forever."""
 
 
-class LowPassFilter:
-    """Butterworth low-pass of ``order`` with -3 dB at ``cutoff_hz`` for ``sample_rate_hz``."""
+def _design(cutoff_hz: float, sample_rate_hz: float, order: int) -> np.ndarray:
+    if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0.0):
+        raise FilterDesignError(f'sample rate must be > 0 Hz, got {sample_rate_hz}')
+    nyquist_hz = 0.5 * sample_rate_hz
+    if not (math.isfinite(cutoff_hz) and 0.0 < cutoff_hz < nyquist_hz):
+        raise FilterDesignError(
+            f'cutoff must be in (0, {nyquist_hz:g}) Hz (half the {sample_rate_hz:g} Hz '
+            f'sample rate), got {cutoff_hz}')
+    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 8:
+        raise FilterDesignError(f'filter order must be an integer 1..8, got {order!r}')
+    return signal.butter(order, cutoff_hz, btype='lowpass', fs=sample_rate_hz, output='sos')
 
-    def __init__(self, *, cutoff_hz: float, sample_rate_hz: float, order: int = 2) -> None:
-        if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0.0):
-            raise FilterDesignError(f'sample rate must be > 0 Hz, got {sample_rate_hz}')
-        nyquist_hz = 0.5 * sample_rate_hz
-        if not (math.isfinite(cutoff_hz) and 0.0 < cutoff_hz < nyquist_hz):
-            raise FilterDesignError(
-                f'cutoff must be in (0, {nyquist_hz:g}) Hz (half the {sample_rate_hz:g} Hz '
-                f'sample rate), got {cutoff_hz}')
-        if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 8:
-            raise FilterDesignError(f'filter order must be an integer 1..8, got {order!r}')
+
+class LowPassBank:
+    """The Butterworth low-pass for many channels at once: samples of shape ``shape``.
+
+    ``shape`` is ``(channels,)`` for one rig, ``(members, channels)`` for an ensemble, ``()``
+    for one channel. Second-order sections in transposed direct form II (as ``sosfilt``), each
+    channel started at the steady state of its first sample. A non-finite sample gives NaN and
+    restarts that channel (a gap: the history means nothing afterwards).
+    """
+
+    def __init__(self, *, cutoff_hz: float, sample_rate_hz: float, order: int = 2,
+                 shape: tuple[int, ...] = ()) -> None:
+        self.sos = _design(cutoff_hz, sample_rate_hz, order)
         self.cutoff_hz = float(cutoff_hz)
         self.sample_rate_hz = float(sample_rate_hz)
         self.order = order
-        self.sos = signal.butter(order, cutoff_hz, btype='lowpass', fs=sample_rate_hz,
-                                 output='sos')
-        self._steady_state = signal.sosfilt_zi(self.sos)
-        self._state: np.ndarray | None = None
+        self.shape = tuple(shape)
+        self._zi_unit = signal.sosfilt_zi(self.sos)          # (sections, 2)
+        self._state = np.zeros(self.shape + self._zi_unit.shape)
+        self.primed = np.zeros(self.shape, dtype=bool)
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        """Forget the history of the channels in ``mask`` (default all)."""
+        if mask is None:
+            self.primed = np.zeros(self.shape, dtype=bool)
+        else:
+            self.primed = self.primed & ~np.asarray(mask, dtype=bool)
+
+    def update(self, samples: np.ndarray) -> np.ndarray:
+        """Filter one sample per channel; NaN where the sample is not finite."""
+        x = np.asarray(samples, dtype=float)
+        if x.shape != self.shape:
+            raise FilterInputError(f'samples must have shape {self.shape}, got {x.shape}')
+        finite = np.isfinite(x)
+        fresh = finite & ~self.primed
+        if fresh.any():
+            start = self._zi_unit * x[..., None, None]
+            self._state = np.where(fresh[..., None, None], start, self._state)
+        self.primed = finite
+        signal_in = np.where(finite, x, 0.0)
+        for k, (b0, b1, b2, _a0, a1, a2) in enumerate(self.sos):
+            z = self._state[..., k, :]
+            y = b0 * signal_in + z[..., 0]
+            z0 = b1 * signal_in - a1 * y + z[..., 1]
+            z1 = b2 * signal_in - a2 * y
+            self._state[..., k, 0] = np.where(finite, z0, 0.0)
+            self._state[..., k, 1] = np.where(finite, z1, 0.0)
+            signal_in = y
+        return np.where(finite, signal_in, np.nan)
+
+
+class LowPassFilter:
+    """Butterworth low-pass of ``order`` with -3 dB at ``cutoff_hz`` for ``sample_rate_hz``.
+
+    One channel of :class:`LowPassBank` (the same arithmetic the simulator runs on arrays).
+    """
+
+    def __init__(self, *, cutoff_hz: float, sample_rate_hz: float, order: int = 2) -> None:
+        self._bank = LowPassBank(cutoff_hz=cutoff_hz, sample_rate_hz=sample_rate_hz,
+                                 order=order)
+        self.cutoff_hz = self._bank.cutoff_hz
+        self.sample_rate_hz = self._bank.sample_rate_hz
+        self.order = order
+        self.sos = self._bank.sos
 
     @property
     def primed(self) -> bool:
         """True once a sample went through (the state holds history)."""
-        return self._state is not None
+        return bool(self._bank.primed)
 
     def reset(self) -> None:
         """Forget the history (after a gap: a stale channel coming back)."""
-        self._state = None
+        self._bank.reset()
 
     def update(self, sample: float) -> float:
         """Filter one sample, return the filtered value."""
         value = float(sample)
         if not math.isfinite(value):
             raise FilterInputError(f'cannot filter a non-finite sample ({sample!r})')
-        if self._state is None:
-            self._state = self._steady_state * value
-        output, self._state = signal.sosfilt(self.sos, (value,), zi=self._state)
-        return float(output[0])
+        return float(self._bank.update(np.asarray(value)))

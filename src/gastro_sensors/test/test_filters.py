@@ -66,3 +66,42 @@ def test_nan_is_refused_and_does_not_poison_the_state() -> None:
     with pytest.raises(FilterInputError):
         low_pass.update(float('nan'))
     assert low_pass.update(0.006) == pytest.approx(0.006, abs=1e-15)
+
+
+def test_the_bank_filters_an_ensemble_exactly_as_one_filter_per_channel() -> None:
+    """The simulator runs LowPassBank on (members, channels); the sensors node LowPassFilter."""
+    import numpy as np
+
+    from gastro_sensors.filters import LowPassBank
+
+    rng = np.random.default_rng(5)
+    samples = 0.006 + 1e-3 * rng.standard_normal((300, 3, 7))
+    samples[100:104, 1, 2] = np.nan             # a gap on one channel of one member
+    bank = LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0, order=2, shape=(3, 7))
+    singles = [[LowPassFilter(cutoff_hz=10.0, sample_rate_hz=200.0, order=2) for _ in range(7)]
+               for _ in range(3)]
+    for row in samples:
+        out = bank.update(row)
+        for m in range(3):
+            for j in range(7):
+                if np.isfinite(row[m, j]):
+                    assert out[m, j] == singles[m][j].update(row[m, j])
+                else:
+                    assert np.isnan(out[m, j])
+                    singles[m][j].reset()          # what the sweep does after a gap
+
+
+def test_calibration_on_arrays_is_the_scalar_curve() -> None:
+    import numpy as np
+
+    from gastro_description.calibration import Calibration, counts_to_displacement_m
+
+    curves = [Calibration('inverse_sqrt', (-0.005, 1.2247, 0.0)),
+              Calibration('inverse_sqrt', (-0.004, 1.2, 30.0)),
+              Calibration('polynomial', (0.02, -1e-6, 1e-12))]
+    counts = np.random.default_rng(6).integers(0, 65536, (50, 4, 3)).astype(float)
+    counts[0, 0, 1] = 10.0                          # below the ambient term: undefined
+    got = counts_to_displacement_m(curves, counts)
+    for index in np.ndindex(counts.shape):
+        expected = curves[index[-1]].counts_to_displacement_m(counts[index])
+        assert (np.isnan(got[index]) and np.isnan(expected)) or got[index] == expected

@@ -14,7 +14,8 @@ Each step is split into the pieces the rig has, as replaceable functions:
 
 * :func:`actuation_step`: the actuation rules (command clamps, interlock, PWM resolution,
   regulator range and supply, solenoid line choice) on arrays of all members and channels;
-* the measurement filter (``ChannelLowPass``, one filter over members x channels);
+* the measurement filter (gastro_sensors' ``LowPassBank``, one over members x channels)
+  and calibration (gastro_description's ``counts_to_displacement_m``): the rig's code;
 * the plant (:func:`gastro_sim.fast_plant.ros2_step_members`) and the sensor model.
 
 API::
@@ -36,7 +37,9 @@ from functools import cached_property
 import numpy as np
 
 from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig
+from gastro_description.calibration import counts_to_displacement_m
 from gastro_description.rig import Rig
+from gastro_sensors.filters import LowPassBank
 from gastro_sim.config import SimConfig
 from gastro_sim.fast_plant import PlantArrays, ros2_step_members
 from gastro_sim.faults import Faults
@@ -154,8 +157,6 @@ class SimulatorEnsemble:
     def __init__(self, rig: Rig, configs: Sequence[SimConfig], *, faults: Faults | None = None,
                  t0_s: float = 0.0,
                  params: Sequence[PlantParameters] | None = None) -> None:
-        from gastro_sim.simulator import ChannelLowPass
-
         if not configs:
             raise EnsembleError('an ensemble needs at least one member')
         configs = [config.check_against(rig.lumen_volume_m3) for config in configs]
@@ -223,7 +224,8 @@ class SimulatorEnsemble:
         self._sensor_noise = _column(sensor, lambda s: s.noise_counts)
         self._sensor_noise_fraction = _column(sensor, lambda s: s.noise_fraction)
         self._sensor_counts_max = _column(sensor, lambda s: s.counts_max)
-        self._calibration = _VectorCalibration(tuple(c.calibration for c in rig.channels))
+        calibrations = tuple(c.calibration for c in rig.channels)
+        self._calibration = lambda counts: counts_to_displacement_m(calibrations, counts)
         # Regulator setpoints act after the dead time; the solenoid after its switching time.
         self._pending: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
         self._setpoint_pa = np.zeros((members, channels))
@@ -247,10 +249,10 @@ class SimulatorEnsemble:
         # step (the publishing rate), one filter over members x channels.
         self._lowpass = None
         if first.sensor.filter_cutoff_hz > 0.0:
-            self._lowpass = ChannelLowPass(cutoff_hz=first.sensor.filter_cutoff_hz,
-                                           sample_rate_hz=1.0 / first.step_s,
-                                           order=first.sensor.filter_order,
-                                           channels=members * channels)
+            self._lowpass = LowPassBank(cutoff_hz=first.sensor.filter_cutoff_hz,
+                                        sample_rate_hz=1.0 / first.step_s,
+                                        order=first.sensor.filter_order,
+                                        shape=(members * channels,))
         self._published = self._filtered(self._last_measured)
         # gastro_actuation's motion check (the rig's code), on what the actuation node would
         # see: the published displacement as Range carries it (float32) and what was applied.
@@ -492,33 +494,3 @@ class SimulatorEnsemble:
     def state_vectors(self) -> np.ndarray:
         """A copy of every member's ODE state (members, state)."""
         return self._y.copy()
-
-
-class _VectorCalibration:
-    """The channels' calibrations (gastro_description.calibration) on arrays (.., channels).
-
-    The same arithmetic, in the same order, as ``Calibration.counts_to_displacement_m``.
-    """
-
-    def __init__(self, calibrations) -> None:
-        self.calibrations = calibrations
-        self._inverse = np.array([cal.model == 'inverse_sqrt' for cal in calibrations])
-        coefficients = [cal.coefficients if cal.model == 'inverse_sqrt' else (0.0, 1.0, 0.0)
-                        for cal in calibrations]
-        self._offset, self._gain, self._ambient = (np.array(c, dtype=float)
-                                                   for c in zip(*coefficients))
-        self._all_inverse = bool(self._inverse.all())
-
-    def __call__(self, counts: np.ndarray) -> np.ndarray:
-        signal = counts - self._ambient
-        positive = signal > 0.0
-        with np.errstate(invalid='ignore', divide='ignore'):
-            value = np.where(positive, self._offset + self._gain / np.sqrt(
-                np.where(positive, signal, 1.0)), np.nan)
-        if self._all_inverse:
-            return value
-        for j, cal in enumerate(self.calibrations):
-            if not self._inverse[j]:
-                value[..., j] = [cal.counts_to_displacement_m(float(c))
-                                 for c in np.ravel(counts[..., j])]
-        return value

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gastro_description.calibration import Calibration
+from gastro_description.calibration import Calibration, counts_to_displacement_m
 from gastro_sim.config import SensorConfig
 
 __all__ = ['SensorModel']
@@ -39,5 +39,4 @@ class SensorModel:
 
     def to_displacement_m(self, counts: np.ndarray) -> np.ndarray:
         """What the rig's calibration makes of the counts (NaN where its curve is undefined)."""
-        return np.array([cal.counts_to_displacement_m(float(c))
-                         for cal, c in zip(self.calibrations, counts)])
+        return counts_to_displacement_m(self.calibrations, counts)

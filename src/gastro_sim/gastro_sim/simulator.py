@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
@@ -35,7 +34,6 @@ from gastro_sim.sensor import SensorModel
 
 __all__ = [
     'ActuationReport',
-    'ChannelLowPass',
     'CommandError',
     'Measurement',
     'SimulationTimeError',
@@ -87,41 +85,6 @@ class ActuationReport:
     interlocked: np.ndarray
     #: vented and latched by gastro_actuation's motion check (see :mod:`~.motion_check`)
     motion_latched: np.ndarray
-
-
-class ChannelLowPass:
-    """gastro_sensors' per-channel Butterworth low-pass, run for all channels at once.
-
-    The same design (scipy ``butter`` as second-order sections) and the same start (the steady
-    state of the first sample) as :class:`gastro_sensors.filters.LowPassFilter`, in transposed
-    direct form II like ``sosfilt``; a non-finite sample gives NaN and restarts that channel, as
-    the sensors node restarts a channel after a gap. The tests compare it with the original.
-    """
-
-    def __init__(self, *, cutoff_hz: float, sample_rate_hz: float, order: int,
-                 channels: int) -> None:
-        self.sos = signal.butter(order, cutoff_hz, btype='lowpass', fs=sample_rate_hz,
-                                 output='sos')
-        self._zi_unit = signal.sosfilt_zi(self.sos)          # (sections, 2)
-        self._state = np.zeros((channels,) + self._zi_unit.shape)
-        self._primed = np.zeros(channels, dtype=bool)
-
-    def update(self, values: np.ndarray) -> np.ndarray:
-        x = np.asarray(values, dtype=float)
-        finite = np.isfinite(x)
-        fresh = finite & ~self._primed
-        self._state[fresh] = self._zi_unit[None, :, :] * x[fresh, None, None]
-        self._primed = finite
-        signal_in = np.where(finite, x, 0.0)
-        for k, (b0, b1, b2, _a0, a1, a2) in enumerate(self.sos):
-            z = self._state[:, k, :]
-            y = b0 * signal_in + z[:, 0]
-            z0 = b1 * signal_in - a1 * y + z[:, 1]
-            z1 = b2 * signal_in - a2 * y
-            self._state[:, k, 0] = np.where(finite, z0, 0.0)
-            self._state[:, k, 1] = np.where(finite, z1, 0.0)
-            signal_in = y
-        return np.where(finite, signal_in, np.nan)
 
 
 class Simulator:
