@@ -85,6 +85,8 @@ class ActuationReport:
     vacuum_setpoint_pa: np.ndarray
     clamped: np.ndarray
     interlocked: np.ndarray
+    #: vented and latched by gastro_actuation's motion check (see :mod:`~.motion_check`)
+    motion_latched: np.ndarray
 
 
 class ChannelLowPass:
@@ -180,7 +182,13 @@ class Simulator:
                                        'non-zero')
         setpoint, setpoint_vac, clamped, interlocked = self._ensemble.apply_checked(
             t_s, pressure[None, :], vacuum[None, :])
-        return ActuationReport(setpoint[0], setpoint_vac[0], clamped[0], interlocked[0])
+        return ActuationReport(setpoint[0], setpoint_vac[0], clamped[0], interlocked[0],
+                               self._ensemble.motion_check.latched[0].copy())
+
+    @property
+    def motion_check(self):
+        """gastro_actuation's motion check as this rig runs it (arrays (1, channels))."""
+        return self._ensemble.motion_check
 
     def _checked(self, values: np.ndarray, what: str) -> np.ndarray:
         array = np.asarray(values, dtype=float)
