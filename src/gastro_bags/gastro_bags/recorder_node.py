@@ -24,6 +24,8 @@ Parameters (all fixed for the duration of a recording):
   exclude ([]): topics never recorded
   discovery_period_s (0.5): how often the graph is looked at for new topics
   min_free_space_mb (20.0): refuse to start, or stop cleanly, below this much free disk
+  record (true): record from the start; ``~/record`` (std_srvs/SetBool) pauses (false) and
+    resumes (true) writing into the same bag; what arrives while paused is taken and dropped
   controller, preset, reference, seed (-1 = none), git_revision ('' = of the working dir),
   parameters_file (a YAML file embedded as the run's parameters), run_info (['key=value', ...]):
   the run metadata stored in the bag (see :mod:`gastro_bags.run_info`).
@@ -46,6 +48,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import SetBool
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
 
@@ -132,6 +135,7 @@ class RecorderNode(Node):
         self._ignored: set[str] = set()
         self._message_count = 0
         self._stopped = False
+        self._paused = not self._record_at_start
         run_info = self._run_info()
         try:
             self._writer = SplitBagWriter(
@@ -150,6 +154,7 @@ class RecorderNode(Node):
         self._discovery_timer = self.create_timer(
             self._discovery_period_s, self._discover, clock=steady)
         self.add_on_set_parameters_callback(self._refuse_changes)
+        self.create_service(SetBool, '~/record', self._on_record)
         self._discover()
         self._report()
         self.get_logger().info(
@@ -186,6 +191,8 @@ class RecorderNode(Node):
         self._parameters_file = self._declare(
             'parameters_file', '', 'run metadata: YAML parameter file embedded in the bag')
         self._extra = self._declare_string_array('run_info', 'run metadata: key=value entries')
+        self._record_at_start = self._declare(
+            'record', True, 'record from the start (~/record pauses and resumes)')
 
         if self._storage not in STORAGE_FORMATS:
             raise NodeStartupError(
@@ -314,9 +321,27 @@ class RecorderNode(Node):
         self._ignored.add(topic)
         self.get_logger().warning(f'not recording {topic}: {reason}')
 
+    def _on_record(self, request: SetBool.Request, response: SetBool.Response
+                   ) -> SetBool.Response:
+        if self._stopped:
+            response.success, response.message = False, 'recording has failed; see /diagnostics'
+        elif request.data == (not self._paused):
+            response.success = False
+            response.message = f'already {"recording" if request.data else "paused"}'
+        else:
+            self._paused = not request.data
+            response.success = True
+            response.message = (f'recording to {self._writer.path}' if request.data
+                                else f'paused; {self._writer.path} stays open')
+            self.get_logger().info(response.message)
+            self._report()
+        return response
+
     def _store(self, topic: str, timestamp_ns: int, data: bytes) -> bool:
         if self._stopped:
             return False
+        if self._paused:
+            return True  # taken and dropped: the queue must not fill while paused
         try:
             self._writer.write(topic, timestamp_ns, data)
         except BagWriteError as exc:
@@ -359,7 +384,7 @@ class RecorderNode(Node):
 
     def _report(self) -> None:
         self._diagnostics.set(
-            'recorder', LEVEL_OK, 'recording',
+            'recorder', LEVEL_OK, 'paused' if self._paused else 'recording',
             [('bag', self._writer.path), ('storage', self._storage),
              ('topics', len(self._recorded)), ('messages', self._message_count),
              ('closed_splits', len(self._writer.closed_splits)),

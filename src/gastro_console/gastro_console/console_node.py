@@ -1,0 +1,111 @@
+"""The ``console`` executable: the operator console, one page served on ``host:port``.
+
+Parameters (read at start):
+  host ('127.0.0.1'): address to bind; the lab network ('0.0.0.0' or the board's address) is an
+    explicit choice: anyone who reaches the page can stop the wave or press e-stop
+  port (8080): TCP port; 0 picks a free one (tests); the address is printed once bound
+  window_s (60.0): seconds of history per plot
+  display_hz (30.0): display samples per second per line, and frames per second per client
+  service_timeout_s (5.0): how long a control waits for the owning node's reply
+  rig_file: the rig description (channels, limits)
+
+The console is never in the control loop: it publishes nothing, and the rig runs on if it dies.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import sys
+import threading
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from gastro_console.ros_bridge import ConsoleBridge
+from gastro_console.web import make_app, serve
+from gastro_description.node_support import NodeStartupError, declare_rig
+
+__all__ = ['ConsoleNode', 'main']
+
+
+class ConsoleNode(Node):
+    """Parameters and the bridge; the web server runs beside it (see :func:`main`)."""
+
+    def __init__(self, *, node_name: str = 'console') -> None:
+        super().__init__(node_name)
+        rig = declare_rig(self)
+        self.host = str(self.declare_parameter('host', '127.0.0.1').value)
+        self.port = self.declare_parameter('port', 8080).value
+        window_s = self.declare_parameter('window_s', 60.0).value
+        self.display_hz = self.declare_parameter('display_hz', 30.0).value
+        timeout_s = self.declare_parameter('service_timeout_s', 5.0).value
+        if not isinstance(self.port, int) or not 0 <= self.port <= 65535:
+            raise NodeStartupError(f"parameter 'port': must be 0..65535, got {self.port!r}")
+        for name, value, high in (('window_s', window_s, 3600.0),
+                                  ('display_hz', self.display_hz, 200.0),
+                                  ('service_timeout_s', timeout_s, 60.0)):
+            if not (isinstance(value, float) and math.isfinite(value) and 0 < value <= high):
+                raise NodeStartupError(
+                    f"parameter '{name}': must be a number in (0, {high:g}], got {value!r}")
+        if not self.host:
+            raise NodeStartupError("parameter 'host': must not be empty")
+        self.bridge = ConsoleBridge(self, rig, window_s=window_s, display_hz=self.display_hz,
+                                    service_timeout_s=timeout_s)
+
+
+def _spin(executor: SingleThreadedExecutor) -> None:
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:
+        if rclpy.ok():
+            raise
+
+
+async def _serve_until_shutdown(node: ConsoleNode) -> None:
+    loop = asyncio.get_running_loop()
+    stopped = asyncio.Event()
+    node.context.on_shutdown(lambda: loop.call_soon_threadsafe(stopped.set))
+
+    def ready(url: str) -> None:
+        node.get_logger().info(f'console: open {url} (the browser e-stop does not replace the '
+                               'hardware e-stop)')
+        print(f'console: serving {url}', flush=True)
+
+    await serve(make_app(node.bridge, display_hz=node.display_hz), host=node.host,
+                port=node.port, stopped=stopped, on_ready=ready)
+
+
+def main(args: list[str] | None = None) -> int:
+    rclpy.init(args=args)
+    node = None
+    executor = None
+    try:
+        node = ConsoleNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        threading.Thread(target=_spin, args=(executor,), name='ros', daemon=True).start()
+        asyncio.run(_serve_until_shutdown(node))
+    except NodeStartupError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f'error: cannot serve on {node.host}:{node.port}: {exc.strerror or exc}',
+              file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

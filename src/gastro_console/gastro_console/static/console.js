@@ -1,0 +1,216 @@
+// gastro console page: one WebSocket for display frames, POST /api/action for the controls.
+'use strict';
+(function () {
+  const COLORS = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#8c564b', '#17becf'];
+  const GROUP_OF = {estop: 'estop', estop_release: 'estop', wave_start: 'wave', wave_stop: 'wave',
+    wave_restart: 'wave', controller: 'controller', record_start: 'record', record_stop: 'record'};
+  const state = {layout: null, t: [], lines: {}, plots: [], frames: 0, rows: 0, dirty: false,
+    windowS: 60, lastT: null};
+  window.gastroConsole = state;  // read by the browser test
+
+  const $ = (id) => document.getElementById(id);
+  const text = (id, value) => { const el = $(id); if (el) el.textContent = value; };
+
+  function buildPlots(layout) {
+    const section = $('plots');
+    const segments = [];
+    for (const ch of layout.channels) {
+      const seg = layout.segments[ch] || ch;
+      let entry = segments.find((s) => s.name === seg);
+      if (!entry) { entry = {name: seg, channels: []}; segments.push(entry); }
+      entry.channels.push(ch);
+    }
+    state.plots = segments.map((segment) => {
+      const box = document.createElement('div');
+      box.className = 'plot';
+      const title = document.createElement('div');
+      title.className = 'plot-title';
+      title.textContent = segment.name;
+      box.appendChild(title);
+      section.appendChild(box);
+      const series = [{label: 't (s)'}];
+      const keys = [];
+      segment.channels.forEach((ch) => {
+        const color = COLORS[layout.channels.indexOf(ch) % COLORS.length];
+        series.push({label: `${ch} ref`, stroke: color, dash: [6, 4], width: 1});
+        series.push({label: `${ch} meas`, stroke: color, width: 2});
+        keys.push(`${ch}/reference`, `${ch}/measured`);
+      });
+      const width = Math.max(400, section.clientWidth - 20);
+      const plot = new uPlot({width: width, height: 170, series: series,
+        scales: {x: {time: false}, y: {range: [0, layout.displacement_max_m * 1e3]}},
+        axes: [{label: 't (s)'}, {label: 'mm'}], legend: {show: true}},
+      [[]].concat(keys.map(() => [])), box);
+      return {plot: plot, keys: keys};
+    });
+  }
+
+  function buildBars(layout) {
+    const bars = $('bars');
+    bars.innerHTML = '';
+    const head = document.createElement('div');
+    head.className = 'bar-row';
+    head.innerHTML = `<b>ch</b><b>vacuum (to ${(layout.vacuum_min_pa / 1e3).toFixed(0)} kPa)</b>` +
+      `<b>pressure (to ${(layout.pressure_max_pa / 1e3).toFixed(0)} kPa)</b><b>kPa</b>`;
+    bars.appendChild(head);
+    for (const ch of layout.channels) {
+      const row = document.createElement('div');
+      row.className = 'bar-row';
+      row.innerHTML = `<span>${ch}</span><div class="bar vacuum"><div id="vac-${ch}"></div></div>` +
+        `<div class="bar pressure"><div id="pres-${ch}"></div></div><span id="kpa-${ch}">-</span>`;
+      bars.appendChild(row);
+    }
+  }
+
+  function buildControls(layout) {
+    const select = $('controller-choice');
+    const controller = layout.actions.find((a) => a.id === 'controller');
+    select.innerHTML = '';
+    for (const choice of (controller ? controller.choices : [])) {
+      const option = document.createElement('option');
+      option.value = choice;
+      option.textContent = choice;
+      select.appendChild(option);
+    }
+    document.querySelectorAll('button[data-action]').forEach((button) => {
+      button.onclick = () => act(button.dataset.action);
+    });
+  }
+
+  async function act(action) {
+    const group = GROUP_OF[action];
+    const body = {action: action};
+    if (action === 'controller') body.value = $('controller-choice').value;
+    const reply = $(`reply-${group}`);
+    reply.className = 'reply';
+    reply.textContent = `${action}: waiting for the node ...`;
+    try {
+      const response = await fetch('/api/action', {method: 'POST',
+        headers: {'Content-Type': 'application/json'}, body: JSON.stringify(body)});
+      const result = await response.json();
+      reply.className = `reply ${result.outcome}`;
+      const who = result.outcome === 'rejected' ? 'console' : (result.target || 'node');
+      reply.textContent = `${action}: ${result.outcome} (${who}): ${result.message}`;
+      if (result.availability) applyAvailability(result.availability);
+    } catch (error) {
+      reply.className = 'reply timeout';
+      reply.textContent = `${action}: no answer from the console (${error})`;
+    }
+  }
+
+  function applyAvailability(availability) {
+    const reasons = {};
+    for (const [id, entry] of Object.entries(availability)) {
+      const button = $(`action-${id}`);
+      if (button) {
+        button.disabled = !entry.available;
+        button.title = entry.available ? '' : entry.reason;
+      }
+      if (id === 'controller') $('controller-choice').disabled = !entry.available;
+      if (!entry.available) reasons[GROUP_OF[id]] = entry.reason;
+    }
+    for (const group of ['estop', 'wave', 'controller', 'record']) {
+      text(`reason-${group}`, reasons[group] ? `unavailable: ${reasons[group]}` : '');
+    }
+  }
+
+  function fmtTime(t) { return t === null || t === undefined ? '-' : `${t.toFixed(2)} s`; }
+
+  function applySummary(s) {
+    text('time', `${fmtTime(s.time.now_s)} (${s.time.source})`);
+    text('controller-state', s.controller.active ?
+      `${s.controller.active}: ${s.controller.state}` : (s.controller.state || 'no controller heard'));
+    text('wave-state', s.wave.state ? `${s.wave.state} (${s.wave.preset} ${s.wave.wave})` : 'no sequencer heard');
+    text('recording-state', s.recording.state || 'no recorder heard');
+    text('recording-bag', s.recording.bag ? `${s.recording.bag} (${s.recording.messages} msgs)` : '');
+    const estop = $('estop-state');
+    estop.textContent = s.estop.state || 'no actuation node heard';
+    estop.style.color = s.estop.latched ? '#f66' : '';
+    for (const bar of s.bars) {
+      const p = Math.min(1, Math.max(0, bar.pressure_pa / state.layout.pressure_max_pa));
+      const v = Math.min(1, Math.max(0, bar.vacuum_pa / state.layout.vacuum_min_pa));
+      const pres = $(`pres-${bar.channel}`); if (pres) pres.style.width = `${(p * 100).toFixed(1)}%`;
+      const vac = $(`vac-${bar.channel}`); if (vac) vac.style.width = `${(v * 100).toFixed(1)}%`;
+      text(`kpa-${bar.channel}`, `+${(bar.pressure_pa / 1e3).toFixed(1)} / ${(bar.vacuum_pa / 1e3).toFixed(1)}`);
+    }
+    fillTable('alarms', s.alarms.map((a) => [fmtTime(a.since_s), a.category, a.level, a.name, a.message, a.level]));
+    fillTable('cleared', s.cleared.map((a) => [fmtTime(a.since_s), fmtTime(a.cleared_s), a.category, a.name, a.message, '']));
+  }
+
+  function fillTable(id, rows) {
+    const body = document.querySelector(`#${id} tbody`);
+    body.innerHTML = '';
+    if (!rows.length) {
+      const tr = document.createElement('tr');
+      tr.innerHTML = '<td colspan="5">none</td>';
+      body.appendChild(tr);
+    }
+    for (const row of rows) {
+      const tr = document.createElement('tr');
+      tr.className = row[5];
+      for (const cell of row.slice(0, 5)) {
+        const td = document.createElement('td');
+        td.textContent = cell;
+        tr.appendChild(td);
+      }
+      body.appendChild(tr);
+    }
+  }
+
+  function applyFrame(frame) {
+    state.frames += 1;
+    if (frame.reset) { state.t = []; state.lines = {}; }
+    if (frame.t.length) {
+      state.t.push(...frame.t);
+      for (const [name, values] of Object.entries(frame.lines)) {
+        if (!state.lines[name]) state.lines[name] = [];
+        state.lines[name].push(...values.map((v) => (v === null ? null : v * 1e3)));
+      }
+      const last = state.t[state.t.length - 1];
+      let drop = 0;
+      while (drop < state.t.length && state.t[drop] < last - state.windowS) drop += 1;
+      if (drop) {
+        state.t.splice(0, drop);
+        for (const name of Object.keys(state.lines)) state.lines[name].splice(0, drop);
+      }
+      state.rows = state.t.length;
+      state.lastT = last;
+      state.dirty = true;
+    }
+    applySummary(frame.summary);
+    applyAvailability(frame.availability);
+  }
+
+  function draw() {
+    if (state.dirty) {
+      state.dirty = false;
+      for (const entry of state.plots) {
+        entry.plot.setData([state.t].concat(entry.keys.map((k) => state.lines[k] || [])));
+      }
+    }
+    window.requestAnimationFrame(draw);
+  }
+
+  function connect() {
+    const socket = new WebSocket(`ws://${window.location.host}/ws`);
+    socket.onopen = () => { $('connection').textContent = 'live'; $('connection').className = 'pill live'; };
+    socket.onclose = () => {
+      $('connection').textContent = 'console lost: reconnecting';
+      $('connection').className = 'pill down';
+      window.setTimeout(connect, 1000);
+    };
+    socket.onmessage = (event) => {
+      const message = JSON.parse(event.data);
+      if (message.type === 'layout') {
+        if (!state.layout) {
+          state.layout = message;
+          buildPlots(message); buildBars(message); buildControls(message);
+        }
+      } else if (message.type === 'frame' && state.layout) {
+        applyFrame(message);
+      }
+    };
+  }
+  connect();
+  window.requestAnimationFrame(draw);
+})();
