@@ -33,8 +33,8 @@ __all__ = ['ConsoleNode', 'main']
 class ConsoleNode(Node):
     """Parameters and the bridge; the web server runs beside it (see :func:`main`)."""
 
-    def __init__(self, *, node_name: str = 'console') -> None:
-        super().__init__(node_name)
+    def __init__(self, *, node_name: str = 'console', **kwargs: object) -> None:
+        super().__init__(node_name, **kwargs)
         rig = declare_rig(self)
         self.host = str(self.declare_parameter('host', '127.0.0.1').value)
         self.port = self.declare_parameter('port', 8080).value

@@ -30,6 +30,7 @@ from gastro_console.view import ClientCursor
 __all__ = ['ConsoleBackend', 'STATIC_DIR', 'make_app', 'serve']
 
 STATIC_DIR = Path(__file__).resolve().parent / 'static'
+CLIENTS = web.AppKey('clients', set)
 HTTP_STATUS = {'done': 200, 'refused': 200, 'rejected': 403, 'absent': 503, 'timeout': 504}
 
 
@@ -55,7 +56,7 @@ def make_app(backend: ConsoleBackend, *, display_hz: float = 30.0) -> web.Applic
     app = web.Application()
     period_s = 1.0 / display_hz
     clients: set[web.WebSocketResponse] = set()
-    app['clients'] = clients
+    app[CLIENTS] = clients
 
     async def index(request: web.Request) -> web.StreamResponse:
         return web.FileResponse(STATIC_DIR / 'index.html',

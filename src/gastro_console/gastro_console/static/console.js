@@ -37,9 +37,9 @@
         keys.push(`${ch}/reference`, `${ch}/measured`);
       });
       const width = Math.max(400, section.clientWidth - 20);
-      const plot = new uPlot({width: width, height: 170, series: series,
+      const plot = new uPlot({width: width, height: 150, series: series,
         scales: {x: {time: false}, y: {range: [0, layout.displacement_max_m * 1e3]}},
-        axes: [{label: 't (s)'}, {label: 'mm'}], legend: {show: true}},
+        axes: [{label: 't (s)'}, {label: 'mm', space: 12, splits: () => [0, 6, 12, 18]}], legend: {show: true}},
       [[]].concat(keys.map(() => [])), box);
       return {plot: plot, keys: keys};
     });
@@ -119,7 +119,7 @@
   function applySummary(s) {
     text('time', `${fmtTime(s.time.now_s)} (${s.time.source})`);
     text('controller-state', s.controller.active ?
-      `${s.controller.active}: ${s.controller.state}` : (s.controller.state || 'no controller heard'));
+      `${s.controller.active} (${s.controller.trigger})` : (s.controller.state || 'no controller heard'));
     text('wave-state', s.wave.state ? `${s.wave.state} (${s.wave.preset} ${s.wave.wave})` : 'no sequencer heard');
     text('recording-state', s.recording.state || 'no recorder heard');
     text('recording-bag', s.recording.bag ? `${s.recording.bag} (${s.recording.messages} msgs)` : '');

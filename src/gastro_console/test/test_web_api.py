@@ -1,0 +1,212 @@
+"""The console's HTTP and WebSocket API (aiohttp's test client) against real nodes over DDS.
+
+The console node runs in this process (its own rclpy Context, spun on a thread as ``main`` does);
+the sequencer, controller and actuation (dry-run backend) run as a user starts them. What the
+tests check: the allow-list refuses what is not on it, an absent node is reported as such with
+its reason, a node's refusal reaches the client with the node's own words, and a done action
+changes the node (e-stop latched as /diagnostics then says).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import threading
+import time
+
+import pytest
+import rclpy
+from aiohttp.test_utils import TestClient, TestServer
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+from gastro_console.console_node import ConsoleNode
+from gastro_console.web import make_app
+from gastro_description.testing import NodeProcess, isolated_ros_env
+
+pytestmark = pytest.mark.ros
+NS = ['--ros-args', '-r', '__ns:=/gastro']
+
+
+class InProcessConsole:
+    """A ConsoleNode on its own context and executor thread."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=int(env['ROS_DOMAIN_ID']))
+        self.node = ConsoleNode(context=self.context, namespace='/gastro',
+                                parameter_overrides=[Parameter('service_timeout_s', value=5.0)])
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self) -> None:
+        try:
+            self.executor.spin()
+        except Exception:  # noqa: BLE001 - shut down under it
+            if self.context.ok():
+                raise
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=2.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(timeout=5.0)
+
+
+@pytest.fixture
+def env():
+    return isolated_ros_env()
+
+
+@pytest.fixture
+def console(env):
+    old = dict(os.environ)
+    os.environ.update(env)
+    instance = InProcessConsole(env)
+    yield instance
+    instance.close()
+    os.environ.clear()
+    os.environ.update(old)
+
+
+async def _client(console: InProcessConsole) -> TestClient:
+    client = TestClient(TestServer(make_app(console.node.bridge), host='127.0.0.1', port=0))
+    await client.start_server()
+    return client
+
+
+async def _wait_until(predicate, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if await predicate():
+            return True
+        await asyncio.sleep(0.1)
+    return await predicate()
+
+
+def test_refusals_and_absent_nodes_without_a_graph(console):
+    async def body():
+        client = await _client(console)
+        try:
+            page = await client.get('/')
+            assert page.status == 200
+            html = await page.text()
+            assert 'does not replace the' in html and 'hardware e-stop' in html
+            assert (await client.get('/static/vendor/uPlot.LICENSE')).status == 200
+            assert (await client.get('/static/vendor/uPlot.iife.min.js')).status == 200
+
+            response = await client.post('/api/action', json={'action': 'estop'})
+            reply = await response.json()
+            assert response.status == 503 and reply['outcome'] == 'absent'
+            assert reply['message'] == 'node /gastro/actuation is not running'
+            assert reply['availability']['estop'] == {
+                'available': False, 'reason': 'node /gastro/actuation is not running'}
+
+            for body_json, fragment in (({'action': 'publish_pressure_cmd'}, 'not an allowed'),
+                                        ({'action': 'controller', 'value': '../x'}, 'identifier'),
+                                        ({'action': 'wave_start', 'value': 1}, 'takes no value')):
+                response = await client.post('/api/action', json=body_json)
+                reply = await response.json()
+                assert response.status == 403 and reply['outcome'] == 'rejected', reply
+                assert fragment in reply['message']
+            response = await client.post('/api/action', data=b'not json')
+            assert response.status == 400
+
+            layout = await (await client.get('/api/layout')).json()
+            assert layout['channels'] == ['pa1', 'pa2', 'ma1', 'ma2', 'ta1', 'ta2', 'ta3']
+            assert {a['id'] for a in layout['actions']} >= {'estop', 'controller'}
+
+            ws = await client.ws_connect('/ws')
+            assert (await ws.receive_json(timeout=10))['type'] == 'layout'
+            frame = await ws.receive_json(timeout=10)
+            assert frame['type'] == 'frame' and 'summary' in frame
+            await ws.send_json({'op': 'action', 'id': 7, 'action': 'record_start'})
+            while True:
+                message = await ws.receive_json(timeout=10)
+                if message['type'] == 'reply':
+                    break
+            assert message['id'] == 7 and message['outcome'] == 'absent'
+            await ws.send_json({'op': 'publish', 'topic': '/gastro/pa1/pressure_cmd'})
+            while (message := await ws.receive_json(timeout=10))['type'] != 'error':
+                pass
+            await ws.close()
+        finally:
+            await client.close()
+    asyncio.run(body())
+
+
+def test_real_nodes_reply_refuse_and_latch(console, env, tmp_path):
+    nodes = [
+        NodeProcess('gastro_sequencer', 'sequencer', *NS, env=env,
+                    log_path=tmp_path / 'sequencer.log'),
+        NodeProcess('gastro_control', 'controller', *NS, '-p', 'trigger:=timer',
+                    '-p', 'rate_hz:=20.0', env=env, log_path=tmp_path / 'controller.log'),
+        NodeProcess('gastro_actuation', 'actuation', *NS, '-p', 'backend:=dry_run',
+                    env=env, log_path=tmp_path / 'actuation.log'),
+    ]
+
+    async def body():
+        client = await _client(console)
+        try:
+            async def all_available() -> bool:
+                state = await (await client.get('/api/state')).json()
+                wanted = ('wave_stop', 'controller', 'estop', 'estop_release')
+                return all(state['availability'][a]['available'] for a in wanted)
+            assert await _wait_until(all_available, 60.0), [n.output() for n in nodes]
+            state = await (await client.get('/api/state')).json()
+            assert state['availability']['record_start'] == {
+                'available': False, 'reason': 'node /gastro/recorder is not running'}
+
+            async def act(action, value=None):
+                response = await client.post('/api/action',
+                                             json={'action': action, 'value': value})
+                return response.status, await response.json()
+
+            status, reply = await act('wave_stop')
+            assert (status, reply['outcome']) == (200, 'done'), reply
+            status, reply = await act('wave_stop')
+            assert reply['outcome'] == 'refused' and reply['message'] == 'already stopped'
+            status, reply = await act('controller', 'pd')
+            assert reply['outcome'] == 'done' and reply['message'] == 'controller := pd'
+            status, reply = await act('controller', 'bogus')
+            assert reply['outcome'] == 'refused' and 'must be one of' in reply['message'], reply
+
+            status, reply = await act('estop')
+            assert reply['outcome'] == 'done' and reply['message'] == 'emergency stop latched'
+
+            async def latched() -> bool:
+                summary = (await (await client.get('/api/state')).json())['summary']
+                return summary['estop']['latched'] and any(
+                    a['category'] == 'e-stop' for a in summary['alarms'])
+            assert await _wait_until(latched, 10.0)
+            status, reply = await act('estop_release')
+            assert reply['outcome'] == 'done' and reply['message'].startswith('released')
+
+            async def controller_is_pd() -> bool:
+                summary = (await (await client.get('/api/state')).json())['summary']
+                return summary['controller']['active'] == 'pd'
+            assert await _wait_until(controller_is_pd, 10.0)
+
+            ws = await client.ws_connect('/ws')
+            await ws.receive_json(timeout=10)
+            seen_reference = False
+            deadline = time.monotonic() + 15.0
+            while not seen_reference and time.monotonic() < deadline:
+                frame = await ws.receive_json(timeout=10)
+                values = frame['lines'].get('pa1/reference', ())
+                seen_reference = any(v is not None for v in values)
+            assert seen_reference, 'no reference line reached the WebSocket'
+            await ws.close()
+        finally:
+            await client.close()
+
+    for node in nodes:
+        node.start()
+    try:
+        asyncio.run(body())
+    finally:
+        for node in nodes:
+            node.stop()
