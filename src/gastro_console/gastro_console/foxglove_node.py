@@ -1,0 +1,136 @@
+"""The ``foxglove`` executable: a Foxglove WebSocket server (foxglove-sdk) mirroring the contract
+topics, for the Foxglove app, Lichtblick and PlotJuggler's Foxglove-bridge plugin.
+
+Channels: the contract topics (:func:`~gastro_console.foxglove_schema.contract_topics`), schema
+encoding ``ros2msg``, message encoding ``cdr`` (the bytes as the graph sent them). Services: the
+console's allow-list and nothing else; no client publish, no parameters. Subprotocol
+``foxglove.sdk.v1`` (the SDK refuses ``foxglove.websocket.v1``).
+
+Like the console, it never slows the graph: subscriptions are best effort with short queues,
+taken as bytes on a steady timer (what is not taken in time is dropped).
+
+Parameters (read at start):
+  host ('127.0.0.1'): bind address (the lab network is an explicit choice)
+  port (8765): WebSocket port; 0 picks a free one; the address is printed once bound
+  poll_hz (100.0): takes of the queued samples per second
+  service_timeout_s (5.0): how long a service call waits for the owning node
+  rig_file: the rig description (channel names)
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import sys
+
+import foxglove
+from foxglove import Capability, MessageSchema, Schema, Service, ServiceSchema
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from gastro_console.actions import ActionReply
+from gastro_console.foxglove_schema import (FoxgloveService, ServiceRequestError,
+                                            console_typestore, contract_topics,
+                                            foxglove_services, message_definition)
+from gastro_console.ros_bridge import ConsoleBridge, PolledGroup
+from gastro_description.node_support import NodeStartupError, declare_rig, spin_node
+
+__all__ = ['FoxgloveNode', 'main']
+
+MIRROR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=64,
+                        reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def _message_class(msgtype: str) -> type:
+    package, _, name = msgtype.partition('/msg/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+class FoxgloveNode(Node):
+    """Mirrors the contract topics onto a Foxglove server; offers the allow-listed services."""
+
+    def __init__(self, *, node_name: str = 'foxglove', **kwargs: object) -> None:
+        super().__init__(node_name, **kwargs)
+        rig = declare_rig(self)
+        host = str(self.declare_parameter('host', '127.0.0.1').value)
+        port = self.declare_parameter('port', 8765).value
+        poll_hz = self.declare_parameter('poll_hz', 100.0).value
+        timeout_s = self.declare_parameter('service_timeout_s', 5.0).value
+        if not isinstance(port, int) or not 0 <= port <= 65535:
+            raise NodeStartupError(f"parameter 'port': must be 0..65535, got {port!r}")
+        if not (isinstance(poll_hz, float) and math.isfinite(poll_hz) and 1 <= poll_hz <= 1000):
+            raise NodeStartupError(f"parameter 'poll_hz': must be 1..1000, got {poll_hz!r}")
+        self._typestore = console_typestore()
+        # the bridge gives the services their allow-list, presence checks and replies
+        self.bridge = ConsoleBridge(self, rig, service_timeout_s=float(timeout_s))
+        self._foxglove_context = foxglove.Context()
+        self._polled = PolledGroup()
+        self._mirrors: list[tuple[object, foxglove.Channel]] = []
+        for spec in contract_topics(self.get_namespace(), tuple(rig.channel_names)):
+            channel = foxglove.Channel(
+                spec.topic, message_encoding='cdr', context=self._foxglove_context,
+                schema=Schema(name=spec.msgtype, encoding='ros2msg',
+                              data=message_definition(self._typestore, spec.msgtype)))
+            subscription = self.create_subscription(
+                _message_class(spec.msgtype), spec.topic, _never_called, MIRROR_QOS, raw=True,
+                callback_group=self._polled)
+            self._mirrors.append((subscription, channel))
+        services = [self._service(spec) for spec in foxglove_services(self.get_namespace())]
+        try:
+            self.server = foxglove.start_server(
+                name='gastro', host=host, port=port, context=self._foxglove_context,
+                capabilities=[Capability.Services], supported_encodings=['cdr'],
+                services=services)
+        except Exception as exc:  # noqa: BLE001 - the SDK raises its own RuntimeError kinds
+            raise NodeStartupError(f'foxglove: cannot serve on {host}:{port}: {exc}') from None
+        self.url = f'ws://{host}:{self.server.port}'
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(1.0 / poll_hz, self._mirror, clock=steady)
+        self.get_logger().info(f'foxglove: serving {self.url} ({len(self._mirrors)} topics, '
+                               f'{len(services)} services)')
+        print(f'foxglove: serving {self.url}', flush=True)
+
+    def _service(self, spec: FoxgloveService) -> Service:
+        def part(suffix: str) -> MessageSchema:
+            name = f'{spec.srvtype}_{suffix}'
+            return MessageSchema(encoding='cdr', schema=Schema(
+                name=name, encoding='ros2msg', data=message_definition(self._typestore, name)))
+
+        def handle(request: foxglove.ServiceRequest) -> bytes:
+            if request.encoding != 'cdr':
+                raise ServiceRequestError(f'{spec.name}: encoding must be cdr, '
+                                          f'got {request.encoding!r}')
+            action_id, value = spec.action_for(self._typestore, bytes(request.payload))
+            reply: ActionReply = self.bridge.perform_blocking(action_id, value)
+            text = reply.message if reply.outcome in ('done', 'refused') else \
+                f'{reply.outcome}: {reply.message}'
+            return spec.response(self._typestore, reply.outcome == 'done', text)
+
+        return Service(spec.name, schema=ServiceSchema(
+            spec.srvtype, request=part('Request'), response=part('Response')), handler=handle)
+
+    def _mirror(self) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        for subscription, channel in self._mirrors:
+            for _ in range(MIRROR_QOS.depth):
+                with subscription.handle:
+                    taken = subscription.handle.take_message(subscription.msg_type, True)
+                if taken is None:
+                    break
+                channel.log(bytes(taken[0]), log_time=now_ns)
+
+    def close(self) -> None:
+        self.server.stop()
+
+
+def _never_called(message: object) -> None:
+    """The callback of a polled subscription (its group never runs)."""
+
+
+def main(args: list[str] | None = None) -> int:
+    return spin_node(FoxgloveNode, args, on_shutdown=lambda node: node.close())
+
+
+if __name__ == '__main__':
+    sys.exit(main())
