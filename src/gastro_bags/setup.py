@@ -26,6 +26,7 @@ setup(
         'console_scripts': [
             'recorder = gastro_bags.recorder_node:main',
             'analyze = gastro_bags.cli:main',
+            'play = gastro_bags.play_node:main',
         ],
     },
 )

@@ -1,0 +1,138 @@
+"""``ros2 run gastro_bags play``: timing core, the command-refusal rule, and real playback.
+
+Round trip: a reference bag (bags/reference/sinusoid_pd, recorded from the simulated graph) is
+played onto the topics and recorded again by the real recorder; both bags are analysed by
+replay and must give the same figures (and the same messages: header stamps are kept). The
+player publishes /clock from the playback position because the bag was recorded on sim time.
+"""
+
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from gastro_bags.analysis import analyze_run
+from gastro_bags.bagdata import load_bag
+from gastro_bags.playback import (PlaybackClock, PlaybackError, command_refusal,
+                                  is_command_topic)
+from gastro_bags.typesupport import jazzy_typestore
+from gastro_description.rig import load_rig
+from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_completion
+
+ROOT = Path(__file__).resolve().parents[3]
+REFERENCE_BAG = ROOT / 'bags' / 'reference' / 'sinusoid_pd'
+NS = ['--ros-args', '-r', '__ns:=/gastro']
+
+
+def test_playback_clock_rate_and_offset():
+    clock = PlaybackClock(10_000_000_000, 20_000_000_000, rate=2.0, start_offset_s=1.5)
+    assert clock.first_ns == 11_500_000_000
+    assert clock.position(0) == 11_500_000_000
+    assert clock.position(1_000_000_000) == 13_500_000_000   # 1 s steady = 2 s of bag
+    for bad in ({'rate': 0.0}, {'rate': float('nan')}, {'start_offset_s': -1.0},
+                {'start_offset_s': 11.0}):
+        with pytest.raises(PlaybackError):
+            PlaybackClock(10_000_000_000, 20_000_000_000, **bad)
+    with pytest.raises(PlaybackError):
+        clock.position(-1)
+
+
+def test_command_refusal_rule():
+    assert is_command_topic('/gastro/pa1/pressure_cmd')
+    assert is_command_topic('/gastro/ta3/vacuum_cmd')
+    assert not is_command_topic('/gastro/pa1/displacement')
+    assert command_refusal({}, allow_hardware=False) == ''
+    assert command_refusal({'/gastro/actuation': 'dry_run'}, allow_hardware=False) == ''
+    assert command_refusal({'/gastro/actuation': 'fake'}, allow_hardware=False) == ''
+    reason = command_refusal({'/gastro/actuation': 'pca9685'}, allow_hardware=False)
+    assert 'refusing' in reason and 'pca9685' in reason and '--skip-commands' in reason
+    assert 'unknown' in command_refusal({'/x/actuation': None}, allow_hardware=False)
+    assert command_refusal({'/gastro/actuation': 'pca9685'}, allow_hardware=True) == ''
+
+
+def _messages(bag: Path) -> dict[str, list[bytes]]:
+    out: dict[str, list[bytes]] = {}
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        for connection, _, raw in reader.messages():
+            out.setdefault(connection.topic, []).append(bytes(raw))
+    return out
+
+
+def test_reference_bag_played_and_recorded_again_gives_the_same_figures(tmp_path):
+    env = isolated_ros_env()
+    again = tmp_path / 'again'
+    recorder = NodeProcess('gastro_bags', 'recorder', *NS, '-p', f'output:={again}', env=env,
+                           log_path=tmp_path / 'recorder.log').start()
+    try:
+        result = run_to_completion(
+            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--reliable',
+             '--wait-for-subscribers', '1'], env=env, timeout_s=120.0)
+        assert result.returncode == 0, result.stdout + result.stderr
+        assert 'play: ' in result.stdout
+    finally:
+        assert recorder.stop(signal.SIGINT) == 0, recorder.output()
+
+    before, after = _messages(REFERENCE_BAG), _messages(again)
+    lost = {topic: len(messages) - len(after.get(topic, ())) for topic, messages in
+            before.items() if topic not in ('/clock', '/diagnostics')}
+    assert not any(lost.values()), f'messages lost on the way: {lost}'
+    for topic in ('/gastro/control/state', '/gastro/pa1/displacement', '/gastro/reference'):
+        assert after[topic] == before[topic], f'{topic}: not the same messages'
+
+    rig = load_rig()
+    original = analyze_run(load_bag(REFERENCE_BAG, channels=rig.channel_names), rig).figures
+    replayed = analyze_run(load_bag(again, channels=rig.channel_names), rig).figures
+    assert replayed.mean_rmse_mm == pytest.approx(original.mean_rmse_mm, rel=1e-12)
+    assert replayed.mean_control_norm == pytest.approx(original.mean_control_norm, rel=1e-12)
+    for segment, value in original.segment_rmse_mm.items():
+        assert replayed.segment_rmse_mm[segment] == pytest.approx(value, rel=1e-12)
+    assert replayed.window_s == pytest.approx(original.window_s)
+    # sim-time bag: the player published /clock, within the bag's time span
+    assert len(after['/clock']) > 100
+    typestore = jazzy_typestore()
+    clocks = [typestore.deserialize_cdr(raw, 'rosgraph_msgs/msg/Clock').clock
+              for raw in after['/clock']]
+    first = typestore.deserialize_cdr(before['/clock'][0], 'rosgraph_msgs/msg/Clock').clock
+    assert clocks[0].sec >= first.sec - 1
+
+
+def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_path):
+    env = isolated_ros_env()
+    # a node named actuation that cannot say its backend: hardware cannot be ruled out
+    unknown = NodeProcess('gastro_sequencer', 'sequencer', *NS, '-r', '__node:=actuation',
+                          env=env, log_path=tmp_path / 'impostor.log').start()
+    try:
+        refused = run_to_completion(
+            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2'],
+            env=env, timeout_s=60.0)
+        assert refused.returncode == 2, refused.stdout + refused.stderr
+        assert 'refusing to play command topics' in refused.stderr
+        assert '/gastro/actuation (backend unknown' in refused.stderr
+        skipped = run_to_completion(
+            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
+             '--skip-commands', '--rate', '20'], env=env, timeout_s=60.0)
+        assert skipped.returncode == 0, skipped.stdout + skipped.stderr
+    finally:
+        unknown.stop()
+    safe = NodeProcess('gastro_actuation', 'actuation', *NS, '-p', 'backend:=dry_run', env=env,
+                       log_path=tmp_path / 'actuation.log').start()
+    try:
+        played = run_to_completion(
+            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
+             '--rate', '20', '--start-offset', '8'], env=env, timeout_s=60.0)
+        assert played.returncode == 0, played.stdout + played.stderr
+    finally:
+        safe.stop()
+
+
+def test_bad_arguments_are_one_line(tmp_path):
+    env = isolated_ros_env()
+    missing = run_to_completion(['ros2', 'run', 'gastro_bags', 'play', str(tmp_path / 'nope')],
+                                env=env, timeout_s=60.0)
+    assert missing.returncode == 2 and 'cannot read the bag' in missing.stderr
+    offset = run_to_completion(['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG),
+                                '--start-offset', '99'], env=env, timeout_s=60.0)
+    assert offset.returncode == 2 and 'past the end of the bag' in offset.stderr
