@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>gastro_description</exec_depend>
+  <exec_depend>gastro_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
@@ -15,6 +16,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_srvs</exec_depend>
 
+  <test_depend>gastro_testing</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

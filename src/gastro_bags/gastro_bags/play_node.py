@@ -25,16 +25,15 @@ from rcl_interfaces.srv import GetParameters
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from gastro_bags.playback import (PlaybackClock, PlaybackError, command_refusal,
-                                  is_command_topic)
+from gastro_bags.playback import PlaybackClock, PlaybackError, command_refusal, is_command_topic
 from gastro_bags.typesupport import jazzy_typestore
-from gastro_description.cdr import encode_clock
-from gastro_description.node_support import NodeStartupError, spin_node
+from gastro_ros.cdr import encode_clock
+from gastro_ros.spin import NodeStartupError, spin_node
 
 __all__ = ['PlayerNode', 'build_parser', 'main']
 
@@ -94,8 +93,10 @@ def _qos(connection: Any, *, reliable: bool) -> QoSProfile:
     offered = list(getattr(getattr(connection, 'ext', None), 'offered_qos_profiles', []) or [])
     reliability, durability = ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE
     if offered:
-        reliability = ReliabilityPolicy(int(getattr(offered[0].reliability, "value", offered[0].reliability)))
-        durability = DurabilityPolicy(int(getattr(offered[0].durability, "value", offered[0].durability)))
+        first = offered[0]   # rosbags' Qos enums (same numbering as rmw's)
+        reliability = ReliabilityPolicy(int(getattr(first.reliability, 'value',
+                                                    first.reliability)))
+        durability = DurabilityPolicy(int(getattr(first.durability, 'value', first.durability)))
         if reliability not in (ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_EFFORT):
             reliability = ReliabilityPolicy.RELIABLE
         if durability not in (DurabilityPolicy.VOLATILE, DurabilityPolicy.TRANSIENT_LOCAL):

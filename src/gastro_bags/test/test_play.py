@@ -16,11 +16,10 @@ from rosbags.highlevel import AnyReader
 
 from gastro_bags.analysis import analyze_run
 from gastro_bags.bagdata import load_bag
-from gastro_bags.playback import (PlaybackClock, PlaybackError, command_refusal,
-                                  is_command_topic)
+from gastro_bags.playback import PlaybackClock, PlaybackError, command_refusal, is_command_topic
 from gastro_bags.typesupport import jazzy_typestore
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env, run_to_completion
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion
 
 ROOT = Path(__file__).resolve().parents[3]
 REFERENCE_BAG = ROOT / 'bags' / 'reference' / 'sinusoid_pd'

@@ -16,8 +16,8 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import SetBool
 
 from gastro_bags.typesupport import jazzy_typestore
-from gastro_description.node_support import SENSOR_QOS
-from gastro_description.testing import NodeProcess, isolated_ros_env, wait_for
+from gastro_ros.qos import SENSOR_QOS
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 pytestmark = pytest.mark.ros
 

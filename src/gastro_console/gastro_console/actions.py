@@ -13,8 +13,8 @@ import re
 from dataclasses import dataclass
 
 __all__ = [
-    'ALLOW_LIST', 'ActionRefused', 'ActionReply', 'AllowListError', 'CONTROLLER_CHOICES', 'ParameterSet',
-    'ServiceCall', 'action_by_id', 'check_allow_list', 'resolve',
+    'ALLOW_LIST', 'ActionRefused', 'ActionReply', 'AllowListError', 'CONTROLLER_CHOICES',
+    'ParameterSet', 'ServiceCall', 'action_by_id', 'check_allow_list', 'resolve',
 ]
 
 TRIGGER = 'std_srvs/srv/Trigger'

@@ -25,7 +25,7 @@ from rclpy.node import Node
 
 from gastro_console.ros_bridge import ConsoleBridge
 from gastro_console.web import make_app, serve
-from gastro_description.node_support import NodeStartupError, declare_rig
+from gastro_ros.spin import NodeStartupError, declare_rig
 
 __all__ = ['ConsoleNode', 'main']
 

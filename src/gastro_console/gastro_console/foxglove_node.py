@@ -30,11 +30,16 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from gastro_console.actions import ActionReply
-from gastro_console.foxglove_schema import (FoxgloveService, ServiceRequestError,
-                                            console_typestore, contract_topics,
-                                            foxglove_services, message_definition)
+from gastro_console.foxglove_schema import (
+    FoxgloveService,
+    ServiceRequestError,
+    console_typestore,
+    contract_topics,
+    foxglove_services,
+    message_definition,
+)
 from gastro_console.ros_bridge import ConsoleBridge, PolledGroup
-from gastro_description.node_support import NodeStartupError, declare_rig, spin_node
+from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 
 __all__ = ['FoxgloveNode', 'main']
 

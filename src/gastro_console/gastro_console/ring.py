@@ -22,7 +22,7 @@ class RingBufferError(ValueError):
 
 
 class RingBuffer:
-    """Fixed-capacity rows (t, values[width]); the oldest are overwritten. ``total`` counts pushes."""
+    """Fixed-capacity rows (t, values[width]); the oldest are overwritten; ``total`` counts all."""
 
     def __init__(self, capacity: int, width: int = 1) -> None:
         if capacity < 1 or width < 1:

@@ -17,7 +17,8 @@ import threading
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.callback_groups import CallbackGroup
 from rclpy.clock import Clock, ClockType
@@ -27,15 +28,19 @@ from sensor_msgs.msg import FluidPressure, Range
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_console.actions import (ALLOW_LIST, ActionRefused, ActionReply, ParameterSet,
-                                    ServiceCall, resolve)
+from gastro_console.actions import (
+    ALLOW_LIST,
+    ActionRefused,
+    ActionReply,
+    ParameterSet,
+    ServiceCall,
+    resolve,
+)
 from gastro_console.alarms import DiagnosticSample
 from gastro_console.view import ClientCursor, ConsoleModel, RigView
-from gastro_description.cdr import (CdrError, decode_fluid_pressure, decode_range,
-                                    decode_trajectory)
-from gastro_description.node_support import (displacement_topic, pressure_cmd_topic,
-                                             vacuum_cmd_topic)
 from gastro_description.rig import Rig
+from gastro_ros.cdr import CdrError, decode_fluid_pressure, decode_range, decode_trajectory
+from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ConsoleBridge', 'PolledGroup', 'rig_view']
 

@@ -35,7 +35,7 @@ HTTP_STATUS = {'done': 200, 'refused': 200, 'rejected': 403, 'absent': 503, 'tim
 
 
 class ConsoleBackend(Protocol):
-    """What the web side needs (implemented by :class:`~gastro_console.ros_bridge.ConsoleBridge`)."""
+    """What the web side needs (:class:`~gastro_console.ros_bridge.ConsoleBridge` has it)."""
 
     def layout(self) -> dict[str, object]: ...
 

@@ -17,13 +17,12 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import time
 from pathlib import Path
 
 import pytest
 import yaml
 
-from gastro_description.testing import NodeProcess, isolated_ros_env, wait_for
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 pytestmark = pytest.mark.ros
 CHROMIUM = Path('/usr/bin/chromium')

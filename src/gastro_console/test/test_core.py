@@ -5,10 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from gastro_console.actions import (ALLOW_LIST, ActionRefused, AllowListError, ParameterSet,
-                                    ServiceCall, check_allow_list, resolve)
+from gastro_console.actions import (
+    ALLOW_LIST,
+    ActionRefused,
+    AllowListError,
+    ParameterSet,
+    ServiceCall,
+    check_allow_list,
+    resolve,
+)
 from gastro_console.alarms import AlarmModel, DiagnosticSample, categorize
-from gastro_console.ring import (DisplayTable, RingBuffer, RingBufferError, min_max_decimate)
+from gastro_console.ring import DisplayTable, RingBuffer, RingBufferError, min_max_decimate
 from gastro_console.view import ClientCursor, ConsoleModel, RigView
 
 RIG = RigView(channel_names=('pa1', 'pa2'), segment_of={'pa1': 'PA', 'pa2': 'PA'},

@@ -19,9 +19,13 @@ import aiohttp
 import pytest
 from rosbags.typesys import Stores, get_typestore
 
-from gastro_console.foxglove_schema import (console_typestore, contract_topics,
-                                            foxglove_services, store_name)
-from gastro_description.testing import NodeProcess, isolated_ros_env, wait_for
+from gastro_console.foxglove_schema import (
+    console_typestore,
+    contract_topics,
+    foxglove_services,
+    store_name,
+)
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 pytestmark = pytest.mark.ros
 NS = ['--ros-args', '-r', '__ns:=/gastro']

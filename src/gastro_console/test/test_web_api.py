@@ -23,7 +23,7 @@ from rclpy.parameter import Parameter
 
 from gastro_console.console_node import ConsoleNode
 from gastro_console.web import make_app
-from gastro_description.testing import NodeProcess, isolated_ros_env
+from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 pytestmark = pytest.mark.ros
 NS = ['--ros-args', '-r', '__ns:=/gastro']
