@@ -75,8 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
                         help='then wait until every played topic has N subscribers (0)')
     parser.add_argument('--reliable', action='store_true',
-                        help='publish every topic reliable (a best-effort subscriber still '
-                             'matches): nothing lost on the way to a recorder')
+                        help='publish every topic reliable, transient local, keep all (any '
+                             'subscriber still matches): nothing lost on the way to a recorder')
     return parser
 
 
@@ -102,10 +102,13 @@ def _qos(connection: Any, *, reliable: bool) -> QoSProfile:
         if durability not in (DurabilityPolicy.VOLATILE, DurabilityPolicy.TRANSIENT_LOCAL):
             durability = DurabilityPolicy.VOLATILE
     if reliable:
-        # keep every sample until each reader acknowledged it: a burst after a late tick must
-        # not overwrite what a slow reader has not taken yet
+        # keep every sample until each reader acknowledged it (a burst after a late tick must
+        # not overwrite what a slow reader has not taken yet), and hand a reader whose match
+        # completed after the first samples went out what it missed (transient local; a
+        # volatile or best-effort subscriber still matches)
         return QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1000,
-                          reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=reliability,
                       durability=durability)
 

@@ -1,7 +1,9 @@
 """``ros2 run gastro_bags play``: timing core, the command-refusal rule, and real playback.
 
 Round trip: a reference bag (bags/reference/sinusoid_pd, recorded from the simulated graph) is
-played onto the topics and recorded again by the real recorder; both bags are analysed by
+played onto the topics (reliable, at half speed: on a loaded 2-core machine the recorder falls
+seconds behind a full-speed 200 Hz graph and its 1000-deep queues overflow) and recorded again
+by the real recorder; both bags are analysed by
 replay and must give the same figures (and the same messages: header stamps are kept). The
 player publishes /clock from the playback position because the bag was recorded on sim time.
 """
@@ -12,6 +14,10 @@ import signal
 from pathlib import Path
 
 import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
 
 from gastro_bags.analysis import analyze_run
@@ -19,7 +25,7 @@ from gastro_bags.bagdata import load_bag
 from gastro_bags.playback import PlaybackClock, PlaybackError, command_refusal, is_command_topic
 from gastro_bags.typesupport import jazzy_typestore
 from gastro_description.rig import load_rig
-from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 ROOT = Path(__file__).resolve().parents[3]
 REFERENCE_BAG = ROOT / 'bags' / 'reference' / 'sinusoid_pd'
@@ -52,6 +58,35 @@ def test_command_refusal_rule():
     assert command_refusal({'/gastro/actuation': 'pca9685'}, allow_hardware=True) == ''
 
 
+def _wait_until_recorder_settles(env: dict[str, str], *, timeout_s: float = 90.0) -> None:
+    """Wait until the recorder's message count (its /diagnostics, once a split) stops growing.
+
+    On a loaded machine the recorder takes its queue seconds behind the player; a SIGINT before
+    it caught up would lose what is still queued, which is the recorder's business, not play's.
+    """
+    context = Context()
+    rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
+    node = rclpy.create_node('settle_probe', context=context)
+    counts: list[int] = []
+
+    def on_diagnostics(message: DiagnosticArray) -> None:
+        for status in message.status:
+            if status.name == 'recorder':
+                values = {kv.key: kv.value for kv in status.values}
+                if values.get('messages', '').isdigit():
+                    counts.append(int(values['messages']))
+    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 50)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        wait_for(lambda: len(counts) >= 3 and counts[-1] == counts[-3], timeout_s=timeout_s,
+                 spin=lambda t: executor.spin_once(timeout_sec=t))
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
 def _messages(bag: Path) -> dict[str, list[bytes]]:
     out: dict[str, list[bytes]] = {}
     with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
@@ -68,18 +103,21 @@ def test_reference_bag_played_and_recorded_again_gives_the_same_figures(tmp_path
     try:
         result = run_to_completion(
             ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--reliable',
-             '--wait-for-subscribers', '1'], env=env, timeout_s=120.0)
+             '--wait-for-subscribers', '1', '--rate', '0.5'], env=env, timeout_s=120.0)
         assert result.returncode == 0, result.stdout + result.stderr
         assert 'play: ' in result.stdout
+        _wait_until_recorder_settles(env)
     finally:
         assert recorder.stop(signal.SIGINT) == 0, recorder.output()
 
     before, after = _messages(REFERENCE_BAG), _messages(again)
+    # every message there, byte for byte (play keeps the recorded bytes, header stamps included)
     lost = {topic: len(messages) - len(after.get(topic, ())) for topic, messages in
             before.items() if topic not in ('/clock', '/diagnostics')}
     assert not any(lost.values()), f'messages lost on the way: {lost}'
-    for topic in ('/gastro/control/state', '/gastro/pa1/displacement', '/gastro/reference'):
-        assert after[topic] == before[topic], f'{topic}: not the same messages'
+    for topic, messages in before.items():
+        if topic not in ('/clock', '/diagnostics', '/gastro/run_info'):   # run_info: the new
+            assert after[topic] == messages, f'{topic}: not the same messages'
 
     rig = load_rig()
     original = analyze_run(load_bag(REFERENCE_BAG, channels=rig.channel_names), rig).figures
