@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import re
 import subprocess
 import sys
 import time
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import yaml
 
-from gastro_testing.processes import isolated_ros_env
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 ROOT = Path(__file__).resolve().parent.parent
 GRAPH_DOMAINS = (102, 215)  # tests use 1..101
@@ -82,6 +83,32 @@ def overlay(run: Run, *, bag_dir: Path, duration_s: float, git_revision: str) ->
     }
 
 
+def start_console(env: dict[str, str], port: int, log_dir: Path) -> NodeProcess | None:
+    """The operator console on the demo's graph (sim time); port 8080 busy: a free one."""
+    for attempt, chosen in enumerate((port, 0) if port else (0,)):
+        console = NodeProcess('gastro_console', 'console', '--ros-args', '-r', '__ns:=/gastro',
+                              '-p', 'use_sim_time:=true', '-p', f'port:={chosen}', env=env,
+                              log_path=log_dir / f'console{attempt}.log').start()
+        found: list[str] = []
+
+        def bound(console: NodeProcess = console) -> bool:
+            match = re.search(r'console: serving (http://\S+)', console.output())
+            if match:
+                found.append(match.group(1))
+            return bool(match) or not console.running()
+        wait_for(bound, timeout_s=30.0)
+        if found:
+            bound_port = found[0].rstrip('/').rsplit(':', 1)[-1]
+            print(f'demo: watch the runs live in the operator console at {found[0]} (from '
+                  f'another machine: ssh -L {bound_port}:127.0.0.1:{bound_port} <this host>)',
+                  flush=True)
+            return console
+        console.stop()
+    print(f'demo: the console did not start (see {log_dir}/console*.log); going on without',
+          flush=True)
+    return None
+
+
 def git_revision() -> str:
     try:
         result = subprocess.run(['git', '-C', str(ROOT), 'describe', '--always', '--dirty'],
@@ -100,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--transient', type=float, default=5.0, metavar='S',
                         help='seconds skipped at the start of each run in the figures')
     parser.add_argument('--out', type=Path, default=None, help='default bags/runs/<stamp>')
+    parser.add_argument('--console-port', type=int, default=8080, metavar='PORT',
+                        help='serve the operator console here during the runs (0: any free '
+                             'port, -1: no console)')
     parser.add_argument('--only', default='', metavar='TEXT',
                         help='run only the runs whose name contains TEXT (e.g. food60ml)')
     options = parser.parse_args(argv)
@@ -119,6 +149,17 @@ def main(argv: list[str] | None = None) -> int:
           f'graph (sim in lockstep, sequencer, controller, recorder); output in {out_dir}',
           flush=True)
 
+    console = (start_console(env, options.console_port, out_dir)
+               if options.console_port >= 0 else None)
+    try:
+        return _run_all(runs, options, out_dir, env, revision)
+    finally:
+        if console is not None:
+            console.stop()
+
+
+def _run_all(runs: list[Run], options: argparse.Namespace, out_dir: Path,
+             env: dict[str, str], revision: str) -> int:
     bags: list[Path] = []
     started = time.monotonic()
     for number, run in enumerate(runs, start=1):
