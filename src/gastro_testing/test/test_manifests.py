@@ -25,6 +25,8 @@ IMPORT_KEYS = {
     'matplotlib': 'python3-matplotlib', 'smbus2': 'python3-smbus2', 'rosbags': 'python3-rosbags',
     'mcap': 'python3-mcap', 'lz4': 'python3-lz4', 'zstandard': 'python3-zstandard',
     'pytest': 'python3-pytest', 'catkin_pkg': 'python3-catkin-pkg',
+    'aiohttp': 'python3-aiohttp', 'foxglove': 'python3-foxglove-sdk-pip',
+    'selenium': 'python3-selenium',
 }
 #: ROS packages imported under their own name
 ROS_PACKAGES = {
