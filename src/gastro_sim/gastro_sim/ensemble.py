@@ -35,6 +35,7 @@ from functools import cached_property
 
 import numpy as np
 
+from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig
 from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
 from gastro_sim.fast_plant import PlantArrays, ros2_step_members
@@ -251,6 +252,12 @@ class SimulatorEnsemble:
                                            order=first.sensor.filter_order,
                                            channels=members * channels)
         self._published = self._filtered(self._last_measured)
+        # gastro_actuation's motion check (the rig's code), on what the actuation node would
+        # see: the published displacement as Range carries it (float32) and what was applied.
+        self.motion_check = MotionCheck(MotionCheckConfig.from_rig(rig),
+                                        shape=(members, channels))
+        self._applied_pa = np.zeros((members, channels))
+        self._every_sample_new = np.ones((members, channels), dtype=bool)
 
     # -- time and faults --------------------------------------------------------------------
 
@@ -314,8 +321,18 @@ class SimulatorEnsemble:
     def apply_checked(self, t_s: float, pressure: np.ndarray, vacuum: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`command` on commands already checked (the Simulator checks its own)."""
+        seen = self.measure()
+        self.motion_check.update(t_s, self._applied_pa,
+                                 seen.position_m.astype(np.float32).astype(np.float64),
+                                 seen.available, self._every_sample_new)
+        latched = self.motion_check.latched
+        if latched.any():
+            # Vented: both regulators to 0 (the line stays; nothing pushes the bellows).
+            pressure = np.where(latched, 0.0, pressure)
+            vacuum = np.where(latched, 0.0, vacuum)
         setpoint, setpoint_vac, clamped, interlocked, wanted = actuation_step(
             self.limits, pressure, vacuum, self._last_measured, self._line_wanted)
+        self._applied_pa = np.where(setpoint > 0.0, setpoint, setpoint_vac)
         self._pending.append((t_s + self._dead_time_s, setpoint, setpoint_vac))
         changed = wanted != self._line_wanted
         if changed.any():
