@@ -16,12 +16,14 @@ from __future__ import annotations
 
 import asyncio
 import math
+import signal
 import sys
 import threading
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from gastro_console.ros_bridge import ConsoleBridge
 from gastro_console.web import make_app, serve
@@ -68,7 +70,18 @@ def _spin(executor: SingleThreadedExecutor) -> None:
 async def _serve_until_shutdown(node: ConsoleNode) -> None:
     loop = asyncio.get_running_loop()
     stopped = asyncio.Event()
-    node.context.on_shutdown(lambda: loop.call_soon_threadsafe(stopped.set))
+    # Ctrl-C and SIGTERM stop the web server first; the ROS side is shut down after it (main)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        loop.add_signal_handler(signum, stopped.set)
+
+    def on_shutdown() -> None:
+        # an rclpy shutdown from elsewhere stops the server too
+        if not loop.is_closed():
+            try:
+                loop.call_soon_threadsafe(stopped.set)
+            except RuntimeError:
+                pass
+    node.context.on_shutdown(on_shutdown)
 
     def ready(url: str) -> None:
         node.get_logger().info(f'console: open {url} (the browser e-stop does not replace the '
@@ -80,14 +93,17 @@ async def _serve_until_shutdown(node: ConsoleNode) -> None:
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
+    # the web loop owns the signals (see _serve_until_shutdown), so rclpy installs none
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = None
+    spinner = None
     try:
         node = ConsoleNode()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        threading.Thread(target=_spin, args=(executor,), name='ros', daemon=True).start()
+        spinner = threading.Thread(target=_spin, args=(executor,), name='ros')
+        spinner.start()
         asyncio.run(_serve_until_shutdown(node))
     except NodeStartupError as exc:
         print(f'error: {exc}', file=sys.stderr)
@@ -100,7 +116,9 @@ def main(args: list[str] | None = None) -> int:
         pass
     finally:
         if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
+            executor.shutdown(timeout_sec=2.0)
+        if spinner is not None:
+            spinner.join(timeout=5.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import asyncio
 import os
+import signal
+import socket
 import threading
 import time
 
@@ -23,7 +25,7 @@ from rclpy.parameter import Parameter
 
 from gastro_console.console_node import ConsoleNode
 from gastro_console.web import make_app
-from gastro_testing.processes import NodeProcess, isolated_ros_env
+from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
 pytestmark = pytest.mark.ros
 NS = ['--ros-args', '-r', '__ns:=/gastro']
@@ -210,3 +212,29 @@ def test_real_nodes_reply_refuse_and_latch(console, env, tmp_path):
     finally:
         for node in nodes:
             node.stop()
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_console_process_stops_cleanly_on_a_signal(env, tmp_path, signum):
+    console = NodeProcess('gastro_console', 'console', *NS, '-p', 'port:=0', env=env,
+                          log_path=tmp_path / 'console.log').start()
+    try:
+        assert wait_for(lambda: 'console: serving http://127.0.0.1:' in console.output(),
+                        timeout_s=60.0), console.output()
+    finally:
+        code = console.stop(signum, timeout_s=15.0)
+    assert code == 0, console.output()
+
+
+def test_a_port_in_use_is_one_line(env, tmp_path):
+    with socket.socket() as taken:
+        taken.bind(('127.0.0.1', 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = run_to_completion(['ros2', 'run', 'gastro_console', 'console', *NS, '-p',
+                                    f'port:={port}'], env=env, timeout_s=60.0)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert f'error: cannot serve on 127.0.0.1:{port}' in result.stderr
+    bad = run_to_completion(['ros2', 'run', 'gastro_console', 'console', *NS, '-p',
+                             'port:=70000'], env=env, timeout_s=60.0)
+    assert bad.returncode == 2 and "parameter 'port'" in bad.stderr
