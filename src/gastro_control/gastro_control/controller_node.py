@@ -39,6 +39,7 @@ from trajectory_msgs.msg import JointTrajectory
 from gastro_control.config import (FL_INPUT_WEIGHTS, SWITCHING_RULES, ControllerConfig,
                                    ControllerConfigError)
 from gastro_control.controllers import CONTROLLER_NAMES
+from gastro_control.health import REACTIONS, HealthMonitor
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_control.switching import BumplessSwitcher
 from gastro_description.cdr import (CdrError, decode_range_ns, encode_fluid_pressure,
@@ -59,6 +60,7 @@ MEASUREMENT_LINGER_S = 0.02
 # DiagnosticStatus levels as ints (the message constants are bytes in these bindings).
 LEVEL_OK = 0
 LEVEL_WARN = 1
+LEVEL_ERROR = 2
 _CONFIG_HELP = {
     'q_weight': 'Q = q I on every bellows [r, r_dot] (mm, mm/s), FH-SDRE and FL-LQR',
     's_weight': 'FH-SDRE terminal weight S = s I',
@@ -91,6 +93,9 @@ class ControllerNode(Node):
         self._rate_hz = self._read_positive('rate_hz', upper=5000.0)
         self._max_age_s = self._read_positive('measurement_max_age_s')
         self.switcher = BumplessSwitcher(self.rig, self._config, active=active)
+        # health monitor (gastro_control.health): flags latch; setting health_reaction clears them
+        self.health = HealthMonitor(self.rig, reaction=self._read_choice('health_reaction',
+                                                                         REACTIONS))
 
         count = len(self.channel_names)
         # float seconds for ages and the reference; the exact stamps (ns and message) for the
@@ -129,6 +134,7 @@ class ControllerNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._report_controller()
         self.diagnostics.set('controller: reference', LEVEL_WARN, 'no reference yet')
+        self._report_health()
 
     # -- parameters ---------------------------------------------------------------------------
     def _declare_parameters(self) -> None:
@@ -144,6 +150,10 @@ class ControllerNode(Node):
             f'active controller: {", ".join(CONTROLLER_NAMES)}', ParameterType.PARAMETER_STRING))
         self._declare_or_fail('trigger', 'timer', describe(
             'timer (tick at rate_hz) or measurements (lockstep: tick when all channels arrived)',
+            ParameterType.PARAMETER_STRING))
+        self._declare_or_fail('health_reaction', 'hold', describe(
+            f'what a health flag does: {", ".join(REACTIONS)} (report only, hold the channel at '
+            '0/0, stop every channel); setting it clears the latched flags',
             ParameterType.PARAMETER_STRING))
         self._declare_or_fail('rate_hz', 200.0, describe(
             'control rate in timer mode (Hz)', ParameterType.PARAMETER_DOUBLE))
@@ -194,7 +204,7 @@ class ControllerNode(Node):
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         changes: dict[str, object] = {}
-        controller = trigger = None
+        controller = trigger = reaction = None
         rate_hz = max_age = None
         config_names = set(ControllerConfig.field_names())
         for parameter in parameters:
@@ -206,6 +216,10 @@ class ControllerNode(Node):
                 if value not in CONTROLLER_NAMES:
                     return _refuse(name, f'must be one of {", ".join(CONTROLLER_NAMES)}', value)
                 controller = value
+            elif name == 'health_reaction':
+                if value not in REACTIONS:
+                    return _refuse(name, f'must be one of {", ".join(REACTIONS)}', value)
+                reaction = value
             elif name == 'trigger':
                 if value not in TRIGGERS:
                     return _refuse(name, f'must be one of {", ".join(TRIGGERS)}', value)
@@ -236,6 +250,10 @@ class ControllerNode(Node):
             self.get_logger().info(f'switching to {controller} (bumpless)')
         if max_age is not None:
             self._max_age_s = max_age
+        if reaction is not None:
+            self.health.set_reaction(reaction)
+            self.health.reset()
+            self._report_health()
         if trigger is not None or rate_hz is not None:
             self._trigger = trigger or self._trigger
             self._rate_hz = rate_hz or self._rate_hz
@@ -256,6 +274,16 @@ class ControllerNode(Node):
                                  ('controller', self.switcher.active),
                                  ('trigger', self._trigger), ('rate_hz', self._rate_hz),
                                  ('measurement_max_age_s', self._max_age_s)])
+
+    def _report_health(self) -> None:
+        held = self.health.held()
+        for index, name in enumerate(self.channel_names):
+            verdict = self.health.flags[index]
+            level = LEVEL_ERROR if verdict.fault else LEVEL_OK
+            text = verdict.text + (' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
+            self.diagnostics.set(f'controller: {name} health', level, text, [
+                ('fault', verdict.fault or 'none'), ('reaction', self.health.reaction),
+                ('since_s', f'{verdict.since_s:.3f}')])
 
     # -- inputs -------------------------------------------------------------------------------
     def _now_s(self) -> float:
@@ -361,8 +389,12 @@ class ControllerNode(Node):
         measured = np.where(live, measured, np.nan)
         dt = 0.0 if self._last_tick_s is None else max(0.0, t_s - self._last_tick_s)
         self._last_tick_s = t_s
-        commands = self.switcher.update(t_s, dt, measured, reference,
-                                        sample_times_s=sample_times)
+        commands = self.health.gate(self.switcher.update(t_s, dt, measured, reference,
+                                                         sample_times_s=sample_times))
+        for name, verdict in self.health.observe(t_s, measured, commands.pressure_cmd_pa,
+                                                 commands.vacuum_cmd_pa):
+            self.get_logger().error(f'{name}: {verdict.text} ({self.health.reaction})')
+            self._report_health()
         self._publish(tick_stamp_ns, commands, measured, live)
         self._report_channels(reasons, exhausted & live)
 

@@ -192,3 +192,31 @@
         displacement_interlock_m: 0.0175 # pressure cut above this (rupture at 0.018)
         command_timeout_s: 0.1           # actuation watchdog
         measurement_max_age_s: 0.05      # control: older measurements make a channel stale
+
+      # The controller's health monitor (gastro_control/health.py): what the model and the
+      # sensor may explain, so a residual beyond it is a fault and not the plant's normal spread.
+      health:
+        # sd of the published displacement's noise of a healthy sensor at the far end of the
+        # course (the worst case: counts fall with distance, so metres per count rise). Measured
+        # on the simulated VCNL4040 (2 counts + 0.15 % read noise, 10 Hz low-pass); measure
+        # your own rig's at 18 mm with the bellows held still.
+        sensor_noise_m: 6.0e-6
+        # bound on the relative error of each force the model writes (spring k r, damper c r',
+        # pressure A p): stiffening toward the stop (+60 % at 18 mm, half of it at mid-course),
+        # the viscoelastic branch (25 %), the effective area (-7 % and -10 % toward the stop).
+        model_force_uncertainty: 0.45
+        # force the model leaves out whatever the state (N per bellows): friction (~0.06 N),
+        # the neighbours through the frame and the conduit (~60 N/m x 1 mm each).
+        unmodelled_force_n: 0.3
+        # regulator lag + dead time + fill of a linked pair: the command reaches the bellows
+        # through about this first-order lag (ITV00x0 ~50 ms, dead time ~15 ms, fill 25-50 ms).
+        pressure_time_constant_s: 0.1
+        window_s: 0.5                    # one residual and noise estimate per window
+        confirm_windows: 2               # a flag needs this many failing windows in a row
+        threshold_sigma: 5.0             # noise statistics: flag beyond this many sd
+        # a channel showing less than this fraction of the commanded force is not responding
+        # (a regulator or line failure); a leak that loses more looks the same at the bellows
+        no_response_fraction: 0.2
+        # sensors node: a healthy sensor's raw counts never repeat this many sweeps in a row
+        # (2 counts of read noise: P(repeat) < 0.3 per sweep)
+        stuck_sweeps: 40

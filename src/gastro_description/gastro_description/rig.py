@@ -24,6 +24,7 @@ __all__ = [
     'Channel',
     'Course',
     'Hardware',
+    'HealthLimits',
     'Limits',
     'Mcp4728Config',
     'Pneumatics',
@@ -184,6 +185,21 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class HealthLimits:
+    """What the controllers' model and a healthy sensor may explain (the health monitor's bounds)."""
+
+    sensor_noise_m: float
+    model_force_uncertainty: float
+    unmodelled_force_n: float
+    pressure_time_constant_s: float
+    window_s: float
+    confirm_windows: int
+    threshold_sigma: float
+    no_response_fraction: float
+    stuck_sweeps: int
+
+
+@dataclass(frozen=True)
 class Rig:
     """The whole rig."""
 
@@ -197,6 +213,7 @@ class Rig:
     hardware: Hardware
     pneumatics: Pneumatics
     limits: Limits
+    health: HealthLimits
     source: str = field(default='<memory>', compare=False)
 
     @property
@@ -300,6 +317,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
                 f'{len(hardware.mcp4728.addresses)} listed')
     pneumatics = _read_pneumatics(reader.section('pneumatics'), source)
     limits = _read_limits(reader.section('limits'), course, pneumatics, source)
+    health = _read_health(reader.section('health'))
     rig = Rig(
         name=reader.str('name'),
         lumen_volume_m3=reader.float('lumen_volume_m3', positive=True),
@@ -311,6 +329,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
         hardware=hardware,
         pneumatics=pneumatics,
         limits=limits,
+        health=health,
         source=source,
     )
     reader.done()
@@ -623,3 +642,21 @@ def _read_limits(
         raise reader.error('displacement_interlock_m', 'must lie between neutral_m and max_m')
     reader.done()
     return limits
+
+
+def _read_health(reader: _Reader) -> HealthLimits:
+    health = HealthLimits(
+        sensor_noise_m=reader.float('sensor_noise_m', positive=True),
+        model_force_uncertainty=reader.float('model_force_uncertainty', positive=True),
+        unmodelled_force_n=reader.float('unmodelled_force_n'),
+        pressure_time_constant_s=reader.float('pressure_time_constant_s', positive=True),
+        window_s=reader.float('window_s', positive=True),
+        confirm_windows=reader.int('confirm_windows', low=1, high=1000),
+        threshold_sigma=reader.float('threshold_sigma', positive=True),
+        no_response_fraction=reader.float('no_response_fraction', positive=True),
+        stuck_sweeps=reader.int('stuck_sweeps', low=2, high=100000),
+    )
+    if health.unmodelled_force_n < 0.0:
+        raise reader.error('unmodelled_force_n', f'must be >= 0, got {health.unmodelled_force_n}')
+    reader.done()
+    return health
