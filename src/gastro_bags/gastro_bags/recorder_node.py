@@ -43,12 +43,14 @@ from rclpy.callback_groups import CallbackGroup
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import QoSSubscriptionEventType, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
 
+from gastro_bags.loss import LOST_MESSAGES_KEY, LossCounter
 from gastro_bags.run_info import (CUSTOM_DATA_KEY, RUN_INFO_TOPIC, RUN_INFO_TYPE, RunInfo,
                                   RunInfoError, git_revision, parse_key_values)
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
@@ -65,6 +67,7 @@ SUBSCRIPTION_DEPTH = 1000
 DRAIN_LIMIT = 20000
 # DiagnosticStatus levels as ints (DiagnosticsReporter.OK etc. are the message's bytes constants)
 LEVEL_OK = 0
+LEVEL_WARN = 1
 LEVEL_ERROR = 2
 
 
@@ -132,6 +135,9 @@ class RecorderNode(Node):
         self._ignored: set[str] = set()
         self._message_count = 0
         self._stopped = False
+        # lost samples per topic (gastro_bags.loss): sequence gaps + message-lost events
+        self._loss = LossCounter()
+        self._lost_reported = 0
         run_info = self._run_info()
         try:
             self._writer = SplitBagWriter(
@@ -307,7 +313,9 @@ class RecorderNode(Node):
                 return
             self._recorded[topic] = self.create_subscription(
                 message_class, topic, _never_called, subscription_qos(offered), raw=True,
-                callback_group=self._polled)
+                callback_group=self._polled, event_callbacks=SubscriptionEventCallbacks(
+                    message_lost=_never_called, use_default_callbacks=False))
+            self._loss.set_publisher_count(topic, len(offered))
             self.get_logger().info(f'recording {topic} ({msgtype})')
 
     def _ignore(self, topic: str, reason: str) -> None:
@@ -342,13 +350,35 @@ class RecorderNode(Node):
                 busy = True
                 taken += 1
                 data, info = message
+                self._loss.observe(topic, info.get('publication_sequence_number'))
                 stamp_ns = now_ns if sim_time else int(info.get('received_timestamp') or now_ns)
                 if not self._store(topic, stamp_ns, data):
                     return
 
+    def _count_losses(self) -> None:
+        """Poll the message-lost events (their handlers sit in the polled group, like the
+        subscriptions) and the publisher counts; report what is newly lost."""
+        for topic, subscription in self._recorded.items():
+            self._loss.set_publisher_count(topic, subscription.get_publisher_count())
+            for handler in subscription.event_handlers:
+                if handler.event_type != QoSSubscriptionEventType.RCL_SUBSCRIPTION_MESSAGE_LOST:
+                    continue
+                event = handler._EventHandler__event  # noqa: SLF001 (no public take)
+                with event:
+                    status = event.take_event()
+                if status is not None:
+                    self._loss.add_lost_events(topic, int(status.total_count_change))
+        total = self._loss.total
+        self._writer.set_custom_data(LOST_MESSAGES_KEY, self._loss.to_json())
+        if total != self._lost_reported:
+            self._lost_reported = total
+            self._say(f'{total} message(s) lost so far: {self._loss.lost_by_topic()}',
+                      warning=True)
+
     def _rotate(self) -> None:
         if self._stopped:
             return
+        self._count_losses()
         try:
             self._writer.rotate()
             self._writer.check_free_space()
@@ -358,6 +388,11 @@ class RecorderNode(Node):
         self._report()
 
     def _report(self) -> None:
+        lost = self._loss.total
+        self._diagnostics.set(
+            'recorder: lost messages', LEVEL_WARN if lost else LEVEL_OK,
+            f'{lost} lost' + (f': {self._loss.lost_by_topic()}' if lost else ''),
+            [('total', lost)] + list(self._loss.lost_by_topic().items()))
         self._diagnostics.set(
             'recorder', LEVEL_OK, 'recording',
             [('bag', self._writer.path), ('storage', self._storage),
@@ -382,14 +417,26 @@ class RecorderNode(Node):
         except (RCLError, InvalidHandle):
             pass  # the context is already gone: the queue went with it
         try:
+            self._count_losses()
+        except (RCLError, InvalidHandle):
+            pass
+        try:
             self._writer.close()
         except BagWriteError as exc:
             if not self._failure:
                 self._failure.append(str(exc))
         if not self._failure:
-            self.get_logger().info(
-                f'closed {self._writer.path}: {self._message_count} messages in '
-                f'{len(self._writer.closed_splits)} split(s)')
+            self._say(f'closed {self._writer.path}: {self._message_count} messages in '
+                      f'{len(self._writer.closed_splits)} split(s), {self._loss.total} lost')
+
+    def _say(self, text: str, *, warning: bool = False) -> None:
+        """Log, or print once the context is gone (at shutdown: logging would also try /rosout,
+        whose publisher went with the context, and print "Failed to publish log message")."""
+        if self.context.ok():
+            log = self.get_logger()
+            (log.warning if warning else log.info)(text)
+        else:
+            print(f'[{"WARN" if warning else "INFO"}] [recorder]: {text}', file=sys.stderr)
 
 
 def _never_called(message: object) -> None:

@@ -125,6 +125,11 @@ class SplitBagWriter:
         self._write_metadata()
 
     # ----------------------------------------------------------------- public API
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Set one custom_data entry of metadata.yaml (written at the next rotation and close;
+        each split's own embedded metadata carries what was set when it closed)."""
+        self._custom_data[str(key)] = str(value)
+
     @property
     def topics(self) -> tuple[TopicSpec, ...]:
         return tuple(self._topics.values())

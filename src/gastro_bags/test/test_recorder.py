@@ -314,3 +314,48 @@ def test_disk_full_at_run_time_stops_cleanly_keeping_closed_splits(env, tmp_path
     _, values, _ = read_bag(bag)
     assert_contiguous(values)
     assert len(values) > 100
+
+
+def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, graph, tmp_path):
+    # A burst of 5000 samples faster than the recorder polls (every 0.5 s) overflows its
+    # 1000-deep queue: what it could not take must be counted, exactly: recorded + lost = sent.
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import UInt32
+
+    burst_count = 5000
+    bag = tmp_path / 'bag'
+    burst = graph.node.create_publisher(UInt32, 'burst', QoSProfile(
+        depth=burst_count, reliability=ReliabilityPolicy.RELIABLE))
+    process = recorder(env, bag, 'poll_period_s:=0.5', log=tmp_path / 'recorder.log').start()
+    statuses: list[str] = []
+    graph.node.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda array: statuses.extend(f'{s.name}: {s.message}' for s in array.status), 50)
+    try:
+        assert graph.wait_recorder(), process.output()
+        assert wait_for(lambda: burst.get_subscription_count() > 0, timeout_s=30.0,
+                        spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
+            process.output()
+        # the first sample sets where the publisher's numbering stands (what a publisher sent
+        # before the recorder's first take of it is not the recorder's loss)
+        burst.publish(UInt32(data=0))
+        graph.spin(1.5)
+        for number in range(1, burst_count):
+            burst.publish(UInt32(data=number))
+        graph.spin(4.5)  # a poll and a split rotation after the burst
+    finally:
+        code = process.stop(signal.SIGINT)
+    assert code == 0, process.output()
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        recorded = [reader.deserialize(raw, c.msgtype).data
+                    for c, _, raw in reader.messages() if c.topic == '/gastro/burst']
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    lost = json.loads(info['custom_data']['gastro.lost_messages'])
+    print(f'\nFIGURE recorder burst of {burst_count}: recorded {len(recorded)}, '
+          f'counted lost {lost["topics"].get("/gastro/burst", 0)}')
+    assert recorded == sorted(recorded)
+    assert lost['topics'].get('/gastro/burst', 0) > 0
+    assert len(recorded) + lost['topics']['/gastro/burst'] == burst_count
+    assert any(s.startswith('recorder: lost messages:') and '/gastro/burst' in s
+               for s in statuses), statuses[-5:]
+    assert 'message(s) lost so far' in process.output()

@@ -1,0 +1,91 @@
+"""Counting the samples a recorder never received (pure, no rclpy).
+
+Two sources, per topic:
+
+* **publication sequence gaps**: every DDS writer numbers its samples 1, 2, 3, ...; the
+  middleware hands each taken sample's number to the reader (``publication_sequence_number`` of
+  the message info). A jump from n to n + k means k - 1 samples were lost: dropped on the wire
+  (best effort), or pushed out of the reader's queue before the recorder took them (keep-last
+  history). Numbers interleave when a topic has several publishers, so gaps are counted only
+  while the topic has exactly one; a number that goes backwards is a new publisher and restarts
+  the count. What a publisher sent before the recorder's first take of it is not counted (a
+  recorder that joins late cannot tell it from history it was never meant to have).
+* **message-lost events** of the middleware (``RCL_SUBSCRIPTION_MESSAGE_LOST``), counted on
+  every topic whatever its publishers.
+
+The larger of the two is the topic's loss (they see the same samples when both apply).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+__all__ = ['LOST_MESSAGES_KEY', 'LossCounter', 'TopicLoss']
+
+#: the bag's metadata.yaml custom_data key holding the loss counts (JSON)
+LOST_MESSAGES_KEY = 'gastro.lost_messages'
+
+
+@dataclass(frozen=True)
+class TopicLoss:
+    """What is known to be lost on one topic."""
+
+    sequence_gaps: int
+    lost_events: int
+    gap_counting: bool
+
+    @property
+    def lost(self) -> int:
+        return max(self.sequence_gaps, self.lost_events)
+
+
+class LossCounter:
+    """Per-topic loss from sequence numbers and message-lost events."""
+
+    def __init__(self) -> None:
+        self._last: dict[str, int] = {}
+        self._gaps: dict[str, int] = {}
+        self._events: dict[str, int] = {}
+        self._single: dict[str, bool] = {}
+
+    def set_publisher_count(self, topic: str, count: int) -> None:
+        """Gaps are counted only while ``topic`` has exactly one publisher."""
+        single = count == 1
+        if single != self._single.get(topic):
+            self._last.pop(topic, None)  # the numbering to follow changes
+        self._single[topic] = single
+
+    def observe(self, topic: str, sequence_number: int | None) -> int:
+        """Take one received sample's publication sequence number; returns the newly lost."""
+        if sequence_number is None or sequence_number <= 0 or not self._single.get(topic, False):
+            return 0
+        last = self._last.get(topic)
+        self._last[topic] = sequence_number
+        if last is None or sequence_number <= last:
+            return 0  # first sample, or a new publisher numbering from 1 again
+        lost = sequence_number - last - 1
+        if lost:
+            self._gaps[topic] = self._gaps.get(topic, 0) + lost
+        return lost
+
+    def add_lost_events(self, topic: str, count: int) -> None:
+        if count > 0:
+            self._events[topic] = self._events.get(topic, 0) + count
+
+    def topic(self, topic: str) -> TopicLoss:
+        return TopicLoss(self._gaps.get(topic, 0), self._events.get(topic, 0),
+                         self._single.get(topic, False))
+
+    @property
+    def total(self) -> int:
+        topics = set(self._gaps) | set(self._events)
+        return sum(self.topic(topic).lost for topic in topics)
+
+    def lost_by_topic(self) -> dict[str, int]:
+        topics = sorted(set(self._gaps) | set(self._events))
+        return {topic: self.topic(topic).lost for topic in topics if self.topic(topic).lost}
+
+    def to_json(self) -> str:
+        """The metadata entry: lost count per topic (only topics that lost any) and the total."""
+        return json.dumps({'total': self.total, 'topics': self.lost_by_topic()}, sort_keys=True)
