@@ -196,11 +196,14 @@
       # The controller's health monitor (gastro_control/health.py): what the model and the
       # sensor may explain, so a residual beyond it is a fault and not the plant's normal spread.
       health:
-        # sd of the published displacement's noise of a healthy sensor at the far end of the
-        # course (the worst case: counts fall with distance, so metres per count rise). Measured
-        # on the simulated VCNL4040 (2 counts + 0.15 % read noise, 10 Hz low-pass); measure
-        # your own rig's at 18 mm with the bellows held still.
+        # noise of the published (10 Hz low-passed) displacement of a healthy sensor, as the
+        # monitor measures it: rms of the second difference at 10 ms / sqrt(6). Clean simulated
+        # runs (2 counts + 0.15 % read noise) give 0.3-3.7 um over 2-10 mm; this leaves room for
+        # the far end, where a count is worth most. Measure your rig's with the bellows still.
         sensor_noise_m: 6.0e-6
+        # sd of one unfiltered calibrated reading at the far end (~2800 counts: 2 counts +
+        # 0.15 % of read noise at 4.1 um per count), for the sensors node's jump check
+        raw_noise_m: 2.0e-5
         # bound on the relative error of each force the model writes (spring k r, damper c r',
         # pressure A p): stiffening toward the stop (+60 % at 18 mm, half of it at mid-course),
         # the viscoelastic branch (25 %), the effective area (-7 % and -10 % toward the stop).

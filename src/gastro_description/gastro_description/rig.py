@@ -189,6 +189,7 @@ class HealthLimits:
     """What the controllers' model and a healthy sensor may explain (the health monitor's bounds)."""
 
     sensor_noise_m: float
+    raw_noise_m: float
     model_force_uncertainty: float
     unmodelled_force_n: float
     pressure_time_constant_s: float
@@ -647,6 +648,7 @@ def _read_limits(
 def _read_health(reader: _Reader) -> HealthLimits:
     health = HealthLimits(
         sensor_noise_m=reader.float('sensor_noise_m', positive=True),
+        raw_noise_m=reader.float('raw_noise_m', positive=True),
         model_force_uncertainty=reader.float('model_force_uncertainty', positive=True),
         unmodelled_force_n=reader.float('unmodelled_force_n'),
         pressure_time_constant_s=reader.float('pressure_time_constant_s', positive=True),

@@ -35,6 +35,7 @@ from gastro_description.node_support import (SENSOR_QOS, DiagnosticsReporter, No
                                              declare_rig, displacement_topic, raw_counts_topic,
                                              seconds_to_stamp, spin_node)
 from gastro_sensors.drivers import BusOpenError, I2CBus, open_bus, parse_bus_spec
+from gastro_sensors.plausibility import PlausibilityCheck
 from gastro_sensors.fake_bus import (DEFAULT_ORIGIN_OFFSET_M, FakeVcnl4040, MovingTarget,
                                      build_fake_rig_bus)
 from gastro_sensors.sweep import (ChannelHealth, NoDeviceError, SensorSweep, SweepOptions,
@@ -101,6 +102,8 @@ class SensorsNode(Node):
         if missing:
             self.get_logger().warning(
                 f'starting without {", ".join(missing)}: retried every sweep')
+        self._answered_at_start = len(self._rig.channels) - len(missing)
+        self._plausibility = PlausibilityCheck(self._rig)
 
         self._displacement_publishers = {}
         self._counts_publishers = {}
@@ -117,7 +120,8 @@ class SensorsNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._refresh_diagnostics()
         self.get_logger().info(
-            f'{len(self._rig.channels)} sensors on {self._bus_name} via TCA9548A at '
+            f'{self._answered_at_start} of {len(self._rig.channels)} sensors answered on '
+            f'{self._bus_name} via TCA9548A at '
             f'0x{self._rig.hardware.mux_address:02X}, sweep at {options.rate_hz:g} Hz '
             f'(sensor period {self._sweep.sensor_period_s * 1e3:.2f} ms)')
 
@@ -281,6 +285,8 @@ class SensorsNode(Node):
 
     def _publish(self, result: SweepResult) -> None:
         for reading in result.readings:
+            self._plausibility.update(reading.channel, reading.stamp_s, int(reading.counts),
+                                      reading.displacement_m)
             if reading.valid:
                 message = Range(radiation_type=Range.INFRARED, field_of_view=FIELD_OF_VIEW_RAD,
                                 min_range=self._rig.course.min_m,
@@ -294,6 +300,14 @@ class SensorsNode(Node):
     def _channel_status(self, health: ChannelHealth) -> tuple[int, str]:
         if health.stale:
             return LEVEL_STALE, f'stale: {health.last_error}'
+        if health.reads == 0:
+            return LEVEL_STALE, 'not read yet'
+        plausibility = self._plausibility.verdict(health.channel)
+        if plausibility.problem:
+            # the problem's name only: its figures change every sweep (in the log, throttled)
+            self.get_logger().warning(f'{health.channel}: {plausibility.problem}: '
+                                      f'{plausibility.detail}', throttle_duration_sec=5.0)
+            return LEVEL_ERROR, plausibility.problem
         # Messages carry no live numbers (those are in the values): a change of message means a
         # change of state and is published at once, a moving value is not.
         if health.last_saturated:
