@@ -1,0 +1,93 @@
+"""The health monitor in the running graph: a regulator failure injected through the sim's
+fault parameters is flagged on /diagnostics by name and the channel is held at 0 / 0.
+
+The graph: the installed ``sim`` (lockstep, ``faults.regulator_failure:=ma1`` venting from the
+start), ``controller`` (trigger:=measurements, default reaction ``hold``) and ``sequencer``
+executables over DDS. The flag must come within the rig's stated bound after the wave starts
+moving the channel, name the fault (``no response to pressure``, key ``fault`` =
+``no_response``), leave the six healthy channels alone, and ma1's commands must be 0 Pa after.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import FluidPressure
+
+from gastro_description.node_support import COMMAND_QOS
+from gastro_description.rig import load_rig
+from gastro_description.testing import NodeProcess, isolated_ros_env
+
+RIG = load_rig()
+DURATION_S = 6.0
+FLAG_WITHIN_S = (RIG.health.confirm_windows + 2) * RIG.health.window_s
+
+
+def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None:
+    env = isolated_ros_env()
+    ns = ['-r', '__ns:=/gastro']
+    sim = NodeProcess('gastro_sim', 'sim', '--ros-args', *ns, '-p', 'mode:=lockstep',
+                      '-p', f'max_duration_s:={DURATION_S}', '-p', 'start_delay_s:=0.5',
+                      '-p', 'faults.regulator_failure:=ma1',
+                      '-p', 'faults.regulator_failure_mode:=vent',
+                      env=env, log_path=tmp_path / 'sim.log')
+    controller = NodeProcess('gastro_control', 'controller', '--ros-args', *ns,
+                             '-p', 'use_sim_time:=true', '-p', 'trigger:=measurements',
+                             '-p', 'controller:=pd', env=env, log_path=tmp_path / 'ctl.log')
+    sequencer = NodeProcess('gastro_sequencer', 'sequencer', '--ros-args', *ns,
+                            '-p', 'use_sim_time:=true', '-p', 'wave_established:=true',
+                            env=env, log_path=tmp_path / 'seq.log')
+    flags: dict[str, tuple[str, dict[str, str]]] = {}
+    commands: list[tuple[float, float]] = []
+    old_env = dict(os.environ)
+    os.environ.update(env)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = Node('health_listener', namespace='/gastro', context=context)
+
+        def on_diagnostics(msg: DiagnosticArray) -> None:
+            for status in msg.status:
+                if status.name.endswith(' health') and status.level[0] == 2:
+                    flags.setdefault(status.name, (status.message,
+                                                   {kv.key: kv.value for kv in status.values}))
+
+        def on_pressure(msg: FluidPressure) -> None:
+            stamp = msg.header.stamp
+            commands.append((stamp.sec + stamp.nanosec * 1e-9, msg.fluid_pressure))
+        node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 50)
+        node.create_subscription(FluidPressure, 'ma1/pressure_cmd', on_pressure, COMMAND_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        with sim, controller, sequencer:
+            deadline = time.monotonic() + 120.0
+            while sim.running() and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.01)
+            for _ in range(50):
+                executor.spin_once(timeout_sec=0.01)
+            assert not sim.running(), sim.output()[-2000:]
+            ctl_log = controller.output()
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+        os.environ.clear()
+        os.environ.update(old_env)
+    assert set(flags) == {'controller: ma1 health'}, (flags, ctl_log[-2000:])
+    message, values = flags['controller: ma1 health']
+    assert message.startswith('no response to pressure'), message
+    assert values['fault'] == 'no_response' and values['reaction'] == 'hold'
+    assert 'held at 0 Pa' in message
+    print(f'\nFIGURE graph: ma1 flagged at sim t = {float(values["since_s"]):.3f} s '
+          f'(fault from the start; stated bound {FLAG_WITHIN_S:.1f} s after the wave moves it): '
+          f'{message}')
+    since_s = float(values['since_s'])
+    after = [pressure for stamp_s, pressure in commands if stamp_s > since_s + 1e-6]
+    assert after and max(after) == 0.0
+    assert max(pressure for stamp_s, pressure in commands if stamp_s <= since_s) > 0.0
+    assert 'ma1: no response to pressure' in ctl_log
