@@ -7,13 +7,18 @@ Two sources, per topic:
   the message info). A jump from n to n + k means k - 1 samples were lost: dropped on the wire
   (best effort), or pushed out of the reader's queue before the recorder took them (keep-last
   history). Numbers interleave when a topic has several publishers, so gaps are counted only
-  while the topic has exactly one; a number that goes backwards is a new publisher and restarts
+  while the topic has one (none for a while, across a cut, keeps counting); a number that goes backwards is a new publisher and restarts
   the count. What a publisher sent before the recorder's first take of it is not counted (a
   recorder that joins late cannot tell it from history it was never meant to have).
 * **message-lost events** of the middleware (``RCL_SUBSCRIPTION_MESSAGE_LOST``), counted on
   every topic whatever its publishers.
 
 The larger of the two is the topic's loss (they see the same samples when both apply).
+
+**Gaps**: a topic that was arriving and then stays silent longer than ``gap_s`` (receive
+times) is marked with the gap's start and end when it resumes: a cut cable, a stalled
+publisher. Sequence numbers say how many samples a gap cost when the publisher went on
+publishing; the mark says when, whatever it did.
 """
 
 from __future__ import annotations
@@ -21,10 +26,25 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-__all__ = ['LOST_MESSAGES_KEY', 'LossCounter', 'TopicLoss']
+__all__ = ['LOST_MESSAGES_KEY', 'MAX_GAPS_KEPT', 'Gap', 'LossCounter', 'TopicLoss']
 
 #: the bag's metadata.yaml custom_data key holding the loss counts (JSON)
 LOST_MESSAGES_KEY = 'gastro.lost_messages'
+#: the metadata keeps the latest gaps only (a flapping link must not grow it without bound)
+MAX_GAPS_KEPT = 200
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A topic silent from ``start_ns`` (its last sample before) to ``end_ns`` (the next)."""
+
+    topic: str
+    start_ns: int
+    end_ns: int
+
+    @property
+    def duration_s(self) -> float:
+        return (self.end_ns - self.start_ns) * 1e-9
 
 
 @dataclass(frozen=True)
@@ -43,15 +63,25 @@ class TopicLoss:
 class LossCounter:
     """Per-topic loss from sequence numbers and message-lost events."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, gap_s: float = 1.0) -> None:
+        if not gap_s > 0.0:
+            raise ValueError(f'gap_s must be > 0, got {gap_s!r}')
+        self._gap_ns = int(gap_s * 1e9)
+        self._last_receive: dict[str, int] = {}
+        self.gaps: list[Gap] = []
+        self.gap_count = 0
         self._last: dict[str, int] = {}
         self._gaps: dict[str, int] = {}
         self._events: dict[str, int] = {}
         self._single: dict[str, bool] = {}
 
     def set_publisher_count(self, topic: str, count: int) -> None:
-        """Gaps are counted only while ``topic`` has exactly one publisher."""
-        single = count == 1
+        """Gaps are counted only while ``topic`` has at most one publisher. None for a while
+        (a cable cut, a restart) keeps the last number: the same writer goes on numbering, a
+        new one starts again at 1 (a number that goes backwards restarts the count)."""
+        if count == 0 and topic in self._single:
+            return
+        single = count <= 1
         if single != self._single.get(topic):
             self._last.pop(topic, None)  # the numbering to follow changes
         self._single[topic] = single
@@ -68,6 +98,18 @@ class LossCounter:
         if lost:
             self._gaps[topic] = self._gaps.get(topic, 0) + lost
         return lost
+
+    def observe_receive(self, topic: str, receive_ns: int) -> Gap | None:
+        """Take one sample's receive time; returns the gap it ends, if any."""
+        last = self._last_receive.get(topic)
+        self._last_receive[topic] = receive_ns
+        if last is None or receive_ns - last <= self._gap_ns:
+            return None
+        gap = Gap(topic, last, receive_ns)
+        self.gap_count += 1
+        self.gaps.append(gap)
+        del self.gaps[:-MAX_GAPS_KEPT]
+        return gap
 
     def add_lost_events(self, topic: str, count: int) -> None:
         if count > 0:
@@ -88,4 +130,9 @@ class LossCounter:
 
     def to_json(self) -> str:
         """The metadata entry: lost count per topic (only topics that lost any) and the total."""
-        return json.dumps({'total': self.total, 'topics': self.lost_by_topic()}, sort_keys=True)
+        return json.dumps({
+            'total': self.total, 'topics': self.lost_by_topic(),
+            'gap_s': self._gap_ns * 1e-9,
+            'gaps': [{'topic': gap.topic, 'start_ns': gap.start_ns, 'end_ns': gap.end_ns,
+                      'duration_s': round(gap.duration_s, 6)} for gap in self.gaps]},
+            sort_keys=True)

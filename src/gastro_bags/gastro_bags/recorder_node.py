@@ -23,6 +23,8 @@ Parameters (all fixed for the duration of a recording):
   discover (true): also record everything under the node's namespace, /diagnostics and /clock
   exclude ([]): topics never recorded
   discovery_period_s (0.5): how often the graph is looked at for new topics
+  gap_s (1.0): a topic silent longer than this and then back is marked as a gap (metadata
+  ``gastro.lost_messages``: gaps with start and end, beside the lost counts per topic)
   min_free_space_mb (20.0): refuse to start, or stop cleanly, below this much free disk
   controller, preset, reference, seed (-1 = none), git_revision ('' = of the working dir),
   parameters_file (a YAML file embedded as the run's parameters), run_info (['key=value', ...]):
@@ -136,8 +138,9 @@ class RecorderNode(Node):
         self._message_count = 0
         self._stopped = False
         # lost samples per topic (gastro_bags.loss): sequence gaps + message-lost events
-        self._loss = LossCounter()
+        self._loss = LossCounter(gap_s=self._gap_s)
         self._lost_reported = 0
+        self._gaps_reported = 0
         run_info = self._run_info()
         try:
             self._writer = SplitBagWriter(
@@ -181,6 +184,8 @@ class RecorderNode(Node):
             'discovery_period_s', 0.5, 'seconds between looks for new topics')
         self._poll_period_s = self._declare(
             'poll_period_s', 0.01, 'wall seconds between takes of the queued samples')
+        self._gap_s = self._declare(
+            'gap_s', 1.0, 'a topic silent longer than this (then back) is marked as a gap')
         self._min_free_mb = self._declare(
             'min_free_space_mb', 20.0, 'refuse to start / stop below this free disk space')
         self._controller = self._declare('controller', '', 'run metadata: controller')
@@ -206,6 +211,7 @@ class RecorderNode(Node):
                 ('split_duration_s', self._split_duration_s, 0.05, 60.0),
                 ('discovery_period_s', self._discovery_period_s, 0.05, 60.0),
                 ('poll_period_s', self._poll_period_s, 0.001, 0.5),
+                ('gap_s', self._gap_s, 0.01, 3600.0),
                 ('min_free_space_mb', self._min_free_mb, 0.0, 1e9)):
             if not isinstance(value, (int, float)) or not low <= value <= high:
                 raise NodeStartupError(
@@ -351,7 +357,9 @@ class RecorderNode(Node):
                 taken += 1
                 data, info = message
                 self._loss.observe(topic, info.get('publication_sequence_number'))
-                stamp_ns = now_ns if sim_time else int(info.get('received_timestamp') or now_ns)
+                received_ns = int(info.get('received_timestamp') or now_ns)
+                self._loss.observe_receive(topic, received_ns)
+                stamp_ns = now_ns if sim_time else received_ns
                 if not self._store(topic, stamp_ns, data):
                     return
 
@@ -368,6 +376,13 @@ class RecorderNode(Node):
                     status = event.take_event()
                 if status is not None:
                     self._loss.add_lost_events(topic, int(status.total_count_change))
+        new_gaps = self._loss.gap_count - self._gaps_reported
+        gaps = self._loss.gaps[-new_gaps:] if new_gaps > 0 else []
+        self._gaps_reported = self._loss.gap_count
+        if gaps:
+            longest = max(gaps, key=lambda gap: gap.duration_s)
+            self._say(f'gap: {len(gaps)} topic(s) silent for up to {longest.duration_s:.2f} s '
+                      f'(e.g. {longest.topic}), marked in the bag metadata', warning=True)
         total = self._loss.total
         self._writer.set_custom_data(LOST_MESSAGES_KEY, self._loss.to_json())
         if total != self._lost_reported:
@@ -392,7 +407,8 @@ class RecorderNode(Node):
         self._diagnostics.set(
             'recorder: lost messages', LEVEL_WARN if lost else LEVEL_OK,
             f'{lost} lost' + (f': {self._loss.lost_by_topic()}' if lost else ''),
-            [('total', lost)] + list(self._loss.lost_by_topic().items()))
+            [('total', lost), ('gaps', self._loss.gap_count)]
+            + list(self._loss.lost_by_topic().items()))
         self._diagnostics.set(
             'recorder', LEVEL_OK, 'recording',
             [('bag', self._writer.path), ('storage', self._storage),

@@ -1,0 +1,59 @@
+"""LossCounter: sequence gaps, publishers coming and going, message-lost events, gaps in time."""
+
+import json
+
+import pytest
+
+from gastro_bags.loss import MAX_GAPS_KEPT, LossCounter
+
+
+def test_sequence_gaps_count_exactly_what_never_arrived() -> None:
+    loss = LossCounter()
+    loss.set_publisher_count('/a', 1)
+    for number in [1, 2, 3, 7, 8, 10]:
+        loss.observe('/a', number)
+    assert loss.topic('/a').sequence_gaps == 4 and loss.total == 4
+
+
+def test_a_publisher_gone_for_a_while_keeps_its_numbering_a_new_one_restarts() -> None:
+    loss = LossCounter()
+    loss.set_publisher_count('/a', 1)
+    loss.observe('/a', 5)
+    loss.set_publisher_count('/a', 0)   # a cut: the writer is not seen for a while
+    loss.set_publisher_count('/a', 1)
+    loss.observe('/a', 105)             # same writer: 99 lost during the cut
+    assert loss.topic('/a').sequence_gaps == 99
+    loss.observe('/a', 1)               # a restarted publisher numbers from 1 again: no loss
+    loss.observe('/a', 2)
+    assert loss.topic('/a').sequence_gaps == 99
+
+
+def test_several_publishers_count_events_only() -> None:
+    loss = LossCounter()
+    loss.set_publisher_count('/d', 3)
+    for number in [1, 40, 2, 90]:        # interleaved numberings are not gaps
+        loss.observe('/d', number)
+    loss.add_lost_events('/d', 2)
+    assert loss.topic('/d').lost == 2
+    assert not loss.topic('/d').gap_counting
+    assert json.loads(loss.to_json())['topics'] == {'/d': 2}
+
+
+def test_silence_longer_than_gap_s_is_marked_with_its_times() -> None:
+    loss = LossCounter(gap_s=0.5)
+    for t_ns in [0, 100_000_000, 200_000_000, 1_900_000_000, 2_000_000_000]:
+        loss.observe_receive('/a', t_ns)
+    [gap] = loss.gaps
+    assert (gap.topic, gap.start_ns, gap.end_ns) == ('/a', 200_000_000, 1_900_000_000)
+    assert gap.duration_s == pytest.approx(1.7)
+    entry = json.loads(loss.to_json())
+    assert entry['gaps'] == [{'topic': '/a', 'start_ns': 200_000_000,
+                              'end_ns': 1_900_000_000, 'duration_s': 1.7}]
+    for k in range(MAX_GAPS_KEPT + 5):
+        loss.observe_receive('/b', k * 1_000_000_000)
+    assert len(loss.gaps) == MAX_GAPS_KEPT and loss.gap_count == MAX_GAPS_KEPT + 5
+
+
+def test_gap_s_must_be_positive() -> None:
+    with pytest.raises(ValueError, match='gap_s'):
+        LossCounter(gap_s=0.0)
