@@ -10,6 +10,8 @@ ratios, not the absolute times). Figures:
 * controller cost per tick for all seven channels, and a naive DRE reference - gastro_control
 * the simulator's real-time factor: batch (in-process) and graph lockstep (4 processes over DDS)
 * analysis throughput on a 10-minute 200 Hz bag beside rosbags' raw read - gastro_bags
+* the recorder's loss beside a 200 Hz graph with 0-20k msg/s of extra load, counted by the
+  publisher and by the recorder itself, and its loss-free rate - gastro_bags
 * sensor sweep time vs bus time and sample period - gastro_sensors; actuation tick cost -
   gastro_actuation; reference tick cost - gastro_sequencer
 """
@@ -45,6 +47,8 @@ BENCHES = [
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
     ('Analysis throughput (gastro_bags)',
      [sys.executable, 'src/gastro_bags/bench/bench_analysis.py']),
+    ('Recorder loss under load (gastro_bags)',
+     [sys.executable, 'src/gastro_bags/bench/bench_recorder_loss.py']),
     ('Sensor sweep (gastro_sensors)',
      [sys.executable, 'src/gastro_sensors/bench/bench_sweep.py']),
     ('Actuation tick (gastro_actuation)',
