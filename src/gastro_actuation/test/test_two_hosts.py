@@ -31,7 +31,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gastro_description.testing import NodeProcess, isolated_ros_env
+from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 pytestmark = pytest.mark.ros
 

@@ -38,8 +38,8 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import UInt32
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from gastro_description.node_support import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS
-from gastro_description.testing import NodeProcess, isolated_ros_env, wait_for
+from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 CHANNELS = ('pa1', 'pa2', 'ma1', 'ma2', 'ta1', 'ta2', 'ta3')
 LOAD_TOPICS = 10

@@ -7,9 +7,10 @@ Two sources, per topic:
   the message info). A jump from n to n + k means k - 1 samples were lost: dropped on the wire
   (best effort), or pushed out of the reader's queue before the recorder took them (keep-last
   history). Numbers interleave when a topic has several publishers, so gaps are counted only
-  while the topic has one (none for a while, across a cut, keeps counting); a number that goes backwards is a new publisher and restarts
-  the count. What a publisher sent before the recorder's first take of it is not counted (a
-  recorder that joins late cannot tell it from history it was never meant to have).
+  while the topic has one (none for a while, across a cut, keeps counting); a number that goes
+  backwards is a new publisher and restarts the count. What a publisher sent before the
+  recorder's first take of it is not counted (a recorder that joins late cannot tell it from
+  history it was never meant to have).
 * **message-lost events** of the middleware (``RCL_SUBSCRIPTION_MESSAGE_LOST``), counted on
   every topic whatever its publishers.
 

@@ -42,8 +42,14 @@ import numpy as np
 from gastro_control.allocation import Allocation, ForceAllocator
 from gastro_control.config import ControllerConfig
 from gastro_control.estimation import ErrorRateEstimator
-from gastro_control.laws import (LAW_NAMES, Law, NominalPlant, ReferenceState, TrackingState,
-                                 build_laws)
+from gastro_control.laws import (
+    LAW_NAMES,
+    Law,
+    NominalPlant,
+    ReferenceState,
+    TrackingState,
+    build_laws,
+)
 from gastro_control.model import MM_PER_M, ChannelModel, build_channel_models
 from gastro_control.switching import BumplessTransfer
 from gastro_description.rig import Rig

@@ -186,7 +186,7 @@ class Limits:
 
 @dataclass(frozen=True)
 class HealthLimits:
-    """What the controllers' model and a healthy sensor may explain (the health monitor's bounds)."""
+    """What the controllers' model and a healthy sensor may explain (health monitor bounds)."""
 
     sensor_noise_m: float
     raw_noise_m: float

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from gastro_description.rig import load_rig
-from gastro_sensors.fake_bus import DEFAULT_ORIGIN_OFFSET_M, build_fake_rig_bus
 from gastro_sensors.plausibility import PlausibilityCheck, max_bellows_speed_m_s
 from gastro_sensors.sweep import SensorSweep, SweepOptions
+from gastro_testing.fake_sensor_bus import DEFAULT_ORIGIN_OFFSET_M, build_fake_rig_bus
 
 RIG = load_rig(Path(__file__).resolve().parents[2] / 'gastro_description' / 'config' /
                'rig.yaml')

@@ -15,8 +15,13 @@ import pytest
 
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
-from gastro_control.health import (FAULT_TEXT, HealthMonitor, HealthSettingsError,
-                                   MonitoredController, first_flags)
+from gastro_control.health import (
+    FAULT_TEXT,
+    HealthMonitor,
+    HealthSettingsError,
+    MonitoredController,
+    first_flags,
+)
 from gastro_description.rig import load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config

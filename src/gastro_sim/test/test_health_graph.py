@@ -19,9 +19,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure
 
-from gastro_description.node_support import COMMAND_QOS
 from gastro_description.rig import load_rig
-from gastro_description.testing import NodeProcess, isolated_ros_env
+from gastro_ros.qos import COMMAND_QOS
+from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 RIG = load_rig()
 DURATION_S = 6.0
