@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import signal
+import time
 from pathlib import Path
 
 import pytest
@@ -69,7 +70,9 @@ def test_outputs_are_safe_after_the_process_is_signalled(tmp_path: Path, sig: in
                         spin=lambda s: executor.spin_once(timeout_sec=s)), node.output()
         state = read_state(state_file)
         assert state[GPIO_KEY]['driven_high'][PA1.solenoid_pin]
+        signalled = time.monotonic()
         returncode = node.stop(sig)
+        exit_ms = (time.monotonic() - signalled) * 1e3
     finally:
         node.stop(signal.SIGKILL)
         executor.shutdown()
@@ -84,6 +87,8 @@ def test_outputs_are_safe_after_the_process_is_signalled(tmp_path: Path, sig: in
     assert all(duty == 0.0 for duty in state[PWM_KEY]['duty'])
     assert state[PWM_KEY]['leds'][PA1.pressure_regulator_pin][3] & 0x10  # full OFF
     assert not any(state[GPIO_KEY]['driven_high'])
+    print(f'\nFIGURE actuation {signal.Signals(sig).name}: registers safe and exit 0 within '
+          f'{exit_ms:.0f} ms of the signal')
 
 
 @pytest.mark.parametrize('arguments, message', [

@@ -283,6 +283,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--sim-file', default=None)
     parser.add_argument('--rig-file', default=None)
     parser.add_argument('--out-dir', default=None, help='write <controller>.csv here')
+    parser.add_argument('--health', default='', choices=('', 'report', 'hold', 'stop'),
+                        help="run the controller's health monitor with this reaction and print "
+                             'its flags (default: off, the figures as the paper compares them)')
     args = parser.parse_args(argv)
     try:
         rig = load_rig(args.rig_file)
@@ -316,10 +319,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows = []
     for name in names:
         controller = make_controller(name, rig, controller_config)
+        if args.health:
+            from gastro_control.health import HealthMonitor, MonitoredController
+            controller = MonitoredController(controller,
+                                             HealthMonitor(rig, reaction=args.health))
         result = run_batch(rig, config, controller, reference, duration_s=args.duration,
                            metadata={'controller': name, 'wave': args.wave,
                                      'profile': args.profile, 'u_unit': args.u_unit})
         rows.append((name, result.figures(skip_s=args.skip)))
+        if args.health:
+            events = controller.monitor.events
+            print(f'{name}: health flags ({args.health}): '
+                  + (', '.join(f'{ch} {fault} at {t:.2f} s' for t, ch, fault in events)
+                     or 'none'))
         if args.out_dir:
             out_dir = Path(args.out_dir)
             out_dir.mkdir(parents=True, exist_ok=True)

@@ -109,3 +109,10 @@ def test_hold_zeroes_the_flagged_channel_and_stop_zeroes_all() -> None:
 def test_an_unknown_reaction_is_refused_by_name() -> None:
     with pytest.raises(HealthSettingsError, match="got 'panic'"):
         HealthMonitor(RIG, reaction='panic')
+
+
+def test_the_batch_cli_prints_the_monitors_flags(capsys) -> None:
+    from gastro_sim.batch import main
+    assert main(['--controller', 'pd', '--duration', '6', '--skip', '1',
+                 '--health', 'report']) == 0
+    assert 'pd: health flags (report): none' in capsys.readouterr().out
