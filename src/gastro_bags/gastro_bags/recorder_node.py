@@ -43,7 +43,7 @@ import yaml
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.callback_groups import CallbackGroup
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import QoSSubscriptionEventType, SubscriptionEventCallbacks
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
@@ -71,6 +71,7 @@ from gastro_bags.run_info import (
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.rclpy_private import take_messages_lost
 from gastro_ros.spin import NodeStartupError, spin_node
 
 __all__ = ['PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags', 'subscription_qos']
@@ -382,14 +383,7 @@ class RecorderNode(Node):
         subscriptions) and the publisher counts; report what is newly lost."""
         for topic, subscription in self._recorded.items():
             self._loss.set_publisher_count(topic, subscription.get_publisher_count())
-            for handler in subscription.event_handlers:
-                if handler.event_type != QoSSubscriptionEventType.RCL_SUBSCRIPTION_MESSAGE_LOST:
-                    continue
-                event = handler._EventHandler__event  # noqa: SLF001 (no public take)
-                with event:
-                    status = event.take_event()
-                if status is not None:
-                    self._loss.add_lost_events(topic, int(status.total_count_change))
+            self._loss.add_lost_events(topic, take_messages_lost(subscription))
         new_gaps = self._loss.gap_count - self._gaps_reported
         gaps = self._loss.gaps[-new_gaps:] if new_gaps > 0 else []
         self._gaps_reported = self._loss.gap_count

@@ -18,7 +18,8 @@ from rclpy.context import Context
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 
-__all__ = ['PRIVATE_APIS', 'RCLError', 'take_message', 'wait_for_subscriptions']
+__all__ = ['PRIVATE_APIS', 'RCLError', 'take_message', 'take_messages_lost',
+           'wait_for_subscriptions']
 
 #: rclpy's C-extension exception (raised e.g. by a publish on a context being shut down).
 RCLError: type[Exception] = _rclpy.RCLError
@@ -33,6 +34,7 @@ PRIVATE_APIS: tuple[tuple[str, str], ...] = (
     ('WaitSet', 'get_ready_entities'),
     ('Subscription.handle', 'take_message'),
     ('Context', 'handle'),
+    ('EventHandler', '_EventHandler__event'),
 )
 
 
@@ -45,6 +47,27 @@ def take_message(subscription: Subscription) -> tuple[object, dict] | None:
     """
     with subscription.handle:
         return subscription.handle.take_message(subscription.msg_type, subscription.raw)
+
+
+def take_messages_lost(subscription: Subscription) -> int:
+    """Messages the middleware reports lost on ``subscription`` since the last call.
+
+    Reads its message-lost event handler (created with ``SubscriptionEventCallbacks(
+    message_lost=...)``) without the executor: the handler's public API only runs inside it,
+    and a polled subscription's group never runs. 0 when it has no such handler.
+    """
+    from rclpy.event_handler import QoSSubscriptionEventType
+
+    lost = 0
+    for handler in subscription.event_handlers:
+        if handler.event_type != QoSSubscriptionEventType.RCL_SUBSCRIPTION_MESSAGE_LOST:
+            continue
+        event = handler._EventHandler__event  # noqa: SLF001 (no public take outside an executor)
+        with event:
+            status = event.take_event()
+        if status is not None:
+            lost += int(status.total_count_change)
+    return lost
 
 
 def wait_for_subscriptions(context: Context, subscriptions: Sequence[Subscription],

@@ -12,12 +12,18 @@ import sys
 import pytest
 import rclpy
 from rclpy.context import Context
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.subscription import Subscription
 from std_msgs.msg import Int32
 
 from gastro_ros.qos import COMMAND_QOS
-from gastro_ros.rclpy_private import PRIVATE_APIS, take_message, wait_for_subscriptions
+from gastro_ros.rclpy_private import (
+    PRIVATE_APIS,
+    take_message,
+    take_messages_lost,
+    wait_for_subscriptions,
+)
 from gastro_testing.processes import wait_for
 
 OWNERS = {
@@ -27,7 +33,7 @@ OWNERS = {
 }
 
 
-# Subscription.handle exists only on a live subscription: checked in the test below.
+# Subscription.handle and EventHandler's event exist only on live entities: checked below.
 @pytest.mark.parametrize('owner, attribute',
                          [api for api in PRIVATE_APIS if api[0] in OWNERS], ids=str)
 def test_pinned_rclpy_offers_the_private_api(owner: str, attribute: str) -> None:
@@ -67,6 +73,13 @@ def test_take_and_wait_work_on_a_live_subscription() -> None:
         message, info = taken
         assert message.data == 7
         assert info['received_timestamp'] > 0 and info['source_timestamp'] > 0
+        assert info['publication_sequence_number'] == 1  # the recorder's gap counting
+        lossy = node.create_subscription(
+            Int32, 'private_api_probe', received.append, COMMAND_QOS,
+            event_callbacks=SubscriptionEventCallbacks(message_lost=received.append))
+        assert any(hasattr(handler, '_EventHandler__event') for handler in lossy.event_handlers)
+        assert take_messages_lost(lossy) == 0
+        assert take_messages_lost(subscription) == 0  # no message-lost handler: 0
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
