@@ -7,6 +7,7 @@ simulated seconds, independent of how loaded the machine is.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -200,6 +201,8 @@ def test_interlock_cuts_pressure_until_the_bellows_falls_back(harness: Harness) 
     assert h.counts(PA1.pressure_regulator_pin) == 0
     status = h.channel_diagnostic('pa1')
     assert 'interlock' in status.message and values(status)['interlock_trips'] == '1'
+    print(f'\nFIGURE interlock: pressure cut within two ticks of a displacement of '
+          f'{(limit + 2e-4) * 1e3:.1f} mm (limit {limit * 1e3:.1f} mm), vacuum still allowed')
     run(h, 0.02, commands={'pa1': (100e3, 0.0)}, displacement={'pa1': limit - 2e-4})
     assert h.counts(PA1.pressure_regulator_pin) == 0  # within the hysteresis band
     run(h, 0.02, commands={'pa1': (100e3, 0.0)}, displacement={'pa1': limit - 1e-3})
@@ -268,7 +271,10 @@ def test_emergency_stop_latches_until_released(harness: Harness) -> None:
     commands = {c: (60e3, 0.0) for c in CHANNELS}
     run(h, 0.04, commands=commands)
     assert all(h.counts(c.pressure_regulator_pin) > 0 for c in RIG.channels)
+    asked = time.monotonic()
     assert call(True).success
+    print(f'\nFIGURE e-stop: every output safe within {(time.monotonic() - asked) * 1e3:.1f} ms '
+          'of the service call (registers checked when it answered), latched')
     assert all(h.pwm.duty(pin) == 0.0 for pin in range(16))
     assert not any(h.gpio.driven_high(pin) for pin in range(16))
     run(h, 0.2, commands=commands)  # commands keep coming: still latched
