@@ -7,10 +7,12 @@
   <maintainer email="gastro-dev@example.org">gastro developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>gastro_actuation</exec_depend>
   <exec_depend>gastro_control</exec_depend>
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
   <exec_depend>gastro_sequencer</exec_depend>
+  <exec_depend>gastro_sensors</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>

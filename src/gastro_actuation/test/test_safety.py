@@ -18,8 +18,11 @@ TIMEOUT_S = RIG.limits.command_timeout_s          # 0.1 s
 NEUTRAL_M = RIG.course.neutral_m
 
 
-def make_core(**overrides) -> SafetyCore:
-    config = dataclasses.replace(SafetyConfig.from_rig(RIG), **overrides)
+def make_core(*, motion_check: bool = False, **overrides) -> SafetyCore:
+    # These tests feed a fixed displacement whatever the commands (a pretend sensor): the motion
+    # check would rightly call that a stuck sensor. It has its own tests (test_motion_check.py).
+    config = dataclasses.replace(SafetyConfig.from_rig(RIG, motion_check=motion_check),
+                                 **overrides)
     core = SafetyCore(CHANNELS, config)
     return core
 
@@ -67,7 +70,7 @@ def test_clamping_to_the_rig_limits_is_counted() -> None:
     assert p.verdict is Verdict.CLAMPED
     t = settle(core, 0.0, pressure=300e3)
     out, status = output(core, t)
-    assert out.pressure_pa == RIG.limits.pressure_max_pa == 150e3
+    assert out.pressure_pa == RIG.limits.pressure_max_pa == 95e3
     assert status.clamps >= 1
     t = settle(core, t, vacuum=-95e3)
     out, _ = output(core, t)
@@ -327,3 +330,23 @@ def test_config_is_validated() -> None:
             dataclasses.replace(base, **{field: value})
     with pytest.raises(KeyError):
         SafetyCore(CHANNELS, base).submit_pressure('xx9', 0.0, 0.0, 1.0)
+
+
+def test_interlock_messages_are_true_in_every_band() -> None:
+    core = make_core()
+    limit = RIG.limits.displacement_interlock_m
+    hysteresis = core.config.interlock_hysteresis_m
+
+    def inhibit_at(t: float, displacement: float) -> str:
+        feed_displacement(core, t, displacement)
+        command(core, t, pressure=50e3)
+        return output(core, t)[1].pressure_inhibit
+
+    assert inhibit_at(0.0, limit + 3e-4) == 'interlock: displacement 17.80 mm above 17.50 mm'
+    # Inside the hysteresis band: below the limit, still held, and the message says so.
+    assert inhibit_at(0.005, limit - 3e-4) == (
+        'interlock: displacement 17.20 mm, not yet below the 17.00 mm release '
+        '(tripped above 17.50 mm)')
+    assert inhibit_at(0.010, math.nan) == (
+        'interlock: displacement invalid, held until a reading below 17.00 mm')
+    assert inhibit_at(0.015, limit - hysteresis - 1e-4) == ''
