@@ -15,7 +15,6 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-lz4</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mcap</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-rosbags</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
@@ -27,6 +26,7 @@
   <test_depend>sensor_msgs</test_depend>
   <test_depend>std_msgs</test_depend>
   <test_depend>trajectory_msgs</test_depend>
+  <test_depend>python3-mcap</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

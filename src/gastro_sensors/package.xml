@@ -7,6 +7,7 @@
   <maintainer email="gastro-dev@example.org">gastro developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>gastro_bags</exec_depend>
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
@@ -15,12 +16,12 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-rosbags</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-smbus2</exec_depend>
 
   <test_depend>gastro_testing</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbags</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

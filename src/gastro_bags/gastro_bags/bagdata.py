@@ -1,8 +1,8 @@
 """A recorded gastro run read into plain arrays: the input of :mod:`gastro_bags.analysis`.
 
 Pure module (no rclpy). Reads any rosbag2 bag (MCAP or sqlite3, one or several files, or a bare
-``.mcap`` / ``.db3``): MCAP by a linear scan, sqlite3 directly, messages decoded by
-:mod:`gastro_bags.cdr` (the high-rate types) and the Jazzy typestore. Times are the messages'
+``.mcap`` / ``.db3``) through :mod:`gastro_bags.bag_reader`, messages decoded by
+:mod:`gastro_ros.cdr` (the high-rate types) and the Jazzy typestore. Times are the messages'
 header stamps (s), never the receive time, so the figures do not depend on transport delays.
 
 Anything wrong with the input (missing path, not a bag, truncated file, no gastro topics) raises
@@ -11,18 +11,15 @@ Anything wrong with the input (missing path, not a bag, truncated file, no gastr
 
 from __future__ import annotations
 
-import sqlite3
 import struct
-from collections.abc import Iterator, Mapping, Sequence
-from contextlib import closing
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import yaml
-from mcap.reader import make_reader
 
-from gastro_bags.mcap_scan import scan_messages
+from gastro_bags.bag_reader import BagFiles, BagReadError
 from gastro_bags.run_info import CUSTOM_DATA_KEY, RunInfo, RunInfoError
 from gastro_bags.typesupport import jazzy_typestore
 from gastro_ros.cdr import (
@@ -49,10 +46,6 @@ JOINT_STATE = 'sensor_msgs/msg/JointState'
 FLUID_PRESSURE = 'sensor_msgs/msg/FluidPressure'
 DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
 STRING = 'std_msgs/msg/String'
-
-
-class BagReadError(RuntimeError):
-    """A bag that is missing, unreadable, truncated, foreign or lacks the needed topics."""
 
 
 @dataclass(frozen=True)
@@ -171,76 +164,9 @@ def load_bag(path: str | Path, *, channels: Sequence[str],
                            f'{detail})') from None
 
 
-class _Storage:
-    """The raw messages of a rosbag2 bag: its topics and (topic, CDR bytes) in file order.
-
-    MCAP files are scanned by :mod:`gastro_bags.mcap_scan` (topics of a bare file from the mcap
-    library's summary) and sqlite3 files read with sqlite3 directly: rosbags'
-    reader parses every connection's QoS YAML again in every split (~3 ms each), which for a
-    bag in 1 s splits costs far more than reading the messages.
-    """
-
-    def __init__(self, bag: Path) -> None:
-        self.bag = bag
-        if bag.is_dir():
-            metadata_file = bag / 'metadata.yaml'
-            if not metadata_file.is_file():
-                raise BagReadError(f'{bag}: not a rosbag2 bag (no metadata.yaml)')
-            loader = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
-            document = yaml.load(metadata_file.read_text(encoding='utf-8'), Loader=loader)
-            try:
-                info = document['rosbag2_bagfile_information']
-                self.storage = info['storage_identifier']
-                self.files = [bag / Path(name).name for name in info['relative_file_paths']]
-                self.topics = {t['topic_metadata']['name']: t['topic_metadata']['type']
-                               for t in info['topics_with_message_count']}
-                compressed = info.get('compression_mode') or ''
-            except (KeyError, TypeError) as exc:
-                raise BagReadError(f'{bag}: metadata.yaml is not rosbag2 metadata '
-                                   f'(missing {exc})') from None
-            if compressed and compressed.lower() != 'none':
-                raise BagReadError(f'{bag}: file/message compression ({compressed}) is not '
-                                   'supported; decompress the bag first')
-            missing = [str(path) for path in self.files if not path.is_file()]
-            if missing:
-                raise BagReadError(f'{bag}: storage file(s) missing: {", ".join(missing)}')
-        elif bag.suffix in ('.mcap', '.db3'):
-            self.storage = 'mcap' if bag.suffix == '.mcap' else 'sqlite3'
-            self.files = [bag]
-            self.topics = self._file_topics(bag)
-        else:
-            raise BagReadError(f'{bag}: not a rosbag2 bag (a directory with metadata.yaml, '
-                               'or a .mcap / .db3 file)')
-        if self.storage not in ('mcap', 'sqlite3'):
-            raise BagReadError(f'{bag}: storage {self.storage!r} is not supported')
-
-    def _file_topics(self, path: Path) -> dict[str, str]:
-        if self.storage == 'mcap':
-            with open(path, 'rb') as stream:
-                summary = make_reader(stream).get_summary()
-            if summary is None:
-                raise BagReadError(f'{path}: MCAP file without summary (truncated?)')
-            return {channel.topic: summary.schemas[channel.schema_id].name
-                    for channel in summary.channels.values()}
-        with closing(sqlite3.connect(f'file:{path}?mode=ro', uri=True)) as connection:
-            return dict(connection.execute('SELECT name, type FROM topics'))
-
-    def messages(self, topics: set[str]) -> Iterator[tuple[str, bytes]]:
-        for path in self.files:
-            if self.storage == 'mcap':
-                yield from scan_messages(path, topics)
-            else:
-                with closing(sqlite3.connect(f'file:{path}?mode=ro', uri=True)) as connection:
-                    query = ('SELECT topics.name, messages.data FROM messages JOIN topics ON '
-                             'messages.topic_id = topics.id ORDER BY messages.timestamp')
-                    for topic, data in connection.execute(query):
-                        if topic in topics:
-                            yield topic, data
-
-
 def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagData:
     typestore = jazzy_typestore()
-    storage = _Storage(bag)
+    storage = BagFiles(bag)
     topics = dict(storage.topics)
     ns = _detect_namespace(topics, namespace)
     displacement_topics = {f'{ns}/{name}/displacement': name for name in channels}
@@ -269,7 +195,7 @@ def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagDat
     run_info_texts: list[str] = []
     count = 0
     deserialize = typestore.deserialize_cdr
-    for topic, raw in storage.messages(wanted):
+    for topic, _log_time_ns, raw in storage.messages(wanted):
         count += 1
         if topic in displacement_topics:
             displacement[displacement_topics[topic]].append(decode_range(raw))

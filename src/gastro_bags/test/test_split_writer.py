@@ -22,7 +22,7 @@ from rosbags.interfaces import (
 )
 from sensor_msgs.msg import Range
 
-from gastro_bags.mcap_scan import McapScanError, scan_messages
+from gastro_bags.bag_reader import McapScanError, scan_messages, scan_topics
 from gastro_bags.split_writer import BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore
 
@@ -87,7 +87,7 @@ def test_mcap_splits_read_by_the_mcap_library_and_rclpy(tmp_path, compress):
         if index % 10 == 9:
             writer.rotate()
     writer.close()
-    values = []
+    values, log_times = [], []
     for split in sorted(bag.glob('*.mcap')):
         with open(split, 'rb') as stream:
             reader = make_reader(stream)
@@ -99,13 +99,16 @@ def test_mcap_splits_read_by_the_mcap_library_and_rclpy(tmp_path, compress):
             for _, channel, message in reader.iter_messages():
                 assert channel.topic == TOPIC and channel.message_encoding == 'cdr'
                 values.append(deserialize_message(message.data, Range).range)
+                log_times.append(message.log_time)
     assert values == [float(i) for i in range(30)]
     assert [value for _, _, value in _read_all(bag)] == values
     # the analysis' own linear scan finds the same messages, and refuses a cut file
-    scanned = [deserialize_message(data, Range).range
-               for split in sorted(bag.glob('*.mcap')) for topic, data in
+    scanned = [(log_time_ns, deserialize_message(data, Range).range)
+               for split in sorted(bag.glob('*.mcap')) for topic, log_time_ns, data in
                scan_messages(split, {TOPIC})]
-    assert scanned == values
+    assert scanned == list(zip(log_times, values))
+    # and the topics of a bare file, with their types, from its channel and schema records
+    assert scan_topics(sorted(bag.glob('*.mcap'))[0]) == {TOPIC: 'sensor_msgs/msg/Range'}
     assert list(scan_messages(sorted(bag.glob('*.mcap'))[0], {'/other'})) == []
     cut = tmp_path / 'cut.mcap'
     whole = sorted(bag.glob('*.mcap'))[0].read_bytes()

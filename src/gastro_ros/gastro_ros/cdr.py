@@ -25,7 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 
 __all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
-           'decode_range', 'decode_range_ns', 'decode_trajectory', 'encode_clock',
+           'decode_range', 'decode_range_ns', 'decode_trajectory', 'decode_uint16', 'encode_clock',
            'encode_fluid_pressure', 'encode_joint_state', 'encode_range', 'header_stamp_ns']
 
 
@@ -56,6 +56,9 @@ class _Cursor:
         values = struct.unpack_from(self.endian + fmt, self.data, self.position)
         self.position += size
         return values
+
+    def u16(self) -> int:
+        return self.unpack('H', 2, 2)[0]
 
     def u32(self) -> int:
         return self.unpack('I', 4, 4)[0]
@@ -216,6 +219,14 @@ def decode_trajectory(data: bytes | memoryview
 
 # ------------------------------------------------------------------------------- encoding
 # Little-endian XCDR1 (encapsulation 00 01 00 00), what rclpy and rosbags write on x86 and ARM.
+def decode_uint16(data: bytes | memoryview) -> int:
+    """std_msgs/UInt16 -> its value (the sensors' raw_counts)."""
+    try:
+        return _Cursor(data).u16()
+    except struct.error:
+        raise CdrError('std_msgs/UInt16 cut off') from None
+
+
 _ENCAPSULATION = b'\x00\x01\x00\x00'
 
 

@@ -31,8 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
+from gastro_bags.bag_reader import BagFiles, BagReadError, McapScanError
 from gastro_description.calibration import Calibration
 from gastro_description.rig import RigDescriptionError, load_rig
+from gastro_ros.cdr import CdrError, decode_uint16
 from gastro_sensors.calibration_fit import (
     FAMILIES,
     CalibrationFitError,
@@ -58,6 +60,9 @@ class CalibrationInputError(ValueError):
 
 
 Points = dict[str, tuple[list[float], list[float]]]
+
+#: raw counts are std_msgs/UInt16 (the PS_Data register)
+UINT16 = 'std_msgs/msg/UInt16'
 
 
 def _number(text: str, where: str, column: str) -> float:
@@ -134,29 +139,20 @@ def read_bag_points(bag: Path, steps: Path, *, channel: str | None = None) -> Po
                       _number(row['displacement_mm'], where, 'displacement_mm') * 1e-3))
     if not holds:
         raise CalibrationInputError(f'{steps}: no holds' + (f' for {channel}' if channel else ''))
-    try:
-        from rosbags.highlevel import AnyReader
-        from rosbags.typesys import Stores, get_typestore
-    except ImportError as exc:
-        raise CalibrationInputError(f'reading bags needs the rosbags package ({exc})') from None
     wanted = {hold[1] for hold in holds}
     samples: dict[str, list[tuple[float, int]]] = defaultdict(list)
     try:
-        with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-            connections = {}
-            for connection in reader.connections:
-                parts = connection.topic.rstrip('/').split('/')
-                if len(parts) >= 2 and parts[-1] == 'raw_counts' and parts[-2] in wanted:
-                    connections[connection.id] = parts[-2]
-            start_ns = reader.start_time
-            selected = [c for c in reader.connections if c.id in connections]
-            for connection, timestamp_ns, raw in reader.messages(connections=selected):
-                message = reader.deserialize(raw, connection.msgtype)
-                samples[connections[connection.id]].append(
-                    ((timestamp_ns - start_ns) * 1e-9, int(message.data)))
-    except CalibrationInputError:
-        raise
-    except Exception as exc:  # rosbags raises its own error types for every bad-bag case
+        files = BagFiles(bag)
+        topics = {}
+        for topic, msgtype in files.topics.items():
+            parts = topic.rstrip('/').split('/')
+            if (len(parts) >= 2 and parts[-1] == 'raw_counts' and parts[-2] in wanted
+                    and msgtype == UINT16):
+                topics[topic] = parts[-2]
+        start_ns = files.start_time_ns()
+        for topic, log_time_ns, raw in files.messages(set(topics)):
+            samples[topics[topic]].append(((log_time_ns - start_ns) * 1e-9, decode_uint16(raw)))
+    except (BagReadError, CdrError, McapScanError, OSError) as exc:
         raise CalibrationInputError(f'{bag}: cannot read the bag ({exc})') from None
     points: Points = defaultdict(lambda: ([], []))
     for where, name, start_s, end_s, displacement_m in holds:
