@@ -3,8 +3,9 @@
 Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Definitions:
 
 * **Time alignment**: the reference is evaluated at each measurement's header stamp from the
-  latest /reference message stamped at or before it, by cubic Hermite interpolation between its
-  preview points (positions and velocities; linear where a velocity is missing). A measurement
+  latest /reference message stamped at or before it, by the controller's own quintic Hermite
+  interpolation between its preview points (positions, velocities, accelerations;
+  ``gastro_control.reference``). A measurement
   outside every message's preview is left out and counted (``uncovered_samples``).
 * **Window**: from the later of the first reference and the first measurement, plus the
   transient skipped on request, to the last measurement.
@@ -43,6 +44,7 @@ import numpy as np
 
 from gastro_bags.bagdata import BagData, DiagnosticRecord, ReferenceMessages, Series
 from gastro_control.metrics import control_norm, control_rms, rmse, segment_means
+from gastro_control.reference import quintic_hermite
 from gastro_description.rig import Rig
 
 __all__ = [
@@ -158,7 +160,15 @@ class RunAnalysis:
 # --------------------------------------------------------------------------- reference
 def evaluate_reference(reference: ReferenceMessages, stamps_s: np.ndarray,
                        column: int) -> np.ndarray:
-    """Reference of channel ``column`` at ``stamps_s`` (NaN where no preview covers a stamp)."""
+    """Reference of channel ``column`` at ``stamps_s``, as the controller evaluates it.
+
+    Each stamp takes the latest message at or before it and the quintic Hermite between the
+    preview points around it (:func:`gastro_control.reference.quintic_hermite`, the
+    controller's own interpolation: position, velocity and acceleration matched at both ends; a
+    point without velocities or accelerations counts them as 0). NaN before the first message
+    and beyond the last point of the message (where the controller's preview is exhausted and
+    it holds: not the wave any more, so not judged).
+    """
     t = np.asarray(stamps_s, dtype=float)
     result = np.full(t.shape, np.nan)
     if len(reference) == 0 or t.size == 0:
@@ -169,41 +179,30 @@ def evaluate_reference(reference: ReferenceMessages, stamps_s: np.ndarray,
         return result
     rows = message[valid]
     local = t[valid] - reference.stamps_s[rows]
-    offsets = reference.offsets_s[rows]                      # (M, P)
-    positions = reference.positions_m[rows, :, column]       # (M, P)
-    velocities = reference.velocities_m_s[rows, :, column]
+    offsets = reference.offsets_s[rows]                      # (M, P), +inf padding
     points = offsets.shape[1]
-    # Segment j with offsets[j] <= local < offsets[j+1]; a single point extrapolates by its
-    # velocity only within one message interval (the next message normally takes over).
-    segment = np.sum(offsets <= local[:, None], axis=1) - 1
-    segment = np.clip(segment, 0, max(points - 2, 0))
+
+    def column_of(values: np.ndarray | None) -> np.ndarray:
+        if values is None:
+            return np.zeros(offsets.shape)
+        return np.nan_to_num(values[rows, :, column], nan=0.0)
+    positions = reference.positions_m[rows, :, column]
+    velocities = column_of(reference.velocities_m_s)
+    accelerations = column_of(reference.accelerations_m_s2)
+    segment = np.clip(np.sum(offsets <= local[:, None], axis=1) - 1, 0, points - 1)
+    following = np.minimum(segment + 1, points - 1)
     index = np.arange(rows.size)
-    o0 = offsets[index, segment]
-    p0 = positions[index, segment]
-    v0 = velocities[index, segment]
-    if points >= 2:
-        o1 = offsets[index, segment + 1]
-        p1 = positions[index, segment + 1]
-        v1 = velocities[index, segment + 1]
-        inside = (local >= o0) & (local <= o1) & np.isfinite(o1) & np.isfinite(p1)
-        h = np.where(inside, o1 - o0, 1.0)
-        s = np.where(inside, (local - o0) / h, 0.0)
-        h00 = 2 * s ** 3 - 3 * s ** 2 + 1
-        h10 = s ** 3 - 2 * s ** 2 + s
-        h01 = -2 * s ** 3 + 3 * s ** 2
-        h11 = s ** 3 - s ** 2
-        have_velocity = np.isfinite(v0) & np.isfinite(v1)
-        hermite = h00 * p0 + h10 * h * np.where(have_velocity, v0, 0) + h01 * p1 + \
-            h11 * h * np.where(have_velocity, v1, 0)
-        linear = p0 + s * (p1 - p0)
-        value = np.where(have_velocity, hermite, linear)
-        value = np.where(inside, value, np.nan)
-    else:
-        intervals = np.diff(reference.stamps_s)
-        horizon = float(np.median(intervals)) if intervals.size else 0.0
-        inside = (local >= o0) & (local - o0 <= horizon * 1.5)
-        value = np.where(inside, p0 + np.nan_to_num(v0) * (local - o0), np.nan)
-    result[valid] = value
+    o0, o1 = offsets[index, segment], offsets[index, following]
+    at_point = local == o0
+    inside = (following > segment) & np.isfinite(o1) & (local <= o1)
+    o1 = np.where(inside, o1, o0 + 1.0)     # keeps the division finite where not used
+    value, _, _ = quintic_hermite(
+        local, o0, o1,
+        (positions[index, segment], velocities[index, segment], accelerations[index, segment]),
+        (positions[index, following], velocities[index, following],
+         accelerations[index, following]))
+    value = np.where(at_point, positions[index, segment], value)
+    result[valid] = np.where(inside | at_point, value, np.nan)
     return result
 
 

@@ -71,6 +71,8 @@ class ReferenceMessages:
     offsets_s: np.ndarray
     positions_m: np.ndarray
     velocities_m_s: np.ndarray
+    #: (N, P, C); NaN where a point has none
+    accelerations_m_s2: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.stamps_s.size)
@@ -189,7 +191,7 @@ def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagDat
     displacement: dict[str, list[tuple[float, float]]] = {name: [] for name in channels}
     pressure: dict[str, list[tuple[float, float]]] = {name: [] for name in channels}
     vacuum: dict[str, list[tuple[float, float]]] = {name: [] for name in channels}
-    reference: list[tuple[float, tuple[str, ...], list[float], list, list]] = []
+    reference: list[tuple[float, tuple[str, ...], list[float], list, list, list]] = []
     state: list[tuple[float, tuple[str, ...], list, list, list]] = []
     diagnostics: list[DiagnosticRecord] = []
     run_info_texts: list[str] = []
@@ -269,17 +271,20 @@ def _reference(bag: Path, messages: list, channels: tuple[str, ...]) -> Referenc
     offsets = np.full((count, points), np.inf)
     positions = np.full((count, points, len(channels)), np.nan)
     velocities = np.full((count, points, len(channels)), np.nan)
-    for row, (_, joint_names, times, pos, vel) in enumerate(messages):
+    accelerations = np.full((count, points, len(channels)), np.nan)
+    for row, (_, joint_names, times, pos, vel, acc) in enumerate(messages):
         if joint_names != names:
             raise BagReadError(f'{bag}: reference joint_names change within the run')
         offsets[row, :len(times)] = times
-        for point, (p, v) in enumerate(zip(pos, vel)):
+        for point, (p, v, a) in enumerate(zip(pos, vel, acc)):
             if len(p):
                 positions[row, point] = np.asarray(p, dtype=float)[column]
             if len(v):
                 velocities[row, point] = np.asarray(v, dtype=float)[column]
+            if len(a):
+                accelerations[row, point] = np.asarray(a, dtype=float)[column]
     return ReferenceMessages(tuple(channels), np.array([item[0] for item in messages]),
-                             offsets, positions, velocities)
+                             offsets, positions, velocities, accelerations)
 
 
 def _state(messages: list) -> StateSeries | None:

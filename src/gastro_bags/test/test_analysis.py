@@ -14,6 +14,7 @@ from gastro_bags.analysis import (
 )
 from gastro_bags.bagdata import ReferenceMessages, load_bag
 from gastro_bags.run_info import RunInfo
+from gastro_control.reference import ReferencePreview
 from gastro_description.rig import load_rig
 from gastro_testing.synthetic_bags import SyntheticRun, channel_lags, write_synthetic_bag
 
@@ -120,8 +121,9 @@ def _sinusoid_messages(preview_dt=0.1, points=6, rate=10.0, duration=30.0):
     when = stamps[:, None] + offsets[None, :]
     positions = (0.006 + 0.004 * np.sin(omega * when))[:, :, None]
     velocities = (0.004 * omega * np.cos(omega * when))[:, :, None]
+    accelerations = (-0.004 * omega ** 2 * np.sin(omega * when))[:, :, None]
     return ReferenceMessages(('pa1',), stamps, np.tile(offsets, (stamps.size, 1)), positions,
-                             velocities)
+                             velocities, accelerations)
 
 
 def test_reference_interpolation_against_the_closed_form():
@@ -130,6 +132,20 @@ def test_reference_interpolation_against_the_closed_form():
     value = evaluate_reference(reference, t, 0)
     exact = 0.006 + 0.004 * np.sin(2 * math.pi * 0.05 * t)
     assert np.max(np.abs(value - exact)) < 1e-9
+    # the controller's own preview code gives the same values at the same instants
+    stamps = reference.stamps_s
+    for instant in t[:50]:
+        row = int(np.searchsorted(stamps, instant, side='right')) - 1
+        preview = ReferencePreview.from_points(
+            stamp_s=float(stamps[row]), joint_names=['pa1'], channel_names=['pa1'],
+            offsets_s=list(reference.offsets_s[row]),
+            positions=reference.positions_m[row].tolist(),
+            velocities=reference.velocities_m_s[row].tolist(),
+            accelerations=reference.accelerations_m_s2[row].tolist())
+        sample, exhausted = preview.sample(instant)
+        assert not exhausted[0]
+        assert evaluate_reference(reference, np.array([instant]), 0)[0] == pytest.approx(
+            sample.position_m[0], abs=1e-15)
     # before the first message and beyond the last preview: not covered
     outside = evaluate_reference(reference, np.array([-0.1, 29.9 + 0.6]), 0)
     assert np.all(np.isnan(outside))

@@ -72,12 +72,13 @@ def test_trajectory_from_rclpy_bytes(frame):
     raw = serialize_message(JointTrajectory(header=_header(frame), joint_names=names,
                                             points=points))
     expected = deserialize_message(raw, JointTrajectory)
-    stamp, decoded_names, offsets, positions, velocities = decode_trajectory(raw)
+    stamp, decoded_names, offsets, positions, velocities, accelerations = decode_trajectory(raw)
     assert decoded_names == tuple(names)
     assert offsets == pytest.approx([0.0, 0.5, 1.0, 1.5, 2.0])
     for k, point in enumerate(expected.points):
         np.testing.assert_array_equal(positions[k], point.positions)
         np.testing.assert_array_equal(velocities[k], point.velocities)
+        np.testing.assert_array_equal(accelerations[k], point.accelerations)
 
 
 def test_rosbags_serialized_bytes_decode_the_same():

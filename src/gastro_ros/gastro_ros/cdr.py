@@ -171,9 +171,9 @@ def decode_joint_state(data: bytes | memoryview
 
 def decode_trajectory(data: bytes | memoryview
                       ) -> tuple[float, tuple[str, ...], list[float], list[np.ndarray],
-                                 list[np.ndarray]]:
+                                 list[np.ndarray], list[np.ndarray]]:
     """trajectory_msgs/JointTrajectory -> (stamp, joint names, point offsets s, positions,
-    velocities)."""
+    velocities, accelerations); a point without velocities or accelerations has empty arrays."""
     cursor = _Cursor(data)
     stamp = cursor.stamp()
     cursor.skip_string()
@@ -190,6 +190,7 @@ def decode_trajectory(data: bytes | memoryview
     offsets: list[float] = []
     positions: list[np.ndarray] = []
     velocities: list[np.ndarray] = []
+    accelerations: list[np.ndarray] = []
     empty = np.zeros(0)
     for _ in range(point_count):
         arrays = []
@@ -214,7 +215,8 @@ def decode_trajectory(data: bytes | memoryview
         offsets.append(sec + nanosec * 1e-9)
         positions.append(arrays[0])
         velocities.append(arrays[1])
-    return stamp, names, offsets, positions, velocities
+        accelerations.append(arrays[2])
+    return stamp, names, offsets, positions, velocities, accelerations
 
 
 # ------------------------------------------------------------------------------- encoding
