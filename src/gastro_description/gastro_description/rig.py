@@ -9,16 +9,14 @@ the file, the key and what is wrong; nodes print that line and exit non-zero.
 
 from __future__ import annotations
 
-import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from gastro_description.calibration import Calibration, CalibrationError
+from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
     'Channel',
@@ -253,16 +251,7 @@ def load_rig(path: str | os.PathLike[str] | None = None) -> Rig:
     """Load and validate the rig description at ``path`` (default: the installed rig.yaml)."""
     file_path = Path(path) if path else default_rig_file()
     source = str(file_path)
-    try:
-        text = file_path.read_text(encoding='utf-8')
-    except OSError as exc:
-        raise RigDescriptionError(source, '', f'cannot read file ({exc.strerror})') from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise RigDescriptionError(source, '', f'not valid YAML{where}') from None
+    document = read_yaml_file(file_path, error=RigDescriptionError)
     return parse_rig(document, source=source)
 
 
@@ -331,96 +320,11 @@ def _find_rig_mapping(document: Any, source: str) -> Mapping[str, Any]:
         source, '', "no 'rig' mapping found (expected '/**: ros__parameters: rig: ...')")
 
 
-class _Reader:
-    """Typed access to one mapping, remembering the dotted key path for error messages."""
+class _Reader(MappingReader):
+    """The rig file's reader: :class:`MappingReader` raising :class:`RigDescriptionError`."""
 
     def __init__(self, mapping: Any, source: str, prefix: str) -> None:
-        if not isinstance(mapping, Mapping):
-            raise RigDescriptionError(source, prefix.rstrip('.'), 'must be a mapping')
-        self._mapping = mapping
-        self._source = source
-        self._prefix = prefix
-        self._used: set[str] = set()
-
-    def key(self, name: str) -> str:
-        return f'{self._prefix}{name}'
-
-    def error(self, name: str, problem: str) -> RigDescriptionError:
-        return RigDescriptionError(self._source, self.key(name), problem)
-
-    def _get(self, name: str) -> Any:
-        if name not in self._mapping:
-            raise self.error(name, 'missing')
-        self._used.add(name)
-        return self._mapping[name]
-
-    def section(self, name: str) -> _Reader:
-        value = self._get(name)
-        return _Reader(value, self._source, f'{self.key(name)}.')
-
-    def float(self, name: str, *, positive: bool = False) -> float:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(name, f'must be a number, got {type(value).__name__} {value!r}')
-        number = float(value)
-        if not math.isfinite(number):
-            raise self.error(name, f'must be finite, got {value!r}')
-        if positive and number <= 0.0:
-            raise self.error(name, f'must be > 0, got {value!r}')
-        return number
-
-    def int(self, name: str, *, low: int | None = None, high: int | None = None) -> int:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(name, f'must be an integer, got {type(value).__name__} {value!r}')
-        if (low is not None and value < low) or (high is not None and value > high):
-            raise self.error(name, f'must be in {low}..{high}, got {value}')
-        return value
-
-    def str(self, name: str, *, choices: Sequence[str] | None = None) -> str:
-        value = self._get(name)
-        if not isinstance(value, str) or not value:
-            raise self.error(name, f'must be a non-empty string, got {value!r}')
-        if choices is not None and value not in choices:
-            raise self.error(name, f'must be one of {", ".join(choices)}, got {value!r}')
-        return value
-
-    def bool(self, name: str) -> bool:
-        value = self._get(name)
-        if not isinstance(value, bool):
-            raise self.error(name, f'must be true or false, got {value!r}')
-        return value
-
-    def list(self, name: str, kind: type, *, nonempty: bool = True) -> tuple[Any, ...]:
-        value = self._get(name)
-        if not isinstance(value, list):
-            raise self.error(name, f'must be a list, got {type(value).__name__} {value!r}')
-        if nonempty and not value:
-            raise self.error(name, 'must not be empty')
-        items = []
-        for position, item in enumerate(value):
-            ok = not isinstance(item, bool) and isinstance(item, kind)
-            if kind is float:
-                ok = not isinstance(item, bool) and isinstance(item, (int, float))
-                ok = ok and math.isfinite(item)
-            if not ok:
-                raise self.error(
-                    f'{name}[{position}]', f'must be {kind.__name__}, got {item!r}')
-            items.append(float(item) if kind is float else item)
-        return tuple(items)
-
-    def names(self, name: str) -> tuple[str, ...]:
-        names = self.list(name, str)
-        duplicates = sorted({item for item in names if names.count(item) > 1})
-        if duplicates:
-            raise self.error(name, f'duplicate names: {", ".join(duplicates)}')
-        return names
-
-    def done(self) -> None:
-        """Refuse keys nobody read: a typo must not pass silently."""
-        unknown = [str(key) for key in self._mapping if key not in self._used]
-        if unknown:
-            raise self.error(unknown[0], 'unknown key (typo?)')
+        super().__init__(mapping, source, prefix, error=RigDescriptionError)
 
 
 def _read_segments(reader: _Reader, source: str) -> tuple[Segment, ...]:

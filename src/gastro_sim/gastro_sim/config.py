@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
+from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
     'FoodConfig',
@@ -174,16 +173,7 @@ def load_sim_config(path: str | os.PathLike[str] | None = None) -> SimConfig:
     """Load and validate the simulator parameter file at ``path`` (default: the installed one)."""
     file_path = Path(path) if path else default_sim_file()
     source = str(file_path)
-    try:
-        text = file_path.read_text(encoding='utf-8')
-    except OSError as exc:
-        raise SimConfigError(source, '', f'cannot read file ({exc.strerror})') from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise SimConfigError(source, '', f'not valid YAML{where}') from None
+    document = read_yaml_file(file_path, error=SimConfigError)
     return parse_sim_config(document, source=source)
 
 
@@ -267,56 +257,13 @@ def _find_sim_mapping(document: Any, source: str) -> Mapping[str, Any]:
         source, '', "no 'sim' mapping found (expected '/**: ros__parameters: sim: ...')")
 
 
-class _Reader:
-    """Typed access to one mapping, remembering the dotted key for error messages."""
+class _Reader(MappingReader):
+    """The simulator file's reader: :class:`MappingReader` raising :class:`SimConfigError`,
+    with each float field's bounds from ``_BOUNDS``."""
 
     def __init__(self, mapping: Any, source: str, prefix: str) -> None:
-        if not isinstance(mapping, Mapping):
-            raise SimConfigError(source, prefix.rstrip('.'), 'must be a mapping')
-        self._mapping = mapping
-        self._source = source
-        self._prefix = prefix
-        self._used: set[str] = set()
+        super().__init__(mapping, source, prefix, error=SimConfigError)
 
-    def _error(self, name: str, problem: str) -> SimConfigError:
-        return SimConfigError(self._source, f'{self._prefix}{name}', problem)
-
-    def _get(self, name: str) -> Any:
-        if name not in self._mapping:
-            raise self._error(name, 'missing')
-        self._used.add(name)
-        return self._mapping[name]
-
-    def section(self, name: str) -> _Reader:
-        return _Reader(self._get(name), self._source, f'{self._prefix}{name}.')
-
-    def float(self, name: str) -> float:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            hint = ''
-            if isinstance(value, str) and re.fullmatch(r'[-+]?[0-9.]+e[0-9]+', value):
-                hint = ' (YAML reads 1e5 as text: write 1.0e+5)'
-            raise self._error(
-                name, f'must be a number, got {type(value).__name__} {value!r}{hint}')
-        number = float(value)
-        if not math.isfinite(number):
-            raise self._error(name, f'must be finite, got {value!r}')
+    def float(self, name: str) -> float:  # type: ignore[override]
         low, high, inclusive = _BOUNDS.get(name, (None, None, True))
-        if low is not None and (number < low or (number == low and not inclusive)):
-            raise self._error(name, f'must be {">=" if inclusive else ">"} {low}, got {value!r}')
-        if high is not None and number > high:
-            raise self._error(name, f'must be <= {high}, got {value!r}')
-        return number
-
-    def int(self, name: str, *, low: int | None = None, high: int | None = None) -> int:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self._error(name, f'must be an integer, got {type(value).__name__} {value!r}')
-        if (low is not None and value < low) or (high is not None and value > high):
-            raise self._error(name, f'must be in {low}..{high}, got {value}')
-        return value
-
-    def done(self) -> None:
-        unknown = [str(key) for key in self._mapping if key not in self._used]
-        if unknown:
-            raise self._error(unknown[0], 'unknown key (typo?)')
+        return super().float(name, low=low, high=high, low_inclusive=inclusive)
