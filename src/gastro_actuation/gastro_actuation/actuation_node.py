@@ -34,6 +34,7 @@ from gastro_description.bus_providers import (
     open_provided_bus,
     split_provider_spec,
 )
+from gastro_description.diagnostics import Condition
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
@@ -311,7 +312,8 @@ class ActuationNode(Node):
     def _report(self, frame: SafetyFrame) -> None:
         if frame.emergency_stop:
             self.diagnostics.set('actuation: emergency stop', LEVEL_ERROR,
-                                 f'latched: {frame.emergency_reason}', publish_now=None)
+                                 f'latched: {frame.emergency_reason}',
+                                 condition=Condition.EMERGENCY_STOP, publish_now=None)
         else:
             self.diagnostics.set('actuation: emergency stop', LEVEL_OK, 'released',
                                  publish_now=None)
@@ -325,22 +327,25 @@ class ActuationNode(Node):
             summary = self._channel_summary(status, frame.t_s)
             if summary != self._summaries.get(status.channel) or refresh_values:
                 self._summaries[status.channel] = summary
-                self.diagnostics.set(f'actuation: {status.channel}', *summary,
-                                     self._channel_values(status))
+                level, message, condition = summary
+                self.diagnostics.set(f'actuation: {status.channel}', level, message,
+                                     self._channel_values(status), condition=condition)
 
-    def _channel_summary(self, status: ChannelStatus, t_s: float) -> tuple[int, str]:
+    def _channel_summary(self, status: ChannelStatus, t_s: float) -> tuple[int, str, str]:
         refused_at = self._refused_at.get(status.channel)
         if status.mode == 'emergency_stop':
-            return LEVEL_ERROR, 'emergency stop: regulators 0, safe line'
+            return (LEVEL_ERROR, 'emergency stop: regulators 0, safe line',
+                    Condition.EMERGENCY_STOP)
         if refused_at is not None and 0.0 <= t_s - refused_at <= REFUSAL_DISPLAY_S:
-            return LEVEL_WARN, f'refused: {status.last_refusal}'
+            return LEVEL_WARN, f'refused: {status.last_refusal}', Condition.REFUSED
         if status.mode == 'watchdog':
-            return LEVEL_WARN, 'watchdog: no fresh command, regulators 0, safe line'
+            return (LEVEL_WARN, 'watchdog: no fresh command, regulators 0, safe line',
+                    Condition.WATCHDOG)
         if status.mode in ('interlock', 'pressure_inhibited'):
-            return LEVEL_WARN, f'pressure cut: {status.pressure_inhibit}'
+            return LEVEL_WARN, f'pressure cut: {status.pressure_inhibit}', Condition.INTERLOCK
         if status.mode == 'idle':
-            return LEVEL_OK, 'idle: no command yet'
-        return LEVEL_OK, f'{status.mode} on {status.output.solenoid_line.value} line'
+            return LEVEL_OK, 'idle: no command yet', Condition.WAITING
+        return LEVEL_OK, f'{status.mode} on {status.output.solenoid_line.value} line', Condition.OK
 
     def _channel_values(self, status: ChannelStatus) -> list[tuple[str, object]]:
         output = status.output
@@ -380,7 +385,8 @@ class ActuationNode(Node):
             values += [('gpio_address', f'0x{gpio.address:02X}')]
         if self._hardware_fault:
             self.diagnostics.set('actuation: backend', LEVEL_ERROR,
-                                 f'hardware fault: {self._hardware_fault}', values)
+                                 f'hardware fault: {self._hardware_fault}', values,
+                                 condition=Condition.HARDWARE_FAULT)
         else:
             self.diagnostics.set('actuation: backend', LEVEL_OK,
                                  f'{self.backend.name} ready', values)

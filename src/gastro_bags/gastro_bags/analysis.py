@@ -26,9 +26,10 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
   slope of channel position against arrival time. The same is done on the reference, so the
   measured figure is printed beside the commanded one.
 * **Watchdog trips**: from /diagnostics, the growth of a status' ``watchdog_trips`` value over
-  the run, or else the number of times a status enters a 'watchdog' message at WARN or worse.
-* **Stale time**: from /diagnostics, the time a status spends in a 'stale' message at WARN or
-  worse (summed over statuses); beside it the **sensor gap time** measured on the displacement
+  the run, or else the number of times a status enters the ``condition`` ``watchdog``
+  (keys from :mod:`gastro_description.diagnostics`, never the message text).
+* **Stale time**: from /diagnostics, the time a status spends in the ``condition`` ``stale``
+  (summed over statuses); beside it the **sensor gap time** measured on the displacement
   stamps themselves: the time by which gaps between samples exceed a threshold, the larger of
   the rig's ``measurement_max_age_s`` and twice the median sample interval (so a slow but
   regular stream is not a gap).
@@ -45,6 +46,12 @@ import numpy as np
 from gastro_bags.bagdata import BagData, DiagnosticRecord, ReferenceMessages, Series
 from gastro_control.metrics import control_norm, control_rms, rmse, segment_means
 from gastro_control.reference import quintic_hermite
+from gastro_description.diagnostics import (
+    CONDITION_KEY,
+    LOCKSTEP_TIMEOUTS_KEY,
+    WATCHDOG_TRIPS_KEY,
+    Condition,
+)
 from gastro_description.rig import Rig
 
 __all__ = [
@@ -320,7 +327,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
     stale: dict[str, float] = {}
     timeouts = 0
     for name, history in by_name.items():
-        counters = [_as_int(r.values.get('watchdog_trips')) for r in history]
+        counters = [_as_int(r.values.get(WATCHDOG_TRIPS_KEY)) for r in history]
         counters = [c for c in counters if c is not None]
         if counters:
             trips = max(counters) - counters[0]
@@ -329,7 +336,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
         else:
             entered, previous = 0, False
             for record in history:
-                now = record.level >= WARN and 'watchdog' in record.message.lower()
+                now = record.values.get(CONDITION_KEY) == Condition.WATCHDOG
                 entered += int(now and not previous)
                 previous = now
             if entered:
@@ -337,7 +344,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
         since: float | None = None
         total = 0.0
         for record in history:
-            is_stale = record.level >= WARN and 'stale' in record.message.lower()
+            is_stale = record.values.get(CONDITION_KEY) == Condition.STALE
             if is_stale and since is None:
                 since = record.stamp_s
             elif not is_stale and since is not None:
@@ -347,7 +354,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
             total += max(0.0, end_s - since)
         if total > 0:
             stale[name] = total
-        for key in ('lockstep_timeouts', 'timeouts'):
+        for key in (LOCKSTEP_TIMEOUTS_KEY, 'timeouts'):
             values = [_as_int(r.values.get(key)) for r in history]
             values = [v for v in values if v is not None]
             if values:

@@ -15,14 +15,15 @@ from gastro_bags.analysis import (
 from gastro_bags.bagdata import ReferenceMessages, load_bag
 from gastro_bags.run_info import RunInfo
 from gastro_control.reference import ReferencePreview
+from gastro_description.diagnostics import Condition
 from gastro_description.rig import load_rig
 from gastro_testing.synthetic_bags import SyntheticRun, channel_lags, write_synthetic_bag
 
 RIG = load_rig()
 BIAS = (0.001, -0.0005, 0.0, 0.002, 0.001, -0.001, 0.0015)
-EPISODES = (('actuation: pa1', 1, 'watchdog: no fresh command, regulators 0', 10.0, 12.0),
-            ('actuation: pa1', 1, 'watchdog: no fresh command, regulators 0', 30.0, 31.0),
-            ('controller: ma1', 1, 'commands zeroed: stale: 0.2 s old', 20.0, 25.0))
+EPISODES = (('actuation: pa1', 1, Condition.WATCHDOG, 10.0, 12.0),
+            ('actuation: pa1', 1, Condition.WATCHDOG, 30.0, 31.0),
+            ('controller: ma1', 1, Condition.STALE, 20.0, 25.0))
 RUN = SyntheticRun(duration_s=120.0, rate_hz=10.0, preview_points=6, bias_m=BIAS,
                    episodes=EPISODES, run_info=RunInfo(controller='pd', reference='sinusoid'))
 COMMANDS_RUN = SyntheticRun(**{**RUN.__dict__, 'duration_s': 50.0, 'state': False,

@@ -4,7 +4,7 @@
 # profile: engineered (tracking form, model feedforward) | paper (the laws as printed); see
 # src/gastro_control/README.md for every difference. With u_unit kilopascal the gains that
 # multiply or weigh u (kp, kd, r_weight) are per kPa instead of per N.
-/**:
+/**/controller:
   ros__parameters:
     controller: "fh_sdre"            # fh_sdre | fl_lqr | pd | open_loop (switchable, bumpless)
     profile: "engineered"            # engineered | paper (switchable, bumpless)

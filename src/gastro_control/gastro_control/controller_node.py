@@ -45,6 +45,7 @@ from trajectory_msgs.msg import JointTrajectory
 from gastro_control.config import ControllerConfig, ControllerConfigError
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
 from gastro_control.reference import ReferenceError, ReferencePreview
+from gastro_description.diagnostics import Condition
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
@@ -406,17 +407,23 @@ class ControllerNode(Node):
     def _report_channels(self, reasons: list[str], exhausted: np.ndarray) -> None:
         allocation = self.controller.last_allocation
         for index, name in enumerate(self.channel_names):
-            if reasons[index]:
-                status = (LEVEL_WARN, f'commands zeroed: {reasons[index]}')
+            reason = reasons[index]
+            if reason:
+                condition = (Condition.STALE if reason.startswith('stale') else
+                             Condition.WAITING if reason == 'no measurement yet' else
+                             Condition.REFUSED)
+                status = (LEVEL_WARN, f'commands zeroed: {reason}', condition)
             elif exhausted[index]:
-                status = (LEVEL_WARN, 'reference preview exhausted: holding last point')
+                status = (LEVEL_WARN, 'reference preview exhausted: holding last point',
+                          Condition.WAITING)
             elif allocation is not None and allocation.saturated[index]:
-                status = (LEVEL_WARN, 'command saturated at the rig limit')
+                status = (LEVEL_WARN, 'command saturated at the rig limit', Condition.OUT_OF_RANGE)
             else:
-                status = (LEVEL_OK, 'controlling')
+                status = (LEVEL_OK, 'controlling', Condition.OK)
             if status != self._channel_status[index]:
                 self._channel_status[index] = status
-                self.diagnostics.set(f'controller: {name}', status[0], status[1])
+                self.diagnostics.set(f'controller: {name}', status[0], status[1],
+                                     condition=status[2])
 
 
 def _positive_problem(value: object, upper: float) -> str:

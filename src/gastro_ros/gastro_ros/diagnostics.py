@@ -1,4 +1,11 @@
-"""Publishing a node's statuses on /diagnostics."""
+"""Publishing a node's statuses on /diagnostics, at diagnostic_updater's rate.
+
+The vocabulary (levels, conditions, keys) is :mod:`gastro_description.diagnostics`. A node sets
+each of its statuses as often as it likes; the reporter publishes all of them every
+``PUBLISH_PERIOD_S`` (1 s) and at once when a status appears or its level or condition changes.
+A new message text alone, or new values, wait for the next periodic publication, so a status
+whose values move every tick costs one array per second, not one per tick.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,7 @@ from dataclasses import dataclass
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from gastro_description.diagnostics import CONDITION_KEY, PUBLISH_PERIOD_S, Condition, Level
 from gastro_ros.qos import DIAGNOSTICS_QOS
 
 __all__ = ['DiagnosticItem', 'DiagnosticsReporter']
@@ -21,33 +29,44 @@ class DiagnosticItem:
     level: int
     message: str
     values: tuple[tuple[str, str], ...] = ()
+    condition: str | None = None
 
 
 class DiagnosticsReporter:
-    """Publishes a node's statuses on /diagnostics, periodically and at once when one changes."""
+    """Publishes a node's statuses on /diagnostics: on a level change, and at 1 Hz."""
 
-    # DiagnosticStatus.OK etc. are one-byte ``bytes`` in rclpy; these are their int values.
-    OK = DiagnosticStatus.OK[0]
-    WARN = DiagnosticStatus.WARN[0]
-    ERROR = DiagnosticStatus.ERROR[0]
-    STALE = DiagnosticStatus.STALE[0]
+    OK = int(Level.OK)
+    WARN = int(Level.WARN)
+    ERROR = int(Level.ERROR)
+    STALE = int(Level.STALE)
 
-    def __init__(self, node: Node, *, period_s: float = 1.0) -> None:
+    def __init__(self, node: Node, *, period_s: float = PUBLISH_PERIOD_S) -> None:
         self._node = node
         self._publisher = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
         self._items: dict[str, DiagnosticItem] = {}
+        self.published_arrays = 0
         self._timer = node.create_timer(period_s, self.publish)
 
     def set(self, name: str, level: int | bytes, message: str,
-            values: Iterable[tuple[str, object]] = (), *, publish_now: bool | None = None) -> None:
-        """Set a status; published immediately when its level or message changed."""
+            values: Iterable[tuple[str, object]] = (), *, condition: str | None = None,
+            publish_now: bool | None = None) -> None:
+        """Set a status. ``condition`` (see :class:`gastro_description.diagnostics.Condition`)
+        goes into the values under ``condition``; an OK status without one is ``ok``.
+
+        Published at once when the status is new or its level or condition changed (or when
+        ``publish_now`` is true; never at once when it is false).
+        """
         level_value = level[0] if isinstance(level, (bytes, bytearray)) else int(level)
-        item = DiagnosticItem(name, level_value, message,
-                              tuple((str(k), str(v)) for k, v in values))
+        if condition is None and level_value == self.OK:
+            condition = Condition.OK
+        pairs = tuple((str(k), str(v)) for k, v in values)
+        if condition is not None:
+            pairs = ((CONDITION_KEY, condition), *pairs)
+        item = DiagnosticItem(name, level_value, message, pairs, condition)
         previous = self._items.get(name)
         self._items[name] = item
-        changed = previous is None or (previous.level, previous.message) != (item.level,
-                                                                              item.message)
+        changed = previous is None or (previous.level, previous.condition) != (item.level,
+                                                                              item.condition)
         if publish_now if publish_now is not None else changed:
             self.publish()
 
@@ -64,3 +83,4 @@ class DiagnosticsReporter:
             status.values = [KeyValue(key=k, value=v) for k, v in item.values]
             array.status.append(status)
         self._publisher.publish(array)
+        self.published_arrays += 1

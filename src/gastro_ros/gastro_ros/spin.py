@@ -12,8 +12,10 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, load_rig
+from gastro_ros.parameter_files import parameter_files, parameter_problems, syntax_problems
+from gastro_ros.rclpy_private import RCLError
 
-__all__ = ['NodeStartupError', 'declare_rig', 'parameter_files', 'spin_node']
+__all__ = ['NodeStartupError', 'declare_rig', 'spin_node']
 
 NodeT = TypeVar('NodeT', bound=Node)
 
@@ -31,30 +33,43 @@ def declare_rig(node: Node) -> Rig:
         raise NodeStartupError(str(exc)) from None
 
 
-def parameter_files(args: Sequence[str]) -> list[str]:
-    """The ``--params-file`` arguments of a ROS command line, in order."""
-    return [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == '--params-file']
-
-
 def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = None,
               *, on_shutdown: Callable[[NodeT], None] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C / shutdown, clean up; the body of every main().
 
-    A :class:`NodeStartupError` while building the node prints one line to stderr and returns 2.
+    Anything wrong at start prints one line to stderr and returns 2, never a traceback: a
+    parameter file that is not YAML (file, line, column; checked before rcl reads it), ROS
+    arguments rcl cannot parse, a :class:`NodeStartupError` while building the node, a value of
+    the wrong type, and a value on the command line for a parameter the node does not declare
+    (file, key and the nearest declared name: rcl would ignore it silently).
     ``on_shutdown`` runs before the node is destroyed (actuation puts outputs safe there).
     """
-    rclpy.init(args=args)
+    argv = list(sys.argv if args is None else args)
+    problems = syntax_problems(argv)
+    if problems:
+        print(f'error: {"; ".join(problems)}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=args)
+    except RCLError as exc:
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f'error: cannot parse the ROS arguments ({detail})', file=sys.stderr)
+        return 2
     node = None
     try:
         node = node_factory()
+        problems = parameter_problems(argv, node_fqn=node.get_fully_qualified_name(),
+                                      declared=node.list_parameters([], 0).names)
+        if problems:
+            raise NodeStartupError('; '.join(problems))
         rclpy.spin(node)
     except (NodeStartupError, InvalidParameterTypeException,
             InvalidParameterValueException) as exc:
         # rclpy's own exceptions come from declare_parameter (a value of the wrong type, say
         # 30 for a double, in a parameter file): name the file too, not only the key.
         message = str(exc) if isinstance(exc, NodeStartupError) else f'parameter: {exc}'
-        files = parameter_files(sys.argv if args is None else args)
-        if files and 'parameter' in message:
+        files = parameter_files(argv)
+        if files and 'parameter' in message and not any(f in message for f in files):
             message += f' (parameter files given: {", ".join(files)})'
         print(f'error: {message}', file=sys.stderr)
         return 2

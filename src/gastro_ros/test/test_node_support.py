@@ -14,6 +14,7 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from std_msgs.msg import Int32
 
+from gastro_description.diagnostics import CONDITION_KEY, Condition
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS
@@ -48,7 +49,37 @@ def test_diagnostics_accepts_int_and_message_levels() -> None:
         assert statuses['a'].level == DiagnosticStatus.WARN
         assert statuses['b'].level == DiagnosticStatus.ERROR
         assert [(v.key, v.value) for v in statuses['a'].values] == [('k', '1')]
+        assert [(v.key, v.value) for v in statuses['b'].values] == []
         executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def test_diagnostics_publish_on_a_level_change_not_on_every_new_value() -> None:
+    """diagnostic_updater's convention: a moving value waits for the 1 Hz publication."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('diag_rate_probe', context=context)
+        reporter = DiagnosticsReporter(node, period_s=3600.0)   # no periodic one in this test
+        reporter.set('x', DiagnosticsReporter.OK, 'tracking', [('age_s', 0.0)])
+        assert reporter.published_arrays == 1                  # a new status: at once
+        for tick in range(1, 500):                            # 500 ticks of moving values
+            reporter.set('x', DiagnosticsReporter.OK, f'tracking {tick}', [('age_s', tick)])
+        assert reporter.published_arrays == 1
+        reporter.set('x', DiagnosticsReporter.WARN, 'stale', [('age_s', 0.3)],
+                     condition=Condition.STALE)
+        assert reporter.published_arrays == 2                  # the level changed: at once
+        reporter.set('x', DiagnosticsReporter.WARN, 'stale', [('age_s', 0.4)],
+                     condition=Condition.STALE)
+        assert reporter.published_arrays == 2
+        reporter.set('x', DiagnosticsReporter.WARN, 'refused', condition=Condition.REFUSED)
+        assert reporter.published_arrays == 3                  # the condition changed
+        item = reporter._items['x']
+        assert item.values[0] == (CONDITION_KEY, Condition.REFUSED)
+        reporter.set('y', DiagnosticsReporter.OK, 'fine')
+        assert reporter._items['y'].values == ((CONDITION_KEY, Condition.OK),)
+        node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
 

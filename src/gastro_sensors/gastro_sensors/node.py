@@ -41,6 +41,7 @@ from gastro_description.bus_providers import (
     open_provided_bus,
     split_provider_spec,
 )
+from gastro_description.diagnostics import Condition
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import SENSOR_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
@@ -253,7 +254,7 @@ class SensorsNode(Node):
 
     def _channel_status(self, health: ChannelHealth) -> tuple[int, str]:
         if health.stale:
-            return LEVEL_STALE, f'stale: {health.last_error}'
+            return LEVEL_STALE, 'stale: not answering, retried every sweep (last_error)'
         # Messages carry no live numbers (those are in the values): a change of message means a
         # change of state and is published at once, a moving value is not.
         if health.last_saturated:
@@ -283,6 +284,8 @@ class SensorsNode(Node):
     def _set_channel_diagnostics(self, health: ChannelHealth, status: tuple[int, str], *,
                                  publish_now: bool | None = False) -> None:
         level, message = status
+        condition = (Condition.STALE if health.stale else
+                     Condition.OUT_OF_RANGE if level != LEVEL_OK else Condition.OK)
         self._diagnostics.set(f'sensors: {health.channel}', level, message, (
             ('mux_port', health.port), ('counts', health.last_counts),
             ('displacement_mm', f'{health.last_displacement_m * 1e3:.4f}'),
@@ -290,7 +293,7 @@ class SensorsNode(Node):
             ('recoveries', health.recoveries), ('resets_detected', health.resets_detected),
             ('out_of_range', health.out_of_range), ('invalid', health.invalid),
             ('saturated', health.saturated),
-            ('last_error', health.last_error)), publish_now=publish_now)
+            ('last_error', health.last_error)), condition=condition, publish_now=publish_now)
 
     def _set_mux_diagnostics(self, *, publish_now: bool | None = False) -> None:
         statistics = self._sweep.statistics()

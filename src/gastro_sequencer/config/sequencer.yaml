@@ -5,7 +5,7 @@
 # make a bad reference (e.g. beyond the 18 mm bellows course) is refused with a reason and the
 # running wave is kept. Changes and ~/stop fade over transition_s; ~/start and ~/restart set
 # phase zero at once.
-/**:
+/**/sequencer:
   ros__parameters:
     # rig_file: ""                  # default: gastro_description's config/rig.yaml
     preset: "paper"                 # paper | normal | bradygastria | tachygastria | weak

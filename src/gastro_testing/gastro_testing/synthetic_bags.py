@@ -19,6 +19,7 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from gastro_description.diagnostics import CONDITION_KEY, Condition
 from gastro_description.rig import Rig
 
 __all__ = ['RUN_INFO_CUSTOM_DATA_KEY', 'RunInfoLike', 'SyntheticRun', 'reference_value',
@@ -51,7 +52,8 @@ class SyntheticRun:
     force_amplitude_n: float = 2.0
     commands: bool = True
     state: bool = True
-    #: (status name, level, message, start_s, end_s): one episode per entry
+    #: (status name, level, condition, start_s, end_s): one episode per entry; the condition
+    #: (gastro_description.diagnostics.Condition) is the status's ``condition`` key and message
     episodes: Sequence[tuple[str, int, str, float, float]] = ()
     #: (channel, start_s, end_s): that channel publishes no displacement in [start, end)
     dropout: tuple[str, float, float] | None = None
@@ -181,12 +183,13 @@ def write_synthetic_bag(path: str | Path, rig: Rig, run: SyntheticRun,
                 statuses = []
                 elapsed = t - run.start_s
                 for name in dict.fromkeys(episode[0] for episode in run.episodes):
-                    active = [(level, message) for n, level, message, begin, end
+                    active = [(level, condition) for n, level, condition, begin, end
                               in run.episodes if n == name and begin <= elapsed < end]
-                    level, message = active[0] if active else (0, 'ok')
+                    level, condition = active[0] if active else (0, Condition.OK)
                     statuses.append(DiagnosticStatus(
-                        level=level, name=name, message=message, hardware_id='synthetic',
-                        values=[KeyValue(key='t', value=f'{elapsed:.3f}')]))
+                        level=level, name=name, message=condition, hardware_id='synthetic',
+                        values=[KeyValue(key=CONDITION_KEY, value=condition),
+                                KeyValue(key='t', value=f'{elapsed:.3f}')]))
                 put(c_diag, t, DiagnosticArray(header=header(t), status=statuses),
                     'diagnostic_msgs/msg/DiagnosticArray')
     return count
