@@ -38,7 +38,7 @@ from gastro_description.diagnostics import Condition
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
-from gastro_ros.stamps import stamp_to_seconds
+from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['BACKENDS', 'BUS_PROVIDER_GROUP', 'ActuationNode', 'main']
@@ -221,7 +221,7 @@ class ActuationNode(Node):
 
     # ------------------------------------------------------------------ callbacks
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return ns_to_s(self.get_clock().now().nanoseconds)
 
     def _on_displacement(self, channel: str, msg: Range) -> None:
         self.core.submit_displacement(channel, self._now_s(), msg.range)

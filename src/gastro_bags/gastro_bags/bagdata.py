@@ -28,6 +28,7 @@ from gastro_ros.cdr import (
     decode_range,
     decode_trajectory,
 )
+from gastro_ros.stamps import stamp_to_seconds
 
 __all__ = [
     'BagData',
@@ -129,7 +130,7 @@ class BagData:
 
 def _stamp(header: object) -> float:
     stamp = header.stamp  # type: ignore[attr-defined]
-    return stamp.sec + stamp.nanosec * 1e-9
+    return stamp_to_seconds(stamp)
 
 
 def _series(pairs: list[tuple[float, float]]) -> Series:

@@ -68,6 +68,7 @@ from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWri
 from gastro_bags.typesupport import jazzy_typestore, knows_type
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.spin import NodeStartupError, spin_node
+from gastro_ros.stamps import ns_to_sec_nanosec
 
 __all__ = ['PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags', 'subscription_qos']
 
@@ -86,7 +87,7 @@ def qos_to_rosbags(profile: QoSProfile) -> Qos:
     """An rclpy QoS profile as rosbags writes it in metadata.yaml (same enum numbering)."""
     def duration(value: Any) -> QosTime:
         nanoseconds = int(getattr(value, 'nanoseconds', 0))
-        return QosTime(nanoseconds // 1_000_000_000, nanoseconds % 1_000_000_000)
+        return QosTime(*ns_to_sec_nanosec(nanoseconds))
     return Qos(
         history=QosHistory(int(profile.history)), depth=int(profile.depth),
         reliability=QosReliability(int(profile.reliability)),

@@ -52,7 +52,7 @@ from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, enc
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
-from gastro_ros.stamps import stamp_to_seconds
+from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ControllerNode', 'main']
@@ -283,7 +283,7 @@ class ControllerNode(Node):
 
     # -- inputs -------------------------------------------------------------------------------
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return ns_to_s(self.get_clock().now().nanoseconds)
 
     def _on_displacement(self, index: int, data: bytes) -> None:
         # Serialized bytes (raw subscription, see gastro_ros.cdr): 7 per tick.
@@ -294,8 +294,7 @@ class ControllerNode(Node):
                 f'{self.channel_names[index]}: malformed displacement ignored ({exc})',
                 throttle_duration_sec=1.0)
             return
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        self._stamps[index] = sec + nanosec * 1e-9  # as stamp_to_seconds rounds it
+        self._stamps[index] = ns_to_s(stamp_ns)  # as stamp_to_seconds rounds it
         self._stamp_ns[index] = stamp_ns
         self._values[index] = value
         if self._first_stamp_ns is None:
@@ -308,8 +307,7 @@ class ControllerNode(Node):
             preview = ReferencePreview.from_points(
                 stamp_s=stamp_to_seconds(msg.header.stamp), joint_names=list(msg.joint_names),
                 channel_names=self.channel_names,
-                offsets_s=[p.time_from_start.sec + p.time_from_start.nanosec * 1e-9
-                           for p in msg.points],
+                offsets_s=[stamp_to_seconds(p.time_from_start) for p in msg.points],
                 positions=[list(p.positions) for p in msg.points],
                 velocities=[list(p.velocities) for p in msg.points],
                 accelerations=[list(p.accelerations) for p in msg.points])

@@ -24,6 +24,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from gastro_ros.stamps import ns_to_sec_nanosec, sec_nanosec_to_s
+
 __all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
            'decode_range', 'decode_range_ns', 'decode_trajectory', 'decode_uint16', 'encode_clock',
            'encode_fluid_pressure', 'encode_joint_state', 'encode_range', 'header_stamp_ns']
@@ -65,7 +67,7 @@ class _Cursor:
 
     def stamp(self) -> float:
         sec, nanosec = self.unpack('iI', 8, 4)
-        return sec + nanosec * 1e-9
+        return sec_nanosec_to_s(sec, nanosec)
 
     def string(self) -> str:
         length = self.u32()
@@ -138,7 +140,7 @@ def _fluid_pressure(data: bytes | memoryview) -> tuple[int, int, float]:
 def decode_range(data: bytes | memoryview) -> tuple[float, float]:
     """sensor_msgs/Range -> (header stamp s, range m)."""
     sec, nanosec, value = _range(data)
-    return sec + nanosec * 1e-9, value
+    return sec_nanosec_to_s(sec, nanosec), value
 
 
 def decode_range_ns(data: bytes | memoryview) -> tuple[int, float]:
@@ -150,7 +152,7 @@ def decode_range_ns(data: bytes | memoryview) -> tuple[int, float]:
 def decode_fluid_pressure(data: bytes | memoryview) -> tuple[float, float]:
     """sensor_msgs/FluidPressure -> (header stamp s, fluid_pressure Pa)."""
     sec, nanosec, value = _fluid_pressure(data)
-    return sec + nanosec * 1e-9, value
+    return sec_nanosec_to_s(sec, nanosec), value
 
 
 def decode_fluid_pressure_ns(data: bytes | memoryview) -> tuple[int, float]:
@@ -212,7 +214,7 @@ def decode_trajectory(data: bytes | memoryview
             raise CdrError('trajectory point runs past the end of the message')
         sec, nanosec = duration(data, position)
         position += 8
-        offsets.append(sec + nanosec * 1e-9)
+        offsets.append(sec_nanosec_to_s(sec, nanosec))
         positions.append(arrays[0])
         velocities.append(arrays[1])
         accelerations.append(arrays[2])
@@ -235,7 +237,7 @@ _ENCAPSULATION = b'\x00\x01\x00\x00'
 def _split_ns(stamp_ns: int) -> tuple[int, int]:
     if stamp_ns < 0:
         raise CdrError(f'negative stamp {stamp_ns} ns')
-    return divmod(int(stamp_ns), 1_000_000_000)
+    return ns_to_sec_nanosec(int(stamp_ns))
 
 
 def _header_bytes(stamp_ns: int, frame_id: str) -> bytes:

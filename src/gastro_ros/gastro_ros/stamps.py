@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Protocol
 
 __all__ = ['NS_PER_S', 'SupportsStamp', 'ns_to_s', 'ns_to_sec_nanosec', 's_to_ns',
-           'seconds_to_stamp', 'stamp_to_ns', 'stamp_to_seconds']
+           'sec_nanosec_to_s', 'seconds_to_stamp', 'stamp_to_ns', 'stamp_to_seconds']
 
 NS_PER_S = 1_000_000_000
 
@@ -26,14 +26,23 @@ def stamp_to_ns(stamp: SupportsStamp) -> int:
     return stamp.sec * NS_PER_S + stamp.nanosec
 
 
+def sec_nanosec_to_s(sec: int, nanosec: int) -> float:
+    """(sec, nanosec) as float seconds: ``sec + nanosec * 1e-9``, the one rounding used.
+
+    Computed from the two parts, not as ``ns * 1e-9``: the two differ in the last bits, and
+    the graph (stamps) and the batch runner (times) must agree to the bit.
+    """
+    return sec + nanosec * 1e-9
+
+
 def stamp_to_seconds(stamp: SupportsStamp) -> float:
-    """A message stamp as float seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
+    """A message stamp (or a Duration) as float seconds."""
+    return sec_nanosec_to_s(stamp.sec, stamp.nanosec)
 
 
 def ns_to_s(stamp_ns: int) -> float:
-    """Integer nanoseconds as float seconds."""
-    return stamp_ns * 1e-9
+    """Integer nanoseconds as float seconds (rounded as :func:`sec_nanosec_to_s`)."""
+    return sec_nanosec_to_s(*divmod(int(stamp_ns), NS_PER_S))
 
 
 def s_to_ns(seconds: float) -> int:

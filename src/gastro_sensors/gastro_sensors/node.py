@@ -45,7 +45,7 @@ from gastro_description.diagnostics import Condition
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import SENSOR_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
-from gastro_ros.stamps import seconds_to_stamp
+from gastro_ros.stamps import ns_to_s, seconds_to_stamp
 from gastro_ros.topics import displacement_topic, raw_counts_topic
 from gastro_sensors.drivers import BusOpenError, I2CBus, open_bus, parse_bus_spec
 from gastro_sensors.sweep import (
@@ -225,7 +225,7 @@ class SensorsNode(Node):
 
     # --- running ----------------------------------------------------------------------------
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return ns_to_s(self.get_clock().now().nanoseconds)
 
     def _on_timer(self) -> None:
         result = self._sweep.sweep()

@@ -32,6 +32,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import REFERENCE_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.stamps import ns_to_s, ns_to_sec_nanosec, s_to_ns
 from gastro_sequencer.presets import PRESETS
 from gastro_sequencer.sequencer import Sequencer, SequencerState
 from gastro_sequencer.settings import FROM_PRESET, SequencerSettings, SettingsError, build_source
@@ -239,7 +240,7 @@ class SequencerNode(Node):
 
     # -- publishing ------------------------------------------------------------------------
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return ns_to_s(self.get_clock().now().nanoseconds)
 
     def _on_tick(self) -> None:
         now = self.get_clock().now()
@@ -247,17 +248,17 @@ class SequencerNode(Node):
             # Sim time went backwards (a new simulation run): begin that run at phase zero.
             self.get_logger().warning('clock jumped back; restarting the reference')
             if self._sequencer.state is SequencerState.RUNNING:
-                self._sequencer.restart(now.nanoseconds * 1e-9)
+                self._sequencer.restart(ns_to_s(now.nanoseconds))
                 self._report()
         self._last_tick = now
         if self._pending_autostart and now.nanoseconds > 0:
             self._pending_autostart = False
-            self._sequencer.start(now.nanoseconds * 1e-9)
+            self._sequencer.start(ns_to_s(now.nanoseconds))
             self._report()
         self._publisher.publish(self._message(now))
 
     def _message(self, now: Time) -> JointTrajectory:
-        step_ns = int(round(self._preview_dt_s * 1e9))
+        step_ns = s_to_ns(self._preview_dt_s)
         offsets_ns = [k * step_ns for k in range(self._preview_points)]
         times_s = [(now.nanoseconds + offset) * 1e-9 for offset in offsets_ns]
         values = self._sequencer.evaluate(times_s)
@@ -294,8 +295,8 @@ def reference_message(now: Time, channel_names: Sequence[str], offsets_ns: Seque
         point.positions = positions[index]
         point.velocities = velocities[index]
         point.accelerations = accelerations[index]
-        point.time_from_start = DurationMsg(sec=offset_ns // 1_000_000_000,
-                                            nanosec=offset_ns % 1_000_000_000)
+        sec, nanosec = ns_to_sec_nanosec(offset_ns)
+        point.time_from_start = DurationMsg(sec=sec, nanosec=nanosec)
         message.points.append(point)
     return message
 

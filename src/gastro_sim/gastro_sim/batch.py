@@ -47,6 +47,7 @@ from gastro_control.metrics import (
 )
 from gastro_description.rig import Rig, RigDescriptionError, load_rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
+from gastro_ros.stamps import ns_to_s, s_to_ns
 from gastro_sim.config import SimConfig, SimConfigError, load_sim_config
 from gastro_sim.faults import Faults
 from gastro_sim.simulator import Simulator
@@ -228,8 +229,7 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
 
 def wire_time_s(t_s: float) -> float:
     """``t_s`` as a message stamp carries it (integer ns, sec + nanosec) read back as seconds."""
-    sec, nanosec = divmod(int(round(t_s * 1e9)), 1_000_000_000)
-    return sec + nanosec * 1e-9
+    return ns_to_s(s_to_ns(t_s))
 
 
 def sequencer_reference(rig: Rig, *, wave: str = '', preset: str = 'paper',

@@ -54,6 +54,7 @@ from gastro_ros.cdr import (
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.stamps import ns_to_s, s_to_ns
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 from gastro_sim.config import SimConfigError, default_sim_file, load_sim_config
 from gastro_sim.faults import REGULATOR_FAILURE_MODES, FaultError, Faults, parse_channel_list
@@ -203,7 +204,7 @@ class SimNode(Node):
             # The plant keeps its own time from 0 (float resolution stays fine); the messages
             # carry the node clock.
             self._start(0.0)
-            now_s = self.get_clock().now().nanoseconds * 1e-9
+            now_s = ns_to_s(self.get_clock().now().nanoseconds)
             self._plant_wall_s = now_s
             self._advance_realtime(now_s)
             self._timer = self.create_timer(self._dt, self._on_realtime_tick)
@@ -298,7 +299,7 @@ class SimNode(Node):
             self._vacuum_cmd[index] = value
         if self._mode != 'lockstep' or self._sim is None or self._done:
             return
-        step_ns = int(round(self._t * 1e9))
+        step_ns = s_to_ns(self._t)
         if stamp_ns != step_ns:
             if stamp_ns < step_ns:
                 self._late_commands += 1
@@ -347,7 +348,7 @@ class SimNode(Node):
             self._lockstep_step()
 
     def _steady_s(self) -> float:
-        return self._steady.now().nanoseconds * 1e-9
+        return ns_to_s(self._steady.now().nanoseconds)
 
     def _warmup_tick(self) -> None:
         ready = self._graph_ready()
@@ -386,7 +387,7 @@ class SimNode(Node):
     def _on_realtime_tick(self) -> None:
         if self._done or self._sim is None:
             return
-        now_s = self.get_clock().now().nanoseconds * 1e-9
+        now_s = ns_to_s(self.get_clock().now().nanoseconds)
         # The state for this tick was integrated during the previous one: the measurement
         # leaves at the tick, not one plant step (~1 ms of CPU) after it, as a sensor's would.
         self._publish_measurements(now_s)
@@ -480,7 +481,7 @@ def _describe_faults(faults: Faults) -> str:
 
 def _stamp_ns(seconds: float) -> int:
     """Float seconds as integer stamp nanoseconds, rounded as ``seconds_to_stamp`` does."""
-    return int(round(seconds * 1e9))
+    return s_to_ns(seconds)
 
 
 def main(args: list[str] | None = None) -> int:
