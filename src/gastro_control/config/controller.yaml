@@ -11,7 +11,7 @@
     u_unit: "newton"                 # newton (N per bellows) | kilopascal (chamber pressure)
     trigger: "timer"                 # timer (rig) | measurements (lockstep simulator)
     rate_hz: 200.0                   # control rate in timer mode
-    measurement_max_age_s: 0.05      # older measurements zero their channel (rig.limits default)
+    # measurement_max_age_s: defaults to the rig's limits.measurement_max_age_s
     q_weight: 100.0                  # Q = q I per bellows on [r (mm), r_dot (mm/s)]
     s_weight: 100.0                  # FH-SDRE terminal weight S = s I
     r_weight: 1.0                    # R per bellows input (u_unit^2: N^2 or kPa^2)

@@ -10,6 +10,7 @@ the file, the key and what is wrong; nodes print that line and exit non-zero.
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -235,7 +236,8 @@ class Rig:
 
 
 def default_rig_file() -> Path:
-    """The rig.yaml installed with this package (or beside the source tree when not installed)."""
+    """The rig.yaml installed with this package: through the ament index, else under
+    ``<prefix>/share`` (a pip install), else beside the source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
         share = Path(get_package_share_directory('gastro_description'))
@@ -244,6 +246,10 @@ def default_rig_file() -> Path:
             return candidate
     except (ImportError, LookupError, ValueError):
         pass
+    # pip-installed without ROS (the analysis on a laptop): setup.py's data_files put it here
+    installed = Path(sys.prefix) / 'share' / 'gastro_description' / 'config' / 'rig.yaml'
+    if installed.is_file():
+        return installed
     return Path(__file__).resolve().parent.parent / 'config' / 'rig.yaml'
 
 

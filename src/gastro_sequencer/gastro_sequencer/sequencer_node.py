@@ -21,8 +21,7 @@ from collections.abc import Sequence
 
 from builtin_interfaces.msg import Duration as DurationMsg
 from diagnostic_msgs.msg import DiagnosticStatus
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -30,6 +29,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import REFERENCE_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, ns_to_sec_nanosec, s_to_ns
@@ -38,7 +38,7 @@ from gastro_sequencer.sequencer import Sequencer, SequencerState
 from gastro_sequencer.settings import FROM_PRESET, SequencerSettings, SettingsError, build_source
 from gastro_sequencer.waves import TrajectoryArrays
 
-__all__ = ['SequencerNode', 'main', 'reference_message']
+__all__ = ['PARAMETERS', 'SequencerNode', 'main', 'reference_message']
 
 _WAVE_PARAMETERS = ('preset', 'wave', 'frequency_hz', 'amplitude_m', 'offset_m',
                     'wave_speed_m_s', 'segment_lags_s', 'sawtooth_edge_s', 'csv_file', 'csv_end',
@@ -49,8 +49,35 @@ _MAX_PREVIEW_POINTS = 1000
 _LEVEL_OK = DiagnosticStatus.OK[0]
 
 
-def _describe(text: str, constraints: str = '') -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, additional_constraints=constraints)
+_DEFAULTS = SequencerSettings()
+_PRESET_NOTE = "negative: the preset's value"
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('preset', _DEFAULTS.preset, 'named wave', ', '.join(PRESETS)),
+    ParameterSpec('wave', _DEFAULTS.wave, "'' (preset's / csv), sinusoid, sawtooth, recorded"),
+    ParameterSpec('frequency_hz', FROM_PRESET, 'wave frequency (Hz)', _PRESET_NOTE),
+    ParameterSpec('amplitude_m', FROM_PRESET, 'wave amplitude (m)', _PRESET_NOTE),
+    ParameterSpec('offset_m', FROM_PRESET, 'wave offset (m), 0.006 = neutral', _PRESET_NOTE),
+    ParameterSpec('wave_speed_m_s', FROM_PRESET,
+                  'propagation speed PA -> TA (m/s) giving each channel its lag', _PRESET_NOTE),
+    ParameterSpec('segment_lags_s', [], 'explicit lag per segment (s), rig order; empty: from '
+                  'wave_speed_m_s', array_type=Parameter.Type.DOUBLE_ARRAY),
+    ParameterSpec('sawtooth_edge_s', _DEFAULTS.sawtooth_edge_s,
+                  'duration of the sawtooth fall (s); 0 = ideal jump', '0 .. period/2'),
+    ParameterSpec('csv_file', _DEFAULTS.csv_file, 'recorded trajectory CSV (wave recorded)'),
+    ParameterSpec('csv_end', _DEFAULTS.csv_end, 'after the recording: hold or loop'),
+    ParameterSpec('wave_established', _DEFAULTS.wave_established,
+                  'false: each channel holds the offset until the wave reaches it; true: the '
+                  'wave is already travelling at phase zero (every channel at its phase)'),
+    ParameterSpec('transition_s', 2.0,
+                  'fade time of stop and of run-time wave changes (s); 0 = at once', '>= 0'),
+    ParameterSpec('rate_hz', 50.0, 'publishing rate on the node clock (Hz)',
+                  f'0 < rate <= {_MAX_RATE_HZ:g}'),
+    ParameterSpec('preview_points', 21, 'points per message, point 0 = now',
+                  f'1 .. {_MAX_PREVIEW_POINTS}'),
+    ParameterSpec('preview_dt_s', 0.05, 'time between preview points (s)', '> 0'),
+    ParameterSpec('autostart', True, 'start the wave at the first tick'),
+)
 
 
 class SequencerNode(Node):
@@ -59,33 +86,7 @@ class SequencerNode(Node):
     def __init__(self, *, node_name: str = 'sequencer', **kwargs: object) -> None:
         super().__init__(node_name, **kwargs)
         self._rig = declare_rig(self)
-        defaults = SequencerSettings()
-        preset_note = 'negative: the preset\'s value'
-        self._declare('preset', defaults.preset,
-                      'named wave: ' + ', '.join(PRESETS), ', '.join(PRESETS))
-        self._declare('wave', defaults.wave, "'' (preset's / csv), sinusoid, sawtooth, recorded")
-        self._declare('frequency_hz', FROM_PRESET, 'wave frequency (Hz)', preset_note)
-        self._declare('amplitude_m', FROM_PRESET, 'wave amplitude (m)', preset_note)
-        self._declare('offset_m', FROM_PRESET, 'wave offset (m), 0.006 = neutral', preset_note)
-        self._declare('wave_speed_m_s', FROM_PRESET,
-                      'propagation speed PA -> TA (m/s) giving each channel its lag', preset_note)
-        self._declare('segment_lags_s', Parameter.Type.DOUBLE_ARRAY,
-                      'explicit lag per segment (s), rig order; empty: from wave_speed_m_s')
-        self._declare('sawtooth_edge_s', defaults.sawtooth_edge_s,
-                      'duration of the sawtooth fall (s); 0 = ideal jump', '0 .. period/2')
-        self._declare('csv_file', defaults.csv_file, 'recorded trajectory CSV (wave recorded)')
-        self._declare('csv_end', defaults.csv_end, 'after the recording: hold or loop')
-        self._declare('wave_established', defaults.wave_established,
-                      'false: each channel holds the offset until the wave reaches it; true: '
-                      'the wave is already travelling at phase zero (every channel at its phase)')
-        self._declare('transition_s', 2.0,
-                      'fade time of stop and of run-time wave changes (s); 0 = at once', '>= 0')
-        self._declare('rate_hz', 50.0, 'publishing rate on the node clock (Hz)',
-                      f'0 < rate <= {_MAX_RATE_HZ:g}')
-        self._declare('preview_points', 21, 'points per message, point 0 = now',
-                      f'1 .. {_MAX_PREVIEW_POINTS}')
-        self._declare('preview_dt_s', 0.05, 'time between preview points (s)', '> 0')
-        self._declare('autostart', True, 'start the wave at the first tick')
+        declare_parameters(self, PARAMETERS)
 
         try:
             self._settings = self._settings_with({})
@@ -112,15 +113,6 @@ class SequencerNode(Node):
                                f'{self._preview_points} points every {self._preview_dt_s:g} s')
 
     # -- parameters ------------------------------------------------------------------------
-    def _declare(self, name: str, default: object, text: str, constraints: str = '') -> None:
-        try:
-            parameter = self.declare_parameter(name, default, _describe(text, constraints))
-        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
-            raise NodeStartupError(f'parameter {name}: {exc}') from None
-        if parameter.type_ is Parameter.Type.NOT_SET:
-            # an array declared by type only: start it empty (so it reads as ()).
-            self.set_parameters([Parameter(name, Parameter.Type.DOUBLE_ARRAY, [])])
-
     def _settings_with(self, changes: dict[str, object]) -> SequencerSettings:
         values = {}
         for name in _WAVE_PARAMETERS:
