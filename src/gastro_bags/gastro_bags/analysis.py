@@ -394,79 +394,22 @@ def _command_force(commands: Series, vacuum: Series, area_m2: float
 def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                 resample_hz: float = 20.0, label: str | None = None) -> RunAnalysis:
     """All figures of one run (see the module docstring for every definition)."""
-    if not math.isfinite(transient_s) or transient_s < 0:
-        raise AnalysisError(f'transient must be >= 0 s, got {transient_s!r}')
-    names = rig.channel_names
-    present = [name for name in names if len(data.displacement.get(name, ())) > 0]
-    first_measurement = min(data.displacement[name].stamps_s[0] for name in present)
-    last_measurement = max(data.displacement[name].stamps_s[-1] for name in present)
-    t0 = max(float(data.reference.stamps_s[0]), float(first_measurement)) + transient_s
-    t1 = float(last_measurement)
-    if t1 <= t0:
-        raise AnalysisError(
-            f'{data.path}: nothing left to analyse: the run spans '
-            f'{last_measurement - first_measurement:.1f} s and the transient skips '
-            f'{transient_s:.1f} s')
-    neutral = rig.course.neutral_m
-    max_age = rig.limits.measurement_max_age_s
+    present, t0, t1 = _analysis_window(data, rig.channel_names, transient_s)
     state = data.state
     use_state = state is not None and len(state) > 0 and all(name in state.names
                                                              for name in present)
     channel_figures: list[ChannelFigures] = []
-    traces: dict[str, dict[str, np.ndarray]] = {k: {} for k in
-                                                ('t', 'y', 'r', 'ut', 'u')}
+    traces: dict[str, dict[str, np.ndarray]] = {k: {} for k in ('t', 'y', 'r', 'ut', 'u')}
     measured_grids, reference_grids, positions = [], [], []
     for name in present:
-        channel = rig.channel(name)
-        series = data.displacement[name]
-        column = data.reference.joint_names.index(name)
-        inside = (series.stamps_s >= t0) & (series.stamps_s <= t1)
-        stamps = series.stamps_s[inside]
-        measured = series.values[inside]
-        reference = evaluate_reference(data.reference, stamps, column)
-        covered = np.isfinite(reference) & np.isfinite(measured)
-        if not np.any(covered):
-            raise AnalysisError(f'{data.path}: channel {name}: no measurement lies inside '
-                                'the reference preview in the window')
-        if use_state:
-            assert state is not None
-            in_window = (state.stamps_s >= t0) & (state.stamps_s <= t1)
-            effort_stamps = state.stamps_s[in_window]
-            effort = state.effort_n[in_window, state.names.index(name)]
-        else:
-            command = data.commands[name]
-            effort_stamps, effort = _command_force(command.pressure, command.vacuum,
-                                                   channel.effective_area_m2)
-            in_window = (effort_stamps >= t0) & (effort_stamps <= t1)
-            effort_stamps, effort = effort_stamps[in_window], effort[in_window]
-        effort = effort[np.isfinite(effort)] if effort.size else effort
-        has_effort = effort.size > 0
-        gaps = np.diff(stamps)
-        gap_threshold = max(max_age, 2.0 * float(np.median(gaps))) if gaps.size else max_age
-        radius = rig.segment(channel.segment).radius_m
-        grid, measured_grid = _uniform(stamps, measured, t0, t1, resample_hz)
-        _, reference_grid = _uniform(stamps, reference, t0, t1, resample_hz)
-        measured_grids.append(measured_grid)
-        reference_grids.append(reference_grid)
-        positions.append(channel.position_m)
-        rate = ((effort_stamps.size - 1) / (effort_stamps[-1] - effort_stamps[0])
-                if effort_stamps.size > 1 and effort_stamps[-1] > effort_stamps[0] else math.nan)
-        channel_figures.append(ChannelFigures(
-            channel=name, segment=channel.segment, samples=int(covered.sum()),
-            uncovered_samples=int((~covered).sum()),
-            rmse_mm=rmse(measured[covered], reference[covered]) * 1e3,
-            control_norm=control_norm(effort) if has_effort else math.nan,
-            control_rms_n=control_rms(effort) if has_effort else math.nan,
-            control_samples=int(effort.size), control_rate_hz=float(rate),
-            peak_displacement_mm=float(np.nanmax(measured)) * 1e3,
-            peak_occlusion_pct=float((np.nanmax(measured) - neutral) / radius * 100.0),
-            period_s=math.nan, reference_period_s=math.nan,
-            sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None)))))
-        traces['t'][name] = stamps
-        traces['y'][name] = measured
-        traces['r'][name] = reference
-        traces['ut'][name] = effort_stamps
-        traces['u'][name] = effort if has_effort else np.zeros(0)
+        figures, grids, trace = _analyze_channel(data, rig, name, t0, t1, resample_hz,
+                                                 use_state=use_state)
+        channel_figures.append(figures)
+        measured_grids.append(grids[0])
+        reference_grids.append(grids[1])
+        positions.append(rig.channel(name).position_m)
+        for key, values in zip(('t', 'y', 'r', 'ut', 'u'), trace):
+            traces[key][name] = values
     # the measured wave is looked for only where the reference shows one in the window, so
     # that a controller's chatter on a channel the wave has not reached is not a "wave period"
     ref_period, ref_speed, ref_arrivals, ref_periods = _wave(reference_grids, positions,
@@ -482,22 +425,12 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
     seg_occl = segment_means({c.channel: c.peak_occlusion_pct for c in channel_figures},
                              segments)
     info = data.run_info
-    # food content in ml from the run metadata (either key), else from the simulator's
-    # diagnostics; 0 ml means no food content (the paper's Table 4 condition)
-    food_ml = _as_float(info.get('food_volume_ml') or info.get('food_ml'))
-    if food_ml is None:
-        sim_food = _as_float(_diagnostic_value(data.diagnostics, 'food_volume_m3'))
-        food_ml = None if sim_food is None else sim_food * 1e6
-    if food_ml is not None and food_ml <= 0.0:
-        food_ml = None
-    seed = info.seed
-    if seed is None:
-        seed = _as_int(_diagnostic_value(data.diagnostics, 'seed'))
-    shape = info.reference or info.get('reference_shape') or info.preset
     figures = RunFigures(
         label=label or info.controller or data.path.rstrip('/').split('/')[-1],
-        path=data.path, controller=info.controller or 'unknown', reference_shape=shape,
-        food_volume_ml=food_ml, seed=seed, window_s=(t0, t1), transient_s=transient_s,
+        path=data.path, controller=info.controller or 'unknown',
+        reference_shape=info.reference or info.get('reference_shape') or info.preset,
+        food_volume_ml=_food_volume_ml(data), seed=_seed(data), window_s=(t0, t1),
+        transient_s=transient_s,
         control_source='control/state effort' if use_state
         else 'pressure_cmd + vacuum_cmd x effective area',
         channels=tuple(channel_figures), segment_rmse_mm=seg_rmse,
@@ -512,6 +445,98 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                   'parameters': dict(info.parameters), 'extra': dict(info.extra)})
     return RunAnalysis(figures, RunTraces(traces['t'], traces['y'], traces['r'],
                                           traces['ut'], traces['u']))
+
+
+def _analysis_window(data: BagData, names: Sequence[str],
+                     transient_s: float) -> tuple[list[str], float, float]:
+    """(channels with measurements, window start, window end): after reference and first
+    measurement plus the transient, to the last measurement."""
+    if not math.isfinite(transient_s) or transient_s < 0:
+        raise AnalysisError(f'transient must be >= 0 s, got {transient_s!r}')
+    present = [name for name in names if len(data.displacement.get(name, ())) > 0]
+    first_measurement = min(data.displacement[name].stamps_s[0] for name in present)
+    last_measurement = max(data.displacement[name].stamps_s[-1] for name in present)
+    t0 = max(float(data.reference.stamps_s[0]), float(first_measurement)) + transient_s
+    t1 = float(last_measurement)
+    if t1 <= t0:
+        raise AnalysisError(
+            f'{data.path}: nothing left to analyse: the run spans '
+            f'{last_measurement - first_measurement:.1f} s and the transient skips '
+            f'{transient_s:.1f} s')
+    return present, t0, t1
+
+
+def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: float, *,
+                    use_state: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps, control force N) of a channel in the window: /control/state's effort, else
+    the commands times the effective area."""
+    state = data.state
+    if use_state:
+        assert state is not None
+        in_window = (state.stamps_s >= t0) & (state.stamps_s <= t1)
+        return state.stamps_s[in_window], state.effort_n[in_window, state.names.index(name)]
+    command = data.commands[name]
+    stamps, effort = _command_force(command.pressure, command.vacuum, area_m2)
+    in_window = (stamps >= t0) & (stamps <= t1)
+    return stamps[in_window], effort[in_window]
+
+
+def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
+                     resample_hz: float, *, use_state: bool
+                     ) -> tuple[ChannelFigures, tuple[np.ndarray, np.ndarray], tuple]:
+    """One channel's figures, its (measured, reference) grids for the wave, its traces."""
+    channel = rig.channel(name)
+    series = data.displacement[name]
+    inside = (series.stamps_s >= t0) & (series.stamps_s <= t1)
+    stamps = series.stamps_s[inside]
+    measured = series.values[inside]
+    reference = evaluate_reference(data.reference, stamps,
+                                   data.reference.joint_names.index(name))
+    covered = np.isfinite(reference) & np.isfinite(measured)
+    if not np.any(covered):
+        raise AnalysisError(f'{data.path}: channel {name}: no measurement lies inside '
+                            'the reference preview in the window')
+    effort_stamps, effort = _channel_effort(data, name, channel.effective_area_m2, t0, t1,
+                                            use_state=use_state)
+    effort = effort[np.isfinite(effort)] if effort.size else effort
+    has_effort = effort.size > 0
+    max_age = rig.limits.measurement_max_age_s
+    gaps = np.diff(stamps)
+    gap_threshold = max(max_age, 2.0 * float(np.median(gaps))) if gaps.size else max_age
+    radius = rig.segment(channel.segment).radius_m
+    _, measured_grid = _uniform(stamps, measured, t0, t1, resample_hz)
+    _, reference_grid = _uniform(stamps, reference, t0, t1, resample_hz)
+    rate = ((effort_stamps.size - 1) / (effort_stamps[-1] - effort_stamps[0])
+            if effort_stamps.size > 1 and effort_stamps[-1] > effort_stamps[0] else math.nan)
+    figures = ChannelFigures(
+        channel=name, segment=channel.segment, samples=int(covered.sum()),
+        uncovered_samples=int((~covered).sum()),
+        rmse_mm=rmse(measured[covered], reference[covered]) * 1e3,
+        control_norm=control_norm(effort) if has_effort else math.nan,
+        control_rms_n=control_rms(effort) if has_effort else math.nan,
+        control_samples=int(effort.size), control_rate_hz=float(rate),
+        peak_displacement_mm=float(np.nanmax(measured)) * 1e3,
+        peak_occlusion_pct=float((np.nanmax(measured) - rig.course.neutral_m) / radius * 100.0),
+        period_s=math.nan, reference_period_s=math.nan,
+        sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None))))
+    trace = (stamps, measured, reference, effort_stamps, effort if has_effort else np.zeros(0))
+    return figures, (measured_grid, reference_grid), trace
+
+
+def _food_volume_ml(data: BagData) -> float | None:
+    """Food content in ml from the run metadata (either key), else from the simulator's
+    diagnostics; None for no food (0 ml: the paper's Table 4 condition)."""
+    info = data.run_info
+    food_ml = _as_float(info.get('food_volume_ml') or info.get('food_ml'))
+    if food_ml is None:
+        sim_food = _as_float(_diagnostic_value(data.diagnostics, 'food_volume_m3'))
+        food_ml = None if sim_food is None else sim_food * 1e6
+    return None if food_ml is not None and food_ml <= 0.0 else food_ml
+
+
+def _seed(data: BagData) -> int | None:
+    seed = data.run_info.seed
+    return seed if seed is not None else _as_int(_diagnostic_value(data.diagnostics, 'seed'))
 
 
 def _as_float(text: object) -> float | None:
