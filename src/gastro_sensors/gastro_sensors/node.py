@@ -24,13 +24,8 @@ from collections.abc import Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
     SetParametersResult,
 )
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Range
@@ -43,6 +38,7 @@ from gastro_description.bus_providers import (
 )
 from gastro_description.diagnostics import Condition
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import SENSOR_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, seconds_to_stamp
@@ -57,7 +53,7 @@ from gastro_sensors.sweep import (
     SweepResult,
 )
 
-__all__ = ['BUS_PROVIDER_GROUP', 'SensorsNode', 'main']
+__all__ = ['BUS_PROVIDER_GROUP', 'PARAMETERS', 'SensorsNode', 'main']
 
 #: entry-point group of the ``<provider>:<options>`` buses (gastro_testing provides ``fake``)
 BUS_PROVIDER_GROUP = 'gastro_sensors.buses'
@@ -74,8 +70,26 @@ _SWEEP_PARAMETERS = ('rate_hz', 'retries', 'filter_cutoff_hz', 'filter_order',
                      'range_tolerance_m', 'verify_select')
 
 
-def _float_range(low: float, high: float) -> list[FloatingPointRange]:
-    return [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('bus', '', "I2C bus: number (1) or device (/dev/i2c-1); '' = the rig's "
+                  "hardware.i2c_bus; '<provider>:<options>' = a bus from an installed provider "
+                  "(gastro_testing's 'fake:' = register-level fakes of the rig)", read_only=True),
+    ParameterSpec('on_missing_device', 'error',
+                  "a mux or sensor missing at start: 'error' (exit with one line) or 'retry' "
+                  '(start, mark it stale, retry every sweep)', read_only=True),
+    ParameterSpec('rate_hz', 100.0, 'sweep rate (all channels read once per sweep), Hz',
+                  '0.1 .. 1000', low=0.1, high=1000.0),
+    ParameterSpec('retries', 2, 'extra attempts on an I2C error before a channel is marked '
+                  'stale', '0 .. 10', low=0, high=10),
+    ParameterSpec('filter_cutoff_hz', 10.0, 'Butterworth low-pass cutoff, Hz (0 = off); below '
+                  'rate_hz / 2', '0 .. 500', low=0.0, high=500.0),
+    ParameterSpec('filter_order', 2, 'Butterworth low-pass order', '1 .. 8', low=1, high=8),
+    ParameterSpec('range_tolerance_m', 0.0005, 'a reading beyond the course by more than this '
+                  'is flagged, m', '0 .. 0.01', low=0.0, high=0.01),
+    ParameterSpec('verify_select', True, 'read the mux control register back after every '
+                  'select'),
+)
 
 
 class SensorsNode(Node):
@@ -84,11 +98,7 @@ class SensorsNode(Node):
     def __init__(self, **kwargs: object) -> None:
         super().__init__('sensors', **kwargs)
         self._rig = declare_rig(self)
-        try:
-            self._declare_parameters()
-        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
-            # rclpy's own check of a --ros-args value against the descriptor (names it).
-            raise NodeStartupError(str(exc)) from None
+        declare_parameters(self, PARAMETERS)
         self._bus_spec = self._read_bus_spec()
         policy = self.get_parameter('on_missing_device').value
         if policy not in MISSING_DEVICE_POLICIES:
@@ -133,44 +143,6 @@ class SensorsNode(Node):
             f'(sensor period {self._sweep.sensor_period_s * 1e3:.2f} ms)')
 
     # --- parameters -------------------------------------------------------------------------
-    def _declare_parameters(self) -> None:
-        def describe(text: str, kind: int, *, read_only: bool = False,
-                     float_range: tuple[float, float] | None = None,
-                     int_range: tuple[int, int] | None = None) -> ParameterDescriptor:
-            descriptor = ParameterDescriptor(description=text, type=kind, read_only=read_only)
-            if float_range is not None:
-                descriptor.floating_point_range = _float_range(*float_range)
-            if int_range is not None:
-                descriptor.integer_range = [IntegerRange(from_value=int_range[0],
-                                                         to_value=int_range[1], step=1)]
-            return descriptor
-
-        string, double = ParameterType.PARAMETER_STRING, ParameterType.PARAMETER_DOUBLE
-        integer, boolean = ParameterType.PARAMETER_INTEGER, ParameterType.PARAMETER_BOOL
-        self.declare_parameter('bus', '', describe(
-            "I2C bus: number (1) or device (/dev/i2c-1); '' = the rig's hardware.i2c_bus; "
-            "'<provider>:<options>' = a bus from an installed provider (gastro_testing's "
-            "'fake:' = register-level fakes of the rig)", string, read_only=True))
-        self.declare_parameter('on_missing_device', 'error', describe(
-            "a mux or sensor missing at start: 'error' (exit with one line) or 'retry' (start, "
-            'mark it stale, retry every sweep)', string, read_only=True))
-        self.declare_parameter('rate_hz', 100.0, describe(
-            'sweep rate (all channels read once per sweep), Hz', double,
-            float_range=(0.1, 1000.0)))
-        self.declare_parameter('retries', 2, describe(
-            'extra attempts on an I2C error before a channel is marked stale', integer,
-            int_range=(0, 10)))
-        self.declare_parameter('filter_cutoff_hz', 10.0, describe(
-            'Butterworth low-pass cutoff, Hz (0 = off); below rate_hz / 2', double,
-            float_range=(0.0, 500.0)))
-        self.declare_parameter('filter_order', 2, describe(
-            'Butterworth low-pass order', integer, int_range=(1, 8)))
-        self.declare_parameter('range_tolerance_m', 0.0005, describe(
-            'a reading beyond the course by more than this is flagged, m', double,
-            float_range=(0.0, 0.01)))
-        self.declare_parameter('verify_select', True, describe(
-            'read the mux control register back after every select', boolean))
-
     def _read_bus_spec(self) -> str:
         spec = str(self.get_parameter('bus').value).strip()
         if not spec:
