@@ -23,7 +23,11 @@ Parameters (all fixed for the duration of a recording):
   discover (true): also record everything under the node's namespace, /diagnostics and /clock
   exclude ([]): topics never recorded
   discovery_period_s (0.5): how often the graph is looked at for new topics
+  gap_s (1.0): a topic silent longer than this and then back is marked as a gap (metadata
+  ``gastro.lost_messages``: gaps with start and end, beside the lost counts per topic)
   min_free_space_mb (20.0): refuse to start, or stop cleanly, below this much free disk
+  record (true): record from the start; ``~/record`` (std_srvs/SetBool) pauses (false) and
+    resumes (true) writing into the same bag; what arrives while paused is taken and dropped
   controller, preset, reference, seed (-1 = none), git_revision ('' = of the working dir),
   parameters_file (a YAML file embedded as the run's parameters), run_info (['key=value', ...]):
   the run metadata stored in the bag (see :mod:`gastro_bags.run_info`).
@@ -41,6 +45,7 @@ import yaml
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.callback_groups import CallbackGroup
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
@@ -54,7 +59,9 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
+from std_srvs.srv import SetBool
 
+from gastro_bags.loss import LOST_MESSAGES_KEY, LossCounter
 from gastro_bags.run_info import (
     CUSTOM_DATA_KEY,
     RUN_INFO_TOPIC,
@@ -67,6 +74,7 @@ from gastro_bags.run_info import (
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.rclpy_private import take_messages_lost
 from gastro_ros.spin import NodeStartupError, spin_node
 from gastro_ros.stamps import ns_to_sec_nanosec
 
@@ -80,6 +88,7 @@ SUBSCRIPTION_DEPTH = 1000
 DRAIN_LIMIT = 20000
 # DiagnosticStatus levels as ints (DiagnosticsReporter.OK etc. are the message's bytes constants)
 LEVEL_OK = 0
+LEVEL_WARN = 1
 LEVEL_ERROR = 2
 
 
@@ -147,6 +156,11 @@ class RecorderNode(Node):
         self._ignored: set[str] = set()
         self._message_count = 0
         self._stopped = False
+        self._paused = not self._record_at_start
+        # lost samples per topic (gastro_bags.loss): sequence gaps + message-lost events
+        self._loss = LossCounter(gap_s=self._gap_s)
+        self._lost_reported = 0
+        self._gaps_reported = 0
         run_info = self._run_info()
         try:
             self._writer = SplitBagWriter(
@@ -165,6 +179,7 @@ class RecorderNode(Node):
         self._discovery_timer = self.create_timer(
             self._discovery_period_s, self._discover, clock=steady)
         self.add_on_set_parameters_callback(self._refuse_changes)
+        self.create_service(SetBool, '~/record', self._on_record)
         self._discover()
         self._report()
         self.get_logger().info(
@@ -190,6 +205,8 @@ class RecorderNode(Node):
             'discovery_period_s', 0.5, 'seconds between looks for new topics')
         self._poll_period_s = self._declare(
             'poll_period_s', 0.01, 'wall seconds between takes of the queued samples')
+        self._gap_s = self._declare(
+            'gap_s', 1.0, 'a topic silent longer than this (then back) is marked as a gap')
         self._min_free_mb = self._declare(
             'min_free_space_mb', 20.0, 'refuse to start / stop below this free disk space')
         self._controller = self._declare('controller', '', 'run metadata: controller')
@@ -201,6 +218,8 @@ class RecorderNode(Node):
         self._parameters_file = self._declare(
             'parameters_file', '', 'run metadata: YAML parameter file embedded in the bag')
         self._extra = self._declare_string_array('run_info', 'run metadata: key=value entries')
+        self._record_at_start = self._declare(
+            'record', True, 'record from the start (~/record pauses and resumes)')
 
         if self._storage not in STORAGE_FORMATS:
             raise NodeStartupError(
@@ -215,6 +234,7 @@ class RecorderNode(Node):
                 ('split_duration_s', self._split_duration_s, 0.05, 60.0),
                 ('discovery_period_s', self._discovery_period_s, 0.05, 60.0),
                 ('poll_period_s', self._poll_period_s, 0.001, 0.5),
+                ('gap_s', self._gap_s, 0.01, 3600.0),
                 ('min_free_space_mb', self._min_free_mb, 0.0, 1e9)):
             if not isinstance(value, (int, float)) or not low <= value <= high:
                 raise NodeStartupError(
@@ -322,16 +342,36 @@ class RecorderNode(Node):
                 return
             self._recorded[topic] = self.create_subscription(
                 message_class, topic, _never_called, subscription_qos(offered), raw=True,
-                callback_group=self._polled)
+                callback_group=self._polled, event_callbacks=SubscriptionEventCallbacks(
+                    message_lost=_never_called, use_default_callbacks=False))
+            self._loss.set_publisher_count(topic, len(offered))
             self.get_logger().info(f'recording {topic} ({msgtype})')
 
     def _ignore(self, topic: str, reason: str) -> None:
         self._ignored.add(topic)
         self.get_logger().warning(f'not recording {topic}: {reason}')
 
+    def _on_record(self, request: SetBool.Request, response: SetBool.Response
+                   ) -> SetBool.Response:
+        if self._stopped:
+            response.success, response.message = False, 'recording has failed; see /diagnostics'
+        elif request.data == (not self._paused):
+            response.success = False
+            response.message = f'already {"recording" if request.data else "paused"}'
+        else:
+            self._paused = not request.data
+            response.success = True
+            response.message = (f'recording to {self._writer.path}' if request.data
+                                else f'paused; {self._writer.path} stays open')
+            self.get_logger().info(response.message)
+            self._report()
+        return response
+
     def _store(self, topic: str, timestamp_ns: int, data: bytes) -> bool:
         if self._stopped:
             return False
+        if self._paused:
+            return True  # taken and dropped: the queue must not fill while paused
         try:
             self._writer.write(topic, timestamp_ns, data)
         except BagWriteError as exc:
@@ -357,13 +397,37 @@ class RecorderNode(Node):
                 busy = True
                 taken += 1
                 data, info = message
-                stamp_ns = now_ns if sim_time else int(info.get('received_timestamp') or now_ns)
+                self._loss.observe(topic, info.get('publication_sequence_number'))
+                received_ns = int(info.get('received_timestamp') or now_ns)
+                self._loss.observe_receive(topic, received_ns)
+                stamp_ns = now_ns if sim_time else received_ns
                 if not self._store(topic, stamp_ns, data):
                     return
+
+    def _count_losses(self) -> None:
+        """Poll the message-lost events (their handlers sit in the polled group, like the
+        subscriptions) and the publisher counts; report what is newly lost."""
+        for topic, subscription in self._recorded.items():
+            self._loss.set_publisher_count(topic, subscription.get_publisher_count())
+            self._loss.add_lost_events(topic, take_messages_lost(subscription))
+        new_gaps = self._loss.gap_count - self._gaps_reported
+        gaps = self._loss.gaps[-new_gaps:] if new_gaps > 0 else []
+        self._gaps_reported = self._loss.gap_count
+        if gaps:
+            longest = max(gaps, key=lambda gap: gap.duration_s)
+            self._say(f'gap: {len(gaps)} topic(s) silent for up to {longest.duration_s:.2f} s '
+                      f'(e.g. {longest.topic}), marked in the bag metadata', warning=True)
+        total = self._loss.total
+        self._writer.set_custom_data(LOST_MESSAGES_KEY, self._loss.to_json())
+        if total != self._lost_reported:
+            self._lost_reported = total
+            self._say(f'{total} message(s) lost so far: {self._loss.lost_by_topic()}',
+                      warning=True)
 
     def _rotate(self) -> None:
         if self._stopped:
             return
+        self._count_losses()
         try:
             self._writer.rotate()
             self._writer.check_free_space()
@@ -373,8 +437,14 @@ class RecorderNode(Node):
         self._report()
 
     def _report(self) -> None:
+        lost = self._loss.total
         self._diagnostics.set(
-            'recorder', LEVEL_OK, 'recording',
+            'recorder: lost messages', LEVEL_WARN if lost else LEVEL_OK,
+            f'{lost} lost' + (f': {self._loss.lost_by_topic()}' if lost else ''),
+            [('total', lost), ('gaps', self._loss.gap_count)]
+            + list(self._loss.lost_by_topic().items()))
+        self._diagnostics.set(
+            'recorder', LEVEL_OK, 'paused' if self._paused else 'recording',
             [('bag', self._writer.path), ('storage', self._storage),
              ('topics', len(self._recorded)), ('messages', self._message_count),
              ('closed_splits', len(self._writer.closed_splits)),
@@ -397,14 +467,26 @@ class RecorderNode(Node):
         except (RCLError, InvalidHandle):
             pass  # the context is already gone: the queue went with it
         try:
+            self._count_losses()
+        except (RCLError, InvalidHandle):
+            pass
+        try:
             self._writer.close()
         except BagWriteError as exc:
             if not self._failure:
                 self._failure.append(str(exc))
         if not self._failure:
-            self.get_logger().info(
-                f'closed {self._writer.path}: {self._message_count} messages in '
-                f'{len(self._writer.closed_splits)} split(s)')
+            self._say(f'closed {self._writer.path}: {self._message_count} messages in '
+                      f'{len(self._writer.closed_splits)} split(s), {self._loss.total} lost')
+
+    def _say(self, text: str, *, warning: bool = False) -> None:
+        """Log, or print once the context is gone (at shutdown: logging would also try /rosout,
+        whose publisher went with the context, and print "Failed to publish log message")."""
+        if self.context.ok():
+            log = self.get_logger()
+            (log.warning if warning else log.info)(text)
+        else:
+            print(f'[{"WARN" if warning else "INFO"}] [recorder]: {text}', file=sys.stderr)
 
 
 def _never_called(message: object) -> None:

@@ -44,6 +44,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from gastro_control.config import ControllerConfig, ControllerConfigError
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
+from gastro_control.health import REACTIONS, HealthMonitor
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_description.diagnostics import Condition
 from gastro_description.signals import ChannelCommands, ReferenceSample
@@ -64,6 +65,7 @@ MEASUREMENT_LINGER_S = 0.02
 # DiagnosticStatus levels as ints (the message constants are bytes in these bindings).
 LEVEL_OK = 0
 LEVEL_WARN = 1
+LEVEL_ERROR = 2
 _CONFIG_HELP = {
     'profile': 'engineered (tracking form + model feedforward) or paper (the laws as printed)',
     'u_unit': 'unit of the laws\' input u: newton (per bellows) or kilopascal (chamber pressure)',
@@ -93,6 +95,8 @@ class ControllerNode(Node):
         self.channel_names = self.rig.channel_names
         self._read_parameters()
         self.controller = Controller(self.rig, self._config, active=self._active_at_start)
+        # health monitor (gastro_control.health): flags latch; setting health_reaction clears them
+        self.health = HealthMonitor(self.rig, reaction=self._reaction_at_start)
         self._reset_inputs()
         self.diagnostics = DiagnosticsReporter(self)
         self._create_publishers()
@@ -102,6 +106,7 @@ class ControllerNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._report_controller()
         self.diagnostics.set('controller: reference', LEVEL_WARN, 'no reference yet')
+        self._report_health()
 
     def _read_parameters(self) -> None:
         """Declare every parameter and read the start values (a bad one stops the node)."""
@@ -109,6 +114,7 @@ class ControllerNode(Node):
         self._config = self._read_config()
         self._active_at_start = self._read_choice('controller', CONTROLLER_NAMES)
         self._trigger = self._read_choice('trigger', TRIGGERS)
+        self._reaction_at_start = self._read_choice('health_reaction', REACTIONS)
         self._rate_hz = self._read_positive('rate_hz', upper=5000.0)
         self._max_age_s = self._read_positive('measurement_max_age_s')
 
@@ -165,6 +171,10 @@ class ControllerNode(Node):
             f'active controller: {", ".join(CONTROLLER_NAMES)}', ParameterType.PARAMETER_STRING))
         self._declare_or_fail('trigger', 'timer', describe(
             'timer (tick at rate_hz) or measurements (lockstep: tick when all channels arrived)',
+            ParameterType.PARAMETER_STRING))
+        self._declare_or_fail('health_reaction', 'hold', describe(
+            f'what a health flag does: {", ".join(REACTIONS)} (report only, hold the channel at '
+            '0/0, stop every channel); setting it clears the latched flags',
             ParameterType.PARAMETER_STRING))
         self._declare_or_fail('rate_hz', 200.0, describe(
             'control rate in timer mode (Hz)', ParameterType.PARAMETER_DOUBLE))
@@ -235,6 +245,8 @@ class ControllerNode(Node):
                 changes.controller = _checked_choice(name, value, CONTROLLER_NAMES)
             elif name == 'trigger':
                 changes.trigger = _checked_choice(name, value, TRIGGERS)
+            elif name == 'health_reaction':
+                changes.health_reaction = _checked_choice(name, value, REACTIONS)
             elif name == 'rate_hz':
                 changes.rate_hz = _checked_positive(name, value, 5000.0)
             elif name == 'measurement_max_age_s':
@@ -259,6 +271,10 @@ class ControllerNode(Node):
             self.get_logger().info(f'switching to {changes.controller} (bumpless)')
         if changes.max_age_s is not None:
             self._max_age_s = changes.max_age_s
+        if changes.health_reaction is not None:
+            self.health.set_reaction(changes.health_reaction)
+            self.health.reset()
+            self._report_health()
         if changes.trigger is not None or changes.rate_hz is not None:
             self._trigger = changes.trigger or self._trigger
             self._rate_hz = changes.rate_hz or self._rate_hz
@@ -282,6 +298,16 @@ class ControllerNode(Node):
                                  ('measurement_max_age_s', self._max_age_s)])
 
     # -- inputs -------------------------------------------------------------------------------
+    def _report_health(self) -> None:
+        held = self.health.held()
+        for index, name in enumerate(self.channel_names):
+            verdict = self.health.flags[index]
+            level = LEVEL_ERROR if verdict.fault else LEVEL_OK
+            text = verdict.text + (' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
+            self.diagnostics.set(f'controller: {name} health', level, text, [
+                ('fault', verdict.fault or 'none'), ('reaction', self.health.reaction),
+                ('since_s', f'{verdict.since_s:.3f}')])
+
     def _now_s(self) -> float:
         return ns_to_s(self.get_clock().now().nanoseconds)
 
@@ -383,8 +409,12 @@ class ControllerNode(Node):
         measured = np.where(live, measured, np.nan)
         dt = 0.0 if self._last_tick_s is None else max(0.0, t_s - self._last_tick_s)
         self._last_tick_s = t_s
-        commands = self.controller.update(t_s, dt, measured, reference,
-                                        sample_times_s=sample_times)
+        commands = self.health.gate(self.controller.update(t_s, dt, measured, reference,
+                                                           sample_times_s=sample_times))
+        for name, verdict in self.health.observe(t_s, measured, commands.pressure_cmd_pa,
+                                                 commands.vacuum_cmd_pa):
+            self.get_logger().error(f'{name}: {verdict.text} ({self.health.reaction})')
+            self._report_health()
         self._publish(tick_stamp_ns, commands, measured, live)
         self._report_channels(reasons, exhausted & live)
 
@@ -461,6 +491,7 @@ class _Changes:
     trigger: str | None = None
     rate_hz: float | None = None
     max_age_s: float | None = None
+    health_reaction: str | None = None
 
 
 def _reason(name: str, problem: str, value: object) -> str:

@@ -51,6 +51,10 @@ class Condition:
     OUT_OF_RANGE = 'out_of_range'
     #: waiting for something needed to start (no reference yet, no sensor yet)
     WAITING = 'waiting'
+    #: a reading the plant cannot produce (stuck counts, a jump beyond one period's travel)
+    IMPLAUSIBLE = 'implausible'
+    #: the health monitor's verdict on a channel (stuck, noise burst, no response, leak, ...)
+    HEALTH = 'health'
 
 
 CONDITIONS = frozenset(value for name, value in vars(Condition).items()
