@@ -4,14 +4,14 @@
 # profile: engineered (tracking form, model feedforward) | paper (the laws as printed); see
 # src/gastro_control/README.md for every difference. With u_unit kilopascal the gains that
 # multiply or weigh u (kp, kd, r_weight) are per kPa instead of per N.
-/**:
+/**/controller:
   ros__parameters:
     controller: "fh_sdre"            # fh_sdre | fl_lqr | pd | open_loop (switchable, bumpless)
     profile: "engineered"            # engineered | paper (switchable, bumpless)
     u_unit: "newton"                 # newton (N per bellows) | kilopascal (chamber pressure)
     trigger: "timer"                 # timer (rig) | measurements (lockstep simulator)
     rate_hz: 200.0                   # control rate in timer mode
-    measurement_max_age_s: 0.05      # older measurements zero their channel (rig.limits default)
+    # measurement_max_age_s: defaults to the rig's limits.measurement_max_age_s
     q_weight: 100.0                  # Q = q I per bellows on [r (mm), r_dot (mm/s)]
     s_weight: 100.0                  # FH-SDRE terminal weight S = s I
     r_weight: 1.0                    # R per bellows input (u_unit^2: N^2 or kPa^2)

@@ -46,13 +46,14 @@ from gastro_control.config import ControllerConfig, ControllerConfigError
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
 from gastro_control.health import REACTIONS, HealthMonitor
 from gastro_control.reference import ReferenceError, ReferencePreview
+from gastro_description.diagnostics import Condition
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
-from gastro_ros.stamps import stamp_to_seconds
+from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ControllerNode', 'main']
@@ -308,7 +309,7 @@ class ControllerNode(Node):
                 ('since_s', f'{verdict.since_s:.3f}')])
 
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return ns_to_s(self.get_clock().now().nanoseconds)
 
     def _on_displacement(self, index: int, data: bytes) -> None:
         # Serialized bytes (raw subscription, see gastro_ros.cdr): 7 per tick.
@@ -319,8 +320,7 @@ class ControllerNode(Node):
                 f'{self.channel_names[index]}: malformed displacement ignored ({exc})',
                 throttle_duration_sec=1.0)
             return
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        self._stamps[index] = sec + nanosec * 1e-9  # as stamp_to_seconds rounds it
+        self._stamps[index] = ns_to_s(stamp_ns)  # as stamp_to_seconds rounds it
         self._stamp_ns[index] = stamp_ns
         self._values[index] = value
         if self._first_stamp_ns is None:
@@ -333,8 +333,7 @@ class ControllerNode(Node):
             preview = ReferencePreview.from_points(
                 stamp_s=stamp_to_seconds(msg.header.stamp), joint_names=list(msg.joint_names),
                 channel_names=self.channel_names,
-                offsets_s=[p.time_from_start.sec + p.time_from_start.nanosec * 1e-9
-                           for p in msg.points],
+                offsets_s=[stamp_to_seconds(p.time_from_start) for p in msg.points],
                 positions=[list(p.positions) for p in msg.points],
                 velocities=[list(p.velocities) for p in msg.points],
                 accelerations=[list(p.accelerations) for p in msg.points])
@@ -436,17 +435,23 @@ class ControllerNode(Node):
     def _report_channels(self, reasons: list[str], exhausted: np.ndarray) -> None:
         allocation = self.controller.last_allocation
         for index, name in enumerate(self.channel_names):
-            if reasons[index]:
-                status = (LEVEL_WARN, f'commands zeroed: {reasons[index]}')
+            reason = reasons[index]
+            if reason:
+                condition = (Condition.STALE if reason.startswith('stale') else
+                             Condition.WAITING if reason == 'no measurement yet' else
+                             Condition.REFUSED)
+                status = (LEVEL_WARN, f'commands zeroed: {reason}', condition)
             elif exhausted[index]:
-                status = (LEVEL_WARN, 'reference preview exhausted: holding last point')
+                status = (LEVEL_WARN, 'reference preview exhausted: holding last point',
+                          Condition.WAITING)
             elif allocation is not None and allocation.saturated[index]:
-                status = (LEVEL_WARN, 'command saturated at the rig limit')
+                status = (LEVEL_WARN, 'command saturated at the rig limit', Condition.OUT_OF_RANGE)
             else:
-                status = (LEVEL_OK, 'controlling')
+                status = (LEVEL_OK, 'controlling', Condition.OK)
             if status != self._channel_status[index]:
                 self._channel_status[index] = status
-                self.diagnostics.set(f'controller: {name}', status[0], status[1])
+                self.diagnostics.set(f'controller: {name}', status[0], status[1],
+                                     condition=status[2])
 
 
 def _positive_problem(value: object, upper: float) -> str:
