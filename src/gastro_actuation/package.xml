@@ -19,8 +19,8 @@
   <test_depend>gastro_testing</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
-  <test_depend>python3-scipy</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-scipy</test_depend>
   <test_depend>python3-yaml</test_depend>
 
   <export>

@@ -13,9 +13,10 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-lz4</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mcap</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-rosbags</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
@@ -27,6 +28,7 @@
   <test_depend>sensor_msgs</test_depend>
   <test_depend>std_msgs</test_depend>
   <test_depend>trajectory_msgs</test_depend>
+  <test_depend>python3-mcap</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -11,22 +11,24 @@
   <exec_depend>gastro_control</exec_depend>
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
-  <exec_depend>gastro_sequencer</exec_depend>
   <exec_depend>gastro_sensors</exec_depend>
+  <exec_depend>gastro_sequencer</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>gastro_testing</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>std_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-yaml</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

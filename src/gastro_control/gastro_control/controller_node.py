@@ -44,14 +44,16 @@ from trajectory_msgs.msg import JointTrajectory
 
 from gastro_control.config import ControllerConfig, ControllerConfigError
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
+from gastro_control.health import REACTIONS, HealthMonitor
 from gastro_control.reference import ReferenceError, ReferencePreview
+from gastro_description.diagnostics import Condition
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
-from gastro_ros.stamps import stamp_to_seconds
+from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ControllerNode', 'main']
@@ -63,6 +65,7 @@ MEASUREMENT_LINGER_S = 0.02
 # DiagnosticStatus levels as ints (the message constants are bytes in these bindings).
 LEVEL_OK = 0
 LEVEL_WARN = 1
+LEVEL_ERROR = 2
 _CONFIG_HELP = {
     'profile': 'engineered (tracking form + model feedforward) or paper (the laws as printed)',
     'u_unit': 'unit of the laws\' input u: newton (per bellows) or kilopascal (chamber pressure)',
@@ -92,6 +95,8 @@ class ControllerNode(Node):
         self.channel_names = self.rig.channel_names
         self._read_parameters()
         self.controller = Controller(self.rig, self._config, active=self._active_at_start)
+        # health monitor (gastro_control.health): flags latch; setting health_reaction clears them
+        self.health = HealthMonitor(self.rig, reaction=self._reaction_at_start)
         self._reset_inputs()
         self.diagnostics = DiagnosticsReporter(self)
         self._create_publishers()
@@ -101,6 +106,7 @@ class ControllerNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._report_controller()
         self.diagnostics.set('controller: reference', LEVEL_WARN, 'no reference yet')
+        self._report_health()
 
     def _read_parameters(self) -> None:
         """Declare every parameter and read the start values (a bad one stops the node)."""
@@ -108,6 +114,7 @@ class ControllerNode(Node):
         self._config = self._read_config()
         self._active_at_start = self._read_choice('controller', CONTROLLER_NAMES)
         self._trigger = self._read_choice('trigger', TRIGGERS)
+        self._reaction_at_start = self._read_choice('health_reaction', REACTIONS)
         self._rate_hz = self._read_positive('rate_hz', upper=5000.0)
         self._max_age_s = self._read_positive('measurement_max_age_s')
 
@@ -164,6 +171,10 @@ class ControllerNode(Node):
             f'active controller: {", ".join(CONTROLLER_NAMES)}', ParameterType.PARAMETER_STRING))
         self._declare_or_fail('trigger', 'timer', describe(
             'timer (tick at rate_hz) or measurements (lockstep: tick when all channels arrived)',
+            ParameterType.PARAMETER_STRING))
+        self._declare_or_fail('health_reaction', 'hold', describe(
+            f'what a health flag does: {", ".join(REACTIONS)} (report only, hold the channel at '
+            '0/0, stop every channel); setting it clears the latched flags',
             ParameterType.PARAMETER_STRING))
         self._declare_or_fail('rate_hz', 200.0, describe(
             'control rate in timer mode (Hz)', ParameterType.PARAMETER_DOUBLE))
@@ -234,6 +245,8 @@ class ControllerNode(Node):
                 changes.controller = _checked_choice(name, value, CONTROLLER_NAMES)
             elif name == 'trigger':
                 changes.trigger = _checked_choice(name, value, TRIGGERS)
+            elif name == 'health_reaction':
+                changes.health_reaction = _checked_choice(name, value, REACTIONS)
             elif name == 'rate_hz':
                 changes.rate_hz = _checked_positive(name, value, 5000.0)
             elif name == 'measurement_max_age_s':
@@ -258,6 +271,10 @@ class ControllerNode(Node):
             self.get_logger().info(f'switching to {changes.controller} (bumpless)')
         if changes.max_age_s is not None:
             self._max_age_s = changes.max_age_s
+        if changes.health_reaction is not None:
+            self.health.set_reaction(changes.health_reaction)
+            self.health.reset()
+            self._report_health()
         if changes.trigger is not None or changes.rate_hz is not None:
             self._trigger = changes.trigger or self._trigger
             self._rate_hz = changes.rate_hz or self._rate_hz
@@ -281,8 +298,18 @@ class ControllerNode(Node):
                                  ('measurement_max_age_s', self._max_age_s)])
 
     # -- inputs -------------------------------------------------------------------------------
+    def _report_health(self) -> None:
+        held = self.health.held()
+        for index, name in enumerate(self.channel_names):
+            verdict = self.health.flags[index]
+            level = LEVEL_ERROR if verdict.fault else LEVEL_OK
+            text = verdict.text + (' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
+            self.diagnostics.set(f'controller: {name} health', level, text, [
+                ('fault', verdict.fault or 'none'), ('reaction', self.health.reaction),
+                ('since_s', f'{verdict.since_s:.3f}')])
+
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return ns_to_s(self.get_clock().now().nanoseconds)
 
     def _on_displacement(self, index: int, data: bytes) -> None:
         # Serialized bytes (raw subscription, see gastro_ros.cdr): 7 per tick.
@@ -293,8 +320,7 @@ class ControllerNode(Node):
                 f'{self.channel_names[index]}: malformed displacement ignored ({exc})',
                 throttle_duration_sec=1.0)
             return
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        self._stamps[index] = sec + nanosec * 1e-9  # as stamp_to_seconds rounds it
+        self._stamps[index] = ns_to_s(stamp_ns)  # as stamp_to_seconds rounds it
         self._stamp_ns[index] = stamp_ns
         self._values[index] = value
         if self._first_stamp_ns is None:
@@ -307,8 +333,7 @@ class ControllerNode(Node):
             preview = ReferencePreview.from_points(
                 stamp_s=stamp_to_seconds(msg.header.stamp), joint_names=list(msg.joint_names),
                 channel_names=self.channel_names,
-                offsets_s=[p.time_from_start.sec + p.time_from_start.nanosec * 1e-9
-                           for p in msg.points],
+                offsets_s=[stamp_to_seconds(p.time_from_start) for p in msg.points],
                 positions=[list(p.positions) for p in msg.points],
                 velocities=[list(p.velocities) for p in msg.points],
                 accelerations=[list(p.accelerations) for p in msg.points])
@@ -384,8 +409,12 @@ class ControllerNode(Node):
         measured = np.where(live, measured, np.nan)
         dt = 0.0 if self._last_tick_s is None else max(0.0, t_s - self._last_tick_s)
         self._last_tick_s = t_s
-        commands = self.controller.update(t_s, dt, measured, reference,
-                                        sample_times_s=sample_times)
+        commands = self.health.gate(self.controller.update(t_s, dt, measured, reference,
+                                                           sample_times_s=sample_times))
+        for name, verdict in self.health.observe(t_s, measured, commands.pressure_cmd_pa,
+                                                 commands.vacuum_cmd_pa):
+            self.get_logger().error(f'{name}: {verdict.text} ({self.health.reaction})')
+            self._report_health()
         self._publish(tick_stamp_ns, commands, measured, live)
         self._report_channels(reasons, exhausted & live)
 
@@ -406,17 +435,23 @@ class ControllerNode(Node):
     def _report_channels(self, reasons: list[str], exhausted: np.ndarray) -> None:
         allocation = self.controller.last_allocation
         for index, name in enumerate(self.channel_names):
-            if reasons[index]:
-                status = (LEVEL_WARN, f'commands zeroed: {reasons[index]}')
+            reason = reasons[index]
+            if reason:
+                condition = (Condition.STALE if reason.startswith('stale') else
+                             Condition.WAITING if reason == 'no measurement yet' else
+                             Condition.REFUSED)
+                status = (LEVEL_WARN, f'commands zeroed: {reason}', condition)
             elif exhausted[index]:
-                status = (LEVEL_WARN, 'reference preview exhausted: holding last point')
+                status = (LEVEL_WARN, 'reference preview exhausted: holding last point',
+                          Condition.WAITING)
             elif allocation is not None and allocation.saturated[index]:
-                status = (LEVEL_WARN, 'command saturated at the rig limit')
+                status = (LEVEL_WARN, 'command saturated at the rig limit', Condition.OUT_OF_RANGE)
             else:
-                status = (LEVEL_OK, 'controlling')
+                status = (LEVEL_OK, 'controlling', Condition.OK)
             if status != self._channel_status[index]:
                 self._channel_status[index] = status
-                self.diagnostics.set(f'controller: {name}', status[0], status[1])
+                self.diagnostics.set(f'controller: {name}', status[0], status[1],
+                                     condition=status[2])
 
 
 def _positive_problem(value: object, upper: float) -> str:
@@ -456,6 +491,7 @@ class _Changes:
     trigger: str | None = None
     rate_hz: float | None = None
     max_age_s: float | None = None
+    health_reaction: str | None = None
 
 
 def _reason(name: str, problem: str, value: object) -> str:

@@ -11,22 +11,24 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from gastro_description.bellows import BellowsStatics
 from gastro_description.calibration import Calibration, CalibrationError
+from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
     'Bellows',
     'Channel',
     'Course',
     'Hardware',
+    'HealthLimits',
     'Limits',
     'MIN_STIFFNESS_MARGIN',
     'Mcp4728Config',
@@ -219,6 +221,22 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class HealthLimits:
+    """What the controllers' model and a healthy sensor may explain (health monitor bounds)."""
+
+    sensor_noise_m: float
+    raw_noise_m: float
+    model_force_uncertainty: float
+    unmodelled_force_n: float
+    pressure_time_constant_s: float
+    window_s: float
+    confirm_windows: int
+    threshold_sigma: float
+    no_response_fraction: float
+    stuck_sweeps: int
+
+
+@dataclass(frozen=True)
 class Rig:
     """The whole rig."""
 
@@ -233,6 +251,7 @@ class Rig:
     pneumatics: Pneumatics
     limits: Limits
     bellows: Bellows
+    health: HealthLimits
     source: str = field(default='<memory>', compare=False)
 
     def bellows_statics(self) -> BellowsStatics:
@@ -285,7 +304,8 @@ class Rig:
 
 
 def default_rig_file() -> Path:
-    """The rig.yaml installed with this package (or beside the source tree when not installed)."""
+    """The rig.yaml installed with this package: through the ament index, else under
+    ``<prefix>/share`` (a pip install), else beside the source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
         share = Path(get_package_share_directory('gastro_description'))
@@ -294,6 +314,10 @@ def default_rig_file() -> Path:
             return candidate
     except (ImportError, LookupError, ValueError):
         pass
+    # pip-installed without ROS (the analysis on a laptop): setup.py's data_files put it here
+    installed = Path(sys.prefix) / 'share' / 'gastro_description' / 'config' / 'rig.yaml'
+    if installed.is_file():
+        return installed
     return Path(__file__).resolve().parent.parent / 'config' / 'rig.yaml'
 
 
@@ -301,16 +325,7 @@ def load_rig(path: str | os.PathLike[str] | None = None) -> Rig:
     """Load and validate the rig description at ``path`` (default: the installed rig.yaml)."""
     file_path = Path(path) if path else default_rig_file()
     source = str(file_path)
-    try:
-        text = file_path.read_text(encoding='utf-8')
-    except OSError as exc:
-        raise RigDescriptionError(source, '', f'cannot read file ({exc.strerror})') from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise RigDescriptionError(source, '', f'not valid YAML{where}') from None
+    document = read_yaml_file(file_path, error=RigDescriptionError)
     return parse_rig(document, source=source)
 
 
@@ -349,6 +364,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
     pneumatics = _read_pneumatics(reader.section('pneumatics'), source)
     bellows = _read_bellows(reader.section('bellows'))
     limits = _read_limits(reader.section('limits'), course, pneumatics, source)
+    health = _read_health(reader.section('health'))
     rig = Rig(
         name=reader.str('name'),
         lumen_volume_m3=reader.float('lumen_volume_m3', positive=True),
@@ -361,6 +377,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
         pneumatics=pneumatics,
         limits=limits,
         bellows=bellows,
+        health=health,
         source=source,
     )
     reader.done()
@@ -381,96 +398,11 @@ def _find_rig_mapping(document: Any, source: str) -> Mapping[str, Any]:
         source, '', "no 'rig' mapping found (expected '/**: ros__parameters: rig: ...')")
 
 
-class _Reader:
-    """Typed access to one mapping, remembering the dotted key path for error messages."""
+class _Reader(MappingReader):
+    """The rig file's reader: :class:`MappingReader` raising :class:`RigDescriptionError`."""
 
     def __init__(self, mapping: Any, source: str, prefix: str) -> None:
-        if not isinstance(mapping, Mapping):
-            raise RigDescriptionError(source, prefix.rstrip('.'), 'must be a mapping')
-        self._mapping = mapping
-        self._source = source
-        self._prefix = prefix
-        self._used: set[str] = set()
-
-    def key(self, name: str) -> str:
-        return f'{self._prefix}{name}'
-
-    def error(self, name: str, problem: str) -> RigDescriptionError:
-        return RigDescriptionError(self._source, self.key(name), problem)
-
-    def _get(self, name: str) -> Any:
-        if name not in self._mapping:
-            raise self.error(name, 'missing')
-        self._used.add(name)
-        return self._mapping[name]
-
-    def section(self, name: str) -> _Reader:
-        value = self._get(name)
-        return _Reader(value, self._source, f'{self.key(name)}.')
-
-    def float(self, name: str, *, positive: bool = False) -> float:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(name, f'must be a number, got {type(value).__name__} {value!r}')
-        number = float(value)
-        if not math.isfinite(number):
-            raise self.error(name, f'must be finite, got {value!r}')
-        if positive and number <= 0.0:
-            raise self.error(name, f'must be > 0, got {value!r}')
-        return number
-
-    def int(self, name: str, *, low: int | None = None, high: int | None = None) -> int:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(name, f'must be an integer, got {type(value).__name__} {value!r}')
-        if (low is not None and value < low) or (high is not None and value > high):
-            raise self.error(name, f'must be in {low}..{high}, got {value}')
-        return value
-
-    def str(self, name: str, *, choices: Sequence[str] | None = None) -> str:
-        value = self._get(name)
-        if not isinstance(value, str) or not value:
-            raise self.error(name, f'must be a non-empty string, got {value!r}')
-        if choices is not None and value not in choices:
-            raise self.error(name, f'must be one of {", ".join(choices)}, got {value!r}')
-        return value
-
-    def bool(self, name: str) -> bool:
-        value = self._get(name)
-        if not isinstance(value, bool):
-            raise self.error(name, f'must be true or false, got {value!r}')
-        return value
-
-    def list(self, name: str, kind: type, *, nonempty: bool = True) -> tuple[Any, ...]:
-        value = self._get(name)
-        if not isinstance(value, list):
-            raise self.error(name, f'must be a list, got {type(value).__name__} {value!r}')
-        if nonempty and not value:
-            raise self.error(name, 'must not be empty')
-        items = []
-        for position, item in enumerate(value):
-            ok = not isinstance(item, bool) and isinstance(item, kind)
-            if kind is float:
-                ok = not isinstance(item, bool) and isinstance(item, (int, float))
-                ok = ok and math.isfinite(item)
-            if not ok:
-                raise self.error(
-                    f'{name}[{position}]', f'must be {kind.__name__}, got {item!r}')
-            items.append(float(item) if kind is float else item)
-        return tuple(items)
-
-    def names(self, name: str) -> tuple[str, ...]:
-        names = self.list(name, str)
-        duplicates = sorted({item for item in names if names.count(item) > 1})
-        if duplicates:
-            raise self.error(name, f'duplicate names: {", ".join(duplicates)}')
-        return names
-
-    def done(self) -> None:
-        """Refuse keys nobody read: a typo must not pass silently."""
-        unknown = [str(key) for key in self._mapping if key not in self._used]
-        if unknown:
-            raise self.error(unknown[0], 'unknown key (typo?)')
+        super().__init__(mapping, source, prefix, error=RigDescriptionError)
 
 
 def _read_segments(reader: _Reader, source: str) -> tuple[Segment, ...]:
@@ -741,3 +673,22 @@ def _read_limits(
         raise reader.error('displacement_interlock_m', 'must lie between neutral_m and max_m')
     reader.done()
     return limits
+
+
+def _read_health(reader: _Reader) -> HealthLimits:
+    health = HealthLimits(
+        sensor_noise_m=reader.float('sensor_noise_m', positive=True),
+        raw_noise_m=reader.float('raw_noise_m', positive=True),
+        model_force_uncertainty=reader.float('model_force_uncertainty', positive=True),
+        unmodelled_force_n=reader.float('unmodelled_force_n'),
+        pressure_time_constant_s=reader.float('pressure_time_constant_s', positive=True),
+        window_s=reader.float('window_s', positive=True),
+        confirm_windows=reader.int('confirm_windows', low=1, high=1000),
+        threshold_sigma=reader.float('threshold_sigma', positive=True),
+        no_response_fraction=reader.float('no_response_fraction', positive=True),
+        stuck_sweeps=reader.int('stuck_sweeps', low=2, high=100000),
+    )
+    if health.unmodelled_force_n < 0.0:
+        raise reader.error('unmodelled_force_n', f'must be >= 0, got {health.unmodelled_force_n}')
+    reader.done()
+    return health

@@ -47,6 +47,7 @@ from gastro_control.metrics import (
 )
 from gastro_description.rig import Rig, RigDescriptionError, load_rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
+from gastro_ros.stamps import ns_to_s, s_to_ns
 from gastro_sim.config import SimConfig, SimConfigError, load_sim_config
 from gastro_sim.faults import Faults
 from gastro_sim.simulator import Simulator
@@ -228,8 +229,7 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
 
 def wire_time_s(t_s: float) -> float:
     """``t_s`` as a message stamp carries it (integer ns, sec + nanosec) read back as seconds."""
-    sec, nanosec = divmod(int(round(t_s * 1e9)), 1_000_000_000)
-    return sec + nanosec * 1e-9
+    return ns_to_s(s_to_ns(t_s))
 
 
 def sequencer_reference(rig: Rig, *, wave: str = '', preset: str = 'paper',
@@ -283,6 +283,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--sim-file', default=None)
     parser.add_argument('--rig-file', default=None)
     parser.add_argument('--out-dir', default=None, help='write <controller>.csv here')
+    parser.add_argument('--health', default='', choices=('', 'report', 'hold', 'stop'),
+                        help="run the controller's health monitor with this reaction and print "
+                             'its flags (default: off, the figures as the paper compares them)')
     args = parser.parse_args(argv)
     try:
         rig = load_rig(args.rig_file)
@@ -316,10 +319,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows = []
     for name in names:
         controller = make_controller(name, rig, controller_config)
+        if args.health:
+            from gastro_control.health import HealthMonitor, MonitoredController
+            controller = MonitoredController(controller,
+                                             HealthMonitor(rig, reaction=args.health))
         result = run_batch(rig, config, controller, reference, duration_s=args.duration,
                            metadata={'controller': name, 'wave': args.wave,
                                      'profile': args.profile, 'u_unit': args.u_unit})
         rows.append((name, result.figures(skip_s=args.skip)))
+        if args.health:
+            events = controller.monitor.events
+            print(f'{name}: health flags ({args.health}): '
+                  + (', '.join(f'{ch} {fault} at {t:.2f} s' for t, ch, fault in events)
+                     or 'none'))
         if args.out_dir:
             out_dir = Path(args.out_dir)
             out_dir.mkdir(parents=True, exist_ok=True)
