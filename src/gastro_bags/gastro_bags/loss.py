@@ -16,8 +16,9 @@ Two sources, per topic:
 
 The larger of the two is the topic's loss (they see the same samples when both apply).
 
-**Gaps**: a topic that was arriving and then stays silent longer than ``gap_s`` (receive
-times) is marked with the gap's start and end when it resumes: a cut cable, a stalled
+**Gaps**: a topic that was arriving and then stays silent longer than ``gap_s`` and longer
+than ``GAP_INTERVALS`` of its own usual interval (receive times; a 1 Hz status is not a gap
+every second) is marked with the gap's start and end when it resumes: a cut cable, a stalled
 publisher. Sequence numbers say how many samples a gap cost when the publisher went on
 publishing; the mark says when, whatever it did.
 """
@@ -27,10 +28,15 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-__all__ = ['LOST_MESSAGES_KEY', 'MAX_GAPS_KEPT', 'Gap', 'LossCounter', 'TopicLoss']
+__all__ = ['GAP_INTERVALS', 'LOST_MESSAGES_KEY', 'MAX_GAPS_KEPT', 'Gap', 'LossCounter',
+           'TopicLoss']
 
 #: the bag's metadata.yaml custom_data key holding the loss counts (JSON)
 LOST_MESSAGES_KEY = 'gastro.lost_messages'
+#: a gap is also longer than this many of the topic's usual intervals (exponential mean)
+GAP_INTERVALS = 4.0
+#: weight of the newest interval in that mean
+_INTERVAL_WEIGHT = 0.1
 #: the metadata keeps the latest gaps only (a flapping link must not grow it without bound)
 MAX_GAPS_KEPT = 200
 
@@ -69,6 +75,7 @@ class LossCounter:
             raise ValueError(f'gap_s must be > 0, got {gap_s!r}')
         self._gap_ns = int(gap_s * 1e9)
         self._last_receive: dict[str, int] = {}
+        self._interval_ns: dict[str, float] = {}
         self.gaps: list[Gap] = []
         self.gap_count = 0
         self._last: dict[str, int] = {}
@@ -104,7 +111,13 @@ class LossCounter:
         """Take one sample's receive time; returns the gap it ends, if any."""
         last = self._last_receive.get(topic)
         self._last_receive[topic] = receive_ns
-        if last is None or receive_ns - last <= self._gap_ns:
+        if last is None:
+            return None
+        interval = receive_ns - last
+        usual = self._interval_ns.get(topic)
+        if interval <= self._gap_ns or usual is None or interval <= GAP_INTERVALS * usual:
+            self._interval_ns[topic] = (interval if usual is None else
+                                        usual + _INTERVAL_WEIGHT * (interval - usual))
             return None
         gap = Gap(topic, last, receive_ns)
         self.gap_count += 1

@@ -41,7 +41,7 @@ def test_several_publishers_count_events_only() -> None:
 
 def test_silence_longer_than_gap_s_is_marked_with_its_times() -> None:
     loss = LossCounter(gap_s=0.5)
-    for t_ns in [0, 100_000_000, 200_000_000, 1_900_000_000, 2_000_000_000]:
+    for t_ns in [0, 100_000_000, 200_000_000, 1_900_000_000, 2_000_000_000]:  # 10 Hz, gap
         loss.observe_receive('/a', t_ns)
     [gap] = loss.gaps
     assert (gap.topic, gap.start_ns, gap.end_ns) == ('/a', 200_000_000, 1_900_000_000)
@@ -49,9 +49,22 @@ def test_silence_longer_than_gap_s_is_marked_with_its_times() -> None:
     entry = json.loads(loss.to_json())
     assert entry['gaps'] == [{'topic': '/a', 'start_ns': 200_000_000,
                               'end_ns': 1_900_000_000, 'duration_s': 1.7}]
-    for k in range(MAX_GAPS_KEPT + 5):
-        loss.observe_receive('/b', k * 1_000_000_000)
-    assert len(loss.gaps) == MAX_GAPS_KEPT and loss.gap_count == MAX_GAPS_KEPT + 5
+    t_ns = 0
+    for _ in range(MAX_GAPS_KEPT + 5):   # 100 Hz, then 2 s of silence, again and again
+        for _ in range(10):
+            t_ns += 10_000_000
+            loss.observe_receive('/b', t_ns)
+        t_ns += 2_000_000_000
+    assert len(loss.gaps) == MAX_GAPS_KEPT and loss.gap_count == 1 + MAX_GAPS_KEPT + 4
+
+
+def test_a_slow_topic_is_not_a_gap_at_its_own_rate() -> None:
+    loss = LossCounter(gap_s=1.0)
+    for k in range(10):                  # a 1 Hz status, a little late now and then
+        loss.observe_receive('/diagnostics', int(k * 1.01e9))
+    assert loss.gaps == []
+    loss.observe_receive('/diagnostics', int(20e9))   # 11 s of silence: a gap
+    assert [gap.topic for gap in loss.gaps] == ['/diagnostics']
 
 
 def test_gap_s_must_be_positive() -> None:
