@@ -305,7 +305,7 @@ class ControllerNode(Node):
             text = verdict.text + (' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
             self.diagnostics.set(f'controller: {name} health', level, text, [
                 ('fault', verdict.fault or 'none'), ('reaction', self.health.reaction),
-                ('since_s', f'{verdict.since_s:.3f}')])
+                ('since_s', f'{verdict.since_s:.9f}')])
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9

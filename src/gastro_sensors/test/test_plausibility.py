@@ -49,8 +49,9 @@ def _run(sweep, check, sweeps: int, before=None) -> list[tuple[int, str, str]]:
 
 
 def test_the_bellows_speed_bound_comes_from_the_rig() -> None:
-    # (79 mm^2 x 150 kPa + 0.65 N/mm x 18 mm) / 1 N.s/mm = 23.5 mm/s
-    assert math.isclose(max_bellows_speed_m_s(RIG), (7.9e-5 * 150e3 + 650 * 0.018) / 1000)
+    # (79 mm^2 x the pressure limit + 0.65 N/mm x 18 mm) / 1 N.s/mm (19.2 mm/s at 95 kPa)
+    expected = (7.9e-5 * RIG.limits.pressure_max_pa + 650 * 0.018) / 1000
+    assert math.isclose(max_bellows_speed_m_s(RIG), expected)
 
 
 def test_healthy_moving_sensors_raise_nothing() -> None:

@@ -25,7 +25,7 @@ from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 RIG = load_rig()
 DURATION_S = 6.0
-FLAG_WITHIN_S = (RIG.health.confirm_windows + 2) * RIG.health.window_s
+FLAG_WITHIN_S = (RIG.health.confirm_windows + 4) * RIG.health.window_s
 
 
 def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None:
