@@ -3,8 +3,9 @@
 Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Definitions:
 
 * **Time alignment**: the reference is evaluated at each measurement's header stamp from the
-  latest /reference message stamped at or before it, by cubic Hermite interpolation between its
-  preview points (positions and velocities; linear where a velocity is missing). A measurement
+  latest /reference message stamped at or before it, by the controller's own quintic Hermite
+  interpolation between its preview points (positions, velocities, accelerations;
+  ``gastro_control.reference``). A measurement
   outside every message's preview is left out and counted (``uncovered_samples``).
 * **Window**: from the later of the first reference and the first measurement, plus the
   transient skipped on request, to the last measurement.
@@ -25,9 +26,10 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
   slope of channel position against arrival time. The same is done on the reference, so the
   measured figure is printed beside the commanded one.
 * **Watchdog trips**: from /diagnostics, the growth of a status' ``watchdog_trips`` value over
-  the run, or else the number of times a status enters a 'watchdog' message at WARN or worse.
-* **Stale time**: from /diagnostics, the time a status spends in a 'stale' message at WARN or
-  worse (summed over statuses); beside it the **sensor gap time** measured on the displacement
+  the run, or else the number of times a status enters the ``condition`` ``watchdog``
+  (keys from :mod:`gastro_description.diagnostics`, never the message text).
+* **Stale time**: from /diagnostics, the time a status spends in the ``condition`` ``stale``
+  (summed over statuses); beside it the **sensor gap time** measured on the displacement
   stamps themselves: the time by which gaps between samples exceed a threshold, the larger of
   the rig's ``measurement_max_age_s`` and twice the median sample interval (so a slow but
   regular stream is not a gap).
@@ -43,6 +45,13 @@ import numpy as np
 
 from gastro_bags.bagdata import BagData, DiagnosticRecord, ReferenceMessages, Series
 from gastro_control.metrics import control_norm, control_rms, rmse, segment_means
+from gastro_control.reference import quintic_hermite
+from gastro_description.diagnostics import (
+    CONDITION_KEY,
+    LOCKSTEP_TIMEOUTS_KEY,
+    WATCHDOG_TRIPS_KEY,
+    Condition,
+)
 from gastro_description.rig import Rig
 
 __all__ = [
@@ -158,7 +167,15 @@ class RunAnalysis:
 # --------------------------------------------------------------------------- reference
 def evaluate_reference(reference: ReferenceMessages, stamps_s: np.ndarray,
                        column: int) -> np.ndarray:
-    """Reference of channel ``column`` at ``stamps_s`` (NaN where no preview covers a stamp)."""
+    """Reference of channel ``column`` at ``stamps_s``, as the controller evaluates it.
+
+    Each stamp takes the latest message at or before it and the quintic Hermite between the
+    preview points around it (:func:`gastro_control.reference.quintic_hermite`, the
+    controller's own interpolation: position, velocity and acceleration matched at both ends; a
+    point without velocities or accelerations counts them as 0). NaN before the first message
+    and beyond the last point of the message (where the controller's preview is exhausted and
+    it holds: not the wave any more, so not judged).
+    """
     t = np.asarray(stamps_s, dtype=float)
     result = np.full(t.shape, np.nan)
     if len(reference) == 0 or t.size == 0:
@@ -169,41 +186,30 @@ def evaluate_reference(reference: ReferenceMessages, stamps_s: np.ndarray,
         return result
     rows = message[valid]
     local = t[valid] - reference.stamps_s[rows]
-    offsets = reference.offsets_s[rows]                      # (M, P)
-    positions = reference.positions_m[rows, :, column]       # (M, P)
-    velocities = reference.velocities_m_s[rows, :, column]
+    offsets = reference.offsets_s[rows]                      # (M, P), +inf padding
     points = offsets.shape[1]
-    # Segment j with offsets[j] <= local < offsets[j+1]; a single point extrapolates by its
-    # velocity only within one message interval (the next message normally takes over).
-    segment = np.sum(offsets <= local[:, None], axis=1) - 1
-    segment = np.clip(segment, 0, max(points - 2, 0))
+
+    def column_of(values: np.ndarray | None) -> np.ndarray:
+        if values is None:
+            return np.zeros(offsets.shape)
+        return np.nan_to_num(values[rows, :, column], nan=0.0)
+    positions = reference.positions_m[rows, :, column]
+    velocities = column_of(reference.velocities_m_s)
+    accelerations = column_of(reference.accelerations_m_s2)
+    segment = np.clip(np.sum(offsets <= local[:, None], axis=1) - 1, 0, points - 1)
+    following = np.minimum(segment + 1, points - 1)
     index = np.arange(rows.size)
-    o0 = offsets[index, segment]
-    p0 = positions[index, segment]
-    v0 = velocities[index, segment]
-    if points >= 2:
-        o1 = offsets[index, segment + 1]
-        p1 = positions[index, segment + 1]
-        v1 = velocities[index, segment + 1]
-        inside = (local >= o0) & (local <= o1) & np.isfinite(o1) & np.isfinite(p1)
-        h = np.where(inside, o1 - o0, 1.0)
-        s = np.where(inside, (local - o0) / h, 0.0)
-        h00 = 2 * s ** 3 - 3 * s ** 2 + 1
-        h10 = s ** 3 - 2 * s ** 2 + s
-        h01 = -2 * s ** 3 + 3 * s ** 2
-        h11 = s ** 3 - s ** 2
-        have_velocity = np.isfinite(v0) & np.isfinite(v1)
-        hermite = h00 * p0 + h10 * h * np.where(have_velocity, v0, 0) + h01 * p1 + \
-            h11 * h * np.where(have_velocity, v1, 0)
-        linear = p0 + s * (p1 - p0)
-        value = np.where(have_velocity, hermite, linear)
-        value = np.where(inside, value, np.nan)
-    else:
-        intervals = np.diff(reference.stamps_s)
-        horizon = float(np.median(intervals)) if intervals.size else 0.0
-        inside = (local >= o0) & (local - o0 <= horizon * 1.5)
-        value = np.where(inside, p0 + np.nan_to_num(v0) * (local - o0), np.nan)
-    result[valid] = value
+    o0, o1 = offsets[index, segment], offsets[index, following]
+    at_point = local == o0
+    inside = (following > segment) & np.isfinite(o1) & (local <= o1)
+    o1 = np.where(inside, o1, o0 + 1.0)     # keeps the division finite where not used
+    value, _, _ = quintic_hermite(
+        local, o0, o1,
+        (positions[index, segment], velocities[index, segment], accelerations[index, segment]),
+        (positions[index, following], velocities[index, following],
+         accelerations[index, following]))
+    value = np.where(at_point, positions[index, segment], value)
+    result[valid] = np.where(inside | at_point, value, np.nan)
     return result
 
 
@@ -321,7 +327,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
     stale: dict[str, float] = {}
     timeouts = 0
     for name, history in by_name.items():
-        counters = [_as_int(r.values.get('watchdog_trips')) for r in history]
+        counters = [_as_int(r.values.get(WATCHDOG_TRIPS_KEY)) for r in history]
         counters = [c for c in counters if c is not None]
         if counters:
             trips = max(counters) - counters[0]
@@ -330,7 +336,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
         else:
             entered, previous = 0, False
             for record in history:
-                now = record.level >= WARN and 'watchdog' in record.message.lower()
+                now = record.values.get(CONDITION_KEY) == Condition.WATCHDOG
                 entered += int(now and not previous)
                 previous = now
             if entered:
@@ -338,7 +344,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
         since: float | None = None
         total = 0.0
         for record in history:
-            is_stale = record.level >= WARN and 'stale' in record.message.lower()
+            is_stale = record.values.get(CONDITION_KEY) == Condition.STALE
             if is_stale and since is None:
                 since = record.stamp_s
             elif not is_stale and since is not None:
@@ -348,7 +354,7 @@ def _diagnostic_figures(records: Sequence[DiagnosticRecord], end_s: float
             total += max(0.0, end_s - since)
         if total > 0:
             stale[name] = total
-        for key in ('lockstep_timeouts', 'timeouts'):
+        for key in (LOCKSTEP_TIMEOUTS_KEY, 'timeouts'):
             values = [_as_int(r.values.get(key)) for r in history]
             values = [v for v in values if v is not None]
             if values:
@@ -388,79 +394,22 @@ def _command_force(commands: Series, vacuum: Series, area_m2: float
 def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                 resample_hz: float = 20.0, label: str | None = None) -> RunAnalysis:
     """All figures of one run (see the module docstring for every definition)."""
-    if not math.isfinite(transient_s) or transient_s < 0:
-        raise AnalysisError(f'transient must be >= 0 s, got {transient_s!r}')
-    names = rig.channel_names
-    present = [name for name in names if len(data.displacement.get(name, ())) > 0]
-    first_measurement = min(data.displacement[name].stamps_s[0] for name in present)
-    last_measurement = max(data.displacement[name].stamps_s[-1] for name in present)
-    t0 = max(float(data.reference.stamps_s[0]), float(first_measurement)) + transient_s
-    t1 = float(last_measurement)
-    if t1 <= t0:
-        raise AnalysisError(
-            f'{data.path}: nothing left to analyse: the run spans '
-            f'{last_measurement - first_measurement:.1f} s and the transient skips '
-            f'{transient_s:.1f} s')
-    neutral = rig.course.neutral_m
-    max_age = rig.limits.measurement_max_age_s
+    present, t0, t1 = _analysis_window(data, rig.channel_names, transient_s)
     state = data.state
     use_state = state is not None and len(state) > 0 and all(name in state.names
                                                              for name in present)
     channel_figures: list[ChannelFigures] = []
-    traces: dict[str, dict[str, np.ndarray]] = {k: {} for k in
-                                                ('t', 'y', 'r', 'ut', 'u')}
+    traces: dict[str, dict[str, np.ndarray]] = {k: {} for k in ('t', 'y', 'r', 'ut', 'u')}
     measured_grids, reference_grids, positions = [], [], []
     for name in present:
-        channel = rig.channel(name)
-        series = data.displacement[name]
-        column = data.reference.joint_names.index(name)
-        inside = (series.stamps_s >= t0) & (series.stamps_s <= t1)
-        stamps = series.stamps_s[inside]
-        measured = series.values[inside]
-        reference = evaluate_reference(data.reference, stamps, column)
-        covered = np.isfinite(reference) & np.isfinite(measured)
-        if not np.any(covered):
-            raise AnalysisError(f'{data.path}: channel {name}: no measurement lies inside '
-                                'the reference preview in the window')
-        if use_state:
-            assert state is not None
-            in_window = (state.stamps_s >= t0) & (state.stamps_s <= t1)
-            effort_stamps = state.stamps_s[in_window]
-            effort = state.effort_n[in_window, state.names.index(name)]
-        else:
-            command = data.commands[name]
-            effort_stamps, effort = _command_force(command.pressure, command.vacuum,
-                                                   channel.effective_area_m2)
-            in_window = (effort_stamps >= t0) & (effort_stamps <= t1)
-            effort_stamps, effort = effort_stamps[in_window], effort[in_window]
-        effort = effort[np.isfinite(effort)] if effort.size else effort
-        has_effort = effort.size > 0
-        gaps = np.diff(stamps)
-        gap_threshold = max(max_age, 2.0 * float(np.median(gaps))) if gaps.size else max_age
-        radius = rig.segment(channel.segment).radius_m
-        grid, measured_grid = _uniform(stamps, measured, t0, t1, resample_hz)
-        _, reference_grid = _uniform(stamps, reference, t0, t1, resample_hz)
-        measured_grids.append(measured_grid)
-        reference_grids.append(reference_grid)
-        positions.append(channel.position_m)
-        rate = ((effort_stamps.size - 1) / (effort_stamps[-1] - effort_stamps[0])
-                if effort_stamps.size > 1 and effort_stamps[-1] > effort_stamps[0] else math.nan)
-        channel_figures.append(ChannelFigures(
-            channel=name, segment=channel.segment, samples=int(covered.sum()),
-            uncovered_samples=int((~covered).sum()),
-            rmse_mm=rmse(measured[covered], reference[covered]) * 1e3,
-            control_norm=control_norm(effort) if has_effort else math.nan,
-            control_rms_n=control_rms(effort) if has_effort else math.nan,
-            control_samples=int(effort.size), control_rate_hz=float(rate),
-            peak_displacement_mm=float(np.nanmax(measured)) * 1e3,
-            peak_occlusion_pct=float((np.nanmax(measured) - neutral) / radius * 100.0),
-            period_s=math.nan, reference_period_s=math.nan,
-            sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None)))))
-        traces['t'][name] = stamps
-        traces['y'][name] = measured
-        traces['r'][name] = reference
-        traces['ut'][name] = effort_stamps
-        traces['u'][name] = effort if has_effort else np.zeros(0)
+        figures, grids, trace = _analyze_channel(data, rig, name, t0, t1, resample_hz,
+                                                 use_state=use_state)
+        channel_figures.append(figures)
+        measured_grids.append(grids[0])
+        reference_grids.append(grids[1])
+        positions.append(rig.channel(name).position_m)
+        for key, values in zip(('t', 'y', 'r', 'ut', 'u'), trace):
+            traces[key][name] = values
     # the measured wave is looked for only where the reference shows one in the window, so
     # that a controller's chatter on a channel the wave has not reached is not a "wave period"
     ref_period, ref_speed, ref_arrivals, ref_periods = _wave(reference_grids, positions,
@@ -476,22 +425,12 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
     seg_occl = segment_means({c.channel: c.peak_occlusion_pct for c in channel_figures},
                              segments)
     info = data.run_info
-    # food content in ml from the run metadata (either key), else from the simulator's
-    # diagnostics; 0 ml means no food content (the paper's Table 4 condition)
-    food_ml = _as_float(info.get('food_volume_ml') or info.get('food_ml'))
-    if food_ml is None:
-        sim_food = _as_float(_diagnostic_value(data.diagnostics, 'food_volume_m3'))
-        food_ml = None if sim_food is None else sim_food * 1e6
-    if food_ml is not None and food_ml <= 0.0:
-        food_ml = None
-    seed = info.seed
-    if seed is None:
-        seed = _as_int(_diagnostic_value(data.diagnostics, 'seed'))
-    shape = info.reference or info.get('reference_shape') or info.preset
     figures = RunFigures(
         label=label or info.controller or data.path.rstrip('/').split('/')[-1],
-        path=data.path, controller=info.controller or 'unknown', reference_shape=shape,
-        food_volume_ml=food_ml, seed=seed, window_s=(t0, t1), transient_s=transient_s,
+        path=data.path, controller=info.controller or 'unknown',
+        reference_shape=info.reference or info.get('reference_shape') or info.preset,
+        food_volume_ml=_food_volume_ml(data), seed=_seed(data), window_s=(t0, t1),
+        transient_s=transient_s,
         control_source='control/state effort' if use_state
         else 'pressure_cmd + vacuum_cmd x effective area',
         channels=tuple(channel_figures), segment_rmse_mm=seg_rmse,
@@ -506,6 +445,98 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                   'parameters': dict(info.parameters), 'extra': dict(info.extra)})
     return RunAnalysis(figures, RunTraces(traces['t'], traces['y'], traces['r'],
                                           traces['ut'], traces['u']))
+
+
+def _analysis_window(data: BagData, names: Sequence[str],
+                     transient_s: float) -> tuple[list[str], float, float]:
+    """(channels with measurements, window start, window end): after reference and first
+    measurement plus the transient, to the last measurement."""
+    if not math.isfinite(transient_s) or transient_s < 0:
+        raise AnalysisError(f'transient must be >= 0 s, got {transient_s!r}')
+    present = [name for name in names if len(data.displacement.get(name, ())) > 0]
+    first_measurement = min(data.displacement[name].stamps_s[0] for name in present)
+    last_measurement = max(data.displacement[name].stamps_s[-1] for name in present)
+    t0 = max(float(data.reference.stamps_s[0]), float(first_measurement)) + transient_s
+    t1 = float(last_measurement)
+    if t1 <= t0:
+        raise AnalysisError(
+            f'{data.path}: nothing left to analyse: the run spans '
+            f'{last_measurement - first_measurement:.1f} s and the transient skips '
+            f'{transient_s:.1f} s')
+    return present, t0, t1
+
+
+def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: float, *,
+                    use_state: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps, control force N) of a channel in the window: /control/state's effort, else
+    the commands times the effective area."""
+    state = data.state
+    if use_state:
+        assert state is not None
+        in_window = (state.stamps_s >= t0) & (state.stamps_s <= t1)
+        return state.stamps_s[in_window], state.effort_n[in_window, state.names.index(name)]
+    command = data.commands[name]
+    stamps, effort = _command_force(command.pressure, command.vacuum, area_m2)
+    in_window = (stamps >= t0) & (stamps <= t1)
+    return stamps[in_window], effort[in_window]
+
+
+def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
+                     resample_hz: float, *, use_state: bool
+                     ) -> tuple[ChannelFigures, tuple[np.ndarray, np.ndarray], tuple]:
+    """One channel's figures, its (measured, reference) grids for the wave, its traces."""
+    channel = rig.channel(name)
+    series = data.displacement[name]
+    inside = (series.stamps_s >= t0) & (series.stamps_s <= t1)
+    stamps = series.stamps_s[inside]
+    measured = series.values[inside]
+    reference = evaluate_reference(data.reference, stamps,
+                                   data.reference.joint_names.index(name))
+    covered = np.isfinite(reference) & np.isfinite(measured)
+    if not np.any(covered):
+        raise AnalysisError(f'{data.path}: channel {name}: no measurement lies inside '
+                            'the reference preview in the window')
+    effort_stamps, effort = _channel_effort(data, name, channel.effective_area_m2, t0, t1,
+                                            use_state=use_state)
+    effort = effort[np.isfinite(effort)] if effort.size else effort
+    has_effort = effort.size > 0
+    max_age = rig.limits.measurement_max_age_s
+    gaps = np.diff(stamps)
+    gap_threshold = max(max_age, 2.0 * float(np.median(gaps))) if gaps.size else max_age
+    radius = rig.segment(channel.segment).radius_m
+    _, measured_grid = _uniform(stamps, measured, t0, t1, resample_hz)
+    _, reference_grid = _uniform(stamps, reference, t0, t1, resample_hz)
+    rate = ((effort_stamps.size - 1) / (effort_stamps[-1] - effort_stamps[0])
+            if effort_stamps.size > 1 and effort_stamps[-1] > effort_stamps[0] else math.nan)
+    figures = ChannelFigures(
+        channel=name, segment=channel.segment, samples=int(covered.sum()),
+        uncovered_samples=int((~covered).sum()),
+        rmse_mm=rmse(measured[covered], reference[covered]) * 1e3,
+        control_norm=control_norm(effort) if has_effort else math.nan,
+        control_rms_n=control_rms(effort) if has_effort else math.nan,
+        control_samples=int(effort.size), control_rate_hz=float(rate),
+        peak_displacement_mm=float(np.nanmax(measured)) * 1e3,
+        peak_occlusion_pct=float((np.nanmax(measured) - rig.course.neutral_m) / radius * 100.0),
+        period_s=math.nan, reference_period_s=math.nan,
+        sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None))))
+    trace = (stamps, measured, reference, effort_stamps, effort if has_effort else np.zeros(0))
+    return figures, (measured_grid, reference_grid), trace
+
+
+def _food_volume_ml(data: BagData) -> float | None:
+    """Food content in ml from the run metadata (either key), else from the simulator's
+    diagnostics; None for no food (0 ml: the paper's Table 4 condition)."""
+    info = data.run_info
+    food_ml = _as_float(info.get('food_volume_ml') or info.get('food_ml'))
+    if food_ml is None:
+        sim_food = _as_float(_diagnostic_value(data.diagnostics, 'food_volume_m3'))
+        food_ml = None if sim_food is None else sim_food * 1e6
+    return None if food_ml is not None and food_ml <= 0.0 else food_ml
+
+
+def _seed(data: BagData) -> int | None:
+    seed = data.run_info.seed
+    return seed if seed is not None else _as_int(_diagnostic_value(data.diagnostics, 'seed'))
 
 
 def _as_float(text: object) -> float | None:

@@ -24,8 +24,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from gastro_ros.stamps import ns_to_sec_nanosec, sec_nanosec_to_s
+
 __all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
-           'decode_range', 'decode_range_ns', 'decode_trajectory', 'encode_clock',
+           'decode_range', 'decode_range_ns', 'decode_trajectory', 'decode_uint16', 'encode_clock',
            'encode_fluid_pressure', 'encode_joint_state', 'encode_range', 'header_stamp_ns']
 
 
@@ -57,12 +59,15 @@ class _Cursor:
         self.position += size
         return values
 
+    def u16(self) -> int:
+        return self.unpack('H', 2, 2)[0]
+
     def u32(self) -> int:
         return self.unpack('I', 4, 4)[0]
 
     def stamp(self) -> float:
         sec, nanosec = self.unpack('iI', 8, 4)
-        return sec + nanosec * 1e-9
+        return sec_nanosec_to_s(sec, nanosec)
 
     def string(self) -> str:
         length = self.u32()
@@ -135,7 +140,7 @@ def _fluid_pressure(data: bytes | memoryview) -> tuple[int, int, float]:
 def decode_range(data: bytes | memoryview) -> tuple[float, float]:
     """sensor_msgs/Range -> (header stamp s, range m)."""
     sec, nanosec, value = _range(data)
-    return sec + nanosec * 1e-9, value
+    return sec_nanosec_to_s(sec, nanosec), value
 
 
 def decode_range_ns(data: bytes | memoryview) -> tuple[int, float]:
@@ -147,7 +152,7 @@ def decode_range_ns(data: bytes | memoryview) -> tuple[int, float]:
 def decode_fluid_pressure(data: bytes | memoryview) -> tuple[float, float]:
     """sensor_msgs/FluidPressure -> (header stamp s, fluid_pressure Pa)."""
     sec, nanosec, value = _fluid_pressure(data)
-    return sec + nanosec * 1e-9, value
+    return sec_nanosec_to_s(sec, nanosec), value
 
 
 def decode_fluid_pressure_ns(data: bytes | memoryview) -> tuple[int, float]:
@@ -168,9 +173,9 @@ def decode_joint_state(data: bytes | memoryview
 
 def decode_trajectory(data: bytes | memoryview
                       ) -> tuple[float, tuple[str, ...], list[float], list[np.ndarray],
-                                 list[np.ndarray]]:
+                                 list[np.ndarray], list[np.ndarray]]:
     """trajectory_msgs/JointTrajectory -> (stamp, joint names, point offsets s, positions,
-    velocities)."""
+    velocities, accelerations); a point without velocities or accelerations has empty arrays."""
     cursor = _Cursor(data)
     stamp = cursor.stamp()
     cursor.skip_string()
@@ -187,6 +192,7 @@ def decode_trajectory(data: bytes | memoryview
     offsets: list[float] = []
     positions: list[np.ndarray] = []
     velocities: list[np.ndarray] = []
+    accelerations: list[np.ndarray] = []
     empty = np.zeros(0)
     for _ in range(point_count):
         arrays = []
@@ -208,21 +214,30 @@ def decode_trajectory(data: bytes | memoryview
             raise CdrError('trajectory point runs past the end of the message')
         sec, nanosec = duration(data, position)
         position += 8
-        offsets.append(sec + nanosec * 1e-9)
+        offsets.append(sec_nanosec_to_s(sec, nanosec))
         positions.append(arrays[0])
         velocities.append(arrays[1])
-    return stamp, names, offsets, positions, velocities
+        accelerations.append(arrays[2])
+    return stamp, names, offsets, positions, velocities, accelerations
 
 
 # ------------------------------------------------------------------------------- encoding
 # Little-endian XCDR1 (encapsulation 00 01 00 00), what rclpy and rosbags write on x86 and ARM.
+def decode_uint16(data: bytes | memoryview) -> int:
+    """std_msgs/UInt16 -> its value (the sensors' raw_counts)."""
+    try:
+        return _Cursor(data).u16()
+    except struct.error:
+        raise CdrError('std_msgs/UInt16 cut off') from None
+
+
 _ENCAPSULATION = b'\x00\x01\x00\x00'
 
 
 def _split_ns(stamp_ns: int) -> tuple[int, int]:
     if stamp_ns < 0:
         raise CdrError(f'negative stamp {stamp_ns} ns')
-    return divmod(int(stamp_ns), 1_000_000_000)
+    return ns_to_sec_nanosec(int(stamp_ns))
 
 
 def _header_bytes(stamp_ns: int, frame_id: str) -> bytes:
