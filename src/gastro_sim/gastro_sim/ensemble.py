@@ -222,6 +222,10 @@ class SimulatorEnsemble:
         self._sensor_noise = _column(sensor, lambda s: s.noise_counts)
         self._sensor_noise_fraction = _column(sensor, lambda s: s.noise_fraction)
         self._sensor_counts_max = _column(sensor, lambda s: s.counts_max)
+        self._sensor_rows = np.ascontiguousarray(np.concatenate([
+            self._sensor_offset, self._sensor_gain, self._sensor_exponent, self._sensor_ambient,
+            self._sensor_noise, self._sensor_noise_fraction, self._sensor_counts_max],
+            axis=1).T)                      # (7, members), for the compiled conversion
         self._calibration = _VectorCalibration(tuple(c.calibration for c in rig.channels))
         # Regulator setpoints act after the dead time; the solenoid after its switching time.
         self._pending: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
@@ -429,9 +433,12 @@ class SimulatorEnsemble:
         """Sensor conversions completing inside (t_start, t_end]: linear in time between."""
         if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
             return
-        span = t_end - t_start
         x0 = y_start[:, self._sensed]
         x1 = self._y[:, self._sensed]
+        if _CONVERT is not None and self._calibration.all_inverse_sqrt:
+            self._convert_compiled(t_start, t_end, x0, x1)
+            return
+        span = t_end - t_start
         stuck = self._masks['stuck']
         while True:
             if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
@@ -446,6 +453,30 @@ class SimulatorEnsemble:
                                              self._next_conversion)
             self._next_conversion_min_s = float(self._next_conversion.min())
             self._last_measured = self._calibration(self._counts)
+
+    def _convert_compiled(self, t_start: float, t_end: float, x0: np.ndarray,
+                          x1: np.ndarray) -> None:
+        """:meth:`_convert` as one compiled call (the same arithmetic, element by element)."""
+        channels = x0.shape[1]
+        # at most span / period + 1 conversions per channel: draw that many normals ahead
+        reads = int((t_end - t_start) / self._period_s) + 2
+        self._normal(channels * reads)
+        self._noise_used -= channels * reads
+        counts = np.ascontiguousarray(self._counts)
+        sample_time = np.ascontiguousarray(self._sample_time)
+        next_conversion = np.ascontiguousarray(self._next_conversion)
+        measured = np.empty_like(counts)
+        cal = self._calibration
+        used = _CONVERT(t_start, t_end, TIME_TOLERANCE_S, self._period_s,
+                        np.ascontiguousarray(x0), np.ascontiguousarray(x1), next_conversion,
+                        sample_time, counts, self._sensor_rows, self._masks['extra_noise'],
+                        self._masks['stuck'], cal.offset_m, cal.gain, cal.ambient_counts,
+                        self._noise, self._noise_used, measured)
+        self._noise_used = used
+        self._counts, self._sample_time = counts, sample_time
+        self._next_conversion = next_conversion
+        self._next_conversion_min_s = float(next_conversion.min())
+        self._last_measured = measured
 
     # -- outputs ----------------------------------------------------------------------------
 
@@ -492,12 +523,28 @@ class _VectorCalibration:
                                                    for c in zip(*coefficients))
         self._all_inverse = bool(self._inverse.all())
 
+    @property
+    def all_inverse_sqrt(self) -> bool:
+        return self._all_inverse
+
+    @property
+    def offset_m(self) -> np.ndarray:
+        return self._offset
+
+    @property
+    def gain(self) -> np.ndarray:
+        return self._gain
+
+    @property
+    def ambient_counts(self) -> np.ndarray:
+        return self._ambient
+
     def __call__(self, counts: np.ndarray) -> np.ndarray:
         signal = counts - self._ambient
         positive = signal > 0.0
-        with np.errstate(invalid='ignore', divide='ignore'):
-            value = np.where(positive, self._offset + self._gain / np.sqrt(
-                np.where(positive, signal, 1.0)), np.nan)
+        # (no invalid operation: the square root only sees positive signals)
+        value = np.where(positive, self._offset + self._gain / np.sqrt(
+            np.where(positive, signal, 1.0)), np.nan)
         if self._all_inverse:
             return value
         for j, cal in enumerate(self.calibrations):
@@ -505,3 +552,64 @@ class _VectorCalibration:
                 value[..., j] = [cal.counts_to_displacement_m(float(c))
                                  for c in np.ravel(counts[..., j])]
         return value
+
+
+def convert_loops(t_start: float, t_end: float, tolerance_s: float, period_s: float,
+                  x0: np.ndarray, x1: np.ndarray, next_conversion: np.ndarray,
+                  sample_time: np.ndarray, counts: np.ndarray, sensor: np.ndarray,
+                  extra_noise: np.ndarray, stuck: np.ndarray, cal_offset: np.ndarray,
+                  cal_gain: np.ndarray, cal_ambient: np.ndarray, normals: np.ndarray,
+                  used: int, measured: np.ndarray) -> int:
+    """The sensor conversions of one integration step, element by element (for the compiler).
+
+    What :meth:`SimulatorEnsemble._convert` does with arrays (``_read`` and the
+    ``inverse_sqrt`` calibration included), in the same order: updates ``next_conversion``,
+    ``sample_time`` and ``counts`` in place, writes the calibrated ``measured`` and returns how
+    many normals of ``normals`` (members, ...) are used up. ``sensor`` rows: offset, gain,
+    exponent, ambient, noise, noise fraction, counts max (each per member).
+    """
+    members, channels = x0.shape
+    span = t_end - t_start
+    limit = t_end + tolerance_s
+    due = np.zeros(channels, dtype=np.bool_)
+    when = np.empty(channels)
+    while next_conversion.min() <= limit:
+        for j in range(channels):
+            due[j] = next_conversion[j] <= limit
+            when[j] = next_conversion[j] if due[j] else t_end
+        for m in range(members):
+            offset, gain, exponent = sensor[0, m], sensor[1, m], sensor[2, m]
+            ambient, noise, fraction, top = sensor[3, m], sensor[4, m], sensor[5, m], sensor[6, m]
+            for j in range(channels):
+                x = x0[m, j] + (x1[m, j] - x0[m, j]) * (when[j] - t_start) / span
+                distance = max(x - offset, 1e-6)
+                ideal = ambient + (gain / distance) ** exponent
+                sd = noise + fraction * ideal + extra_noise[j]
+                noisy = ideal + sd * normals[m, used + j]
+                value = min(max(np.rint(noisy), 0.0), top)
+                if due[j] and not stuck[j]:
+                    counts[m, j] = value
+        used += channels
+        for j in range(channels):
+            if due[j]:
+                sample_time[j] = when[j]
+                next_conversion[j] = next_conversion[j] + period_s
+    for m in range(members):
+        for j in range(channels):
+            signal = counts[m, j] - cal_ambient[j]
+            if signal > 0.0:
+                measured[m, j] = cal_offset[j] + cal_gain[j] / np.sqrt(signal)
+            else:
+                measured[m, j] = np.nan
+    return used
+
+
+def _compile_convert():
+    from gastro_sim.fast_plant import compiled
+    if not compiled():                   # numba off or not installed: the numpy path
+        return None
+    import numba
+    return numba.njit(cache=True, fastmath=False)(convert_loops)
+
+
+_CONVERT = _compile_convert()

@@ -113,3 +113,26 @@ def test_wide_rig_repeats_the_channels() -> None:
     assert len(wide.channels) == 3 * C
     assert wide.channel_names[C] == f'{RIG.channel_names[0]}@1'
     assert [c.rispas for c in wide.channels[C:2 * C]] == [c.rispas for c in RIG.channels]
+
+
+def test_compiled_sensor_conversion_gives_the_numpy_numbers(monkeypatch) -> None:
+    from gastro_sim import ensemble as engine
+    if engine._CONVERT is None:
+        pytest.skip('numba off or not installed: only the numpy conversion runs')
+    faults = Faults(stuck=frozenset({'ma1'}), noise_burst=frozenset({'pa2'}))
+
+    def run() -> tuple[np.ndarray, np.ndarray]:
+        ensemble = SimulatorEnsemble(RIG, members()[:3], faults=faults)
+        rows = []
+        for k in range(300):
+            pressure = np.full((3, C), 4e4 * (1.0 + np.sin(0.02 * k)))
+            ensemble.command(ensemble.t_s, pressure, np.zeros((3, C)))
+            ensemble.advance(ensemble.t_s, CONFIG.step_s if k % 7 else 0.0123)
+            m = ensemble.measure()
+            rows.append(np.concatenate([m.position_m, m.counts, m.sample_time_s], axis=1))
+        return np.array(rows), ensemble.state_vectors
+    compiled_rows, compiled_state = run()
+    monkeypatch.setattr(engine, '_CONVERT', None)
+    numpy_rows, numpy_state = run()
+    np.testing.assert_array_equal(compiled_rows, numpy_rows)
+    np.testing.assert_array_equal(compiled_state, numpy_state)
