@@ -28,6 +28,8 @@ LOCK := $(shell command -v flock >/dev/null 2>&1 && echo flock .colcon.lock)
 build: $(VENV_STAMP)
 	$(ENV) $(LOCK) colcon --log-base log build --symlink-install --event-handlers console_cohesion- summary- \
 		--base-paths src
+	@# compile the simulator's numba kernels into their cache once, not in the first test
+	$(ENV) python -c "from gastro_sim.ensemble import warm_up; warm_up()"
 	@touch $(BUILD_STAMP)
 
 test: build

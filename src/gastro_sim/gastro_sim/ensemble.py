@@ -48,6 +48,8 @@ __all__ = [
     'EnsembleTruth',
     'SimulatorEnsemble',
     'actuation_step',
+    'convert_loops',
+    'warm_up',
 ]
 
 TIME_TOLERANCE_S = 1e-9
@@ -613,3 +615,21 @@ def _compile_convert():
 
 
 _CONVERT = _compile_convert()
+
+
+def warm_up() -> bool:
+    """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig.
+
+    ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
+    pay the compile (~6 s of CPU). Returns whether the compiled kernels are in use.
+    """
+    from gastro_description.rig import load_rig
+    from gastro_sim.config import load_sim_config
+    from gastro_sim.fast_plant import compiled
+
+    rig = load_rig()
+    ensemble = SimulatorEnsemble(rig, [load_sim_config()])
+    channels = len(rig.channels)
+    ensemble.command(0.0, np.full((1, channels), 5e4), np.zeros((1, channels)))
+    ensemble.advance(0.0, ensemble.configs[0].step_s)
+    return compiled()
