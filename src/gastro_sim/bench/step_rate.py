@@ -10,8 +10,8 @@ than real time), all measured in this one run:
   step in numpy and compiled (gastro_sim.fast_plant), and their ratio;
 * one batch run (run_batch: plant + sensor model + actuation rules + controller core +
   reference) with PD and FH-SDRE, and where its time goes per component;
-* an ensemble of N members (run_ensemble, FH-SDRE, one seed each): the aggregate simulated
-  seconds per wall second.
+* an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each): the aggregate
+  simulated seconds per wall second.
 
 Wall time (perf_counter) and this process's CPU time (process_time) are both printed: the
 machine is shared, so the CPU figure is the one that does not depend on the others' load.
@@ -155,18 +155,18 @@ def main() -> int:
     components(rig, config, reference, steps)
     members = args.members
     configs = [config.with_seed(seed) for seed in range(members)]
-    factory = partial(make_controller, 'fh_sdre')
-    run_ensemble(rig, configs, factory, reference, duration_s=0.1)          # warm up
-    clock = Clock()
-    run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds)
-    wall, cpu = clock.read()
-    simulated = members * args.ensemble_seconds
     ensemble_steps = int(round(args.ensemble_seconds / dt))
-    line(f'ensemble of {members} (fh_sdre), per step', wall, cpu, ensemble_steps, dt)
-    print(f'ensemble of {members}: {simulated / wall:8.0f} simulated s per wall s '
-          f'({simulated / cpu:.0f} per cpu s), goal 2000: ratio {simulated / wall / 2000:.2f} '
-          f'({simulated / cpu / 2000:.2f} on cpu); {simulated / wall:.0f}x real time in '
-          'aggregate')
+    simulated = members * args.ensemble_seconds
+    for name in ('pd', 'fh_sdre'):
+        factory = partial(make_controller, name)
+        run_ensemble(rig, configs, factory, reference, duration_s=0.1)          # warm up
+        clock = Clock()
+        run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds)
+        wall, cpu = clock.read()
+        line(f'ensemble of {members} ({name}), per step', wall, cpu, ensemble_steps, dt)
+        print(f'ensemble of {members} ({name}): {simulated / wall:8.0f} simulated s per wall s '
+              f'({simulated / cpu:.0f} per cpu s), goal 2000: ratio {simulated / wall / 2000:.2f} '
+              f'({simulated / cpu / 2000:.2f} on cpu)')
     return 0
 
 

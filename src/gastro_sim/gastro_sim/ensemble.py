@@ -486,8 +486,10 @@ class SimulatorEnsemble:
         """Every member's latest conversions, through the rig's calibration and filter."""
         available = self._masks['available'] & np.isfinite(self._published)
         position = np.where(available, self._published, np.nan)
+        sample_time = np.empty(position.shape)
+        sample_time[...] = self._sample_time        # (cheaper than broadcast_to + copy)
         return EnsembleMeasurement(self._t, position, self._counts.copy(), available,
-                                   np.broadcast_to(self._sample_time, position.shape).copy())
+                                   sample_time)
 
     def true_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """(sensed RiSPA's true position, chamber pressure), both (members, channels)."""
