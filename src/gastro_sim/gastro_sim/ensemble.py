@@ -412,7 +412,8 @@ class SimulatorEnsemble:
         return self._lowpass.update(values.reshape(-1)).reshape(values.shape)
 
     def _read(self, displacement_m: np.ndarray) -> np.ndarray:
-        """Integer counts as the chip reports them (gastro_sim.sensor.SensorModel, per member)."""
+        """Integer counts as the chip reports them: :meth:`gastro_sim.sensor.SensorModel.read`
+        with each member's own sensor constants (tested equal to it)."""
         distance = np.maximum(displacement_m - self._sensor_offset, 1e-6)
         ideal = self._sensor_ambient + (self._sensor_gain / distance) ** self._sensor_exponent
         sd = self._sensor_noise + self._sensor_noise_fraction * ideal + self._masks['extra_noise']

@@ -17,10 +17,13 @@ All arrays carry a leading member axis: row m is rig m, and no operation mixes r
 stepped inside an ensemble gets the numbers it gets stepped alone (``test_fast_plant.py`` checks
 both this and the agreement with the dense step).
 
-One source, two engines: :func:`ros2_step_members` is written in plain numpy. When numba is
-installed (pinned in requirements.txt) the same function is compiled (``GASTRO_SIM_NUMBA=0``
-turns that off); the uncompiled function is the fallback and gives the same numbers (tested).
-Measured here (``src/gastro_sim/bench/step_rate.py``): see the README's simulator section.
+Two engines, one arithmetic: :func:`ros2_step_members_numpy` (arrays, vectorised across
+members: the fallback) and :func:`ros2_step_members_loops` (the same expressions in the same
+order, element by element), which numba compiles when it is installed (pinned in
+requirements.txt; ``GASTRO_SIM_NUMBA=0`` turns it off). Compiled, a loop needs no temporary
+arrays; the tests check that all of them give the same numbers, bit for bit.
+:func:`ros2_step_members` runs the compiled one when there is one. Measured here
+(``src/gastro_sim/bench/step_rate.py``): see gastro_sim's README, "Speed".
 """
 
 from __future__ import annotations
@@ -502,5 +505,3 @@ def ros2_step_members(y: np.ndarray, h_s: float, arrays: PlantArrays,
     return step(y, float(h_s), arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
                 arrays.channel_of_rispa, inputs)
 
-
-assert math.isclose(ROS2_GAMMA, 1.0 + 1.0 / math.sqrt(2.0))

@@ -136,3 +136,25 @@ def test_compiled_sensor_conversion_gives_the_numpy_numbers(monkeypatch) -> None
     numpy_rows, numpy_state = run()
     np.testing.assert_array_equal(compiled_rows, numpy_rows)
     np.testing.assert_array_equal(compiled_state, numpy_state)
+
+
+def test_sensor_and_calibration_are_the_sensor_models() -> None:
+    """The ensemble's vectorised sensor read and calibration = gastro_sim.sensor.SensorModel."""
+    from gastro_sim.sensor import SensorModel
+    configs = members()[:2]
+    ensemble = SimulatorEnsemble(RIG, configs)
+    rng = np.random.default_rng(4)
+    x = rng.uniform(-1e-3, 19e-3, (2, C))
+    normals = rng.standard_normal((2, C))
+    ensemble._noise, ensemble._noise_used = normals.copy(), 0
+    counts = ensemble._read(x)
+    calibrated = ensemble._calibration(counts)
+    calibrations = tuple(c.calibration for c in RIG.channels)
+    for m, config in enumerate(configs):
+        model = SensorModel(config.sensor, calibrations)
+
+        class Replay:                      # hands SensorModel.read the same normals
+            def standard_normal(self, shape, row=normals[m]):
+                return row.reshape(shape)
+        np.testing.assert_array_equal(counts[m], model.read(x[m], Replay(), np.zeros(C)))
+        np.testing.assert_array_equal(calibrated[m], model.to_displacement_m(counts[m]))
