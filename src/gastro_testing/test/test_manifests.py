@@ -24,7 +24,7 @@ IMPORT_KEYS = {
     'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib', 'smbus2': 'python3-smbus2', 'rosbags': 'python3-rosbags',
     'mcap': 'python3-mcap', 'lz4': 'python3-lz4', 'zstandard': 'python3-zstandard',
-    'pytest': 'python3-pytest', 'catkin_pkg': 'python3-catkin-pkg',
+    'pytest': 'python3-pytest', 'catkin_pkg': 'python3-catkin-pkg', 'numba': 'python3-numba',
 }
 #: ROS packages imported under their own name
 ROS_PACKAGES = {
