@@ -614,7 +614,12 @@ def _compile_convert():
     if not compiled():                   # numba off or not installed: the numpy path
         return None
     import numba
-    return numba.njit(cache=True, fastmath=False)(convert_loops)
+    convert = numba.njit(cache=True, fastmath=False, error_model='numpy')(convert_loops)
+    # loaded at import, as the plant step (gastro_sim.fast_plant)
+    convert.compile('i8(f8, f8, f8, f8, f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], '
+                    'f8[:, ::1], f8[::1], b1[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], i8, '
+                    'f8[:, ::1])')
+    return convert
 
 
 _CONVERT = _compile_convert()

@@ -486,8 +486,15 @@ def _compile():
         import numba
     except ImportError:
         return None
-    # No fastmath: the compiled step must round as numpy does (the fallback's numbers).
-    return numba.njit(cache=True, fastmath=False)(ros2_step_members_loops)
+    # No fastmath: the compiled step must round as numpy does (the fallback's numbers);
+    # error_model numpy: a division by zero gives inf/NaN as in numpy (the simulator's finite
+    # check reports it) instead of raising from inside the kernel.
+    step = numba.njit(cache=True, fastmath=False, error_model='numpy')(ros2_step_members_loops)
+    # Load (or compile, once per machine: ~6 s of CPU) the signature the simulator uses now,
+    # at import, so no simulated step (a node's first lockstep step) pays for it.
+    step.compile('f8[:, ::1](f8[:, ::1], f8, f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], '
+                 'i8[::1], f8[:, :, ::1])')
+    return step
 
 
 _COMPILED = _compile()
