@@ -14,11 +14,12 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-smbus2</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>gastro_testing</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
-  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-scipy</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-yaml</test_depend>
 
