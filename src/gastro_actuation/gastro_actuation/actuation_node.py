@@ -11,12 +11,12 @@ import math
 from collections.abc import Sequence
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, Range
-from rclpy.clock import Clock, ClockType
 from std_srvs.srv import SetBool, Trigger
 
 from gastro_actuation.i2c import open_bus, parse_bus_spec

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from gastro_description.rig import load_rig
 from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig, MotionFault
 from gastro_actuation.safety import Line, SafetyConfig, SafetyCore
+from gastro_description.rig import load_rig
 
 RIG = load_rig()
 CONFIG = MotionCheckConfig.from_rig(RIG)

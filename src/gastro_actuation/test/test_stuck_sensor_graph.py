@@ -18,10 +18,10 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import FluidPressure, Range
 from std_srvs.srv import Trigger
 
-from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS
-from gastro_description.rig import load_rig
-from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 from gastro_actuation.actuation_node import ActuationNode
+from gastro_description.rig import load_rig
+from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 pytestmark = pytest.mark.ros
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 from scipy.optimize import brentq
@@ -63,8 +62,8 @@ def test_shipped_limit_cannot_hold_a_soft_bellows_past_the_interlock() -> None:
     assert residual(limits.displacement_interlock_m - RIG.course.neutral_m) == pytest.approx(
         0.0, abs=1e-9)
     print(f'\nderived limit: at most {limits.safe_pressure_max_pa / 1e3:.1f} kPa for a bellows '
-          f'{limits.stiffness_margin:.0%} softer than k_t; shipped {limits.pressure_max_pa / 1e3:.0f}'
-          ' kPa')
+          f'{limits.stiffness_margin:.0%} softer than k_t; shipped '
+          f'{limits.pressure_max_pa / 1e3:.0f} kPa')
 
 
 def edited(tmp_path: Path, edit) -> Path:
