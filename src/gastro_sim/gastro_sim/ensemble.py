@@ -52,6 +52,8 @@ __all__ = [
     'EnsembleTruth',
     'SimulatorEnsemble',
     'actuation_step',
+    'convert_loops',
+    'warm_up',
 ]
 
 TIME_TOLERANCE_S = 1e-9
@@ -224,8 +226,19 @@ class SimulatorEnsemble:
         self._sensor_noise = _column(sensor, lambda s: s.noise_counts)
         self._sensor_noise_fraction = _column(sensor, lambda s: s.noise_fraction)
         self._sensor_counts_max = _column(sensor, lambda s: s.counts_max)
+        self._sensor_rows = np.ascontiguousarray(np.concatenate([
+            self._sensor_offset, self._sensor_gain, self._sensor_exponent, self._sensor_ambient,
+            self._sensor_noise, self._sensor_noise_fraction, self._sensor_counts_max],
+            axis=1).T)                      # (7, members), for the compiled conversion
         calibrations = tuple(c.calibration for c in rig.channels)
         self._calibration = lambda counts: counts_to_displacement_m(calibrations, counts)
+        # The compiled conversion evaluates the inverse_sqrt curve itself (the same arithmetic
+        # as counts_to_displacement_m; tested bit-equal): only when every channel has one.
+        self._inverse_sqrt_rows = None
+        if all(cal.model == 'inverse_sqrt' for cal in calibrations):
+            self._inverse_sqrt_rows = tuple(
+                np.array(column, dtype=float) for column in zip(
+                    *(cal.coefficients for cal in calibrations)))
         # Regulator setpoints act after the dead time; the solenoid after its switching time.
         self._pending: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
         self._setpoint_pa = np.zeros((members, channels))
@@ -425,7 +438,8 @@ class SimulatorEnsemble:
         return self._lowpass.update(values.reshape(-1)).reshape(values.shape)
 
     def _read(self, displacement_m: np.ndarray) -> np.ndarray:
-        """Integer counts as the chip reports them (gastro_sim.sensor.SensorModel, per member)."""
+        """Integer counts as the chip reports them: :meth:`gastro_sim.sensor.SensorModel.read`
+        with each member's own sensor constants (tested equal to it)."""
         distance = np.maximum(displacement_m - self._sensor_offset, 1e-6)
         ideal = self._sensor_ambient + (self._sensor_gain / distance) ** self._sensor_exponent
         sd = self._sensor_noise + self._sensor_noise_fraction * ideal + self._masks['extra_noise']
@@ -448,9 +462,12 @@ class SimulatorEnsemble:
         """Sensor conversions completing inside (t_start, t_end]: linear in time between."""
         if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
             return
-        span = t_end - t_start
         x0 = y_start[:, self._sensed]
         x1 = self._y[:, self._sensed]
+        if _CONVERT is not None and self._inverse_sqrt_rows is not None:
+            self._convert_compiled(t_start, t_end, x0, x1)
+            return
+        span = t_end - t_start
         stuck = self._masks['stuck']
         while True:
             if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
@@ -466,14 +483,40 @@ class SimulatorEnsemble:
             self._next_conversion_min_s = float(self._next_conversion.min())
             self._last_measured = self._calibration(self._counts)
 
+    def _convert_compiled(self, t_start: float, t_end: float, x0: np.ndarray,
+                          x1: np.ndarray) -> None:
+        """:meth:`_convert` as one compiled call (the same arithmetic, element by element)."""
+        channels = x0.shape[1]
+        # at most span / period + 1 conversions per channel: draw that many normals ahead
+        reads = int((t_end - t_start) / self._period_s) + 2
+        self._normal(channels * reads)
+        self._noise_used -= channels * reads
+        counts = np.ascontiguousarray(self._counts)
+        sample_time = np.ascontiguousarray(self._sample_time)
+        next_conversion = np.ascontiguousarray(self._next_conversion)
+        measured = np.empty_like(counts)
+        cal_offset, cal_gain, cal_ambient = self._inverse_sqrt_rows
+        used = _CONVERT(t_start, t_end, TIME_TOLERANCE_S, self._period_s,
+                        np.ascontiguousarray(x0), np.ascontiguousarray(x1), next_conversion,
+                        sample_time, counts, self._sensor_rows, self._masks['extra_noise'],
+                        self._masks['stuck'], cal_offset, cal_gain, cal_ambient,
+                        self._noise, self._noise_used, measured)
+        self._noise_used = used
+        self._counts, self._sample_time = counts, sample_time
+        self._next_conversion = next_conversion
+        self._next_conversion_min_s = float(next_conversion.min())
+        self._last_measured = measured
+
     # -- outputs ----------------------------------------------------------------------------
 
     def measure(self) -> EnsembleMeasurement:
         """Every member's latest conversions, through the rig's calibration and filter."""
         available = self._masks['available'] & np.isfinite(self._published)
         position = np.where(available, self._published, np.nan)
+        sample_time = np.empty(position.shape)
+        sample_time[...] = self._sample_time        # (cheaper than broadcast_to + copy)
         return EnsembleMeasurement(self._t, position, self._counts.copy(), available,
-                                   np.broadcast_to(self._sample_time, position.shape).copy())
+                                   sample_time)
 
     def true_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """(sensed RiSPA's true position, chamber pressure), both (members, channels)."""
@@ -494,3 +537,87 @@ class SimulatorEnsemble:
     def state_vectors(self) -> np.ndarray:
         """A copy of every member's ODE state (members, state)."""
         return self._y.copy()
+
+
+def convert_loops(t_start: float, t_end: float, tolerance_s: float, period_s: float,
+                  x0: np.ndarray, x1: np.ndarray, next_conversion: np.ndarray,
+                  sample_time: np.ndarray, counts: np.ndarray, sensor: np.ndarray,
+                  extra_noise: np.ndarray, stuck: np.ndarray, cal_offset: np.ndarray,
+                  cal_gain: np.ndarray, cal_ambient: np.ndarray, normals: np.ndarray,
+                  used: int, measured: np.ndarray) -> int:
+    """The sensor conversions of one integration step, element by element (for the compiler).
+
+    What :meth:`SimulatorEnsemble._convert` does with arrays (``_read`` and the
+    ``inverse_sqrt`` calibration included), in the same order: updates ``next_conversion``,
+    ``sample_time`` and ``counts`` in place, writes the calibrated ``measured`` and returns how
+    many normals of ``normals`` (members, ...) are used up. ``sensor`` rows: offset, gain,
+    exponent, ambient, noise, noise fraction, counts max (each per member).
+    """
+    members, channels = x0.shape
+    span = t_end - t_start
+    limit = t_end + tolerance_s
+    due = np.zeros(channels, dtype=np.bool_)
+    when = np.empty(channels)
+    while next_conversion.min() <= limit:
+        for j in range(channels):
+            due[j] = next_conversion[j] <= limit
+            when[j] = next_conversion[j] if due[j] else t_end
+        for m in range(members):
+            offset, gain, exponent = sensor[0, m], sensor[1, m], sensor[2, m]
+            ambient, noise, fraction, top = sensor[3, m], sensor[4, m], sensor[5, m], sensor[6, m]
+            for j in range(channels):
+                x = x0[m, j] + (x1[m, j] - x0[m, j]) * (when[j] - t_start) / span
+                distance = max(x - offset, 1e-6)
+                ideal = ambient + (gain / distance) ** exponent
+                sd = noise + fraction * ideal + extra_noise[j]
+                noisy = ideal + sd * normals[m, used + j]
+                value = min(max(np.rint(noisy), 0.0), top)
+                if due[j] and not stuck[j]:
+                    counts[m, j] = value
+        used += channels
+        for j in range(channels):
+            if due[j]:
+                sample_time[j] = when[j]
+                next_conversion[j] = next_conversion[j] + period_s
+    for m in range(members):
+        for j in range(channels):
+            signal = counts[m, j] - cal_ambient[j]
+            if signal > 0.0:
+                measured[m, j] = cal_offset[j] + cal_gain[j] / np.sqrt(signal)
+            else:
+                measured[m, j] = np.nan
+    return used
+
+
+def _compile_convert():
+    from gastro_sim.fast_plant import compiled
+    if not compiled():                   # numba off or not installed: the numpy path
+        return None
+    import numba
+    convert = numba.njit(cache=True, fastmath=False, error_model='numpy')(convert_loops)
+    # loaded at import, as the plant step (gastro_sim.fast_plant)
+    convert.compile('i8(f8, f8, f8, f8, f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], '
+                    'f8[:, ::1], f8[::1], b1[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], i8, '
+                    'f8[:, ::1])')
+    return convert
+
+
+_CONVERT = _compile_convert()
+
+
+def warm_up() -> bool:
+    """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig.
+
+    ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
+    pay the compile (~6 s of CPU). Returns whether the compiled kernels are in use.
+    """
+    from gastro_description.rig import load_rig
+    from gastro_sim.config import load_sim_config
+    from gastro_sim.fast_plant import compiled
+
+    rig = load_rig()
+    ensemble = SimulatorEnsemble(rig, [load_sim_config()])
+    channels = len(rig.channels)
+    ensemble.command(0.0, np.full((1, channels), 5e4), np.zeros((1, channels)))
+    ensemble.advance(0.0, ensemble.configs[0].step_s)
+    return compiled()

@@ -17,10 +17,13 @@ All arrays carry a leading member axis: row m is rig m, and no operation mixes r
 stepped inside an ensemble gets the numbers it gets stepped alone (``test_fast_plant.py`` checks
 both this and the agreement with the dense step).
 
-One source, two engines: :func:`ros2_step_members` is written in plain numpy. When numba is
-installed (pinned in requirements.txt) the same function is compiled (``GASTRO_SIM_NUMBA=0``
-turns that off); the uncompiled function is the fallback and gives the same numbers (tested).
-Measured here (``src/gastro_sim/bench/step_rate.py``): see the README's simulator section.
+Two engines, one arithmetic: :func:`ros2_step_members_numpy` (arrays, vectorised across
+members: the fallback) and :func:`ros2_step_members_loops` (the same expressions in the same
+order, element by element), which numba compiles when it is installed (pinned in
+requirements.txt; ``GASTRO_SIM_NUMBA=0`` turns it off). Compiled, a loop needs no temporary
+arrays; the tests check that all of them give the same numbers, bit for bit.
+:func:`ros2_step_members` runs the compiled one when there is one. Measured here
+(``src/gastro_sim/bench/step_rate.py``): see gastro_sim's README, "Speed".
 """
 
 from __future__ import annotations
@@ -483,8 +486,15 @@ def _compile():
         import numba
     except ImportError:
         return None
-    # No fastmath: the compiled step must round as numpy does (the fallback's numbers).
-    return numba.njit(cache=True, fastmath=False)(ros2_step_members_loops)
+    # No fastmath: the compiled step must round as numpy does (the fallback's numbers);
+    # error_model numpy: a division by zero gives inf/NaN as in numpy (the simulator's finite
+    # check reports it) instead of raising from inside the kernel.
+    step = numba.njit(cache=True, fastmath=False, error_model='numpy')(ros2_step_members_loops)
+    # Load (or compile, once per machine: ~6 s of CPU) the signature the simulator uses now,
+    # at import, so no simulated step (a node's first lockstep step) pays for it.
+    step.compile('f8[:, ::1](f8[:, ::1], f8, f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], '
+                 'i8[::1], f8[:, :, ::1])')
+    return step
 
 
 _COMPILED = _compile()
@@ -502,5 +512,3 @@ def ros2_step_members(y: np.ndarray, h_s: float, arrays: PlantArrays,
     return step(y, float(h_s), arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
                 arrays.channel_of_rispa, inputs)
 
-
-assert math.isclose(ROS2_GAMMA, 1.0 + 1.0 / math.sqrt(2.0))
