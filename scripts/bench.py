@@ -9,6 +9,8 @@ ratios, not the absolute times). Figures:
   latency p50/p99/max and missed ticks (goal: 200 Hz with p99 under 2 ms) - scripts/bench_latency.py
 * controller cost per tick for all seven channels, and a naive DRE reference - gastro_control
 * the simulator's real-time factor: batch (in-process) and graph lockstep (4 processes over DDS)
+* a 64-run sweep (10 s simulated each) on the local process pool and on a dask LocalCluster:
+  simulated seconds per wall second beside real time - gastro_sim/bench/sweep_rate.py
 * analysis throughput on a 10-minute 200 Hz bag beside rosbags' raw read - gastro_bags
 * sensor sweep time vs bus time and sample period - gastro_sensors; actuation tick cost -
   gastro_actuation; reference tick cost - gastro_sequencer
@@ -43,6 +45,8 @@ BENCHES = [
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
     ('Simulator real-time factor, batch (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
+    ('Sweep of 64 runs, process pool and dask LocalCluster (gastro_sim)',
+     [sys.executable, 'src/gastro_sim/bench/sweep_rate.py', '--runs', '64', '--seconds', '10']),
     ('Analysis throughput (gastro_bags)',
      [sys.executable, 'src/gastro_bags/bench/bench_analysis.py']),
     ('Sensor sweep (gastro_sensors)',

@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'sim = gastro_sim.sim_node:main',
             'batch = gastro_sim.batch:main',
+            'sweep = gastro_sim.sweep_cli:main',
         ],
     },
 )

@@ -1,0 +1,459 @@
+"""Sweep runner: many batch runs -> one results table (pure, no rclpy).
+
+The unit of work is one :class:`~gastro_sim.sweep_spec.RunSpec` done by :func:`run_member` (the
+batch runner :func:`gastro_sim.batch.run_batch` with the member's controller, gains, reference,
+food, seed and plant parameters, scored by :meth:`BatchResult.figures`); a backend hands lists
+of members to a *member runner* (``Sequence[RunSpec] -> list[SweepRow]``, default
+:func:`run_members`, one after the other) and collects the rows. An ensemble stepper can take
+that role later without touching the backends.
+
+Backends (same rows from each, bit for bit: every run is seeded, and a member never depends on
+where or when it runs):
+
+* :class:`SerialBackend` - in this process, in order;
+* :class:`PoolBackend` - a local process pool, every core by default;
+* :class:`DaskBackend` - a dask.distributed cluster (a scheduler address, or a ``Client``).
+
+A member that raises is a row with ``status='failed'`` and the error, never a missing row; so is
+a member whose worker died. API::
+
+    from gastro_sim.sweep import PoolBackend, run_sweep
+    from gastro_sim.sweep_spec import load_sweep_spec
+
+    spec = load_sweep_spec('sweep.yaml')
+    table = run_sweep(spec, backend=PoolBackend())
+    table.write_csv('results.csv'); table.write_json('results.json')
+    table.column('mean_rmse_mm')      # one value per run, in run order (None where it failed)
+
+Figures per row (Table 4 of the paper): RMSE of measured vs reference (mm) and the control norm
+(2-norm of the force over the analysed window, N), per segment (the mean of its channels) and
+their mean over segments; :data:`DEFINITIONS` says exactly how.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import IO, Any, Protocol
+
+from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
+from gastro_sim.config import SimConfig, SimConfigError, parse_sim_config
+from gastro_sim.sweep_progress import Progress
+from gastro_sim.sweep_spec import RunSpec, SweepSpec, figure_names
+
+__all__ = [
+    'DEFINITIONS',
+    'Backend',
+    'DaskBackend',
+    'MemberRunner',
+    'PlantSettingError',
+    'PoolBackend',
+    'SerialBackend',
+    'SweepRow',
+    'SweepTable',
+    'apply_plant',
+    'failed_row',
+    'run_member',
+    'run_members',
+    'run_sweep',
+]
+
+DEFINITIONS = {
+    'rmse_mm': f'{RMSE_DEFINITION}; per segment the mean of its channels, mean_ = the mean of '
+               'the segments (Table 4)',
+    'control_norm': f'{CONTROL_NORM_DEFINITION}; per segment the mean of its channels, mean_ = '
+                    'the mean of the segments (Table 4)',
+    'window': 'the figures leave out the first skip_s seconds of each run',
+}
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    """The outcome of one member: its settings, ``ok`` or ``failed`` (with why), its figures."""
+
+    index: int
+    settings: tuple[tuple[str, Any], ...]
+    status: str
+    error: str
+    figures: tuple[tuple[str, float], ...]
+    simulated_s: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status == 'ok'
+
+    def figure(self, name: str) -> float | None:
+        return dict(self.figures).get(name)
+
+    def record(self, variables: Sequence[str], figures: Sequence[str]) -> dict[str, Any]:
+        """The row as table columns (``None`` for a setting left to its default or a figure
+        a failed run does not have)."""
+        settings = dict(self.settings)
+        values = dict(self.figures)
+        out: dict[str, Any] = {'run': self.index}
+        out.update({name: _plain(settings.get(name)) for name in variables})
+        out.update({'status': self.status, 'error': self.error})
+        out.update({name: values.get(name) for name in figures})
+        out['simulated_s'] = self.simulated_s
+        return out
+
+
+MemberRunner = Callable[[Sequence[RunSpec]], list[SweepRow]]
+
+
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+class PlantSettingError(ValueError):
+    """A sweep's plant setting that the simulator's parameter checks refuse."""
+
+
+def apply_plant(sim: SimConfig, plant: dict[str, Any]) -> SimConfig:
+    """``sim`` with the dotted ``plant`` overrides, validated by the parameter file's own checks."""
+    if not plant:
+        return sim
+    document = asdict(sim)
+    source = document.pop('source')
+    for dotted, value in plant.items():
+        target = document
+        *sections, leaf = dotted.split('.')
+        for section in sections:
+            target = target[section]
+        if leaf not in target:
+            raise PlantSettingError(f'plant.{dotted}: no such simulator parameter')
+        target[leaf] = value
+    try:
+        return parse_sim_config({'sim': document}, source=source)
+    except SimConfigError as exc:
+        if exc.key in plant:  # name it as the sweep does
+            raise PlantSettingError(f'plant.{exc.key}: {exc.problem} (the check of {source})'
+                                    ) from None
+        raise
+
+
+def _build(member: RunSpec) -> tuple[Any, Any, SimConfig]:
+    """The member's controller, reference and sim configuration (raises on a bad value)."""
+    # Imported here so workers pay for them once, and so gastro_control's composition can move
+    # behind make_controller without this module changing.
+    from gastro_control.config import ControllerConfig
+    from gastro_control.controllers import make_controller
+    from gastro_sim.batch import sequencer_reference
+
+    config = apply_plant(member.sim, member.group('plant'))
+    seed = member.setting('seed')
+    if seed is not None:
+        config = config.with_seed(seed)
+    food_ml = member.setting('food_ml')
+    if food_ml is not None:
+        config = config.with_food(food_ml * 1e-6)
+    gains = ControllerConfig().with_changes(**member.group('gains'))
+    controller = make_controller(member.setting('controller'), member.rig, gains)
+    reference = sequencer_reference(member.rig, wave=member.setting('wave', '') or '',
+                                    preset=member.setting('preset', 'paper'),
+                                    **member.group('reference'))
+    return controller, reference, config
+
+
+def _effective_settings(member: RunSpec, config: SimConfig | None) -> tuple[tuple[str, Any], ...]:
+    """The member's settings with the defaults it ran with filled in (seed, food, preset)."""
+    settings = dict(member.settings)
+    settings.setdefault('preset', 'paper')
+    settings.setdefault('wave', '')
+    if config is not None:
+        settings.setdefault('seed', config.seed)
+        settings.setdefault('food_ml', config.food.volume_m3 * 1e6)
+    else:
+        settings.setdefault('seed', member.sim.seed)
+        settings.setdefault('food_ml', member.sim.food.volume_m3 * 1e6)
+    order = [name for name, _ in member.settings]
+    order += [name for name in settings if name not in order]
+    return tuple((name, settings[name]) for name in order)
+
+
+def run_member(member: RunSpec) -> SweepRow:
+    """Do one run and score it; any error becomes a failed row (nothing raises out)."""
+    from gastro_sim.batch import run_batch
+
+    config = None
+    try:
+        controller, reference, config = _build(member)
+        result = run_batch(member.rig, config, controller, reference,
+                           duration_s=member.duration_s)
+        figures = result.figures(skip_s=member.skip_s)
+        values = {'mean_rmse_mm': figures.mean_rmse_mm,
+                  'mean_control_norm': figures.mean_control_norm}
+        for segment in figures.segment_rmse_mm:
+            values[f'{segment}_rmse_mm'] = figures.segment_rmse_mm[segment]
+            values[f'{segment}_control_norm'] = figures.segment_control_norm[segment]
+        status, error = 'ok', ''
+        bad = [name for name, value in values.items() if not math.isfinite(value)]
+        if bad:
+            status, error = 'failed', f'figures not finite ({", ".join(bad)}): the run diverged'
+        names = figure_names([segment.name for segment in member.rig.segments])
+        return SweepRow(member.index, _effective_settings(member, config), status, error,
+                        tuple((name, float(values[name])) for name in names),
+                        len(result.t_s) * config.step_s)
+    except Exception as exc:  # noqa: BLE001 - a member's failure is data, reported in its row
+        return failed_row(member, exc, config)
+
+
+def failed_row(member: RunSpec, exc: BaseException | str,
+               config: SimConfig | None = None) -> SweepRow:
+    """The row of a member that did not finish (its error, no figures)."""
+    message = exc if isinstance(exc, str) else f'{type(exc).__name__}: {exc}'
+    return SweepRow(member.index, _effective_settings(member, config), 'failed',
+                    message.replace('\n', ' '), (), 0.0)
+
+
+def run_members(members: Sequence[RunSpec]) -> list[SweepRow]:
+    """The default member runner: each member alone, in order."""
+    return [run_member(member) for member in members]
+
+
+# -- backends ------------------------------------------------------------------------------
+
+class Backend(Protocol):
+    """Runs members somewhere and yields their rows as they finish (any order, every member)."""
+
+    def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]: ...
+
+    def describe(self) -> str: ...
+
+
+def _chunks(members: Sequence[RunSpec], size: int) -> list[Sequence[RunSpec]]:
+    return [members[i:i + size] for i in range(0, len(members), size)]
+
+
+@dataclass(frozen=True)
+class SerialBackend:
+    """In this process, one member after the other (the reference the others must equal)."""
+
+    def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
+        for member in members:
+            yield from _checked_rows([member], runner([member]))
+
+    def describe(self) -> str:
+        return 'serial (this process)'
+
+
+# One BLAS thread per worker: the workers already fill the cores (and a thread pool per
+# process would only fight over them).
+_WORKER_ENV = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
+
+
+@contextmanager
+def _worker_environment() -> Iterator[None]:
+    saved = {key: os.environ.get(key) for key in _WORKER_ENV}
+    for key, value in _WORKER_ENV.items():
+        os.environ.setdefault(key, value)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+@dataclass(frozen=True)
+class PoolBackend:
+    """A local process pool (``spawn``ed workers): ``workers`` processes, default every core.
+
+    ``chunk_size``: members per task (1 gives the finest progress; an ensemble runner wants
+    more).
+    """
+
+    workers: int | None = None
+    chunk_size: int = 1
+
+    def worker_count(self) -> int:
+        return self.workers or os.cpu_count() or 1
+
+    def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
+        import multiprocessing
+
+        chunks = _chunks(members, self.chunk_size)
+        workers = min(self.worker_count(), max(len(chunks), 1))
+        with _worker_environment(), ProcessPoolExecutor(
+                max_workers=workers, mp_context=multiprocessing.get_context('spawn')) as pool:
+            pending: dict[Future, Sequence[RunSpec]] = {
+                pool.submit(runner, chunk): chunk for chunk in chunks}
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    chunk = pending.pop(future)
+                    yield from _future_rows(chunk, future)
+
+    def describe(self) -> str:
+        return f'process pool, {self.worker_count()} workers'
+
+
+@dataclass(frozen=True)
+class DaskBackend:
+    """A dask.distributed cluster: ``address`` of its scheduler, or an existing ``client``."""
+
+    address: str | None = None
+    client: Any = None
+    chunk_size: int = 1
+
+    def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
+        from distributed import Client, as_completed
+
+        client = self.client
+        own = client is None
+        if own:
+            client = Client(self.address)
+        try:
+            chunks = _chunks(members, self.chunk_size)
+            # pure=False: two equal members are still two runs (and two rows).
+            futures = client.map(runner, chunks, pure=False)
+            chunk_of = {future.key: chunk for future, chunk in zip(futures, chunks)}
+            for future in as_completed(futures):
+                yield from _future_rows(chunk_of[future.key], future)
+        finally:
+            if own:
+                client.close()
+
+    def describe(self) -> str:
+        if self.client is not None:
+            return f'dask cluster at {self.client.scheduler.address}'
+        return f'dask cluster at {self.address}'
+
+
+def _future_rows(chunk: Sequence[RunSpec], future: Any) -> list[SweepRow]:
+    """The rows of a finished task, or failed rows for its members when the task itself died."""
+    try:
+        rows = future.result()
+    except Exception as exc:  # noqa: BLE001 - a dead worker fails its members, loudly
+        return [failed_row(member, f'worker failed: {type(exc).__name__}: {exc}')
+                for member in chunk]
+    return _checked_rows(chunk, rows)
+
+
+def _checked_rows(chunk: Sequence[RunSpec], rows: Sequence[SweepRow]) -> list[SweepRow]:
+    """A runner must give one row per member: a missing one becomes a failed row."""
+    by_index = {row.index: row for row in rows}
+    return [by_index.get(member.index) or failed_row(member, 'the member runner returned no row')
+            for member in chunk]
+
+
+# -- the table -----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SweepTable:
+    """One row per member, in member order; columns: run, settings, status, error, figures."""
+
+    name: str
+    variables: tuple[str, ...]
+    figures: tuple[str, ...]
+    rows: tuple[SweepRow, ...]
+    duration_s: float
+    skip_s: float
+    main_figure: str = 'mean_rmse_mm'
+    plot_against: str | None = None
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return ('run', *self.variables, 'status', 'error', *self.figures, 'simulated_s')
+
+    def records(self) -> list[dict[str, Any]]:
+        return [row.record(self.variables, self.figures) for row in self.rows]
+
+    def column(self, name: str) -> list[Any]:
+        return [record[name] for record in self.records()]
+
+    @property
+    def failed(self) -> tuple[SweepRow, ...]:
+        return tuple(row for row in self.rows if not row.ok)
+
+    def write_csv(self, path: str | os.PathLike[str]) -> Path:
+        """One row per run; floats as ``repr`` (they read back exactly); empty = none."""
+        out = Path(path)
+        with out.open('w', newline='', encoding='utf-8') as handle:
+            writer = csv.writer(handle)
+            writer.writerow(self.columns)
+            for record in self.records():
+                writer.writerow([_csv_cell(record[name]) for name in self.columns])
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        return {'name': self.name, 'duration_s': self.duration_s, 'skip_s': self.skip_s,
+                'main_figure': self.main_figure, 'plot_against': self.plot_against,
+                'definitions': DEFINITIONS, 'columns': list(self.columns),
+                'rows': self.records()}
+
+    def write_json(self, path: str | os.PathLike[str]) -> Path:
+        out = Path(path)
+        out.write_text(json.dumps(self.to_json(), indent=1, allow_nan=False) + '\n',
+                       encoding='utf-8')
+        return out
+
+
+def _csv_cell(value: Any) -> str:
+    if value is None:
+        return ''
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, list):
+        return ' '.join(repr(float(v)) for v in value)
+    return str(value)
+
+
+def run_sweep(spec: SweepSpec | Sequence[RunSpec], *, backend: Backend | None = None,
+              runner: MemberRunner = run_members, progress: Progress | bool | None = None,
+              stream: IO[str] | None = None) -> SweepTable:
+    """Run every member of ``spec`` on ``backend`` (default: a pool on every core).
+
+    ``spec``: a loaded :class:`SweepSpec`, or a plain list of members (the table then names
+    its setting columns from the members). ``progress``: a :class:`Progress`, ``True`` for one
+    on ``stream`` (default stderr), ``False``/``None`` for none.
+    """
+    backend = backend if backend is not None else PoolBackend()
+    if isinstance(spec, SweepSpec):
+        members = spec.members
+        info = {'name': spec.name, 'duration_s': spec.duration_s, 'skip_s': spec.skip_s,
+                'main_figure': spec.main_figure, 'plot_against': spec.plot_against}
+    else:
+        members = tuple(spec)
+        first = members[0] if members else None
+        info = {'name': 'sweep', 'duration_s': first.duration_s if first else 0.0,
+                'skip_s': first.skip_s if first else 0.0}
+    indices = [member.index for member in members]
+    if len(set(indices)) != len(indices):
+        raise ValueError('sweep members must have distinct indices')
+    if progress is True:
+        progress = Progress(len(members), stream=stream or sys.stderr,
+                            label=str(info['name']))
+    rows: dict[int, SweepRow] = {}
+    for row in backend.rows(members, runner):
+        rows[row.index] = row
+        if progress:
+            progress.update(len(rows), failed=sum(not r.ok for r in rows.values()))
+    if progress:
+        progress.finish()
+    ordered = tuple(rows.get(member.index) or failed_row(member, 'the backend returned no row')
+                    for member in members)
+    variables = _table_variables(spec, ordered)
+    segments = [segment.name for segment in members[0].rig.segments] if members else []
+    return SweepTable(variables=variables, figures=figure_names(segments), rows=ordered, **info)
+
+
+def _table_variables(spec: SweepSpec | Sequence[RunSpec],
+                     rows: Sequence[SweepRow]) -> tuple[str, ...]:
+    if isinstance(spec, SweepSpec):
+        return spec.variables
+    names: list[str] = []
+    for row in rows:
+        names += [name for name, _ in row.settings if name not in names]
+    return tuple(names)
+
