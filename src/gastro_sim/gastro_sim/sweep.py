@@ -277,7 +277,12 @@ class PoolBackend:
     chunk_size: int = 1
 
     def worker_count(self) -> int:
-        return self.workers or os.cpu_count() or 1
+        if self.workers:
+            return self.workers
+        try:  # the cores this process may use (a container or taskset may allow fewer)
+            return len(os.sched_getaffinity(0)) or 1
+        except AttributeError:
+            return os.cpu_count() or 1
 
     def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
         import multiprocessing

@@ -32,16 +32,19 @@ def refused(tmp_path: Path, text: str) -> SweepSpecError:
 
 def test_shipped_example_expands_runs_times_grid() -> None:
     spec = load_sweep_spec(EXAMPLE)
-    assert spec.name == 'pd_gain'
-    assert len(spec.members) == 2 * 4 * 3
+    assert spec.name == 'pd_gain_food'
+    assert len(spec.members) == 2 * 4 * 2
     first, last = spec.members[0], spec.members[-1]
-    assert first.setting('controller') == 'pd' and last.setting('controller') == 'fh_sdre'
+    assert first.setting('plant.mismatch.stiffness_scale') is None
+    assert last.setting('plant.mismatch.stiffness_scale') == 1.3
     # The last grid key changes fastest.
-    assert [m.setting('seed') for m in spec.members[:4]] == [1, 2, 3, 1]
-    assert [m.setting('gains.kp_n_per_mm') for m in spec.members[:4]] == [1.0, 1.0, 1.0, 2.5]
+    assert [m.setting('food_ml') for m in spec.members[:3]] == [0.0, 80.0, 0.0]
+    assert [m.setting('gains.kp_n_per_mm') for m in spec.members[:3]] == [1.0, 1.0, 2.5]
     assert spec.plot_against == 'gains.kp_n_per_mm'
-    assert set(spec.varied) == {'controller', 'gains.kp_n_per_mm', 'seed'}
-    assert [m.index for m in spec.members] == list(range(24))
+    assert set(spec.varied) == {'plant.mismatch.stiffness_scale', 'gains.kp_n_per_mm',
+                                'food_ml'}
+    assert {m.setting('controller') for m in spec.members} == {'pd'}
+    assert [m.index for m in spec.members] == list(range(16))
     assert spec.main_figure in figure_names(['pa', 'ma', 'ta'])
 
 
