@@ -15,6 +15,8 @@ base:                            # every run starts from this (and sim.yaml for 
   wave: sinusoid
   preset: paper
   seed: 7
+  reference.wave_established: true   # every channel plays the wave from t = 0 (as make demo);
+                                     # else TA holds its offset until the wave arrives (52 s)
 
 runs:                            # each listed run is combined with every grid point
   - {}                                     # the plant as sim.yaml has it

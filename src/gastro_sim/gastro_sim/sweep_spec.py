@@ -347,8 +347,15 @@ def parse_sweep_spec(document: Any, *, source: str = '<memory>',
     variables = tuple(sorted({key for settings in combined for key in settings}
                              | {'controller', 'wave', 'preset', 'food_ml', 'seed'},
                              key=order.__getitem__))
-    varied = tuple(name for name in variables
-                   if len({_hashable(s.get(name)) for s in combined}) > 1)
+    # A plant or gain column that some member sets shows, for the others, the value they run
+    # with (the sim file's, the controller config's default) instead of a blank.
+    defaults = _defaults(sim)
+    for settings in combined:
+        for variable in variables:
+            if variable in defaults and variable not in settings:
+                settings[variable] = defaults[variable]
+    varied = tuple(variable for variable in variables
+                   if len({_hashable(s.get(variable)) for s in combined}) > 1)
     segments = [segment.name for segment in rig.segments]
     figures = figure_names(segments)
     main_figure = document.get('main_figure', 'mean_rmse_mm')
@@ -363,13 +370,23 @@ def parse_sweep_spec(document: Any, *, source: str = '<memory>',
                           f'sweep varies{_nearest(str(plot_against), varied)}'
                           f' (varied: {", ".join(varied) or "none"})')
     members = tuple(
-        RunSpec(index=i, settings=tuple((name, settings[name]) for name in variables
-                                        if name in settings),
+        RunSpec(index=i, settings=tuple((variable, settings[variable])
+                                        for variable in variables if variable in settings),
                 duration_s=duration_s, skip_s=skip_s, rig=rig, sim=sim)
         for i, settings in enumerate(combined))
     return SweepSpec(name=name, source=source, members=members, variables=variables,
                      varied=varied, main_figure=main_figure, plot_against=plot_against,
                      duration_s=duration_s, skip_s=skip_s)
+
+
+def _defaults(sim: SimConfig) -> dict[str, Any]:
+    from gastro_control.config import ControllerConfig
+
+    controller = ControllerConfig()
+    values = {f'gains.{item.name}': getattr(controller, item.name) for item in fields(controller)}
+    values.update({f'plant.{key}': value for key, value in _flatten(asdict(sim)).items()
+                   if key not in _PLANT_EXCLUDED})
+    return values
 
 
 def sweep_members(base: Mapping[str, Any], grid: Mapping[str, Sequence[Any]] | None = None,

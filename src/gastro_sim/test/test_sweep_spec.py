@@ -35,7 +35,8 @@ def test_shipped_example_expands_runs_times_grid() -> None:
     assert spec.name == 'pd_gain_food'
     assert len(spec.members) == 2 * 4 * 2
     first, last = spec.members[0], spec.members[-1]
-    assert first.setting('plant.mismatch.stiffness_scale') is None
+    # A plant column some member sets holds the sim file's value for the others.
+    assert first.setting('plant.mismatch.stiffness_scale') == 1.05
     assert last.setting('plant.mismatch.stiffness_scale') == 1.3
     # The last grid key changes fastest.
     assert [m.setting('food_ml') for m in spec.members[:3]] == [0.0, 80.0, 0.0]
