@@ -18,8 +18,15 @@ from gastro_control.controllers import make_controller
 from gastro_description.rig import load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
-from gastro_sim.sweep import (DaskBackend, PoolBackend, SerialBackend, SweepRow, apply_plant,
-                              run_member, run_sweep)
+from gastro_sim.sweep import (
+    DaskBackend,
+    PoolBackend,
+    SerialBackend,
+    SweepRow,
+    apply_plant,
+    run_member,
+    run_sweep,
+)
 from gastro_sim.sweep_cli import main as sweep_main
 from gastro_sim.sweep_plot import plot_series, plot_sweep
 from gastro_sim.sweep_progress import Progress, format_duration

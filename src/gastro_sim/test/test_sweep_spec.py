@@ -8,8 +8,14 @@ import pytest
 
 from gastro_description.rig import load_rig
 from gastro_sim.config import load_sim_config
-from gastro_sim.sweep_spec import (SweepSpecError, figure_names, load_sweep_spec,
-                                   parse_sweep_spec, sweep_members, variable_names)
+from gastro_sim.sweep_spec import (
+    SweepSpecError,
+    figure_names,
+    load_sweep_spec,
+    parse_sweep_spec,
+    sweep_members,
+    variable_names,
+)
 
 EXAMPLE = Path(__file__).resolve().parents[1] / 'config' / 'sweep_example.yaml'
 RIG = load_rig()
