@@ -2,10 +2,11 @@
 
 The unit of work is one :class:`~gastro_sim.sweep_spec.RunSpec` done by :func:`run_member` (the
 batch runner :func:`gastro_sim.batch.run_batch` with the member's controller, gains, reference,
-food, seed and plant parameters, scored by :meth:`BatchResult.figures`); a backend hands lists
-of members to a *member runner* (``Sequence[RunSpec] -> list[SweepRow]``, default
-:func:`run_members`, one after the other) and collects the rows. An ensemble stepper can take
-that role later without touching the backends.
+food, seed and plant parameters, scored by :meth:`BatchResult.figures`); a backend hands chunks
+of members to a *member runner* (``Sequence[RunSpec] -> list[SweepRow]``) and collects the rows.
+Runners: :func:`gastro_sim.sweep_ensemble.run_members_ensemble` (the default: a chunk steps as
+one ensemble, :func:`gastro_sim.ensemble_batch.run_ensemble`) and :func:`run_members` (each
+member alone, ``run_batch``); they give the same rows, bit for bit.
 
 Backends (same rows from each, bit for bit: every run is seeded, and a member never depends on
 where or when it runs):
@@ -54,16 +55,22 @@ __all__ = [
     'Backend',
     'DaskBackend',
     'MemberRunner',
+    'MemberSetup',
+    'MAX_AUTO_CHUNK',
     'PlantSettingError',
     'PoolBackend',
     'SerialBackend',
+    'SweepInterrupted',
     'SweepRow',
     'SweepTable',
     'apply_plant',
+    'auto_chunk_size',
     'failed_row',
+    'member_setup',
     'run_member',
     'run_members',
     'run_sweep',
+    'score',
 ]
 
 DEFINITIONS = {
@@ -140,13 +147,32 @@ def apply_plant(sim: SimConfig, plant: dict[str, Any]) -> SimConfig:
         raise
 
 
-def _build(member: RunSpec) -> tuple[Any, Any, SimConfig]:
-    """The member's controller, reference and sim configuration (raises on a bad value)."""
-    # Imported here so workers pay for them once, and so gastro_control's composition can move
-    # behind make_controller without this module changing.
+@dataclass(frozen=True)
+class MemberSetup:
+    """What a member runs with: its sim configuration, controller and reference (and keys that
+    say which members could share a controller core or a reference in an ensemble)."""
+
+    config: SimConfig
+    controller_name: str
+    controller_config: Any          # gastro_control.config.ControllerConfig
+    reference_key: tuple[Any, ...]
+
+    def controller(self, rig: Any) -> Any:
+        from gastro_control.controllers import make_controller
+        return make_controller(self.controller_name, rig, self.controller_config)
+
+    def reference(self, rig: Any) -> Any:
+        from gastro_sim.batch import sequencer_reference
+        wave, preset, settings = self.reference_key
+        return sequencer_reference(rig, wave=wave, preset=preset, **dict(settings))
+
+
+def member_setup(member: RunSpec) -> MemberSetup:
+    """The member's configuration, validated by the simulator's and controller's own checks
+    (raises on a value they refuse)."""
+    # Imported here so gastro_control's composition can move behind make_controller without
+    # this module changing.
     from gastro_control.config import ControllerConfig
-    from gastro_control.controllers import make_controller
-    from gastro_sim.batch import sequencer_reference
 
     config = apply_plant(member.sim, member.group('plant'))
     seed = member.setting('seed')
@@ -155,12 +181,33 @@ def _build(member: RunSpec) -> tuple[Any, Any, SimConfig]:
     food_ml = member.setting('food_ml')
     if food_ml is not None:
         config = config.with_food(food_ml * 1e-6)
+    config = config.check_against(member.rig.lumen_volume_m3)
     gains = ControllerConfig().with_changes(**member.group('gains'))
-    controller = make_controller(member.setting('controller'), member.rig, gains)
-    reference = sequencer_reference(member.rig, wave=member.setting('wave', '') or '',
-                                    preset=member.setting('preset', 'paper'),
-                                    **member.group('reference'))
-    return controller, reference, config
+    reference_key = (member.setting('wave', '') or '', member.setting('preset', 'paper'),
+                     tuple(sorted(member.group('reference').items())))
+    setup = MemberSetup(config, member.setting('controller'), gains, reference_key)
+    # Build both once here so a bad name or value fails this member, not a whole ensemble.
+    setup.controller(member.rig)
+    setup.reference(member.rig)
+    return setup
+
+
+def score(member: RunSpec, setup: MemberSetup, result: Any) -> SweepRow:
+    """The member's row from its finished run (a ``BatchResult``)."""
+    figures = result.figures(skip_s=member.skip_s)
+    values = {'mean_rmse_mm': figures.mean_rmse_mm,
+              'mean_control_norm': figures.mean_control_norm}
+    for segment in figures.segment_rmse_mm:
+        values[f'{segment}_rmse_mm'] = figures.segment_rmse_mm[segment]
+        values[f'{segment}_control_norm'] = figures.segment_control_norm[segment]
+    status, error = 'ok', ''
+    bad = [name for name, value in values.items() if not math.isfinite(value)]
+    if bad:
+        status, error = 'failed', f'figures not finite ({", ".join(bad)}): the run diverged'
+    names = figure_names([segment.name for segment in member.rig.segments])
+    return SweepRow(member.index, _effective_settings(member, setup.config), status, error,
+                    tuple((name, float(values[name])) for name in names),
+                    len(result.t_s) * setup.config.step_s)
 
 
 def _effective_settings(member: RunSpec, config: SimConfig | None) -> tuple[tuple[str, Any], ...]:
@@ -180,30 +227,18 @@ def _effective_settings(member: RunSpec, config: SimConfig | None) -> tuple[tupl
 
 
 def run_member(member: RunSpec) -> SweepRow:
-    """Do one run and score it; any error becomes a failed row (nothing raises out)."""
+    """Do one run alone (:func:`gastro_sim.batch.run_batch`) and score it; any error becomes a
+    failed row (nothing raises out)."""
     from gastro_sim.batch import run_batch
 
-    config = None
+    setup = None
     try:
-        controller, reference, config = _build(member)
-        result = run_batch(member.rig, config, controller, reference,
-                           duration_s=member.duration_s)
-        figures = result.figures(skip_s=member.skip_s)
-        values = {'mean_rmse_mm': figures.mean_rmse_mm,
-                  'mean_control_norm': figures.mean_control_norm}
-        for segment in figures.segment_rmse_mm:
-            values[f'{segment}_rmse_mm'] = figures.segment_rmse_mm[segment]
-            values[f'{segment}_control_norm'] = figures.segment_control_norm[segment]
-        status, error = 'ok', ''
-        bad = [name for name, value in values.items() if not math.isfinite(value)]
-        if bad:
-            status, error = 'failed', f'figures not finite ({", ".join(bad)}): the run diverged'
-        names = figure_names([segment.name for segment in member.rig.segments])
-        return SweepRow(member.index, _effective_settings(member, config), status, error,
-                        tuple((name, float(values[name])) for name in names),
-                        len(result.t_s) * config.step_s)
+        setup = member_setup(member)
+        result = run_batch(member.rig, setup.config, setup.controller(member.rig),
+                           setup.reference(member.rig), duration_s=member.duration_s)
+        return score(member, setup, result)
     except Exception as exc:  # noqa: BLE001 - a member's failure is data, reported in its row
-        return failed_row(member, exc, config)
+        return failed_row(member, exc, setup.config if setup else None)
 
 
 def failed_row(member: RunSpec, exc: BaseException | str,
@@ -233,13 +268,26 @@ def _chunks(members: Sequence[RunSpec], size: int) -> list[Sequence[RunSpec]]:
     return [members[i:i + size] for i in range(0, len(members), size)]
 
 
+#: members per task when a backend is not told: enough to make an ensemble pay (one worker
+#: steps them in one set of arrays), few enough that the progress bar moves and the workers
+#: finish together.
+MAX_AUTO_CHUNK = 16
+
+
+def auto_chunk_size(members: int, workers: int) -> int:
+    """Two tasks per worker at least, at most :data:`MAX_AUTO_CHUNK` members each."""
+    return max(1, min(MAX_AUTO_CHUNK, math.ceil(members / (2 * max(workers, 1)))))
+
+
 @dataclass(frozen=True)
 class SerialBackend:
-    """In this process, one member after the other (the reference the others must equal)."""
+    """In this process, chunk after chunk, in order (``chunk_size`` default: 16)."""
+
+    chunk_size: int | None = None
 
     def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
-        for member in members:
-            yield from _checked_rows([member], runner([member]))
+        for chunk in _chunks(members, self.chunk_size or MAX_AUTO_CHUNK):
+            yield from _checked_rows(chunk, runner(chunk))
 
     def describe(self) -> str:
         return 'serial (this process)'
@@ -248,6 +296,11 @@ class SerialBackend:
 # One BLAS thread per worker: the workers already fill the cores (and a thread pool per
 # process would only fight over them).
 _WORKER_ENV = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
+
+
+#: what a pool's fork server imports once for all its workers.
+_WORKER_PRELOAD = ('numpy', 'scipy.linalg', 'gastro_control.controllers', 'gastro_sim.batch',
+                   'gastro_sim.ensemble_batch', 'gastro_sim.sweep_ensemble')
 
 
 @contextmanager
@@ -267,14 +320,17 @@ def _worker_environment() -> Iterator[None]:
 
 @dataclass(frozen=True)
 class PoolBackend:
-    """A local process pool (``spawn``ed workers): ``workers`` processes, default every core.
+    """A local process pool: ``workers`` processes, default every core.
 
-    ``chunk_size``: members per task (1 gives the finest progress; an ensemble runner wants
-    more).
+    ``chunk_size``: members per task (default :func:`auto_chunk_size`). ``start_method``:
+    ``forkserver`` (default: the workers fork from one process that imported the simulator
+    once; spawn would import it in each, fork would copy this process's threads) or ``spawn``
+    (each worker takes this process's ``sys.path`` as it is now).
     """
 
     workers: int | None = None
-    chunk_size: int = 1
+    chunk_size: int | None = None
+    start_method: str = 'forkserver'
 
     def worker_count(self) -> int:
         if self.workers:
@@ -287,17 +343,35 @@ class PoolBackend:
     def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
         import multiprocessing
 
-        chunks = _chunks(members, self.chunk_size)
+        chunks = _chunks(members, self.chunk_size
+                         or auto_chunk_size(len(members), self.worker_count()))
         workers = min(self.worker_count(), max(len(chunks), 1))
-        with _worker_environment(), ProcessPoolExecutor(
-                max_workers=workers, mp_context=multiprocessing.get_context('spawn')) as pool:
-            pending: dict[Future, Sequence[RunSpec]] = {
-                pool.submit(runner, chunk): chunk for chunk in chunks}
+        context = multiprocessing.get_context(self.start_method)
+        if self.start_method == 'forkserver':
+            context.set_forkserver_preload(list(_WORKER_PRELOAD))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        finished = False
+        try:
+            # The first submit starts the workers (and the fork server): they take the
+            # environment as it is then.
+            with _worker_environment():
+                pending: dict[Future, Sequence[RunSpec]] = {
+                    pool.submit(runner, chunk): chunk for chunk in chunks}
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     chunk = pending.pop(future)
                     yield from _future_rows(chunk, future)
+            finished = True
+        finally:
+            if finished:
+                pool.shutdown(wait=True)
+            else:  # interrupted (Ctrl-C, the caller stopped): do not wait for running members
+                pool.shutdown(wait=False, cancel_futures=True)
+                # ProcessPoolExecutor has no public way to stop running workers (3.14 adds
+                # terminate_workers); without this they would finish their chunk first.
+                for process in list(getattr(pool, '_processes', {}).values()):
+                    process.terminate()
 
     def describe(self) -> str:
         return f'process pool, {self.worker_count()} workers'
@@ -305,11 +379,15 @@ class PoolBackend:
 
 @dataclass(frozen=True)
 class DaskBackend:
-    """A dask.distributed cluster: ``address`` of its scheduler, or an existing ``client``."""
+    """A dask.distributed cluster: ``address`` of its scheduler, or an existing ``client``.
+
+    ``chunk_size``: members per task (default :func:`auto_chunk_size` over the cluster's
+    threads).
+    """
 
     address: str | None = None
     client: Any = None
-    chunk_size: int = 1
+    chunk_size: int | None = None
 
     def rows(self, members: Sequence[RunSpec], runner: MemberRunner) -> Iterator[SweepRow]:
         from distributed import Client, as_completed
@@ -319,7 +397,8 @@ class DaskBackend:
         if own:
             client = Client(self.address)
         try:
-            chunks = _chunks(members, self.chunk_size)
+            threads = sum(client.nthreads().values()) or 1
+            chunks = _chunks(members, self.chunk_size or auto_chunk_size(len(members), threads))
             # pure=False: two equal members are still two runs (and two rows).
             futures = client.map(runner, chunks, pure=False)
             chunk_of = {future.key: chunk for future, chunk in zip(futures, chunks)}
@@ -415,15 +494,22 @@ def _csv_cell(value: Any) -> str:
 
 
 def run_sweep(spec: SweepSpec | Sequence[RunSpec], *, backend: Backend | None = None,
-              runner: MemberRunner = run_members, progress: Progress | bool | None = None,
+              runner: MemberRunner | None = None, progress: Progress | bool | None = None,
               stream: IO[str] | None = None) -> SweepTable:
     """Run every member of ``spec`` on ``backend`` (default: a pool on every core).
+
+    ``runner``: how a task runs its chunk of members; default
+    :func:`gastro_sim.sweep_ensemble.run_members_ensemble` (the chunk in ensembles),
+    :func:`run_members` runs each member alone with ``run_batch``. Both give the same rows.
 
     ``spec``: a loaded :class:`SweepSpec`, or a plain list of members (the table then names
     its setting columns from the members). ``progress``: a :class:`Progress`, ``True`` for one
     on ``stream`` (default stderr), ``False``/``None`` for none.
     """
     backend = backend if backend is not None else PoolBackend()
+    if runner is None:
+        from gastro_sim.sweep_ensemble import run_members_ensemble
+        runner = run_members_ensemble
     if isinstance(spec, SweepSpec):
         members = spec.members
         info = {'name': spec.name, 'duration_s': spec.duration_s, 'skip_s': spec.skip_s,
@@ -440,14 +526,35 @@ def run_sweep(spec: SweepSpec | Sequence[RunSpec], *, backend: Backend | None = 
         progress = Progress(len(members), stream=stream or sys.stderr,
                             label=str(info['name']))
     rows: dict[int, SweepRow] = {}
-    for row in backend.rows(members, runner):
-        rows[row.index] = row
+    missing = 'the backend returned no row'
+    stream_of_rows = backend.rows(members, runner)
+    try:
+        for row in stream_of_rows:
+            rows[row.index] = row
+            if progress:
+                progress.update(len(rows), failed=sum(not r.ok for r in rows.values()))
+    except KeyboardInterrupt:
+        stream_of_rows.close()
+        missing = 'the sweep was interrupted before this run finished'
+        raise SweepInterrupted(_table(spec, members, rows, missing, info)) from None
+    finally:
         if progress:
-            progress.update(len(rows), failed=sum(not r.ok for r in rows.values()))
-    if progress:
-        progress.finish()
-    ordered = tuple(rows.get(member.index) or failed_row(member, 'the backend returned no row')
-                    for member in members)
+            progress.finish()
+    return _table(spec, members, rows, missing, info)
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep: ``table`` holds the rows done, the others failed as interrupted."""
+
+    def __init__(self, table: SweepTable) -> None:
+        super().__init__(f'sweep interrupted: {len(table.failed)} of {len(table.rows)} rows '
+                         'not done')
+        self.table = table
+
+
+def _table(spec: SweepSpec | Sequence[RunSpec], members: Sequence[RunSpec],
+           rows: dict[int, SweepRow], missing: str, info: dict[str, Any]) -> SweepTable:
+    ordered = tuple(rows.get(member.index) or failed_row(member, missing) for member in members)
     variables = _table_variables(spec, ordered)
     segments = [segment.name for segment in members[0].rig.segments] if members else []
     return SweepTable(variables=variables, figures=figure_names(segments), rows=ordered, **info)

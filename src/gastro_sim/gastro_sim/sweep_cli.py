@@ -3,9 +3,11 @@
 Writes ``<out>/results.csv``, ``<out>/results.json`` (one row per run, failed runs included with
 their error) and ``<out>/<main_figure>.png``; prints a short table and the figure definitions on
 stdout and the progress bar on stderr. Exit status: 0 every run ok, 1 some run failed (its row
-says why), 2 the spec or an option is wrong (nothing run).
+says why), 2 the spec or an option is wrong (nothing run), 130 interrupted (Ctrl-C: the files
+hold the runs that finished, the others as failed rows).
 
-    sweep SPEC.yaml [--out DIR] [--workers N | --serial | --scheduler ADDRESS] [--no-plot]
+    sweep SPEC.yaml [--out DIR] [--workers N | --serial | --scheduler ADDRESS] [--alone]
+          [--no-plot] [--quiet]
 """
 
 from __future__ import annotations
@@ -16,7 +18,15 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from gastro_sim.sweep import DEFINITIONS, DaskBackend, PoolBackend, SerialBackend, run_sweep
+from gastro_sim.sweep import (
+    DEFINITIONS,
+    DaskBackend,
+    PoolBackend,
+    SerialBackend,
+    SweepInterrupted,
+    run_members,
+    run_sweep,
+)
 from gastro_sim.sweep_spec import SweepSpecError, load_sweep_spec
 
 __all__ = ['main']
@@ -62,6 +72,8 @@ def main(args: Sequence[str] | None = None) -> int:
     where.add_argument('--serial', action='store_true', help='run in this process, in order')
     where.add_argument('--scheduler', default=None, metavar='ADDRESS',
                        help='run on the dask.distributed cluster at ADDRESS (tcp://host:8786)')
+    parser.add_argument('--alone', action='store_true',
+                        help='run each member by itself (run_batch), not chunks as ensembles')
     parser.add_argument('--no-plot', action='store_true', help='write no plot')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     options = parser.parse_args(args)
@@ -88,8 +100,12 @@ def main(args: Sequence[str] | None = None) -> int:
     print(f'sweep {spec.name}: {len(spec.members)} runs of {spec.duration_s:g} s on '
           f'{backend.describe()}', file=sys.stderr)
     started = time.monotonic()
+    interrupted = False
     try:
-        table = run_sweep(spec, backend=backend, progress=not options.quiet)
+        table = run_sweep(spec, backend=backend, progress=not options.quiet,
+                          runner=run_members if options.alone else None)
+    except SweepInterrupted as exc:  # Ctrl-C: keep what is done, say what is not
+        table, interrupted = exc.table, True
     except OSError as exc:  # e.g. no scheduler at that address
         print(f'error: {backend.describe()}: {exc}', file=sys.stderr)
         return 2
@@ -111,6 +127,9 @@ def main(args: Sequence[str] | None = None) -> int:
           f'time ({backend.describe()})', file=sys.stderr)
     for row in table.failed:
         print(f'run {row.index} failed: {row.error}', file=sys.stderr)
+    if interrupted:
+        print('interrupted: the table holds the runs that finished', file=sys.stderr)
+        return 130
     return 1 if table.failed else 0
 
 

@@ -19,15 +19,20 @@ from gastro_description.rig import load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
 from gastro_sim.sweep import (
+    MAX_AUTO_CHUNK,
     DaskBackend,
     PoolBackend,
     SerialBackend,
+    SweepInterrupted,
     SweepRow,
     apply_plant,
+    auto_chunk_size,
     run_member,
+    run_members,
     run_sweep,
 )
 from gastro_sim.sweep_cli import main as sweep_main
+from gastro_sim.sweep_ensemble import run_members_ensemble
 from gastro_sim.sweep_plot import plot_series, plot_sweep
 from gastro_sim.sweep_progress import Progress, format_duration
 from gastro_sim.sweep_spec import parse_sweep_spec
@@ -36,14 +41,16 @@ RIG = load_rig()
 SIM = load_sim_config()
 LAGS = [0.0, 0.5, 1.0]
 
-# Four short members: two PD gains, FH-SDRE with food and another seed, and one whose plant
-# parameter the simulator refuses (it must fail in its row, not vanish).
+# Five short members: two PD gains, FH-SDRE with food and another seed, one whose plant
+# parameter the simulator refuses (it must fail in its row, not vanish), and one with another
+# regulator dead time (it cannot share an ensemble with the others).
 DOCUMENT = {
     'name': 'backends', 'duration_s': 1.5, 'skip_s': 0.5,
     'base': {'controller': 'pd', 'reference.segment_lags_s': LAGS},
     'runs': [{'gains.kp_n_per_mm': 2.0}, {'gains.kp_n_per_mm': 8.0},
              {'controller': 'fh_sdre', 'food_ml': 40.0, 'seed': 3},
-             {'plant.mismatch.mass_scale': -1.0}],
+             {'plant.mismatch.mass_scale': -1.0},
+             {'plant.pneumatics.regulator_dead_time_s': 0.02, 'gains.kp_n_per_mm': 2.0}],
 }
 
 
@@ -53,7 +60,8 @@ def spec(document: dict | None = None):
 
 @pytest.fixture(scope='module')
 def serial_table():
-    return run_sweep(spec(), backend=SerialBackend())
+    """The reference: in this process, each member alone through run_batch."""
+    return run_sweep(spec(), backend=SerialBackend(), runner=run_members)
 
 
 def test_a_row_holds_the_batch_runners_figures(serial_table) -> None:
@@ -80,7 +88,8 @@ def test_a_row_holds_the_batch_runners_figures(serial_table) -> None:
 
 
 def test_each_setting_reaches_the_run(serial_table) -> None:
-    low, high, sdre, _ = serial_table.rows
+    low, high, sdre, _, slow_valves = serial_table.rows
+    assert slow_valves.ok and slow_valves.figures != low.figures
     # A stiffer proportional gain tracks closer and pushes harder.
     assert high.figure('mean_rmse_mm') < low.figure('mean_rmse_mm')
     assert dict(sdre.settings)['seed'] == 3 and dict(sdre.settings)['food_ml'] == 40.0
@@ -95,7 +104,7 @@ def test_each_setting_reaches_the_run(serial_table) -> None:
 
 
 def test_a_refused_plant_parameter_fails_its_row_only(serial_table) -> None:
-    assert [row.status for row in serial_table.rows] == ['ok', 'ok', 'ok', 'failed']
+    assert [row.status for row in serial_table.rows] == ['ok', 'ok', 'ok', 'failed', 'ok']
     failed = serial_table.rows[3]
     assert 'plant.mismatch.mass_scale' in failed.error and 'must be > 0' in failed.error
     assert failed.figures == ()
@@ -112,16 +121,47 @@ def test_apply_plant_validates_with_the_parameter_files_checks() -> None:
         apply_plant(SIM, {'sensor.exponent': 9.0})
 
 
+def test_ensembles_give_the_rows_of_members_run_alone(serial_table) -> None:
+    # One chunk of all five: the refused member fails alone, the dead-time member gets an
+    # ensemble of its own, PD 2 and PD 8 share one wide controller core.
+    rows = run_members_ensemble(spec().members)
+    assert [row.record(serial_table.variables, serial_table.figures) for row in rows] == \
+        serial_table.records()
+    table = run_sweep(spec(), backend=SerialBackend(chunk_size=2))
+    assert table.records() == serial_table.records()
+
+
 def test_pool_and_local_cluster_give_the_serial_table(serial_table) -> None:
     from distributed import Client, LocalCluster
 
-    pool_table = run_sweep(spec(), backend=PoolBackend(workers=2))
+    pool_table = run_sweep(spec(), backend=PoolBackend(workers=2, chunk_size=2))
     assert pool_table.records() == serial_table.records()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        dask_table = run_sweep(spec(), backend=DaskBackend(client=client))
+        dask_table = run_sweep(spec(), backend=DaskBackend(client=client, chunk_size=3))
+        alone_table = run_sweep(spec(), backend=DaskBackend(client=client), runner=run_members)
     assert dask_table.records() == serial_table.records()
+    assert alone_table.records() == serial_table.records()
     assert pool_table.columns == serial_table.columns == dask_table.columns
+
+
+def test_auto_chunks_keep_every_worker_busy() -> None:
+    assert auto_chunk_size(64, 2) == 16 and auto_chunk_size(4, 2) == 1
+    assert auto_chunk_size(1000, 2) == MAX_AUTO_CHUNK and auto_chunk_size(0, 4) == 1
+
+
+def _interrupting_runner(members):
+    if members[0].index == 2:
+        raise KeyboardInterrupt
+    return run_members(members)
+
+
+def test_ctrl_c_keeps_the_finished_rows() -> None:
+    with pytest.raises(SweepInterrupted) as caught:
+        run_sweep(spec(), backend=SerialBackend(chunk_size=1), runner=_interrupting_runner)
+    table = caught.value.table
+    assert [row.status for row in table.rows] == ['ok', 'ok', 'failed', 'failed', 'failed']
+    assert 'interrupted' in table.rows[4].error
 
 
 def _exploding_runner(members):
@@ -137,10 +177,12 @@ def test_a_dead_task_fails_its_members_in_their_rows() -> None:
 
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        table = run_sweep(spec(), backend=DaskBackend(client=client), runner=_exploding_runner)
-    assert [row.status for row in table.rows] == ['failed'] * 4
+        table = run_sweep(spec(), backend=DaskBackend(client=client, chunk_size=2),
+                          runner=_exploding_runner)
+    assert [row.status for row in table.rows] == ['failed'] * 5
     assert all('worker failed: RuntimeError: worker lost' in row.error for row in table.rows)
     table = run_sweep(spec(), backend=SerialBackend(), runner=_short_runner)
+    assert len(table.rows) == 5
     assert all(row.error == 'the member runner returned no row' for row in table.rows)
 
 
@@ -150,10 +192,12 @@ def test_a_worker_process_that_dies_fails_its_rows(tmp_path: Path, monkeypatch) 
         'import os\n\ndef crash(members):\n    os._exit(3)\n')
     monkeypatch.syspath_prepend(str(tmp_path))
     import sweep_crasher
-    table = run_sweep(spec().members[:2], backend=PoolBackend(workers=1),
+    # spawn: the worker takes this sys.path (a fork server keeps the one it started with).
+    table = run_sweep(spec().members[:2], backend=PoolBackend(workers=1, start_method='spawn'),
                       runner=sweep_crasher.crash)
     assert len(table.rows) == 2
-    assert all(row.status == 'failed' and 'worker failed' in row.error for row in table.rows)
+    assert all(row.status == 'failed' and 'worker failed: BrokenProcessPool' in row.error
+               for row in table.rows)
     sys.modules.pop('sweep_crasher', None)
 
 
@@ -164,7 +208,7 @@ def test_csv_and_json_read_back_to_the_same_rows(serial_table, tmp_path: Path) -
         csv_rows = list(csv.DictReader(handle))
     document = json.loads((tmp_path / 'r.json').read_text())
     assert document['columns'] == list(serial_table.columns)
-    assert len(csv_rows) == len(document['rows']) == 4
+    assert len(csv_rows) == len(document['rows']) == 5
     for text_row, json_row in zip(csv_rows, document['rows']):
         assert list(text_row) == document['columns']
         for name in ('mean_rmse_mm', 'ta_control_norm', 'food_ml'):
