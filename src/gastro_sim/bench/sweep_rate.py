@@ -7,7 +7,8 @@ The sweep: the four controllers x 16 seeds, ``--seconds`` simulated each (10 s b
 the benchmark stays short; a run's cost per simulated second does not depend on its length).
 Prints, per backend, the simulated seconds of all runs per wall second (the aggregate
 real-time factor; reference 1.0 = real time) with the wall time including the workers' start,
-and whether its table equals the other backend's row for row.
+beside one run done alone in this process, and whether the two tables are equal row for row.
+Each backend runs its chunk of members as one ensemble (the default runner).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import argparse
 import os
 import time
 
-from gastro_sim.sweep import DaskBackend, PoolBackend, run_sweep
+from gastro_sim.sweep import DaskBackend, PoolBackend, run_member, run_sweep
 from gastro_sim.sweep_spec import parse_sweep_spec
 
 CONTROLLERS = ('pd', 'fh_sdre', 'fl_lqr', 'open_loop')
@@ -37,6 +38,13 @@ def main() -> int:
     print(f'sweep of {members} runs x {args.seconds:g} s simulated ({simulated_s:g} s), '
           f'{args.workers} workers on {os.cpu_count()} cores')
 
+    run_member(spec.members[0])  # warm: imports, compiled plant step
+    started = time.perf_counter()
+    run_member(spec.members[0])
+    alone_wall = time.perf_counter() - started
+    print(f'{"one run alone in this process (reference)":<44} {alone_wall:7.1f} s wall  '
+          f'{args.seconds / alone_wall:6.2f}x real time')
+
     started = time.perf_counter()
     pool_table = run_sweep(spec, backend=PoolBackend(workers=args.workers))
     pool_wall = time.perf_counter() - started
@@ -56,6 +64,7 @@ def main() -> int:
         failed = len(table.failed)
         print(f'{label:<44} {wall:7.1f} s wall  {simulated_s / wall:6.2f}x real time '
               f'(reference 1.0x)  {wall / members:5.2f} s per run'
+              + f'  = {simulated_s / wall / (args.seconds / alone_wall):4.1f}x one run alone'
               + (f'  {failed} FAILED' if failed else ''))
     same = pool_table.records() == dask_table.records()
     print(f'tables equal row for row (pool vs dask): {"yes" if same else "NO"}')

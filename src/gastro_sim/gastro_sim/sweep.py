@@ -268,20 +268,21 @@ def _chunks(members: Sequence[RunSpec], size: int) -> list[Sequence[RunSpec]]:
     return [members[i:i + size] for i in range(0, len(members), size)]
 
 
-#: members per task when a backend is not told: enough to make an ensemble pay (one worker
-#: steps them in one set of arrays), few enough that the progress bar moves and the workers
-#: finish together.
-MAX_AUTO_CHUNK = 16
+#: members per task when a backend is not told. An ensemble's cost per member falls with its
+#: size (measured here, PD, CPU time: 20x real time for 4 members, 64x for 16, 119x for 32,
+#: 195x for 64), so a task takes as many as it can: one per worker, up to this many.
+MAX_AUTO_CHUNK = 64
 
 
 def auto_chunk_size(members: int, workers: int) -> int:
-    """Two tasks per worker at least, at most :data:`MAX_AUTO_CHUNK` members each."""
-    return max(1, min(MAX_AUTO_CHUNK, math.ceil(members / (2 * max(workers, 1)))))
+    """One task per worker, at most :data:`MAX_AUTO_CHUNK` members each (the progress bar then
+    moves once per finished task: pass a smaller ``chunk_size`` for a finer one)."""
+    return max(1, min(MAX_AUTO_CHUNK, math.ceil(members / max(workers, 1))))
 
 
 @dataclass(frozen=True)
 class SerialBackend:
-    """In this process, chunk after chunk, in order (``chunk_size`` default: 16)."""
+    """In this process, chunk after chunk, in order (``chunk_size`` default: 64)."""
 
     chunk_size: int | None = None
 

@@ -6,8 +6,8 @@ stdout and the progress bar on stderr. Exit status: 0 every run ok, 1 some run f
 says why), 2 the spec or an option is wrong (nothing run), 130 interrupted (Ctrl-C: the files
 hold the runs that finished, the others as failed rows).
 
-    sweep SPEC.yaml [--out DIR] [--workers N | --serial | --scheduler ADDRESS] [--alone]
-          [--no-plot] [--quiet]
+    sweep SPEC.yaml [--out DIR] [--workers N | --serial | --scheduler ADDRESS] [--chunk N]
+          [--alone] [--no-plot] [--quiet]
 """
 
 from __future__ import annotations
@@ -72,25 +72,29 @@ def main(args: Sequence[str] | None = None) -> int:
     where.add_argument('--serial', action='store_true', help='run in this process, in order')
     where.add_argument('--scheduler', default=None, metavar='ADDRESS',
                        help='run on the dask.distributed cluster at ADDRESS (tcp://host:8786)')
+    parser.add_argument('--chunk', type=int, default=None, metavar='N',
+                        help='members per task (default: one task per worker, at most 64; '
+                        'smaller moves the progress bar more often, larger ensembles run faster)')
     parser.add_argument('--alone', action='store_true',
                         help='run each member by itself (run_batch), not chunks as ensembles')
     parser.add_argument('--no-plot', action='store_true', help='write no plot')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     options = parser.parse_args(args)
-    if options.workers is not None and options.workers < 1:
-        print('error: --workers must be >= 1', file=sys.stderr)
-        return 2
+    for name in ('workers', 'chunk'):
+        if getattr(options, name) is not None and getattr(options, name) < 1:
+            print(f'error: --{name} must be >= 1', file=sys.stderr)
+            return 2
     try:
         spec = load_sweep_spec(options.spec)
     except SweepSpecError as exc:
         print(f'error: {exc}', file=sys.stderr)
         return 2
     if options.serial:
-        backend = SerialBackend()
+        backend = SerialBackend(chunk_size=options.chunk)
     elif options.scheduler:
-        backend = DaskBackend(address=options.scheduler)
+        backend = DaskBackend(address=options.scheduler, chunk_size=options.chunk)
     else:
-        backend = PoolBackend(workers=options.workers)
+        backend = PoolBackend(workers=options.workers, chunk_size=options.chunk)
     out = Path(options.out or f'sweep_{spec.name}')
     try:
         out.mkdir(parents=True, exist_ok=True)

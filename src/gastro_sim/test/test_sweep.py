@@ -146,7 +146,7 @@ def test_pool_and_local_cluster_give_the_serial_table(serial_table) -> None:
 
 
 def test_auto_chunks_keep_every_worker_busy() -> None:
-    assert auto_chunk_size(64, 2) == 16 and auto_chunk_size(4, 2) == 1
+    assert auto_chunk_size(64, 2) == 32 and auto_chunk_size(4, 2) == 2
     assert auto_chunk_size(1000, 2) == MAX_AUTO_CHUNK and auto_chunk_size(0, 4) == 1
 
 
