@@ -185,10 +185,66 @@
         solenoid_switch_time_s: 0.02     # 3/2-way valve response
         solenoid_energized_line: "pressure"   # de-energized = vacuum line = safe line
 
+      # The bellows' statics beyond Table 3's linear spring (gastro_description/bellows.py):
+      #   A (1 - area_slope d / D) P = k_t (d + stiffening d^3 / (3 D^2)),  d = x - neutral_m > 0,
+      #   D = max_m - neutral_m. Elastomer strain stiffening near full extension; the bellows'
+      #   effective area shrinks as it extends. The pressure limit below is derived from it.
+      bellows:
+        stiffening: 0.6                  # spring rate +60 % at max_m
+        area_slope: 0.10                 # effective area -10 % at max_m
+
       # Safety limits every node enforces or respects.
       limits:
-        pressure_max_pa: 150000.0        # command clamp (12 mm of course needs ~100 kPa)
+        # Command clamp. A stuck sensor can make a controller ask this indefinitely while the
+        # interlock (reading that sensor) never fires, so the loader refuses a value that would
+        # hold a bellows `stiffness_margin` softer than k_t past displacement_interlock_m at
+        # equilibrium (bellows model above): here at most 99.1 kPa (17.50 mm). 95 kPa holds such a
+        # bellows at 17.2 mm and a nominal one at 15.5 mm: 9.5 mm of course above neutral stays
+        # reachable (the paper's waves use 4 mm).
+        pressure_max_pa: 95000.0
+        stiffness_margin: 0.2            # bellows may be 20 % softer (spread, softening over
+                                         # cycles) or 20 % stiffer than Table 3's k_t
+        # The actuation's motion check (gastro_actuation/motion_check.py): a held pressure must
+        # move the bellows at least expected_fraction of what it moves one stiffness_margin
+        # stiffer, as fast as the slowest plausible one (c_t (1 + margin) / (k_t (1 - margin))),
+        # within tolerance_m (sensor noise, filter and pneumatic delay); an identical reading for
+        # stuck_time_s while the commands change is a stuck sensor. Latched until released.
+        motion_check:
+          expected_fraction: 0.5
+          tolerance_m: 0.001
+          stuck_time_s: 0.5
         vacuum_min_pa: -80000.0          # ITV0090 usable range ends near -80 kPa
         displacement_interlock_m: 0.0175 # pressure cut above this (rupture at 0.018)
         command_timeout_s: 0.1           # actuation watchdog
         measurement_max_age_s: 0.05      # control: older measurements make a channel stale
+
+      # The controller's health monitor (gastro_control/health.py): what the model and the
+      # sensor may explain, so a residual beyond it is a fault and not the plant's normal spread.
+      health:
+        # noise of the published (10 Hz low-passed) displacement of a healthy sensor, as the
+        # monitor measures it: rms of the second difference at 10 ms / sqrt(6). Clean simulated
+        # runs (2 counts + 0.15 % read noise) give 0.3-3.7 um over 2-10 mm; this leaves room for
+        # the far end, where a count is worth most. Measure your rig's with the bellows still.
+        sensor_noise_m: 6.0e-6
+        # sd of one unfiltered calibrated reading at the far end (~2800 counts: 2 counts +
+        # 0.15 % of read noise at 4.1 um per count), for the sensors node's jump check
+        raw_noise_m: 2.0e-5
+        # bound on the relative error of each force the model writes (spring k r, damper c r',
+        # pressure A p): stiffening toward the stop (+60 % at 18 mm, half of it at mid-course),
+        # the viscoelastic branch (25 %), the effective area (-7 % and -10 % toward the stop).
+        model_force_uncertainty: 0.45
+        # force the model leaves out whatever the state (N per bellows): friction (~0.06 N),
+        # the neighbours through the frame and the conduit (~60 N/m x 1 mm each).
+        unmodelled_force_n: 0.3
+        # regulator lag + dead time + fill of a linked pair: the command reaches the bellows
+        # through about this first-order lag (ITV00x0 ~50 ms, dead time ~15 ms, fill 25-50 ms).
+        pressure_time_constant_s: 0.1
+        window_s: 0.5                    # one residual and noise estimate per window
+        confirm_windows: 2               # a flag needs this many failing windows in a row
+        threshold_sigma: 5.0             # noise statistics: flag beyond this many sd
+        # a channel showing less than this fraction of the commanded force is not responding
+        # (a regulator or line failure); a leak that loses more looks the same at the bellows
+        no_response_fraction: 0.2
+        # sensors node: a healthy sensor's raw counts never repeat this many sweeps in a row
+        # (2 counts of read noise: P(repeat) < 0.3 per sweep)
+        stuck_sweeps: 40

@@ -4,6 +4,7 @@ failed members kept in their row, the files read back, the progress line, the CL
 from __future__ import annotations
 
 import csv
+import importlib
 import json
 import math
 import sys
@@ -191,7 +192,7 @@ def test_a_worker_process_that_dies_fails_its_rows(tmp_path: Path, monkeypatch) 
     (tmp_path / 'sweep_crasher.py').write_text(
         'import os\n\ndef crash(members):\n    os._exit(3)\n')
     monkeypatch.syspath_prepend(str(tmp_path))
-    import sweep_crasher
+    sweep_crasher = importlib.import_module('sweep_crasher')
     # spawn: the worker takes this sys.path (a fork server keeps the one it started with).
     table = run_sweep(spec().members[:2], backend=PoolBackend(workers=1, start_method='spawn'),
                       runner=sweep_crasher.crash)
