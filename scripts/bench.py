@@ -9,6 +9,8 @@ ratios, not the absolute times). Figures:
   latency p50/p99/max and missed ticks (goal: 200 Hz with p99 under 2 ms) - scripts/bench_latency.py
 * controller cost per tick for all seven channels, and a naive DRE reference - gastro_control
 * the simulator's real-time factor: batch (in-process) and graph lockstep (4 processes over DDS)
+* a 64-run sweep (10 s simulated each) on the local process pool and on a dask LocalCluster:
+  simulated seconds per wall second beside real time - gastro_sim/bench/sweep_rate.py
 * analysis throughput on a 10-minute 200 Hz bag beside rosbags' raw read - gastro_bags
 * the recorder's loss beside a 200 Hz graph with 0-20k msg/s of extra load, counted by the
   publisher and by the recorder itself, and its loss-free rate - gastro_bags
@@ -45,6 +47,8 @@ BENCHES = [
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
     ('Simulator: plant step, batch run and its parts, ensemble of 64 (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
+    ('Sweep of 64 runs, process pool and dask LocalCluster (gastro_sim)',
+     [sys.executable, 'src/gastro_sim/bench/sweep_rate.py', '--runs', '64', '--seconds', '10']),
     ('Analysis throughput (gastro_bags)',
      [sys.executable, 'src/gastro_bags/bench/bench_analysis.py']),
     ('Recorder loss under load (gastro_bags)',

@@ -27,6 +27,7 @@ IMPORT_KEYS = {
     'numba': 'python3-numba', 'pytest': 'python3-pytest', 'catkin_pkg': 'python3-catkin-pkg',
     'aiohttp': 'python3-aiohttp', 'foxglove': 'python3-foxglove-sdk-pip',
     'selenium': 'python3-selenium',
+    'distributed': 'python3-distributed',
 }
 #: ROS packages imported under their own name
 ROS_PACKAGES = {
