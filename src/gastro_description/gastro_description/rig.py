@@ -11,16 +11,17 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from gastro_description.bellows import BellowsStatics
 from gastro_description.calibration import Calibration, CalibrationError
+from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
     'Bellows',
@@ -28,6 +29,8 @@ __all__ = [
     'Course',
     'Hardware',
     'HealthLimits',
+    'IDENTIFIED_KEYS',
+    'IdentifiedModel',
     'Limits',
     'MIN_STIFFNESS_MARGIN',
     'Mcp4728Config',
@@ -117,6 +120,42 @@ class RispaInfo:
     radius_m: float
 
 
+#: what ``gastro_control identify`` writes per channel (``channels.<ch>.identified``), SI:
+#: k_t and c_t per RiSPA against the channel's effective_area_m2 (the force scale is not
+#: observable from pressure and displacement alone, so the rig's area fixes it), stiffening as
+#: the plant's (spring rate rises by this fraction toward max_m), vacuum_gain the vacuum line's
+#: gain relative to the pressure line's, the pneumatic path as a dead time followed by a
+#: second-order lag 1 / (lag_product_s2 s^2 + lag_s s + 1), offset_m the measured rest position
+#: minus neutral_m, and a viscoelastic (Maxwell) branch of stiffness viscoelastic_ratio x k_t
+#: relaxing with viscoelastic_time_constant_s (0 ratio: none).
+IDENTIFIED_KEYS = ('k_t_n_per_m', 'c_t_ns_per_m', 'stiffening', 'vacuum_gain', 'dead_time_s',
+                   'lag_s', 'lag_product_s2', 'offset_m', 'viscoelastic_ratio',
+                   'viscoelastic_time_constant_s')
+
+
+@dataclass(frozen=True)
+class IdentifiedModel:
+    """One channel's identified model with 95 % confidence half-widths (same keys)."""
+
+    k_t_n_per_m: float
+    c_t_ns_per_m: float
+    stiffening: float
+    vacuum_gain: float
+    dead_time_s: float
+    lag_s: float
+    lag_product_s2: float
+    offset_m: float
+    viscoelastic_ratio: float
+    viscoelastic_time_constant_s: float
+    ci95: tuple[tuple[str, float], ...] = ()
+    heldout_nrmse: float = math.nan
+    quality: str = 'good'
+
+    def half_width(self, key: str) -> float:
+        """The 95 % half-width of ``key`` (0 when the file gives none)."""
+        return dict(self.ci95).get(key, 0.0)
+
+
 @dataclass(frozen=True)
 class Channel:
     """One control channel: one sensor, one pressure and one vacuum regulator, one solenoid."""
@@ -132,6 +171,7 @@ class Channel:
     effective_area_m2: float
     calibration: Calibration
     position_m: float
+    identified: IdentifiedModel | None = None
 
 
 @dataclass(frozen=True)
@@ -303,7 +343,8 @@ class Rig:
 
 
 def default_rig_file() -> Path:
-    """The rig.yaml installed with this package (or beside the source tree when not installed)."""
+    """The rig.yaml installed with this package: through the ament index, else under
+    ``<prefix>/share`` (a pip install), else beside the source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
         share = Path(get_package_share_directory('gastro_description'))
@@ -312,6 +353,10 @@ def default_rig_file() -> Path:
             return candidate
     except (ImportError, LookupError, ValueError):
         pass
+    # pip-installed without ROS (the analysis on a laptop): setup.py's data_files put it here
+    installed = Path(sys.prefix) / 'share' / 'gastro_description' / 'config' / 'rig.yaml'
+    if installed.is_file():
+        return installed
     return Path(__file__).resolve().parent.parent / 'config' / 'rig.yaml'
 
 
@@ -319,16 +364,7 @@ def load_rig(path: str | os.PathLike[str] | None = None) -> Rig:
     """Load and validate the rig description at ``path`` (default: the installed rig.yaml)."""
     file_path = Path(path) if path else default_rig_file()
     source = str(file_path)
-    try:
-        text = file_path.read_text(encoding='utf-8')
-    except OSError as exc:
-        raise RigDescriptionError(source, '', f'cannot read file ({exc.strerror})') from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise RigDescriptionError(source, '', f'not valid YAML{where}') from None
+    document = read_yaml_file(file_path, error=RigDescriptionError)
     return parse_rig(document, source=source)
 
 
@@ -401,96 +437,11 @@ def _find_rig_mapping(document: Any, source: str) -> Mapping[str, Any]:
         source, '', "no 'rig' mapping found (expected '/**: ros__parameters: rig: ...')")
 
 
-class _Reader:
-    """Typed access to one mapping, remembering the dotted key path for error messages."""
+class _Reader(MappingReader):
+    """The rig file's reader: :class:`MappingReader` raising :class:`RigDescriptionError`."""
 
     def __init__(self, mapping: Any, source: str, prefix: str) -> None:
-        if not isinstance(mapping, Mapping):
-            raise RigDescriptionError(source, prefix.rstrip('.'), 'must be a mapping')
-        self._mapping = mapping
-        self._source = source
-        self._prefix = prefix
-        self._used: set[str] = set()
-
-    def key(self, name: str) -> str:
-        return f'{self._prefix}{name}'
-
-    def error(self, name: str, problem: str) -> RigDescriptionError:
-        return RigDescriptionError(self._source, self.key(name), problem)
-
-    def _get(self, name: str) -> Any:
-        if name not in self._mapping:
-            raise self.error(name, 'missing')
-        self._used.add(name)
-        return self._mapping[name]
-
-    def section(self, name: str) -> _Reader:
-        value = self._get(name)
-        return _Reader(value, self._source, f'{self.key(name)}.')
-
-    def float(self, name: str, *, positive: bool = False) -> float:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(name, f'must be a number, got {type(value).__name__} {value!r}')
-        number = float(value)
-        if not math.isfinite(number):
-            raise self.error(name, f'must be finite, got {value!r}')
-        if positive and number <= 0.0:
-            raise self.error(name, f'must be > 0, got {value!r}')
-        return number
-
-    def int(self, name: str, *, low: int | None = None, high: int | None = None) -> int:
-        value = self._get(name)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(name, f'must be an integer, got {type(value).__name__} {value!r}')
-        if (low is not None and value < low) or (high is not None and value > high):
-            raise self.error(name, f'must be in {low}..{high}, got {value}')
-        return value
-
-    def str(self, name: str, *, choices: Sequence[str] | None = None) -> str:
-        value = self._get(name)
-        if not isinstance(value, str) or not value:
-            raise self.error(name, f'must be a non-empty string, got {value!r}')
-        if choices is not None and value not in choices:
-            raise self.error(name, f'must be one of {", ".join(choices)}, got {value!r}')
-        return value
-
-    def bool(self, name: str) -> bool:
-        value = self._get(name)
-        if not isinstance(value, bool):
-            raise self.error(name, f'must be true or false, got {value!r}')
-        return value
-
-    def list(self, name: str, kind: type, *, nonempty: bool = True) -> tuple[Any, ...]:
-        value = self._get(name)
-        if not isinstance(value, list):
-            raise self.error(name, f'must be a list, got {type(value).__name__} {value!r}')
-        if nonempty and not value:
-            raise self.error(name, 'must not be empty')
-        items = []
-        for position, item in enumerate(value):
-            ok = not isinstance(item, bool) and isinstance(item, kind)
-            if kind is float:
-                ok = not isinstance(item, bool) and isinstance(item, (int, float))
-                ok = ok and math.isfinite(item)
-            if not ok:
-                raise self.error(
-                    f'{name}[{position}]', f'must be {kind.__name__}, got {item!r}')
-            items.append(float(item) if kind is float else item)
-        return tuple(items)
-
-    def names(self, name: str) -> tuple[str, ...]:
-        names = self.list(name, str)
-        duplicates = sorted({item for item in names if names.count(item) > 1})
-        if duplicates:
-            raise self.error(name, f'duplicate names: {", ".join(duplicates)}')
-        return names
-
-    def done(self) -> None:
-        """Refuse keys nobody read: a typo must not pass silently."""
-        unknown = [str(key) for key in self._mapping if key not in self._used]
-        if unknown:
-            raise self.error(unknown[0], 'unknown key (typo?)')
+        super().__init__(mapping, source, prefix, error=RigDescriptionError)
 
 
 def _read_segments(reader: _Reader, source: str) -> tuple[Segment, ...]:
@@ -585,6 +536,8 @@ def _read_channels(
             effective_area_m2=ch.float('effective_area_m2', positive=True),
             calibration=calibration,
             position_m=sum(positions[index] for index in rispas) / len(rispas),
+            identified=(_read_identified(ch.section('identified')) if ch.has('identified')
+                        else None),
             **pins,
         )
         ch.done()
@@ -598,6 +551,30 @@ def _read_channels(
         raise RigDescriptionError(
             source, 'channels.names', 'channels must be listed in propagation order (PA -> TA)')
     return tuple(channels)
+
+
+def _read_identified(reader: _Reader) -> IdentifiedModel:
+    values = {key: reader.float(key) for key in IDENTIFIED_KEYS}
+    for key in ('k_t_n_per_m', 'c_t_ns_per_m', 'vacuum_gain', 'viscoelastic_time_constant_s'):
+        if values[key] <= 0.0:
+            raise reader.error(key, f'must be > 0, got {values[key]}')
+    for key in ('stiffening', 'dead_time_s', 'lag_s', 'lag_product_s2', 'viscoelastic_ratio'):
+        if values[key] < 0.0:
+            raise reader.error(key, f'must be >= 0, got {values[key]}')
+    ci95: list[tuple[str, float]] = []
+    if reader.has('ci95'):
+        ci = reader.section('ci95')
+        for key in IDENTIFIED_KEYS:
+            if ci.has(key):
+                width = ci.float(key)
+                if width < 0.0:
+                    raise ci.error(key, f'a half-width must be >= 0, got {width}')
+                ci95.append((key, width))
+        ci.done()
+    nrmse = reader.float('heldout_nrmse') if reader.has('heldout_nrmse') else math.nan
+    quality = reader.str('quality', choices=('good', 'poor')) if reader.has('quality') else 'good'
+    reader.done()
+    return IdentifiedModel(**values, ci95=tuple(ci95), heldout_nrmse=nrmse, quality=quality)
 
 
 def _read_hardware(reader: _Reader, source: str) -> Hardware:
