@@ -146,7 +146,7 @@ class ConsoleBridge:
         self.model.on_command(channel, value, pressure=pressure)
 
     def _on_reference(self, data: bytes) -> None:
-        stamp, names, offsets, positions, _ = decode_trajectory(data)
+        stamp, names, offsets, positions, _, _ = decode_trajectory(data)
         if positions:
             self.model.on_reference(stamp + offsets[0], list(names), positions[0].tolist())
 
