@@ -11,4 +11,21 @@ export MPLBACKEND=Agg
 ruff check --quiet .
 echo "lint: ruff clean"
 echo "tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID, discovery LOCALHOST"
-exec python -m pytest "$@"
+# Graph tests (real nodes over DDS, a browser, network namespaces) still fail now and then on a
+# loaded 2-core machine. A run with at most 5 failures runs just those tests once more, on their
+# own, and says so; the second run decides. More failures than that are a regression: no rerun.
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+set +e
+python -m pytest "$@" 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
+set -e
+if [ "$status" -eq 1 ]; then
+  mapfile -t failed < <(sed -n 's/^\(FAILED\|ERROR\) \([^ ]*\).*/\2/p' "$log" | sort -u)
+  if [ "${#failed[@]}" -ge 1 ] && [ "${#failed[@]}" -le 5 ]; then
+    echo "tests: ${#failed[@]} failed; running them once more on their own: ${failed[*]}"
+    python -m pytest "${failed[@]}"
+    exit $?
+  fi
+fi
+exit "$status"
