@@ -66,3 +66,26 @@
         stiffness_n_per_m: 180.0         # balloon + displaced fluid, at fill fraction 1
         damping_ns_per_m: 400.0          # viscous flow of the fluid, at fill fraction 1
         contact_smoothing_m: 3.0e-4
+
+      # What a real rig has that this nominal plant lacks (gastro_sim.rig_effects): every effect
+      # off here (0); config/rig_like.yaml switches them on (plant:=rig_like). Plausible ranges
+      # and their sources: src/gastro_sim/README.md, "Rig-like effects".
+      effects:
+        itv_hysteresis_pa: 0.0           # ITV play width (datasheet 0.5 % F.S. = 2.5 kPa)
+        itv_linearity_pa: 0.0            # ITV linearity bow amplitude (+-1 % F.S. = 5 kPa)
+        pwm_filter_time_constant_s: 0.0  # RC after the PWM output (0 = none)
+        pwm_frequency_hz: 0.0            # PWM frequency for the RC's ripple (0 = none)
+        orifice_conductance_m3_per_s_pa: 0.0  # ISO 6358 sonic conductance C of the line (0 = the
+                                         # linear fill of pneumatics.fill_time_constant_s)
+        orifice_critical_ratio: 0.3      # ISO 6358 b
+        chamber_volume_m3: 5.0e-6        # bellows + tubing of one RiSPA (a pair doubles it)
+        switch_transient_fraction: 0.0   # solenoid dead volume / chamber volume
+        sensor_drift_m_per_s: 0.0        # displacement-equivalent drift of the readings
+        mullins_softening: 0.0           # stiffness lost after much travel (fraction)
+        mullins_travel_m: 0.1            # travel over which it sets in
+        loop_delay_s: 0.0                # mux sweep + compute + transport, added to dead time
+        closure_radius_m: 0.0            # free lumen radius where the closing walls meet
+        closure_stiffness_n_per_m: 0.0   # contact stiffness past it (0 = none)
+        rest_offset_sd_m: 0.0            # spread of the unpressurised rest around 6 mm (seeded)
+        rest_fluctuation_force_n: 0.0    # sd of the rest fluctuation force (seeded OU, Fig. 8)
+        rest_fluctuation_time_s: 0.2     # its correlation time

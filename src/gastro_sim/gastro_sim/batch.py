@@ -48,7 +48,7 @@ from gastro_control.metrics import (
 from gastro_description.rig import Rig, RigDescriptionError, load_rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.stamps import ns_to_s, s_to_ns
-from gastro_sim.config import SimConfig, SimConfigError, load_sim_config
+from gastro_sim.config import PLANTS, SimConfig, SimConfigError, load_sim_config
 from gastro_sim.faults import Faults
 from gastro_sim.simulator import Simulator
 
@@ -281,6 +281,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--food-ml', type=float, default=None, help='food volume (ml)')
     parser.add_argument('--seed', type=int, default=None)
     parser.add_argument('--sim-file', default=None)
+    parser.add_argument('--plant', default='nominal', choices=PLANTS,
+                        help='nominal (sim.yaml) or rig_like (config/rig_like.yaml over it)')
     parser.add_argument('--rig-file', default=None)
     parser.add_argument('--out-dir', default=None, help='write <controller>.csv here')
     parser.add_argument('--health', default='', choices=('', 'report', 'hold', 'stop'),
@@ -289,7 +291,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         rig = load_rig(args.rig_file)
-        config = load_sim_config(args.sim_file)
+        config = load_sim_config(args.sim_file, plant=args.plant)
         if args.seed is not None:
             config = config.with_seed(args.seed)
         if args.food_ml is not None:

@@ -21,14 +21,21 @@ __all__ = [
     'FoodConfig',
     'MechanicsConfig',
     'MismatchConfig',
+    'PLANTS',
     'PneumaticsConfig',
+    'RigEffectsConfig',
     'SensorConfig',
     'SimConfig',
     'SimConfigError',
     'default_sim_file',
     'load_sim_config',
     'parse_sim_config',
+    'plant_overlay_file',
 ]
+
+#: The plants one parameter (``plant:=``) selects: ``nominal`` is config/sim.yaml as it is;
+#: ``rig_like`` lays config/rig_like.yaml (the rig-like effects switched on) over it.
+PLANTS = ('nominal', 'rig_like')
 
 
 class SimConfigError(ValueError):
@@ -113,6 +120,44 @@ class FoodConfig:
 
 
 @dataclass(frozen=True)
+class RigEffectsConfig:
+    """What a real rig has that the nominal plant lacks (gastro_sim.rig_effects; every one
+    off at 0). Plausible ranges and their sources: src/gastro_sim/README.md, "Rig-like
+    effects"."""
+
+    itv_hysteresis_pa: float = 0.0
+    itv_linearity_pa: float = 0.0
+    pwm_filter_time_constant_s: float = 0.0
+    pwm_frequency_hz: float = 0.0
+    orifice_conductance_m3_per_s_pa: float = 0.0
+    orifice_critical_ratio: float = 0.3
+    chamber_volume_m3: float = 5.0e-6
+    switch_transient_fraction: float = 0.0
+    sensor_drift_m_per_s: float = 0.0
+    mullins_softening: float = 0.0
+    mullins_travel_m: float = 0.1
+    loop_delay_s: float = 0.0
+    closure_radius_m: float = 0.0
+    closure_stiffness_n_per_m: float = 0.0
+    rest_offset_sd_m: float = 0.0
+    rest_fluctuation_force_n: float = 0.0
+    rest_fluctuation_time_s: float = 0.2
+
+    @property
+    def active(self) -> bool:
+        """Whether any effect is on (off: the nominal plant, number for number)."""
+        return any(getattr(self, name) != 0.0 for name in _EFFECT_SWITCHES)
+
+
+# The fields that switch an effect on (the others only shape an effect that is on).
+_EFFECT_SWITCHES = ('itv_hysteresis_pa', 'itv_linearity_pa', 'pwm_filter_time_constant_s',
+                    'pwm_frequency_hz', 'orifice_conductance_m3_per_s_pa',
+                    'switch_transient_fraction', 'sensor_drift_m_per_s', 'mullins_softening',
+                    'loop_delay_s', 'closure_stiffness_n_per_m', 'rest_offset_sd_m',
+                    'rest_fluctuation_force_n')
+
+
+@dataclass(frozen=True)
 class SimConfig:
     """The whole simulator configuration."""
 
@@ -125,6 +170,8 @@ class SimConfig:
     sensor: SensorConfig
     food: FoodConfig
     source: str = '<memory>'
+    effects: RigEffectsConfig = RigEffectsConfig()
+    plant: str = 'nominal'
 
     def check_against(self, lumen_volume_m3: float) -> SimConfig:
         """Return self, or raise if the food does not fit in the rig's lumen."""
@@ -169,12 +216,50 @@ def default_sim_file() -> Path:
     return Path(__file__).resolve().parent.parent / 'config' / 'sim.yaml'
 
 
-def load_sim_config(path: str | os.PathLike[str] | None = None) -> SimConfig:
-    """Load and validate the simulator parameter file at ``path`` (default: the installed one)."""
+def plant_overlay_file(plant: str) -> Path | None:
+    """The file laid over sim.yaml for ``plant`` (None for ``nominal``)."""
+    if plant not in PLANTS:
+        raise SimConfigError('plant', '', f'unknown plant {plant!r} (known: {", ".join(PLANTS)})')
+    if plant == 'nominal':
+        return None
+    return default_sim_file().with_name(f'{plant}.yaml')
+
+
+def load_sim_config(path: str | os.PathLike[str] | None = None, *,
+                    plant: str = 'nominal') -> SimConfig:
+    """Load and validate the simulator parameter file at ``path`` (default: the installed one).
+
+    ``plant``: ``nominal`` (the file as it is) or ``rig_like`` (config/rig_like.yaml's values
+    laid over it, key by key; the overlay may only set keys the file has).
+    """
     file_path = Path(path) if path else default_sim_file()
     source = str(file_path)
     document = read_yaml_file(file_path, error=SimConfigError)
-    return parse_sim_config(document, source=source)
+    overlay_path = plant_overlay_file(plant)
+    if overlay_path is not None:
+        overlay = read_yaml_file(overlay_path, error=SimConfigError)
+        base = _find_sim_mapping(document, source)
+        merged = _overlay(base, _find_sim_mapping(overlay, str(overlay_path)),
+                          str(overlay_path), '')
+        source = f'{source} + {overlay_path}'
+        document = {'sim': merged}
+    return replace(parse_sim_config(document, source=source), plant=plant)
+
+
+def _overlay(base: Mapping[str, Any], over: Mapping[str, Any], source: str,
+             prefix: str) -> dict[str, Any]:
+    merged = dict(base)
+    for key, value in over.items():
+        if key not in base:
+            raise SimConfigError(source, prefix + str(key),
+                                 'the overlay sets a key the base file does not have')
+        if isinstance(value, Mapping):
+            if not isinstance(base[key], Mapping):
+                raise SimConfigError(source, prefix + str(key), 'must be a value, not a section')
+            merged[key] = _overlay(base[key], value, source, f'{prefix}{key}.')
+        else:
+            merged[key] = value
+    return merged
 
 
 # Per field: (low, high, low_inclusive). None = unbounded on that side.
@@ -202,6 +287,16 @@ _BOUNDS: dict[str, tuple[float | None, float | None, bool]] = {
     'volume_m3': (0.0, None, True), 'stiffness_n_per_m': (0.0, None, True),
     'damping_ns_per_m': (0.0, None, True), 'contact_smoothing_m': (0.0, None, False),
     'step_s': (0.0, 1.0, False),
+    # effects (each bounded by what is physical; the plausible ranges are in the README)
+    'itv_hysteresis_pa': (0.0, 2.0e4, True), 'itv_linearity_pa': (0.0, 2.0e4, True),
+    'pwm_filter_time_constant_s': (0.0, 1.0, True), 'pwm_frequency_hz': (0.0, None, True),
+    'orifice_conductance_m3_per_s_pa': (0.0, 1.0e-6, True),
+    'orifice_critical_ratio': (0.0, 0.9, False), 'chamber_volume_m3': (0.0, 1.0e-3, False),
+    'switch_transient_fraction': (0.0, 0.9, True), 'sensor_drift_m_per_s': (-1e-3, 1e-3, True),
+    'mullins_softening': (0.0, 0.9, True), 'mullins_travel_m': (0.0, None, False),
+    'loop_delay_s': (0.0, 0.5, True), 'closure_radius_m': (0.0, None, True),
+    'closure_stiffness_n_per_m': (0.0, None, True), 'rest_offset_sd_m': (0.0, 5e-3, True),
+    'rest_fluctuation_force_n': (0.0, 10.0, True), 'rest_fluctuation_time_s': (0.0, None, False),
 }
 
 
@@ -228,6 +323,13 @@ def parse_sim_config(document: Any, *, source: str = '<memory>') -> SimConfig:
                 values[item.name] = section.float(item.name)
         section.done()
         sections[name] = cls(**values)
+    if reader.has('effects'):
+        # optional: a file without it is the nominal plant (every effect off)
+        section = reader.section('effects')
+        values = {item.name: section.float(item.name) for item in fields(RigEffectsConfig)
+                  if section.has(item.name)}
+        section.done(known=[item.name for item in fields(RigEffectsConfig)])
+        sections['effects'] = RigEffectsConfig(**values)
     reader.done()
     pneumatics: PneumaticsConfig = sections['pneumatics']
     if pneumatics.vacuum_regulator_min_pa <= pneumatics.vacuum_supply_pa:

@@ -41,9 +41,10 @@ from gastro_description.calibration import counts_to_displacement_m
 from gastro_description.rig import Rig
 from gastro_sensors.filters import LowPassBank
 from gastro_sim.config import SimConfig
-from gastro_sim.fast_plant import PlantArrays, ros2_step_members
+from gastro_sim.fast_plant import ROW_REST_FORCE, ROW_STIFFNESS, PlantArrays, ros2_step_members
 from gastro_sim.faults import Faults
 from gastro_sim.plant import PlantParameters, TruthPlant, build_plant_parameters
+from gastro_sim.rig_effects import CommandPath, SlowMechanics, switch_transient
 
 __all__ = [
     'ActuationLimits',
@@ -167,6 +168,7 @@ class SimulatorEnsemble:
             for what, get in (('step_s', lambda c: c.step_s), ('substeps', lambda c: c.substeps),
                               ('pneumatics.regulator_dead_time_s',
                                lambda c: c.pneumatics.regulator_dead_time_s),
+                              ('effects.loop_delay_s', lambda c: c.effects.loop_delay_s),
                               ('sensor.sample_period_s', lambda c: c.sensor.sample_period_s),
                               ('sensor.filter_cutoff_hz', lambda c: c.sensor.filter_cutoff_hz),
                               ('sensor.filter_order', lambda c: c.sensor.filter_order)):
@@ -179,10 +181,11 @@ class SimulatorEnsemble:
         self.channel_names = rig.channel_names
         members, channels = len(configs), len(rig.channels)
         self.members = members
-        seeds = [np.random.SeedSequence(config.seed).spawn(2) for config in configs]
+        # children 0, 1 are what spawn(2) gives (the nominal streams); 2 feeds the rig effects
+        seeds = [np.random.SeedSequence(config.seed).spawn(3) for config in configs]
         if params is None:
             params = [build_plant_parameters(rig, config, np.random.default_rng(plant_seed))
-                      for config, (plant_seed, _) in zip(configs, seeds)]
+                      for config, (plant_seed, _, _) in zip(configs, seeds)]
         self.params = tuple(params)
         self.plants = tuple(TruthPlant(p) for p in self.params)
         self._arrays = PlantArrays.stack(self.params)
@@ -191,7 +194,7 @@ class SimulatorEnsemble:
         n = lay.rispas
         self._x = slice(0, n)
         self._pc = lay.block('p_chamber')
-        self._noise_rngs = [np.random.default_rng(noise_seed) for _, noise_seed in seeds]
+        self._noise_rngs = [np.random.default_rng(noise_seed) for _, noise_seed, _ in seeds]
         self._noise = np.empty((members, 0))
         self._noise_used = 0
         self._sensed = np.array([c.sensed_rispa - 1 for c in rig.channels])
@@ -201,7 +204,9 @@ class SimulatorEnsemble:
         self._t = float(t0_s)
         self._step_s = first.step_s
         self._h_nominal = first.step_s / first.substeps
-        self._dead_time_s = first.pneumatics.regulator_dead_time_s
+        # the control loop's own timing (mux sweep, compute, transport) delays a command too
+        self._dead_time_s = first.pneumatics.regulator_dead_time_s + first.effects.loop_delay_s
+        self._init_effects(configs, [np.random.default_rng(s) for _, _, s in seeds], channels)
         self._switch_time_s = rig.pneumatics.solenoid_switch_time_s
         limits = rig.limits
         self.limits = ActuationLimits(
@@ -273,6 +278,25 @@ class SimulatorEnsemble:
                                         shape=(members, channels))
         self._applied_pa = np.zeros((members, channels))
         self._every_sample_new = np.ones((members, channels), dtype=bool)
+
+    def _init_effects(self, configs, rngs, channels: int) -> None:
+        """The rig-like effects on the signal paths (gastro_sim.rig_effects; all off in the
+        nominal plant, which then runs exactly the code it ran without them)."""
+        self.effects_on = any(config.effects.active for config in configs)
+        self._command_path = self._slow = None
+        self._drift = self._switch_fraction = None
+        self._t0 = self._t
+        if not self.effects_on:
+            return
+        command_path = CommandPath(configs, rngs, channels, configs[0].step_s)
+        self._command_path = command_path if command_path.active else None
+        slow = SlowMechanics(configs, rngs, self._arrays.rispa[ROW_STIFFNESS],
+                             self._arrays.rispa[ROW_REST_FORCE])
+        self._slow = slow if slow.active else None
+        drift = _column(configs, lambda c: c.effects.sensor_drift_m_per_s)
+        self._drift = drift if (drift != 0.0).any() else None
+        fraction = _column(configs, lambda c: c.effects.switch_transient_fraction)
+        self._switch_fraction = fraction if (fraction > 0.0).any() else None
 
     # -- time and faults --------------------------------------------------------------------
 
@@ -348,6 +372,8 @@ class SimulatorEnsemble:
         setpoint, setpoint_vac, clamped, interlocked, wanted = actuation_step(
             self.limits, pressure, vacuum, self._last_measured, self._line_wanted)
         self._applied_pa = np.where(setpoint > 0.0, setpoint, setpoint_vac)
+        if self._command_path is not None:
+            setpoint, setpoint_vac = self._command_path.update(setpoint, setpoint_vac)
         self._pending.append((t_s + self._dead_time_s, setpoint, setpoint_vac))
         changed = wanted != self._line_wanted
         if changed.any():
@@ -403,6 +429,13 @@ class SimulatorEnsemble:
         if due < self._next_switch_s:
             return
         switching = self._line_switch_at <= due
+        if self._switch_fraction is not None:
+            lay = self.layout
+            new_line = np.where(self._line_wanted, self._y[:, lay.block('p_pressure')],
+                                self._y[:, lay.block('p_vacuum')])
+            self._y[:, self._pc] = switch_transient(
+                self._y[:, self._pc], new_line, self._switch_fraction,
+                switching & (self._line_wanted != self._line))
         self._line = np.where(switching, self._line_wanted, self._line)
         self._line_switch_at = np.where(switching, math.inf, self._line_switch_at)
         self._next_switch_s = float(self._line_switch_at.min())
@@ -422,7 +455,11 @@ class SimulatorEnsemble:
             t_start = t_s + k * h
             self._apply_due_events(t_start)
             y_start = self._y
+            if self._slow is not None:
+                self._slow.before_step(self._arrays.rispa, (ROW_STIFFNESS, ROW_REST_FORCE), h)
             self._y = ros2_step_members(y_start, h, self._arrays, self._plant_inputs())
+            if self._slow is not None:
+                self._slow.after_step(y_start[:, self._x], self._y[:, self._x])
             if not np.isfinite(self._y).all():
                 bad = int(np.argwhere(~np.isfinite(self._y).all(axis=1))[0, 0])
                 raise FloatingPointError(
@@ -464,6 +501,10 @@ class SimulatorEnsemble:
             return
         x0 = y_start[:, self._sensed]
         x1 = self._y[:, self._sensed]
+        if self._drift is not None:
+            # sensor drift: a displacement-equivalent offset growing from the start
+            x0 = x0 + self._drift * (t_start - self._t0)
+            x1 = x1 + self._drift * (t_end - self._t0)
         if _CONVERT is not None and self._inverse_sqrt_rows is not None:
             self._convert_compiled(t_start, t_end, x0, x1)
             return

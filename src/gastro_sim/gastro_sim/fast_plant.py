@@ -35,7 +35,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gastro_sim.plant import ROS2_GAMMA, PlantLayout, PlantParameters
+from gastro_sim.plant import (
+    ATMOSPHERE_PA,
+    ORIFICE_LAMINAR_RATIO,
+    ROS2_GAMMA,
+    PlantLayout,
+    PlantParameters,
+)
 
 __all__ = [
     'PlantArrays',
@@ -48,9 +54,12 @@ __all__ = [
 
 # Rows of PlantArrays.rispa (each (members, rispas)) and columns of PlantArrays.scalar.
 _R_MASS, _R_STIFF, _R_CONDUIT, _R_VE, _R_DAMP, _R_AREA, _R_LSUB, _R_LDIAG, _R_LSUP, \
-    _R_RADIUS, _R_FOOD = range(11)
+    _R_RADIUS, _R_FOOD, _R_REST, _R_GAP = range(13)
 _S_KCP, _S_CCP, _S_RREF, _S_KF, _S_CF, _S_EPSF, _S_SIGMA, _S_FC, _S_EPSV, _S_KSTOP, _S_CSTOP, \
-    _S_TAU, _S_STIFFENING, _S_SLOPE, _S_MIN, _S_NEUTRAL, _S_MAX = range(17)
+    _S_TAU, _S_STIFFENING, _S_SLOPE, _S_MIN, _S_NEUTRAL, _S_MAX, _S_KCL, _S_EPSCL, \
+    _S_B = range(20)
+#: The rows rig_effects moves between steps (Mullins softening, the rest fluctuation).
+ROW_STIFFNESS, ROW_REST_FORCE = _R_STIFF, _R_REST
 
 
 class PlantStructureError(ValueError):
@@ -61,9 +70,10 @@ class PlantStructureError(ValueError):
 class PlantArrays:
     """The constants of N truth plants, stacked for the structured step.
 
-    ``rispa``: (11, members, rispas) per-RiSPA constants; ``scalar``: (17, members, 1) per-rig
-    constants (shaped to broadcast against per-RiSPA rows); ``fill_rate_per_s``: (members,
-    channels); ``channel_of_rispa``: (rispas,) shared (one rig layout).
+    ``rispa``: (13, members, rispas) per-RiSPA constants; ``scalar``: (20, members, 1) per-rig
+    constants (shaped to broadcast against per-RiSPA rows); ``fill_rate_per_s`` and
+    ``orifice_gain_per_s``: (members, channels); ``channel_of_rispa``: (rispas,) shared (one
+    rig layout).
     """
 
     rispa: np.ndarray
@@ -71,6 +81,7 @@ class PlantArrays:
     fill_rate_per_s: np.ndarray
     channel_of_rispa: np.ndarray
     layout: PlantLayout
+    orifice_gain_per_s: np.ndarray
 
     @property
     def members(self) -> int:
@@ -98,7 +109,8 @@ class PlantArrays:
             rows.append(np.stack([
                 p.mass_kg, p.stiffness_n_per_m, p.conduit_stiffness_n_per_m,
                 p.viscoelastic_stiffness_n_per_m, p.damping_ns_per_m, p.area0_m2,
-                sub, np.diag(lap).copy(), sup, p.lumen_radius_m, p.food_weight0]).astype(float))
+                sub, np.diag(lap).copy(), sup, p.lumen_radius_m, p.food_weight0,
+                p.rest_force_n, p.closure_gap_m]).astype(float))
             scalars.append([
                 p.coupling_stiffness_n_per_m, p.coupling_damping_ns_per_m,
                 p.food_reference_radius_m, p.food_stiffness_n_per_m, p.food_damping_ns_per_m,
@@ -107,19 +119,47 @@ class PlantArrays:
                 p.friction_force_n if p.friction_force_n > 0.0 else 1.0,
                 p.velocity_smoothing_m_per_s, p.stop_stiffness_n_per_m,
                 p.stop_damping_ns_per_m, p.viscoelastic_time_constant_s, p.stiffening,
-                p.area_slope, p.min_m, p.neutral_m, p.max_m])
+                p.area_slope, p.min_m, p.neutral_m, p.max_m, p.closure_stiffness_n_per_m,
+                p.closure_smoothing_m, p.orifice_critical_ratio])
             if p.friction_force_n <= 0.0 and p.friction_stiffness_n_per_m != 0.0:
                 raise PlantStructureError(f'member {index}: friction stiffness without friction')
         rispa = np.ascontiguousarray(np.stack(rows, axis=1))
         scalar = np.ascontiguousarray(np.array(scalars, dtype=float).T[:, :, None])
         fill = np.ascontiguousarray(np.stack([p.fill_rate_per_s for p in params]).astype(float))
+        orifice = np.ascontiguousarray(
+            np.stack([p.orifice_gain_per_s for p in params]).astype(float))
         return cls(rispa, scalar, fill, np.asarray(first.channel_of_rispa, dtype=np.int64),
-                   layout)
+                   layout, orifice)
+
+
+def _orifice_numpy(line, chamber, gain, b):
+    """gastro_sim.plant.orifice_flow, in the loops engine's arithmetic (rate, d/dline,
+    d/dchamber)."""
+    p_line = line + ATMOSPHERE_PA
+    p_chamber = chamber + ATMOSPHERE_PA
+    into = p_line >= p_chamber
+    up = np.where(into, p_line, p_chamber)
+    ratio = np.where(into, p_chamber, p_line) / up
+    lam = ORIFICE_LAMINAR_RATIO
+    ql = (lam - b) / (1.0 - b)
+    phi_lam = np.sqrt(1.0 - ql * ql)
+    q = (ratio - b) / (1.0 - b)
+    root = np.sqrt(np.maximum(1.0 - q * q, 1e-300))
+    choked = ratio <= b
+    laminar = ratio > lam
+    phi = np.where(choked, 1.0, np.where(laminar, phi_lam * (1.0 - ratio) / (1.0 - lam), root))
+    slope = np.where(choked, 0.0, np.where(laminar, -phi_lam / (1.0 - lam),
+                                           -q / ((1.0 - b) * root)))
+    flow = gain * up * phi
+    d_up = gain * (phi - ratio * slope)
+    d_down = gain * slope
+    return (np.where(into, flow, -flow), np.where(into, d_up, -d_down),
+            np.where(into, d_down, -d_up))
 
 
 def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar: np.ndarray,
-                            fill: np.ndarray, channel_of: np.ndarray, inputs: np.ndarray
-                            ) -> np.ndarray:
+                            fill: np.ndarray, orifice: np.ndarray, channel_of: np.ndarray,
+                            inputs: np.ndarray) -> np.ndarray:
     """One ROS2 step of every member: y (members, 4n + 3c) -> y+ (see the module docstring).
 
     ``inputs`` (6, members, channels): pressure setpoint, vacuum setpoint, pressure rate,
@@ -130,6 +170,8 @@ def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
     mass, k_t, k_conduit, k_ve, c_t, area0 = (rispa[0], rispa[1], rispa[2], rispa[3], rispa[4],
                                               rispa[5])
     l_sub, l_diag, l_sup, radius, food_w0 = rispa[6], rispa[7], rispa[8], rispa[9], rispa[10]
+    rest_force, closure_gap = rispa[11], rispa[12]
+    k_cl, eps_cl, crit = scalar[17], scalar[18], scalar[19]
     k_cp, c_cp, r_ref, k_f, c_f, eps_f = (scalar[0], scalar[1], scalar[2], scalar[3], scalar[4],
                                           scalar[5])
     sigma, f_c, eps_v, k_stop, c_stop, tau = (scalar[6], scalar[7], scalar[8], scalar[9],
@@ -159,13 +201,16 @@ def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
     smooth = np.sqrt(d * d + eps_f * eps_f)
     food_elastic = k_f * 0.5 * (d + smooth)
     food_elastic_slope = k_f * 0.5 * (1.0 + d / smooth)
+    gap = d - closure_gap
+    gap_root = np.sqrt(gap * gap + eps_cl * eps_cl)
     dfdx = (-area0 * slope / span * chamber
             - k_t - k_conduit
             - k_t * stiffening * (d_plus * d_plus) / (span * span)
             - k_ve
             - k_stop * in_contact
             - weight_slope * (food_elastic + c_f * v)
-            - weight * food_elastic_slope)
+            - weight * food_elastic_slope
+            - k_cl * 0.5 * (1.0 + gap / gap_root))
     dfdv = -c_t - c_stop * in_contact - weight * c_f
     j_vx = (-k_cp * l_diag) * inv_m + dfdx * inv_m
     j_vv = (-c_cp * l_diag) * inv_m + dfdv * inv_m
@@ -196,12 +241,20 @@ def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
         denom[:, i] = diag[:, i] - lower[:, i] * c_prime[:, i - 1]
         c_prime[:, i] = upper[:, i] / denom[:, i]
 
-    # Pneumatic diagonal rows (state independent).
+    # Pneumatic diagonal rows (state independent, but for orifice flow).
+    use_orifice = bool((orifice > 0.0).any())
+    jcc, jcl = fill, fill
+    if use_orifice:
+        line_y = np.where(line != 0.0, y[:, 4 * n:4 * n + c], y[:, 4 * n + c:4 * n + 2 * c])
+        _, d_line, d_chamber = _orifice_numpy(line_y, y[:, 4 * n + 2 * c:4 * n + 3 * c],
+                                              orifice, crit)
+        jcc = np.where(orifice > 0.0, -d_chamber, fill)
+        jcl = np.where(orifice > 0.0, d_line, fill)
     pp_den = 1.0 + a * rate_p
     pv_den = 1.0 + a * rate_v
-    pc_den = 1.0 + a * (fill + leak)
-    fill_p = fill * line
-    fill_v = fill * (1.0 - line)
+    pc_den = 1.0 + a * (jcc + leak)
+    fill_p = jcl * line
+    fill_v = jcl * (1.0 - line)
 
     y_out = np.empty_like(y)
     k_first = np.empty_like(y)
@@ -224,6 +277,7 @@ def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
         coupling[:, 1:] += l_sub[:, 1:] * z[:, :-1]
         coupling[:, :-1] += l_sup[:, :-1] * z[:, 1:]
         ratio_s = r_ref / (radius - ds_)
+        gap_s = ds_ - closure_gap
         total = (area0 * (1.0 - slope * ds_ / span) * pc[:, channel_of]
                  - (k_t + k_conduit) * ds_
                  - k_t * stiffening * (dps * dps * dps) / (3.0 * (span * span))
@@ -233,14 +287,21 @@ def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
                  - k_stop * penetration
                  - c_stop * vs * np.where(penetration != 0.0, 1.0, 0.0)
                  - coupling
-                 - food_w0 * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s) + c_f * vs))
+                 - food_w0 * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s) + c_f * vs)
+                 - k_cl * 0.5 * (gap_s + np.sqrt(gap_s * gap_s + eps_cl * eps_cl))
+                 + rest_force)
         f_x = vs
         f_v = total / mass
         f_s = (xs - ss) / tau
         f_h = sigma * (vs - (np.sqrt(vs * vs + eps_v * eps_v) - eps_v) * hs / f_c)
         f_pp = rate_p * (p_set - pp)
         f_pv = rate_v * (v_set - pv)
-        f_pc = fill * (np.where(line != 0.0, pp, pv) - pc) - leak * pc
+        line_s = np.where(line != 0.0, pp, pv)
+        flow_s = fill * (line_s - pc)
+        if use_orifice:
+            flow_s = np.where(orifice > 0.0, _orifice_numpy(line_s, pc, orifice, crit)[0],
+                              flow_s)
+        f_pc = flow_s - leak * pc
         if stage == 1:
             # stage 2 solves (I - a J) k2 = f(y + h k1) - 2 k1
             f_x = f_x - 2.0 * k_first[:, 0:n]
@@ -285,8 +346,8 @@ def ros2_step_members_numpy(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
 
 
 def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar: np.ndarray,
-                            fill: np.ndarray, channel_of: np.ndarray, inputs: np.ndarray
-                            ) -> np.ndarray:
+                            fill: np.ndarray, orifice: np.ndarray, channel_of: np.ndarray,
+                            inputs: np.ndarray) -> np.ndarray:
     """:func:`ros2_step_members_numpy` element by element, for the compiler.
 
     The same expressions in the same order (so the same rounding), written as loops over members
@@ -317,6 +378,9 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
     rhs = np.empty(n)
     k_v = np.empty(n)
     k_pc = np.empty(c)
+    jcc = np.empty(c)
+    jcl = np.empty(c)
+    lam = ORIFICE_LAMINAR_RATIO
     for m in range(members):
         k_cp, c_cp, r_ref = scalar[0, m, 0], scalar[1, m, 0], scalar[2, m, 0]
         k_f, c_f, eps_f = scalar[3, m, 0], scalar[4, m, 0], scalar[5, m, 0]
@@ -324,7 +388,32 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
         k_stop, c_stop, tau = scalar[9, m, 0], scalar[10, m, 0], scalar[11, m, 0]
         stiffening, slope = scalar[12, m, 0], scalar[13, m, 0]
         x_min, neutral, x_max = scalar[14, m, 0], scalar[15, m, 0], scalar[16, m, 0]
+        k_cl, eps_cl, crit = scalar[17, m, 0], scalar[18, m, 0], scalar[19, m, 0]
+        ql = (lam - crit) / (1.0 - crit)
+        phi_lam = math.sqrt(1.0 - ql * ql)
         span = x_max - neutral
+        for j in range(c):
+            jcc[j] = fill[m, j]
+            jcl[j] = fill[m, j]
+            if orifice[m, j] > 0.0:
+                p_line = ((y[m, 4 * n + j] if inputs[4, m, j] != 0.0 else y[m, 4 * n + c + j])
+                          + ATMOSPHERE_PA)
+                p_chamber = y[m, 4 * n + 2 * c + j] + ATMOSPHERE_PA
+                into = p_line >= p_chamber
+                up = p_line if into else p_chamber
+                ratio = (p_chamber if into else p_line) / up
+                q = (ratio - crit) / (1.0 - crit)
+                root = math.sqrt(max(1.0 - q * q, 1e-300))
+                if ratio <= crit:
+                    phi, oslope = 1.0, 0.0
+                elif ratio > lam:
+                    phi, oslope = phi_lam * (1.0 - ratio) / (1.0 - lam), -phi_lam / (1.0 - lam)
+                else:
+                    phi, oslope = root, -q / ((1.0 - crit) * root)
+                d_up = orifice[m, j] * (phi - ratio * oslope)
+                d_down = orifice[m, j] * oslope
+                jcc[j] = -(d_down if into else -d_up)
+                jcl[j] = d_up if into else -d_down
         j_sx = 1.0 / tau
         j_ss = -1.0 / tau
         for i in range(n):
@@ -332,6 +421,7 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
             k_ve, c_t, area0 = rispa[3, m, i], rispa[4, m, i], rispa[5, m, i]
             l_sub, l_diag, l_sup = rispa[6, m, i], rispa[7, m, i], rispa[8, m, i]
             radius, food_w0 = rispa[9, m, i], rispa[10, m, i]
+            closure_gap = rispa[12, m, i]
             inv_m = 1.0 / mass
             x = y[m, i]
             v = y[m, n + i]
@@ -347,13 +437,16 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
             smooth = math.sqrt(d * d + eps_f * eps_f)
             food_elastic = k_f * 0.5 * (d + smooth)
             food_elastic_slope = k_f * 0.5 * (1.0 + d / smooth)
+            gap = d - closure_gap
+            gap_root = math.sqrt(gap * gap + eps_cl * eps_cl)
             dfdx = (-area0 * slope / span * chamber
                     - k_t - k_conduit
                     - k_t * stiffening * (d_plus * d_plus) / (span * span)
                     - k_ve
                     - k_stop * in_contact
                     - weight_slope * (food_elastic + c_f * v)
-                    - weight * food_elastic_slope)
+                    - weight * food_elastic_slope
+                    - k_cl * 0.5 * (1.0 + gap / gap_root))
             dfdv = -c_t - c_stop * in_contact - weight * c_f
             jvx = (-k_cp * l_diag) * inv_m + dfdx * inv_m
             jvv = (-c_cp * l_diag) * inv_m + dfdv * inv_m
@@ -393,6 +486,7 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
                 k_ve, c_t, area0 = rispa[3, m, i], rispa[4, m, i], rispa[5, m, i]
                 l_sub, l_diag, l_sup = rispa[6, m, i], rispa[7, m, i], rispa[8, m, i]
                 radius, food_w0 = rispa[9, m, i], rispa[10, m, i]
+                rest_force, closure_gap = rispa[11, m, i], rispa[12, m, i]
                 xs = stage_y[i]
                 vs = stage_y[n + i]
                 ss = stage_y[2 * n + i]
@@ -407,6 +501,7 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
                 if i < n - 1:
                     coupling += l_sup * z[i + 1]
                 ratio_s = r_ref / (radius - ds_)
+                gap_s = ds_ - closure_gap
                 total = (area0 * (1.0 - slope * ds_ / span)
                          * stage_y[4 * n + 2 * c + channel_of[i]]
                          - (k_t + k_conduit) * ds_
@@ -418,7 +513,9 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
                          - c_stop * vs * (1.0 if penetration != 0.0 else 0.0)
                          - coupling
                          - food_w0 * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s)
-                                                            + c_f * vs))
+                                                            + c_f * vs)
+                         - k_cl * 0.5 * (gap_s + math.sqrt(gap_s * gap_s + eps_cl * eps_cl))
+                         + rest_force)
                 f[i] = vs
                 f[n + i] = total / mass
                 f[2 * n + i] = (xs - ss) / tau
@@ -430,8 +527,24 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
                 pc = stage_y[4 * n + 2 * c + j]
                 f[4 * n + j] = inputs[2, m, j] * (inputs[0, m, j] - pp)
                 f[4 * n + c + j] = inputs[3, m, j] * (inputs[1, m, j] - pv)
-                f[4 * n + 2 * c + j] = (fill[m, j] * ((pp if inputs[4, m, j] != 0.0 else pv)
-                                                      - pc) - inputs[5, m, j] * pc)
+                line_s = pp if inputs[4, m, j] != 0.0 else pv
+                flow_s = fill[m, j] * (line_s - pc)
+                if orifice[m, j] > 0.0:
+                    p_line = line_s + ATMOSPHERE_PA
+                    p_chamber = pc + ATMOSPHERE_PA
+                    into = p_line >= p_chamber
+                    up = p_line if into else p_chamber
+                    ratio = (p_chamber if into else p_line) / up
+                    if ratio <= crit:
+                        phi = 1.0
+                    elif ratio > lam:
+                        phi = phi_lam * (1.0 - ratio) / (1.0 - lam)
+                    else:
+                        q = (ratio - crit) / (1.0 - crit)
+                        phi = math.sqrt(max(1.0 - q * q, 1e-300))
+                    flow = orifice[m, j] * up * phi
+                    flow_s = flow if into else -flow
+                f[4 * n + 2 * c + j] = flow_s - inputs[5, m, j] * pc
             if stage == 1:
                 for q in range(y.shape[1]):
                     f[q] = f[q] - 2.0 * k_first[q]
@@ -440,9 +553,9 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
                 line = inputs[4, m, j]
                 k_pp = f[4 * n + j] / (1.0 + a * inputs[2, m, j])
                 k_pv = f[4 * n + c + j] / (1.0 + a * inputs[3, m, j])
-                k_pc[j] = ((f[4 * n + 2 * c + j] + a * (fill[m, j] * line * k_pp
-                                                         + fill[m, j] * (1.0 - line) * k_pv))
-                           / (1.0 + a * (fill[m, j] + inputs[5, m, j])))
+                k_pc[j] = ((f[4 * n + 2 * c + j] + a * (jcl[j] * line * k_pp
+                                                         + jcl[j] * (1.0 - line) * k_pv))
+                           / (1.0 + a * (jcc[j] + inputs[5, m, j])))
                 f[4 * n + j] = k_pp
                 f[4 * n + c + j] = k_pv
             for i in range(n):
@@ -493,7 +606,7 @@ def _compile():
     # Load (or compile, once per machine: ~6 s of CPU) the signature the simulator uses now,
     # at import, so no simulated step (a node's first lockstep step) pays for it.
     step.compile('f8[:, ::1](f8[:, ::1], f8, f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], '
-                 'i8[::1], f8[:, :, ::1])')
+                 'f8[:, ::1], i8[::1], f8[:, :, ::1])')
     return step
 
 
@@ -510,5 +623,5 @@ def ros2_step_members(y: np.ndarray, h_s: float, arrays: PlantArrays,
     """One ROS2 step of every member (compiled when numba is there, else numpy)."""
     step = _COMPILED if _COMPILED is not None else ros2_step_members_numpy
     return step(y, float(h_s), arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-                arrays.channel_of_rispa, inputs)
+                arrays.orifice_gain_per_s, arrays.channel_of_rispa, inputs)
 

@@ -22,6 +22,14 @@ Forces on RiSPA i (what the controllers' linear model k_t, c_t, m lacks is marke
   * stops      penalty spring + damper outside [min_m, max_m]
   * coupling   -k_cp (L x) - c_cp (L v)                      L: Laplacian of neighbouring RiSPAs
   * food       -w_i(x) (k_f softplus(d) + c_f v),  w = fill fraction * (R_ref / (R_i - d))^2
+  * closure    -k_cl softplus(d - gap_i)   the closing walls meet the conduit (gap_i = R_i - r_cl:
+               TA, the narrowest segment, first); off at k_cl = 0
+  * rest       +F_rest,i  a constant per RiSPA (its unpressurised rest is not exactly at 6 mm,
+               plus the rig's fluctuations, which gastro_sim.rig_effects moves between steps)
+
+Chamber filling: the linear fill rate (time constant per RiSPA), or, when the line's sonic
+conductance is set, ISO 6358 orifice flow from the connected line (choked below the critical
+pressure ratio b, the elliptic subsonic law above it, laminar (linear) above 0.999).
 """
 
 from __future__ import annotations
@@ -41,8 +49,51 @@ __all__ = [
     'PlantParameters',
     'TruthPlant',
     'build_plant_parameters',
+    'orifice_flow',
     'rosenbrock2_step',
 ]
+
+#: Standard reference atmosphere (ISO 8778, ANR): converts gauge to absolute pressure.
+ATMOSPHERE_PA = 101325.0
+#: ISO 6358 reference pressure of the sonic conductance's ANR volume (100 kPa).
+ANR_PRESSURE_PA = 100000.0
+#: Above this pressure ratio the orifice flow is taken laminar (linear in the difference):
+#: the subsonic law's slope is infinite at ratio 1, which no stiff integrator can take.
+ORIFICE_LAMINAR_RATIO = 0.999
+
+
+def orifice_flow(line_pa, chamber_pa, gain_per_s, critical_ratio: float,
+                 laminar_ratio: float = ORIFICE_LAMINAR_RATIO,
+                 atmosphere_pa: float = ATMOSPHERE_PA):
+    """ISO 6358 flow into the chamber as a pressure rate (Pa/s), and its two slopes.
+
+    dp_c/dt = sign * gain * P_up * phi(P_down / P_up) (absolute pressures; gain = p_ANR C / V,
+    isothermal chamber); phi = 1 choked (ratio <= b), sqrt(1 - ((r - b) / (1 - b))^2) subsonic,
+    phi(r_lam) (1 - r) / (1 - r_lam) laminar. Returns (rate, d rate / d line, d rate / d chamber).
+    """
+    p_line = np.asarray(line_pa, dtype=float) + atmosphere_pa
+    p_chamber = np.asarray(chamber_pa, dtype=float) + atmosphere_pa
+    into = p_line >= p_chamber
+    up = np.where(into, p_line, p_chamber)
+    ratio = np.where(into, p_chamber, p_line) / up
+    b = critical_ratio
+    phi_lam = math.sqrt(1.0 - ((laminar_ratio - b) / (1.0 - b)) ** 2)
+    q = (ratio - b) / (1.0 - b)
+    root = np.sqrt(np.maximum(1.0 - q * q, 1e-300))
+    phi = np.where(ratio <= b, 1.0,
+                   np.where(ratio <= laminar_ratio, root,
+                            phi_lam * (1.0 - ratio) / (1.0 - laminar_ratio)))
+    slope = np.where(ratio <= b, 0.0,
+                     np.where(ratio <= laminar_ratio, -q / ((1.0 - b) * root),
+                              -phi_lam / (1.0 - laminar_ratio)))
+    gain = np.asarray(gain_per_s, dtype=float)
+    flow = gain * up * phi
+    d_up = gain * (phi - ratio * slope)
+    d_down = gain * slope
+    rate = np.where(into, flow, -flow)
+    d_line = np.where(into, d_up, -d_down)
+    d_chamber = np.where(into, d_down, -d_up)
+    return rate, d_line, d_chamber
 
 #: ROS2's gamma: 1 + 1/sqrt(2) makes the method L-stable.
 ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
@@ -99,6 +150,25 @@ class PlantParameters:
     min_m: float
     neutral_m: float
     max_m: float
+    # rig-like effects (gastro_sim.rig_effects), all off by default
+    rest_force_n: np.ndarray | None = None
+    closure_gap_m: np.ndarray | None = None
+    closure_stiffness_n_per_m: float = 0.0
+    closure_smoothing_m: float = 3.0e-4
+    orifice_gain_per_s: np.ndarray | None = None
+    orifice_critical_ratio: float = 0.3
+
+    def __post_init__(self) -> None:
+        n, c = len(self.mass_kg), len(self.fill_rate_per_s)
+        for name, size in (('rest_force_n', n), ('closure_gap_m', n),
+                           ('orifice_gain_per_s', c)):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.full(size, 1.0 if name == 'closure_gap_m'
+                                                       else 0.0))
+
+    @property
+    def orifice(self) -> bool:
+        return bool(np.any(self.orifice_gain_per_s > 0.0))
 
 
 @dataclass(frozen=True)
@@ -146,6 +216,16 @@ def build_plant_parameters(rig: Rig, config: SimConfig,
     rispas_per_channel = np.array([len(channel.rispas) for channel in rig.channels], dtype=float)
     fill_fraction = config.food.volume_m3 / rig.lumen_volume_m3
     friction_force = mech.friction_force_n
+    effects = config.effects
+    # The unpressurised rest sits off 6 mm by a seeded offset per RiSPA (drawn after the
+    # spread, so the nominal plant's draws are unchanged): a preload k_i * offset_i.
+    rest_offset = (effects.rest_offset_sd_m * np.clip(rng.standard_normal(n), -3.0, 3.0)
+                   if effects.rest_offset_sd_m > 0.0 else np.zeros(n))
+    closure_on = effects.closure_stiffness_n_per_m > 0.0
+    orifice_gain = np.zeros(len(rig.channels))
+    if effects.orifice_conductance_m3_per_s_pa > 0.0:
+        orifice_gain = (ANR_PRESSURE_PA * effects.orifice_conductance_m3_per_s_pa
+                        / (effects.chamber_volume_m3 * rispas_per_channel))
     return PlantParameters(
         mass_kg=mass,
         stiffness_n_per_m=stiffness,
@@ -175,6 +255,11 @@ def build_plant_parameters(rig: Rig, config: SimConfig,
         min_m=rig.course.min_m,
         neutral_m=rig.course.neutral_m,
         max_m=rig.course.max_m,
+        rest_force_n=stiffness * rest_offset,
+        closure_gap_m=(radius - effects.closure_radius_m if closure_on else np.ones(n)),
+        closure_stiffness_n_per_m=effects.closure_stiffness_n_per_m,
+        orifice_gain_per_s=orifice_gain,
+        orifice_critical_ratio=effects.orifice_critical_ratio,
     )
 
 
@@ -230,7 +315,17 @@ class TruthPlant:
                          - p.coupling_damping_ns_per_m * (p.coupling_laplacian @ v)),
             'food': -weight * (p.food_stiffness_n_per_m * 0.5 * (d + smooth)
                                + p.food_damping_ns_per_m * v),
+            'closure': -self._closure(d)[0],
+            'rest': p.rest_force_n.copy(),
         }
+
+    def _closure(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The closure contact force (N, pushing back) and its slope in x."""
+        p = self.params
+        gap = d - p.closure_gap_m
+        root = np.sqrt(gap * gap + p.closure_smoothing_m ** 2)
+        return (p.closure_stiffness_n_per_m * 0.5 * (gap + root),
+                p.closure_stiffness_n_per_m * 0.5 * (1.0 + gap / root))
 
     def _food_weight(self, d: np.ndarray) -> np.ndarray:
         p = self.params
@@ -257,7 +352,9 @@ class TruthPlant:
                  - p.coupling_laplacian @ (p.coupling_stiffness_n_per_m * x
                                            + p.coupling_damping_ns_per_m * v)
                  - self._food_weight(d) * (p.food_stiffness_n_per_m * 0.5 * (d + smooth)
-                                           + p.food_damping_ns_per_m * v))
+                                           + p.food_damping_ns_per_m * v)
+                 - self._closure(d)[0]
+                 + p.rest_force_n)
         dy = np.empty_like(y)
         dy[self._x] = v
         dy[self._v] = total / p.mass_kg
@@ -271,7 +368,11 @@ class TruthPlant:
         dy[self._pp] = inputs.pressure_rate_per_s * (inputs.pressure_setpoint_pa - pp)
         dy[self._pv] = inputs.vacuum_rate_per_s * (inputs.vacuum_setpoint_pa - pv)
         line = np.where(inputs.line_is_pressure, pp, pv)
-        dy[self._pc] = p.fill_rate_per_s * (line - pc) - inputs.leak_rate_per_s * pc
+        fill = p.fill_rate_per_s * (line - pc)
+        if p.orifice:
+            flow = orifice_flow(line, pc, p.orifice_gain_per_s, p.orifice_critical_ratio)[0]
+            fill = np.where(p.orifice_gain_per_s > 0.0, flow, fill)
+        dy[self._pc] = fill - inputs.leak_rate_per_s * pc
         return dy
 
     def _smooth_speed(self, v: np.ndarray) -> np.ndarray:
@@ -333,7 +434,8 @@ class TruthPlant:
                 - p.viscoelastic_stiffness_n_per_m
                 - p.stop_stiffness_n_per_m * in_contact
                 - weight_slope * (food_elastic + p.food_damping_ns_per_m * v)
-                - weight * food_elastic_slope)
+                - weight * food_elastic_slope
+                - self._closure(d)[1])
         dfdv = (-p.damping_ns_per_m - p.stop_damping_ns_per_m * in_contact
                 - weight * p.food_damping_ns_per_m)
         jac = (self.linear_jacobian(inputs) if linear_part is None else linear_part).copy()
@@ -348,6 +450,17 @@ class TruthPlant:
             sigma = p.friction_stiffness_n_per_m
             jac[hs + rows, vs + rows] = sigma * (1.0 - speed_slope * h / p.friction_force_n)
             jac[hs + rows, hs + rows] = -sigma * self._smooth_speed(v) / p.friction_force_n
+        if p.orifice:
+            on = p.orifice_gain_per_s > 0.0
+            line_pressure = inputs.line_is_pressure
+            line = np.where(line_pressure, y[self._pp], y[self._pv])
+            _, d_line, d_chamber = orifice_flow(line, y[self._pc], p.orifice_gain_per_s,
+                                                p.orifice_critical_ratio)
+            channels = np.arange(self.layout.channels)[on]
+            pcs = self._pc.start
+            jac[pcs + channels, pcs + channels] = (d_chamber - inputs.leak_rate_per_s)[on]
+            jac[pcs + channels, self._pp.start + channels] = (d_line * line_pressure)[on]
+            jac[pcs + channels, self._pv.start + channels] = (d_line * ~line_pressure)[on]
         return jac
 
 

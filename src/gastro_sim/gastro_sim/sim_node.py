@@ -88,6 +88,9 @@ class SimNode(Node):
         declare('sim_file', str(default_sim_file()),
                 _describe('simulator parameter file (plant, pneumatics, sensor, food)',
                           read_only=True))
+        declare('plant', 'nominal', _describe(
+            'nominal (sim_file as it is) | rig_like (config/rig_like.yaml over it)',
+            read_only=True))
         declare('mode', 'lockstep', _describe('realtime | lockstep', read_only=True))
         declare('seed', -1, _describe('noise and plant-spread seed; -1: the file\'s',
                                       read_only=True))
@@ -126,7 +129,8 @@ class SimNode(Node):
             raise NodeStartupError(f'parameter mode: must be one of {", ".join(MODES)}, '
                                    f'got {self._mode!r}')
         try:
-            config = load_sim_config(str(value('sim_file')) or None)
+            config = load_sim_config(str(value('sim_file')) or None,
+                                     plant=str(value('plant')))
             seed = int(value('seed'))
             if seed >= 0:
                 config = config.with_seed(seed)

@@ -45,7 +45,7 @@ from typing import Any
 import yaml
 
 from gastro_description.rig import Rig, RigDescriptionError, load_rig
-from gastro_sim.config import SimConfig, SimConfigError, load_sim_config
+from gastro_sim.config import PLANTS, SimConfig, SimConfigError, load_sim_config
 
 __all__ = [
     'FIGURE_BASES',
@@ -67,9 +67,9 @@ _TOP_VARIABLES = {'controller': 'choice', 'wave': 'choice', 'preset': 'choice',
 #: where each variable goes in the table (and in a run's settings): this order.
 _GROUPS = ('gains', 'plant', 'reference')
 # Set at the top level instead (a second way to set them would only make conflicts).
-_PLANT_EXCLUDED = ('seed', 'food.volume_m3', 'source')
+_PLANT_EXCLUDED = ('seed', 'food.volume_m3', 'source', 'plant')
 _REFERENCE_EXCLUDED = ('preset', 'wave')
-_SPEC_KEYS = ('name', 'duration_s', 'skip_s', 'rig_file', 'sim_file', 'main_figure',
+_SPEC_KEYS = ('name', 'duration_s', 'skip_s', 'rig_file', 'sim_file', 'plant', 'main_figure',
               'plot_against', 'base', 'grid', 'runs')
 
 
@@ -299,7 +299,11 @@ def parse_sweep_spec(document: Any, *, source: str = '<memory>',
         if rig is None:
             rig = load_rig(_path(check, document, 'rig_file', base_path))
         if sim is None:
-            sim = load_sim_config(_path(check, document, 'sim_file', base_path))
+            plant = document.get('plant', 'nominal')
+            if plant not in PLANTS:
+                raise check.error(document, 'plant', f'must be one of {", ".join(PLANTS)}, '
+                                  f'got {plant!r}')
+            sim = load_sim_config(_path(check, document, 'sim_file', base_path), plant=plant)
     except (RigDescriptionError, SimConfigError) as exc:
         raise SweepSpecError(source, '', str(exc)) from None
     kinds = _variable_kinds(sim)

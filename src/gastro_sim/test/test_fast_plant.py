@@ -62,7 +62,7 @@ ENGINES = {
 
 def run_engine(engine, y, h, arrays, u):
     return engine(y, h, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-                  arrays.channel_of_rispa, u)
+                  arrays.orifice_gain_per_s, arrays.channel_of_rispa, u)
 
 
 @pytest.mark.parametrize('h_s', [0.005, 0.0005])
