@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy import signal
@@ -103,6 +104,14 @@ def _lag_filter(dt_s: float, lag_s: float, lag_product_s2: float) -> tuple[np.nd
     return np.atleast_1d(np.squeeze(numd)), np.atleast_1d(np.squeeze(dend))
 
 
+@lru_cache(maxsize=16)
+def _sensor_sos(order: int, cutoff_hz: float, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    # A fit simulates the record thousands of times on one grid: design the filter once.
+    # (scipy's sosfilt wants writable arrays; nothing here writes them.)
+    sos = signal.butter(order, cutoff_hz, btype='lowpass', fs=1.0 / dt_s, output='sos')
+    return sos, signal.sosfilt_zi(sos)
+
+
 def _steady_filter(b: np.ndarray, a: np.ndarray, x: np.ndarray) -> np.ndarray:
     """lfilter started in the steady state of x[0] (a record that begins at rest)."""
     zi = signal.lfilter_zi(b, a) * x[0]
@@ -133,22 +142,22 @@ def simulate_channel(params: ChannelModelParameters, command_pa: np.ndarray,
         b_mech = np.array([0.0, 1.0 - keep])
         a_mech = np.array([1.0, -keep])
     drive = gain_m_per_pa * pressure
-    zi = signal.lfilter_zi(b_mech, a_mech) * drive[0]
-    d = signal.lfilter(b_mech, a_mech, drive, zi=zi)[0]
+    # the filter's unit steady state, scaled by each pass's first sample (one pass per iteration)
+    unit_zi = signal.lfilter_zi(b_mech, a_mech)
+    d = signal.lfilter(b_mech, a_mech, drive, zi=unit_zi * drive[0])[0]
     if params.stiffening > 0.0:
         scale = params.stiffening / (3.0 * grid.span_m ** 2)
         for _ in range(max_iterations):
             extra = scale * np.maximum(d, 0.0) ** 3
             forcing = drive - extra
-            updated = signal.lfilter(b_mech, a_mech, forcing,
-                                     zi=signal.lfilter_zi(b_mech, a_mech) * forcing[0])[0]
+            updated = signal.lfilter(b_mech, a_mech, forcing, zi=unit_zi * forcing[0])[0]
             change = float(np.max(np.abs(updated - d)))
             d = updated
             if change < 1e-10:
                 break
     position = grid.neutral_m + params.offset_mm * 1e-3 + d
     if grid.sensor.cutoff_hz > 0.0:
-        sos = signal.butter(grid.sensor.order, grid.sensor.cutoff_hz, btype='lowpass',
-                            fs=1.0 / grid.dt_s, output='sos')
-        position = signal.sosfilt(sos, position, zi=signal.sosfilt_zi(sos) * position[0])[0]
+        sos, unit_zi = _sensor_sos(grid.sensor.order, float(grid.sensor.cutoff_hz),
+                                   float(grid.dt_s))
+        position = signal.sosfilt(sos, position, zi=unit_zi * position[0])[0]
     return position
