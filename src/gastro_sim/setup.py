@@ -26,6 +26,7 @@ setup(
             'sim = gastro_sim.sim_node:main',
             'batch = gastro_sim.batch:main',
             'sweep = gastro_sim.sweep_cli:main',
+            'fit_paper = gastro_sim.fit_paper:main',
         ],
     },
 )

@@ -41,7 +41,7 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import IO, Any, Protocol
 
@@ -130,6 +130,7 @@ def apply_plant(sim: SimConfig, plant: dict[str, Any]) -> SimConfig:
         return sim
     document = asdict(sim)
     source = document.pop('source')
+    plant_name = document.pop('plant')         # nominal | rig_like: a name, not a parameter
     for dotted, value in plant.items():
         target = document
         *sections, leaf = dotted.split('.')
@@ -139,7 +140,7 @@ def apply_plant(sim: SimConfig, plant: dict[str, Any]) -> SimConfig:
             raise PlantSettingError(f'plant.{dotted}: no such simulator parameter')
         target[leaf] = value
     try:
-        return parse_sim_config({'sim': document}, source=source)
+        return replace(parse_sim_config({'sim': document}, source=source), plant=plant_name)
     except SimConfigError as exc:
         if exc.key in plant:  # name it as the sweep does
             raise PlantSettingError(f'plant.{exc.key}: {exc.problem} (the check of {source})'
