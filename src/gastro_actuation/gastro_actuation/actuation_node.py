@@ -7,13 +7,11 @@ Thin shell: parameters, subscriptions, the timer and the service are mapped onto
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, Range
@@ -35,20 +33,25 @@ from gastro_description.bus_providers import (
     open_provided_bus,
     split_provider_spec,
 )
-from gastro_description.diagnostics import Condition
+from gastro_description.diagnostics import (
+    DETAIL_KEY,
+    Condition,
+    Level,
+    Status,
+    actuation_channel,
+)
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
-__all__ = ['BACKENDS', 'BUS_PROVIDER_GROUP', 'ActuationNode', 'main']
+__all__ = ['BACKENDS', 'BUS_PROVIDER_GROUP', 'PARAMETERS', 'ActuationNode', 'main']
 
 BACKENDS = ('pca9685', 'mcp4728', 'dry_run')
 #: entry-point group of the ``<provider>:<options>`` buses (gastro_testing provides ``fake``)
 BUS_PROVIDER_GROUP = 'gastro_actuation.buses'
-# diagnostic_msgs levels as ints (the message constants are bytes in rclpy)
-LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2
 #: how long a refused command stays the channel's diagnostics message
 REFUSAL_DISPLAY_S = 1.0
 #: ~/outputs is published when the outputs change, and at least this often
@@ -60,6 +63,31 @@ _TUNABLE = ('command_timeout_s', 'interlock_hysteresis_m', 'displacement_timeout
             'require_displacement')
 
 
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('backend', 'pca9685', 'output chips: pca9685 or mcp4728 on the real I2C bus '
+                  '(must match the rig hardware.regulator_output); dry_run records only',
+                  choices=BACKENDS,
+                  read_only=True),
+    ParameterSpec('bus', '', "I2C adapter: '/dev/i2c-1' or '1'; '' = the rig's "
+                  "hardware.i2c_bus; '<provider>:<options>' = a bus from an installed provider "
+                  "(gastro_testing's 'fake:' = register-level fakes)", read_only=True),
+    ParameterSpec('rate_hz', 200.0, 'safety/output update rate (Hz)', '1 .. 1000', low=1.0,
+                  high=1000.0, read_only=True),
+    ParameterSpec('release_latch', '', "set to a channel name, a comma-separated list or 'all' "
+                  'to release the motion check latch of those channels (every set releases)'),
+    ParameterSpec('command_timeout_s', 0.0, "watchdog: no fresh command for this long -> "
+                  "channel safe (s, node clock); 0 = the rig's limits.command_timeout_s",
+                  '0 or >= 2 ticks'),
+    ParameterSpec('interlock_hysteresis_m', 0.0005,
+                  'interlock releases this far below displacement_interlock_m (m)', '>= 0'),
+    ParameterSpec('displacement_timeout_s', 0.2,
+                  'a displacement older than this cuts pressure (s)', '> 0'),
+    ParameterSpec('require_displacement', True,
+                  'cut pressure when no fresh displacement (disable only without air)'),
+)
+
+
 class ActuationNode(Node):
     """Subscribes to every channel's pressure_cmd / vacuum_cmd / displacement; drives outputs."""
 
@@ -68,52 +96,45 @@ class ActuationNode(Node):
         self._safe_done = False
         self.backend: ActuationBackend | None = None
         self.rig = declare_rig(self)
-        read_only = ParameterDescriptor(read_only=True)
-        backend_name = self._declare('backend', 'pca9685', read_only,
-                                     'pca9685 or mcp4728 (real I2C bus; must match the rig '
-                                     'hardware.regulator_output), dry_run (record only)')
-        bus_spec = self._declare('bus', '', read_only,
-                                 "I2C adapter: '/dev/i2c-1' or '1'; empty: rig hardware.i2c_bus; "
-                                 "'<provider>:<options>': a bus from an installed provider "
-                                 "(gastro_testing's 'fake:' = register-level fakes)")
-        rate_hz = self._declare('rate_hz', 200.0, read_only, 'safety/output update rate (Hz)')
-        self._declare('release_latch', '', None,
-                      "set to a channel name, a comma-separated list or 'all' to release the "
-                      'motion check latch of those channels (every set releases)')
-        values = {
-            'command_timeout_s': self._declare(
-                'command_timeout_s', self.rig.limits.command_timeout_s, None,
-                'watchdog: no fresh command for this long -> channel safe (s, node clock)'),
-            'interlock_hysteresis_m': self._declare(
-                'interlock_hysteresis_m', 0.0005, None,
-                'interlock releases this far below displacement_interlock_m (m)'),
-            'displacement_timeout_s': self._declare(
-                'displacement_timeout_s', 0.2, None,
-                'a displacement older than this cuts pressure (s)'),
-            'require_displacement': self._declare(
-                'require_displacement', True, None,
-                'cut pressure when no fresh displacement (disable only without air)'),
-        }
-        if backend_name not in BACKENDS:
-            raise NodeStartupError(f"parameter 'backend': must be one of {', '.join(BACKENDS)}, "
-                                   f'got {backend_name!r}')
-        if not (isinstance(rate_hz, float) and math.isfinite(rate_hz)
-                and 1.0 <= rate_hz <= 1000.0):
-            raise NodeStartupError(f"parameter 'rate_hz': must be 1..1000 Hz, got {rate_hz!r}")
-        self._rate_hz = rate_hz
+        values = declare_parameters(self, PARAMETERS)
+        self._rate_hz = float(values['rate_hz'])
         try:
-            self.core = SafetyCore(self.rig.channel_names, self._config(values))
+            self.core = SafetyCore(self.rig.channel_names,
+                                   self._config({name: values[name] for name in _TUNABLE}))
         except SafetyConfigError as exc:
             raise NodeStartupError(f'parameter {exc}') from None
-        self.backend = self._make_backend(backend_name, bus_spec)
+        self.backend = self._start_backend(str(values['backend']), str(values['bus']))
+        self._reset_progress()
+        self.diagnostics = DiagnosticsReporter(self)
+        self.outputs_publisher = self.create_publisher(JointState, '~/outputs', STATE_QOS)
+        self._output_names = [f'{c.name}/{part}' for c in self.rig.channels
+                              for part in ('pressure_regulator_v', 'vacuum_regulator_v',
+                                           'solenoid_energized')]
+        self._create_subscriptions()
+        self.create_service(SetBool, '~/emergency_stop', self._on_emergency_stop)
+        self.create_service(Trigger, '~/release_latch', self._on_release_latch)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.timer = self.create_timer(1.0 / self._rate_hz, self._on_timer)
+        self._set_backend_status()
+        self.diagnostics.set(Status.ACTUATION_EMERGENCY_STOP, Level.OK, 'released')
+        self.get_logger().info(
+            f'actuation: backend {self.backend.name}, {len(self.rig.channels)} channels at '
+            f'{self._rate_hz:g} Hz, watchdog {self.core.config.command_timeout_s:g} s')
+
+    def _start_backend(self, backend_name: str, bus_spec: str) -> ActuationBackend:
+        """The output backend, started (outputs safe); a device that does not answer stops."""
+        backend = self._make_backend(backend_name, bus_spec)
         try:
-            self.backend.start()
+            backend.start()
         except OSError as exc:
-            bus = getattr(self.backend, 'bus', None)
+            bus = getattr(backend, 'bus', None)
             if bus is not None:
                 bus.close()
             raise NodeStartupError(f'backend {backend_name}: {exc}') from None
+        return backend
 
+    def _reset_progress(self) -> None:
+        """Refusal display times, the observable counters and the change-only bookkeeping."""
         self._refused_at: dict[str, float] = {}
         #: observable progress (diagnostics and tests): node-clock time of the last tick, counts
         self.last_tick_s: float | None = None
@@ -121,14 +142,12 @@ class ActuationNode(Node):
         self.displacements_received = 0
         self._last_outputs: tuple | None = None
         self._last_outputs_t: float | None = None
-        self._summaries: dict[str, tuple[int, str]] = {}
+        self._summaries: dict[str, tuple[tuple[int, str, str], tuple[int, ...]]] = {}
         self._values_t: float | None = None
         self._hardware_fault = ''
-        self.diagnostics = DiagnosticsReporter(self)
-        self.outputs_publisher = self.create_publisher(JointState, '~/outputs', STATE_QOS)
-        self._output_names = [f'{c.name}/{part}' for c in self.rig.channels
-                              for part in ('pressure_regulator_v', 'vacuum_regulator_v',
-                                           'solenoid_energized')]
+
+    def _create_subscriptions(self) -> None:
+        """Per channel pressure_cmd, vacuum_cmd (kept for the tick's take) and displacement."""
         # rclpy's default QoS-event handlers add waitables per subscription that the executor
         # rebuilds on every spin; with 21 subscriptions at 200 Hz they were most of the node's
         # CPU. A QoS mismatch still shows: commands stop arriving and the watchdog reports it.
@@ -153,32 +172,14 @@ class ActuationNode(Node):
                 Range, displacement_topic(channel),
                 lambda msg, ch=channel: self._on_displacement(ch, msg), SENSOR_QOS,
                 event_callbacks=quiet)
-        self.create_service(SetBool, '~/emergency_stop', self._on_emergency_stop)
-        self.create_service(Trigger, '~/release_latch', self._on_release_latch)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.timer = self.create_timer(1.0 / rate_hz, self._on_timer)
-        self._set_backend_status()
-        self.diagnostics.set('actuation: emergency stop', LEVEL_OK, 'released')
-        self.get_logger().info(
-            f'actuation: backend {self.backend.name}, {len(self.rig.channels)} channels at '
-            f'{rate_hz:g} Hz, watchdog {values["command_timeout_s"]:g} s')
 
     # ------------------------------------------------------------------ parameters
-    def _declare(self, name: str, default, descriptor: ParameterDescriptor | None,
-                 description: str):
-        descriptor = descriptor or ParameterDescriptor()
-        descriptor.description = description
-        try:
-            return self.declare_parameter(name, default, descriptor).value
-        except InvalidParameterTypeException as exc:
-            raise NodeStartupError(f"parameter '{name}': must be of type "
-                                   f'{type(default).__name__} ({exc})') from None
-
     def _config(self, values: dict) -> SafetyConfig:
         if not isinstance(values['require_displacement'], bool):
             raise SafetyConfigError(f"require_displacement must be true or false, "
                                     f"got {values['require_displacement']!r}")
-        timeout = values['command_timeout_s']
+        # 0: the rig's watchdog (the value lives in rig.yaml only)
+        timeout = values['command_timeout_s'] or self.rig.limits.command_timeout_s
         if isinstance(timeout, float) and 0.0 < timeout < 2.0 / self._rate_hz:
             # The watchdog is checked once per tick: it needs at least two ticks to mean anything.
             raise SafetyConfigError(f'command_timeout_s {timeout:g} s is shorter than two ticks '
@@ -186,8 +187,7 @@ class ActuationNode(Node):
         return SafetyConfig.from_rig(
             self.rig, interlock_hysteresis_m=values['interlock_hysteresis_m'],
             displacement_timeout_s=values['displacement_timeout_s'],
-            command_timeout_s=values['command_timeout_s'],
-            require_displacement=values['require_displacement'])
+            command_timeout_s=timeout, require_displacement=values['require_displacement'])
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         values = {name: getattr(self.core.config, name) for name in _TUNABLE}
@@ -389,11 +389,11 @@ class ActuationNode(Node):
     # ------------------------------------------------------------------ diagnostics
     def _report(self, frame: SafetyFrame) -> None:
         if frame.emergency_stop:
-            self.diagnostics.set('actuation: emergency stop', LEVEL_ERROR,
-                                 f'latched: {frame.emergency_reason}',
+            self.diagnostics.set(Status.ACTUATION_EMERGENCY_STOP, Level.ERROR, 'latched',
+                                 [(DETAIL_KEY, frame.emergency_reason)],
                                  condition=Condition.EMERGENCY_STOP, publish_now=None)
         else:
-            self.diagnostics.set('actuation: emergency stop', LEVEL_OK, 'released',
+            self.diagnostics.set(Status.ACTUATION_EMERGENCY_STOP, Level.OK, 'released',
                                  publish_now=None)
         # Level and message every tick (a change is published at once); the values, which change
         # all the time, only every DIAGNOSTICS_VALUES_PERIOD_S: the reporter sends them at 1 Hz.
@@ -403,30 +403,39 @@ class ActuationNode(Node):
             self._values_t = frame.t_s
         for status in frame.statuses:
             summary = self._channel_summary(status, frame.t_s)
-            if summary != self._summaries.get(status.channel) or refresh_values:
-                self._summaries[status.channel] = summary
+            # the messages are stable sentences: a new refusal or trip changes the values only
+            events = (status.refusals, status.watchdog_trips, status.interlock_trips)
+            if (summary, events) != self._summaries.get(status.channel) or refresh_values:
+                self._summaries[status.channel] = (summary, events)
                 level, message, condition = summary
-                self.diagnostics.set(f'actuation: {status.channel}', level, message,
+                self.diagnostics.set(actuation_channel(status.channel), level, message,
                                      self._channel_values(status), condition=condition)
 
     def _channel_summary(self, status: ChannelStatus, t_s: float) -> tuple[int, str, str]:
+        """(level, stable message, condition); the live detail (the refusal's reason, the
+        displacement above the interlock) is in the values (``last_refusal``,
+        ``pressure_inhibit``)."""
         refused_at = self._refused_at.get(status.channel)
         if status.mode == 'emergency_stop':
-            return (LEVEL_ERROR, 'emergency stop: regulators 0, safe line',
+            return (Level.ERROR, 'emergency stop: regulators 0, safe line',
                     Condition.EMERGENCY_STOP)
         if status.mode == 'motion_latch':
-            return (LEVEL_ERROR, 'vented and latched (release: ~/release_latch)',
+            return (Level.ERROR, 'vented and latched (release: ~/release_latch)',
                     Condition.HEALTH)
         if refused_at is not None and 0.0 <= t_s - refused_at <= REFUSAL_DISPLAY_S:
-            return LEVEL_WARN, f'refused: {status.last_refusal}', Condition.REFUSED
+            return Level.WARN, 'command refused (last_refusal)', Condition.REFUSED
         if status.mode == 'watchdog':
-            return (LEVEL_WARN, 'watchdog: no fresh command, regulators 0, safe line',
+            return (Level.WARN, 'watchdog: no fresh command, regulators 0, safe line',
                     Condition.WATCHDOG)
-        if status.mode in ('interlock', 'pressure_inhibited'):
-            return LEVEL_WARN, f'pressure cut: {status.pressure_inhibit}', Condition.INTERLOCK
+        if status.mode == 'interlock':
+            return (Level.WARN, 'pressure cut: displacement interlock (pressure_inhibit)',
+                    Condition.INTERLOCK)
+        if status.mode == 'pressure_inhibited':
+            # 'no displacement', 'displacement stale' or 'displacement invalid': stable words
+            return Level.WARN, f'pressure cut: {status.pressure_inhibit}', Condition.INTERLOCK
         if status.mode == 'idle':
-            return LEVEL_OK, 'idle: no command yet', Condition.WAITING
-        return LEVEL_OK, f'{status.mode} on {status.output.solenoid_line.value} line', Condition.OK
+            return Level.OK, 'idle: no command yet', Condition.WAITING
+        return Level.OK, f'{status.mode} on {status.output.solenoid_line.value} line', Condition.OK
 
     def _channel_values(self, status: ChannelStatus) -> list[tuple[str, object]]:
         output = status.output
@@ -467,11 +476,11 @@ class ActuationNode(Node):
         if gpio is not None:
             values += [('gpio_address', f'0x{gpio.address:02X}')]
         if self._hardware_fault:
-            self.diagnostics.set('actuation: backend', LEVEL_ERROR,
-                                 f'hardware fault: {self._hardware_fault}', values,
+            self.diagnostics.set(Status.ACTUATION_BACKEND, Level.ERROR, 'hardware fault',
+                                 [*values, (DETAIL_KEY, self._hardware_fault)],
                                  condition=Condition.HARDWARE_FAULT)
         else:
-            self.diagnostics.set('actuation: backend', LEVEL_OK,
+            self.diagnostics.set(Status.ACTUATION_BACKEND, Level.OK,
                                  f'{self.backend.name} ready', values)
 
     # ------------------------------------------------------------------ shutdown

@@ -20,6 +20,7 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import SetBool
 
 from gastro_actuation.actuation_node import ActuationNode
+from gastro_description.diagnostics import actuation_channel
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.stamps import seconds_to_stamp
@@ -125,7 +126,7 @@ class Harness:
         return self.pwm.duty(pin) * 4096
 
     def channel_diagnostic(self, channel: str):
-        name = f'actuation: {channel}'
+        name = actuation_channel(channel)
         self.diagnostics.pop(name, None)
         self.node.diagnostics.publish()
         assert wait_for(lambda: name in self.diagnostics, timeout_s=WAIT_S, spin=self.spin), name
@@ -250,11 +251,12 @@ def test_clamping_and_refusals_are_reported(harness: Harness) -> None:
     h.step(commands={'pa1': (math.nan, 0.0)})
     assert h.counts(PA1.pressure_regulator_pin) == 778  # kept, not applied
     status = h.channel_diagnostic('pa1')
-    assert status.message.startswith('refused: pressure_cmd is nan')
+    assert status.message == 'command refused (last_refusal)'
+    assert values(status)['last_refusal'].startswith('pressure_cmd is nan')
     assert int(values(status)['limits_hit']) >= 1
     h.step(commands={'pa1': (50e3, -10e3)})
     status = h.channel_diagnostic('pa1')
-    assert 'contradictory' in status.message
+    assert values(status)['last_refusal'].startswith('contradictory')
     assert h.counts(PA1.vacuum_regulator_pin) == 0
 
 

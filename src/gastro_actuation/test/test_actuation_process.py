@@ -92,8 +92,8 @@ def test_outputs_are_safe_after_the_process_is_signalled(tmp_path: Path, sig: in
 
 
 @pytest.mark.parametrize('arguments, message', [
-    (['-p', 'bus:=fake', '-p', 'rate_hz:=0.0'], "parameter 'rate_hz'"),
-    (['-p', 'backend:=bogus'], "parameter 'backend'"),
+    (['-p', 'bus:=fake', '-p', 'rate_hz:=0.0'], '-p rate_hz:=0.0: must be in 1 .. 1000'),
+    (['-p', 'backend:=bogus'], '-p backend:=bogus: must be one of pca9685, mcp4728, dry_run'),
     (['-p', 'bus:=fake', '-p', 'command_timeout_s:=-1.0'], 'command_timeout_s'),
     (['-p', 'bus:=fake', '-p', 'rate_hz:=10.0', '-p', 'command_timeout_s:=0.1'],
      'shorter than two ticks'),
@@ -110,4 +110,19 @@ def test_bad_parameters_at_start_give_one_line_and_exit_2(arguments: list[str],
     assert result.returncode == 2, result.stderr
     errors = [line for line in result.stderr.splitlines() if line.startswith('error:')]
     assert len(errors) == 1 and message in errors[0], result.stderr
+    assert 'Traceback' not in result.stderr
+
+
+def test_a_wrong_type_in_a_parameter_file_names_that_file_and_key_only(tmp_path: Path) -> None:
+    good = tmp_path / 'good.yaml'
+    good.write_text('/**/actuation:\n  ros__parameters:\n    bus: "fake"\n')
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('/**/actuation:\n  ros__parameters:\n    rate_hz: 200\n')
+    result = run_to_completion(
+        ['ros2', 'run', 'gastro_actuation', 'actuation', '--ros-args', '--params-file',
+         str(good), '--params-file', str(bad)], env=isolated_ros_env(), timeout_s=60.0)
+    assert result.returncode == 2, result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith('error:')]
+    assert errors == [f'error: {bad}: /**/actuation.ros__parameters.rate_hz: must be a '
+                      'floating-point number (200.0, not 200), got 200 (integer)'], result.stderr
     assert 'Traceback' not in result.stderr

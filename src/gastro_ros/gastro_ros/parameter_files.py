@@ -18,8 +18,8 @@ from typing import Any
 
 from gastro_description.yaml_files import read_yaml_file, unknown_key_problem
 
-__all__ = ['ParameterFileError', 'override_names', 'parameter_files', 'parameter_problems',
-           'syntax_problems']
+__all__ = ['ParameterFileError', 'file_values', 'override_names', 'parameter_files',
+           'parameter_problems', 'syntax_problems', 'value_source']
 
 
 class ParameterFileError(ValueError):
@@ -73,17 +73,19 @@ def _pattern_regex(pattern: str) -> re.Pattern[str]:
     return re.compile(regex + '$')
 
 
-def _flatten(mapping: Mapping[str, Any], prefix: str = '') -> Iterable[str]:
+def _flat_items(mapping: Mapping[str, Any], prefix: str = '') -> Iterable[tuple[str, Any]]:
     for key, value in mapping.items():
         name = f'{prefix}{key}'
         if isinstance(value, Mapping):
-            yield from _flatten(value, f'{name}.')
+            yield from _flat_items(value, f'{name}.')
         else:
-            yield name
+            yield name, value
 
 
-def _sections_for(document: Any, node_fqn: str) -> Iterable[tuple[str, Mapping[str, Any]]]:
-    """(pattern, ros__parameters) of every section addressed to this node by its name."""
+def _sections_for(document: Any, node_fqn: str, *, shared: bool = False
+                  ) -> Iterable[tuple[str, Mapping[str, Any]]]:
+    """(pattern, ros__parameters) of every section addressed to this node by its name
+    (``shared``: also the sections every node reads, ``/**`` and the like)."""
     if not isinstance(document, Mapping):
         return
     node_name = node_fqn.rsplit('/', 1)[-1]
@@ -92,7 +94,7 @@ def _sections_for(document: Any, node_fqn: str) -> Iterable[tuple[str, Mapping[s
         if not isinstance(section, Mapping) or 'ros__parameters' not in section:
             continue
         # '/**' alone (every node) carries shared values like use_sim_time: not checked.
-        if pattern.rsplit('/', 1)[-1] != node_name:
+        if pattern.rsplit('/', 1)[-1] != node_name and not shared:
             continue
         if _pattern_regex(pattern).match(node_fqn):
             parameters = section['ros__parameters']
@@ -112,7 +114,7 @@ def parameter_problems(args: Sequence[str], *, node_fqn: str,
             problems.append(str(exc))
             continue
         for pattern, parameters in _sections_for(document, node_fqn):
-            for name in _flatten(parameters):
+            for name, _ in _flat_items(parameters):
                 if name not in declared:
                     problems.append(str(ParameterFileError(
                         path, f'{pattern}.ros__parameters.{name}',
@@ -124,3 +126,37 @@ def parameter_problems(args: Sequence[str], *, node_fqn: str,
                 f'-p {name}', '', unknown_key_problem(name, declared).replace(
                     'unknown key', f'{node_fqn} has no parameter {name!r}'))))
     return problems
+
+
+def file_values(path: str, node_fqn: str) -> list[tuple[str, str, Any]]:
+    """(key as written, parameter name, value) of every value a parameter file gives this node
+    in a section naming it; raises :class:`ParameterFileError` for an unreadable file."""
+    document = read_yaml_file(path, error=ParameterFileError)
+    return [(f'{pattern}.ros__parameters.{name}', name, value)
+            for pattern, parameters in _sections_for(document, node_fqn)
+            for name, value in _flat_items(parameters)]
+
+
+def value_source(args: Sequence[str], *, node_fqn: str, name: str) -> tuple[str, str] | None:
+    """Where the start value of parameter ``name`` came from: ``(file, key)`` or
+    ``('-p name:=value', '')``; None when the command line does not set it (its default).
+
+    rcl applies ``--params-file`` and ``-p`` in command-line order, the last one winning; a
+    file section addressed to every node (``/**``) counts as well.
+    """
+    source = None
+    for index, arg in enumerate(args[:-1]):
+        following = args[index + 1]
+        if arg == '--params-file':
+            try:
+                document = read_yaml_file(following, error=ParameterFileError)
+            except ParameterFileError:
+                continue
+            for pattern, parameters in _sections_for(document, node_fqn, shared=True):
+                if any(key == name for key, _ in _flat_items(parameters)):
+                    source = (following, f'{pattern}.ros__parameters.{name}')
+        elif arg in ('-p', '--param'):
+            key, sep, _ = following.partition(':=')
+            if sep and key == name:
+                source = (f'-p {following}', '')
+    return source

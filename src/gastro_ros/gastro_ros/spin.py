@@ -12,7 +12,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, load_rig
-from gastro_ros.parameter_files import parameter_files, parameter_problems, syntax_problems
+from gastro_ros.parameter_files import parameter_problems, syntax_problems, value_source
 from gastro_ros.rclpy_private import RCLError
 
 __all__ = ['NodeStartupError', 'declare_rig', 'spin_node']
@@ -22,6 +22,22 @@ NodeT = TypeVar('NodeT', bound=Node)
 
 class NodeStartupError(RuntimeError):
     """A node cannot start (bad parameter, bad rig file, no device): one line, no traceback."""
+
+
+def _parameter_message(exc: Exception, argv: Sequence[str], node_fqn: str) -> str:
+    """A refused start value as one line naming where it came from: file and key, or ``-p``.
+
+    ``exc`` carries the parameter's name (``name`` of gastro_ros.parameters'
+    ParameterValueError, the second argument of rclpy's parameter exceptions).
+    """
+    name = getattr(exc, 'name', None) or (exc.args[1] if len(exc.args) > 1 else None)
+    problem = getattr(exc, 'problem', None) or str(exc)
+    node_fqn = getattr(exc, 'node_fqn', '') or node_fqn
+    source = value_source(argv, node_fqn=node_fqn, name=name) if name and node_fqn else None
+    if source is None:
+        return f'parameter {name}: {problem}' if name else str(exc)
+    where, key = source
+    return f'{where}: {key}: {problem}' if key else f'{where}: {problem}'
 
 
 def declare_rig(node: Node) -> Rig:
@@ -65,12 +81,13 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
         rclpy.spin(node)
     except (NodeStartupError, InvalidParameterTypeException,
             InvalidParameterValueException) as exc:
-        # rclpy's own exceptions come from declare_parameter (a value of the wrong type, say
-        # 30 for a double, in a parameter file): name the file too, not only the key.
-        message = str(exc) if isinstance(exc, NodeStartupError) else f'parameter: {exc}'
-        files = parameter_files(argv)
-        if files and 'parameter' in message and not any(f in message for f in files):
-            message += f' (parameter files given: {", ".join(files)})'
+        # A refused start value (gastro_ros.parameters' ParameterValueError, or rclpy's own
+        # from a bare declare_parameter): the file and key it came from, or the -p.
+        if isinstance(exc, NodeStartupError) and not hasattr(exc, 'name'):
+            message = str(exc)
+        else:
+            message = _parameter_message(
+                exc, argv, node.get_fully_qualified_name() if node is not None else '')
         print(f'error: {message}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
