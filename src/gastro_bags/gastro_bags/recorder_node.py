@@ -13,24 +13,10 @@ CPU user of a 200 Hz graph and slowed the lockstep loop it records to half speed
 Receive stamps: on wall time the middleware's own receive time of each sample (what rosbag2
 records); on sim time the node clock when the sample is taken (sim time, at most one poll late).
 
-Parameters (all fixed for the duration of a recording):
-  output (''): bag directory; default ``rosbag2_gastro_<UTC date-time>`` in the working dir
-  storage ('mcap'): 'mcap' or 'sqlite3'
-  compression ('none'): 'zstd' compresses each MCAP chunk (still plain .mcap files)
-  split_duration_s (1.0): at most this much wall time of messages is lost on SIGKILL
-  poll_period_s (0.01): wall seconds between takes of the queued samples
-  topics ([]): topics to record besides discovery (relative names resolve in the namespace)
-  discover (true): also record everything under the node's namespace, /diagnostics and /clock
-  exclude ([]): topics never recorded
-  discovery_period_s (0.5): how often the graph is looked at for new topics
-  gap_s (1.0): a topic silent longer than this and then back is marked as a gap (metadata
-  ``gastro.lost_messages``: gaps with start and end, beside the lost counts per topic)
-  min_free_space_mb (20.0): refuse to start, or stop cleanly, below this much free disk
-  record (true): record from the start; ``~/record`` (std_srvs/SetBool) pauses (false) and
-    resumes (true) writing into the same bag; what arrives while paused is taken and dropped
-  controller, preset, reference, seed (-1 = none), git_revision ('' = of the working dir),
-  parameters_file (a YAML file embedded as the run's parameters), run_info (['key=value', ...]):
-  the run metadata stored in the bag (see :mod:`gastro_bags.run_info`).
+Parameters: :data:`PARAMETERS`, all fixed for the duration of a recording (the package README's
+table is generated from it). ``~/record`` (std_srvs/SetBool) pauses (false) and resumes (true)
+writing into the same bag; what arrives while paused is taken and dropped. The run metadata
+parameters (controller .. run_info) are stored in the bag (see :mod:`gastro_bags.run_info`).
 """
 
 from __future__ import annotations
@@ -42,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import CallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -73,12 +59,15 @@ from gastro_bags.run_info import (
 )
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
+from gastro_description.diagnostics import DETAIL_KEY, Condition, Level, Status
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.rclpy_private import take_messages_lost
 from gastro_ros.spin import NodeStartupError, spin_node
 from gastro_ros.stamps import ns_to_sec_nanosec
 
-__all__ = ['PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags', 'subscription_qos']
+__all__ = ['PARAMETERS', 'PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags',
+           'subscription_qos']
 
 RCLError = rclpy_implementation.RCLError
 GLOBAL_TOPICS = ('/diagnostics', '/clock')
@@ -86,10 +75,46 @@ NEVER_DISCOVERED = ('/rosout', '/parameter_events')
 SUBSCRIPTION_DEPTH = 1000
 #: messages taken per poll before timers and services get a turn again
 DRAIN_LIMIT = 20000
-# DiagnosticStatus levels as ints (DiagnosticsReporter.OK etc. are the message's bytes constants)
-LEVEL_OK = 0
-LEVEL_WARN = 1
-LEVEL_ERROR = 2
+
+#: every parameter of the node, declared once (README table generated from it); all fixed for
+#: the duration of a recording
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('output', '', 'bag directory; empty: rosbag2_gastro_<UTC date-time> in the '
+                  'working directory', read_only=True),
+    ParameterSpec('storage', 'mcap', 'bag storage', choices=STORAGE_FORMATS, read_only=True),
+    ParameterSpec('compression', 'none', "'zstd' compresses each MCAP chunk (still plain .mcap "
+                  'files)', choices=('none', 'zstd'), read_only=True),
+    ParameterSpec('split_duration_s', 1.0, 'wall seconds per split: at most this much is lost '
+                  'on SIGKILL', '0.05 .. 60', low=0.05, high=60.0, read_only=True),
+    ParameterSpec('topics', [], 'topics to record besides discovery (relative names resolve '
+                  'in the namespace)', array_type=Parameter.Type.STRING_ARRAY, read_only=True),
+    ParameterSpec('discover', True, 'also record everything under the namespace, /diagnostics '
+                  'and /clock', read_only=True),
+    ParameterSpec('exclude', [], 'topics never recorded', array_type=Parameter.Type.STRING_ARRAY,
+                  read_only=True),
+    ParameterSpec('discovery_period_s', 0.5, 'wall seconds between looks for new topics',
+                  '0.05 .. 60', low=0.05, high=60.0, read_only=True),
+    ParameterSpec('poll_period_s', 0.01, 'wall seconds between takes of the queued samples',
+                  '0.001 .. 0.5', low=0.001, high=0.5, read_only=True),
+    ParameterSpec('gap_s', 1.0, 'a topic silent longer than this and then back is marked as a '
+                  'gap (metadata gastro.lost_messages)', '0.01 .. 3600', low=0.01, high=3600.0,
+                  read_only=True),
+    ParameterSpec('min_free_space_mb', 20.0, 'refuse to start, or stop cleanly, below this much '
+                  'free disk (MiB)', '0 .. 1e9', low=0.0, high=1e9, read_only=True),
+    ParameterSpec('record', True, 'record from the start; ~/record (std_srvs/SetBool) pauses '
+                  'and resumes', read_only=True),
+    ParameterSpec('controller', '', 'run metadata: controller', read_only=True),
+    ParameterSpec('preset', '', 'run metadata: preset / experiment', read_only=True),
+    ParameterSpec('reference', '', 'run metadata: reference shape', read_only=True),
+    ParameterSpec('seed', -1, 'run metadata: random seed (-1: none)', '>= -1', low=-1,
+                  high=2 ** 62, read_only=True),
+    ParameterSpec('git_revision', '', 'run metadata: code revision (empty: of the working '
+                  'directory)', read_only=True),
+    ParameterSpec('parameters_file', '', "run metadata: a YAML file embedded as the run's "
+                  'parameters', read_only=True),
+    ParameterSpec('run_info', [], "run metadata: 'key=value' entries",
+                  array_type=Parameter.Type.STRING_ARRAY, read_only=True),
+)
 
 
 def qos_to_rosbags(profile: QoSProfile) -> Qos:
@@ -187,70 +212,34 @@ class RecorderNode(Node):
             f'{self._split_duration_s:g} s splits)')
 
     # ------------------------------------------------------------------ parameters
-    def _declare(self, name: str, default: Any, description: str) -> Any:
-        return self.declare_parameter(
-            name, default, ParameterDescriptor(name=name, description=description)).value
-
     def _declare_parameters(self) -> None:
-        self._output = self._declare('output', '', 'bag directory (default: dated name in cwd)')
-        self._storage = self._declare('storage', 'mcap', 'mcap or sqlite3')
-        self._compression = self._declare('compression', 'none', "'none' or 'zstd' (mcap)")
-        self._split_duration_s = self._declare(
-            'split_duration_s', 1.0, 'wall seconds per split: the most lost on SIGKILL')
-        self._topics = self._declare_string_array('topics', 'topics recorded besides discovery')
-        self._discover_all = self._declare(
-            'discover', True, 'record everything under the namespace, /diagnostics, /clock')
-        self._exclude = self._declare_string_array('exclude', 'topics never recorded')
-        self._discovery_period_s = self._declare(
-            'discovery_period_s', 0.5, 'seconds between looks for new topics')
-        self._poll_period_s = self._declare(
-            'poll_period_s', 0.01, 'wall seconds between takes of the queued samples')
-        self._gap_s = self._declare(
-            'gap_s', 1.0, 'a topic silent longer than this (then back) is marked as a gap')
-        self._min_free_mb = self._declare(
-            'min_free_space_mb', 20.0, 'refuse to start / stop below this free disk space')
-        self._controller = self._declare('controller', '', 'run metadata: controller')
-        self._preset = self._declare('preset', '', 'run metadata: preset / experiment')
-        self._reference = self._declare('reference', '', 'run metadata: reference shape')
-        self._seed = self._declare('seed', -1, 'run metadata: random seed (-1: none)')
-        self._git_revision = self._declare(
-            'git_revision', '', 'run metadata: code revision (default: of the working dir)')
-        self._parameters_file = self._declare(
-            'parameters_file', '', 'run metadata: YAML parameter file embedded in the bag')
-        self._extra = self._declare_string_array('run_info', 'run metadata: key=value entries')
-        self._record_at_start = self._declare(
-            'record', True, 'record from the start (~/record pauses and resumes)')
-
-        if self._storage not in STORAGE_FORMATS:
-            raise NodeStartupError(
-                f"parameter 'storage' must be one of {', '.join(STORAGE_FORMATS)}, "
-                f'got {self._storage!r}')
-        if self._compression not in ('none', 'zstd') or (
-                self._compression == 'zstd' and self._storage != 'mcap'):
-            raise NodeStartupError(
-                "parameter 'compression' must be 'none', or 'zstd' with storage 'mcap', got "
-                f'{self._compression!r}')
-        for name, value, low, high in (
-                ('split_duration_s', self._split_duration_s, 0.05, 60.0),
-                ('discovery_period_s', self._discovery_period_s, 0.05, 60.0),
-                ('poll_period_s', self._poll_period_s, 0.001, 0.5),
-                ('gap_s', self._gap_s, 0.01, 3600.0),
-                ('min_free_space_mb', self._min_free_mb, 0.0, 1e9)):
-            if not isinstance(value, (int, float)) or not low <= value <= high:
-                raise NodeStartupError(
-                    f"parameter '{name}' must be a number in {low:g}..{high:g}, got {value!r}")
-        if not isinstance(self._seed, int):
-            raise NodeStartupError(f"parameter 'seed' must be an integer, got {self._seed!r}")
+        values = declare_parameters(self, PARAMETERS)
+        self._output = str(values['output'])
+        self._storage = str(values['storage'])
+        self._compression = str(values['compression'])
+        self._split_duration_s = float(values['split_duration_s'])
+        self._topics = [str(topic) for topic in values['topics']]
+        self._discover_all = bool(values['discover'])
+        self._exclude = [str(topic) for topic in values['exclude']]
+        self._discovery_period_s = float(values['discovery_period_s'])
+        self._poll_period_s = float(values['poll_period_s'])
+        self._gap_s = float(values['gap_s'])
+        self._min_free_mb = float(values['min_free_space_mb'])
+        self._controller = str(values['controller'])
+        self._preset = str(values['preset'])
+        self._reference = str(values['reference'])
+        self._seed = int(values['seed'])
+        self._git_revision = str(values['git_revision'])
+        self._parameters_file = str(values['parameters_file'])
+        self._extra = [str(item) for item in values['run_info']]
+        self._record_at_start = bool(values['record'])
+        if self._compression == 'zstd' and self._storage != 'mcap':
+            raise NodeStartupError("parameter compression: 'zstd' needs storage 'mcap', got "
+                                   f'{self._storage!r}')
         if not self._output:
             now = Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds
             stamp = datetime.fromtimestamp(now * 1e-9, timezone.utc)
             self._output = f'rosbag2_gastro_{stamp:%Y_%m_%d-%H_%M_%S}'
-
-    def _declare_string_array(self, name: str, description: str) -> list[str]:
-        descriptor = ParameterDescriptor(
-            name=name, description=description, type=ParameterType.PARAMETER_STRING_ARRAY)
-        value = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, descriptor).value
-        return [str(item) for item in (value or [])]
 
     def _refuse_changes(self, parameters: list[Parameter]) -> SetParametersResult:
         fixed = [p.name for p in parameters if p.name != 'use_sim_time']
@@ -438,13 +427,14 @@ class RecorderNode(Node):
 
     def _report(self) -> None:
         lost = self._loss.total
+        # stable message; the count and the topics that lost some are values
         self._diagnostics.set(
-            'recorder: lost messages', LEVEL_WARN if lost else LEVEL_OK,
-            f'{lost} lost' + (f': {self._loss.lost_by_topic()}' if lost else ''),
+            Status.RECORDER_LOST_MESSAGES, Level.WARN if lost else Level.OK,
+            'messages lost (total, per topic)' if lost else 'none lost',
             [('total', lost), ('gaps', self._loss.gap_count)]
             + list(self._loss.lost_by_topic().items()))
         self._diagnostics.set(
-            'recorder', LEVEL_OK, 'paused' if self._paused else 'recording',
+            Status.RECORDER, Level.OK, 'paused' if self._paused else 'recording',
             [('bag', self._writer.path), ('storage', self._storage),
              ('topics', len(self._recorded)), ('messages', self._message_count),
              ('closed_splits', len(self._writer.closed_splits)),
@@ -457,7 +447,8 @@ class RecorderNode(Node):
         self._stopped = True
         self._failure.append(reason)
         self.get_logger().error(reason)
-        self._diagnostics.set('recorder', LEVEL_ERROR, reason)
+        self._diagnostics.set(Status.RECORDER, Level.ERROR, 'recording stopped (detail)',
+                              [(DETAIL_KEY, reason)], condition=Condition.HARDWARE_FAULT)
         self.context.try_shutdown()
 
     def close_bag(self) -> None:

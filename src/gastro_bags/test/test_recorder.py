@@ -27,6 +27,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from gastro_bags.typesupport import jazzy_typestore
+from gastro_description.diagnostics import Status
 from gastro_ros.qos import REFERENCE_QOS, SENSOR_QOS
 from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
@@ -257,7 +258,8 @@ def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
         assert wait_for(future.done, timeout_s=10.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t))
         result = future.result().results[0]
-        assert not result.successful and 'fixed while recording' in result.reason
+        # declared read-only (rclpy refuses it before the node's callback)
+        assert not result.successful and 'read-only' in result.reason, result.reason
         graph.spin(1.0)
     finally:
         assert process.stop(signal.SIGINT) == 0
@@ -266,8 +268,8 @@ def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
 
 
 @pytest.mark.parametrize('params, fragment', [
-    (['storage:=rosbag1'], "parameter 'storage' must be one of"),
-    (['split_duration_s:=0.0'], "parameter 'split_duration_s'"),
+    (['storage:=rosbag1'], '-p storage:=rosbag1: must be one of mcap, sqlite3'),
+    (['split_duration_s:=0.0'], '-p split_duration_s:=0.0: must be in 0.05 .. 60'),
     (["run_info:=['no_equals_sign']"], "parameter 'run_info': expected key=value"),
     (['min_free_space_mb:=900000000.0'], 'not enough free space'),
 ])
@@ -326,10 +328,10 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
     burst = graph.node.create_publisher(UInt32, 'burst', QoSProfile(
         depth=burst_count, reliability=ReliabilityPolicy.RELIABLE))
     process = recorder(env, bag, 'poll_period_s:=0.5', log=tmp_path / 'recorder.log').start()
-    statuses: list[str] = []
+    statuses: list[tuple[str, dict[str, str]]] = []
     graph.node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda array: statuses.extend(f'{s.name}: {s.message}' for s in array.status), 50)
+        DiagnosticArray, '/diagnostics', lambda array: statuses.extend(
+            (s.name, {kv.key: kv.value for kv in s.values}) for s in array.status), 50)
     try:
         assert graph.wait_recorder(), process.output()
         assert wait_for(lambda: burst.get_subscription_count() > 0, timeout_s=30.0,
@@ -355,6 +357,6 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
     assert recorded == sorted(recorded)
     assert lost['topics'].get('/gastro/burst', 0) > 0
     assert len(recorded) + lost['topics']['/gastro/burst'] == burst_count
-    assert any(s.startswith('recorder: lost messages:') and '/gastro/burst' in s
-               for s in statuses), statuses[-5:]
+    assert any(name == Status.RECORDER_LOST_MESSAGES and '/gastro/burst' in values
+               for name, values in statuses), statuses[-5:]
     assert 'message(s) lost so far' in process.output()

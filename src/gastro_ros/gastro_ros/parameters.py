@@ -141,7 +141,11 @@ def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, 
             raise ParameterValueError(spec.name, _refusal(spec, exc),
                                       node_fqn=node_fqn) from None
         if parameter.type_ is Parameter.Type.NOT_SET and spec.array_type is not None:
-            # an array declared by type only: start it as the (empty) default
+            # An array declared by type only (ROS cannot type an empty list): start it as the
+            # (empty) default; a read-only one cannot be set, its value is the default.
+            if spec.read_only:
+                values[spec.name] = list(spec.default)
+                continue
             node.set_parameters([Parameter(spec.name, spec.array_type, list(spec.default))])
             parameter = node.get_parameter(spec.name)
         problem = spec.problem(parameter.value) if spec.array_type is None else ''
