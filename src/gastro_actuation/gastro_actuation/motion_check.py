@@ -23,28 +23,41 @@ it until :meth:`MotionCheck.release` (an operator's explicit call; never by itse
 
 State is arrays of shape ``(..., channels)``: all channels at once, and all members of an
 ensemble when a leading shape is given. Time is explicit (``t_s``, the node clock).
+
+Two engines, one arithmetic: the tick is a loop over elements (:func:`motion_check_loops`) that
+numba compiles when it is installed (pinned; ``GASTRO_NUMBA=0`` turns every compiled kernel off),
+and the same expressions on arrays (the numpy fallback, :meth:`MotionCheck.update` with
+``compiled=False``). They give the same numbers bit for bit (``test_motion_check.py``). Why: on
+7-element arrays the numpy tick is ~60 calls of ~1-5 us each (~300 us, two 12-step Newton
+solves of the bounds' targets); compiled it is a few microseconds, and it is the code the
+actuation node (through :mod:`gastro_actuation.safety`) and the simulator both run.
 """
 
 from __future__ import annotations
 
 import enum
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
-from gastro_description.bellows import BellowsStatics
+from gastro_description.bellows import NEWTON_STEPS, BellowsStatics
 
 __all__ = [
     'MotionCheck',
     'MotionCheckConfig',
     'MotionCheckError',
     'MotionFault',
+    'compiled',
+    'motion_check_loops',
 ]
 
 #: fresh identical samples needed besides the time (one repeat can be a coincidence of the
 #: quantised counts; a stale topic is the staleness check's business, not this one's)
 _MIN_IDENTICAL_SAMPLES = 2
+# MotionFault's values, as plain ints for the compiled kernel
+_NO_MOTION_UNDER_PRESSURE, _NO_MOTION_UNDER_VACUUM, _IDENTICAL_READINGS = 1, 2, 3
 
 
 class MotionCheckError(ValueError):
@@ -121,6 +134,16 @@ class MotionCheckConfig:
                                                                         high_d))
         return statics.neutral_m + lower, statics.neutral_m + upper
 
+    def kernel_constants(self) -> np.ndarray:
+        """The scalars :func:`motion_check_loops` reads, in its order (stiff and soft k, ...)."""
+        statics = self.statics
+        return np.array([
+            statics.stiffness_n_per_m * (1.0 + self.stiffness_margin),
+            statics.stiffness_n_per_m * (1.0 - self.stiffness_margin),
+            statics.stiffening, statics.area_slope, statics.span_m, statics.min_m,
+            statics.neutral_m, statics.max_m, self.expected_fraction, self.tolerance_m,
+            self.stuck_time_s])
+
     def stuck_span_pa(self) -> np.ndarray:
         """The command span that must move a bellows by tolerance_m (per channel, Pa)."""
         return self.statics.pressure_for_displacement_pa(
@@ -132,16 +155,31 @@ class MotionCheck:
     """Per-channel motion check state (arrays of ``shape``, last axis the channels)."""
 
     def __init__(self, config: MotionCheckConfig, *, shape: tuple[int, ...] | None = None,
-                 enabled: bool = True) -> None:
+                 enabled: bool = True, compiled: bool | None = None) -> None:
+        """``compiled``: run the compiled kernel (default: when numba is there) or the numpy
+        fallback (False; True without numba is an error)."""
         shape = (config.channels,) if shape is None else tuple(shape)
         if not shape or shape[-1] != config.channels:
             raise MotionCheckError(f'shape must end with the {config.channels} channels, '
                                    f'got {shape}')
+        if compiled and _KERNEL is None:
+            raise MotionCheckError('compiled=True, but the compiled kernel is off (numba '
+                                   'missing or GASTRO_NUMBA=0)')
         self.config = config
         self.shape = shape
         self.enabled = enabled
+        self._kernel = _KERNEL if compiled is None or compiled else None
+        self._constants = config.kernel_constants()
+        self._area = np.ascontiguousarray(config.area_m2, dtype=float)
+        self._span_per_channel = np.ascontiguousarray(config.stuck_span_pa(), dtype=float)
         self._span_needed = np.broadcast_to(config.stuck_span_pa(), shape)
         statics = config.statics
+        # The state lives in four blocks (the kernel's few arguments); every attribute below is
+        # a view of its row (assigning to one copies into the block).
+        self._floats = np.zeros((len(_FLOAT_STATE), *shape))
+        self._integers = np.zeros((len(_INTEGER_STATE), *shape), dtype=np.int64)
+        self._latched = np.zeros(shape, dtype=bool)
+        self._fault = np.zeros(shape, dtype=np.int8)
         self.lower_m = np.full(shape, statics.min_m)
         self.upper_m = np.full(shape, statics.max_m)
         self.latched = np.zeros(shape, dtype=bool)
@@ -173,19 +211,23 @@ class MotionCheck:
         previous call.
         """
         config = self.config
-        applied = np.broadcast_to(np.asarray(applied_pa, dtype=float), self.shape)
-        reading = np.broadcast_to(np.asarray(displacement_m, dtype=float), self.shape)
-        valid = np.broadcast_to(np.asarray(valid, dtype=bool), self.shape) & np.isfinite(reading)
-        new_sample = np.broadcast_to(np.asarray(new_sample, dtype=bool), self.shape) & valid
         dt = 0.0 if self._last_t is None else t_s - self._last_t
         if dt < 0.0:
             # The clock went back (sim restarted, bag looped): what the bounds say is void.
             self._restart_bounds()
             dt = 0.0
         self._last_t = t_s
+        follow = 1.0 - math.exp(-dt / config.rise_time_constant_s) if dt > 0.0 else 0.0
+        shape = self.shape
+        if self._kernel is not None:
+            return self._update_compiled(float(t_s), follow, applied_pa, displacement_m, valid,
+                                         new_sample)
+        applied = np.broadcast_to(np.asarray(applied_pa, dtype=float), shape)
+        reading = np.broadcast_to(np.asarray(displacement_m, dtype=float), shape)
+        valid = np.broadcast_to(np.asarray(valid, dtype=bool), shape) & np.isfinite(reading)
+        new_sample = np.broadcast_to(np.asarray(new_sample, dtype=bool), shape) & valid
         # The bounds move under what was applied over the elapsed interval.
         lower_target, upper_target = config.bounds_targets_m(self._applied)
-        follow = 1.0 - math.exp(-dt / config.rise_time_constant_s) if dt > 0.0 else 0.0
         self.lower_m = np.where(lower_target < self.lower_m, lower_target,
                                 self.lower_m + (lower_target - self.lower_m) * follow)
         self.upper_m = np.where(upper_target > self.upper_m, upper_target,
@@ -235,6 +277,30 @@ class MotionCheck:
         self.upper_m = np.where(valid, np.minimum(self.upper_m, reading), self.upper_m)
         return newly
 
+    def _update_compiled(self, t_s: float, follow: float, applied_pa, displacement_m, valid,
+                         new_sample) -> np.ndarray:
+        """:meth:`update` by :func:`motion_check_loops`, on the state arrays in place."""
+        shape = self.shape
+
+        def flat(values, dtype) -> np.ndarray:
+            if (type(values) is np.ndarray and values.dtype == dtype and values.shape == shape
+                    and values.flags.c_contiguous):
+                return values.reshape(-1)
+            array = np.asarray(values, dtype=dtype)
+            if array.shape != shape:
+                array = np.broadcast_to(array, shape)
+            return np.ascontiguousarray(array).reshape(-1)
+
+        newly = np.empty(shape, dtype=bool)
+        rows = self._floats.shape[0]
+        self._kernel(
+            t_s, follow, bool(self.enabled), self._constants, self._area,
+            self._span_per_channel, flat(applied_pa, np.float64),
+            flat(displacement_m, np.float64), flat(valid, np.bool_), flat(new_sample, np.bool_),
+            self._floats.reshape(rows, -1), self._integers.reshape(len(_INTEGER_STATE), -1),
+            self._latched.reshape(-1), self._fault.reshape(-1), newly.reshape(-1))
+        return newly
+
     # ----------------------------------------------------------------------------- release
     def release(self, mask: np.ndarray | None = None) -> np.ndarray:
         """Release the latched channels in ``mask`` (default all); returns those released."""
@@ -280,3 +346,180 @@ class MotionCheck:
                 f'plausible reading; reading '
                 f'{reading_mm:.2f} mm is {side} the {bound_mm:.2f} mm a bellows {margin:.0%} '
                 f'stiffer must have reached')
+
+
+# ----------------------------------------------------------------------------- the kernels
+def _displacement_m(pressure: float, area: float, k: float, stiffening: float,
+                    area_slope: float, span: float, low: float, high: float) -> float:
+    """:meth:`BellowsStatics.displacement_from_neutral_m` for one element (same arithmetic)."""
+    d = area * pressure / (k + area * area_slope * pressure / span)
+    if pressure > 0.0:
+        cubic = k * stiffening / (3.0 * span * span)
+        linear = k + area * area_slope * pressure / span
+        for _ in range(NEWTON_STEPS):
+            residual = linear * d + cubic * (d * d * d) - area * pressure
+            slope = linear + 3.0 * cubic * d * d
+            step = d - residual / slope
+            if step == d:
+                break           # a fixed point: the remaining steps would return it unchanged
+            d = step
+    return min(max(d, low), high)
+
+
+def _minimum(a: float, b: float) -> float:
+    """np.minimum of two floats (NaN wins, as in numpy)."""
+    return a if (a <= b or a != a) else b
+
+
+def _maximum(a: float, b: float) -> float:
+    """np.maximum of two floats (NaN wins, as in numpy)."""
+    return a if (a >= b or a != a) else b
+
+
+def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.ndarray,
+                       area_m2: np.ndarray, span_needed_pa: np.ndarray, applied: np.ndarray,
+                       reading: np.ndarray, valid_in: np.ndarray, new_in: np.ndarray,
+                       floats: np.ndarray, integers: np.ndarray, latched: np.ndarray,
+                       fault_code: np.ndarray, newly: np.ndarray) -> None:
+    """:meth:`MotionCheck.update` element by element, in place (for the compiler).
+
+    Every array is flat (members x channels, channels last), the state blocks (rows of
+    :data:`_FLOAT_STATE`, :data:`_INTEGER_STATE`) too; ``area_m2`` and ``span_needed_pa`` are
+    per channel. ``constants``: stiff k, soft k, stiffening, area slope,
+    span, min, neutral, max, expected fraction, tolerance, stuck time (see :data:`_CONSTANTS`).
+    The same expressions in the same order as the numpy path: the same numbers, bit for bit
+    (``test_motion_check.py``).
+    """
+    k_stiff, k_soft, stiffening, slope = constants[0], constants[1], constants[2], constants[3]
+    span, min_m, neutral, max_m = constants[4], constants[5], constants[6], constants[7]
+    fraction, tolerance, stuck_time = constants[8], constants[9], constants[10]
+    low_d, high_d = min_m - neutral, max_m - neutral
+    channels = area_m2.shape[0]
+    lower, upper, previous_applied, plausible_at = floats[0], floats[1], floats[2], floats[3]
+    last_value, changed_at, span_low, span_high = floats[4], floats[5], floats[6], floats[7]
+    latched_at, latched_applied, latched_reading = floats[8], floats[9], floats[10]
+    latched_bound, latched_held = floats[11], floats[12]
+    identical, trips = integers[0], integers[1]
+    for i in range(applied.shape[0]):
+        area = area_m2[i % channels]
+        before = previous_applied[i]
+        stiff = _displacement_m(before, area, k_stiff, stiffening, slope, span, low_d, high_d)
+        soft = _displacement_m(before, area, k_soft, stiffening, slope, span, low_d, high_d)
+        away = min(max(soft / fraction, low_d), high_d)
+        lower_target = neutral + (fraction * stiff if before >= 0.0 else away)
+        upper_target = neutral + (fraction * stiff if before <= 0.0 else away)
+        low = lower[i]
+        low = lower_target if lower_target < low else low + (lower_target - low) * follow
+        high = upper[i]
+        high = upper_target if upper_target > high else high + (upper_target - high) * follow
+        now = applied[i]
+        previous_applied[i] = now
+        value = reading[i]
+        valid = valid_in[i] and math.isfinite(value)
+        new_sample = new_in[i] and valid
+        below = valid and value < low - tolerance
+        above = valid and value > high + tolerance
+        inside = valid and value >= low and value <= high
+        if inside or math.isnan(plausible_at[i]):
+            plausible_at[i] = t_s
+        same = new_sample and value == last_value[i]
+        fresh_change = new_sample and not same
+        if same:
+            identical[i] += 1
+        elif fresh_change:
+            identical[i] = 0
+        if fresh_change or (math.isnan(changed_at[i]) and new_sample):
+            changed_at[i] = t_s
+        if fresh_change:
+            span_low[i] = now
+            span_high[i] = now
+        else:
+            span_low[i] = _minimum(span_low[i], now)
+            span_high[i] = _maximum(span_high[i], now)
+        if new_sample:
+            last_value[i] = value
+        stuck = (valid and identical[i] >= _MIN_IDENTICAL_SAMPLES
+                 and t_s - changed_at[i] >= stuck_time - 1e-9
+                 and span_high[i] - span_low[i] >= span_needed_pa[i % channels])
+        fault = (_NO_MOTION_UNDER_PRESSURE if below else _NO_MOTION_UNDER_VACUUM if above
+                 else _IDENTICAL_READINGS if stuck else 0)
+        fresh_latch = fault != 0 and not latched[i] and enabled
+        newly[i] = fresh_latch
+        if fresh_latch:
+            latched[i] = True
+            fault_code[i] = fault
+            trips[i] += 1
+            latched_at[i] = t_s
+            latched_applied[i] = now
+            latched_reading[i] = value
+            latched_bound[i] = high if fault == _NO_MOTION_UNDER_VACUUM else low
+            latched_held[i] = (t_s - changed_at[i] if fault == _IDENTICAL_READINGS
+                               else t_s - plausible_at[i])
+        if valid:
+            low = _maximum(low, value)
+            high = _minimum(high, value)
+        lower[i] = low
+        upper[i] = high
+
+
+#: MotionCheck's state, in the rows of its blocks (the kernel's order)
+_FLOAT_STATE = ('lower_m', 'upper_m', '_applied', '_plausible_at_s', '_last_value',
+                '_changed_at_s', '_span_low', '_span_high', 'latched_at_s', 'latched_applied_pa',
+                'latched_reading_m', 'latched_bound_m', 'latched_held_s')
+_INTEGER_STATE = ('_identical', 'trips')
+
+
+def _row(block: str, index: int | None) -> property:
+    """An attribute that is row ``index`` of a state block (the whole block for None)."""
+    key = () if index is None else index
+
+    def get(self):
+        return getattr(self, block)[key]
+
+    def put(self, value) -> None:
+        getattr(self, block)[key] = value
+
+    return property(get, put)
+
+
+for _block, _names in (('_floats', _FLOAT_STATE), ('_integers', _INTEGER_STATE)):
+    for _index, _name in enumerate(_names):
+        setattr(MotionCheck, _name, _row(_block, _index))
+MotionCheck.latched = _row('_latched', None)
+MotionCheck.fault = _row('_fault', None)
+del _block, _names, _index, _name
+
+
+def numba_wanted() -> bool:
+    """Compiled kernels on (default) unless ``GASTRO_NUMBA=0`` (or the simulator's older
+    ``GASTRO_SIM_NUMBA=0``) says otherwise."""
+    return (os.environ.get('GASTRO_NUMBA', '1') != '0'
+            and os.environ.get('GASTRO_SIM_NUMBA', '1') != '0')
+
+
+def _compile():
+    if not numba_wanted():
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    global _displacement_m, _minimum, _maximum
+    # No fastmath: the kernel rounds as numpy does (the fallback's numbers). The helpers are
+    # compiled first: the kernel calls them as compiled functions.
+    jit = numba.njit(cache=True, fastmath=False, error_model='numpy')
+    _displacement_m, _minimum, _maximum = (jit(f) for f in (_displacement_m, _minimum,
+                                                             _maximum))
+    kernel = jit(motion_check_loops)
+    # loaded from numba's cache at import (compiled once per machine, in make build)
+    kernel.compile('void(f8, f8, b1, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], b1[::1], '
+                   'b1[::1], f8[:, ::1], i8[:, ::1], b1[::1], i1[::1], b1[::1])')
+    return kernel
+
+
+_KERNEL = _compile()
+
+
+def compiled() -> bool:
+    """Whether :class:`MotionCheck` runs the compiled kernel by default."""
+    return _KERNEL is not None

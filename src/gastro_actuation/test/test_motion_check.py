@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig, MotionFault
+from gastro_actuation.motion_check import (
+    MotionCheck,
+    MotionCheckConfig,
+    MotionCheckError,
+    MotionFault,
+    compiled,
+)
 from gastro_actuation.safety import Line, SafetyConfig, SafetyCore
 from gastro_description.rig import load_rig
 
@@ -138,6 +144,66 @@ def test_an_ensemble_steps_like_its_members_alone() -> None:
         np.testing.assert_array_equal(together.latched[m], check.latched)
         np.testing.assert_array_equal(together.lower_m[m], check.lower_m)
         np.testing.assert_array_equal(together.upper_m[m], check.upper_m)
+
+
+#: every state array of a MotionCheck (what "the same numbers" compares)
+STATE = ('lower_m', 'upper_m', 'latched', 'fault', 'trips', 'latched_at_s', 'latched_applied_pa',
+         'latched_reading_m', 'latched_bound_m', 'latched_held_s', '_applied', '_plausible_at_s',
+         '_last_value', '_changed_at_s', '_identical', '_span_low', '_span_high')
+
+
+@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
+def test_the_compiled_kernel_and_the_numpy_fallback_give_the_same_numbers() -> None:
+    # Random walks, NaN and invalid readings, a stuck channel, vented members, pressure and
+    # vacuum, a clock stepping back and a release: both engines, every state array bit-equal.
+    rng = np.random.default_rng(1)
+    steps, members = 3000, 6
+    readings = NEUTRAL + np.cumsum(rng.normal(0.0, 2e-4, (steps, members, N)), axis=0)
+    readings[:, 1, 2] = readings[0, 1, 2]
+    readings[rng.random((steps, members, N)) < 0.01] = np.nan
+    applied = rng.uniform(-40e3, 60e3, (steps, members, N))
+    applied[:, 2] = 0.0
+    valid = rng.random((steps, members, N)) > 0.02
+    new = rng.random((steps, members, N)) > 0.3
+    fast = MotionCheck(CONFIG, shape=(members, N), compiled=True)
+    slow = MotionCheck(CONFIG, shape=(members, N), compiled=False)
+    for k in range(steps):
+        t = 1.0 if k == 1500 else k * DT
+        if k == 2000:
+            np.testing.assert_array_equal(fast.release(), slow.release())
+        np.testing.assert_array_equal(fast.update(t, applied[k], readings[k], valid[k], new[k]),
+                                      slow.update(t, applied[k], readings[k], valid[k], new[k]))
+    assert set(np.unique(fast.fault)) >= {1, 2}
+    for name in STATE:
+        assert getattr(fast, name).dtype == getattr(slow, name).dtype, name
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+    assert fast.reason((0, 0)) == slow.reason((0, 0))
+
+
+def test_the_bounds_targets_are_the_bellows_statics() -> None:
+    # The kernel solves the statics itself (scalar Newton): against the rig's model, vectorised.
+    if not compiled():
+        pytest.skip('numba not installed or GASTRO_NUMBA=0')
+    pressures = np.linspace(-60e3, 80e3, 4 * N).reshape(4, N)
+    check = MotionCheck(CONFIG, shape=(4, N))
+    check.update(0.0, pressures, np.full((4, N), np.nan), np.zeros((4, N), bool),
+                 np.zeros((4, N), bool))
+    check.update(10.0, pressures, np.full((4, N), np.nan), np.zeros((4, N), bool),
+                 np.zeros((4, N), bool))
+    lower, upper = CONFIG.bounds_targets_m(pressures)
+    follow = 1.0 - np.exp(-10.0 / CONFIG.rise_time_constant_s)
+    start_low, start_high = RIG.course.min_m, RIG.course.max_m
+    np.testing.assert_allclose(check.lower_m, np.where(
+        lower < start_low, lower, start_low + (lower - start_low) * follow), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(check.upper_m, np.where(
+        upper > start_high, upper, start_high + (upper - start_high) * follow), rtol=0, atol=1e-15)
+
+
+def test_compiled_without_the_kernel_is_refused(monkeypatch) -> None:
+    import gastro_actuation.motion_check as module
+    monkeypatch.setattr(module, '_KERNEL', None)
+    with pytest.raises(MotionCheckError, match='compiled=True'):
+        MotionCheck(CONFIG, compiled=True)
 
 
 def test_the_safety_core_vents_a_latched_channel_until_released() -> None:

@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ['BellowsStatics']
+__all__ = ['NEWTON_STEPS', 'BellowsStatics']
 
 #: Newton steps on the cubic (monotone and convex above the root: converges from the linear
 #: solution to machine precision in fewer steps than this for every physical input)
-_NEWTON_STEPS = 12
+NEWTON_STEPS = 12
 
 
 @dataclass(frozen=True)
@@ -63,8 +63,10 @@ class BellowsStatics:
         if np.any(above):
             cubic = k * self.stiffening / (3.0 * span * span)
             linear = k + area * self.area_slope * pressure / span
-            for _ in range(_NEWTON_STEPS):
-                residual = linear * d + cubic * d ** 3 - area * pressure
+            for _ in range(NEWTON_STEPS):
+                # d * d * d, not d ** 3: numpy's SIMD power rounds differently from a scalar
+                # one; products round the same everywhere (the motion check's compiled kernel)
+                residual = linear * d + cubic * (d * d * d) - area * pressure
                 slope = linear + 3.0 * cubic * d * d
                 d = np.where(above, d - residual / slope, d)
         return np.clip(d, self.min_m - self.neutral_m, self.max_m - self.neutral_m)
