@@ -29,9 +29,25 @@ a gap never produces a spike. A sample time that did not advance keeps the estim
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ['ErrorRateEstimator']
+__all__ = ['ErrorRateEstimator', 'decay_factors']
+
+
+def decay_factors(exponents: np.ndarray) -> np.ndarray:
+    """exp of each exponent, rounded as the C library (and the compiled controller tick) does.
+
+    numpy's own exp on arrays is vectorised and rounds differently in the last bit; the
+    controller core's compiled kernel (:mod:`gastro_control.controllers`) and this numpy path
+    must give the same numbers. Nearly always every channel has the same sample spacing: one
+    exponential then.
+    """
+    first = exponents[0]
+    if (exponents == first).all():
+        return np.full(exponents.shape, math.exp(first))
+    return np.array([math.exp(value) for value in exponents.tolist()])
 
 
 class ErrorRateEstimator:
@@ -75,7 +91,7 @@ class ErrorRateEstimator:
         if np.any(advancing):
             step = dt[advancing]
             if self._time_constant_s > 0.0:
-                keep = np.exp(-step / self._time_constant_s)
+                keep = decay_factors(-step / self._time_constant_s)
             else:
                 keep = np.zeros_like(step)
             difference = (error[advancing] - self._last_error[advancing]) / step

@@ -138,7 +138,8 @@ class FhSdreLaw:
         self._horizon_s = config.sdre_horizon_s
         self._rearm_s = config.sdre_rearm_s
         solvers: dict[bytes, FiniteHorizonRiccati] = {}
-        self._solver_of_channel: list[FiniteHorizonRiccati] = []
+        index_of_key: dict[bytes, int] = {}
+        solver_index = []
         for block, gain in zip(plant.blocks, plant.input_gain):
             # the radial rows of Eq. 1 with u in its unit: b B
             b = block.b * gain
@@ -147,8 +148,12 @@ class FhSdreLaw:
                 solvers[key] = FiniteHorizonRiccati(
                     block.a, b, config.q_weight * np.eye(2), config.r_weight * np.eye(1),
                     config.s_weight * np.eye(2))
-            self._solver_of_channel.append(solvers[key])
+                index_of_key[key] = len(index_of_key)
+            solver_index.append(index_of_key[key])
         self._solvers = tuple(solvers.values())
+        #: which solver each channel uses: one gather per tick, not a loop over channels (an
+        #: ensemble's wide rig has members x channels of them)
+        self._solver_index = np.array(solver_index, dtype=np.intp)
         self.horizon_end_s: float | None = None
         #: K(tau) per channel after the last update, u = -K [e, e_dot] (u_unit per mm, mm/s)
         self.last_gain = np.zeros((len(plant.blocks), 2))
@@ -162,11 +167,22 @@ class FhSdreLaw:
             self.horizon_end_s = t_s + self._horizon_s
         return self.horizon_end_s - t_s
 
+    #: the law's branch in the controller's compiled tick (gastro_control.controllers)
+    kernel_code = LAW_NAMES.index('fh_sdre')
+
+    def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """What :meth:`update` multiplies e and e_dot with (u_unit per mm, mm/s), per channel;
+        the horizon advances as in :meth:`update` (the compiled tick calls this instead)."""
+        tau = self.time_to_go(t_s)
+        gains = np.array([solver.gain(tau)[0] for solver in self._solvers])
+        # rows e, e_dot (each contiguous, as the compiled tick takes them)
+        per_channel = np.ascontiguousarray(gains.T)[:, self._solver_index].copy(order='C')
+        self.last_gain = per_channel.T
+        return per_channel[0], per_channel[1]
+
     def update(self, t_s: float, dt_s: float, state: TrackingState,
                reference: ReferenceState) -> np.ndarray:
-        tau = self.time_to_go(t_s)
-        gains = {id(solver): solver.gain(tau)[0] for solver in self._solvers}
-        self.last_gain = np.array([gains[id(solver)] for solver in self._solver_of_channel])
+        self.kernel_gains(t_s)
         feedback_n = (self.last_gain[:, 0] * state.error_mm
                       + self.last_gain[:, 1] * state.error_rate_mm_s) * self._plant.input_gain
         if self._feedforward:
@@ -197,6 +213,14 @@ class FeedbackLinearizationLaw:
             per_channel.append(gains[weight])
         #: v = -gain [e, e_dot] per channel (1/s^2, 1/s)
         self.gain = np.array(per_channel)
+        self._kernel_gains = (np.ascontiguousarray(self.gain[:, 0]),
+                              np.ascontiguousarray(self.gain[:, 1]))
+
+    kernel_code = LAW_NAMES.index('fl_lqr')
+
+    def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The outer loop's gains on e and e_dot, per channel (see FhSdreLaw.kernel_gains)."""
+        return self._kernel_gains
 
     @property
     def lqr_gain(self) -> np.ndarray:
@@ -230,6 +254,15 @@ class PdLaw:
         self._input_gain = plant.input_gain
         self._kp = config.kp_n_per_mm
         self._kd = config.kd_ns_per_mm
+        channels = len(plant.blocks)
+        self._kernel_gains = (np.full(channels, float(self._kp)),
+                              np.full(channels, float(self._kd)))
+
+    kernel_code = LAW_NAMES.index('pd')
+
+    def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """kp and kd per channel (see FhSdreLaw.kernel_gains)."""
+        return self._kernel_gains
 
     def reset(self) -> None:
         """No state."""
@@ -246,6 +279,14 @@ class OpenLoopLaw:
 
     def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
         self._plant = plant
+        zeros = np.zeros(len(plant.blocks))
+        self._kernel_gains = (zeros, zeros)
+
+    kernel_code = LAW_NAMES.index('open_loop')
+
+    def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """No feedback (see FhSdreLaw.kernel_gains)."""
+        return self._kernel_gains
 
     def reset(self) -> None:
         """No state."""

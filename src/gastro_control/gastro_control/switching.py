@@ -39,6 +39,19 @@ class BumplessTransfer:
         self._pending = False
         self._last_output_n: np.ndarray | None = None
 
+    @property
+    def pending(self) -> bool:
+        """A hand-over waits for the next tick's demand (the controller's compiled tick
+        leaves that one tick to the numpy path)."""
+        return self._pending and self._last_output_n is not None
+
+    def fade(self, t_s: float) -> float | None:
+        """The offset's factor at ``t_s`` (None: no offset), as :meth:`offset_n` applies it."""
+        if self._offset_start_s is None:
+            return None
+        elapsed = max(0.0, t_s - self._offset_start_s)
+        return math.exp(-elapsed / self._time_constant_s)
+
     def hand_over(self) -> None:
         """The next tick's demand comes from another law (or other gains): bridge the gap."""
         self._pending = True

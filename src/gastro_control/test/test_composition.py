@@ -14,7 +14,7 @@ import pytest
 
 from gastro_control.allocation import ForceAllocator
 from gastro_control.config import ControllerConfig
-from gastro_control.controllers import CONTROLLER_NAMES, Controller, make_controller
+from gastro_control.controllers import CONTROLLER_NAMES, Controller, compiled, make_controller
 from gastro_control.estimation import ErrorRateEstimator
 from gastro_control.laws import NominalPlant, ReferenceState, TrackingState, build_laws
 from gastro_description.rig import load_rig
@@ -172,3 +172,50 @@ def test_reset_forgets_everything(rig) -> None:
         a = controller.update(t, DT, measured_at(t, channels), reference_at(t, channels))
         b = fresh.update(t, DT, measured_at(t, channels), reference_at(t, channels))
         np.testing.assert_array_equal(a.force_n, b.force_n)
+
+
+@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
+@pytest.mark.parametrize('u_unit', ['newton', 'kilopascal'])
+@pytest.mark.parametrize('profile', ['engineered', 'paper'])
+@pytest.mark.parametrize('name', CONTROLLER_NAMES)
+def test_the_compiled_tick_and_the_numpy_path_give_the_same_numbers(rig, name, profile,
+                                                                     u_unit) -> None:
+    # Noise, NaN channels, saturation, a channel whose sample did not advance, a switch (its tick on the
+    # numpy path, the fading offset after it on the compiled one) and a retune: bit for bit.
+    config = ControllerConfig(profile=profile, u_unit=u_unit)
+    fast = make_controller(name, rig, config, compiled=True)
+    slow = make_controller(name, rig, config, compiled=False)
+    channels = len(rig.channels)
+    rng = np.random.default_rng(3)
+    saturated = 0
+    for k in range(1500):
+        t = k * DT
+        measured = measured_at(t, channels) + 1e-4 * rng.standard_normal(channels)
+        if k % 97 < 5:
+            measured[k % channels] = np.nan
+        if 300 <= k < 340:
+            measured[:3] += 0.01 * (1.0 if k < 320 else -1.0)    # saturate both lines
+        times = np.full(channels, t)
+        if k % 13 == 0:
+            times[2] = t - DT
+        if k == 700:
+            for controller in (fast, slow):
+                controller.switch('pd' if name != 'pd' else 'fh_sdre')
+        if k == 1100:
+            for controller in (fast, slow):
+                controller.reconfigure(ControllerConfig(profile=profile, u_unit=u_unit,
+                                                        kp_n_per_mm=3.0))
+        ref = reference_at(t, channels)
+        one = fast.update(t, DT, measured, ref, sample_times_s=times)
+        other = slow.update(t, DT, measured, ref, sample_times_s=times)
+        for field in ('force_n', 'pressure_cmd_pa', 'vacuum_cmd_pa', 'valid'):
+            np.testing.assert_array_equal(getattr(one, field), getattr(other, field),
+                                          err_msg=f'{field} at tick {k}')
+        np.testing.assert_array_equal(fast.velocity_estimate_m_s, slow.velocity_estimate_m_s)
+        np.testing.assert_array_equal(fast.allocator.line, slow.allocator.line)
+        np.testing.assert_array_equal(fast.last_allocation.saturated,
+                                      slow.last_allocation.saturated)
+        saturated += int(fast.last_allocation.saturated.any())
+    np.testing.assert_array_equal(fast.estimator.rate, slow.estimator.rate)
+    # (with u in kPa the paper's weights ask less than the limits here)
+    assert saturated > 0 or name == 'open_loop' or u_unit == 'kilopascal'

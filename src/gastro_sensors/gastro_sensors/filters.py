@@ -5,16 +5,23 @@ second-order sections (numerically safer than a transfer function at low cutoff/
 and carries its state across samples. The first sample initialises the state to the steady
 state for that value, so a filter started on a bellows resting at 6 mm outputs 6 mm rather
 than ramping up from zero.
+
+Two engines, one arithmetic: :meth:`LowPassBank.update` runs :func:`lowpass_loops` (the
+sections channel by channel) compiled by numba when it is installed (pinned; ``GASTRO_NUMBA=0``
+turns it off), else the same expressions on arrays; the same numbers bit for bit
+(``test_filters.py``). The simulator filters every member's channels with it each step.
 """
 
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from scipy import signal
 
-__all__ = ['FilterDesignError', 'FilterInputError', 'LowPassBank', 'LowPassFilter']
+__all__ = ['FilterDesignError', 'FilterInputError', 'LowPassBank', 'LowPassFilter', 'compiled',
+           'lowpass_loops']
 
 
 class FilterDesignError(ValueError):
@@ -48,7 +55,12 @@ class LowPassBank:
     """
 
     def __init__(self, *, cutoff_hz: float, sample_rate_hz: float, order: int = 2,
-                 shape: tuple[int, ...] = ()) -> None:
+                 shape: tuple[int, ...] = (), compiled: bool | None = None) -> None:
+        """``compiled``: the compiled kernel (default: when numba is there) or numpy (False)."""
+        if compiled and _KERNEL is None:
+            raise FilterDesignError('compiled=True, but the compiled filter is off (numba '
+                                    'missing or GASTRO_NUMBA=0)')
+        self._kernel = _KERNEL if compiled is None or compiled else None
         self.sos = _design(cutoff_hz, sample_rate_hz, order)
         self.cutoff_hz = float(cutoff_hz)
         self.sample_rate_hz = float(sample_rate_hz)
@@ -70,6 +82,17 @@ class LowPassBank:
         x = np.asarray(samples, dtype=float)
         if x.shape != self.shape:
             raise FilterInputError(f'samples must have shape {self.shape}, got {x.shape}')
+        if self._kernel is not None:
+            out = np.empty(self.shape)
+            if not (self._state.flags.c_contiguous and self.primed.flags.c_contiguous
+                    and self.primed.flags.writeable):
+                self._state = np.ascontiguousarray(self._state)
+                self.primed = self.primed.copy()
+            sections = self.sos.shape[0]
+            self._kernel(self.sos, self._zi_unit, np.ascontiguousarray(x).reshape(-1),
+                         self._state.reshape(-1, sections, 2), self.primed.reshape(-1),
+                         out.reshape(-1))
+            return out
         finite = np.isfinite(x)
         fresh = finite & ~self.primed
         if fresh.any():
@@ -86,6 +109,53 @@ class LowPassBank:
             self._state[..., k, 1] = np.where(finite, z1, 0.0)
             signal_in = y
         return np.where(finite, signal_in, np.nan)
+
+
+def lowpass_loops(sos: np.ndarray, zi_unit: np.ndarray, samples: np.ndarray,
+                  state: np.ndarray, primed: np.ndarray, out: np.ndarray) -> None:
+    """:meth:`LowPassBank.update` channel by channel, in place (for the compiler): the same
+    expressions in the same order. ``state`` (channels, sections, 2), the rest flat."""
+    sections = sos.shape[0]
+    for i in range(samples.shape[0]):
+        value = samples[i]
+        finite = math.isfinite(value)
+        if finite and not primed[i]:
+            for k in range(sections):
+                state[i, k, 0] = zi_unit[k, 0] * value
+                state[i, k, 1] = zi_unit[k, 1] * value
+        primed[i] = finite
+        signal_in = value if finite else 0.0
+        for k in range(sections):
+            z_first, z_second = state[i, k, 0], state[i, k, 1]
+            y = sos[k, 0] * signal_in + z_first
+            z0 = sos[k, 1] * signal_in - sos[k, 4] * y + z_second
+            z1 = sos[k, 2] * signal_in - sos[k, 5] * y
+            state[i, k, 0] = z0 if finite else 0.0
+            state[i, k, 1] = z1 if finite else 0.0
+            signal_in = y
+        out[i] = signal_in if finite else math.nan
+
+
+def _compile():
+    if (os.environ.get('GASTRO_NUMBA', '1') == '0'
+            or os.environ.get('GASTRO_SIM_NUMBA', '1') == '0'):
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    # No fastmath: the kernel rounds as numpy does. Loaded from numba's cache at import.
+    kernel = numba.njit(cache=True, fastmath=False, error_model='numpy')(lowpass_loops)
+    kernel.compile('void(f8[:, ::1], f8[:, ::1], f8[::1], f8[:, :, ::1], b1[::1], f8[::1])')
+    return kernel
+
+
+_KERNEL = _compile()
+
+
+def compiled() -> bool:
+    """Whether :class:`LowPassBank` runs the compiled kernel by default."""
+    return _KERNEL is not None
 
 
 class LowPassFilter:

@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from gastro_sensors.filters import FilterDesignError, FilterInputError, LowPassFilter
+from gastro_sensors.filters import (
+    FilterDesignError,
+    FilterInputError,
+    LowPassBank,
+    LowPassFilter,
+    compiled,
+)
 
 
 @pytest.mark.parametrize('order, cutoff_hz, rate_hz', [(1, 10.0, 100.0), (2, 5.0, 100.0),
@@ -105,3 +111,23 @@ def test_calibration_on_arrays_is_the_scalar_curve() -> None:
     for index in np.ndindex(counts.shape):
         expected = curves[index[-1]].counts_to_displacement_m(counts[index])
         assert (np.isnan(got[index]) and np.isnan(expected)) or got[index] == expected
+
+
+@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
+@pytest.mark.parametrize('order', [1, 2, 4])
+def test_the_compiled_bank_and_the_numpy_bank_give_the_same_numbers(order) -> None:
+    # Members x channels, NaN gaps (a restart each), a reset: bit for bit, state included.
+    rng = np.random.default_rng(5)
+    shape = (4, 7)
+    fast, slow = (LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0, order=order, shape=shape,
+                              compiled=engine) for engine in (True, False))
+    for k in range(800):
+        samples = 0.006 + 1e-3 * rng.standard_normal(shape)
+        samples[rng.random(shape) < 0.02] = np.nan
+        if k == 400:
+            mask = rng.random(shape) < 0.5
+            fast.reset(mask)
+            slow.reset(mask)
+        np.testing.assert_array_equal(fast.update(samples), slow.update(samples))
+    np.testing.assert_array_equal(fast._state, slow._state)
+    np.testing.assert_array_equal(fast.primed, slow.primed)
