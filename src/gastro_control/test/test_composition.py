@@ -180,8 +180,9 @@ def test_reset_forgets_everything(rig) -> None:
 @pytest.mark.parametrize('name', CONTROLLER_NAMES)
 def test_the_compiled_tick_and_the_numpy_path_give_the_same_numbers(rig, name, profile,
                                                                      u_unit) -> None:
-    # Noise, NaN channels, saturation, a channel whose sample did not advance, a switch (its tick on the
-    # numpy path, the fading offset after it on the compiled one) and a retune: bit for bit.
+    # Noise, NaN channels, saturation, a channel whose sample did not advance, a switch (its
+    # tick on the numpy path, the fading offset after it on the compiled one) and a retune:
+    # bit for bit.
     config = ControllerConfig(profile=profile, u_unit=u_unit)
     fast = make_controller(name, rig, config, compiled=True)
     slow = make_controller(name, rig, config, compiled=False)
