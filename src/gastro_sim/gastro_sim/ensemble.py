@@ -609,8 +609,12 @@ def warm_up() -> bool:
     """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig.
 
     ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
-    pay the compile (~6 s of CPU). Returns whether the compiled kernels are in use.
+    pay the compile (~6 s of CPU for the plant; the motion check, filter and controller tick
+    compile at their modules' import, ~1-3 s each). Returns whether the compiled kernels are in
+    use.
     """
+    # the rig's own kernels the simulator runs: they compile (or load) at import too
+    import gastro_control.controllers  # noqa: F401
     from gastro_description.rig import load_rig
     from gastro_sim.config import load_sim_config
     from gastro_sim.fast_plant import compiled
