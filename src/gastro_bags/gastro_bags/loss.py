@@ -26,6 +26,7 @@ publishing; the mark says when, whatever it did.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 __all__ = ['GAP_INTERVALS', 'LOST_MESSAGES_KEY', 'MAX_GAPS_KEPT', 'Gap', 'LossCounter',
@@ -120,10 +121,48 @@ class LossCounter:
                                         usual + _INTERVAL_WEIGHT * (interval - usual))
             return None
         gap = Gap(topic, last, receive_ns)
+        self._add_gap(gap)
+        return gap
+
+    def observe_samples(self, topic: str, sequence_numbers: Sequence[int | None],
+                        receive_ns: Sequence[int]) -> int:
+        """:meth:`observe` and :meth:`observe_receive` for a run of one topic's samples in the
+        order taken (the recorder takes everything a topic has queued at once); returns the
+        newly lost. One call per run keeps the per-sample cost to a few comparisons."""
+        lost = 0
+        if self._single.get(topic, False):
+            last = self._last.get(topic)
+            for number in sequence_numbers:
+                if number is None or number <= 0:
+                    continue
+                if last is not None and number > last + 1:
+                    lost += number - last - 1
+                last = number
+            if last is not None:
+                self._last[topic] = last
+            if lost:
+                self._gaps[topic] = self._gaps.get(topic, 0) + lost
+        previous = self._last_receive.get(topic)
+        usual = self._interval_ns.get(topic)
+        for received in receive_ns:
+            if previous is not None:
+                interval = received - previous
+                if interval <= self._gap_ns or usual is None or interval <= GAP_INTERVALS * usual:
+                    usual = interval if usual is None else usual + _INTERVAL_WEIGHT * (
+                        interval - usual)
+                else:
+                    self._add_gap(Gap(topic, previous, received))
+            previous = received
+        if previous is not None:
+            self._last_receive[topic] = previous
+        if usual is not None:
+            self._interval_ns[topic] = usual
+        return lost
+
+    def _add_gap(self, gap: Gap) -> None:
         self.gap_count += 1
         self.gaps.append(gap)
         del self.gaps[:-MAX_GAPS_KEPT]
-        return gap
 
     def add_lost_events(self, topic: str, count: int) -> None:
         if count > 0:
@@ -146,6 +185,8 @@ class LossCounter:
         """The metadata entry: lost count per topic (only topics that lost any) and the total."""
         return json.dumps({
             'total': self.total, 'topics': self.lost_by_topic(),
+            'sequence_gaps': sum(self._gaps.values()),
+            'lost_events': sum(self._events.values()),
             'gap_s': self._gap_ns * 1e-9,
             'gaps': [{'topic': gap.topic, 'start_ns': gap.start_ns, 'end_ns': gap.end_ns,
                       'duration_s': round(gap.duration_s, 6)} for gap in self.gaps]},

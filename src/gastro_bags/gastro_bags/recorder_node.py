@@ -6,10 +6,11 @@ Thin shell: it discovers topics, matches each publisher's QoS, hands raw CDR byt
 timer (wall time: the loss bound is about wall time, whatever the graph's clock does).
 
 Recorded subscriptions are polled, not waited on: they sit in a callback group the executor never
-runs (:class:`PolledGroup`), so DDS queues their samples (depth 1000 each) and a steady timer takes
-everything queued every ``poll_period_s``. Waking for each message cost one executor round (a
-wait-set rebuild over every entity) per message, which on 2 cores made the recorder the largest
-CPU user of a 200 Hz graph and slowed the lockstep loop it records to half speed.
+runs (:class:`PolledGroup`), so DDS queues their samples (``SUBSCRIPTION_DEPTH`` each) and a
+steady timer takes everything queued every ``poll_period_s``. Waking for each message cost one
+executor round (a wait-set rebuild over every entity) per message, which on 2 cores made the
+recorder the largest CPU user of a 200 Hz graph and slowed the lockstep loop it records to half
+speed.
 Receive stamps: on wall time the middleware's own receive time of each sample (what rosbag2
 records); on sim time the node clock when the sample is taken (sim time, at most one poll late).
 
@@ -38,6 +39,7 @@ from __future__ import annotations
 import importlib
 import sys
 from datetime import datetime, timezone
+from itertools import repeat
 from pathlib import Path
 from typing import Any
 
@@ -74,7 +76,7 @@ from gastro_bags.run_info import (
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.rclpy_private import take_messages_lost
+from gastro_ros.rclpy_private import take_messages, take_messages_lost
 from gastro_ros.spin import NodeStartupError, spin_node
 from gastro_ros.stamps import ns_to_sec_nanosec
 
@@ -83,9 +85,14 @@ __all__ = ['PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags', 'subscriptio
 RCLError = rclpy_implementation.RCLError
 GLOBAL_TOPICS = ('/diagnostics', '/clock')
 NEVER_DISCOVERED = ('/rosout', '/parameter_events')
-SUBSCRIPTION_DEPTH = 1000
+#: each recorded topic's queue (keep-last): what the recorder may fall behind by, per topic,
+#: before the middleware drops the oldest; 5 s of a 2 kHz topic (a sensor stream beside the
+#: graph), 50 s of a 200 Hz one. Memory is taken only while samples wait.
+SUBSCRIPTION_DEPTH = 10000
 #: messages taken per poll before timers and services get a turn again
 DRAIN_LIMIT = 20000
+#: messages of one topic taken in one run before the next topic's turn
+RUN_LIMIT = 2000
 # DiagnosticStatus levels as ints (DiagnosticsReporter.OK etc. are the message's bytes constants)
 LEVEL_OK = 0
 LEVEL_WARN = 1
@@ -367,42 +374,44 @@ class RecorderNode(Node):
             self._report()
         return response
 
-    def _store(self, topic: str, timestamp_ns: int, data: bytes) -> bool:
+    def _drain(self) -> None:
+        """Take every sample queued on the recorded topics: each topic's queue as one run, in
+        order (one take call per sample, the loss count and the bag write once per run)."""
+        clock = self.get_clock()
+        sim_time = clock.ros_time_is_active
+        now_ns = clock.now().nanoseconds
+        budget = DRAIN_LIMIT
+        busy = True
+        while busy and budget > 0 and not self._stopped:
+            busy = False
+            for topic, subscription in list(self._recorded.items()):
+                run = take_messages(subscription, min(budget, RUN_LIMIT))
+                if not run:
+                    continue
+                busy = True
+                budget -= len(run)
+                if not self._record_run(topic, run, now_ns, sim_time):
+                    return
+
+    def _record_run(self, topic: str, run: list[tuple[Any, dict]], now_ns: int,
+                    sim_time: bool) -> bool:
+        """Count and write one topic's run of samples; False once recording has stopped."""
+        infos = [info for _, info in run]
+        received = [int(info.get('received_timestamp') or now_ns) for info in infos]
+        self._loss.observe_samples(
+            topic, [info.get('publication_sequence_number') for info in infos], received)
         if self._stopped:
             return False
         if self._paused:
             return True  # taken and dropped: the queue must not fill while paused
+        stamps = repeat(now_ns) if sim_time else received
         try:
-            self._writer.write(topic, timestamp_ns, data)
+            self._message_count += self._writer.write_many(
+                topic, zip(stamps, (data for data, _ in run)))
         except BagWriteError as exc:
             self._stop(str(exc))
             return False
-        self._message_count += 1
         return True
-
-    def _drain(self) -> None:
-        """Take every sample queued on the recorded topics, oldest first per topic."""
-        clock = self.get_clock()
-        sim_time = clock.ros_time_is_active
-        now_ns = clock.now().nanoseconds
-        taken = 0
-        busy = True
-        while busy and taken < DRAIN_LIMIT and not self._stopped:
-            busy = False
-            for topic, subscription in list(self._recorded.items()):
-                with subscription.handle:
-                    message = subscription.handle.take_message(subscription.msg_type, True)
-                if message is None:
-                    continue
-                busy = True
-                taken += 1
-                data, info = message
-                self._loss.observe(topic, info.get('publication_sequence_number'))
-                received_ns = int(info.get('received_timestamp') or now_ns)
-                self._loss.observe_receive(topic, received_ns)
-                stamp_ns = now_ns if sim_time else received_ns
-                if not self._store(topic, stamp_ns, data):
-                    return
 
     def _count_losses(self) -> None:
         """Poll the message-lost events (their handlers sit in the polled group, like the

@@ -31,8 +31,11 @@ import functools
 import os
 import shutil
 import sqlite3
-from collections.abc import Mapping
+import struct
+from collections import defaultdict
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from io import BytesIO
 from pathlib import Path
 
 import yaml
@@ -45,7 +48,7 @@ from rosbags.interfaces import (
 )
 from rosbags.rosbag2 import CompressionMode, StoragePlugin
 from rosbags.rosbag2.metadata import dump_qos_v9
-from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.rosbag2.storage_mcap import McapWriter, PendingChunk, write_record, write_string
 from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys.store import Typestore
 
@@ -126,6 +129,8 @@ class SplitBagWriter:
         self._split_range = [2 ** 63 - 1, 0]
         self._failed: str | None = None
         self._closed_for_good = False
+        # YAML text dumped once (see _bag_information_text)
+        self._fragments: dict[object, object] = {}
         self._create_directory()
         self._write_metadata()
 
@@ -190,6 +195,35 @@ class SplitBagWriter:
         self._split_counts[topic] += 1
         self._split_range[0] = min(self._split_range[0], int(timestamp_ns))
         self._split_range[1] = max(self._split_range[1], int(timestamp_ns))
+
+    def write_many(self, topic: str, messages: Iterable[tuple[int, bytes | memoryview]]) -> int:
+        """Append serialized messages ``(timestamp_ns, data)`` of one topic, in order; returns
+        how many. What :meth:`write` does for each, with the per-call checks done once (the
+        recorder hands over every sample a topic had queued at once)."""
+        self._check_usable()
+        if topic not in self._topics:
+            raise BagWriteError(f'topic {topic} was not added before writing')
+        count = 0
+        low, high = self._split_range
+        try:
+            if self._writer is None:
+                self._open_split()
+            connection = self._connections[topic]
+            write = self._writer.write
+            for timestamp_ns, data in messages:
+                write(connection, timestamp_ns, data)
+                count += 1
+                if timestamp_ns < low:
+                    low = timestamp_ns
+                if timestamp_ns > high:
+                    high = timestamp_ns
+        except OSError as exc:
+            self._fail(exc)
+        finally:
+            if self._writer is not None:
+                self._split_counts[topic] += count
+                self._split_range = [low, high]
+        return count
 
     def rotate(self) -> ClosedSplit | None:
         """Close the open split and publish it in metadata.yaml (nothing to do if empty)."""
@@ -300,7 +334,7 @@ class SplitBagWriter:
                             dict(self._split_counts))
         try:
             # rosbag2 embeds the split's own bagfile information in every storage file
-            writer.close(_dump_yaml(self._bag_information([split])).strip())
+            writer.close(self._bag_information_text([split]).strip())
             staged_file = writer.storage_file
             _fsync_file(staged_file)
             os.replace(staged_file, self.path / file_name)
@@ -349,8 +383,61 @@ class SplitBagWriter:
             'ros_distro': 'jazzy',
         }
 
+    def _bag_information_text(self, splits: list[ClosedSplit]) -> str:
+        """:meth:`_bag_information` as YAML text, assembled from fragments dumped once: each
+        split's entries never change once it is closed, each topic's metadata neither. Dumping
+        the whole document every rotation grew with the number of splits (45 ms at 300 splits,
+        on the recorder's thread, every second)."""
+        totals = {topic: 0 for topic in self._topics}
+        for split in splits:
+            for topic, count in split.counts.items():
+                totals[topic] = totals.get(topic, 0) + count
+        if splits:
+            start = min(split.start_ns for split in splits)
+            end = max(split.end_ns for split in splits)
+        else:
+            start, end = 0, 0
+        head = {
+            'version': BAG_VERSION,
+            'storage_identifier': self.storage,
+            'duration': {'nanoseconds': max(0, end - start)},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': sum(totals.values()),
+        }
+        tail = {'compression_format': '', 'compression_mode': '',
+                'custom_data': dict(self._custom_data) or None, 'ros_distro': 'jazzy'}
+        parts = ['rosbag2_bagfile_information:\n', _indented(_dump_yaml(head), 2)]
+        parts.append(_yaml_list('relative_file_paths', [
+            self._split_fragment(split)[0] for split in splits]))
+        parts.append(_yaml_list('topics_with_message_count', [
+            f'{self._topic_fragment(spec)}    message_count: {totals.get(spec.topic, 0)}\n'
+            for spec in self._topics.values()]))
+        parts.append(_yaml_list('files', [self._split_fragment(split)[1] for split in splits]))
+        parts.append(_indented(_dump_yaml(tail), 2))
+        return ''.join(parts)
+
+    def _split_fragment(self, split: ClosedSplit) -> tuple[str, str]:
+        """The split's ``relative_file_paths`` and ``files`` items (dumped once per split)."""
+        key = (split.path, split.start_ns, split.end_ns, split.message_count)
+        cached = self._fragments.get(key)
+        if cached is None:
+            entry = {'path': split.path,
+                     'starting_time': {'nanoseconds_since_epoch': split.start_ns},
+                     'duration': {'nanoseconds': max(0, split.end_ns - split.start_ns)},
+                     'message_count': split.message_count}
+            cached = (_indented(_dump_yaml([split.path]), 2), _indented(_dump_yaml([entry]), 2))
+            self._fragments[key] = cached
+        return cached
+
+    def _topic_fragment(self, spec: TopicSpec) -> str:
+        cached = self._fragments.get(spec)
+        if cached is None:
+            cached = _indented(_dump_yaml([{'topic_metadata': _topic_metadata(spec)}]), 2)
+            self._fragments[spec] = cached
+        return cached
+
     def _write_metadata(self) -> None:
-        text = _dump_yaml(self._metadata())
+        text = self._bag_information_text(self._closed)
         target = self.path / 'metadata.yaml'
         temporary = self.path / '.metadata.yaml.tmp'
         with open(temporary, 'w', encoding='utf-8') as stream:
@@ -374,7 +461,7 @@ class _OpenSplit:
     def __init__(self, directory: Path, plugin: StoragePlugin, *, compress: bool) -> None:
         directory.mkdir(parents=True)
         mode = CompressionMode.STORAGE if compress else CompressionMode.NONE
-        storage_class = McapWriter if plugin == StoragePlugin.MCAP else Sqlite3Writer
+        storage_class = FastMcapWriter if plugin == StoragePlugin.MCAP else Sqlite3Writer
         self.path = directory
         self._storage: McapWriter | Sqlite3Writer | None = storage_class(directory, mode)
         self.storage_file: Path = self._storage.path
@@ -410,6 +497,124 @@ class _OpenSplit:
         storage, self._storage = self._storage, None
         if storage is not None:
             storage.abort()
+
+
+#: MCAP message record header: opcode 0x05, record length, channel id, sequence 0, log and
+#: publish time (rosbags writes the receive time in both)
+_MESSAGE_HEADER = struct.Struct('<BQHIQQ')
+_MESSAGE_HEADER_LENGTH = _MESSAGE_HEADER.size - 9  # after opcode and record length
+_CHUNK_LIMIT = 2 ** 20
+
+
+@functools.lru_cache(maxsize=1)
+def _rosbags_library() -> str:
+    from importlib.metadata import version
+    return f'rosbags-{version("rosbags")}'
+
+
+class FastMcapWriter(McapWriter):
+    """rosbags' MCAP storage writer, writing the same bytes with fewer Python calls.
+
+    rosbags writes each message through a BytesIO of its own and four integer writes, each
+    message index entry through two more, and looks its own version up in the installed
+    package metadata for every file it opens: ~6 us per message and ~5 ms per split, on the
+    recorder's one thread. Here a message is one ``struct`` pack and two writes, a chunk's
+    message index one pack per channel, and the version is looked up once per process.
+    ``test_split_writer.py`` checks the files are byte for byte rosbags' own.
+    """
+
+    def __init__(self, path: Path, compression: CompressionMode) -> None:
+        # McapWriter.__init__ with the library string cached (its only change)
+        self.path = path / f'{path.name}.mcap'
+        self.bio = self.path.open('xb')
+        self.bio.write(b'\x89MCAP\x30\r\n')
+        rec = BytesIO()
+        write_string(rec, 'ros2')
+        write_string(rec, _rosbags_library())
+        write_record(self.bio, 0x01, rec)
+        self.schemas = []
+        self.channels = []
+        self.chunks = []
+        self.chunk = self._new_chunk()
+        if compression == CompressionMode.STORAGE:
+            from rosbags.rosbag2.storage_mcap import zstd
+            self.compression = 'zstd'
+            self.compressor = zstd.compress
+        else:
+            self.compression = ''
+            self.compressor = _uncompressed
+        self.message_start_time = 2 ** 63 - 1
+        self.message_end_time = 0
+        self.channel_stats = {}
+
+    @staticmethod
+    def _new_chunk() -> PendingChunk:
+        # msgs: channel id -> flat [timestamp, offset, timestamp, offset, ...]
+        return PendingChunk(2 ** 63 - 1, 0, BytesIO(), defaultdict(list))
+
+    def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
+        chunk = self.chunk
+        if timestamp < chunk.message_start_time:
+            chunk.message_start_time = timestamp
+        if timestamp > chunk.message_end_time:
+            chunk.message_end_time = timestamp
+        bio = chunk.bio
+        offset = bio.tell()
+        chunk.msgs[connection.id] += (timestamp, offset)
+        bio.write(_MESSAGE_HEADER.pack(0x05, _MESSAGE_HEADER_LENGTH + len(data), connection.id,
+                                       0, timestamp, timestamp))
+        bio.write(data)
+        if bio.tell() > _CHUNK_LIMIT:
+            self.close_chunk()
+
+    def close_chunk(self) -> None:
+        chunk = self.chunk
+        self.message_start_time = min(self.message_start_time, chunk.message_start_time)
+        self.message_end_time = max(self.message_end_time, chunk.message_end_time)
+        uncompressed = chunk.bio.getvalue()
+        compressed = self.compressor(uncompressed)
+        compression = self.compression.encode()
+        rec = b''.join((
+            struct.pack('<QQQI', chunk.message_start_time, chunk.message_end_time,
+                        len(uncompressed), 0),
+            struct.pack('<I', len(compression)), compression,
+            struct.pack('<Q', len(compressed)), compressed))
+        bio = self.bio
+        chunk_start = bio.tell()
+        bio.write(struct.pack('<BQ', 0x06, len(rec)))
+        bio.write(rec)
+        chunk_end = bio.tell()
+        offsets: list[tuple[int, int]] = []
+        for cid, flat in chunk.msgs.items():
+            self.channel_stats[cid] += len(flat) // 2
+            offsets.append((cid, bio.tell()))
+            body = 6 + 8 * len(flat)
+            bio.write(struct.pack(f'<BQHI{len(flat)}Q', 0x07, body, cid, 8 * len(flat), *flat))
+        index = BytesIO()
+        index.write(struct.pack('<QQQQI', chunk.message_start_time, chunk.message_end_time,
+                                chunk_start, chunk_end - chunk_start, len(offsets) * 10))
+        index.write(b''.join(struct.pack('<HQ', cid, offset) for cid, offset in offsets))
+        index.write(struct.pack('<Q', bio.tell() - chunk_end))
+        index.write(struct.pack('<I', len(compression)) + compression)
+        index.write(struct.pack('<QQ', len(compressed), len(uncompressed)))
+        self.chunks.append(index)
+        self.chunk = self._new_chunk()
+
+
+def _uncompressed(data: bytes) -> bytes:
+    return data
+
+
+def _indented(text: str, spaces: int) -> str:
+    pad = ' ' * spaces
+    return ''.join(pad + line + '\n' for line in text.splitlines())
+
+
+def _yaml_list(key: str, items: list[str]) -> str:
+    """``key`` (under the top mapping) holding the block-sequence items, or ``[]``."""
+    if not items:
+        return f'  {key}: []\n'
+    return f'  {key}:\n' + ''.join(items)
 
 
 def _topic_metadata(spec: TopicSpec) -> dict[str, object]:

@@ -70,3 +70,31 @@ def test_a_slow_topic_is_not_a_gap_at_its_own_rate() -> None:
 def test_gap_s_must_be_positive() -> None:
     with pytest.raises(ValueError, match='gap_s'):
         LossCounter(gap_s=0.0)
+
+
+def test_runs_of_samples_count_what_one_at_a_time_counts() -> None:
+    # the recorder hands each topic's queued samples over as one run: same losses, same gaps
+    import random
+
+    generator = random.Random(15)
+    one, runs = LossCounter(gap_s=0.05), LossCounter(gap_s=0.05)
+    for counter in (one, runs):
+        counter.set_publisher_count('/a', 1)
+        counter.set_publisher_count('/m', 2)
+    samples = {'/a': [], '/m': []}
+    number, t_ns = 0, 0
+    for _ in range(3000):
+        number = 1 if generator.random() < 0.01 else number + generator.choice([1, 1, 1, 2, 5])
+        t_ns += generator.choice([1_000_000, 1_000_000, 2_000_000, 300_000_000])
+        topic = generator.choice(['/a', '/m'])
+        samples[topic].append((generator.choice([number, number, None]), t_ns))
+    for topic, run in samples.items():
+        for start in range(0, len(run), 37):
+            chunk = run[start:start + 37]
+            runs.observe_samples(topic, [n for n, _ in chunk], [t for _, t in chunk])
+            for n, t in chunk:
+                one.observe(topic, n)
+                one.observe_receive(topic, t)
+    assert one.topic('/a').sequence_gaps > 100 and one.gap_count > 10
+    assert runs.to_json() == one.to_json()
+    assert runs.topic('/a') == one.topic('/a') and runs.topic('/m') == one.topic('/m')

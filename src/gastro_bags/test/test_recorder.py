@@ -128,9 +128,27 @@ def read_bag(path: Path):
     return topics, values, references
 
 
-def assert_contiguous(values):
+def assert_contiguous(values, bag: Path):
+    """Every displacement from the first recorded to the last is in the bag, in order, or
+    counted lost by the recorder (``gastro.lost_messages``): nothing is missing silently.
+
+    A best-effort stream on a loaded machine may lose samples in the middleware before the
+    recorder sees them (see the README, "The recorder at 20k msg/s"); each one is a gap in the
+    publisher's sequence numbers, which the recorder counts independently of what it writes.
+    """
     assert values, 'nothing recorded'
-    assert values == [float(v) for v in range(int(values[0]), int(values[0]) + len(values))]
+    assert values == sorted(set(values)), 'out of order or repeated'
+    assert all(v == int(v) for v in values)
+    missing = int(values[-1]) - int(values[0]) + 1 - len(values)
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    lost = json.loads(info['custom_data'].get('gastro.lost_messages', '{"topics": {}}'))
+    counted = lost['topics'].get(DISPLACEMENT, 0)
+    if missing:
+        print(f'\nFIGURE {missing} of {missing + len(values)} displacements lost before the '
+              f'recorder, {counted} counted')
+    # the count in metadata.yaml is written with each split: it covers the splits on disk
+    assert missing == counted, f'{missing} displacements missing, {counted} counted lost'
+    assert missing <= 0.5 * len(values), f'{missing} of {len(values)} lost'
 
 
 def test_records_namespace_diagnostics_with_matched_qos_and_run_info(env, graph, tmp_path):
@@ -153,7 +171,7 @@ def test_records_namespace_diagnostics_with_matched_qos_and_run_info(env, graph,
             '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
             '/gastro/run_info': 'std_msgs/msg/String'}.items() <= topics.items()
     assert '/elsewhere/chatter' not in topics
-    assert_contiguous(values)
+    assert_contiguous(values, bag)
     assert len(values) > 200
     assert all(len(r.joint_names) == 7 for r in references) and len(references) > 40
     assert not (bag / '.recording').exists()
@@ -218,7 +236,7 @@ def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
         process.stop()
     assert process.process.returncode == -signal.SIGKILL
     topics, values, _ = read_bag(bag)
-    assert_contiguous(values)
+    assert_contiguous(values, bag)
     last = int(values[-1])
     published_before_kill = sum(1 for t in graph.published_at if t <= killed_at)
     lost_s = killed_at - graph.published_at[last]
@@ -243,7 +261,7 @@ def test_sigterm_closes_a_sqlite3_bag(env, graph, tmp_path):
     assert info['storage_identifier'] == 'sqlite3'
     assert all(name.endswith('.db3') for name in info['relative_file_paths'])
     _, values, _ = read_bag(bag)
-    assert_contiguous(values)
+    assert_contiguous(values, bag)
 
 
 def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
@@ -262,7 +280,7 @@ def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
     finally:
         assert process.stop(signal.SIGINT) == 0
     _, values, _ = read_bag(bag)
-    assert_contiguous(values)
+    assert_contiguous(values, bag)
 
 
 @pytest.mark.parametrize('params, fragment', [
@@ -311,37 +329,56 @@ def test_disk_full_at_run_time_stops_cleanly_keeping_closed_splits(env, tmp_path
     assert code == 1, process.output()
     assert 'error: cannot write bag' in process.output() and 'File too large' in process.output()
     _, values, _ = read_bag(bag)
-    assert_contiguous(values)
+    assert_contiguous(values, bag)
     assert len(values) > 100
 
 
 def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, graph, tmp_path):
-    # A burst of 5000 samples faster than the recorder polls (every 0.5 s) overflows its
-    # 1000-deep queue: what it could not take must be counted, exactly: recorded + lost = sent.
+    # The recorder is stopped (SIGSTOP: not scheduled at all, as on a machine far too loaded)
+    # while 30000 best-effort samples are sent, more than its transport and its queue
+    # (SUBSCRIPTION_DEPTH) hold. What it never got must be counted exactly: recorded + lost =
+    # sent, whatever the machine's load decided about how many got through.
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from std_msgs.msg import UInt32
 
-    burst_count = 5000
+    burst_count = 30000
     bag = tmp_path / 'bag'
     burst = graph.node.create_publisher(UInt32, 'burst', QoSProfile(
-        depth=burst_count, reliability=ReliabilityPolicy.RELIABLE))
-    process = recorder(env, bag, 'poll_period_s:=0.5', log=tmp_path / 'recorder.log').start()
+        depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    process = recorder(env, bag, log=tmp_path / 'recorder.log').start()
     statuses: list[str] = []
     graph.node.create_subscription(
         DiagnosticArray, '/diagnostics',
         lambda array: statuses.extend(f'{s.name}: {s.message}' for s in array.status), 50)
+    sent = 0
+
+    def send() -> None:
+        nonlocal sent
+        burst.publish(UInt32(data=sent))
+        sent += 1
     try:
         assert graph.wait_recorder(), process.output()
         assert wait_for(lambda: burst.get_subscription_count() > 0, timeout_s=30.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
             process.output()
-        # the first sample sets where the publisher's numbering stands (what a publisher sent
+        graph.spin(1.0)  # matched both ways
+        # the first samples set where the publisher's numbering stands (what a publisher sent
         # before the recorder's first take of it is not the recorder's loss)
-        burst.publish(UInt32(data=0))
-        graph.spin(1.5)
-        for number in range(1, burst_count):
-            burst.publish(UInt32(data=number))
-        graph.spin(4.5)  # a poll and a split rotation after the burst
+        for _ in range(20):
+            send()
+            graph.spin(0.02)
+        graph.spin(1.0)
+        os.killpg(process.process.pid, signal.SIGSTOP)
+        try:
+            for _ in range(burst_count):
+                send()
+        finally:
+            os.killpg(process.process.pid, signal.SIGCONT)
+        graph.spin(2.0)
+        for _ in range(20):  # after the burst: the last ones close the count
+            send()
+            graph.spin(0.05)
+        graph.spin(2.5)  # a split rotation after the burst
     finally:
         code = process.stop(signal.SIGINT)
     assert code == 0, process.output()
@@ -350,11 +387,14 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
                     for c, _, raw in reader.messages() if c.topic == '/gastro/burst']
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     lost = json.loads(info['custom_data']['gastro.lost_messages'])
-    print(f'\nFIGURE recorder burst of {burst_count}: recorded {len(recorded)}, '
-          f'counted lost {lost["topics"].get("/gastro/burst", 0)}')
+    counted = lost['topics'].get('/gastro/burst', 0)
+    print(f'\nFIGURE recorder stopped during a burst of {burst_count}: recorded '
+          f'{len(recorded)} of {sent} sent, counted lost {counted} (sequence gaps '
+          f'{lost["sequence_gaps"]}, message-lost events {lost["lost_events"]})')
     assert recorded == sorted(recorded)
-    assert lost['topics'].get('/gastro/burst', 0) > 0
-    assert len(recorded) + lost['topics']['/gastro/burst'] == burst_count
+    assert recorded[0] == 0 and recorded[-1] == sent - 1, (recorded[:3], recorded[-3:])
+    assert counted > 0
+    assert len(recorded) + counted == sent
     assert any(s.startswith('recorder: lost messages:') and '/gastro/burst' in s
                for s in statuses), statuses[-5:]
     assert 'message(s) lost so far' in process.output()

@@ -178,3 +178,71 @@ def test_full_disk_keeps_the_closed_splits(tmp_path):
     assert (splits, messages) == (1, 1000)
     assert len(_read_all(bag)) == messages
     assert resource.getrlimit(resource.RLIMIT_FSIZE)[0] == resource.RLIM_INFINITY
+
+
+@pytest.mark.parametrize('compression', ['none', 'zstd'])
+def test_fast_mcap_writer_writes_rosbags_bytes(tmp_path, compression):
+    # the recorder's MCAP writer against rosbags' own, same input: byte for byte the same file
+    # (messages of two channels across several chunks, timestamps out of order)
+    from rosbags.interfaces import (
+        Connection,
+        ConnectionExtRosbag2,
+        MessageDefinition,
+        MessageDefinitionFormat,
+    )
+    from rosbags.rosbag2 import CompressionMode
+    from rosbags.rosbag2.storage_mcap import McapWriter
+
+    from gastro_bags.split_writer import FastMcapWriter
+
+    store = jazzy_typestore()
+    msgdef, _ = store.generate_msgdef('sensor_msgs/msg/Range', ros_version=2)
+    mode = CompressionMode.STORAGE if compression == 'zstd' else CompressionMode.NONE
+    files = []
+    for name, writer_class in (('rosbags', McapWriter), ('fast', FastMcapWriter)):
+        directory = tmp_path / name
+        directory.mkdir()
+        writer = writer_class(directory, mode)
+        connections = []
+        for index, topic in enumerate((TOPIC, '/gastro/pa2/displacement')):
+            connection = Connection(
+                id=index + 1, topic=topic, msgtype='sensor_msgs/msg/Range',
+                msgdef=MessageDefinition(MessageDefinitionFormat.MSG, msgdef), digest='',
+                msgcount=0, ext=ConnectionExtRosbag2('cdr', []), owner=None)
+            if index == 0:
+                writer.add_msgtype(connection)
+            writer.add_connection(connection, '')
+            connections.append(connection)
+        payload = bytes(range(256)) * 40  # ~10 kB: a chunk closes every ~100 messages
+        for number in range(700):
+            timestamp = 1_000_000_000 + number * 1_000_000 + (number % 3) * 5_000_000
+            writer.write(connections[number % 2], timestamp, payload[:number % 997 + 1])
+        writer.close(9, 'rosbag2_bagfile_information: {}')
+        files.append(writer.path.read_bytes())
+    assert files[0] == files[1]
+    with open(tmp_path / 'fast' / 'fast.mcap', 'rb') as stream:
+        messages = list(make_reader(stream).iter_messages())
+    assert len(messages) == 700
+
+
+def test_metadata_text_is_the_bag_information(tmp_path):
+    # metadata.yaml is assembled from fragments dumped once; read back it is the whole
+    # document rosbag2 describes, after many rotations (custom_data changing on the way)
+    bag = tmp_path / 'run'
+    writer = SplitBagWriter(bag, typestore=jazzy_typestore(), custom_data={'k': 'v: "quoted"'})
+    writer.add_topic(TopicSpec(TOPIC, 'sensor_msgs/msg/Range', (BEST_EFFORT,)))
+    writer.add_topic(TopicSpec('/gastro/empty', 'sensor_msgs/msg/Range', ()))
+    for split in range(5):
+        written = writer.write_many(TOPIC, [(1_000 + split * 100 + k, _range_bytes(k))
+                                            for k in range(split + 1)])
+        assert written == split + 1
+        writer.set_custom_data('gastro.lost_messages', f'{{"total": {split}}}')
+        writer.rotate()
+        on_disk = yaml.safe_load((bag / 'metadata.yaml').read_text())
+        assert on_disk == writer._metadata()  # noqa: SLF001 (the dict form is the reference)
+    info = on_disk['rosbag2_bagfile_information']
+    assert info['message_count'] == 15 and len(info['files']) == 5
+    assert [t['message_count'] for t in info['topics_with_message_count']] == [15, 0]
+    writer.close()
+    assert [value for _, _, value in _read_all(bag)] == [
+        float(k) for split in range(5) for k in range(split + 1)]

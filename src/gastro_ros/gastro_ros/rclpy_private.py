@@ -18,7 +18,7 @@ from rclpy.context import Context
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 
-__all__ = ['PRIVATE_APIS', 'RCLError', 'take_message', 'take_messages_lost',
+__all__ = ['PRIVATE_APIS', 'RCLError', 'take_message', 'take_messages', 'take_messages_lost',
            'wait_for_subscriptions']
 
 #: rclpy's C-extension exception (raised e.g. by a publish on a context being shut down).
@@ -47,6 +47,21 @@ def take_message(subscription: Subscription) -> tuple[object, dict] | None:
     """
     with subscription.handle:
         return subscription.handle.take_message(subscription.msg_type, subscription.raw)
+
+
+def take_messages(subscription: Subscription, limit: int) -> list[tuple[object, dict]]:
+    """Take up to ``limit`` queued messages of ``subscription``, oldest first (as
+    :func:`take_message`, the handle entered once for the whole run)."""
+    taken: list[tuple[object, dict]] = []
+    with subscription.handle:
+        take = subscription.handle.take_message
+        msg_type, raw = subscription.msg_type, subscription.raw
+        while len(taken) < limit:
+            message = take(msg_type, raw)
+            if message is None:
+                break
+            taken.append(message)
+    return taken
 
 
 def take_messages_lost(subscription: Subscription) -> int:
