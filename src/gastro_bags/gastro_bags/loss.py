@@ -18,9 +18,10 @@ The larger of the two is the topic's loss (they see the same samples when both a
 
 **Gaps**: a topic that was arriving and then stays silent longer than ``gap_s`` and longer
 than ``GAP_INTERVALS`` of its own usual interval (receive times; a 1 Hz status is not a gap
-every second) is marked with the gap's start and end when it resumes: a cut cable, a stalled
-publisher. Sequence numbers say how many samples a gap cost when the publisher went on
-publishing; the mark says when, whatever it did.
+every second; the usual interval is known after ``MIN_INTERVALS`` intervals) is marked with
+the gap's start and end when it resumes: a cut cable, a stalled publisher. Sequence numbers
+say how many samples a gap cost when the publisher went on publishing; the mark says when,
+whatever it did.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ['GAP_INTERVALS', 'LOST_MESSAGES_KEY', 'MAX_GAPS_KEPT', 'Gap', 'LossCounter',
-           'TopicLoss']
+__all__ = ['GAP_INTERVALS', 'LOST_MESSAGES_KEY', 'MAX_GAPS_KEPT', 'MIN_INTERVALS', 'Gap',
+           'LossCounter', 'TopicLoss']
 
 #: the bag's metadata.yaml custom_data key holding the loss counts (JSON)
 LOST_MESSAGES_KEY = 'gastro.lost_messages'
@@ -38,6 +39,8 @@ LOST_MESSAGES_KEY = 'gastro.lost_messages'
 GAP_INTERVALS = 4.0
 #: weight of the newest interval in that mean
 _INTERVAL_WEIGHT = 0.1
+#: a topic's usual interval is known (and a silence can be a gap) after this many intervals
+MIN_INTERVALS = 5
 #: the metadata keeps the latest gaps only (a flapping link must not grow it without bound)
 MAX_GAPS_KEPT = 200
 
@@ -77,6 +80,7 @@ class LossCounter:
         self._gap_ns = int(gap_s * 1e9)
         self._last_receive: dict[str, int] = {}
         self._interval_ns: dict[str, float] = {}
+        self._intervals_seen: dict[str, int] = {}
         self.gaps: list[Gap] = []
         self.gap_count = 0
         self._last: dict[str, int] = {}
@@ -97,38 +101,20 @@ class LossCounter:
 
     def observe(self, topic: str, sequence_number: int | None) -> int:
         """Take one received sample's publication sequence number; returns the newly lost."""
-        if sequence_number is None or sequence_number <= 0 or not self._single.get(topic, False):
-            return 0
-        last = self._last.get(topic)
-        self._last[topic] = sequence_number
-        if last is None or sequence_number <= last:
-            return 0  # first sample, or a new publisher numbering from 1 again
-        lost = sequence_number - last - 1
-        if lost:
-            self._gaps[topic] = self._gaps.get(topic, 0) + lost
-        return lost
+        return self.observe_samples(topic, [sequence_number], [])
 
     def observe_receive(self, topic: str, receive_ns: int) -> Gap | None:
         """Take one sample's receive time; returns the gap it ends, if any."""
-        last = self._last_receive.get(topic)
-        self._last_receive[topic] = receive_ns
-        if last is None:
-            return None
-        interval = receive_ns - last
-        usual = self._interval_ns.get(topic)
-        if interval <= self._gap_ns or usual is None or interval <= GAP_INTERVALS * usual:
-            self._interval_ns[topic] = (interval if usual is None else
-                                        usual + _INTERVAL_WEIGHT * (interval - usual))
-            return None
-        gap = Gap(topic, last, receive_ns)
-        self._add_gap(gap)
-        return gap
+        count = self.gap_count
+        self.observe_samples(topic, [], [receive_ns])
+        return self.gaps[-1] if self.gap_count > count else None
 
     def observe_samples(self, topic: str, sequence_numbers: Sequence[int | None],
                         receive_ns: Sequence[int]) -> int:
-        """:meth:`observe` and :meth:`observe_receive` for a run of one topic's samples in the
-        order taken (the recorder takes everything a topic has queued at once); returns the
-        newly lost. One call per run keeps the per-sample cost to a few comparisons."""
+        """Take a run of one topic's samples in the order taken (their publication sequence
+        numbers and receive times; the recorder takes everything a topic has queued at once);
+        returns the newly lost. One call per run keeps the per-sample cost to a few
+        comparisons."""
         lost = 0
         if self._single.get(topic, False):
             last = self._last.get(topic)
@@ -137,27 +123,37 @@ class LossCounter:
                     continue
                 if last is not None and number > last + 1:
                     lost += number - last - 1
-                last = number
+                last = number  # a number that goes backwards: a new publisher, from 1 again
             if last is not None:
                 self._last[topic] = last
             if lost:
                 self._gaps[topic] = self._gaps.get(topic, 0) + lost
+        if receive_ns:
+            self._observe_intervals(topic, receive_ns)
+        return lost
+
+    def _observe_intervals(self, topic: str, receive_ns: Sequence[int]) -> None:
         previous = self._last_receive.get(topic)
         usual = self._interval_ns.get(topic)
+        seen = self._intervals_seen.get(topic, 0)
         for received in receive_ns:
             if previous is not None:
                 interval = received - previous
-                if interval <= self._gap_ns or usual is None or interval <= GAP_INTERVALS * usual:
-                    usual = interval if usual is None else usual + _INTERVAL_WEIGHT * (
-                        interval - usual)
+                if (interval <= self._gap_ns or seen < MIN_INTERVALS or usual is None
+                        or interval <= GAP_INTERVALS * usual):
+                    seen += 1
+                    # a plain mean over the first intervals (a status published twice at
+                    # start-up, then at 1 Hz, is not a gap at its third message), then an
+                    # exponential one
+                    weight = max(_INTERVAL_WEIGHT, 1.0 / seen)
+                    usual = interval if usual is None else usual + weight * (interval - usual)
                 else:
                     self._add_gap(Gap(topic, previous, received))
             previous = received
-        if previous is not None:
-            self._last_receive[topic] = previous
+        self._last_receive[topic] = previous
         if usual is not None:
             self._interval_ns[topic] = usual
-        return lost
+        self._intervals_seen[topic] = seen
 
     def _add_gap(self, gap: Gap) -> None:
         self.gap_count += 1

@@ -41,14 +41,15 @@ def test_several_publishers_count_events_only() -> None:
 
 def test_silence_longer_than_gap_s_is_marked_with_its_times() -> None:
     loss = LossCounter(gap_s=0.5)
-    for t_ns in [0, 100_000_000, 200_000_000, 1_900_000_000, 2_000_000_000]:  # 10 Hz, gap
+    for t_ns in [0, 100_000_000, 200_000_000, 300_000_000, 400_000_000, 500_000_000,
+                 2_200_000_000, 2_300_000_000]:  # 10 Hz, gap
         loss.observe_receive('/a', t_ns)
     [gap] = loss.gaps
-    assert (gap.topic, gap.start_ns, gap.end_ns) == ('/a', 200_000_000, 1_900_000_000)
+    assert (gap.topic, gap.start_ns, gap.end_ns) == ('/a', 500_000_000, 2_200_000_000)
     assert gap.duration_s == pytest.approx(1.7)
     entry = json.loads(loss.to_json())
-    assert entry['gaps'] == [{'topic': '/a', 'start_ns': 200_000_000,
-                              'end_ns': 1_900_000_000, 'duration_s': 1.7}]
+    assert entry['gaps'] == [{'topic': '/a', 'start_ns': 500_000_000,
+                              'end_ns': 2_200_000_000, 'duration_s': 1.7}]
     t_ns = 0
     for _ in range(MAX_GAPS_KEPT + 5):   # 100 Hz, then 2 s of silence, again and again
         for _ in range(10):
@@ -64,6 +65,17 @@ def test_a_slow_topic_is_not_a_gap_at_its_own_rate() -> None:
         loss.observe_receive('/diagnostics', int(k * 1.01e9))
     assert loss.gaps == []
     loss.observe_receive('/diagnostics', int(20e9))   # 11 s of silence: a gap
+    assert [gap.topic for gap in loss.gaps] == ['/diagnostics']
+
+
+def test_a_status_sent_twice_at_start_up_then_at_1_hz_is_no_gap() -> None:
+    # what every node's /diagnostics does (a first report, then the 1 Hz timer): the recorder
+    # used to warn of a 1.00 s gap on /diagnostics at every start
+    loss = LossCounter(gap_s=1.0)
+    for t_ns in [0, 10_000_000] + [int(10_000_000 + k * 1.003e9) for k in range(1, 12)]:
+        loss.observe_receive('/diagnostics', t_ns)
+    assert loss.gaps == []
+    loss.observe_receive('/diagnostics', int(30e9))
     assert [gap.topic for gap in loss.gaps] == ['/diagnostics']
 
 
