@@ -174,3 +174,44 @@ def test_bad_parameter_at_start_names_it(ros_env: dict[str, str], arguments, mes
          *arguments], env=ros_env, timeout_s=60.0)
     assert result.returncode == 2
     assert result.stderr.strip() == message
+
+
+def test_at_start_up_no_channel_is_outside_the_calibration_and_answers_are_counted(
+        ros_env: dict[str, str], tmp_path: Path) -> None:
+    # Before the first sweep a channel has no reading: STALE 'not read yet', never WARN
+    # 'counts outside the calibration' (what it said before the first read, issue 15); and the
+    # start-up line says how many sensors answered, not '7 sensors on ...' when none did.
+    from gastro_sensors.node import SensorsNode
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    try:
+        for dead in ((), ('ma1', 'ta3')):
+            node = SensorsNode(context=context, parameter_overrides=[
+                Parameter('bus', value='fake' + (f':dead={"+".join(dead)}' if dead else '')),
+                Parameter('on_missing_device', value='retry')])
+            try:
+                statuses = {health.channel: node._channel_status(health)  # noqa: SLF001
+                            for health in node._sweep.health()}  # noqa: SLF001
+            finally:
+                node._sweep.close()  # noqa: SLF001
+                node.destroy_node()
+            assert set(statuses) == set(CHANNELS)
+            for name, (level, message) in statuses.items():
+                assert 'calibration' not in message, (name, message)
+                assert level == STALE, (name, level, message)
+                assert message == ('not read yet' if name not in dead else
+                                   'stale: not answering, retried every sweep (last_error)')
+    finally:
+        rclpy.try_shutdown(context=context)
+    everyone_dead = '+'.join(CHANNELS)
+    process = NodeProcess('gastro_sensors', 'sensors', '--ros-args', '-p',
+                          f'bus:=fake:dead={everyone_dead}', '-p', 'on_missing_device:=retry',
+                          env=ros_env, log_path=tmp_path / 'sensors.log').start()
+    try:
+        assert wait_for(lambda: 'sensors answered' in process.output(), timeout_s=30.0), \
+            process.output()
+    finally:
+        process.stop(signal.SIGINT)
+    assert f'0 of {len(CHANNELS)} sensors answered on fake:dead={everyone_dead}' in \
+        process.output(), process.output()
