@@ -39,11 +39,11 @@ PAPER_SINE = {'fl_lqr': (1.26, 506.86, 0.69, 1.17, 1.94),
 PAPER_SAW = {'fh_sdre': 0.79, 'fl_lqr': 1.41, 'pd': 1.92}
 
 
-def _run(job: tuple[str, str, float, float, float, str | None, int | None]) -> dict:
+def _run(job: tuple[str, str, float, float, float, str | None, int | None, str]) -> dict:
     """One batch run -> its figures as plain numbers (picklable, JSON-able)."""
-    name, wave, food_ml, duration_s, skip_s, sim_file, seed = job
+    name, wave, food_ml, duration_s, skip_s, sim_file, seed, plant = job
     rig = load_rig()
-    config = load_sim_config(sim_file)
+    config = load_sim_config(sim_file, plant=plant)
     if seed is not None:
         config = config.with_seed(seed)
     config = config.with_food(food_ml * 1e-6)
@@ -72,11 +72,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', default=None, help='also write the tables here')
     parser.add_argument('--json', default=None, help='write every run\'s figures here')
     parser.add_argument('--sim-file', default=None, help='another plant (default: the shipped)')
+    parser.add_argument('--plant', default='nominal', choices=('nominal', 'rig_like'),
+                        help='rig_like: config/rig_like.yaml laid over the file')
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error('--jobs must be >= 1')
     foods = [float(v) for v in args.foods_ml.split(',')]
-    common = (args.duration, args.skip, args.sim_file, args.seed)
+    common = (args.duration, args.skip, args.sim_file, args.seed, args.plant)
     jobs = [(name, wave, 0.0, *common) for wave in ('sinusoid', 'sawtooth')
             for name in CONTROLLERS]
     jobs += [(name, 'sinusoid', food, *common) for name in CLOSED_LOOP
