@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gastro_actuation import safety_kernel
 from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig
 
 __all__ = [
@@ -59,10 +60,11 @@ __all__ = [
     'SafetyFrame',
     'UnknownChannelError',
     'Verdict',
+    'refusal_reason',
 ]
 
 #: tolerance on time comparisons (sim steps accumulate float error)
-_TIME_EPS_S = 1e-9
+_TIME_EPS_S = safety_kernel.TIME_EPS_S
 
 
 class Line(enum.Enum):
@@ -206,67 +208,66 @@ class SafetyFrame:
     emergency_reason: str
 
 
-@dataclass
-class _Part:
-    value: float
-    stamp_s: float
+_K = safety_kernel
 
 
-class _Channel:
-    """Mutable per-channel state; only :class:`SafetyCore` touches it."""
+def _topic(is_pressure: bool) -> str:
+    return 'pressure_cmd' if is_pressure else 'vacuum_cmd'
 
-    def __init__(self, name: str, safe_line: Line) -> None:
-        self.name = name
-        self.pressure: _Part | None = None
-        self.vacuum: _Part | None = None
-        self.demand_pressure_pa = 0.0
-        self.demand_vacuum_pa = 0.0
-        self.last_command_t: float | None = None
-        self.tick_stamp: float | None = None
-        self.before_tick: tuple | None = None
-        self.refused_stamp: float | None = None
-        self.displacement_m = math.nan
-        self.displacement_t: float | None = None
-        self.displacement_samples = 0
-        self.line = safe_line
-        self.switch_since: float | None = None  # None: settled on self.line
-        self.watchdog_tripped = False
-        self.interlocked = False
-        self.watchdog_trips = 0
-        self.interlock_trips = 0
-        self.clamps = 0
-        self.refusals = 0
-        self.last_refusal = ''
-        self.line_switches = 0
 
-    def clear_demand(self) -> None:
-        self.pressure = self.vacuum = None
-        self.demand_pressure_pa = self.demand_vacuum_pa = 0.0
-        self.last_command_t = None
-        self.tick_stamp = self.before_tick = None
+def refusal_reason(code: int) -> str:
+    """A refusal's reason without the values (the array path; the node's carries them)."""
+    return {
+        _K.R_NONE: '',
+        _K.R_PRESSURE_NOT_FINITE: 'pressure_cmd is not finite',
+        _K.R_VACUUM_NOT_FINITE: 'vacuum_cmd is not finite',
+        _K.R_PRESSURE_NEGATIVE: 'pressure_cmd is negative (must be >= 0)',
+        _K.R_VACUUM_POSITIVE: 'vacuum_cmd is positive (must be <= 0)',
+        _K.R_CONTRADICTORY_PRESSURE: 'contradictory: pressure_cmd while the other line asks '
+                                     'vacuum at the same stamp',
+        _K.R_CONTRADICTORY_VACUUM: 'contradictory: vacuum_cmd while the other line asks '
+                                   'pressure at the same stamp',
+    }[int(code)]
 
 
 class SafetyCore:
-    """Per-channel safety state; feed it commands and displacements, call :meth:`update`."""
+    """The safety state of ``members`` rigs x their channels; feed it commands and
+    displacements, call :meth:`update` (one rig: frames) or :meth:`tick` (arrays).
 
-    def __init__(self, channel_names: Sequence[str], config: SafetyConfig) -> None:
+    The rules run in :mod:`gastro_actuation.safety_kernel` on arrays (members, channels): the
+    actuation node is one member, a simulated ensemble N.
+    """
+
+    def __init__(self, channel_names: Sequence[str], config: SafetyConfig, *,
+                 members: int = 1) -> None:
         if not channel_names or len(set(channel_names)) != len(channel_names):
             raise SafetyConfigError(f'channel names must be unique and non-empty, '
                                     f'got {list(channel_names)}')
+        if members < 1:
+            raise SafetyConfigError(f'members must be >= 1, got {members!r}')
         self.config = config
-        self._channels = {name: _Channel(name, config.safe_line) for name in channel_names}
+        self._params = _K.config_vector(config)
         self._order = tuple(channel_names)
-        self._estop_reason = ''
+        self._index = {name: index for index, name in enumerate(self._order)}
+        self.members = members
+        shape = (members, len(self._order))
+        self._shape = shape
+        self._f, self._i = _K.new_state(members, len(self._order),
+                                        config.safe_line is Line.PRESSURE)
+        self._estop = np.zeros(members, dtype=bool)
+        self._estop_reason = [''] * members
+        self._last_refusal = [[''] * len(self._order) for _ in range(members)]
+        self._verdicts = np.zeros((2, *shape), dtype=np.int64)
         self._last_t: float | None = None
         self.clock_resets = 0
         self._motion: MotionCheck | None = None
-        self._applied_pa = np.zeros(len(self._order))
-        self._samples_seen = np.zeros(len(self._order), dtype=np.int64)
+        self._samples_seen = np.zeros(shape, dtype=np.int64)
+        self._not_latched = np.zeros(shape, dtype=bool)
         if config.motion_check is not None:
             if config.motion_check.channels != len(self._order):
                 raise SafetyConfigError(f'motion_check has {config.motion_check.channels} '
                                         f'channels for {len(self._order)} channel names')
-            self._motion = MotionCheck(config.motion_check)
+            self._motion = MotionCheck(config.motion_check, shape=shape)
 
     # ----------------------------------------------------------------- configuration at run time
     def reconfigure(self, config: SafetyConfig) -> None:
@@ -276,233 +277,256 @@ class SafetyCore:
         if (config.motion_check is None) != (self.config.motion_check is None):
             raise SafetyConfigError('the motion check cannot be switched on or off while running')
         self.config = config
+        self._params = _K.config_vector(config)
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        return self._order
+
+    @property
+    def motion_check(self) -> MotionCheck | None:
+        """The motion check (arrays (members, channels)), None when configured off."""
+        return self._motion
 
     # ------------------------------------------------------------------------- inputs
     def submit_pressure(self, channel: str, t_s: float, stamp_s: float,
-                        pressure_pa: float) -> CommandVerdict:
+                        pressure_pa: float, *, member: int = 0) -> CommandVerdict:
         """A pressure_cmd (Pa, >= 0) stamped ``stamp_s`` arrived at ``t_s``."""
-        return self._submit(self._channel(channel), Line.PRESSURE, t_s, stamp_s, pressure_pa)
+        return self._submit(member, self._channel(channel), True, t_s, stamp_s, pressure_pa)
 
     def submit_vacuum(self, channel: str, t_s: float, stamp_s: float,
-                      vacuum_pa: float) -> CommandVerdict:
+                      vacuum_pa: float, *, member: int = 0) -> CommandVerdict:
         """A vacuum_cmd (Pa, <= 0) stamped ``stamp_s`` arrived at ``t_s``."""
-        return self._submit(self._channel(channel), Line.VACUUM, t_s, stamp_s, vacuum_pa)
+        return self._submit(member, self._channel(channel), False, t_s, stamp_s, vacuum_pa)
 
-    def submit_displacement(self, channel: str, t_s: float, displacement_m: float) -> None:
+    def submit_commands(self, t_s: float, pressure_pa: np.ndarray,
+                        vacuum_pa: np.ndarray) -> np.ndarray:
+        """Both commands of every member and channel, stamped and arrived at ``t_s`` (arrays
+        (members, channels)): the pressure_cmd then the vacuum_cmd of each, as the node takes
+        them. Returns the verdict codes (2, members, channels) (``safety_kernel.V_*``)."""
+        _K.submit_pairs(self._f, self._i, self._params, float(t_s),
+                        np.ascontiguousarray(pressure_pa, dtype=float),
+                        np.ascontiguousarray(vacuum_pa, dtype=float), self._estop,
+                        self._verdicts)
+        return self._verdicts
+
+    def submit_displacement(self, channel: str, t_s: float, displacement_m: float, *,
+                            member: int = 0) -> None:
         """A displacement measurement (m) arrived at ``t_s``; non-finite counts as invalid."""
-        state = self._channel(channel)
-        state.displacement_m = float(displacement_m)
-        state.displacement_t = t_s
-        state.displacement_samples += 1
+        index = self._channel(channel)
+        self._f[_K.F_DISPLACEMENT_M, member, index] = float(displacement_m)
+        self._f[_K.F_DISPLACEMENT_T, member, index] = t_s
+        self._i[_K.I_SAMPLES, member, index] += 1
 
-    def emergency_stop(self, reason: str = 'emergency stop') -> None:
+    def submit_displacements(self, t_s: float, displacement_m: np.ndarray,
+                             arrived: np.ndarray) -> None:
+        """The displacements that ``arrived`` at ``t_s`` (arrays (members, channels))."""
+        _K.submit_displacements(self._f, self._i, float(t_s),
+                                np.ascontiguousarray(displacement_m, dtype=float),
+                                np.ascontiguousarray(arrived, dtype=bool))
+
+    def emergency_stop(self, reason: str = 'emergency stop', *,
+                       members: np.ndarray | None = None) -> None:
         """Latch the emergency stop: every channel safe until :meth:`release`."""
-        if not self._estop_reason:
-            self._estop_reason = reason or 'emergency stop'
-        for state in self._channels.values():
-            state.clear_demand()
+        chosen = np.ones(self.members, dtype=bool) if members is None else \
+            np.asarray(members, dtype=bool)
+        for member in np.flatnonzero(chosen):
+            if not self._estop_reason[member]:
+                self._estop_reason[member] = reason or 'emergency stop'
+        self._estop |= chosen
+        self._clear_demand(np.broadcast_to(chosen[:, None], self._shape))
 
-    def release(self) -> None:
-        """Release the emergency stop; channels resume with the next fresh command."""
-        self._estop_reason = ''
-        for state in self._channels.values():
-            state.clear_demand()
+    def release(self, *, members: np.ndarray | None = None) -> None:
+        """Release the emergency stop (of ``members``, default all); their channels resume with
+        the next fresh command."""
+        chosen = np.ones(self.members, dtype=bool) if members is None else \
+            np.asarray(members, dtype=bool)
+        for member in np.flatnonzero(chosen):
+            self._estop_reason[member] = ''
+        self._estop &= ~chosen
+        self._clear_demand(np.broadcast_to(chosen[:, None], self._shape))
 
     @property
     def emergency_stopped(self) -> bool:
-        return bool(self._estop_reason)
+        return bool(self._estop[0])
 
     def release_motion_latch(self, channels: Iterable[str] | None = None) -> tuple[str, ...]:
-        """Release the motion check's latch on ``channels`` (default: all); returns those released.
-
-        The released channels resume with the next fresh command (old demands are cleared).
-        """
+        """Release the motion check's latch on ``channels`` (default: all) of member 0;
+        returns those released. They resume with the next fresh command (demands cleared)."""
         names = self._order if channels is None else tuple(channels)
         for name in names:
             self._channel(name)
         if self._motion is None:
             return ()
-        mask = np.array([name in names for name in self._order])
+        mask = np.zeros(self._shape, dtype=bool)
+        mask[0] = [name in names for name in self._order]
+        released = self.release_latches(mask)
+        return tuple(name for name, was in zip(self._order, released[0]) if was)
+
+    def release_latches(self, mask: np.ndarray | None = None) -> np.ndarray:
+        """Release the motion latch where ``mask`` (members, channels); the released mask."""
+        if self._motion is None:
+            return np.zeros(self._shape, dtype=bool)
         released = self._motion.release(mask)
-        for name, was in zip(self._order, released):
-            if was:
-                self._channels[name].clear_demand()
-        return tuple(name for name, was in zip(self._order, released) if was)
+        self._clear_demand(released)
+        return released
 
     @property
     def motion_latched(self) -> tuple[str, ...]:
-        """The channels the motion check holds vented."""
+        """The channels of member 0 the motion check holds vented."""
         if self._motion is None:
             return ()
-        return tuple(name for name, latched in zip(self._order, self._motion.latched) if latched)
+        return tuple(name for name, latched in zip(self._order, self._motion.latched[0])
+                     if latched)
 
     # ------------------------------------------------------------------------- the tick
-    def update(self, t_s: float) -> SafetyFrame:
-        """Outputs and statuses at ``t_s``."""
+    def tick(self, t_s: float) -> None:
+        """Every rule at ``t_s`` on every member; outputs in :meth:`output_arrays`."""
+        f = self._f
         if self._last_t is not None and t_s < self._last_t - _TIME_EPS_S:
+            # The clock jumped back: ages measured across the jump mean nothing.
             self.clock_resets += 1
-            for state in self._channels.values():
-                state.clear_demand()
-                state.displacement_t = None
-                if state.switch_since is not None:
-                    state.switch_since = t_s
+            self._clear_demand(np.ones(self._shape, dtype=bool))
+            f[_K.F_DISPLACEMENT_T] = math.nan
+            since = f[_K.F_SWITCH_SINCE]
+            f[_K.F_SWITCH_SINCE] = np.where(np.isnan(since), since, t_s)
         self._last_t = t_s
         latched = self._check_motion(t_s)
+        _K.tick(f, self._i, self._params, float(t_s), self._estop, latched)
+
+    def output_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(pressure Pa, vacuum Pa, line is pressure, switching) of the last tick, views
+        (members, channels)."""
+        i = self._i
+        return (self._f[_K.F_OUT_P], self._f[_K.F_OUT_V], i[_K.I_LINE_IS_PRESSURE] == 1,
+                i[_K.I_SWITCHING] == 1)
+
+    @property
+    def modes(self) -> np.ndarray:
+        """The mode codes of the last tick (members, channels), ``safety_kernel.M_*``."""
+        return self._i[_K.I_MODE]
+
+    @property
+    def interlocked(self) -> np.ndarray:
+        return self._i[_K.I_INTERLOCKED] == 1
+
+    def counts(self, name: str) -> np.ndarray:
+        """A counter (members, channels): watchdog_trips, interlock_trips, clamps, refusals,
+        line_switches."""
+        row = {'watchdog_trips': _K.I_WATCHDOG_TRIPS, 'interlock_trips': _K.I_INTERLOCK_TRIPS,
+               'clamps': _K.I_CLAMPS, 'refusals': _K.I_REFUSALS,
+               'line_switches': _K.I_LINE_SWITCHES}[name]
+        return self._i[row]
+
+    @property
+    def last_refusal_codes(self) -> np.ndarray:
+        return self._i[_K.I_LAST_REFUSAL]
+
+    def update(self, t_s: float) -> SafetyFrame:
+        """Outputs and statuses of member 0 at ``t_s`` (the node's tick)."""
+        self.tick(t_s)
+        f, i = self._f, self._i
+        latched = None if self._motion is None else self._motion.latched[0]
         outputs = []
         statuses = []
         for index, name in enumerate(self._order):
-            state = self._channels[name]
-            mode, inhibit = self._evaluate(state, t_s)
-            reason = ''
-            if latched[index]:
-                reason = self._motion.reason(index)
-                state.clear_demand()
-                if mode != 'emergency_stop':
-                    mode = 'motion_latch'
-            output = self._step_line(state, t_s, mode)
-            if output.switching and mode == 'active':
-                mode = 'switching'
+            line = Line.PRESSURE if i[_K.I_LINE_IS_PRESSURE, 0, index] == 1 else Line.VACUUM
+            output = ChannelOutput(name, float(f[_K.F_OUT_P, 0, index]),
+                                   float(f[_K.F_OUT_V, 0, index]), line,
+                                   switching=bool(i[_K.I_SWITCHING, 0, index]))
             outputs.append(output)
+            displacement = float(f[_K.F_DISPLACEMENT_M, 0, index])
             statuses.append(ChannelStatus(
-                channel=name, output=output, mode=mode, pressure_inhibit=inhibit,
-                displacement_m=state.displacement_m, watchdog_trips=state.watchdog_trips,
-                interlock_trips=state.interlock_trips, clamps=state.clamps,
-                refusals=state.refusals, last_refusal=state.last_refusal,
-                line_switches=state.line_switches, motion_latch=reason,
-                motion_trips=0 if self._motion is None else int(self._motion.trips[index])))
-        self._applied_pa = np.array([
-            output.pressure_pa if output.solenoid_line is Line.PRESSURE else output.vacuum_pa
-            for output in outputs])
+                channel=name, output=output, mode=_K.MODE_NAMES[i[_K.I_MODE, 0, index]],
+                pressure_inhibit=self._inhibit_message(int(i[_K.I_INHIBIT, 0, index]),
+                                                       displacement),
+                displacement_m=displacement,
+                watchdog_trips=int(i[_K.I_WATCHDOG_TRIPS, 0, index]),
+                interlock_trips=int(i[_K.I_INTERLOCK_TRIPS, 0, index]),
+                clamps=int(i[_K.I_CLAMPS, 0, index]),
+                refusals=int(i[_K.I_REFUSALS, 0, index]),
+                last_refusal=self._last_refusal[0][index] or refusal_reason(
+                    i[_K.I_LAST_REFUSAL, 0, index]),
+                line_switches=int(i[_K.I_LINE_SWITCHES, 0, index]),
+                motion_latch=(self._motion.reason((0, index))
+                              if latched is not None and latched[index] else ''),
+                motion_trips=0 if self._motion is None else int(self._motion.trips[0, index])))
         return SafetyFrame(t_s, tuple(outputs), tuple(statuses), self.emergency_stopped,
-                           self._estop_reason)
+                           self._estop_reason[0])
 
     def safe_outputs(self) -> tuple[ChannelOutput, ...]:
         """What every channel looks like fully safe (for shutdown)."""
         return tuple(ChannelOutput(name, 0.0, 0.0, self.config.safe_line) for name in self._order)
 
     # ------------------------------------------------------------------------- internals
+    def _clear_demand(self, mask: np.ndarray) -> None:
+        safety_kernel._clear_demand_numpy(self._f, self._i, mask)
+
     def _check_motion(self, t_s: float) -> np.ndarray:
         """Run the motion check on what was applied since the last tick; the latched mask."""
         if self._motion is None:
-            return np.zeros(len(self._order), dtype=bool)
-        config = self.config
-        states = [self._channels[name] for name in self._order]
-        reading = np.array([state.displacement_m for state in states])
-        valid = np.array([state.displacement_t is not None and
-                          t_s - state.displacement_t <= config.displacement_timeout_s + _TIME_EPS_S
-                          for state in states])
-        samples = np.array([state.displacement_samples for state in states])
+            return self._not_latched
+        f = self._f
+        displacement_t = f[_K.F_DISPLACEMENT_T]
+        valid = ~np.isnan(displacement_t) & (
+            t_s - displacement_t <= self.config.displacement_timeout_s + _TIME_EPS_S)
+        samples = self._i[_K.I_SAMPLES]
         new_sample = samples != self._samples_seen
-        self._samples_seen = samples
-        self._motion.update(t_s, self._applied_pa, reading, valid, new_sample)
-        return self._motion.latched
+        self._samples_seen = samples.copy()
+        self._motion.update(t_s, f[_K.F_APPLIED].copy(), f[_K.F_DISPLACEMENT_M].copy(), valid,
+                            new_sample)
+        return np.ascontiguousarray(self._motion.latched)
 
-    def _channel(self, name: str) -> _Channel:
+    def _channel(self, name: str) -> int:
         try:
-            return self._channels[name]
+            return self._index[name]
         except KeyError:
             raise UnknownChannelError(f'no channel {name!r}') from None
 
-    def _refuse(self, state: _Channel, stamp_s: float, reason: str) -> CommandVerdict:
-        """Refuse the whole stamp: undo its other half if already applied, count, remember."""
-        if state.tick_stamp == stamp_s and state.before_tick is not None:
-            (state.pressure, state.vacuum, state.demand_pressure_pa, state.demand_vacuum_pa,
-             state.last_command_t) = state.before_tick
-            state.before_tick = None
-        state.tick_stamp = None
-        state.refused_stamp = stamp_s
-        state.refusals += 1
-        state.last_refusal = reason
+    def _submit(self, member: int, index: int, is_pressure: bool, t_s: float, stamp_s: float,
+                value: float) -> CommandVerdict:
+        value = float(value)
+        stamp = t_s if stamp_s == 0.0 else stamp_s
+        other_value = float(self._f[_K.F_V_VALUE if is_pressure else _K.F_P_VALUE, member,
+                                    index])
+        code = _K.submit_half_fast(self._f, self._i, self._params, member, index, is_pressure,
+                                   t_s, stamp_s, value, bool(self._estop[member]))
+        topic = _topic(is_pressure)
+        if code == _K.V_ACCEPTED:
+            return CommandVerdict(Verdict.ACCEPTED)
+        if code == _K.V_CLAMPED:
+            return CommandVerdict(Verdict.CLAMPED, 'clamped to the limit')
+        if code == _K.V_SUPERSEDED:
+            return CommandVerdict(Verdict.SUPERSEDED,
+                                  f'{topic} stamped {stamp:.3f} s is older than the other line')
+        if code == _K.V_REFUSED_ESTOP:
+            return CommandVerdict(Verdict.REFUSED, 'emergency stop latched')
+        if code == _K.V_REFUSED_STAMP:
+            return CommandVerdict(Verdict.REFUSED, f'{topic}: the other command of stamp '
+                                  f'{stamp:.3f} s was refused')
+        reason_code = int(self._i[_K.I_LAST_REFUSAL, member, index])
+        if reason_code in (_K.R_PRESSURE_NOT_FINITE, _K.R_VACUUM_NOT_FINITE):
+            reason = f'{topic} is {value} (not finite)'
+        elif reason_code == _K.R_PRESSURE_NEGATIVE:
+            reason = f'{topic} {value:.0f} Pa is negative (must be >= 0)'
+        elif reason_code == _K.R_VACUUM_POSITIVE:
+            reason = f'{topic} {value:.0f} Pa is positive (must be <= 0)'
+        else:
+            reason = (f'contradictory: {topic} {value:.0f} Pa while the other line asks '
+                      f'{other_value:.0f} Pa at the same stamp {stamp:.3f} s')
+        self._last_refusal[member][index] = reason
         return CommandVerdict(Verdict.REFUSED, reason)
 
-    def _submit(self, state: _Channel, line: Line, t_s: float, stamp_s: float,
-                value: float) -> CommandVerdict:
-        topic = 'pressure_cmd' if line is Line.PRESSURE else 'vacuum_cmd'
-        value = float(value)
-        if stamp_s == 0.0:
-            # Unstamped (against the contract): no pairing possible; the newer message wins.
-            stamp_s = t_s
-        if not math.isfinite(value):
-            return self._refuse(state, stamp_s, f'{topic} is {value} (not finite)')
-        if line is Line.PRESSURE and value < 0.0:
-            return self._refuse(state, stamp_s,
-                                f'{topic} {value:.0f} Pa is negative (must be >= 0)')
-        if line is Line.VACUUM and value > 0.0:
-            return self._refuse(state, stamp_s,
-                                f'{topic} {value:.0f} Pa is positive (must be <= 0)')
-        if self.emergency_stopped:
-            return CommandVerdict(Verdict.REFUSED, 'emergency stop latched')
-        other = state.vacuum if line is Line.PRESSURE else state.pressure
-        if other is not None and stamp_s < other.stamp_s:
-            return CommandVerdict(Verdict.SUPERSEDED,
-                                  f'{topic} stamped {stamp_s:.3f} s is older than the other line')
-        if stamp_s == state.refused_stamp:
-            return CommandVerdict(Verdict.REFUSED,
-                                  f'{topic}: the other command of stamp {stamp_s:.3f} s '
-                                  'was refused')
-        same_tick = other is not None and stamp_s == other.stamp_s
-        if same_tick and value != 0.0 and other.value != 0.0:
-            return self._refuse(
-                state, stamp_s, f'contradictory: {topic} {value:.0f} Pa while the other line '
-                f'asks {other.value:.0f} Pa at the same stamp {stamp_s:.3f} s')
-        verdict = Verdict.ACCEPTED
-        if line is Line.PRESSURE and value > self.config.pressure_max_pa:
-            value, verdict = self.config.pressure_max_pa, Verdict.CLAMPED
-        if line is Line.VACUUM and value < self.config.vacuum_min_pa:
-            value, verdict = self.config.vacuum_min_pa, Verdict.CLAMPED
-        if verdict is Verdict.CLAMPED:
-            state.clamps += 1
-        if state.tick_stamp != stamp_s:
-            # First half of a new stamp: remember what to restore if its other half is refused.
-            state.tick_stamp = stamp_s
-            state.before_tick = (state.pressure, state.vacuum, state.demand_pressure_pa,
-                                 state.demand_vacuum_pa, state.last_command_t)
-        part = _Part(value, stamp_s)
-        other_value = other.value if same_tick else 0.0
-        if line is Line.PRESSURE:
-            state.pressure = part
-            state.demand_pressure_pa, state.demand_vacuum_pa = value, other_value
-        else:
-            state.vacuum = part
-            state.demand_pressure_pa, state.demand_vacuum_pa = other_value, value
-        state.last_command_t = t_s
-        state.watchdog_tripped = False
-        clamped = verdict is Verdict.CLAMPED
-        return CommandVerdict(verdict, 'clamped to the limit' if clamped else '')
-
-    def _evaluate(self, state: _Channel, t_s: float) -> tuple[str, str]:
-        """Decide the mode; leaves the allowed demand in the state's demand fields."""
-        config = self.config
-        # Interlock first: its hysteresis state must follow the measurement in every mode.
-        inhibit = ''
-        d = state.displacement_m
-        if state.displacement_t is None:
-            inhibit = 'no displacement' if config.require_displacement else ''
-        elif t_s - state.displacement_t > config.displacement_timeout_s + _TIME_EPS_S:
-            inhibit = 'displacement stale' if config.require_displacement else ''
-        elif not math.isfinite(d):
-            inhibit = 'displacement invalid'
-        if math.isfinite(d) and state.displacement_t is not None:
-            if d > config.displacement_interlock_m:
-                if not state.interlocked:
-                    state.interlock_trips += 1
-                state.interlocked = True
-            elif d < config.displacement_interlock_m - config.interlock_hysteresis_m:
-                state.interlocked = False
-        if state.interlocked:
-            inhibit = self._interlock_message(d)
-        if self.emergency_stopped:
-            return 'emergency_stop', inhibit
-        if state.last_command_t is None:
-            return ('watchdog' if state.watchdog_tripped else 'idle'), inhibit
-        if t_s - state.last_command_t > config.command_timeout_s + _TIME_EPS_S:
-            state.watchdog_trips += 1
-            state.watchdog_tripped = True
-            state.clear_demand()
-            return 'watchdog', inhibit
-        if inhibit:
-            return ('interlock' if state.interlocked else 'pressure_inhibited'), inhibit
-        return 'active', inhibit
+    def _inhibit_message(self, code: int, d: float) -> str:
+        if code == _K.H_NONE:
+            return ''
+        if code == _K.H_NO_DISPLACEMENT:
+            return 'no displacement'
+        if code == _K.H_STALE:
+            return 'displacement stale'
+        if code == _K.H_INVALID:
+            return 'displacement invalid'
+        return self._interlock_message(d)
 
     def _interlock_message(self, d: float) -> str:
         """Why the interlock holds, true in every band (above the limit, inside the hysteresis)."""
@@ -515,32 +539,3 @@ class SafetyCore:
             return f'interlock: displacement {d * 1e3:.2f} mm above {limit_mm:.2f} mm'
         return (f'interlock: displacement {d * 1e3:.2f} mm, not yet below the {release_mm:.2f} mm '
                 f'release (tripped above {limit_mm:.2f} mm)')
-
-    def _step_line(self, state: _Channel, t_s: float, mode: str) -> ChannelOutput:
-        config = self.config
-        pressure_pa = state.demand_pressure_pa
-        vacuum_pa = state.demand_vacuum_pa
-        if mode in ('emergency_stop', 'idle', 'watchdog', 'motion_latch'):
-            pressure_pa = vacuum_pa = 0.0
-            target = config.safe_line
-        else:
-            if mode in ('interlock', 'pressure_inhibited'):
-                pressure_pa = 0.0
-            if pressure_pa > 0.0:
-                target = Line.PRESSURE
-            elif vacuum_pa < 0.0:
-                target = Line.VACUUM
-            else:
-                target = state.line  # nothing asked: stay, do not chatter
-        if target is not state.line:
-            state.line = target
-            state.switch_since = t_s
-            state.line_switches += 1
-        if state.switch_since is not None:
-            if t_s - state.switch_since + _TIME_EPS_S >= config.solenoid_switch_time_s:
-                state.switch_since = None
-            else:
-                return ChannelOutput(state.name, 0.0, 0.0, state.line, switching=True)
-        if state.line is Line.PRESSURE:
-            return ChannelOutput(state.name, pressure_pa, 0.0, Line.PRESSURE)
-        return ChannelOutput(state.name, 0.0, vacuum_pa, Line.VACUUM)

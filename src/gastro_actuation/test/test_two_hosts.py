@@ -26,17 +26,25 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 import yaml
 
+from gastro_description.rig import load_rig
 from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 pytestmark = pytest.mark.ros
 
-CUT_S = 3.0
+RIG = load_rig()
+CHANNELS = RIG.channel_names
+CUTS = 4
+CUT_S = 2.0
+RUN_BETWEEN_S = 1.5
 RATE_HZ = 200.0
+#: issue 15: with the link cut the actuation side vents every channel within 150 ms
+VENT_REQUIREMENT_MS = 150.0
 LISTENER = r'''
 import json, sys, time
 import rclpy
@@ -51,21 +59,33 @@ def on_outputs(msg):
     safe = all(value == 0.0 for value in msg.position)
     if safe != last[0]:
         last[0] = safe
-        out.write(json.dumps({'t': time.monotonic(), 'safe': safe}) + '\n')
+        # 'stamp': when the actuation wrote the outputs (its clock: wall time, no sim time)
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        out.write(json.dumps({'t': time.monotonic(), 'wall': time.time(), 'stamp': stamp,
+                              'safe': safe}) + '\n')
+messages = {}
 def on_diagnostics(msg):
     for status in msg.status:
-        if status.name.startswith('actuation: ') and 'watchdog' in status.message:
+        if status.name.startswith('actuation: ') and \
+                messages.get(status.name) != status.message:
+            messages[status.name] = status.message
             out.write(json.dumps({'t': time.monotonic(), 'status': status.name,
                                   'message': status.message}) + '\n')
-def on_stream(name):
+commands = {}
+def on_command(line):
     def record(msg):
-        out.write(json.dumps({'t': time.monotonic(), 'stream': name}) + '\n')
+        # only what tells the story: a line's command going zero / non-zero, or resuming
+        now = time.monotonic()
+        zero = msg.fluid_pressure == 0.0
+        previous = commands.get(line)
+        if previous is None or previous[1] != zero or now - previous[0] > 0.05:
+            out.write(json.dumps({'t': now, 'command': line, 'zero': zero,
+                                  'value': msg.fluid_pressure}) + '\n')
+        commands[line] = (now, zero)
     return record
-from sensor_msgs.msg import FluidPressure, Range
-from rclpy.qos import qos_profile_sensor_data
-node.create_subscription(Range, 'pa1/displacement', on_stream('displacement'),
-                         qos_profile_sensor_data)
-node.create_subscription(FluidPressure, 'pa1/pressure_cmd', on_stream('command'), 50)
+from sensor_msgs.msg import FluidPressure
+node.create_subscription(FluidPressure, 'pa1/pressure_cmd', on_command('pressure'), 50)
+node.create_subscription(FluidPressure, 'pa1/vacuum_cmd', on_command('vacuum'), 50)
 node.create_subscription(JointState, 'actuation/outputs', on_outputs, 50)
 node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 50)
 try:
@@ -73,6 +93,17 @@ try:
 except BaseException:
     pass
 '''
+
+
+@dataclass(frozen=True)
+class Cut:
+    """One cut of the cable: monotonic and wall times of its start (before / after) and end."""
+
+    t_down: float
+    t_down_done: float
+    wall_down: float
+    t_up: float
+    wall_up: float
 
 
 def _ip(*args: str) -> None:
@@ -88,6 +119,7 @@ class Link:
         self.board_if, self.workstation_if = f'gvb{suffix}', f'gvw{suffix}'
         subnet = 10 + os.getpid() % 240
         self.board_ip, self.workstation_ip = f'10.201.{subnet}.1', f'10.201.{subnet}.2'
+        self._batch: subprocess.Popen[str] | None = None
 
     def create(self) -> None:
         _ip('netns', 'add', self.board)
@@ -102,10 +134,31 @@ class Link:
             _ip('-n', ns, 'link', 'set', interface, 'up')
             _ip('-n', ns, 'route', 'add', '224.0.0.0/4', 'dev', interface)
 
-    def set_board_link(self, up: bool) -> None:
-        _ip('-n', self.board, 'link', 'set', self.board_if, 'up' if up else 'down')
+    def set_board_link(self, up: bool) -> tuple[float, float]:
+        """The board's end of the cable up or down: (monotonic time before, after) the change.
+
+        Through one ``ip -batch`` process kept open (spawning ``ip`` takes 10-50 ms on a loaded
+        machine, which would blur the moment of the cut): the change is done when ``ip`` has
+        answered the ``link show`` that follows it.
+        """
+        if self._batch is None:
+            self._batch = subprocess.Popen(
+                ['ip', '-o', '-n', self.board, '-batch', '-'], stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE, text=True, bufsize=1)
+        before = time.monotonic()
+        self._batch.stdin.write(f'link set {self.board_if} {"up" if up else "down"}\n'
+                                f'link show dev {self.board_if}\n')
+        self._batch.stdin.flush()
+        answer = self._batch.stdout.readline()
+        after = time.monotonic()
+        if self.board_if not in answer:
+            raise RuntimeError(f'ip -batch did not confirm the link change: {answer!r}')
+        return before, after
 
     def close(self) -> None:
+        if self._batch is not None:
+            self._batch.stdin.close()
+            self._batch.wait(timeout=10)
         for ns in (self.board, self.workstation):
             subprocess.run(['ip', 'netns', 'del', ns], capture_output=True, timeout=10)
 
@@ -178,6 +231,7 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             env=workstation_env, log_path=tmp_path / 'recorder.log')),
     }
     listener: subprocess.Popen | None = None
+    cuts: list[Cut] = []
     try:
         link.create()
         listener = subprocess.Popen(
@@ -196,20 +250,21 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             processes['actuation'].output()[-1500:] + processes['controller'].output()[-1500:]
         time.sleep(2.0)  # the loop runs across the link
         assert all(p.running() for p in processes.values())
-
-        link.set_board_link(False)
-        t_cut, wall_cut = time.monotonic(), time.time()
-        assert _wait(lambda: any(e.get('safe') is True and e['t'] > t_cut
-                                 for e in _events(events_path)), 10.0), \
-            'the board did not vent after the cut:\n' + processes['actuation'].output()[-2000:]
-        time.sleep(max(0.0, CUT_S - (time.monotonic() - t_cut)))
-        link.set_board_link(True)
-        t_up, wall_up = time.monotonic(), time.time()
-        assert _wait(lambda: driving_after(t_up), 60.0), \
-            'the graph did not recover after the link came back:\n' + \
-            processes['controller'].output()[-2000:]
-        time.sleep(1.5)
-        assert all(p.running() for p in processes.values()), 'a node died: no restart allowed'
+        for _ in range(CUTS):
+            wall_cut = time.time()
+            t_cut, t_cut_done = link.set_board_link(False)
+            assert _wait(lambda: any(e.get('safe') is True and e['t'] > t_cut
+                                     for e in _events(events_path)), 10.0), \
+                'the board did not vent after the cut:\n' + processes['actuation'].output()[-2000:]
+            time.sleep(max(0.0, CUT_S - (time.monotonic() - t_cut)))
+            wall_up = time.time()
+            t_up, _ = link.set_board_link(True)
+            cuts.append(Cut(t_cut, t_cut_done, wall_cut, t_up, wall_up))
+            assert _wait(lambda: driving_after(t_up), 60.0), \
+                'the graph did not recover after the link came back:\n' + \
+                processes['controller'].output()[-2000:]
+            time.sleep(RUN_BETWEEN_S)
+            assert all(p.running() for p in processes.values()), 'a node died: no restart allowed'
     finally:
         codes = {name: process.stop(signal.SIGINT) for name, process in processes.items()}
         if listener is not None:
@@ -217,24 +272,43 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             listener.wait(timeout=10)
         link.close()
     events = _events(events_path)
-    t_safe = min(e['t'] for e in events if e.get('safe') is True and e['t'] > t_cut)
-    t_back = min(e['t'] for e in events if e.get('safe') is False and e['t'] > t_up)
-    print(f'\nFIGURE two hosts: link down -> every output safe in {(t_safe - t_cut) * 1e3:.0f} ms '
-          f'(requirement 150 ms; load average {os.getloadavg()[0]:.1f} on '
-          f'{os.cpu_count()} cores); link up -> outputs driven again in {t_back - t_up:.2f} s')
-    # the partition is real: nothing drove an output from the vent until the link came back
-    assert not [e for e in events if e.get('safe') is False and t_safe < e['t'] < t_up]
-    assert [e for e in events if 'status' in e and t_cut < e['t'] < t_up], \
-        'the actuation did not report its watchdog during the cut'
-    assert codes['recorder'] == 0, processes['recorder'].output()[-2000:]
+    load = os.getloadavg()[0]
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     loss = json.loads(info['custom_data']['gastro.lost_messages'])
     topic = '/gastro/pa1/displacement'
-    gaps = [g for g in loss['gaps'] if g['topic'] == topic
-            and g['start_ns'] * 1e-9 < wall_up and g['end_ns'] * 1e-9 > wall_cut]
-    print(f'FIGURE two hosts: recorder marked {len(loss["gaps"])} gap(s); on {topic}: '
-          f'{[round(g["duration_s"], 2) for g in gaps]} s for a {wall_up - wall_cut:.2f} s cut; '
+    vents_ms, seen_ms, back_s, gaps_s = [], [], [], []
+    for cut in cuts:
+        vent = min((e for e in events if e.get('safe') is True and e['t'] > cut.t_down),
+                   key=lambda e: e['t'])
+        back = min(e['t'] for e in events if e.get('safe') is False and e['t'] > cut.t_up)
+        # Vent time: from the moment before the cut was asked to the actuation's own stamp of
+        # the safe outputs (taken right after its backend wrote them; wall clock both sides).
+        # The listener's receive time, a process that shares the loaded CPUs, is printed beside.
+        vents_ms.append((vent['stamp'] - cut.wall_down) * 1e3)
+        seen_ms.append((vent['t'] - cut.t_down) * 1e3)
+        back_s.append(back - cut.t_up)
+        # the partition is real: nothing drove an output from the vent until the link came back
+        assert not [e for e in events if e.get('safe') is False and vent['t'] < e['t'] < cut.t_up]
+        reported = {e['status'] for e in events if 'status' in e and 'watchdog' in e['message']
+                    and cut.t_down < e['t'] < cut.t_up}
+        assert reported == {f'actuation: {name}' for name in CHANNELS}, \
+            f'not every channel reported its watchdog during the cut: {sorted(reported)}'
+        gaps = [g for g in loss['gaps'] if g['topic'] == topic
+                and g['start_ns'] * 1e-9 < cut.wall_up and g['end_ns'] * 1e-9 > cut.wall_down]
+        assert gaps, f'no gap marked on {topic} over the cut: {loss["gaps"][-5:]}'
+        gaps_s.append(max(g['duration_s'] for g in gaps))
+        assert gaps_s[-1] >= 0.5 * (cut.wall_up - cut.wall_down)
+    print(f'\nFIGURE two hosts: {CUTS} cuts, link down -> every output safe (actuation stamp) in '
+          f'{", ".join(f"{v:.0f}" for v in vents_ms)} ms (requirement 150 ms; watchdog '
+          f'{RIG.limits.command_timeout_s * 1e3:.0f} ms + one {1e3 / RATE_HZ:.0f} ms tick); '
+          f'seen by a listener on the board in {", ".join(f"{v:.0f}" for v in seen_ms)} ms; '
+          f'cut took {max(c.t_down_done - c.t_down for c in cuts) * 1e3:.1f} ms at most; '
+          f'load average {load:.1f} on {os.cpu_count()} cores')
+    print(f'FIGURE two hosts: link up -> outputs driven again in '
+          f'{", ".join(f"{b:.2f}" for b in back_s)} s; recorder gap on {topic} '
+          f'{", ".join(f"{g:.2f}" for g in gaps_s)} s for {CUT_S:.1f} s cuts; '
           f'{loss["topics"].get(topic, 0)} samples counted lost on it')
-    assert gaps, f'no gap marked on {topic} over the cut: {loss["gaps"][-5:]}'
-    assert max(g['duration_s'] for g in gaps) >= 0.5 * (wall_up - wall_cut)
+    assert max(vents_ms) <= VENT_REQUIREMENT_MS, \
+        f'vent took {max(vents_ms):.0f} ms > {VENT_REQUIREMENT_MS} ms: {vents_ms}'
+    assert codes['recorder'] == 0, processes['recorder'].output()[-2000:]
     assert 'gap:' in processes['recorder'].output()

@@ -12,8 +12,10 @@ sensor's sample period and the filter's design, and the faults (one :class:`Faul
 
 Each step is split into the pieces the rig has, as replaceable functions:
 
-* :func:`actuation_step`: the actuation rules (command clamps, interlock, PWM resolution,
-  regulator range and supply, solenoid line choice) on arrays of all members and channels;
+* gastro_actuation's safety core (:class:`gastro_actuation.safety.SafetyCore`, the rig's
+  code on arrays (members, channels): refusals, clamps, watchdog, interlock with hysteresis,
+  line switching order, motion check), then :func:`regulator_setpoints` (PWM resolution, the
+  regulators' range and supply) and the solenoids' switching time;
 * the measurement filter (gastro_sensors' ``LowPassBank``, one over members x channels)
   and calibration (gastro_description's ``counts_to_displacement_m``): the rig's code;
 * the plant (:func:`gastro_sim.fast_plant.ros2_step_members`) and the sensor model.
@@ -36,7 +38,9 @@ from functools import cached_property
 
 import numpy as np
 
-from gastro_actuation.motion_check import MotionCheck, MotionCheckConfig
+from gastro_actuation import safety_kernel
+from gastro_actuation.motion_check import MotionCheck
+from gastro_actuation.safety import SafetyConfig, SafetyCore
 from gastro_description.calibration import counts_to_displacement_m
 from gastro_description.rig import Rig
 from gastro_sensors.filters import LowPassBank
@@ -46,13 +50,14 @@ from gastro_sim.faults import Faults
 from gastro_sim.plant import PlantParameters, TruthPlant, build_plant_parameters
 
 __all__ = [
-    'ActuationLimits',
+    'EnsembleActuation',
     'EnsembleError',
     'EnsembleMeasurement',
     'EnsembleTruth',
+    'RegulatorModel',
     'SimulatorEnsemble',
-    'actuation_step',
     'convert_loops',
+    'regulator_setpoints',
     'warm_up',
 ]
 
@@ -91,18 +96,32 @@ class EnsembleTruth:
 
 
 @dataclass(frozen=True)
-class ActuationLimits:
-    """What the actuation rules need, per member (arrays (members, 1)) or rig-wide (floats)."""
+class EnsembleActuation:
+    """What actuation made of one set of commands: arrays (members, channels)."""
 
-    pressure_max_pa: float
-    vacuum_min_pa: float
-    displacement_interlock_m: float
+    pressure_setpoint_pa: np.ndarray
+    vacuum_setpoint_pa: np.ndarray
+    clamped: np.ndarray
+    interlocked: np.ndarray
+    #: refused by the safety core (NaN, inf, wrong sign, contradictory): the previous stamp's
+    #: commands stay, as on the rig; the reason code in ``refusal`` (``safety_kernel.R_*``)
+    refused: np.ndarray
+    refusal: np.ndarray
+    #: the safety core's mode (``safety_kernel.MODE_NAMES``)
+    mode: np.ndarray
+    motion_latched: np.ndarray
+
+
+@dataclass(frozen=True)
+class RegulatorModel:
+    """The regulators' hardware, per member (arrays (members, 1)): PWM resolution, their lower
+    end (a smaller setpoint vents) and the supply. The rules before them are the safety core's."""
+
     command_resolution_pa: np.ndarray
     pressure_regulator_min_pa: np.ndarray
     vacuum_regulator_min_pa: np.ndarray
     pressure_supply_pa: np.ndarray
     vacuum_supply_pa: np.ndarray
-    switching_deadband_pa: np.ndarray
 
     @cached_property
     def rounding(self) -> str:
@@ -110,43 +129,26 @@ class ActuationLimits:
         on = self.command_resolution_pa > 0.0
         return 'all' if on.all() else 'some' if on.any() else 'none'
 
-    @cached_property
-    def negative_deadband_pa(self) -> np.ndarray:
-        return -self.switching_deadband_pa
 
-
-def actuation_step(limits: ActuationLimits, pressure_pa: np.ndarray, vacuum_pa: np.ndarray,
-                   last_measured_m: np.ndarray, line_wanted: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The rig's actuation rules on checked commands (all members, all channels at once).
-
-    Returns (pressure setpoint, vacuum setpoint, clamped, interlocked, line wanted): the
-    regulators' setpoints after clamps to the rig limits, the displacement interlock (no
-    pressure above it), PWM resolution, the regulators' lower end (a smaller command vents) and
-    the supply; the solenoid's wanted line (pressure when the pressure command is above the
-    deadband, vacuum when the vacuum command is below minus it, else unchanged).
-    """
-    clamped = (pressure_pa > limits.pressure_max_pa) | (vacuum_pa < limits.vacuum_min_pa)
-    pressure = np.minimum(pressure_pa, limits.pressure_max_pa)
-    vacuum = np.maximum(vacuum_pa, limits.vacuum_min_pa)
-    interlocked = last_measured_m > limits.displacement_interlock_m
-    pressure = np.where(interlocked, 0.0, pressure)
-    resolution = limits.command_resolution_pa
-    if limits.rounding == 'all':
+def regulator_setpoints(model: RegulatorModel, pressure_pa: np.ndarray, vacuum_pa: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """What the regulators are set to for the safety core's outputs (all members at once):
+    PWM resolution, the regulators' lower end (a smaller command vents) and the supply."""
+    pressure, vacuum = pressure_pa, vacuum_pa
+    resolution = model.command_resolution_pa
+    if model.rounding == 'all':
         pressure = np.round(pressure / resolution) * resolution
         vacuum = np.round(vacuum / resolution) * resolution
-    elif limits.rounding == 'some':
+    elif model.rounding == 'some':
         on = resolution > 0.0
         step = np.where(on, resolution, 1.0)
         pressure = np.where(on, np.round(pressure / step) * step, pressure)
         vacuum = np.where(on, np.round(vacuum / step) * step, vacuum)
-    setpoint = np.where(pressure < limits.pressure_regulator_min_pa, 0.0,
-                        np.minimum(pressure, limits.pressure_supply_pa))
-    setpoint_vac = np.where(vacuum > limits.vacuum_regulator_min_pa, 0.0,
-                            np.maximum(vacuum, limits.vacuum_supply_pa))
-    wanted = np.where(pressure > limits.switching_deadband_pa, True,
-                      np.where(vacuum < limits.negative_deadband_pa, False, line_wanted))
-    return setpoint, setpoint_vac, clamped, interlocked, wanted
+    setpoint = np.where(pressure < model.pressure_regulator_min_pa, 0.0,
+                        np.minimum(pressure, model.pressure_supply_pa))
+    setpoint_vac = np.where(vacuum > model.vacuum_regulator_min_pa, 0.0,
+                            np.maximum(vacuum, model.vacuum_supply_pa))
+    return setpoint, setpoint_vac
 
 
 def _column(configs: Sequence[SimConfig], getter) -> np.ndarray:
@@ -203,18 +205,14 @@ class SimulatorEnsemble:
         self._h_nominal = first.step_s / first.substeps
         self._dead_time_s = first.pneumatics.regulator_dead_time_s
         self._switch_time_s = rig.pneumatics.solenoid_switch_time_s
-        limits = rig.limits
-        self.limits = ActuationLimits(
-            pressure_max_pa=limits.pressure_max_pa, vacuum_min_pa=limits.vacuum_min_pa,
-            displacement_interlock_m=limits.displacement_interlock_m,
+        self.regulators = RegulatorModel(
             command_resolution_pa=_column(configs, lambda c: c.pneumatics.command_resolution_pa),
             pressure_regulator_min_pa=_column(
                 configs, lambda c: c.pneumatics.pressure_regulator_min_pa),
             vacuum_regulator_min_pa=_column(
                 configs, lambda c: c.pneumatics.vacuum_regulator_min_pa),
             pressure_supply_pa=_column(configs, lambda c: c.pneumatics.pressure_supply_pa),
-            vacuum_supply_pa=_column(configs, lambda c: c.pneumatics.vacuum_supply_pa),
-            switching_deadband_pa=_column(configs, lambda c: c.pneumatics.switching_deadband_pa))
+            vacuum_supply_pa=_column(configs, lambda c: c.pneumatics.vacuum_supply_pa))
         self._regulator_rate = np.broadcast_to(
             1.0 / _column(configs, lambda c: c.pneumatics.regulator_time_constant_s),
             (members, channels)).copy()
@@ -267,12 +265,12 @@ class SimulatorEnsemble:
                                         order=first.sensor.filter_order,
                                         shape=(members * channels,))
         self._published = self._filtered(self._last_measured)
-        # gastro_actuation's motion check (the rig's code), on what the actuation node would
-        # see: the published displacement as Range carries it (float32) and what was applied.
-        self.motion_check = MotionCheck(MotionCheckConfig.from_rig(rig),
-                                        shape=(members, channels))
-        self._applied_pa = np.zeros((members, channels))
-        self._every_sample_new = np.ones((members, channels), dtype=bool)
+        # gastro_actuation's safety core (the rig's code: refusals, clamps, watchdog, interlock
+        # with hysteresis, line switching order, motion check), one member per rig, on what
+        # the actuation node would see: the published displacement as Range carries it
+        # (float32). It ticks at every command, and at a step no command came for.
+        self.safety = SafetyCore(rig.channel_names, SafetyConfig.from_rig(rig), members=members)
+        self._ticked_at_s = math.nan
 
     # -- time and faults --------------------------------------------------------------------
 
@@ -310,11 +308,15 @@ class SimulatorEnsemble:
 
     # -- actuation --------------------------------------------------------------------------
 
+    @property
+    def motion_check(self) -> MotionCheck:
+        """gastro_actuation's motion check as these rigs run it (arrays (members, channels))."""
+        return self.safety.motion_check
+
     def command(self, t_s: float, pressure_cmd_pa: np.ndarray, vacuum_cmd_pa: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Apply one set of commands (members, channels) at ``t_s``: setpoints, clamped,
-        interlocked. Commands must be finite, pressure >= 0, vacuum <= 0, not both non-zero
-        (checked: :class:`gastro_sim.simulator.CommandError`)."""
+                ) -> EnsembleActuation:
+        """One set of commands (members, channels) at ``t_s``, through the rig's safety core
+        (a command it refuses leaves the previous one, as on the rig; see the report)."""
         self.check_time(t_s, 'command')
         shape = (self.members, len(self.channel_names))
         pressure = np.asarray(pressure_cmd_pa, dtype=float)
@@ -324,38 +326,37 @@ class SimulatorEnsemble:
             if values.shape != shape:
                 raise CommandError(f'{what} must have shape {shape} (members, channels), got '
                                    f'{values.shape}')
-        bad = ~np.isfinite(pressure) | ~np.isfinite(vacuum) | (pressure < 0.0) | (vacuum > 0.0) \
-            | ((pressure != 0.0) & (vacuum != 0.0))
-        if bad.any():
-            m, j = (int(i) for i in np.argwhere(bad)[0])
-            raise CommandError(f'member {m}, {self.channel_names[j]}: pressure {pressure[m, j]} '
-                               f'Pa / vacuum {vacuum[m, j]} Pa refused (finite, pressure >= 0, '
-                               'vacuum <= 0, not both non-zero)')
-        return self.apply_checked(t_s, pressure, vacuum)
+        verdicts = self.safety.submit_commands(t_s, pressure, vacuum)
+        setpoint, setpoint_vac = self._actuate(t_s)
+        safety = self.safety
+        refused = (verdicts == safety_kernel.V_REFUSED).any(axis=0)
+        return EnsembleActuation(
+            pressure_setpoint_pa=setpoint, vacuum_setpoint_pa=setpoint_vac,
+            clamped=(verdicts == safety_kernel.V_CLAMPED).any(axis=0),
+            interlocked=safety.interlocked, refused=refused,
+            refusal=np.where(refused, safety.last_refusal_codes, safety_kernel.R_NONE),
+            mode=safety.modes.copy(), motion_latched=self.motion_check.latched.copy())
 
-    def apply_checked(self, t_s: float, pressure: np.ndarray, vacuum: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`command` on commands already checked (the Simulator checks its own)."""
+    def _actuate(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The safety core's tick at ``t_s`` and the regulators and solenoids it sets."""
         seen = self.measure()
-        self.motion_check.update(t_s, self._applied_pa,
-                                 seen.position_m.astype(np.float32).astype(np.float64),
-                                 seen.available, self._every_sample_new)
-        latched = self.motion_check.latched
-        if latched.any():
-            # Vented: both regulators to 0 (the line stays; nothing pushes the bellows).
-            pressure = np.where(latched, 0.0, pressure)
-            vacuum = np.where(latched, 0.0, vacuum)
-        setpoint, setpoint_vac, clamped, interlocked, wanted = actuation_step(
-            self.limits, pressure, vacuum, self._last_measured, self._line_wanted)
-        self._applied_pa = np.where(setpoint > 0.0, setpoint, setpoint_vac)
+        safety = self.safety
+        safety.submit_displacements(t_s, seen.position_m.astype(np.float32).astype(np.float64),
+                                    seen.available)
+        safety.tick(t_s)
+        self._ticked_at_s = t_s
+        pressure, vacuum, line_is_pressure, _ = safety.output_arrays()
+        setpoint, setpoint_vac = regulator_setpoints(self.regulators, pressure, vacuum)
         self._pending.append((t_s + self._dead_time_s, setpoint, setpoint_vac))
-        changed = wanted != self._line_wanted
+        # The solenoid is commanded at once and moves after its switching time (the core
+        # holds both regulators at zero meanwhile).
+        changed = line_is_pressure != self._line_wanted
         if changed.any():
             self._line_switch_at = np.where(changed, t_s + self._switch_time_s,
                                             self._line_switch_at)
             self._next_switch_s = float(self._line_switch_at.min())
-        self._line_wanted = wanted
-        return setpoint, setpoint_vac, clamped, interlocked
+            self._line_wanted = line_is_pressure.copy()
+        return setpoint, setpoint_vac
 
     def _plant_inputs(self) -> np.ndarray:
         if not self._inputs_dirty:
@@ -378,7 +379,7 @@ class SimulatorEnsemble:
                 setpoint = np.where(failed, 0.0, setpoint)
                 setpoint_vac = np.where(failed, 0.0, setpoint_vac)
             else:
-                supply = self.limits
+                supply = self.regulators
                 setpoint = np.where(failed, supply.pressure_supply_pa, setpoint)
                 setpoint_vac = np.where(failed, supply.vacuum_supply_pa, setpoint_vac)
         inputs = self._inputs
@@ -416,6 +417,9 @@ class SimulatorEnsemble:
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             from gastro_sim.simulator import SimulationTimeError
             raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
+        if not abs(self._ticked_at_s - t_s) <= TIME_TOLERANCE_S:
+            # No command at this step: the safety core ticks all the same (its watchdog).
+            self._actuate(t_s)
         substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
         h = dt_s / substeps
         for k in range(substeps):

@@ -44,6 +44,7 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from gastro_actuation.safety import Verdict
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import (
     CdrError,
@@ -165,7 +166,6 @@ class SimNode(Node):
         self._timeouts = 0
         self._late_commands = 0
         self._refused_commands = 0
-        self._vented_conflicts = 0
         self._interlock_steps = 0
         self._reference_seen_at: float | None = None
         self._done = False
@@ -292,16 +292,22 @@ class SimNode(Node):
             self.get_logger().warning(f'{name}: refused a malformed command ({exc})',
                                       throttle_duration_sec=1.0)
             return
-        if not math.isfinite(value) or (value < 0.0 if pressure else value > 0.0):
-            self._refused_commands += 1
-            self.get_logger().warning(
-                f'{name}: refused {"pressure" if pressure else "vacuum"} command {value!r} Pa '
-                f'({"must be >= 0" if pressure else "must be <= 0"}); keeping the last one',
-                throttle_duration_sec=1.0)
-        elif pressure:
+        # The value goes to the simulated rig's safety core as it is: it refuses NaN, inf,
+        # wrong signs and contradictions as the actuation node does (counted, reported).
+        if pressure:
             self._pressure_cmd[index] = value
         else:
             self._vacuum_cmd[index] = value
+        if self._mode == 'realtime' and self._sim is not None and not self._done:
+            # Like the actuation node: each message to the core as it arrives, with its stamp
+            # (the core pairs the two lines by stamp); the core ticks with the plant's step.
+            safety = self._sim.safety
+            submit = safety.submit_pressure if pressure else safety.submit_vacuum
+            verdict = submit(name, self._sim.t_s, ns_to_s(stamp_ns), value)
+            if verdict.verdict is Verdict.REFUSED and not safety.emergency_stopped:
+                self._refused_commands += 1
+                self.get_logger().warning(f'{name}: refused: {verdict.reason}',
+                                          throttle_duration_sec=1.0)
         if self._mode != 'lockstep' or self._sim is None or self._done:
             return
         step_ns = s_to_ns(self._t)
@@ -318,19 +324,24 @@ class SimNode(Node):
 
     def _apply_commands(self) -> None:
         assert self._sim is not None
-        pressure = self._pressure_cmd.copy()
-        vacuum = self._vacuum_cmd.copy()
-        conflict = (pressure != 0.0) & (vacuum != 0.0)
-        if conflict.any():
-            # Actuation never opens both lines: an ambiguous channel is vented.
-            self._vented_conflicts += int(conflict.sum())
-            pressure[conflict] = 0.0
-            vacuum[conflict] = 0.0
+        if self._mode == 'realtime':
+            # Each command went to the safety core as it arrived; the core ticks with the
+            # plant (advance): when none arrive (a cut cable, a dead controller) its watchdog
+            # vents the simulated channels as the actuation node's vents the rig's.
+            self._report_motion_latch()
+            return
         try:
-            report = self._sim.command(self._t, pressure, vacuum)
-        except CommandError as exc:  # cannot happen after the checks above; say so loudly
+            report = self._sim.command(self._t, self._pressure_cmd, self._vacuum_cmd)
+        except CommandError as exc:  # cannot happen (the shapes are the rig's); say so loudly
             self.get_logger().error(f'commands refused: {exc}')
             return
+        if report.refused.any():
+            self._refused_commands += int(report.refused.sum())
+            first = int(np.flatnonzero(report.refused)[0])
+            names = [name for name, refused in zip(self._names, report.refused) if refused]
+            self.get_logger().warning(
+                f'{", ".join(names)}: refused: {report.refusal_reasons[first]}; keeping the '
+                'last commands', throttle_duration_sec=1.0)
         self._interlock_steps += int(report.interlocked.any())
         self._report_motion_latch()
 
@@ -357,7 +368,7 @@ class SimNode(Node):
         if self._sim is None:
             response.success, response.message = True, 'nothing was latched'
             return response
-        released = [name for name, flag in zip(self._names, self._sim.motion_check.release()[0])
+        released = [name for name, flag in zip(self._names, self._sim.safety.release_latches()[0])
                     if flag]
         response.success = True
         response.message = (f'motion latch released on {", ".join(released)}' if released
@@ -504,7 +515,6 @@ class SimNode(Node):
             ('t_start_s', '' if self._t_start is None else f'{self._t_start:.9f}'),
             ('steps', self._steps), ('lockstep_timeouts', self._timeouts),
             ('late_commands', self._late_commands), ('refused_commands', self._refused_commands),
-            ('vented_conflicts', self._vented_conflicts),
             ('interlock_steps', self._interlock_steps),
             ('seed', self._config.seed), ('food_volume_m3', self._config.food.volume_m3)],
             publish_now=True)

@@ -7,8 +7,9 @@ Pure module (no rclpy). One :class:`Simulator` replaces gastro_sensors and gastr
     sim.command(sim.t_s, pressure_cmd_pa, vacuum_cmd_pa)   # what actuation is asked at t
     sim.advance(sim.t_s, dt_s)             # integrate to t + dt
 
-The actuation rules the rig enforces are applied here too (clamps to the rig limits, the
-displacement interlock, one line per channel), then the regulators (dead time, lag, vent below
+The actuation rules the rig enforces are the rig's own code here (gastro_actuation's safety
+core: refusals, clamps, watchdog, interlock with hysteresis, line switching order, motion
+check), then the regulators (dead time, lag, vent below
 their lower end, supply saturation, PWM resolution) and the 3/2 solenoid (switching delay). A
 seed (``config.seed``) fixes the per-RiSPA spread and every noise sample: the same calls give the
 same numbers bit for bit.
@@ -21,11 +22,12 @@ its per-channel error messages.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from gastro_actuation.safety import refusal_reason
+from gastro_actuation.safety_kernel import MODE_NAMES
 from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
 from gastro_sim.faults import Faults
@@ -42,7 +44,7 @@ __all__ = [
 ]
 
 class CommandError(ValueError):
-    """Commands that actuation refuses (wrong length, NaN, wrong sign, both lines at once)."""
+    """Commands of the wrong shape (what the safety core refuses is reported, not raised)."""
 
 
 class SimulationTimeError(RuntimeError):
@@ -85,6 +87,11 @@ class ActuationReport:
     interlocked: np.ndarray
     #: vented and latched by gastro_actuation's motion check (see :mod:`~.motion_check`)
     motion_latched: np.ndarray
+    #: refused by the safety core (the previous commands stay), with the reason ('' if not)
+    refused: np.ndarray
+    refusal_reasons: tuple[str, ...]
+    #: the safety core's mode per channel ('active', 'watchdog', 'interlock', ...)
+    mode: tuple[str, ...]
 
 
 class Simulator:
@@ -129,39 +136,38 @@ class Simulator:
 
     def command(self, t_s: float, pressure_cmd_pa: np.ndarray,
                 vacuum_cmd_pa: np.ndarray) -> ActuationReport:
-        """Apply one set of commands at ``t_s`` (the simulator's current time)."""
+        """Apply one set of commands at ``t_s`` (the simulator's current time).
+
+        Through gastro_actuation's safety core, as on the rig: a NaN, infinite, wrong-sign or
+        contradictory command is refused with its reason (the previous commands stay), a
+        command beyond the limits is clamped, and so on. Only a wrong shape raises
+        :class:`CommandError`.
+        """
         self._ensemble.check_time(t_s, 'command')
         pressure = self._checked(pressure_cmd_pa, 'pressure_cmd_pa')
         vacuum = self._checked(vacuum_cmd_pa, 'vacuum_cmd_pa')
-        if (pressure < 0.0).any() or (vacuum > 0.0).any() or (
-                (pressure != 0.0) & (vacuum != 0.0)).any():
-            for name, p, v in zip(self.channel_names, pressure, vacuum):
-                if p < 0.0:
-                    raise CommandError(f'{name}: pressure command {p} Pa is negative')
-                if v > 0.0:
-                    raise CommandError(f'{name}: vacuum command {v} Pa is positive')
-                if p != 0.0 and v != 0.0:
-                    raise CommandError(f'{name}: pressure ({p} Pa) and vacuum ({v} Pa) both '
-                                       'non-zero')
-        setpoint, setpoint_vac, clamped, interlocked = self._ensemble.apply_checked(
-            t_s, pressure[None, :], vacuum[None, :])
-        return ActuationReport(setpoint[0], setpoint_vac[0], clamped[0], interlocked[0],
-                               self._ensemble.motion_check.latched[0].copy())
+        done = self._ensemble.command(t_s, pressure[None, :], vacuum[None, :])
+        reasons = tuple(refusal_reason(code) for code in done.refusal[0])
+        return ActuationReport(done.pressure_setpoint_pa[0], done.vacuum_setpoint_pa[0],
+                               done.clamped[0], done.interlocked[0], done.motion_latched[0],
+                               refused=done.refused[0], refusal_reasons=reasons,
+                               mode=tuple(MODE_NAMES[code] for code in done.mode[0]))
 
     @property
     def motion_check(self):
         """gastro_actuation's motion check as this rig runs it (arrays (1, channels))."""
         return self._ensemble.motion_check
 
+    @property
+    def safety(self):
+        """gastro_actuation's safety core as this rig runs it (one member)."""
+        return self._ensemble.safety
+
     def _checked(self, values: np.ndarray, what: str) -> np.ndarray:
         array = np.asarray(values, dtype=float)
         if array.shape != self._shape:
             raise CommandError(f'{what} must have {len(self.channel_names)} entries (one per '
                                f'channel), got shape {array.shape}')
-        if not np.isfinite(array).all():
-            bad = [name for name, value in zip(self.channel_names, array)
-                   if not math.isfinite(value)]
-            raise CommandError(f'{what} is not finite for {", ".join(bad)}')
         return array
 
     # -- integration ------------------------------------------------------------------------

@@ -14,6 +14,7 @@ from functools import partial
 import numpy as np
 import pytest
 
+from gastro_actuation import safety_kernel
 from gastro_control.controllers import make_controller
 from gastro_description.rig import load_rig
 from gastro_sim.batch import BatchError, run_batch, sequencer_reference
@@ -66,17 +67,25 @@ def test_ensemble_steps_like_one_simulator_per_member_with_faults() -> None:
     for k in range(300):
         pressure = np.where(rng.random((3, C)) < 0.7, rng.uniform(0, 1.2e5, (3, C)), 0.0)
         vacuum = np.where(pressure == 0.0, rng.uniform(-6e4, 0, (3, C)), 0.0)
-        ensemble.command(ensemble.t_s, pressure, vacuum)
+        if k % 37 == 5:
+            pressure[1, 2] = np.nan                   # refused by the safety core, alone too
+            pressure[2, 4], vacuum[2, 4] = 3e4, -2e4  # contradictory
+        silent = 150 <= k < 200                       # no command: the watchdog vents all
+        if not silent:
+            ensemble.command(ensemble.t_s, pressure, vacuum)
         ensemble.advance(ensemble.t_s, CONFIG.step_s)
         measured = ensemble.measure()
         for m, sim in enumerate(alone):
-            sim.command(sim.t_s, pressure[m], vacuum[m])
+            if not silent:
+                sim.command(sim.t_s, pressure[m], vacuum[m])
             sim.advance(sim.t_s, CONFIG.step_s)
             np.testing.assert_array_equal(measured.position_m[m], sim.measure().position_m)
     for m, sim in enumerate(alone):
         np.testing.assert_allclose(ensemble.state_vectors[m], sim.state_vector, rtol=0,
                                    atol=1e-12)
     assert np.isnan(measured.position_m[:, RIG.channel_names.index('ta1')]).all()
+    assert (ensemble.safety.counts('watchdog_trips') >= 1).all()
+    assert (ensemble.safety.counts('refusals')[1:, [2, 4]] >= 1).any()
 
 
 def test_members_must_share_the_schedule() -> None:
@@ -90,22 +99,30 @@ def test_members_must_share_the_schedule() -> None:
                      sequencer_reference(RIG), duration_s=1.0)
 
 
-def test_bad_commands_are_refused_and_lose_nothing() -> None:
+def test_bad_commands_are_refused_per_member_and_channel_as_on_the_rig() -> None:
+    """The safety core refuses a bad command where it is (member, channel) and keeps that
+    element's previous stamp; every other element takes its command. A wrong shape raises."""
     ensemble = SimulatorEnsemble(RIG, members()[:2])
     good = np.full((2, C), 5e4)
     ensemble.command(0.0, good, np.zeros((2, C)))
-    before = ensemble.state_vectors
-    bad = good.copy()
+    ensemble.advance(0.0, CONFIG.step_s)
+    t = ensemble.t_s
+    bad = np.full((2, C), 4e4)
     bad[1, 3] = np.nan
-    with pytest.raises(CommandError, match=f'member 1, {RIG.channel_names[3]}'):
-        ensemble.command(0.0, bad, np.zeros((2, C)))
+    vacuum = np.zeros((2, C))
+    vacuum[0, 0] = -1e3                           # with 4e4 on the pressure line: contradictory
+    report = ensemble.command(t, bad, vacuum)
+    expected = np.zeros((2, C), dtype=bool)
+    expected[1, 3] = expected[0, 0] = True
+    np.testing.assert_array_equal(report.refused, expected)
+    demand = ensemble.safety._f[safety_kernel.F_DEMAND_P]
+    assert demand[1, 3] == demand[0, 0] == 5e4     # their previous stamp stands
+    assert (demand[~expected] == 4e4).all()
+    assert report.refusal[0, 0] == safety_kernel.R_CONTRADICTORY_VACUUM
+    assert report.refusal[1, 3] == safety_kernel.R_PRESSURE_NOT_FINITE
     with pytest.raises(CommandError, match=r'shape \(2, 7\)'):
-        ensemble.command(0.0, good[0], np.zeros(C))
-    both = np.full((2, C), -1e3)
-    with pytest.raises(CommandError, match='member 0, pa1'):
-        ensemble.command(0.0, good, both)
-    np.testing.assert_array_equal(ensemble.state_vectors, before)
-    ensemble.advance(0.0, CONFIG.step_s)          # the good command still stands and runs
+        ensemble.command(t, good[0], np.zeros(C))
+    ensemble.advance(t, CONFIG.step_s)
 
 
 def test_wide_rig_repeats_the_channels() -> None:

@@ -3,8 +3,8 @@
 The truth is gastro_sim's plant (known, since the simulator is ours), excited in-process by the
 exciter core exactly as the lockstep graph steps it. Effects the identified model does not have
 (Dahl friction, the viscoelastic branch, coupling between RiSPAs, the area's fall with extension,
-the sensor curve's mismatch against the calibration, a solenoid slower than the regulators' dead
-time, which drops the first milliseconds of each vacuum step) are switched off here, so that
+the sensor curve's mismatch against the calibration, the solenoid's switching time, which the
+safety core waits at each line change) are switched off here, so that
 each fitted number has one true value to be compared with; what the model lumps on the full
 plant is shown in the README. Three plants differ by seed (per-RiSPA spread) and by their
 mismatch scales.
@@ -46,9 +46,11 @@ def identifiable_config(seed: int, stiffness_scale: float, damping_scale: float,
 
 def identifiable_rig():
     rig = load_rig()
-    # the 3/2 valve switches within the regulators' 15 ms dead time: no vacuum is lost
+    # The 3/2 valve switches at once: no vacuum is lost, and the safety core's switching order
+    # (the new line's regulator set only once the valve has switched) adds no delay at a line
+    # change, which the identified model's one dead time could not describe.
     return dataclasses.replace(rig, pneumatics=dataclasses.replace(
-        rig.pneumatics, solenoid_switch_time_s=0.01))
+        rig.pneumatics, solenoid_switch_time_s=0.0))
 
 
 def excite(rig, config, plan=PLAN):

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from gastro_actuation.safety_kernel import MODE_NAMES
 from gastro_description.rig import load_rig
 from gastro_sim.config import load_sim_config
 from gastro_sim.faults import FaultError, Faults, parse_channel_list
@@ -17,6 +20,9 @@ DT = CONFIG.step_s
 NAMES = RIG.channel_names
 C = len(NAMES)
 TA2 = NAMES.index('ta2')   # a single-RiSPA channel
+#: the rig with a pressure limit at the supply: enough to push a bellows to the interlock
+STRONG_RIG = dataclasses.replace(RIG, limits=dataclasses.replace(
+    RIG.limits, pressure_max_pa=CONFIG.pneumatics.pressure_supply_pa))
 
 
 def zeros() -> np.ndarray:
@@ -66,7 +72,8 @@ def test_pressure_response_matches_an_independent_model_of_the_pneumatics() -> N
 
     def model(t, y):
         regulator, chamber_pa = y
-        target = setpoint if t >= dead else 0.0
+        # The safety core's switching order: the regulator is set once the solenoid switched.
+        target = setpoint if t >= switch + dead else 0.0
         line = regulator if t >= switch else 0.0       # the vacuum line (at 0) until it switches
         return [(target - regulator) / tau_r, (line - chamber_pa) / tau_f]
     times = [t for t, _ in samples]
@@ -85,6 +92,7 @@ def test_regulator_vents_below_its_range_and_saturates_at_the_limits() -> None:
     vacuum = zeros()
     vacuum[TA2] = -1e3                                # ITV0090 cannot regulate -1 kPa: vents
     vacuum[TA2 + 1] = -9.5e4                          # beyond the rig's -80 kPa limit
+    run(sim, pressure, vacuum, 0.05)                  # the solenoids have switched
     report = sim.command(sim.t_s, pressure, vacuum)
     assert report.pressure_setpoint_pa[0] == 0.0
     assert report.pressure_setpoint_pa[1] == pytest.approx(RIG.limits.pressure_max_pa, abs=200)
@@ -105,17 +113,38 @@ def test_zero_commands_vent_the_chambers() -> None:
     assert np.all(np.abs(chamber(sim)) < 100.0)
 
 
-def test_bad_commands_and_times_are_refused_and_lose_nothing() -> None:
+def test_bad_commands_are_refused_by_the_safety_core_and_the_previous_ones_stay() -> None:
+    """NaN, inf, wrong sign, both lines at once: refused with the reason, as on the rig (the
+    actuation node's safety core), and the previous stamp's commands go on."""
     sim = Simulator(RIG, CONFIG)
-    before = sim.state_vector
-    bad = [(np.full(C, np.nan), zeros(), 'not finite for pa1'),
+    good = np.full(C, 3e4)
+    run(sim, good, zeros(), 0.1)
+    before = sim.safety.output_arrays()[0].copy()
+    assert np.all(before > 0.0)
+    bad = [(np.full(C, np.nan), zeros(), 'not finite'),
+           (np.full(C, np.inf), zeros(), 'not finite'),
            (np.full(C, -1.0), zeros(), 'negative'),
            (zeros(), np.full(C, 5.0), 'positive'),
-           (np.full(C, 1e4), np.full(C, -1e4), 'both non-zero'),
-           (np.zeros(3), zeros(), 'must have 7 entries')]
+           (np.full(C, 1e4), np.full(C, -1e4), 'contradictory')]
+    refusals = 0
     for pressure, vacuum, problem in bad:
-        with pytest.raises(CommandError, match=problem):
-            sim.command(sim.t_s, pressure, vacuum)
+        report = sim.command(sim.t_s, pressure, vacuum)
+        refusals += C
+        assert report.refused.all(), problem
+        assert all(problem in reason for reason in report.refusal_reasons), \
+            (problem, report.refusal_reasons)
+        assert np.array_equal(sim.safety.output_arrays()[0], before)      # the last good stamp
+        assert np.all(sim.safety.counts('refusals') == refusals // C)
+        sim.advance(sim.t_s, DT)
+    report = sim.command(sim.t_s, np.full(C, 2e4), zeros())               # a good one again
+    assert not report.refused.any() and report.refusal_reasons == ('',) * C
+
+
+def test_wrong_shapes_and_times_raise_and_lose_nothing() -> None:
+    sim = Simulator(RIG, CONFIG)
+    before = sim.state_vector
+    with pytest.raises(CommandError, match='must have 7 entries'):
+        sim.command(sim.t_s, np.zeros(3), zeros())
     with pytest.raises(SimulationTimeError, match='simulator is at t=0.0'):
         sim.command(1.0, zeros(), zeros())
     with pytest.raises(SimulationTimeError, match='dt > 0'):
@@ -123,6 +152,45 @@ def test_bad_commands_and_times_are_refused_and_lose_nothing() -> None:
     assert np.array_equal(sim.state_vector, before)
     sim.command(sim.t_s, np.full(C, 3e4), zeros())   # still works
     sim.advance(sim.t_s, DT)
+
+
+def test_the_watchdog_vents_a_simulated_rig_whose_commands_stop() -> None:
+    """The rig's watchdog in simulation: no command for command_timeout_s -> regulators 0."""
+    sim = Simulator(RIG, CONFIG)
+    run(sim, np.full(C, 5e4), zeros(), 0.5)
+    t_last = sim.t_s - DT
+    modes = []
+    while sim.t_s < t_last + 2.0 * RIG.limits.command_timeout_s:
+        sim.advance(sim.t_s, DT)                      # no command: the core ticks by itself
+        modes.append((sim.t_s, sim.safety.modes[0].copy()))
+    tripped = [t for t, mode in modes if (mode == MODE_NAMES.index('watchdog')).all()]
+    assert tripped and tripped[0] - t_last == pytest.approx(
+        RIG.limits.command_timeout_s + DT, abs=DT + 1e-9)
+    run(sim, zeros(), zeros(), 0.0)
+    for _ in range(200):
+        sim.advance(sim.t_s, DT)
+    assert np.all(np.abs(chamber(sim)) < 100.0)      # vented
+    assert np.all(sim.safety.counts('watchdog_trips') == 1)
+
+
+def test_the_interlock_holds_inside_its_hysteresis_in_simulation() -> None:
+    """The rig's interlock (released only below limit - hysteresis), on what actuation sees."""
+    sim = Simulator(STRONG_RIG, CONFIG)
+    limit = RIG.limits.displacement_interlock_m
+    release = limit - sim.safety.config.interlock_hysteresis_m
+    seen_band = False
+    for _ in range(int(8.0 / DT)):
+        report = sim.command(sim.t_s, np.full(C, 3e5), zeros())
+        measured = sim.measure().position_m.astype(np.float32).astype(float)
+        assert np.all(report.interlocked[measured > limit])
+        assert not np.any(report.interlocked[measured < release])
+        band = (measured >= release) & (measured <= limit)
+        # inside the band the interlock keeps what it was: pressure still cut after a trip
+        seen_band |= bool(np.any(report.interlocked & band))
+        assert np.all(report.pressure_setpoint_pa[report.interlocked] == 0.0)
+        sim.advance(sim.t_s, DT)
+    assert seen_band
+    assert np.all(sim.safety.counts('interlock_trips') >= 3)     # tripped, released, again
 
 
 def test_sensor_through_a_true_curve_that_differs_from_the_calibration() -> None:
@@ -193,18 +261,22 @@ def test_dropout_stuck_and_noise_burst_faults() -> None:
 def test_regulator_failures() -> None:
     failing = frozenset({'ma1'})
     j = NAMES.index('ma1')
-    for mode, expected in (('stuck', 5e4), ('vent', 0.0),
-                           ('supply', CONFIG.pneumatics.pressure_supply_pa)):
+    for mode, expected in (('stuck', 5e4), ('vent', 0.0), ('supply', None)):
         sim = Simulator(RIG, CONFIG)
         run(sim, np.full(C, 5e4), zeros(), 1.0)
         sim.set_faults(Faults(regulator_failure=failing, regulator_failure_mode=mode))
         run(sim, np.full(C, 2e4), zeros(), 1.0)
-        assert chamber(sim)[j] == pytest.approx(expected, rel=0.01, abs=50.0), mode
         assert chamber(sim)[j + 1] == pytest.approx(2e4, rel=0.01)      # the others obey
-        if mode == 'supply':
-            # Only the hard stop holds the bellows: the reason the rig needs more than this.
-            assert sim.true_state().position_m.max() == pytest.approx(RIG.course.max_m,
-                                                                      abs=2e-4)
+        if mode != 'supply':
+            assert chamber(sim)[j] == pytest.approx(expected, rel=0.01, abs=50.0), mode
+            continue
+        # A regulator at its supply pushes the bellows beyond what 20 kPa can: the rig's
+        # safety core (its motion check) vents the channel to the safe line and latches it.
+        # The failed vacuum regulator is at its supply too: the bellows is pulled back in.
+        assert sim.motion_check.latched[0, j] and sim.motion_check.latched.sum() == 1
+        assert not sim.true_state().line_is_pressure[j]
+        assert chamber(sim)[j] == pytest.approx(CONFIG.pneumatics.vacuum_supply_pa, rel=0.01)
+        assert sim.true_state().position_m.max() < RIG.limits.displacement_interlock_m
 
 
 def test_leak_lowers_the_chamber_pressure_as_a_divider() -> None:
@@ -219,13 +291,11 @@ def test_leak_lowers_the_chamber_pressure_as_a_divider() -> None:
 
 
 def test_interlock_cuts_pressure_above_the_limit() -> None:
-    sim = Simulator(RIG, CONFIG)
-    run(sim, np.full(C, 1.5e5), zeros(), 8.0)
-    # Nothing pushes past the interlock by much: each time it is crossed the pressure is cut.
-    assert sim.measure().position_m.max() < RIG.limits.displacement_interlock_m + 5e-4
-    report = sim.command(sim.t_s, np.full(C, 1.5e5), zeros())
-    measured = sim.measure().position_m
-    assert np.array_equal(report.interlocked, measured > RIG.limits.displacement_interlock_m)
+    sim = Simulator(STRONG_RIG, CONFIG)
+    run(sim, np.full(C, 3e5), zeros(), 8.0)
+    # Nothing pushes past the interlock by much: each time it is crossed the pressure is cut
+    # (on the published, low-passed displacement the actuation node sees: it lags a little).
+    assert sim.true_state().sensed_position_m.max() < RIG.limits.displacement_interlock_m + 1e-3
 
 
 def test_fault_validation() -> None:

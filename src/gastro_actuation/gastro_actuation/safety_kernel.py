@@ -1,0 +1,557 @@
+"""The safety core's rules on arrays of (members, channels): one code for the rig and the simulator.
+
+Pure module (no rclpy), time passed in. :class:`gastro_actuation.safety.SafetyCore` keeps its
+state here: the actuation node runs it with one member (its channels), the simulator
+(:class:`gastro_sim.ensemble.SimulatorEnsemble`) with N members, so a simulated run exercises
+the very rules the rig applies (refusals, clamps, watchdog, interlock with hysteresis, the line
+switching order, emergency stop and the motion latch). The rules themselves are described in
+:mod:`gastro_actuation.safety`.
+
+State is two arrays, ``floats`` (``F_*`` rows, each (members, channels)) and ``ints``
+(``I_*`` rows); "none" is NaN in a float row (a command part, a stamp, a time). The config is a
+float vector (:func:`config_vector`, ``P_*``).
+
+Two engines, one arithmetic, as :mod:`gastro_sim.fast_plant`: element loops
+(:func:`submit_half`, :func:`submit_pairs_loops`, :func:`submit_displacements_loops`,
+:func:`tick_loops`), which numba compiles when it is installed (pinned; ``GASTRO_SIM_NUMBA=0``
+turns it off), and numpy on whole arrays (``*_numpy``), the fallback. Only comparisons, selections
+and counts: the tests check both give the same state bit for bit. A message-by-message caller
+(the node) uses :func:`submit_half`, compiled or not.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+__all__ = [
+    'FLOAT_ROWS',
+    'INT_ROWS',
+    'compiled',
+    'config_vector',
+    'new_state',
+    'submit_displacements',
+    'submit_displacements_loops',
+    'submit_displacements_numpy',
+    'submit_half',
+    'submit_pairs',
+    'submit_pairs_loops',
+    'submit_pairs_numpy',
+    'tick',
+    'tick_loops',
+    'tick_numpy',
+]
+
+#: tolerance on time comparisons (sim steps accumulate float error)
+TIME_EPS_S = 1e-9
+
+# float rows: demands, times, the command parts (value, stamp) of each line, the stamp being
+# paired and the state before it (to undo a half when its other half is refused), outputs
+(F_DEMAND_P, F_DEMAND_V, F_LAST_COMMAND_T, F_DISPLACEMENT_M, F_DISPLACEMENT_T, F_SWITCH_SINCE,
+ F_P_VALUE, F_P_STAMP, F_V_VALUE, F_V_STAMP, F_TICK_STAMP, F_REFUSED_STAMP,
+ F_B_P_VALUE, F_B_P_STAMP, F_B_V_VALUE, F_B_V_STAMP, F_B_DEMAND_P, F_B_DEMAND_V,
+ F_B_LAST_COMMAND_T, F_OUT_P, F_OUT_V, F_APPLIED) = range(22)
+FLOAT_ROWS = 22
+# int rows
+(I_LINE_IS_PRESSURE, I_WATCHDOG_TRIPPED, I_INTERLOCKED, I_WATCHDOG_TRIPS, I_INTERLOCK_TRIPS,
+ I_CLAMPS, I_REFUSALS, I_LAST_REFUSAL, I_LINE_SWITCHES, I_MODE, I_INHIBIT, I_SWITCHING,
+ I_SAMPLES, I_BEFORE_VALID) = range(14)
+INT_ROWS = 14
+# config vector
+(P_PRESSURE_MAX, P_VACUUM_MIN, P_COMMAND_TIMEOUT, P_INTERLOCK, P_HYSTERESIS,
+ P_DISPLACEMENT_TIMEOUT, P_SWITCH_TIME, P_SAFE_IS_PRESSURE, P_REQUIRE_DISPLACEMENT) = range(9)
+
+# verdicts of one command message
+V_ACCEPTED, V_CLAMPED, V_REFUSED, V_SUPERSEDED, V_REFUSED_ESTOP, V_REFUSED_STAMP = range(6)
+# why a stamp was refused (I_LAST_REFUSAL)
+(R_NONE, R_PRESSURE_NOT_FINITE, R_VACUUM_NOT_FINITE, R_PRESSURE_NEGATIVE, R_VACUUM_POSITIVE,
+ R_CONTRADICTORY_PRESSURE, R_CONTRADICTORY_VACUUM) = range(7)
+# modes (I_MODE) and why pressure is cut (I_INHIBIT)
+(M_ACTIVE, M_SWITCHING, M_IDLE, M_WATCHDOG, M_INTERLOCK, M_PRESSURE_INHIBITED, M_EMERGENCY_STOP,
+ M_MOTION_LATCH) = range(8)
+MODE_NAMES = ('active', 'switching', 'idle', 'watchdog', 'interlock', 'pressure_inhibited',
+              'emergency_stop', 'motion_latch')
+H_NONE, H_NO_DISPLACEMENT, H_STALE, H_INVALID, H_INTERLOCK = range(5)
+
+
+def config_vector(config) -> np.ndarray:
+    """The :class:`~gastro_actuation.safety.SafetyConfig` numbers the rules use, as ``P_*``."""
+    return np.array([
+        config.pressure_max_pa, config.vacuum_min_pa, config.command_timeout_s,
+        config.displacement_interlock_m, config.interlock_hysteresis_m,
+        config.displacement_timeout_s, config.solenoid_switch_time_s,
+        1.0 if config.safe_line.value == 'pressure' else 0.0,
+        1.0 if config.require_displacement else 0.0])
+
+
+def new_state(members: int, channels: int, safe_is_pressure: bool
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """(floats, ints) of rigs that just started: nothing received, settled on the safe line."""
+    floats = np.full((FLOAT_ROWS, members, channels), math.nan)
+    for row in (F_DEMAND_P, F_DEMAND_V, F_P_VALUE, F_V_VALUE, F_B_P_VALUE, F_B_V_VALUE,
+                F_B_DEMAND_P, F_B_DEMAND_V, F_OUT_P, F_OUT_V, F_APPLIED):
+        floats[row] = 0.0
+    ints = np.zeros((INT_ROWS, members, channels), dtype=np.int64)
+    ints[I_LINE_IS_PRESSURE] = 1 if safe_is_pressure else 0
+    ints[I_MODE] = M_IDLE
+    return floats, ints
+
+
+# ------------------------------------------------------------------------------ element loops
+
+def submit_half(f: np.ndarray, i: np.ndarray, params: np.ndarray, m: int, c: int,
+                is_pressure: bool, t_s: float, stamp_s: float, value: float,
+                estop: bool) -> int:
+    """One command message (a pressure_cmd or a vacuum_cmd) of member ``m``, channel ``c``.
+
+    Returns its verdict (``V_*``); a refusal that counts leaves its reason in ``I_LAST_REFUSAL``.
+    """
+    if stamp_s == 0.0:
+        # Unstamped (against the contract): no pairing possible; the newer message wins.
+        stamp_s = t_s
+    own_v, own_s = (F_P_VALUE, F_P_STAMP) if is_pressure else (F_V_VALUE, F_V_STAMP)
+    other_v, other_s = (F_V_VALUE, F_V_STAMP) if is_pressure else (F_P_VALUE, F_P_STAMP)
+    reason = R_NONE
+    if not math.isfinite(value):
+        reason = R_PRESSURE_NOT_FINITE if is_pressure else R_VACUUM_NOT_FINITE
+    elif is_pressure and value < 0.0:
+        reason = R_PRESSURE_NEGATIVE
+    elif not is_pressure and value > 0.0:
+        reason = R_VACUUM_POSITIVE
+    else:
+        if estop:
+            return V_REFUSED_ESTOP
+        other_exists = not math.isnan(f[other_s, m, c])
+        if other_exists and stamp_s < f[other_s, m, c]:
+            return V_SUPERSEDED
+        if stamp_s == f[F_REFUSED_STAMP, m, c]:
+            return V_REFUSED_STAMP
+        same_tick = other_exists and stamp_s == f[other_s, m, c]
+        if same_tick and value != 0.0 and f[other_v, m, c] != 0.0:
+            reason = R_CONTRADICTORY_PRESSURE if is_pressure else R_CONTRADICTORY_VACUUM
+        else:
+            verdict = V_ACCEPTED
+            if is_pressure and value > params[P_PRESSURE_MAX]:
+                value = params[P_PRESSURE_MAX]
+                verdict = V_CLAMPED
+            if not is_pressure and value < params[P_VACUUM_MIN]:
+                value = params[P_VACUUM_MIN]
+                verdict = V_CLAMPED
+            if verdict == V_CLAMPED:
+                i[I_CLAMPS, m, c] += 1
+            if f[F_TICK_STAMP, m, c] != stamp_s:
+                # First half of a new stamp: remember what to restore if its other half is
+                # refused.
+                f[F_TICK_STAMP, m, c] = stamp_s
+                f[F_B_P_VALUE, m, c] = f[F_P_VALUE, m, c]
+                f[F_B_P_STAMP, m, c] = f[F_P_STAMP, m, c]
+                f[F_B_V_VALUE, m, c] = f[F_V_VALUE, m, c]
+                f[F_B_V_STAMP, m, c] = f[F_V_STAMP, m, c]
+                f[F_B_DEMAND_P, m, c] = f[F_DEMAND_P, m, c]
+                f[F_B_DEMAND_V, m, c] = f[F_DEMAND_V, m, c]
+                f[F_B_LAST_COMMAND_T, m, c] = f[F_LAST_COMMAND_T, m, c]
+                i[I_BEFORE_VALID, m, c] = 1
+            other_value = f[other_v, m, c] if same_tick else 0.0
+            f[own_v, m, c] = value
+            f[own_s, m, c] = stamp_s
+            if is_pressure:
+                f[F_DEMAND_P, m, c] = value
+                f[F_DEMAND_V, m, c] = other_value
+            else:
+                f[F_DEMAND_P, m, c] = other_value
+                f[F_DEMAND_V, m, c] = value
+            f[F_LAST_COMMAND_T, m, c] = t_s
+            i[I_WATCHDOG_TRIPPED, m, c] = 0
+            return verdict
+    # Refuse the whole stamp: undo its other half if already applied, count, remember.
+    if f[F_TICK_STAMP, m, c] == stamp_s and i[I_BEFORE_VALID, m, c] == 1:
+        f[F_P_VALUE, m, c] = f[F_B_P_VALUE, m, c]
+        f[F_P_STAMP, m, c] = f[F_B_P_STAMP, m, c]
+        f[F_V_VALUE, m, c] = f[F_B_V_VALUE, m, c]
+        f[F_V_STAMP, m, c] = f[F_B_V_STAMP, m, c]
+        f[F_DEMAND_P, m, c] = f[F_B_DEMAND_P, m, c]
+        f[F_DEMAND_V, m, c] = f[F_B_DEMAND_V, m, c]
+        f[F_LAST_COMMAND_T, m, c] = f[F_B_LAST_COMMAND_T, m, c]
+        i[I_BEFORE_VALID, m, c] = 0
+    f[F_TICK_STAMP, m, c] = math.nan
+    f[F_REFUSED_STAMP, m, c] = stamp_s
+    i[I_REFUSALS, m, c] += 1
+    i[I_LAST_REFUSAL, m, c] = reason
+    return V_REFUSED
+
+
+def _make_submit_pairs(half):
+    def submit_pairs_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
+                           pressure: np.ndarray, vacuum: np.ndarray, estop: np.ndarray,
+                           verdicts: np.ndarray) -> None:
+        """Both commands of every (member, channel), stamped ``t_s`` and arrived at ``t_s``:
+        the pressure_cmd, then the vacuum_cmd, as the node takes them. Verdicts (2, M, C)."""
+        members, channels = pressure.shape
+        for m in range(members):
+            for c in range(channels):
+                verdicts[0, m, c] = half(f, i, params, m, c, True, t_s, t_s, pressure[m, c],
+                                         estop[m])
+                verdicts[1, m, c] = half(f, i, params, m, c, False, t_s, t_s, vacuum[m, c],
+                                         estop[m])
+    return submit_pairs_loops
+
+
+submit_pairs_loops = _make_submit_pairs(submit_half)
+
+
+def submit_displacements_loops(f: np.ndarray, i: np.ndarray, t_s: float,
+                               displacement: np.ndarray, arrived: np.ndarray) -> None:
+    """The displacements that ``arrived`` at ``t_s`` (members, channels)."""
+    members, channels = arrived.shape
+    for m in range(members):
+        for c in range(channels):
+            if arrived[m, c]:
+                f[F_DISPLACEMENT_M, m, c] = displacement[m, c]
+                f[F_DISPLACEMENT_T, m, c] = t_s
+                i[I_SAMPLES, m, c] += 1
+
+
+def _clear_demand(f: np.ndarray, i: np.ndarray, m: int, c: int) -> None:
+    f[F_P_STAMP, m, c] = math.nan
+    f[F_V_STAMP, m, c] = math.nan
+    f[F_DEMAND_P, m, c] = 0.0
+    f[F_DEMAND_V, m, c] = 0.0
+    f[F_LAST_COMMAND_T, m, c] = math.nan
+    f[F_TICK_STAMP, m, c] = math.nan
+    i[I_BEFORE_VALID, m, c] = 0
+
+
+def _make_tick(clear):
+    def tick_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
+                   estop: np.ndarray, latched: np.ndarray) -> None:
+        """The tick at ``t_s``: mode, interlock, watchdog, line switching; outputs in
+        ``F_OUT_P``, ``F_OUT_V``, ``I_LINE_IS_PRESSURE``, ``I_SWITCHING``, ``I_MODE``."""
+        eps = TIME_EPS_S
+        require = params[P_REQUIRE_DISPLACEMENT] != 0.0
+        interlock = params[P_INTERLOCK]
+        release = params[P_INTERLOCK] - params[P_HYSTERESIS]
+        safe_line = 1 if params[P_SAFE_IS_PRESSURE] != 0.0 else 0
+        members, channels = latched.shape
+        for m in range(members):
+            for c in range(channels):
+                # Interlock first: its hysteresis state must follow the measurement in every
+                # mode.
+                inhibit = H_NONE
+                d = f[F_DISPLACEMENT_M, m, c]
+                d_t = f[F_DISPLACEMENT_T, m, c]
+                has = not math.isnan(d_t)
+                if not has:
+                    inhibit = H_NO_DISPLACEMENT if require else H_NONE
+                elif t_s - d_t > params[P_DISPLACEMENT_TIMEOUT] + eps:
+                    inhibit = H_STALE if require else H_NONE
+                elif not math.isfinite(d):
+                    inhibit = H_INVALID
+                if has and math.isfinite(d):
+                    if d > interlock:
+                        if i[I_INTERLOCKED, m, c] == 0:
+                            i[I_INTERLOCK_TRIPS, m, c] += 1
+                        i[I_INTERLOCKED, m, c] = 1
+                    elif d < release:
+                        i[I_INTERLOCKED, m, c] = 0
+                interlocked = i[I_INTERLOCKED, m, c] == 1
+                if interlocked:
+                    inhibit = H_INTERLOCK
+                last = f[F_LAST_COMMAND_T, m, c]
+                if estop[m]:
+                    mode = M_EMERGENCY_STOP
+                elif math.isnan(last):
+                    mode = M_WATCHDOG if i[I_WATCHDOG_TRIPPED, m, c] == 1 else M_IDLE
+                elif t_s - last > params[P_COMMAND_TIMEOUT] + eps:
+                    i[I_WATCHDOG_TRIPS, m, c] += 1
+                    i[I_WATCHDOG_TRIPPED, m, c] = 1
+                    clear(f, i, m, c)
+                    mode = M_WATCHDOG
+                elif inhibit != H_NONE:
+                    mode = M_INTERLOCK if interlocked else M_PRESSURE_INHIBITED
+                else:
+                    mode = M_ACTIVE
+                if latched[m, c]:
+                    clear(f, i, m, c)
+                    if mode != M_EMERGENCY_STOP:
+                        mode = M_MOTION_LATCH
+                # The line: the old regulator zeroed, the solenoid switched, its time waited,
+                # and only then the new regulator set; a zero demand keeps the line.
+                pressure = f[F_DEMAND_P, m, c]
+                vacuum = f[F_DEMAND_V, m, c]
+                line = i[I_LINE_IS_PRESSURE, m, c]
+                if (mode == M_EMERGENCY_STOP or mode == M_IDLE or mode == M_WATCHDOG
+                        or mode == M_MOTION_LATCH):
+                    pressure = 0.0
+                    vacuum = 0.0
+                    target = safe_line
+                else:
+                    if mode == M_INTERLOCK or mode == M_PRESSURE_INHIBITED:
+                        pressure = 0.0
+                    if pressure > 0.0:
+                        target = 1
+                    elif vacuum < 0.0:
+                        target = 0
+                    else:
+                        target = line
+                if target != line:
+                    i[I_LINE_IS_PRESSURE, m, c] = target
+                    f[F_SWITCH_SINCE, m, c] = t_s
+                    i[I_LINE_SWITCHES, m, c] += 1
+                switching = False
+                since = f[F_SWITCH_SINCE, m, c]
+                if not math.isnan(since):
+                    if t_s - since + eps >= params[P_SWITCH_TIME]:
+                        f[F_SWITCH_SINCE, m, c] = math.nan
+                    else:
+                        switching = True
+                if switching:
+                    f[F_OUT_P, m, c] = 0.0
+                    f[F_OUT_V, m, c] = 0.0
+                    f[F_APPLIED, m, c] = 0.0
+                    if mode == M_ACTIVE:
+                        mode = M_SWITCHING
+                elif target == 1:
+                    f[F_OUT_P, m, c] = pressure
+                    f[F_OUT_V, m, c] = 0.0
+                    f[F_APPLIED, m, c] = pressure
+                else:
+                    f[F_OUT_P, m, c] = 0.0
+                    f[F_OUT_V, m, c] = vacuum
+                    f[F_APPLIED, m, c] = vacuum
+                i[I_SWITCHING, m, c] = 1 if switching else 0
+                i[I_MODE, m, c] = mode
+                i[I_INHIBIT, m, c] = inhibit
+    return tick_loops
+
+
+tick_loops = _make_tick(_clear_demand)
+
+
+# ------------------------------------------------------------------------------ numpy engine
+
+def _submit_half_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, is_pressure: bool,
+                       t_s: float, stamp_s: float, value: np.ndarray,
+                       estop: np.ndarray) -> np.ndarray:
+    """:func:`submit_half` on every (member, channel) at once (same stamp for all)."""
+    if stamp_s == 0.0:
+        stamp_s = t_s
+    own_v, own_s = (F_P_VALUE, F_P_STAMP) if is_pressure else (F_V_VALUE, F_V_STAMP)
+    other_v, other_s = (F_V_VALUE, F_V_STAMP) if is_pressure else (F_P_VALUE, F_P_STAMP)
+    verdict = np.full(value.shape, V_ACCEPTED, dtype=np.int64)
+    not_finite = ~np.isfinite(value)
+    wrong_sign = (value < 0.0) if is_pressure else (value > 0.0)
+    bad_value = not_finite | wrong_sign
+    reason = np.where(not_finite,
+                      R_PRESSURE_NOT_FINITE if is_pressure else R_VACUUM_NOT_FINITE,
+                      R_PRESSURE_NEGATIVE if is_pressure else R_VACUUM_POSITIVE)
+    pending = ~bad_value
+    stopped = pending & estop[:, None]
+    verdict[stopped] = V_REFUSED_ESTOP
+    pending &= ~stopped
+    other_exists = ~np.isnan(f[other_s])
+    superseded = pending & other_exists & (stamp_s < f[other_s])
+    verdict[superseded] = V_SUPERSEDED
+    pending &= ~superseded
+    stamp_refused = pending & (stamp_s == f[F_REFUSED_STAMP])
+    verdict[stamp_refused] = V_REFUSED_STAMP
+    pending &= ~stamp_refused
+    same_tick = other_exists & (stamp_s == f[other_s])
+    contradictory = pending & same_tick & (value != 0.0) & (f[other_v] != 0.0)
+    pending &= ~contradictory
+    refused = bad_value | contradictory
+    if refused.any():
+        reason = np.where(bad_value, reason, R_CONTRADICTORY_PRESSURE if is_pressure
+                          else R_CONTRADICTORY_VACUUM)
+        restore = refused & (f[F_TICK_STAMP] == stamp_s) & (i[I_BEFORE_VALID] == 1)
+        for row, saved in ((F_P_VALUE, F_B_P_VALUE), (F_P_STAMP, F_B_P_STAMP),
+                           (F_V_VALUE, F_B_V_VALUE), (F_V_STAMP, F_B_V_STAMP),
+                           (F_DEMAND_P, F_B_DEMAND_P), (F_DEMAND_V, F_B_DEMAND_V),
+                           (F_LAST_COMMAND_T, F_B_LAST_COMMAND_T)):
+            f[row] = np.where(restore, f[saved], f[row])
+        i[I_BEFORE_VALID] = np.where(restore, 0, i[I_BEFORE_VALID])
+        f[F_TICK_STAMP] = np.where(refused, math.nan, f[F_TICK_STAMP])
+        f[F_REFUSED_STAMP] = np.where(refused, stamp_s, f[F_REFUSED_STAMP])
+        i[I_REFUSALS] += refused
+        i[I_LAST_REFUSAL] = np.where(refused, reason, i[I_LAST_REFUSAL])
+        verdict[refused] = V_REFUSED
+    accepted = pending
+    if is_pressure:
+        clamped = accepted & (value > params[P_PRESSURE_MAX])
+        value = np.where(clamped, params[P_PRESSURE_MAX], value)
+    else:
+        clamped = accepted & (value < params[P_VACUUM_MIN])
+        value = np.where(clamped, params[P_VACUUM_MIN], value)
+    i[I_CLAMPS] += clamped
+    first = accepted & (f[F_TICK_STAMP] != stamp_s)
+    if first.any():
+        f[F_TICK_STAMP] = np.where(first, stamp_s, f[F_TICK_STAMP])
+        for saved, row in ((F_B_P_VALUE, F_P_VALUE), (F_B_P_STAMP, F_P_STAMP),
+                           (F_B_V_VALUE, F_V_VALUE), (F_B_V_STAMP, F_V_STAMP),
+                           (F_B_DEMAND_P, F_DEMAND_P), (F_B_DEMAND_V, F_DEMAND_V),
+                           (F_B_LAST_COMMAND_T, F_LAST_COMMAND_T)):
+            f[saved] = np.where(first, f[row], f[saved])
+        i[I_BEFORE_VALID] = np.where(first, 1, i[I_BEFORE_VALID])
+    other_value = np.where(same_tick, f[other_v], 0.0)
+    f[own_v] = np.where(accepted, value, f[own_v])
+    f[own_s] = np.where(accepted, stamp_s, f[own_s])
+    own_demand, other_demand = (F_DEMAND_P, F_DEMAND_V) if is_pressure else \
+        (F_DEMAND_V, F_DEMAND_P)
+    f[own_demand] = np.where(accepted, value, f[own_demand])
+    f[other_demand] = np.where(accepted, other_value, f[other_demand])
+    f[F_LAST_COMMAND_T] = np.where(accepted, t_s, f[F_LAST_COMMAND_T])
+    i[I_WATCHDOG_TRIPPED] = np.where(accepted, 0, i[I_WATCHDOG_TRIPPED])
+    verdict[clamped] = V_CLAMPED
+    return verdict
+
+
+def submit_pairs_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
+                       pressure: np.ndarray, vacuum: np.ndarray, estop: np.ndarray,
+                       verdicts: np.ndarray) -> None:
+    """:func:`submit_pairs_loops` with numpy on whole arrays (the fallback)."""
+    verdicts[0] = _submit_half_numpy(f, i, params, True, t_s, t_s, pressure, estop)
+    verdicts[1] = _submit_half_numpy(f, i, params, False, t_s, t_s, vacuum, estop)
+
+
+def submit_displacements_numpy(f: np.ndarray, i: np.ndarray, t_s: float,
+                               displacement: np.ndarray, arrived: np.ndarray) -> None:
+    """:func:`submit_displacements_loops` with numpy (the fallback)."""
+    f[F_DISPLACEMENT_M] = np.where(arrived, displacement, f[F_DISPLACEMENT_M])
+    f[F_DISPLACEMENT_T] = np.where(arrived, t_s, f[F_DISPLACEMENT_T])
+    i[I_SAMPLES] += arrived
+
+
+def _clear_demand_numpy(f: np.ndarray, i: np.ndarray, mask: np.ndarray) -> None:
+    for row in (F_P_STAMP, F_V_STAMP, F_LAST_COMMAND_T, F_TICK_STAMP):
+        f[row] = np.where(mask, math.nan, f[row])
+    for row in (F_DEMAND_P, F_DEMAND_V):
+        f[row] = np.where(mask, 0.0, f[row])
+    i[I_BEFORE_VALID] = np.where(mask, 0, i[I_BEFORE_VALID])
+
+
+def tick_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
+               estop: np.ndarray, latched: np.ndarray) -> None:
+    """:func:`tick_loops` with numpy on whole arrays (the fallback)."""
+    eps = TIME_EPS_S
+    require = params[P_REQUIRE_DISPLACEMENT] != 0.0
+    d = f[F_DISPLACEMENT_M]
+    d_t = f[F_DISPLACEMENT_T]
+    has = ~np.isnan(d_t)
+    stale = has & (t_s - d_t > params[P_DISPLACEMENT_TIMEOUT] + eps)
+    finite = np.isfinite(d)
+    inhibit = np.where(~has, H_NO_DISPLACEMENT if require else H_NONE,
+                       np.where(stale, H_STALE if require else H_NONE,
+                                np.where(~finite, H_INVALID, H_NONE)))
+    measured = has & finite
+    above = measured & (d > params[P_INTERLOCK])
+    below = measured & ~above & (d < params[P_INTERLOCK] - params[P_HYSTERESIS])
+    i[I_INTERLOCK_TRIPS] += above & (i[I_INTERLOCKED] == 0)
+    i[I_INTERLOCKED] = np.where(above, 1, np.where(below, 0, i[I_INTERLOCKED]))
+    interlocked = i[I_INTERLOCKED] == 1
+    inhibit = np.where(interlocked, H_INTERLOCK, inhibit)
+    last = f[F_LAST_COMMAND_T]
+    stopped = np.broadcast_to(estop[:, None], latched.shape)
+    no_command = np.isnan(last)
+    timed_out = ~no_command & (t_s - last > params[P_COMMAND_TIMEOUT] + eps)
+    mode = np.where(
+        stopped, M_EMERGENCY_STOP,
+        np.where(no_command, np.where(i[I_WATCHDOG_TRIPPED] == 1, M_WATCHDOG, M_IDLE),
+                 np.where(timed_out, M_WATCHDOG,
+                          np.where(inhibit != H_NONE,
+                                   np.where(interlocked, M_INTERLOCK, M_PRESSURE_INHIBITED),
+                                   M_ACTIVE))))
+    trip = ~stopped & timed_out
+    i[I_WATCHDOG_TRIPS] += trip
+    i[I_WATCHDOG_TRIPPED] = np.where(trip, 1, i[I_WATCHDOG_TRIPPED])
+    cleared = trip | latched
+    if cleared.any():
+        _clear_demand_numpy(f, i, cleared)
+    mode = np.where(latched & (mode != M_EMERGENCY_STOP), M_MOTION_LATCH, mode)
+    safe = (mode == M_EMERGENCY_STOP) | (mode == M_IDLE) | (mode == M_WATCHDOG) | \
+        (mode == M_MOTION_LATCH)
+    pressure = np.where(safe | (mode == M_INTERLOCK) | (mode == M_PRESSURE_INHIBITED), 0.0,
+                        f[F_DEMAND_P])
+    vacuum = np.where(safe, 0.0, f[F_DEMAND_V])
+    line = i[I_LINE_IS_PRESSURE]
+    safe_line = 1 if params[P_SAFE_IS_PRESSURE] != 0.0 else 0
+    target = np.where(safe, safe_line,
+                      np.where(pressure > 0.0, 1, np.where(vacuum < 0.0, 0, line)))
+    change = target != line
+    i[I_LINE_IS_PRESSURE] = target
+    since = np.where(change, t_s, f[F_SWITCH_SINCE])
+    i[I_LINE_SWITCHES] += change
+    settling = ~np.isnan(since)
+    done = settling & (t_s - since + eps >= params[P_SWITCH_TIME])
+    f[F_SWITCH_SINCE] = np.where(done, math.nan, since)
+    switching = settling & ~done
+    f[F_OUT_P] = np.where(switching | (target == 0), 0.0, pressure)
+    f[F_OUT_V] = np.where(switching | (target == 1), 0.0, vacuum)
+    f[F_APPLIED] = np.where(target == 1, f[F_OUT_P], f[F_OUT_V])
+    i[I_SWITCHING] = switching
+    i[I_MODE] = np.where(switching & (mode == M_ACTIVE), M_SWITCHING, mode)
+    i[I_INHIBIT] = inhibit
+
+
+# ------------------------------------------------------------------------------ dispatch
+
+def _compile():
+    if os.environ.get('GASTRO_SIM_NUMBA', '1') == '0':
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    jit = numba.njit(cache=True, fastmath=False, error_model='numpy')
+    half = jit(submit_half)
+    clear = jit(_clear_demand)
+    pairs = jit(_make_submit_pairs(half))
+    tick_compiled = jit(_make_tick(clear))
+    displacements = jit(submit_displacements_loops)
+    # Loaded (or compiled once per machine) at import: no tick pays for it.
+    state = 'f8[:, :, ::1], i8[:, :, ::1], f8[::1]'
+    half.compile(f'i8({state}, i8, i8, b1, f8, f8, f8, b1)')
+    pairs.compile(f'void({state}, f8, f8[:, ::1], f8[:, ::1], b1[::1], i8[:, :, ::1])')
+    tick_compiled.compile(f'void({state}, f8, b1[::1], b1[:, ::1])')
+    displacements.compile('void(f8[:, :, ::1], i8[:, :, ::1], f8, f8[:, ::1], b1[:, ::1])')
+    return half, pairs, tick_compiled, displacements
+
+
+_COMPILED = _compile()
+
+
+def compiled() -> bool:
+    """Whether the compiled rules are in use (else numpy, the same numbers)."""
+    return _COMPILED is not None
+
+
+def submit_half_fast(f, i, params, m, c, is_pressure, t_s, stamp_s, value, estop) -> int:
+    """:func:`submit_half`, compiled when numba is there."""
+    if _COMPILED is None:
+        return submit_half(f, i, params, m, c, is_pressure, t_s, stamp_s, value, estop)
+    return int(_COMPILED[0](f, i, params, m, c, bool(is_pressure), float(t_s), float(stamp_s),
+                            float(value), bool(estop)))
+
+
+def submit_pairs(f, i, params, t_s, pressure, vacuum, estop, verdicts) -> None:
+    """Both commands of every (member, channel) at ``t_s`` (compiled, else numpy)."""
+    if _COMPILED is None:
+        submit_pairs_numpy(f, i, params, t_s, pressure, vacuum, estop, verdicts)
+    else:
+        _COMPILED[1](f, i, params, t_s, pressure, vacuum, estop, verdicts)
+
+
+def submit_displacements(f, i, t_s, displacement, arrived) -> None:
+    """The displacements that arrived at ``t_s`` (compiled, else numpy)."""
+    if _COMPILED is None:
+        submit_displacements_numpy(f, i, t_s, displacement, arrived)
+    else:
+        _COMPILED[3](f, i, t_s, displacement, arrived)
+
+
+def tick(f, i, params, t_s, estop, latched) -> None:
+    """The tick of every (member, channel) at ``t_s`` (compiled, else numpy)."""
+    if _COMPILED is None:
+        tick_numpy(f, i, params, t_s, estop, latched)
+    else:
+        _COMPILED[2](f, i, params, t_s, estop, latched)
