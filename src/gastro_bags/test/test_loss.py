@@ -41,14 +41,15 @@ def test_several_publishers_count_events_only() -> None:
 
 def test_silence_longer_than_gap_s_is_marked_with_its_times() -> None:
     loss = LossCounter(gap_s=0.5)
-    for t_ns in [0, 100_000_000, 200_000_000, 1_900_000_000, 2_000_000_000]:  # 10 Hz, gap
+    for t_ns in [0, 100_000_000, 200_000_000, 300_000_000, 400_000_000, 500_000_000,
+                 2_200_000_000, 2_300_000_000]:  # 10 Hz, gap
         loss.observe_receive('/a', t_ns)
     [gap] = loss.gaps
-    assert (gap.topic, gap.start_ns, gap.end_ns) == ('/a', 200_000_000, 1_900_000_000)
+    assert (gap.topic, gap.start_ns, gap.end_ns) == ('/a', 500_000_000, 2_200_000_000)
     assert gap.duration_s == pytest.approx(1.7)
     entry = json.loads(loss.to_json())
-    assert entry['gaps'] == [{'topic': '/a', 'start_ns': 200_000_000,
-                              'end_ns': 1_900_000_000, 'duration_s': 1.7}]
+    assert entry['gaps'] == [{'topic': '/a', 'start_ns': 500_000_000,
+                              'end_ns': 2_200_000_000, 'duration_s': 1.7}]
     t_ns = 0
     for _ in range(MAX_GAPS_KEPT + 5):   # 100 Hz, then 2 s of silence, again and again
         for _ in range(10):
@@ -67,6 +68,45 @@ def test_a_slow_topic_is_not_a_gap_at_its_own_rate() -> None:
     assert [gap.topic for gap in loss.gaps] == ['/diagnostics']
 
 
+def test_a_status_sent_twice_at_start_up_then_at_1_hz_is_no_gap() -> None:
+    # what every node's /diagnostics does (a first report, then the 1 Hz timer): the recorder
+    # used to warn of a 1.00 s gap on /diagnostics at every start
+    loss = LossCounter(gap_s=1.0)
+    for t_ns in [0, 10_000_000] + [int(10_000_000 + k * 1.003e9) for k in range(1, 12)]:
+        loss.observe_receive('/diagnostics', t_ns)
+    assert loss.gaps == []
+    loss.observe_receive('/diagnostics', int(30e9))
+    assert [gap.topic for gap in loss.gaps] == ['/diagnostics']
+
+
 def test_gap_s_must_be_positive() -> None:
     with pytest.raises(ValueError, match='gap_s'):
         LossCounter(gap_s=0.0)
+
+
+def test_runs_of_samples_count_what_one_at_a_time_counts() -> None:
+    # the recorder hands each topic's queued samples over as one run: same losses, same gaps
+    import random
+
+    generator = random.Random(15)
+    one, runs = LossCounter(gap_s=0.05), LossCounter(gap_s=0.05)
+    for counter in (one, runs):
+        counter.set_publisher_count('/a', 1)
+        counter.set_publisher_count('/m', 2)
+    samples = {'/a': [], '/m': []}
+    number, t_ns = 0, 0
+    for _ in range(3000):
+        number = 1 if generator.random() < 0.01 else number + generator.choice([1, 1, 1, 2, 5])
+        t_ns += generator.choice([1_000_000, 1_000_000, 2_000_000, 300_000_000])
+        topic = generator.choice(['/a', '/m'])
+        samples[topic].append((generator.choice([number, number, None]), t_ns))
+    for topic, run in samples.items():
+        for start in range(0, len(run), 37):
+            chunk = run[start:start + 37]
+            runs.observe_samples(topic, [n for n, _ in chunk], [t for _, t in chunk])
+            for n, t in chunk:
+                one.observe(topic, n)
+                one.observe_receive(topic, t)
+    assert one.topic('/a').sequence_gaps > 100 and one.gap_count > 10
+    assert runs.to_json() == one.to_json()
+    assert runs.topic('/a') == one.topic('/a') and runs.topic('/m') == one.topic('/m')
