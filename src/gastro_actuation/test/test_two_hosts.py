@@ -181,6 +181,19 @@ def _in_ns(ns: str, process: NodeProcess) -> NodeProcess:
     return process
 
 
+def _cpu_s(group: int) -> float:
+    """CPU seconds (user + system) used so far by the processes of a process group."""
+    total = 0
+    for stat in Path('/proc').glob('[0-9]*/stat'):
+        try:
+            fields = stat.read_text().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == group:                      # pgrp
+            total += int(fields[11]) + int(fields[12])   # utime + stime
+    return total / os.sysconf('SC_CLK_TCK')
+
+
 def _events(path: Path) -> list[dict]:
     if not path.exists():
         return []
@@ -221,7 +234,10 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             'gastro_actuation', 'actuation', *ns_args, '-p', 'backend:=dry_run',
             env=board_env, log_path=tmp_path / 'actuation.log')),
         'controller': _in_ns(link.workstation, NodeProcess(
+            # health_reaction report: the health monitor's verdicts across a cut (a window
+            # spanning the gap) are its own matter; this test is about the link
             'gastro_control', 'controller', *ns_args, '-p', 'controller:=pd',
+            '-p', 'health_reaction:=report',
             env=workstation_env, log_path=tmp_path / 'controller.log')),
         'sequencer': _in_ns(link.workstation, NodeProcess(
             'gastro_sequencer', 'sequencer', *ns_args, '-p', 'wave_established:=true',
@@ -245,6 +261,7 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             return any(e.get('safe') is False and e['t'] > t0 for e in _events(events_path))
 
         started = time.monotonic()
+        cpu_before = {name: _cpu_s(p.process.pid) for name, p in processes.items()}
         assert _wait(lambda: driving_after(started), 90.0), \
             'the loop never drove the outputs across the link:\n' + \
             processes['actuation'].output()[-1500:] + processes['controller'].output()[-1500:]
@@ -265,6 +282,9 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
                 processes['controller'].output()[-2000:]
             time.sleep(RUN_BETWEEN_S)
             assert all(p.running() for p in processes.values()), 'a node died: no restart allowed'
+        wall = time.monotonic() - started
+        cpu_share = {name: (_cpu_s(p.process.pid) - cpu_before[name]) / wall
+                     for name, p in processes.items()}
     finally:
         codes = {name: process.stop(signal.SIGINT) for name, process in processes.items()}
         if listener is not None:
@@ -308,6 +328,8 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
           f'{", ".join(f"{b:.2f}" for b in back_s)} s; recorder gap on {topic} '
           f'{", ".join(f"{g:.2f}" for g in gaps_s)} s for {CUT_S:.1f} s cuts; '
           f'{loss["topics"].get(topic, 0)} samples counted lost on it')
+    print('FIGURE two hosts: CPU per node (share of one core over the run): ' + ', '.join(
+        f'{name} {share:.0%}' for name, share in cpu_share.items()))
     assert max(vents_ms) <= VENT_REQUIREMENT_MS, \
         f'vent took {max(vents_ms):.0f} ms > {VENT_REQUIREMENT_MS} ms: {vents_ms}'
     assert codes['recorder'] == 0, processes['recorder'].output()[-2000:]
