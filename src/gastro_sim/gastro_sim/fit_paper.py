@@ -142,12 +142,15 @@ def evaluate(rig: Rig, base: SimConfig, points: Sequence[dict[str, float]], unit
     foods_ml = list(foods_ml) if foods_ml is not None else [0.0] * len(points)
     references = {wave: sequencer_reference(rig, wave=wave, wave_established=True)
                   for wave in set(waves)}
+    # one factory per law: the members of a law share one controller core (built for a wide
+    # rig; the same numbers as alone, gastro_sim.ensemble_batch), which is much cheaper
+    law_factories = {name: partial(_controller, name, unit) for name in CLOSED_LOOP}
     configs, factories, member_references = [], [], []
     for values, wave, food in zip(points, waves, foods_ml):
         config = fitted_config(base, values).with_seed(settings.seed).with_food(food * 1e-6)
         for name in CLOSED_LOOP:
             configs.append(config)
-            factories.append(partial(_controller, name, unit))
+            factories.append(law_factories[name])
             member_references.append(references[wave])
     results = run_ensemble(rig, configs, factories, member_references,
                            duration_s=settings.duration_s)
