@@ -212,6 +212,12 @@ class Sequencer:
 
     def sample(self, t_s: float) -> ReferenceSample:
         """The reference at ``t_s``."""
+        timeline = self._timeline
+        if type(timeline) is _Play and hasattr(timeline.source, 'sample'):
+            # a wave playing (the common tick): its one-instant sample, compiled, the same
+            # numbers as evaluate's row
+            position, velocity, acceleration = timeline.source.sample(t_s - timeline.origin_s)
+            return ReferenceSample(t_s, position, velocity, acceleration)
         values = self.evaluate(np.array([t_s]))
         return ReferenceSample(t_s, values.position_m[0], values.velocity_m_s[0],
                                values.acceleration_m_s2[0])

@@ -30,6 +30,7 @@ Conventions (what every consumer can rely on):
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
@@ -44,8 +45,10 @@ __all__ = [
     'WaveError',
     'WaveShape',
     'WaveSpec',
+    'compiled',
     'lags_from_segments',
     'lags_from_speed',
+    'travelling_wave_loops',
     'waveform',
 ]
 
@@ -288,6 +291,20 @@ class TravellingWave:
             tau = np.where((elapsed >= 0.0) & (tau < 0.0), np.mod(tau, self.spec.period_s), tau)
         return waveform(self.spec, tau)
 
+    def sample(self, elapsed_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position, velocity, acceleration) of every channel at one ``elapsed_s``: row 0 of
+        :meth:`evaluate`, by :func:`travelling_wave_loops` compiled (the same numbers; the
+        sequencer's per-tick sample), else by :meth:`evaluate`."""
+        if _KERNEL is None:
+            values = self.evaluate(np.array([elapsed_s]))
+            return values.position_m[0], values.velocity_m_s[0], values.acceleration_m_s2[0]
+        spec = self.spec
+        out = np.empty((3, len(self.lags_s)))
+        _KERNEL(spec.shape is WaveShape.SINUSOID, float(elapsed_s), self.lags_s,
+                self.established, spec.offset_m, spec.amplitude_m, spec.frequency_hz,
+                spec.period_s, spec.edge_s, spec.ramp_slope_m_s, out)
+        return out[0], out[1], out[2]
+
     def describe(self) -> str:
         spec = self.spec
         text = (f'{spec.shape.value} {spec.frequency_hz:g} Hz, amplitude '
@@ -297,3 +314,71 @@ class TravellingWave:
         if self.established:
             text += ', established (no hold before the wave arrives)'
         return text
+
+
+def travelling_wave_loops(sinusoid: bool, elapsed_s: float, lags_s: np.ndarray,
+                          established: bool, offset_m: float, amplitude_m: float,
+                          frequency_hz: float, period_s: float, edge_s: float, slope_m_s: float,
+                          out: np.ndarray) -> None:
+    """:meth:`TravellingWave.evaluate` at one instant, channel by channel (for the compiler).
+
+    The same expressions in the same order as :func:`waveform` (sin and cos are the C
+    library's in both); ``out`` rows: position, velocity, acceleration.
+    """
+    omega = 2.0 * math.pi * frequency_hz
+    ramp_fraction = (period_s - edge_s) / period_s
+    for j in range(lags_s.shape[0]):
+        tau = elapsed_s - lags_s[j]
+        if established and elapsed_s >= 0.0 and tau < 0.0:
+            tau = tau % period_s
+        if sinusoid:
+            angle = omega * tau
+            sin, cos = math.sin(angle), math.cos(angle)
+            deviation = amplitude_m * sin
+            velocity = amplitude_m * omega * cos
+            acceleration = -amplitude_m * omega * omega * sin
+        else:
+            psi = (tau * frequency_hz + 0.5 * ramp_fraction) % 1.0
+            deviation = -amplitude_m + slope_m_s * psi * period_s
+            velocity = slope_m_s
+            acceleration = 0.0
+            if edge_s > 0.0 and not psi < ramp_fraction:
+                sigma = min(max((psi - ramp_fraction) * period_s, 0.0), edge_s)
+                drop = -(2.0 * amplitude_m + slope_m_s * edge_s)
+                u = sigma / edge_s
+                h = u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+                dh = 30.0 * u * u * ((1.0 - u) * (1.0 - u))
+                ddh = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u)
+                deviation = amplitude_m + slope_m_s * sigma + drop * h
+                velocity = slope_m_s + drop * dh / edge_s
+                acceleration = drop * ddh / edge_s ** 2
+        if tau >= 0.0:
+            out[0, j] = offset_m + deviation
+            out[1, j] = velocity
+            out[2, j] = acceleration
+        else:
+            out[0, j] = offset_m
+            out[1, j] = 0.0
+            out[2, j] = 0.0
+
+
+def _compile():
+    if (os.environ.get('GASTRO_NUMBA', '1') == '0'
+            or os.environ.get('GASTRO_SIM_NUMBA', '1') == '0'):
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    # No fastmath: the kernel rounds as numpy does. Loaded from numba's cache at import.
+    kernel = numba.njit(cache=True, fastmath=False, error_model='numpy')(travelling_wave_loops)
+    kernel.compile('void(b1, f8, f8[::1], b1, f8, f8, f8, f8, f8, f8, f8[:, ::1])')
+    return kernel
+
+
+_KERNEL = _compile()
+
+
+def compiled() -> bool:
+    """Whether :meth:`TravellingWave.sample` runs the compiled kernel."""
+    return _KERNEL is not None

@@ -15,6 +15,7 @@ from gastro_sequencer.waves import (
     WaveError,
     WaveShape,
     WaveSpec,
+    compiled,
     lags_from_segments,
     lags_from_speed,
     waveform,
@@ -196,3 +197,22 @@ def test_established_wave_plays_every_channel_at_its_phase_from_phase_zero() -> 
     assert not np.allclose(values.position_m[~reached], 0.006)
     # before phase zero (not started) both hold the offset
     assert np.all(established.evaluate(np.array([-1.0])).position_m == 0.006)
+
+
+@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
+@pytest.mark.parametrize('established', [False, True])
+@pytest.mark.parametrize('shape, edge_s', [(WaveShape.SINUSOID, 0.0), (WaveShape.SAWTOOTH, 0.0),
+                                           (WaveShape.SAWTOOTH, 0.5), (WaveShape.SAWTOOTH, 2.0)])
+def test_the_compiled_sample_is_the_evaluated_row(shape, edge_s, established) -> None:
+    # Before phase zero, before each lag, on ramps and edges, many periods on: bit for bit.
+    spec = WaveSpec(shape=shape, frequency_hz=0.05, amplitude_m=0.004, offset_m=0.006,
+                    edge_s=edge_s)
+    wave = TravellingWave(spec, RIG.channel_names, np.linspace(0.0, 7.3, len(RIG.channels)),
+                          established=established)
+    rng = np.random.default_rng(0)
+    for t in np.concatenate([rng.uniform(-30.0, 200.0, 2000), np.arange(0.0, 40.0, 0.005)]):
+        position, velocity, acceleration = wave.sample(float(t))
+        row = wave.evaluate(np.array([t]))
+        np.testing.assert_array_equal(position, row.position_m[0])
+        np.testing.assert_array_equal(velocity, row.velocity_m_s[0])
+        np.testing.assert_array_equal(acceleration, row.acceleration_m_s2[0])
