@@ -174,9 +174,13 @@ class FhSdreLaw:
         """What :meth:`update` multiplies e and e_dot with (u_unit per mm, mm/s), per channel;
         the horizon advances as in :meth:`update` (the compiled tick calls this instead)."""
         tau = self.time_to_go(t_s)
-        gains = np.array([solver.gain(tau)[0] for solver in self._solvers])
         # rows e, e_dot (each contiguous, as the compiled tick takes them)
-        per_channel = np.ascontiguousarray(gains.T)[:, self._solver_index].copy(order='C')
+        if len(self._solvers) == 1 and (row := self._solvers[0].gain_row(tau)) is not None:
+            per_channel = np.empty((2, len(self._solver_index)))
+            per_channel[0], per_channel[1] = row      # (the rig's channels share one model)
+        else:
+            gains = np.array([solver.gain(tau)[0] for solver in self._solvers])
+            per_channel = np.ascontiguousarray(gains.T)[:, self._solver_index].copy(order='C')
         self.last_gain = per_channel.T
         return per_channel[0], per_channel[1]
 

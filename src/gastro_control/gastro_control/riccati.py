@@ -100,6 +100,16 @@ class FiniteHorizonRiccati:
         self._terminal_offset = s - self.steady_state
         self._identity = np.eye(a.shape[0])
         self._projectors = self._spectral_projectors(self.closed_loop)
+        self._scalar_terms = None
+        if self._projectors is not None:
+            # plain floats for the per-tick scalar path (numpy scalars are ~3x slower there)
+            (l1, z1), (l2, z2) = self._projectors
+            self._scalar_terms = (float(l1), float(l2), *map(float, z1.ravel()),
+                                  *map(float, z2.ravel()), *map(float, self._gramian.ravel()),
+                                  *map(float, self._terminal_offset.ravel()),
+                                  *map(float, self.steady_state.ravel()))
+        self._r_inv_bt_row = (tuple(map(float, self._r_inv_bt[0]))
+                              if self._r_inv_bt.shape == (1, 2) else None)
 
     @staticmethod
     def _spectral_projectors(closed_loop: np.ndarray
@@ -146,24 +156,35 @@ class FiniteHorizonRiccati:
 
     def _solution_2x2(self, tau: float) -> np.ndarray:
         """The same formula in scalar arithmetic: a control tick is ~20 numpy calls cheaper."""
+        p00, p01, p11 = self._solution_2x2_entries(tau)
+        return np.array([[p00, p01], [p01, p11]])
+
+    def gain_row(self, time_to_go_s: float) -> tuple[float, float] | None:
+        """K(tau) of a 2-state, 1-input problem as two floats (the control tick's gains), or
+        None for other sizes (use :meth:`gain`). Scalar arithmetic throughout: no array is
+        made, which is most of the cost of :meth:`gain` on a 2x2."""
+        if self._scalar_terms is None or self._r_inv_bt_row is None:
+            return None
+        p00, p01, p11 = self._solution_2x2_entries(time_to_go_s)
+        r0, r1 = self._r_inv_bt_row
+        return r0 * p00 + r1 * p01, r0 * p01 + r1 * p11
+
+    def _solution_2x2_entries(self, tau: float) -> tuple[float, float, float]:
         if tau < 0.0 or not math.isfinite(tau):
             raise RiccatiError(f'time to go must be finite and >= 0, got {tau}')
-        (l1, z1), (l2, z2) = self._projectors
+        (l1, l2, z1_00, z1_01, z1_10, z1_11, z2_00, z2_01, z2_10, z2_11, w00, w01, _, w11,
+         d00, d01, _, d11, p_00, p_01, _, p_11) = self._scalar_terms
         f1, f2 = math.exp(l1 * tau), math.exp(l2 * tau)
-        e00 = f1 * z1[0, 0] + f2 * z2[0, 0]
-        e01 = f1 * z1[0, 1] + f2 * z2[0, 1]
-        e10 = f1 * z1[1, 0] + f2 * z2[1, 0]
-        e11 = f1 * z1[1, 1] + f2 * z2[1, 1]
-        w = self._gramian
-        w00, w01, w11 = w[0, 0], w[0, 1], w[1, 1]
+        e00 = f1 * z1_00 + f2 * z2_00
+        e01 = f1 * z1_01 + f2 * z2_01
+        e10 = f1 * z1_10 + f2 * z2_10
+        e11 = f1 * z1_11 + f2 * z2_11
         # E W E^T (symmetric)
         a0, a1 = e00 * w00 + e01 * w01, e00 * w01 + e01 * w11
         b0, b1 = e10 * w00 + e11 * w01, e10 * w01 + e11 * w11
         x00 = w00 - (a0 * e00 + a1 * e01)
         x01 = w01 - (a0 * e10 + a1 * e11)
         x11 = w11 - (b0 * e10 + b1 * e11)
-        d = self._terminal_offset
-        d00, d01, d11 = d[0, 0], d[0, 1], d[1, 1]
         # M = I + X D0, then M^-1 E
         m00, m01 = 1.0 + x00 * d00 + x01 * d01, x00 * d01 + x01 * d11
         m10, m11 = x01 * d00 + x11 * d01, 1.0 + x01 * d01 + x11 * d11
@@ -175,11 +196,10 @@ class FiniteHorizonRiccati:
         # D0 N, then E^T (D0 N)
         g00, g01 = d00 * n00 + d01 * n10, d00 * n01 + d01 * n11
         g10, g11 = d01 * n00 + d11 * n10, d01 * n01 + d11 * n11
-        p = self.steady_state
-        p00 = p[0, 0] + e00 * g00 + e10 * g10
-        p01 = p[0, 1] + 0.5 * ((e00 * g01 + e10 * g11) + (e01 * g00 + e11 * g10))
-        p11 = p[1, 1] + e01 * g01 + e11 * g11
-        return np.array([[p00, p01], [p01, p11]])
+        p00 = p_00 + e00 * g00 + e10 * g10
+        p01 = p_01 + 0.5 * ((e00 * g01 + e10 * g11) + (e01 * g00 + e11 * g10))
+        p11 = p_11 + e01 * g01 + e11 * g11
+        return p00, p01, p11
 
     def gain(self, time_to_go_s: float) -> np.ndarray:
         """K(tau) = R^-1 B^T P(tau); the control is u = -K x."""
