@@ -182,6 +182,7 @@ class MotionCheck:
         self._fault = np.zeros(shape, dtype=np.int8)
         self.lower_m = np.full(shape, statics.min_m)
         self.upper_m = np.full(shape, statics.max_m)
+        self._targets_for_pa = np.nan                # (NaN equals nothing: solve first)
         self.latched = np.zeros(shape, dtype=bool)
         self.fault = np.zeros(shape, dtype=np.int8)
         self.trips = np.zeros(shape, dtype=np.int64)
@@ -399,15 +400,24 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
     last_value, changed_at, span_low, span_high = floats[4], floats[5], floats[6], floats[7]
     latched_at, latched_applied, latched_reading = floats[8], floats[9], floats[10]
     latched_bound, latched_held = floats[11], floats[12]
+    targets_for, lower_targets, upper_targets = floats[13], floats[14], floats[15]
     identical, trips = integers[0], integers[1]
     for i in range(applied.shape[0]):
         area = area_m2[i % channels]
         before = previous_applied[i]
-        stiff = _displacement_m(before, area, k_stiff, stiffening, slope, span, low_d, high_d)
-        soft = _displacement_m(before, area, k_soft, stiffening, slope, span, low_d, high_d)
-        away = min(max(soft / fraction, low_d), high_d)
-        lower_target = neutral + (fraction * stiff if before >= 0.0 else away)
-        upper_target = neutral + (fraction * stiff if before <= 0.0 else away)
+        if before == targets_for[i]:
+            # the same held pressure as at the last solve (PWM steps): the same targets
+            lower_target, upper_target = lower_targets[i], upper_targets[i]
+        else:
+            stiff = _displacement_m(before, area, k_stiff, stiffening, slope, span, low_d,
+                                    high_d)
+            soft = _displacement_m(before, area, k_soft, stiffening, slope, span, low_d, high_d)
+            away = min(max(soft / fraction, low_d), high_d)
+            lower_target = neutral + (fraction * stiff if before >= 0.0 else away)
+            upper_target = neutral + (fraction * stiff if before <= 0.0 else away)
+            targets_for[i] = before
+            lower_targets[i] = lower_target
+            upper_targets[i] = upper_target
         low = lower[i]
         low = lower_target if lower_target < low else low + (lower_target - low) * follow
         high = upper[i]
@@ -465,7 +475,9 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
 #: MotionCheck's state, in the rows of its blocks (the kernel's order)
 _FLOAT_STATE = ('lower_m', 'upper_m', '_applied', '_plausible_at_s', '_last_value',
                 '_changed_at_s', '_span_low', '_span_high', 'latched_at_s', 'latched_applied_pa',
-                'latched_reading_m', 'latched_bound_m', 'latched_held_s')
+                'latched_reading_m', 'latched_bound_m', 'latched_held_s',
+                # the kernel's memo: the pressure its bounds' targets were last solved for
+                '_targets_for_pa', '_lower_target_m', '_upper_target_m')
 _INTEGER_STATE = ('_identical', 'trips')
 
 
