@@ -372,7 +372,11 @@ def _compile():
         return None
     # No fastmath: the kernel rounds as numpy does. Loaded from numba's cache at import.
     kernel = numba.njit(cache=True, fastmath=False, error_model='numpy')(travelling_wave_loops)
-    kernel.compile('void(b1, f8, f8[::1], b1, f8, f8, f8, f8, f8, f8, f8[:, ::1])')
+    # TravellingWave's lags are read-only (a frozen value): that array type, compiled now
+    lags = numba.types.Array(numba.types.float64, 1, 'C', readonly=True)
+    scalar = numba.types.float64
+    kernel.compile((numba.types.boolean, scalar, lags, numba.types.boolean, scalar, scalar,
+                    scalar, scalar, scalar, scalar, numba.types.float64[:, ::1]))
     return kernel
 
 

@@ -1,20 +1,23 @@
 #!/usr/bin/env python3
-"""How fast the simulated rig steps, against what real time needs (``make bench`` runs it).
+"""How fast the simulated rig steps, against real time and the goals (``make bench`` runs it).
 
     python src/gastro_sim/bench/step_rate.py [--seconds 10] [--members 64] [--ensemble-seconds 5]
 
-Prints, each beside the real-time budget (one 5 ms step per 5 ms) as a ratio (above 1 = faster
-than real time), all measured in this one run:
+Prints, all measured in this one run, each beside the real-time budget (one 5 ms step per 5 ms)
+and beside issue 13's goal as ratios (above 1 = faster than real time / better than the goal):
 
 * the plant's ROS2 step alone: the dense reference (69x69 LU, gastro_sim.plant), the structured
   step in numpy and compiled (gastro_sim.fast_plant), and their ratio;
-* one batch run (run_batch: plant + sensor model + actuation rules + controller core +
-  reference) with PD and FH-SDRE, and where its time goes per component;
+* one batch run (run_batch: plant + sensor model + actuation rules and motion check + controller
+  core + reference, recording included) with PD and FH-SDRE: CPU per step against real time and
+  against the goal (50 us, 100x real time), and where its time goes per component;
 * an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each): the aggregate
-  simulated seconds per wall second.
+  simulated seconds per second against real time (N per step) and against the goal (2,000
+  simulated s per s), and where an ensemble step goes.
 
-Wall time (perf_counter) and this process's CPU time (process_time) are both printed: the
-machine is shared, so the CPU figure is the one that does not depend on the others' load.
+The machine is shared (two cores, other sessions' load): the CPU time of this process
+(process_time) is the figure that does not depend on the others, and the one the goals are
+compared with; wall time (perf_counter) is printed beside it.
 """
 
 from __future__ import annotations
@@ -31,10 +34,16 @@ from gastro_description.rig import load_rig
 from gastro_sim import fast_plant
 from gastro_sim.batch import run_batch, sequencer_reference, wire_time_s
 from gastro_sim.config import load_sim_config
-from gastro_sim.ensemble_batch import run_ensemble
+from gastro_sim.ensemble import SimulatorEnsemble
+from gastro_sim.ensemble_batch import run_ensemble, wide_rig
 from gastro_sim.fast_plant import PlantArrays
 from gastro_sim.plant import PlantInputs, rosenbrock2_step
 from gastro_sim.simulator import Simulator
+
+#: issue 13's goals: one run <= 50 us CPU per 5 ms step (100x real time); an ensemble of 64
+#: >= 2,000 simulated seconds per second
+GOAL_STEP_S = 50e-6
+GOAL_ENSEMBLE_RATE = 2000.0
 
 
 class Clock:
@@ -130,6 +139,53 @@ def components(rig, config, reference, steps: int) -> None:
     print(f'  {"(loop, recording)":<28} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
 
 
+def ensemble_components(rig, configs, reference, steps: int) -> None:
+    """run_ensemble's loop (one controller and one reference for all) with a clock per part."""
+    from gastro_description.signals import ReferenceSample
+
+    members, channels = len(configs), len(rig.channels)
+    ensemble = SimulatorEnsemble(rig, configs)
+    controller = make_controller('fh_sdre', wide_rig(rig, members))
+    parts = dict.fromkeys(('measure', 'reference', 'controller core', 'actuation (command)',
+                           'plant + sensors (advance)', 'recording'), 0.0)
+    dt = configs[0].step_s
+    record = np.empty((steps, members, channels))
+    previous = None
+    total = time.process_time()
+    for k in range(steps):
+        t_k = ensemble.t_s
+        stamp = wire_time_s(t_k)
+        c0 = time.process_time()
+        measurement = ensemble.measure()
+        measured = measurement.position_m.astype(np.float32).astype(np.float64)
+        c1 = time.process_time()
+        sample = reference(stamp)
+        wide = ReferenceSample(stamp, np.tile(sample.position_m, members),
+                               np.tile(sample.velocity_m_s, members),
+                               np.tile(sample.acceleration_m_s2, members))
+        c2 = time.process_time()
+        out = controller.update(stamp, 0.0 if previous is None else stamp - previous,
+                                measured.reshape(-1), wide, sample_times_s=np.where(
+                                    measurement.available, stamp, np.nan).reshape(-1))
+        previous = stamp
+        c3 = time.process_time()
+        ensemble.command(t_k, out.pressure_cmd_pa.reshape(members, channels),
+                         out.vacuum_cmd_pa.reshape(members, channels))
+        c4 = time.process_time()
+        ensemble.advance(t_k, dt)
+        c5 = time.process_time()
+        for target in range(7):                  # run_ensemble records seven such arrays
+            record[k] = measured
+        c6 = time.process_time()
+        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3, c5 - c4, c6 - c5)):
+            parts[key] += value
+    total = time.process_time() - total
+    print(f'where one FH-SDRE ensemble step of {members} goes (cpu, {steps} steps):')
+    for key, value in parts.items():
+        print(f'  {key:<28} {value / steps * 1e6:8.1f} us')
+    print(f'  {"(loop)":<28} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated seconds per case')
@@ -152,6 +208,10 @@ def main() -> int:
         run_batch(rig, config, make_controller(name, rig), reference, duration_s=args.seconds)
         wall, cpu = clock.read()
         line(f'batch run with {name}', wall, cpu, steps, dt)
+        per_cpu = cpu / steps
+        print(f'one run ({name}), all included: {per_cpu * 1e6:.1f} us cpu per {dt * 1e3:g} ms '
+              f'step = {dt / per_cpu:.1f}x real time; goal {GOAL_STEP_S * 1e6:g} us '
+              f'({dt / GOAL_STEP_S:g}x): ratio {GOAL_STEP_S / per_cpu:.2f} of the goal')
     components(rig, config, reference, steps)
     members = args.members
     configs = [config.with_seed(seed) for seed in range(members)]
@@ -164,9 +224,12 @@ def main() -> int:
         run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds)
         wall, cpu = clock.read()
         line(f'ensemble of {members} ({name}), per step', wall, cpu, ensemble_steps, dt)
-        print(f'ensemble of {members} ({name}): {simulated / wall:8.0f} simulated s per wall s '
-              f'({simulated / cpu:.0f} per cpu s), goal 2000: ratio {simulated / wall / 2000:.2f} '
-              f'({simulated / cpu / 2000:.2f} on cpu)')
+        print(f'ensemble of {members} ({name}): {simulated / cpu:.0f} simulated s per cpu s '
+              f'({simulated / wall:.0f} per wall s) = {simulated / cpu:.0f}x real time; goal '
+              f'{GOAL_ENSEMBLE_RATE:g}: ratio {simulated / cpu / GOAL_ENSEMBLE_RATE:.2f} of the '
+              f'goal ({simulated / wall / GOAL_ENSEMBLE_RATE:.2f} on wall time); '
+              f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step')
+    ensemble_components(rig, configs, reference, ensemble_steps)
     return 0
 
 
