@@ -202,9 +202,10 @@ class Controller:
         if values is None:
             return None
         if (type(values) is np.ndarray and values.dtype == np.float64
-                and values.shape == (self._channels,)):
+                and values.shape == (self._channels,) and values.flags.c_contiguous):
             return values                                    # (the common case, cheaply)
-        array = np.asarray(values, dtype=float)
+        # contiguous: the compiled tick takes contiguous arrays only
+        array = np.ascontiguousarray(values, dtype=float)
         if array.shape != (self._channels,):
             raise ControllerInputError(
                 f'{name} must have one value per channel ({self._channels}), got {array.shape}')

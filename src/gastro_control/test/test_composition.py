@@ -220,3 +220,23 @@ def test_the_compiled_tick_and_the_numpy_path_give_the_same_numbers(rig, name, p
     np.testing.assert_array_equal(fast.estimator.rate, slow.estimator.rate)
     # (with u in kPa the paper's weights ask less than the limits here)
     assert saturated > 0 or name == 'open_loop' or u_unit == 'kilopascal'
+
+
+def test_strided_views_and_lists_go_through_the_compiled_tick(rig) -> None:
+    # The kernel takes contiguous float64 arrays: columns of a table, float32 and a list are
+    # converted, not refused, and give what the numpy path gives.
+    channels = len(rig.channels)
+    fast, slow = (make_controller('fh_sdre', rig, compiled=engine)
+                  for engine in ((None if compiled() else False), False))
+    table = np.column_stack([measured_at(0.0, channels)] * 3)
+    for k in range(20):
+        t = k * DT
+        table[:, 1] = measured_at(t, channels)
+        ref = reference_at(t, channels)
+        ref = ReferenceSample(t, np.column_stack([ref.position_m] * 2)[:, 0],
+                              ref.velocity_m_s.astype(np.float32),
+                              np.column_stack([ref.acceleration_m_s2] * 2)[:, 1])
+        one = fast.update(t, DT, table[:, 1], ref, sample_times_s=[t] * channels)
+        other = slow.update(t, DT, table[:, 1], ref, sample_times_s=[t] * channels)
+        np.testing.assert_array_equal(one.pressure_cmd_pa, other.pressure_cmd_pa)
+        np.testing.assert_array_equal(one.vacuum_cmd_pa, other.vacuum_cmd_pa)
