@@ -216,17 +216,18 @@ class Controller:
                 velocity_m_s: np.ndarray | None = None) -> Observation:
         """Errors, rate (the estimator advances), validity: what every law reads."""
         measured = self._check('measured_position_m', measured_position_m)
-        for label, values in (('reference position', reference.position_m),
-                              ('reference velocity', reference.velocity_m_s),
-                              ('reference acceleration', reference.acceleration_m_s2)):
-            self._check(label, values)
+        # the checked (float64) arrays: a float32 reference is computed in float64, as the
+        # compiled tick does
+        ref_position = self._check('reference position', reference.position_m)
+        ref_velocity = self._check('reference velocity', reference.velocity_m_s)
+        ref_acceleration = self._check('reference acceleration', reference.acceleration_m_s2)
         times = self._check('sample_times_s', sample_times_s)
         if times is None:
             times = np.full(self._channels, float(t_s))
         velocity = self._check('velocity_m_s', velocity_m_s)
-        ref_mm = (reference.position_m - self._neutral_m) * MM_PER_M
-        ref_vel = reference.velocity_m_s * MM_PER_M
-        ref_acc = reference.acceleration_m_s2 * MM_PER_M
+        ref_mm = (ref_position - self._neutral_m) * MM_PER_M
+        ref_vel = ref_velocity * MM_PER_M
+        ref_acc = ref_acceleration * MM_PER_M
         position_mm = (measured - self._neutral_m) * MM_PER_M
         # NaN anywhere in a channel's inputs propagates into this sum: one test finds them all.
         error_mm = position_mm - ref_mm
