@@ -566,14 +566,14 @@ def convert_loops(t_start: float, t_end: float, tolerance_s: float, period_s: fl
             offset, gain, exponent = sensor[0, m], sensor[1, m], sensor[2, m]
             ambient, noise, fraction, top = sensor[3, m], sensor[4, m], sensor[5, m], sensor[6, m]
             for j in range(channels):
+                if not due[j] or stuck[j]:
+                    continue            # its normal is used up all the same (the stream)
                 x = x0[m, j] + (x1[m, j] - x0[m, j]) * (when[j] - t_start) / span
                 distance = max(x - offset, 1e-6)
                 ideal = ambient + (gain / distance) ** exponent
                 sd = noise + fraction * ideal + extra_noise[j]
                 noisy = ideal + sd * normals[m, used + j]
-                value = min(max(np.rint(noisy), 0.0), top)
-                if due[j] and not stuck[j]:
-                    counts[m, j] = value
+                counts[m, j] = min(max(np.rint(noisy), 0.0), top)
         used += channels
         for j in range(channels):
             if due[j]:
