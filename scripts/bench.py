@@ -45,7 +45,8 @@ BENCHES = [
       '--json', '{tmp}/latency.json']),
     ('Controller cost per tick (gastro_control)',
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
-    ('Simulator: plant step, batch run and its parts, ensemble of 64 (gastro_sim)',
+    ('Simulator: plant step, one run (all included) and its parts, ensemble of 64 and its '
+     'parts, beside real time and the goals (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
     ('Sweep of 64 runs, process pool and dask LocalCluster (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/sweep_rate.py', '--runs', '64', '--seconds', '10']),
