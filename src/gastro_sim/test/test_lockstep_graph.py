@@ -42,9 +42,12 @@ LAGS = (0.0, 0.3, 0.6)
 # begun before it: where a wave starts from the hold its velocity jumps, and the controller
 # node's interpolation of the preview points (spaced 50 ms) cannot follow a kink exactly.
 START_DELAY_S = 0.8
-# The sequencer is not in the lockstep loop: on a loaded machine it can fall behind the sim, and
-# a controller whose preview ran out holds the last point. A 10 s preview leaves room for that.
-PREVIEW_POINTS = 201
+# The sequencer is not in the lockstep loop: on a loaded machine it can fall behind the sim (the
+# faster the sim and controller step, the further), and a controller whose preview ran out
+# holds the last point. A 20 s preview covers warm-up and run from any one message, and 10 Hz
+# publishing (not 50) keeps the sequencer's share of a starved CPU small.
+PREVIEW_POINTS = 401
+SEQUENCER_RATE_HZ = 10.0
 
 
 def _stamp_ns(msg) -> int:
@@ -64,6 +67,7 @@ def test_graph_lockstep_equals_batch(tmp_path) -> None:
     sequencer = NodeProcess('gastro_sequencer', 'sequencer', '--ros-args', *ns,
                             '-p', 'use_sim_time:=true', '-p', f'segment_lags_s:={list(LAGS)}',
                             '-p', f'preview_points:={PREVIEW_POINTS}',
+                            '-p', f'rate_hz:={SEQUENCER_RATE_HZ}',
                             env=env, log_path=tmp_path / 'seq.log')
     truth: dict[int, np.ndarray] = {}
     control: dict[int, tuple[np.ndarray, np.ndarray]] = {}
