@@ -81,7 +81,7 @@ def plant_steps(rig, config, steps: int) -> None:
                                                                         linear_part=linear),
         'plant step, structured numpy': lambda y: fast_plant.ros2_step_members_numpy(
             y[None, :], dt, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-            arrays.channel_of_rispa, stacked)[0],
+            arrays.orifice_gain_per_s, arrays.channel_of_rispa, stacked)[0],
     }
     if fast_plant.compiled():
         cases['plant step, structured compiled'] = lambda y: fast_plant.ros2_step_members(
