@@ -1,4 +1,6 @@
-# gastro controller node (gastro_control/controller_node.py). Pass with --params-file.
+# gastro controller node (gastro_control/controller_node.py). Pass with --params-file. Every key
+# is checked against the node's declarations (test_parameter_table.py); the table of all of
+# them, with their meaning, is in src/gastro_control/README.md.
 # Gains are in the controllers' unit system: mm, N, s (see gastro_control/model.py for why).
 # Defaults are the paper's tuning (Q = S = 100 I, R = I, kp = 5 N/mm, kd = 1 N.s/mm).
 # profile: engineered (tracking form, model feedforward) | paper (the laws as printed); see
@@ -11,7 +13,8 @@
     u_unit: "newton"                 # newton (N per bellows) | kilopascal (chamber pressure)
     trigger: "timer"                 # timer (rig) | measurements (lockstep simulator)
     rate_hz: 200.0                   # control rate in timer mode
-    # measurement_max_age_s: defaults to the rig's limits.measurement_max_age_s
+    health_reaction: "hold"          # report | hold (the channel at 0/0) | stop (every channel)
+    # measurement_max_age_s: 0 = the rig's limits.measurement_max_age_s (rig.yaml holds it)
     q_weight: 100.0                  # Q = q I per bellows on [r (mm), r_dot (mm/s)]
     s_weight: 100.0                  # FH-SDRE terminal weight S = s I
     r_weight: 1.0                    # R per bellows input (u_unit^2: N^2 or kPa^2)

@@ -1,14 +1,16 @@
 """Every gain and option of the controllers, with the paper's values as defaults.
 
 Pure module (no rclpy). Gains are in the controllers' unit system (mm, N, s; see
-:mod:`gastro_control.model`); field names carry the unit. The node exposes each field as a
-parameter of the same name.
+:mod:`gastro_control.model`); field names carry the unit. Each field is declared once, with its
+default, its one-line description and (for the string options) its choices; the controller node
+declares one parameter per field from that (:func:`option_descriptions`), and its README table
+is generated from the node's declarations.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 __all__ = [
@@ -19,6 +21,8 @@ __all__ = [
     'U_UNITS',
     'ControllerConfig',
     'ControllerConfigError',
+    'option_choices',
+    'option_descriptions',
 ]
 
 #: ``engineered``: the laws in tracking form with the model's feedforward, FL's R on the force,
@@ -46,6 +50,11 @@ _CHOICES = {
     'switching_rule': (PROFILE_DEFAULT,) + SWITCHING_RULES,
     'fl_input_weight': (PROFILE_DEFAULT,) + FL_INPUT_WEIGHTS,
 }
+
+
+def _option(default: Any, description: str) -> Any:
+    """A config field with its parameter description (the node's declaration reads it)."""
+    return field(default=default, metadata={'description': description})
 
 
 class ControllerConfigError(ValueError):
@@ -98,21 +107,33 @@ class ControllerConfig:
     change the outgoing command's difference fades with this time constant.
     """
 
-    profile: str = 'engineered'
-    u_unit: str = 'newton'
-    q_weight: float = 100.0
-    s_weight: float = 100.0
-    r_weight: float = 1.0
-    kp_n_per_mm: float = 5.0
-    kd_ns_per_mm: float = 1.0
-    sdre_horizon_s: float = 20.0
-    sdre_rearm_s: float = 0.05
-    velocity_filter_s: float = 1.0
-    fl_input_weight: str = PROFILE_DEFAULT
-    switching_rule: str = PROFILE_DEFAULT
-    force_deadband_n: float = 0.02
-    measurement_deadband_m: float = 2e-4
-    bumpless_time_constant_s: float = 0.5
+    profile: str = _option(
+        'engineered', 'the laws\' form: engineered (tracking form + model feedforward) or paper '
+        '(the laws as printed)')
+    u_unit: str = _option(
+        'newton', 'unit of the laws\' input u: newton (per bellows) or kilopascal (chamber '
+        'pressure)')
+    q_weight: float = _option(
+        100.0, 'Q = q I on every bellows [r, r_dot] (mm, mm/s), FH-SDRE and FL-LQR')
+    s_weight: float = _option(100.0, 'FH-SDRE terminal weight S = s I')
+    r_weight: float = _option(
+        1.0, 'R = r on every bellows input (u_unit^2; FL: see fl_input_weight)')
+    kp_n_per_mm: float = _option(5.0, 'PD proportional gain (u_unit per mm: N/mm or kPa/mm)')
+    kd_ns_per_mm: float = _option(1.0, 'PD derivative gain (u_unit.s per mm)')
+    sdre_horizon_s: float = _option(20.0, 'FH-SDRE horizon length (s)')
+    sdre_rearm_s: float = _option(
+        0.05, 'FH-SDRE re-arms a full horizon when the time to go falls below this (s)')
+    velocity_filter_s: float = _option(
+        1.0, 'time constant of the error-rate filter (s); keep control step / this <= ~0.2')
+    fl_input_weight: str = _option(
+        PROFILE_DEFAULT, 'what FL R weighs: profile, force (M v) or acceleration (v, Eq. 10)')
+    switching_rule: str = _option(
+        PROFILE_DEFAULT, 'pneumatic line: profile, force (its sign) or measurement (vs 6 mm)')
+    force_deadband_n: float = _option(0.02, 'force rule hysteresis (N)')
+    measurement_deadband_m: float = _option(
+        2e-4, 'measurement rule hysteresis around neutral (m)')
+    bumpless_time_constant_s: float = _option(
+        0.5, 'fade time constant of the switch offset (s)')
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -176,3 +197,13 @@ class ControllerConfig:
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(item.name for item in fields(cls))
+
+
+def option_descriptions() -> dict[str, str]:
+    """Each option's one-line description, in field order."""
+    return {item.name: item.metadata['description'] for item in fields(ControllerConfig)}
+
+
+def option_choices(name: str) -> tuple[str, ...]:
+    """The allowed values of a string option (empty for a number)."""
+    return tuple(_CHOICES.get(name, ()))

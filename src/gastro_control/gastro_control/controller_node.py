@@ -7,15 +7,13 @@ channel and ``reference`` (trajectory_msgs/JointTrajectory); publishes ``<ch>/pr
 command answers), ``control/state`` (sensor_msgs/JointState: position = measured m, velocity =
 estimate m/s, effort = commanded force N) and ``/diagnostics``.
 
-Parameters: ``controller`` (fh_sdre | fl_lqr | pd | open_loop, switchable at run time, bumpless),
-``profile`` (``engineered`` | ``paper``: the laws' form, see :mod:`gastro_control.laws`),
-``u_unit`` (``newton`` | ``kilopascal``: the unit of the laws' input u),
-``trigger`` (``timer``: tick at ``rate_hz`` on the node clock with the latest measurements;
-``measurements``: tick as soon as every live channel has a measurement with one new stamp, for the
-lockstep simulator), ``rate_hz``, ``measurement_max_age_s`` (default: the rig's limit), and every
-field of :class:`gastro_control.config.ControllerConfig` under its own name. A bad value at start
-stops the node with one line naming the parameter; at run time it is refused with the reason and
-the running state is kept.
+Parameters: :data:`PARAMETERS`, the node's own (``controller`` switchable at run time and
+bumpless, ``trigger``: ``timer`` ticks at ``rate_hz`` on the node clock with the latest
+measurements, ``measurements`` ticks as soon as every live channel has a measurement with one new
+stamp, for the lockstep simulator) and every field of
+:class:`gastro_control.config.ControllerConfig` under its own name, declared from the field. A
+bad value at start stops the node with one line naming the file and key (or ``-p``) it came
+from; at run time it is refused with the reason and the running state is kept.
 
 A channel whose measurement is missing, NaN or older than ``measurement_max_age_s`` commands
 0 Pa / 0 Pa, /diagnostics says why, the other channels go on, and it recovers by itself with the
@@ -25,65 +23,70 @@ points (quintic Hermite, :mod:`gastro_control.reference`).
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
-from rclpy.exceptions import InvalidParameterTypeException
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory
 
-from gastro_control.config import ControllerConfig, ControllerConfigError
+from gastro_control.config import (
+    ControllerConfig,
+    ControllerConfigError,
+    option_choices,
+    option_descriptions,
+)
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
-from gastro_control.health import REACTIONS, HealthMonitor
+from gastro_control.health import FAULT_TEXT, REACTIONS, HealthMonitor
 from gastro_control.reference import ReferenceError, ReferencePreview
-from gastro_description.diagnostics import Condition
+from gastro_description.diagnostics import (
+    AGE_S_KEY,
+    DETAIL_KEY,
+    PUBLISH_PERIOD_S,
+    Condition,
+    Level,
+    Status,
+    controller_channel,
+    controller_health,
+)
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
-__all__ = ['ControllerNode', 'main']
+__all__ = ['PARAMETERS', 'TRIGGERS', 'ControllerNode', 'main']
 
 TRIGGERS = ('timer', 'measurements')
 #: wall time a controller ticking on measurements keeps waiting for (and ticking on) them inside
 #: one callback before the executor gets a turn (reference, /clock, timers, parameters)
 MEASUREMENT_LINGER_S = 0.02
-# DiagnosticStatus levels as ints (the message constants are bytes in these bindings).
-LEVEL_OK = 0
-LEVEL_WARN = 1
-LEVEL_ERROR = 2
-_CONFIG_HELP = {
-    'profile': 'engineered (tracking form + model feedforward) or paper (the laws as printed)',
-    'u_unit': 'unit of the laws\' input u: newton (per bellows) or kilopascal (chamber pressure)',
-    'q_weight': 'Q = q I on every bellows [r, r_dot] (mm, mm/s), FH-SDRE and FL-LQR',
-    's_weight': 'FH-SDRE terminal weight S = s I',
-    'r_weight': 'R = r on every bellows input (u_unit^2; FL: see fl_input_weight)',
-    'kp_n_per_mm': 'PD proportional gain (u_unit per mm: N/mm or kPa/mm)',
-    'kd_ns_per_mm': 'PD derivative gain (u_unit.s per mm)',
-    'sdre_horizon_s': 'FH-SDRE horizon length (s)',
-    'sdre_rearm_s': 'FH-SDRE re-arms a full horizon when the time to go falls below this (s)',
-    'velocity_filter_s': 'time constant of the error-rate filter (s)',
-    'fl_input_weight': 'what FL R weighs: profile, force (M v) or acceleration (v, Eq. 10)',
-    'switching_rule': 'pneumatic line: profile, force (its sign) or measurement (vs 6 mm)',
-    'force_deadband_n': 'force rule hysteresis (N)',
-    'measurement_deadband_m': 'measurement rule hysteresis around neutral (m)',
-    'bumpless_time_constant_s': 'fade time constant of the switch offset (s)',
-}
-_STRING_CHOICES = ControllerConfig.string_choices()
+_DEFAULTS = ControllerConfig()
+#: the node's own parameters; then one per ControllerConfig field, declared from the field
+_NODE_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('controller', 'fh_sdre', 'active controller (switchable at run time, '
+                  'bumpless)', choices=CONTROLLER_NAMES),
+    ParameterSpec('trigger', 'timer', 'timer (tick at rate_hz) or measurements (lockstep: tick '
+                  'when all channels arrived)', choices=TRIGGERS),
+    ParameterSpec('health_reaction', 'hold', 'what a health flag does: report only, hold the '
+                  'channel at 0/0, stop every channel; setting it clears the latched flags',
+                  choices=REACTIONS),
+    ParameterSpec('rate_hz', 200.0, 'control rate in timer mode (Hz)', '0.1 .. 5000', low=0.1,
+                  high=5000.0),
+    ParameterSpec('measurement_max_age_s', 0.0, 'a measurement older than this makes its '
+                  "channel stale (s); 0 = the rig's limits.measurement_max_age_s", '0 .. 10',
+                  low=0.0, high=10.0),
+)
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = _NODE_PARAMETERS + tuple(
+    ParameterSpec(name, getattr(_DEFAULTS, name), description, choices=option_choices(name))
+    for name, description in option_descriptions().items())
 
 
 class ControllerNode(Node):
@@ -105,18 +108,23 @@ class ControllerNode(Node):
         self._apply_trigger()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._report_controller()
-        self.diagnostics.set('controller: reference', LEVEL_WARN, 'no reference yet')
+        self.diagnostics.set(Status.CONTROLLER_REFERENCE, Level.WARN, 'no reference yet',
+                             condition=Condition.WAITING)
         self._report_health()
 
     def _read_parameters(self) -> None:
         """Declare every parameter and read the start values (a bad one stops the node)."""
-        self._declare_parameters()
-        self._config = self._read_config()
-        self._active_at_start = self._read_choice('controller', CONTROLLER_NAMES)
-        self._trigger = self._read_choice('trigger', TRIGGERS)
-        self._reaction_at_start = self._read_choice('health_reaction', REACTIONS)
-        self._rate_hz = self._read_positive('rate_hz', upper=5000.0)
-        self._max_age_s = self._read_positive('measurement_max_age_s')
+        values = declare_parameters(self, PARAMETERS)
+        self._config = self._read_config(values)
+        self._active_at_start = str(values['controller'])
+        self._trigger = str(values['trigger'])
+        self._reaction_at_start = str(values['health_reaction'])
+        self._rate_hz = float(values['rate_hz'])
+        self._max_age_s = self._effective_max_age(float(values['measurement_max_age_s']))
+
+    def _effective_max_age(self, value_s: float) -> float:
+        # 0: the rig's limit (the value lives in rig.yaml only)
+        return value_s if value_s > 0.0 else self.rig.limits.measurement_max_age_s
 
     def _reset_inputs(self) -> None:
         """The latest measurement per channel, the reference and the tick bookkeeping."""
@@ -130,7 +138,8 @@ class ControllerNode(Node):
         self._last_tick_s: float | None = None
         self._last_lockstep_ns: int | None = None
         self._preview: ReferencePreview | None = None
-        self._channel_status: list[tuple[int, str]] = [(-1, '')] * count
+        self._channel_status: list[tuple[int, str, str]] = [(-1, '', '')] * count
+        self._channel_values_t: float | None = None
 
     def _create_publishers(self) -> None:
         """Per channel pressure_cmd and vacuum_cmd, and control/state."""
@@ -158,68 +167,11 @@ class ControllerNode(Node):
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
 
     # -- parameters ---------------------------------------------------------------------------
-    def _declare_parameters(self) -> None:
-        def describe(text: str, kind: int, *, low: float | None = None,
-                     high: float | None = None) -> ParameterDescriptor:
-            descriptor = ParameterDescriptor(description=text, type=kind)
-            if low is not None:
-                descriptor.floating_point_range = [
-                    FloatingPointRange(from_value=low, to_value=high, step=0.0)]
-            return descriptor
-
-        self._declare_or_fail('controller', 'fh_sdre', describe(
-            f'active controller: {", ".join(CONTROLLER_NAMES)}', ParameterType.PARAMETER_STRING))
-        self._declare_or_fail('trigger', 'timer', describe(
-            'timer (tick at rate_hz) or measurements (lockstep: tick when all channels arrived)',
-            ParameterType.PARAMETER_STRING))
-        self._declare_or_fail('health_reaction', 'hold', describe(
-            f'what a health flag does: {", ".join(REACTIONS)} (report only, hold the channel at '
-            '0/0, stop every channel); setting it clears the latched flags',
-            ParameterType.PARAMETER_STRING))
-        self._declare_or_fail('rate_hz', 200.0, describe(
-            'control rate in timer mode (Hz)', ParameterType.PARAMETER_DOUBLE))
-        self._declare_or_fail(
-            'measurement_max_age_s', self.rig.limits.measurement_max_age_s, describe(
-                'a measurement older than this makes its channel stale (s)',
-                ParameterType.PARAMETER_DOUBLE))
-        defaults = ControllerConfig()
-        for item in fields(ControllerConfig):
-            value = getattr(defaults, item.name)
-            kind = (ParameterType.PARAMETER_STRING if isinstance(value, str)
-                    else ParameterType.PARAMETER_DOUBLE)
-            try:
-                self.declare_parameter(item.name, value, describe(_CONFIG_HELP[item.name], kind))
-            except InvalidParameterTypeException as exc:
-                raise NodeStartupError(f'parameter {item.name}: wrong type ({exc})') from None
-
-    def _declare_or_fail(self, name: str, value: object,
-                         descriptor: ParameterDescriptor) -> None:
+    @staticmethod
+    def _read_config(values: dict[str, object]) -> ControllerConfig:
         try:
-            self.declare_parameter(name, value, descriptor)
-        except InvalidParameterTypeException as exc:
-            raise NodeStartupError(f'parameter {name}: wrong type ({exc})') from None
-
-    def _parameter_value(self, name: str) -> object:
-        return self.get_parameter(name).value
-
-    def _read_choice(self, name: str, choices: Sequence[str]) -> str:
-        value = self._parameter_value(name)
-        if value not in choices:
-            raise NodeStartupError(f'parameter {name}: must be one of {", ".join(choices)}, '
-                                   f'got {value!r}')
-        return str(value)
-
-    def _read_positive(self, name: str, *, upper: float = math.inf) -> float:
-        value = self._parameter_value(name)
-        problem = _positive_problem(value, upper)
-        if problem:
-            raise NodeStartupError(f'parameter {name}: {problem}')
-        return float(value)
-
-    def _read_config(self) -> ControllerConfig:
-        values = {item.name: self._parameter_value(item.name) for item in fields(ControllerConfig)}
-        try:
-            return ControllerConfig(**_coerce_config(values))
+            return ControllerConfig(**{item.name: values[item.name]
+                                       for item in fields(ControllerConfig)})
         except ControllerConfigError as exc:
             raise NodeStartupError(f'parameter {exc.field}: {exc.problem}') from None
 
@@ -241,21 +193,23 @@ class ControllerNode(Node):
             name, value = parameter.name, parameter.value
             if name == 'rig_file':
                 raise _Refusal('rig_file is read at start only')
+            if name in _SPECS and _SPECS[name].problem(value):
+                raise _Refusal(f'{name}: {_SPECS[name].problem(value)}')
             if name == 'controller':
-                changes.controller = _checked_choice(name, value, CONTROLLER_NAMES)
+                changes.controller = str(value)
             elif name == 'trigger':
-                changes.trigger = _checked_choice(name, value, TRIGGERS)
+                changes.trigger = str(value)
             elif name == 'health_reaction':
-                changes.health_reaction = _checked_choice(name, value, REACTIONS)
+                changes.health_reaction = str(value)
             elif name == 'rate_hz':
-                changes.rate_hz = _checked_positive(name, value, 5000.0)
+                changes.rate_hz = float(value)
             elif name == 'measurement_max_age_s':
-                changes.max_age_s = _checked_positive(name, value, math.inf)
+                changes.max_age_s = self._effective_max_age(float(value))
             elif name in config_names:
                 options[name] = value
         if options:
             try:
-                changes.config = self._config.with_changes(**_coerce_config(options))
+                changes.config = self._config.with_changes(**options)
             except ControllerConfigError as exc:
                 raise _Refusal(_reason(exc.field, exc.problem, options.get(exc.field))) from None
             changes.option_names = tuple(sorted(options))
@@ -289,7 +243,7 @@ class ControllerNode(Node):
             self._timer = self.create_timer(1.0 / self._rate_hz, self._on_timer)
 
     def _report_controller(self) -> None:
-        self.diagnostics.set('controller', LEVEL_OK,
+        self.diagnostics.set(Status.CONTROLLER, Level.OK,
                              f'{self.controller.active} ({self._trigger})', [
                                  ('controller', self.controller.active),
                                  ('profile', self._config.profile),
@@ -302,11 +256,14 @@ class ControllerNode(Node):
         held = self.health.held()
         for index, name in enumerate(self.channel_names):
             verdict = self.health.flags[index]
-            level = LEVEL_ERROR if verdict.fault else LEVEL_OK
-            text = verdict.text + (' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
-            self.diagnostics.set(f'controller: {name} health', level, text, [
+            level = Level.ERROR if verdict.fault else Level.OK
+            # stable: the fault's name; its figures at detection are the detail
+            text = (FAULT_TEXT[verdict.fault] if verdict.fault else 'ok') + (
+                ' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
+            self.diagnostics.set(controller_health(name), level, text, [
                 ('fault', verdict.fault or 'none'), ('reaction', self.health.reaction),
-                ('since_s', f'{verdict.since_s:.9f}')])
+                ('since_s', f'{verdict.since_s:.9f}'), (DETAIL_KEY, verdict.detail)],
+                condition=Condition.HEALTH if verdict.fault else None)
 
     def _now_s(self) -> float:
         return ns_to_s(self.get_clock().now().nanoseconds)
@@ -338,13 +295,14 @@ class ControllerNode(Node):
                 velocities=[list(p.velocities) for p in msg.points],
                 accelerations=[list(p.accelerations) for p in msg.points])
         except ReferenceError as exc:
-            self.diagnostics.set('controller: reference', LEVEL_WARN,
-                                 f'reference refused, keeping the previous one: {exc}')
+            self.diagnostics.set(Status.CONTROLLER_REFERENCE, Level.WARN,
+                                 'reference refused, keeping the previous one',
+                                 [(DETAIL_KEY, str(exc))], condition=Condition.REFUSED)
             return
         self._preview = preview
-        self.diagnostics.set('controller: reference', LEVEL_OK,
-                             f'{len(preview.times_s)} points up to '
-                             f'{preview.end_s - preview.times_s[0]:.3f} s ahead')
+        self.diagnostics.set(Status.CONTROLLER_REFERENCE, Level.OK, 'reference received', [
+            ('points', len(preview.times_s)),
+            ('ahead_s', f'{preview.end_s - preview.times_s[0]:.3f}')])
 
     # -- ticks --------------------------------------------------------------------------------
     def _on_timer(self) -> None:
@@ -353,14 +311,14 @@ class ControllerNode(Node):
         reasons = []
         for index in range(len(self.channel_names)):
             if not np.isfinite(self._stamps[index]):
-                reasons.append('no measurement yet')
+                reasons.append(_NO_MEASUREMENT)
             elif not np.isfinite(self._values[index]):
-                reasons.append('measurement is NaN/inf')
+                reasons.append(_NOT_FINITE)
             elif age[index] > self._max_age_s:
-                reasons.append(f'stale: {age[index]:.3f} s old > {self._max_age_s:.3f} s')
+                reasons.append(_STALE)
             else:
                 reasons.append('')
-        self._tick(now, reasons, self.get_clock().now().nanoseconds)
+        self._tick(now, reasons, self.get_clock().now().nanoseconds, ages_s=age)
 
     def _awaiting_measurements(self) -> bool:
         return self._trigger == 'measurements'
@@ -370,31 +328,33 @@ class ControllerNode(Node):
             return
         max_age_ns = self._max_age_s * 1e9
         reasons = []
+        ages_s = np.zeros(len(self.channel_names))
         for index in range(len(self.channel_names)):
             seen = self._stamp_ns[index]
             if seen == stamp_ns:
-                reasons.append('' if np.isfinite(self._values[index])
-                               else 'measurement is NaN/inf')
+                reasons.append('' if np.isfinite(self._values[index]) else _NOT_FINITE)
                 continue
             # A channel counts as missing (instead of awaited) once it is older than the age
             # limit, so a dead channel does not stall the lockstep of the others.
             first = self._first_stamp_ns if self._first_stamp_ns is not None else stamp_ns
             if seen is None and stamp_ns - first > max_age_ns:
-                reasons.append('no measurement yet')
+                reasons.append(_NO_MEASUREMENT)
             elif seen is not None and stamp_ns - seen > max_age_ns:
-                reasons.append(f'stale: {(stamp_ns - seen) * 1e-9:.3f} s behind the others')
+                reasons.append(_STALE)      # behind the others by age_s
+                ages_s[index] = (stamp_ns - seen) * 1e-9
             else:
                 return
         self._last_lockstep_ns = stamp_ns
-        self._tick(stamp_ns * 1e-9, reasons, stamp_ns)
+        self._tick(stamp_ns * 1e-9, reasons, stamp_ns, ages_s=ages_s)
 
-    def _tick(self, t_s: float, reasons: list[str], tick_stamp_ns: int) -> None:
+    def _tick(self, t_s: float, reasons: list[str], tick_stamp_ns: int, *,
+              ages_s: np.ndarray) -> None:
         count = len(self.channel_names)
         live = np.array([not reason for reason in reasons])
         measured = np.where(live, self._values, np.nan)
         sample_times = np.where(live, self._stamps, np.nan)
         if self._preview is None:
-            reasons = [reason or 'no reference yet' for reason in reasons]
+            reasons = [reason or _NO_REFERENCE for reason in reasons]
             live[:] = False
             reference_times = np.full(count, t_s)
         else:
@@ -416,7 +376,7 @@ class ControllerNode(Node):
             self.get_logger().error(f'{name}: {verdict.text} ({self.health.reaction})')
             self._report_health()
         self._publish(tick_stamp_ns, commands, measured, live)
-        self._report_channels(reasons, exhausted & live)
+        self._report_channels(t_s, reasons, exhausted & live, ages_s)
 
     def _publish(self, tick_stamp_ns: int, commands: ChannelCommands, measured: np.ndarray,
                  live: np.ndarray) -> None:
@@ -432,49 +392,45 @@ class ControllerNode(Node):
             tick_stamp_ns, '', self.channel_names, measured,
             self.controller.velocity_estimate_m_s, commands.force_n))
 
-    def _report_channels(self, reasons: list[str], exhausted: np.ndarray) -> None:
+    def _report_channels(self, t_s: float, reasons: list[str], exhausted: np.ndarray,
+                         ages_s: np.ndarray) -> None:
+        # A status is set when it changes; a stale channel's age (a live value) is refreshed
+        # at the reporter's period, never in the message.
+        refresh = (self._channel_values_t is None or
+                   not 0.0 <= t_s - self._channel_values_t < PUBLISH_PERIOD_S)
+        if refresh:
+            self._channel_values_t = t_s
         allocation = self.controller.last_allocation
         for index, name in enumerate(self.channel_names):
             reason = reasons[index]
+            values: list[tuple[str, object]] = []
             if reason:
-                condition = (Condition.STALE if reason.startswith('stale') else
-                             Condition.WAITING if reason == 'no measurement yet' else
-                             Condition.REFUSED)
-                status = (LEVEL_WARN, f'commands zeroed: {reason}', condition)
+                status = (Level.WARN, f'commands zeroed: {reason}', _REASON_CONDITION[reason])
+                if reason == _STALE:
+                    values = [(AGE_S_KEY, f'{ages_s[index]:.3f}'),
+                              ('max_age_s', f'{self._max_age_s:.3f}')]
             elif exhausted[index]:
-                status = (LEVEL_WARN, 'reference preview exhausted: holding last point',
+                status = (Level.WARN, 'reference preview exhausted: holding last point',
                           Condition.WAITING)
             elif allocation is not None and allocation.saturated[index]:
-                status = (LEVEL_WARN, 'command saturated at the rig limit', Condition.OUT_OF_RANGE)
+                status = (Level.WARN, 'command saturated at the rig limit',
+                          Condition.OUT_OF_RANGE)
             else:
-                status = (LEVEL_OK, 'controlling', Condition.OK)
-            if status != self._channel_status[index]:
+                status = (Level.OK, 'controlling', Condition.OK)
+            if status != self._channel_status[index] or (values and refresh):
                 self._channel_status[index] = status
-                self.diagnostics.set(f'controller: {name}', status[0], status[1],
+                self.diagnostics.set(controller_channel(name), status[0], status[1], values,
                                      condition=status[2])
 
 
-def _positive_problem(value: object, upper: float) -> str:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return f'must be a number, got {value!r}'
-    if not math.isfinite(value) or value <= 0.0:
-        return f'must be finite and > 0, got {value!r}'
-    if value > upper:
-        return f'must be <= {upper}, got {value!r}'
-    return ''
-
-
-def _coerce_config(values: dict[str, object]) -> dict[str, object]:
-    """Parameter values -> ControllerConfig fields (integers given for doubles are accepted)."""
-    coerced: dict[str, object] = {}
-    for name, value in values.items():
-        if name in _STRING_CHOICES:
-            coerced[name] = value
-        elif isinstance(value, int) and not isinstance(value, bool):
-            coerced[name] = float(value)
-        else:
-            coerced[name] = value
-    return coerced
+_SPECS = {spec.name: spec for spec in PARAMETERS}
+# why a channel's commands are zeroed: stable words (the age of a stale one is a value)
+_NO_MEASUREMENT = 'no measurement yet'
+_NOT_FINITE = 'measurement is NaN/inf'
+_STALE = 'measurement stale'
+_NO_REFERENCE = 'no reference yet'
+_REASON_CONDITION = {_NO_MEASUREMENT: Condition.WAITING, _NOT_FINITE: Condition.REFUSED,
+                     _STALE: Condition.STALE, _NO_REFERENCE: Condition.WAITING}
 
 
 class _Refusal(ValueError):
@@ -496,19 +452,6 @@ class _Changes:
 
 def _reason(name: str, problem: str, value: object) -> str:
     return f'{name}: {problem} (got {value!r})'
-
-
-def _checked_choice(name: str, value: object, choices: Sequence[str]) -> str:
-    if value not in choices:
-        raise _Refusal(_reason(name, f'must be one of {", ".join(choices)}', value))
-    return str(value)
-
-
-def _checked_positive(name: str, value: object, upper: float) -> float:
-    problem = _positive_problem(value, upper)
-    if problem:
-        raise _Refusal(_reason(name, problem, value))
-    return float(value)
 
 
 def main(args: list[str] | None = None) -> int:

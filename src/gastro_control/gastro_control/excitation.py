@@ -28,7 +28,7 @@ A missing (NaN) measurement also commands 0 Pa on that channel.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -46,6 +46,11 @@ __all__ = [
 EXCITATION_MODES = ('all', 'each')
 
 
+def _option(default: object, description: str) -> object:
+    """A plan field with its parameter description (the exciter node declares from it)."""
+    return field(default=default, metadata={'description': description})
+
+
 class ExcitationError(ValueError):
     """An excitation plan that is impossible or unsafe for the rig; ``option`` names the field."""
 
@@ -59,19 +64,20 @@ class ExcitationError(ValueError):
 class ExcitationPlan:
     """What the exciter plays per channel (SI: Pa, s, Hz, m)."""
 
-    mode: str = 'all'
-    settle_s: float = 2.0
-    step_pressure_pa: float = 40000.0
-    step_vacuum_pa: float = -30000.0
-    step_hold_s: float = 8.0
-    bias_pa: float = 35000.0
-    amplitude_pa: float = 25000.0
-    chirp_start_hz: float = 0.01
-    chirp_end_hz: float = 2.0
-    chirp_s: float = 100.0
-    prbs_bit_s: float = 0.4
-    prbs_s: float = 30.0
-    interlock_margin_m: float = 0.0015
+    mode: str = _option('all', 'all: every channel at once; each: one channel after the other')
+    settle_s: float = _option(2.0, 'rest at 0 Pa before the plan (s)')
+    step_pressure_pa: float = _option(40000.0, 'pressure step level (Pa)')
+    step_vacuum_pa: float = _option(-30000.0, 'vacuum step level (Pa)')
+    step_hold_s: float = _option(8.0, 'each step is held, then 0 Pa, this long (s)')
+    bias_pa: float = _option(35000.0, 'chirp and PRBS centre (Pa)')
+    amplitude_pa: float = _option(25000.0, 'chirp and PRBS amplitude (Pa), below bias_pa')
+    chirp_start_hz: float = _option(0.01, 'chirp start frequency (Hz)')
+    chirp_end_hz: float = _option(2.0, 'chirp end frequency (Hz)')
+    chirp_s: float = _option(100.0, 'chirp duration (s)')
+    prbs_bit_s: float = _option(0.4, 'PRBS bit length (s)')
+    prbs_s: float = _option(30.0, 'PRBS duration (s), held out of the fit')
+    interlock_margin_m: float = _option(
+        0.0015, 'commands 0 Pa this far below the rig displacement interlock (m)')
 
     def __post_init__(self) -> None:
         if self.mode not in EXCITATION_MODES:

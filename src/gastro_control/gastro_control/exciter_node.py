@@ -5,36 +5,50 @@ Thin shell over :class:`gastro_control.excitation.Exciter`. Topics as the ``cont
 sensor QoS); publishes ``<ch>/pressure_cmd`` and ``<ch>/vacuum_cmd`` (sensor_msgs/FluidPressure,
 Pa; header.stamp = the stamp of the measurement the command answers) and ``/diagnostics``.
 
-Parameters: every field of :class:`gastro_control.excitation.ExcitationPlan` under its own name
-(``mode`` = all | each), ``trigger`` (``measurements``: tick on each new set of measurements, for
-the lockstep simulator; ``timer``: tick at ``rate_hz`` on the node clock with the latest ones, for
-the rig), ``rate_hz``, ``measurement_max_age_s`` (default: the rig's limit). The plan starts at
-the first tick; after its end every channel commands 0 Pa and /diagnostics says the run is done.
+Parameters: :data:`PARAMETERS`: ``trigger`` (``measurements``: tick on each new set of
+measurements, for the lockstep simulator; ``timer``: tick at ``rate_hz`` on the node clock with
+the latest ones, for the rig), ``rate_hz``, ``measurement_max_age_s``, and every field of
+:class:`gastro_control.excitation.ExcitationPlan` under its own name, declared from the field.
+The plan starts at the first tick; after its end every channel commands 0 Pa and /diagnostics
+says the run is done.
 A channel whose measurement is missing, NaN or stale commands 0 Pa.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import fields
 
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Range
 
-from gastro_control.excitation import ExcitationError, ExcitationPlan, Exciter
+from gastro_control.excitation import EXCITATION_MODES, ExcitationError, ExcitationPlan, Exciter
+from gastro_description.diagnostics import Condition, Level, Status
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
-__all__ = ['ExciterNode', 'main']
+__all__ = ['PARAMETERS', 'ExciterNode', 'main']
 
 TRIGGERS = ('measurements', 'timer')
-LEVEL_OK = 0
-LEVEL_WARN = 1
+_PLAN = ExcitationPlan()
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('trigger', 'measurements', 'measurements (lockstep: tick on each new set) or '
+                  'timer (tick at rate_hz)', choices=TRIGGERS, read_only=True),
+    ParameterSpec('rate_hz', 200.0, 'tick rate in timer mode (Hz)', '0.1 .. 5000', low=0.1,
+                  high=5000.0, read_only=True),
+    ParameterSpec('measurement_max_age_s', 0.0, 'a measurement older than this commands 0 Pa '
+                  "on its channel (s); 0 = the rig's limits.measurement_max_age_s", '0 .. 10',
+                  low=0.0, high=10.0, read_only=True),
+) + tuple(
+    ParameterSpec(item.name, getattr(_PLAN, item.name), item.metadata['description'],
+                  choices=EXCITATION_MODES if item.name == 'mode' else (), read_only=True)
+    for item in fields(ExcitationPlan))
 
 
 class ExciterNode(Node):
@@ -44,26 +58,17 @@ class ExciterNode(Node):
         super().__init__(node_name)
         self.rig = declare_rig(self)
         self.channel_names = self.rig.channel_names
-        defaults = ExcitationPlan()
-        values = {}
-        for item in fields(ExcitationPlan):
-            default = getattr(defaults, item.name)
-            values[item.name] = self.declare_parameter(item.name, default).value
+        values = declare_parameters(self, PARAMETERS)
         try:
-            self.exciter = Exciter(self.rig, ExcitationPlan(**values))
+            self.exciter = Exciter(self.rig, ExcitationPlan(
+                **{item.name: values[item.name] for item in fields(ExcitationPlan)}))
         except ExcitationError as exc:
             raise NodeStartupError(f'parameter {exc}') from None
-        self._trigger = self.declare_parameter('trigger', 'measurements').value
-        if self._trigger not in TRIGGERS:
-            raise NodeStartupError(f'parameter trigger: must be one of {", ".join(TRIGGERS)}, '
-                                   f'got {self._trigger!r}')
-        rate_hz = self.declare_parameter('rate_hz', 200.0).value
-        self._max_age_s = self.declare_parameter(
-            'measurement_max_age_s', self.rig.limits.measurement_max_age_s).value
-        for name, value in (('rate_hz', rate_hz), ('measurement_max_age_s', self._max_age_s)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                    not math.isfinite(value) or value <= 0.0:
-                raise NodeStartupError(f'parameter {name}: must be a number > 0, got {value!r}')
+        self._trigger = str(values['trigger'])
+        rate_hz = float(values['rate_hz'])
+        # 0: the rig's limit (the value lives in rig.yaml only)
+        self._max_age_s = (float(values['measurement_max_age_s'])
+                           or self.rig.limits.measurement_max_age_s)
         count = len(self.channel_names)
         self._stamp_ns: list[int | None] = [None] * count
         self._values = np.full(count, np.nan)
@@ -88,8 +93,9 @@ class ExciterNode(Node):
         if self._trigger == 'timer':
             self.create_timer(1.0 / float(rate_hz), self._on_timer)
         plan = self.exciter.plan
-        self.diagnostics.set('exciter', LEVEL_OK, f'waiting for measurements ({self._trigger})', [
-            ('mode', plan.mode), ('duration_s', plan.duration_s(count))])
+        self.diagnostics.set(Status.EXCITER, Level.OK, 'waiting for measurements', [
+            ('trigger', self._trigger), ('mode', plan.mode),
+            ('duration_s', plan.duration_s(count))], condition=Condition.WAITING)
 
     def _on_displacement(self, index: int, data: bytes) -> None:
         try:
@@ -137,13 +143,15 @@ class ExciterNode(Node):
                 stamp_ns, name, float(commands.vacuum_cmd_pa[index])))
         if self.exciter.finished(t_s) and not self._done_reported:
             self._done_reported = True
-            self.diagnostics.set('exciter', LEVEL_OK, 'plan played to its end: 0 Pa everywhere')
+            self.diagnostics.set(Status.EXCITER, Level.OK,
+                                 'plan played to its end: 0 Pa everywhere')
         events = self.exciter.interlock_events
         if events.any():
-            self.diagnostics.set('exciter: interlock margin', LEVEL_WARN, 'pressure cut near the '
-                                 'interlock on ' + ', '.join(
-                                     f'{n} ({e}x)' for n, e in zip(self.channel_names, events)
-                                     if e))
+            self.diagnostics.set(
+                Status.EXCITER_INTERLOCK_MARGIN, Level.WARN,
+                'pressure cut near the interlock (events per channel)',
+                [(n, e) for n, e in zip(self.channel_names, events) if e],
+                condition=Condition.INTERLOCK)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -265,7 +265,8 @@ def test_bad_start_parameter_is_one_line(env, tmp_path) -> None:
     assert wait_for(lambda: not process.running(), timeout_s=20.0)
     assert process.stop() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
-    assert lines[-1].startswith('error: parameter trigger: must be one of timer, measurements')
+    assert lines[-1].startswith('error: -p trigger:=sometimes: must be one of timer, '
+                                'measurements')
 
 
 def test_bad_start_profile_is_one_line(env, tmp_path) -> None:
@@ -273,4 +274,4 @@ def test_bad_start_profile_is_one_line(env, tmp_path) -> None:
     assert wait_for(lambda: not process.running(), timeout_s=20.0)
     assert process.stop() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
-    assert lines[-1].startswith('error: parameter profile: must be one of engineered, paper')
+    assert lines[-1].startswith('error: -p profile:=textbook: must be one of engineered, paper')
