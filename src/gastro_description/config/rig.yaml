@@ -163,6 +163,9 @@
           led_current_a: 0.2             # LED_I: 50, 75, 100, 120, 140, 160, 180, 200 mA
           multi_pulse: 1                 # PS_MPS: 1, 2, 4, 8 pulses
           persistence: 1                 # PS_PERS: 1..4
+          # emitter half-angle about +-15 deg (Vishay application note 84307): the full cone,
+          # published as sensor_msgs/Range field_of_view by the sensors node and the simulator
+          field_of_view_rad: 0.5236
         pwm_address: 64                  # 0x40 (PCA9685)
         pwm_frequency_hz: 1000.0         # into the RC low-pass in front of the op-amp
         gpio_address: 32                 # 0x20 (MCP23017)

@@ -184,6 +184,8 @@ class Vcnl4040Config:
     led_current_a: float
     multi_pulse: int
     persistence: int
+    #: the emitter's full cone (rad), published in sensor_msgs/Range
+    field_of_view_rad: float
 
 
 @dataclass(frozen=True)
@@ -598,6 +600,7 @@ def _read_hardware(reader: _Reader, source: str) -> Hardware:
         led_current_a=led_current_a,
         multi_pulse=multi_pulse,
         persistence=vcnl.int('persistence', low=1, high=4),
+        field_of_view_rad=vcnl.float('field_of_view_rad', positive=True),
     )
     vcnl.done()
     hardware = Hardware(

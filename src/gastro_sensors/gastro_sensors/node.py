@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import (
     SetParametersResult,
 )
@@ -36,7 +35,7 @@ from gastro_description.bus_providers import (
     open_provided_bus,
     split_provider_spec,
 )
-from gastro_description.diagnostics import Condition
+from gastro_description.diagnostics import Condition, Level, Status, sensors_channel
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import SENSOR_QOS
@@ -59,13 +58,6 @@ __all__ = ['BUS_PROVIDER_GROUP', 'PARAMETERS', 'SensorsNode', 'main']
 #: entry-point group of the ``<provider>:<options>`` buses (gastro_testing provides ``fake``)
 BUS_PROVIDER_GROUP = 'gastro_sensors.buses'
 MISSING_DEVICE_POLICIES = ('error', 'retry')
-#: VCNL4040 emitter half-angle is about +-15 degrees (Vishay application note 84307).
-FIELD_OF_VIEW_RAD = math.radians(30.0)
-# DiagnosticStatus level constants are one-byte ``bytes`` in rclpy; the reporter takes ints.
-LEVEL_OK = DiagnosticStatus.OK[0]
-LEVEL_WARN = DiagnosticStatus.WARN[0]
-LEVEL_ERROR = DiagnosticStatus.ERROR[0]
-LEVEL_STALE = DiagnosticStatus.STALE[0]
 #: Sweep options that can change while running (bus and policy are read-only).
 _SWEEP_PARAMETERS = ('rate_hz', 'retries', 'filter_cutoff_hz', 'filter_order',
                      'range_tolerance_m', 'verify_select')
@@ -125,6 +117,7 @@ class SensorsNode(Node):
                 f'starting without {", ".join(missing)}: retried every sweep')
         self._answered_at_start = len(self._rig.channels) - len(missing)
         self._plausibility = PlausibilityCheck(self._rig)
+        self._field_of_view_rad = self._rig.hardware.vcnl4040.field_of_view_rad
 
         self._displacement_publishers = {}
         self._counts_publishers = {}
@@ -221,7 +214,8 @@ class SensorsNode(Node):
             self._plausibility.update(reading.channel, reading.stamp_s, int(reading.counts),
                                       reading.displacement_m)
             if reading.valid:
-                message = Range(radiation_type=Range.INFRARED, field_of_view=FIELD_OF_VIEW_RAD,
+                message = Range(radiation_type=Range.INFRARED,
+                                field_of_view=self._field_of_view_rad,
                                 min_range=self._rig.course.min_m,
                                 max_range=self._rig.course.max_m,
                                 range=float(reading.filtered_m))
@@ -232,27 +226,27 @@ class SensorsNode(Node):
 
     def _channel_status(self, health: ChannelHealth) -> tuple[int, str]:
         if health.stale:
-            return LEVEL_STALE, 'stale: not answering, retried every sweep (last_error)'
+            return Level.STALE, 'stale: not answering, retried every sweep (last_error)'
         if health.reads == 0:
-            return LEVEL_STALE, 'not read yet'
+            return Level.STALE, 'not read yet'
         plausibility = self._plausibility.verdict(health.channel)
         if plausibility.problem:
             # the problem's name only: its figures change every sweep (in the log, throttled)
             self.get_logger().warning(f'{health.channel}: {plausibility.problem}: '
                                       f'{plausibility.detail}', throttle_duration_sec=5.0)
-            return LEVEL_ERROR, plausibility.problem
+            return Level.ERROR, plausibility.problem
         # Messages carry no live numbers (those are in the values): a change of message means a
         # change of state and is published at once, a moving value is not.
         if health.last_saturated:
-            return LEVEL_WARN, 'saturated: counts at full scale, closer than the sensor resolves'
+            return Level.WARN, 'saturated: counts at full scale, closer than the sensor resolves'
         if not math.isfinite(health.last_displacement_m):
-            return LEVEL_WARN, 'counts outside the calibration (no displacement)'
+            return Level.WARN, 'counts outside the calibration (no displacement)'
         course = self._rig.course
         tolerance = self._sweep.options.range_tolerance_m
         if not course.min_m - tolerance <= health.last_displacement_m <= course.max_m + tolerance:
-            return LEVEL_WARN, (f'outside the calibrated course {course.min_m * 1e3:g}..'
+            return Level.WARN, (f'outside the calibrated course {course.min_m * 1e3:g}..'
                                 f'{course.max_m * 1e3:g} mm')
-        return LEVEL_OK, 'ok'
+        return Level.OK, 'ok'
 
     def _report_changes(self) -> None:
         """Publish at once when a channel's level or message changes (stale, back, range)."""
@@ -274,13 +268,13 @@ class SensorsNode(Node):
             condition = Condition.STALE
         elif health.reads == 0:
             condition = Condition.WAITING
-        elif level == LEVEL_ERROR:
+        elif level == Level.ERROR:
             condition = Condition.IMPLAUSIBLE      # the plausibility check's problem
-        elif level != LEVEL_OK:
+        elif level != Level.OK:
             condition = Condition.OUT_OF_RANGE
         else:
             condition = Condition.OK
-        self._diagnostics.set(f'sensors: {health.channel}', level, message, (
+        self._diagnostics.set(sensors_channel(health.channel), level, message, (
             ('mux_port', health.port), ('counts', health.last_counts),
             ('displacement_mm', f'{health.last_displacement_m * 1e3:.4f}'),
             ('reads', health.reads), ('errors', health.errors), ('retries', health.retries),
@@ -291,9 +285,9 @@ class SensorsNode(Node):
 
     def _set_mux_diagnostics(self, *, publish_now: bool | None = False) -> None:
         statistics = self._sweep.statistics()
-        level = LEVEL_OK if statistics.mux_ok else LEVEL_ERROR
-        message = 'ok' if statistics.mux_ok else f'not answering: {statistics.last_mux_error}'
-        self._diagnostics.set('sensors: mux', level, message, (
+        level = Level.OK if statistics.mux_ok else Level.ERROR
+        message = 'ok' if statistics.mux_ok else 'not answering (last_error)'
+        self._diagnostics.set(Status.SENSORS_MUX, level, message, (
             ('address', f'0x{self._rig.hardware.mux_address:02X}'), ('bus', self._bus_name),
             ('reinitialisations', statistics.mux_reinitialisations),
             ('failures', statistics.mux_failures), ('last_error', statistics.last_mux_error)),
@@ -304,13 +298,13 @@ class SensorsNode(Node):
         options = self._sweep.options
         period_s = 1.0 / options.rate_hz
         sensor_period_s = self._sweep.sensor_period_s
-        level = LEVEL_OK
-        message = f'sweep {statistics.last_s * 1e3:.3f} ms'
+        level = Level.OK
+        message = 'sweeping'
         if statistics.sweeps and statistics.max_s > period_s:
-            level = LEVEL_WARN
-            message += f' (max {statistics.max_s * 1e3:.3f} ms exceeds the {period_s * 1e3:g} ' \
-                'ms period)'
-        self._diagnostics.set('sensors: sweep', level, message, (
+            level = Level.WARN
+            message = 'a sweep took longer than the period (max_ms, period_ms)'
+        self._diagnostics.set(Status.SENSORS_SWEEP, level, message, (
+            ('period_ms', f'{period_s * 1e3:g}'),
             ('sweeps', statistics.sweeps), ('last_ms', f'{statistics.last_s * 1e3:.3f}'),
             ('mean_ms', f'{statistics.mean_s * 1e3:.3f}'),
             ('max_ms', f'{statistics.max_s * 1e3:.3f}'), ('rate_hz', f'{options.rate_hz:g}'),

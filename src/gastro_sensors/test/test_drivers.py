@@ -25,7 +25,8 @@ from gastro_sensors.drivers import (
 from gastro_testing.fake_sensor_bus import FakeI2CBus, FakeTca9548a, FakeVcnl4040, Transaction
 
 RIG_CONFIG = Vcnl4040Config(integration_time='1T', duty=40, high_resolution=True,
-                            led_current_a=0.2, multi_pulse=1, persistence=1)
+                            led_current_a=0.2, multi_pulse=1, persistence=1,
+                            field_of_view_rad=0.5236)
 
 
 def wire(log: list[Transaction]) -> list[tuple[str, int, int | None, bytes]]:
@@ -53,7 +54,8 @@ def test_rig_configuration_words_match_the_datasheet_bits() -> None:
 
 def test_every_field_lands_in_its_datasheet_position() -> None:
     config = Vcnl4040Config(integration_time='8T', duty=320, high_resolution=False,
-                            led_current_a=0.12, multi_pulse=8, persistence=4)
+                            led_current_a=0.12, multi_pulse=8, persistence=4,
+                            field_of_view_rad=0.5236)
     conf1, conf3 = encode_ps_words(config)
     # duty 1/320 = 11 in bits 7:6, pers 4 = 11 in bits 5:4, IT 8T = 111 in bits 3:1, SD 0.
     assert conf1 == 0b1111_1110

@@ -56,7 +56,6 @@
         noise_counts: 2.0                # constant read noise (sd)
         noise_fraction: 0.0015           # shot-like noise, sd = fraction * counts
         counts_max: 65535                # 16-bit (PS_HD)
-        field_of_view_rad: 0.5236        # published in sensor_msgs/Range (as gastro_sensors: 30 deg)
         filter_cutoff_hz: 10.0           # gastro_sensors' Butterworth low-pass (0 = off) ...
         filter_order: 2                  # ... run at the step rate, as the sensors node runs it
 

@@ -97,7 +97,6 @@ class SensorConfig:
     noise_counts: float
     noise_fraction: float
     counts_max: int
-    field_of_view_rad: float
     filter_cutoff_hz: float
     filter_order: int
 
@@ -198,7 +197,7 @@ _BOUNDS: dict[str, tuple[float | None, float | None, bool]] = {
     'sample_period_s': (0.0, None, False), 'gain': (0.0, None, False),
     'exponent': (0.5, 4.0, True), 'ambient_counts': (0.0, None, True),
     'noise_counts': (0.0, None, True), 'noise_fraction': (0.0, 0.5, True),
-    'field_of_view_rad': (0.0, math.pi, False), 'filter_cutoff_hz': (0.0, None, True),
+    'filter_cutoff_hz': (0.0, None, True),
     'volume_m3': (0.0, None, True), 'stiffness_n_per_m': (0.0, None, True),
     'damping_ns_per_m': (0.0, None, True), 'contact_smoothing_m': (0.0, None, False),
     'step_s': (0.0, 1.0, False),

@@ -469,7 +469,7 @@ class SimNode(Node):
 
     def _range_template(self, name: str) -> dict[str, object]:
         return {'frame_id': f'{name}_proximity', 'radiation_type': Range.INFRARED,
-                'field_of_view': self._config.sensor.field_of_view_rad,
+                'field_of_view': self._rig.hardware.vcnl4040.field_of_view_rad,
                 'min_range': self._rig.course.min_m, 'max_range': self._rig.course.max_m}
 
     def _publish_measurements(self, stamp_s: float) -> None:
