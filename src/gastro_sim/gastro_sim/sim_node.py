@@ -34,7 +34,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -44,6 +44,15 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from gastro_description.diagnostics import (
+    FOOD_VOLUME_KEY,
+    LOCKSTEP_TIMEOUTS_KEY,
+    MISSING_KEY,
+    SEED_KEY,
+    Condition,
+    Level,
+    Status,
+)
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import (
     CdrError,
@@ -53,28 +62,63 @@ from gastro_ros.cdr import (
     encode_range,
 )
 from gastro_ros.diagnostics import DiagnosticsReporter
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, s_to_ns
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
-from gastro_sim.config import SimConfigError, default_sim_file, load_sim_config
+from gastro_sim.config import SimConfig, SimConfigError, load_sim_config
 from gastro_sim.faults import REGULATOR_FAILURE_MODES, FaultError, Faults, parse_channel_list
 from gastro_sim.simulator import CommandError, Simulator
 
-__all__ = ['SimNode', 'main']
+__all__ = ['MODES', 'PARAMETERS', 'SimNode', 'main']
 
 MODES = ('realtime', 'lockstep')
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 #: wall time the lockstep loop keeps waiting for commands (and stepping) inside one callback
 #: before the executor gets a turn (watchdog, diagnostics, parameters, the reference)
 LOCKSTEP_LINGER_S = 0.02
-# diagnostic_msgs levels as ints (DiagnosticStatus.OK etc. are bytes in rclpy).
-_OK, _WARN, _ERROR = 0, 1, 2
 _FAULT_LISTS = ('dropout', 'stuck', 'noise_burst', 'regulator_failure', 'leak')
 
 
-def _describe(text: str, *, read_only: bool = False) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, read_only=read_only)
+_FAULTS = Faults()
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('sim_file', '', "simulator parameter file (plant, pneumatics, sensor, food); "
+                  "'' = the installed config/sim.yaml", read_only=True),
+    ParameterSpec('mode', 'lockstep', 'realtime (a wall-clock timer, like the rig) or lockstep '
+                  '(the simulator owns time)', choices=MODES, read_only=True),
+    ParameterSpec('seed', -1, "noise and plant-spread seed; -1: the file's", '>= -1', low=-1,
+                  high=2 ** 62, read_only=True),
+    ParameterSpec('food_volume_m3', -1.0, "food balloon volume (m^3, 4.0e-5 = 40 ml); negative: "
+                  "the file's", read_only=True),
+    ParameterSpec('step_s', -1.0, "step (s); negative: the file's", read_only=True),
+    ParameterSpec('lockstep_timeout_s', 1.0, 'lockstep: wall time to wait for the commands of a '
+                  'step (s)', '0.001 .. 3600', low=1e-3, high=3600.0, read_only=True),
+    ParameterSpec('warmup_period_s', 0.005, 'lockstep warm-up: wall time between /clock steps '
+                  'before the run starts (s)', '0.0001 .. 10', low=1e-4, high=10.0,
+                  read_only=True),
+    ParameterSpec('start_after_reference', True, 'lockstep: begin measuring only once a '
+                  'reference arrived', read_only=True),
+    ParameterSpec('start_delay_s', 0.1, 'lockstep: sim time between the first reference and the '
+                  'first measurement (s)', '0 .. 3600', low=0.0, high=3600.0, read_only=True),
+    ParameterSpec('min_displacement_subscribers', 1, 'lockstep: begin only when every '
+                  'displacement topic has this many subscribers (2 = controller and recorder, '
+                  'so a recording starts with the run)', '1 .. 100', low=1, high=100,
+                  read_only=True),
+    ParameterSpec('max_duration_s', 0.0, 'simulated seconds after which the node exits 0 (0 = '
+                  'run until stopped)', '0 .. 1e9', low=0.0, high=1e9, read_only=True),
+) + tuple(
+    ParameterSpec(f'faults.{name}', '', f'channels with fault {name}, comma-separated')
+    for name in _FAULT_LISTS) + (
+    ParameterSpec('faults.noise_burst_counts', _FAULTS.noise_burst_counts,
+                  'noise burst: extra read noise sd (counts)', '>= 0'),
+    ParameterSpec('faults.regulator_failure_mode', _FAULTS.regulator_failure_mode,
+                  'regulator failure: what the failed regulator does',
+                  choices=REGULATOR_FAILURE_MODES),
+    ParameterSpec('faults.leak_time_constant_s', _FAULTS.leak_time_constant_s,
+                  'leak: chamber decay time constant to atmosphere (s)', '> 0'),
+)
 
 
 class SimNode(Node):
@@ -84,81 +128,46 @@ class SimNode(Node):
         super().__init__(node_name, **kwargs)
         self._rig = declare_rig(self)
         self._names = self._rig.channel_names
-        declare = self.declare_parameter
-        declare('sim_file', str(default_sim_file()),
-                _describe('simulator parameter file (plant, pneumatics, sensor, food)',
-                          read_only=True))
-        declare('mode', 'lockstep', _describe('realtime | lockstep', read_only=True))
-        declare('seed', -1, _describe('noise and plant-spread seed; -1: the file\'s',
-                                      read_only=True))
-        declare('food_volume_m3', -1.0, _describe(
-            'food balloon volume (m^3, 4.0e-5 = 40 ml); negative: the file\'s', read_only=True))
-        declare('step_s', -1.0, _describe('step (s); negative: the file\'s', read_only=True))
-        declare('lockstep_timeout_s', 1.0, _describe(
-            'lockstep: wall time to wait for the commands of a step (s)', read_only=True))
-        declare('warmup_period_s', 0.005, _describe(
-            'lockstep warm-up: wall time between /clock steps before the run starts (s)',
-            read_only=True))
-        declare('start_after_reference', True, _describe(
-            'lockstep: begin measuring only once a reference arrived', read_only=True))
-        declare('start_delay_s', 0.1, _describe(
-            'lockstep: sim time between the first reference and the first measurement (s)',
-            read_only=True))
-        declare('min_displacement_subscribers', 1, _describe(
-            'lockstep: begin only when every displacement topic has this many subscribers '
-            '(2 = controller and recorder, so a recording starts with the run)', read_only=True))
-        declare('max_duration_s', 0.0, _describe(
-            'simulated seconds after which the node exits 0 (0 = run until stopped)',
-            read_only=True))
-        for name in _FAULT_LISTS:
-            declare(f'faults.{name}', '', _describe(
-                f'channels with fault {name}, comma-separated (run-time settable)'))
-        declare('faults.noise_burst_counts', Faults.noise_burst_counts,
-                _describe('noise burst: extra read noise sd (counts)'))
-        declare('faults.regulator_failure_mode', Faults.regulator_failure_mode,
-                _describe('regulator failure: ' + ' | '.join(REGULATOR_FAILURE_MODES)))
-        declare('faults.leak_time_constant_s', Faults.leak_time_constant_s,
-                _describe('leak: chamber decay time constant to atmosphere (s)'))
-
-        value = self._value
-        self._mode = str(value('mode'))
-        if self._mode not in MODES:
-            raise NodeStartupError(f'parameter mode: must be one of {", ".join(MODES)}, '
-                                   f'got {self._mode!r}')
+        values = declare_parameters(self, PARAMETERS)
+        self._config = self._load_config(values)
+        self._dt = self._config.step_s
+        self._mode = str(values['mode'])
+        self._timeout_s = float(values['lockstep_timeout_s'])
+        self._max_duration_s = float(values['max_duration_s'])
+        self._min_subscribers = int(values['min_displacement_subscribers'])
         try:
-            config = load_sim_config(str(value('sim_file')) or None)
-            seed = int(value('seed'))
-            if seed >= 0:
-                config = config.with_seed(seed)
-            if float(value('food_volume_m3')) >= 0.0:
-                config = config.with_food(float(value('food_volume_m3')))
-            step_s = float(value('step_s'))
-            if step_s >= 0.0:
-                config = config.with_step(step_s)
+            self._initial_faults = self._faults_from({})
+        except FaultError as exc:
+            raise NodeStartupError(f'parameter faults.*: {exc}') from None
+        self._reset_run_state()
+        self._create_interfaces()
+        if self._mode == 'realtime':
+            self._start_realtime()
+        else:
+            self._start_lockstep(values)
+        self._report()
+        self.get_logger().info(
+            f'simulated rig, {self._mode}, step {self._dt * 1e3:g} ms, seed {self._config.seed}, '
+            f'food {self._config.food.volume_m3 * 1e6:g} ml, from {self._config.source}')
+
+    def _load_config(self, values: dict[str, object]) -> SimConfig:
+        """The sim file with the seed, food and step overrides, checked against the rig."""
+        try:
+            config = load_sim_config(str(values['sim_file']) or None)
+            if int(values['seed']) >= 0:
+                config = config.with_seed(int(values['seed']))
+            if float(values['food_volume_m3']) >= 0.0:
+                config = config.with_food(float(values['food_volume_m3']))
+            if float(values['step_s']) >= 0.0:
+                config = config.with_step(float(values['step_s']))
             config.check_against(self._rig.lumen_volume_m3)
         except SimConfigError as exc:
             raise NodeStartupError(f'{exc} (parameters seed/food_volume_m3/step_s)') from None
-        self._config = config
-        self._dt = config.step_s
-        for name, low in (('lockstep_timeout_s', 1e-3), ('warmup_period_s', 1e-4),
-                          ('start_delay_s', 0.0), ('max_duration_s', 0.0)):
-            number = float(value(name))
-            if not (math.isfinite(number) and number >= low):
-                raise NodeStartupError(f'parameter {name}: must be >= {low:g}, got {number!r}')
-        self._timeout_s = float(value('lockstep_timeout_s'))
-        self._max_duration_s = float(value('max_duration_s'))
-        self._min_subscribers = value('min_displacement_subscribers')
-        if isinstance(self._min_subscribers, bool) or not isinstance(self._min_subscribers, int) \
-                or self._min_subscribers < 1:
-            raise NodeStartupError('parameter min_displacement_subscribers: must be an integer '
-                                   f'>= 1, got {self._min_subscribers!r}')
-        try:
-            faults = self._faults_from({})
-        except FaultError as exc:
-            raise NodeStartupError(f'parameter faults.*: {exc}') from None
+        return config
 
+    def _reset_run_state(self) -> None:
+        """The run's clock, counters and the latest commands (nothing simulated yet)."""
         self._sim: Simulator | None = None
-        self._initial_faults = faults
         self._t_start: float | None = None
         self._t = 0.0
         self._steps = 0
@@ -175,7 +184,12 @@ class SimNode(Node):
         self._have_pressure = np.zeros(channels, dtype=bool)
         self._have_vacuum = np.zeros(channels, dtype=bool)
         self._wait_started = 0.0
+        # gastro_actuation's motion check runs inside the simulator (as on the rig's actuation
+        # node): its latch is reported here and released only by an explicit call.
+        self._latched_reported: tuple[str, ...] | None = None
 
+    def _create_interfaces(self) -> None:
+        """/clock, displacements, the true state, the command bursts, services, diagnostics."""
         # rclcpp's ClockQoS: every TimeSource subscribes best effort, depth 1 (a newer tick
         # supersedes a lost one), and a reliable writer only adds acknowledgements to each step.
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
@@ -200,31 +214,25 @@ class SimNode(Node):
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
         self._diagnostics = DiagnosticsReporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        # gastro_actuation's motion check runs inside the simulator (as on the rig's actuation
-        # node): its latch is reported here and released only by this explicit call.
-        self._latched_reported: tuple[str, ...] | None = None
         self.create_service(Trigger, '~/release_latch', self._on_release_latch)
 
-        if self._mode == 'realtime':
-            # The plant keeps its own time from 0 (float resolution stays fine); the messages
-            # carry the node clock.
-            self._start(0.0)
-            now_s = ns_to_s(self.get_clock().now().nanoseconds)
-            self._plant_wall_s = now_s
-            self._advance_realtime(now_s)
-            self._timer = self.create_timer(self._dt, self._on_realtime_tick)
-        else:
-            # The watchdog and the warm-up tick on the steady clock: sim time is ours to move.
-            self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-            period = min(float(value('warmup_period_s')), self._timeout_s / 4.0)
-            self._timer = self.create_timer(period, self._on_watchdog, clock=self._steady)
-            self._start_after_reference = bool(value('start_after_reference'))
-            self._start_delay_s = float(value('start_delay_s'))
-            self._publish_clock(self._t)
-        self._report()
-        self.get_logger().info(
-            f'simulated rig, {self._mode}, step {self._dt * 1e3:g} ms, seed {config.seed}, '
-            f'food {config.food.volume_m3 * 1e6:g} ml, from {config.source}')
+    def _start_realtime(self) -> None:
+        # The plant keeps its own time from 0 (float resolution stays fine); the messages
+        # carry the node clock.
+        self._start(0.0)
+        now_s = ns_to_s(self.get_clock().now().nanoseconds)
+        self._plant_wall_s = now_s
+        self._advance_realtime(now_s)
+        self._timer = self.create_timer(self._dt, self._on_realtime_tick)
+
+    def _start_lockstep(self, values: dict[str, object]) -> None:
+        # The watchdog and the warm-up tick on the steady clock: sim time is ours to move.
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        period = min(float(values['warmup_period_s']), self._timeout_s / 4.0)
+        self._timer = self.create_timer(period, self._on_watchdog, clock=self._steady)
+        self._start_after_reference = bool(values['start_after_reference'])
+        self._start_delay_s = float(values['start_delay_s'])
+        self._publish_clock(self._t)
 
     # -- parameters -------------------------------------------------------------------------
 
@@ -343,13 +351,14 @@ class SimNode(Node):
             return
         self._latched_reported = latched
         if latched:
-            reasons = '; '.join(f'{name}: {check.reason((0, self._names.index(name)))}'
-                                for name in latched)
-            self._diagnostics.set('sim: motion check', _ERROR,
-                                  f'vented and latched (release: ~/release_latch): {reasons}',
-                                  [('latched', ' '.join(latched))], publish_now=True)
+            # stable message; each latched channel's reason (with its figures) is its value
+            reasons = [(name, check.reason((0, self._names.index(name)))) for name in latched]
+            self._diagnostics.set(Status.SIM_MOTION_CHECK, Level.ERROR,
+                                  'vented and latched (release: ~/release_latch)',
+                                  [('latched', ' '.join(latched)), *reasons],
+                                  condition=Condition.HEALTH, publish_now=True)
         else:
-            self._diagnostics.set('sim: motion check', _OK, 'no channel latched',
+            self._diagnostics.set(Status.SIM_MOTION_CHECK, Level.OK, 'no channel latched',
                                   [('latched', 'none')], publish_now=True)
 
     def _on_release_latch(self, request: Trigger.Request,
@@ -379,9 +388,9 @@ class SimNode(Node):
             missing = [name for name, p, v in zip(self._names, self._have_pressure,
                                                   self._have_vacuum) if not (p and v)]
             self._diagnostics.set(
-                'sim lockstep', _WARN,
-                f'timeout at t={self._t:.3f} s waiting for {", ".join(missing)}',
-                [('timeouts', self._timeouts)])
+                Status.SIM_LOCKSTEP, Level.WARN, 'timeout waiting for the commands of a step',
+                [(LOCKSTEP_TIMEOUTS_KEY, self._timeouts), ('t_s', f'{self._t:.3f}'),
+                 (MISSING_KEY, ' '.join(missing))], condition=Condition.WAITING)
             self._lockstep_step()
 
     def _steady_s(self) -> float:
@@ -492,21 +501,21 @@ class SimNode(Node):
 
     def _report(self, faults: Faults | None = None) -> None:
         faults = faults or (self._sim.faults if self._sim is not None else self._initial_faults)
-        level = _OK
+        level = Level.OK
         message = 'running' if self._sim is not None else 'warming up (waiting for the graph)'
         if self._done:
             message = 'run complete'
         if faults.active:
-            level, message = _WARN, f'{message}; faults: ' + _describe_faults(
-                faults)
-        self._diagnostics.set('sim', level, message, [
+            level, message = Level.WARN, f'{message} with faults (faults)'
+        self._diagnostics.set(Status.SIM, level, message, [
+            ('faults', _describe_faults(faults)),
             ('mode', self._mode), ('t_s', f'{self._t:.6f}'),
             ('t_start_s', '' if self._t_start is None else f'{self._t_start:.9f}'),
             ('steps', self._steps), ('lockstep_timeouts', self._timeouts),
             ('late_commands', self._late_commands), ('refused_commands', self._refused_commands),
             ('vented_conflicts', self._vented_conflicts),
             ('interlock_steps', self._interlock_steps),
-            ('seed', self._config.seed), ('food_volume_m3', self._config.food.volume_m3)],
+            (SEED_KEY, self._config.seed), (FOOD_VOLUME_KEY, self._config.food.volume_m3)],
             publish_now=True)
 
 

@@ -20,6 +20,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Range
 from std_msgs.msg import Header
 
+from gastro_description.diagnostics import MISSING_KEY, Status
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
@@ -60,7 +61,7 @@ def _ns(stamp) -> int:
 
 
 @pytest.mark.parametrize('arguments, message', [
-    (['-p', 'mode:=fast'], 'parameter mode: must be one of realtime, lockstep'),
+    (['-p', 'mode:=fast'], '-p mode:=fast: must be one of realtime, lockstep'),
     (['-p', 'faults.leak:=pa1,xx9'], 'faults.*: leak: unknown channel(s) xx9'),
     (['-p', 'sim_file:=/nonexistent/sim.yaml'], '/nonexistent/sim.yaml: cannot read file'),
     (['-p', 'step_s:=0.5'], 'sim.step_s: must be in 0.0001..0.1 s'),
@@ -82,7 +83,8 @@ def test_a_wrong_type_in_a_parameter_file_names_the_key_and_the_file(tmp_path) -
     assert done.returncode == 2
     lines = [line for line in done.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, done.stderr
-    assert 'max_duration_s' in lines[0] and str(params) in lines[0], lines[0]
+    assert lines[0] == (f'error: {params}: /**.ros__parameters.max_duration_s: must be a '
+                        'floating-point number (200.0, not 200), got 30 (integer)'), lines[0]
 
 
 def test_realtime_publishes_ranges_like_the_sensors_and_ends_by_itself(tmp_path) -> None:
@@ -130,7 +132,7 @@ def test_lockstep_waits_for_every_command_reports_timeouts_and_takes_faults(tmp_
     step_ns = 5_000_000
     seen: dict[str, list[int]] = {name: [] for name in NAMES}
     clocks: list[int] = []
-    statuses: list[str] = []
+    statuses: list[tuple[str, dict[str, str]]] = []
     answer = {'skip_ta3_vacuum': False}
     with ros_context(env) as (node, executor):
         pressure_pubs = [node.create_publisher(FluidPressure, pressure_cmd_topic(n), COMMAND_QOS)
@@ -157,7 +159,8 @@ def test_lockstep_waits_for_every_command_reports_timeouts_and_takes_faults(tmp_
                                  CLOCK_SUBSCRIBER_QOS)
         node.create_subscription(
             DiagnosticArray, '/diagnostics',
-            lambda m: statuses.extend(s.message for s in m.status), 50)
+            lambda m: statuses.extend((s.name, {kv.key: kv.value for kv in s.values})
+                                      for s in m.status), 50)
         sim = NodeProcess('gastro_sim', 'sim', '--ros-args', '-r', '__ns:=/gastro',
                           '-p', 'mode:=lockstep', '-p', 'start_after_reference:=false',
                           '-p', 'lockstep_timeout_s:=0.3', env=env,
@@ -170,11 +173,13 @@ def test_lockstep_waits_for_every_command_reports_timeouts_and_takes_faults(tmp_
             run = seen['pa1'][:100]
             assert all(b - a == step_ns for a, b in zip(run, run[1:]))
             assert set(run) <= set(clocks)
-            timeouts_before = sum('timeout' in s for s in statuses)
+            timeouts_before = sum(name == Status.SIM_LOCKSTEP for name, _ in statuses)
             assert timeouts_before == 0
 
             answer['skip_ta3_vacuum'] = True
-            assert wait_for(lambda: any('waiting for ta3' in s for s in statuses),
+            assert wait_for(lambda: any(name == Status.SIM_LOCKSTEP and
+                                        values.get(MISSING_KEY) == 'ta3'
+                                        for name, values in statuses),
                             timeout_s=20, spin=spin), statuses[-5:]
             count = len(seen['pa1'])
             wait_for(lambda: False, timeout_s=1.0, spin=spin)
@@ -190,4 +195,5 @@ def test_lockstep_waits_for_every_command_reports_timeouts_and_takes_faults(tmp_
             count = len(seen['pa1'])
             assert wait_for(lambda: len(seen['pa1']) > count + 50, timeout_s=30, spin=spin)
             assert len(seen['ta3']) - mark <= 2                  # ta3 went silent
-            assert any('faults: dropout=ta3' in s for s in statuses)
+            assert any(name == Status.SIM and values.get('faults') == 'dropout=ta3'
+                       for name, values in statuses)
