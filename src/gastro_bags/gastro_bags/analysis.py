@@ -69,7 +69,6 @@ __all__ = [
     'wave_speed',
 ]
 
-WARN = 1
 
 
 class AnalysisError(ValueError):

@@ -4,26 +4,37 @@ Every diagnostic status at WARN or above is an active alarm, keyed by its name, 
 was first seen at that level and message; it clears when the status returns to OK. The console
 also raises an alarm of its own for a channel whose displacement has not been heard for
 ``stale_after_s`` (a dead sensor node publishes no diagnostics at all). Each alarm carries a
-category an operator scans for: e-stop, interlock, watchdog, stale sensor, recorder, health.
+category an operator scans for: e-stop, interlock, watchdog, stale sensor, recorder, health,
+read from the status's ``condition`` key and its name (:mod:`gastro_description.diagnostics`),
+never from the message text.
 """
 
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ['Alarm', 'AlarmModel', 'DiagnosticSample', 'LEVEL_NAMES', 'categorize']
-
-LEVEL_NAMES = {0: 'ok', 1: 'warn', 2: 'error', 3: 'stale'}
-HISTORY_LENGTH = 50
-#: (category, words any of which in the name or message puts a status in it); first match wins
-_CATEGORIES = (
-    ('e-stop', ('emergency stop', 'e-stop', 'estop')),
-    ('interlock', ('interlock',)),
-    ('watchdog', ('watchdog', 'command timeout', 'no fresh command')),
-    ('stale sensor', ('stale', 'no displacement', 'timed out')),
-    ('recorder', ('recorder', 'recording')),
+from gastro_description.diagnostics import (
+    AGE_S_KEY,
+    CONDITION_KEY,
+    Condition,
+    Level,
+    Status,
+    console_displacement,
+    level_name,
 )
+
+__all__ = ['Alarm', 'AlarmModel', 'DiagnosticSample', 'categorize']
+
+HISTORY_LENGTH = 50
+#: the category of each condition an operator scans for (the rest: 'health')
+_CATEGORIES = {
+    Condition.EMERGENCY_STOP: 'e-stop',
+    Condition.INTERLOCK: 'interlock',
+    Condition.WATCHDOG: 'watchdog',
+    Condition.STALE: 'stale sensor',
+}
 
 
 @dataclass(frozen=True)
@@ -49,15 +60,17 @@ class Alarm:
 
     def as_dict(self) -> dict[str, object]:
         return {'name': self.name, 'category': self.category,
-                'level': LEVEL_NAMES.get(self.level, str(self.level)), 'message': self.message,
+                'level': level_name(self.level), 'message': self.message,
                 'since_s': self.since_s, 'cleared_s': self.cleared_s}
 
 
-def categorize(name: str, message: str) -> str:
-    text = f'{name} {message}'.lower()
-    for category, words in _CATEGORIES:
-        if any(word in text for word in words):
-            return category
+def categorize(name: str, values: Sequence[tuple[str, str]] = ()) -> str:
+    """The category of a status from its ``condition`` value, then its node (the recorder)."""
+    condition = dict(values).get(CONDITION_KEY)
+    if condition in _CATEGORIES:
+        return _CATEGORIES[condition]
+    if name.split(':', 1)[0] == Status.RECORDER:
+        return 'recorder'
     return 'health'
 
 
@@ -72,21 +85,26 @@ class AlarmModel:
     def update(self, t_s: float, statuses: list[DiagnosticSample]) -> None:
         """Fold one DiagnosticArray (received at ``t_s``) into the alarms."""
         for status in statuses:
-            self._set(t_s, status.name, status.level, status.message)
+            self._set(t_s, status.name, status.level, status.message,
+                      categorize(status.name, status.values))
 
     def check_stale(self, t_s: float, last_heard_s: dict[str, float | None]) -> None:
         """The console's own alarm: a channel not heard for ``stale_after_s`` (None: never)."""
         for channel, heard_s in last_heard_s.items():
-            name = f'console: {channel} displacement'
+            name = console_displacement(channel)
             if heard_s is None:
                 continue  # nothing ever heard: the graph may not run; shown as absent, not alarm
             age = t_s - heard_s
             if age > self.stale_after_s:
-                self._set(t_s, name, 1, f'stale: not heard for {age:.1f} s')
+                # stable message: the alarm keeps its time while the age grows
+                self._set(t_s, name, Level.WARN,
+                          f'stale: not heard for more than {self.stale_after_s:g} s',
+                          categorize(name, ((CONDITION_KEY, Condition.STALE),
+                                            (AGE_S_KEY, f'{age:.1f}'))))
             else:
-                self._set(t_s, name, 0, 'fresh')
+                self._set(t_s, name, Level.OK, 'fresh', 'stale sensor')
 
-    def _set(self, t_s: float, name: str, level: int, message: str) -> None:
+    def _set(self, t_s: float, name: str, level: int, message: str, category: str) -> None:
         current = self._active.get(name)
         if level <= 0:
             if current is not None:
@@ -99,7 +117,7 @@ class AlarmModel:
         if current is not None:
             self._history.appendleft(Alarm(current.name, current.category, current.level,
                                            current.message, current.since_s, t_s))
-        self._active[name] = Alarm(name, categorize(name, message), level, message, t_s)
+        self._active[name] = Alarm(name, category, int(level), message, t_s)
 
     def reset_times(self) -> None:
         """Time went back (a new run on sim time): forget the old run's alarms."""

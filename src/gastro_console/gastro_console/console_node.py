@@ -1,13 +1,7 @@
 """The ``console`` executable: the operator console, one page served on ``host:port``.
 
-Parameters (read at start):
-  host ('127.0.0.1'): address to bind; the lab network ('0.0.0.0' or the board's address) is an
-    explicit choice: anyone who reaches the page can stop the wave or press e-stop
-  port (8080): TCP port; 0 picks a free one (tests); the address is printed once bound
-  window_s (60.0): seconds of history per plot
-  display_hz (30.0): display samples per second per line, and frames per second per client
-  service_timeout_s (5.0): how long a control waits for the owning node's reply
-  rig_file: the rig description (channels, limits)
+Parameters: :data:`PARAMETERS` (read at start; the package README's table is generated from
+it) and ``rig_file``, the rig description (channels, limits).
 
 The console is never in the control loop: it publishes nothing, and the rig runs on if it dies.
 """
@@ -15,7 +9,6 @@ The console is never in the control loop: it publishes nothing, and the rig runs
 from __future__ import annotations
 
 import asyncio
-import math
 import signal
 import sys
 import threading
@@ -27,9 +20,26 @@ from rclpy.signals import SignalHandlerOptions
 
 from gastro_console.ros_bridge import ConsoleBridge
 from gastro_console.web import make_app, serve
-from gastro_ros.spin import NodeStartupError, declare_rig
+from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.spin import NodeStartupError, declare_rig, startup_error_line
 
-__all__ = ['ConsoleNode', 'main']
+__all__ = ['PARAMETERS', 'ConsoleNode', 'main']
+
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('host', '127.0.0.1', "address to bind; the lab network ('0.0.0.0' or the "
+                  "board's address) is an explicit choice: anyone who reaches the page can stop "
+                  'the wave or press e-stop', read_only=True),
+    ParameterSpec('port', 8080, 'TCP port; 0 picks a free one (tests); the address is printed '
+                  'once bound (console: serving URL)', '0 .. 65535', low=0, high=65535,
+                  read_only=True),
+    ParameterSpec('window_s', 60.0, 'seconds of history per plot', '0.001 .. 3600', low=1e-3,
+                  high=3600.0, read_only=True),
+    ParameterSpec('display_hz', 30.0, 'display samples per second per line, and frames per '
+                  'second per client', '0.1 .. 200', low=0.1, high=200.0, read_only=True),
+    ParameterSpec('service_timeout_s', 5.0, "how long a control waits for the owning node's "
+                  'reply (s)', '0.001 .. 60', low=1e-3, high=60.0, read_only=True),
+)
 
 
 class ConsoleNode(Node):
@@ -38,19 +48,12 @@ class ConsoleNode(Node):
     def __init__(self, *, node_name: str = 'console', **kwargs: object) -> None:
         super().__init__(node_name, **kwargs)
         rig = declare_rig(self)
-        self.host = str(self.declare_parameter('host', '127.0.0.1').value)
-        self.port = self.declare_parameter('port', 8080).value
-        window_s = self.declare_parameter('window_s', 60.0).value
-        self.display_hz = self.declare_parameter('display_hz', 30.0).value
-        timeout_s = self.declare_parameter('service_timeout_s', 5.0).value
-        if not isinstance(self.port, int) or not 0 <= self.port <= 65535:
-            raise NodeStartupError(f"parameter 'port': must be 0..65535, got {self.port!r}")
-        for name, value, high in (('window_s', window_s, 3600.0),
-                                  ('display_hz', self.display_hz, 200.0),
-                                  ('service_timeout_s', timeout_s, 60.0)):
-            if not (isinstance(value, float) and math.isfinite(value) and 0 < value <= high):
-                raise NodeStartupError(
-                    f"parameter '{name}': must be a number in (0, {high:g}], got {value!r}")
+        values = declare_parameters(self, PARAMETERS)
+        self.host = str(values['host'])
+        self.port = int(values['port'])
+        window_s = float(values['window_s'])
+        self.display_hz = float(values['display_hz'])
+        timeout_s = float(values['service_timeout_s'])
         if not self.host:
             raise NodeStartupError("parameter 'host': must not be empty")
         self.bridge = ConsoleBridge(self, rig, window_s=window_s, display_hz=self.display_hz,
@@ -106,7 +109,8 @@ def main(args: list[str] | None = None) -> int:
         spinner.start()
         asyncio.run(_serve_until_shutdown(node))
     except NodeStartupError as exc:
-        print(f'error: {exc}', file=sys.stderr)
+        print(f'error: {startup_error_line(exc, sys.argv if args is None else args)}',
+              file=sys.stderr)
         return 2
     except OSError as exc:
         print(f'error: cannot serve on {node.host}:{node.port}: {exc.strerror or exc}',

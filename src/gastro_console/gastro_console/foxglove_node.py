@@ -9,18 +9,13 @@ console's allow-list and nothing else; no client publish, no parameters. Subprot
 Like the console, it never slows the graph: subscriptions are best effort with short queues,
 taken as bytes on a steady timer (what is not taken in time is dropped).
 
-Parameters (read at start):
-  host ('127.0.0.1'): bind address (the lab network is an explicit choice)
-  port (8765): WebSocket port; 0 picks a free one; the address is printed once bound
-  poll_hz (100.0): takes of the queued samples per second
-  service_timeout_s (5.0): how long a service call waits for the owning node
-  rig_file: the rig description (channel names)
+Parameters: :data:`PARAMETERS` (read at start; the package README's table is generated from
+it) and ``rig_file``, the rig description (channel names).
 """
 
 from __future__ import annotations
 
 import importlib
-import math
 import sys
 
 import foxglove
@@ -39,9 +34,22 @@ from gastro_console.foxglove_schema import (
     message_definition,
 )
 from gastro_console.ros_bridge import ConsoleBridge, PolledGroup
+from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 
-__all__ = ['FoxgloveNode', 'main']
+__all__ = ['PARAMETERS', 'FoxgloveNode', 'main']
+
+#: every parameter of the node, declared once (README table generated from it)
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('host', '127.0.0.1', 'bind address (the lab network is an explicit choice)',
+                  read_only=True),
+    ParameterSpec('port', 8765, 'WebSocket port; 0 picks a free one; the address is printed '
+                  'once bound', '0 .. 65535', low=0, high=65535, read_only=True),
+    ParameterSpec('poll_hz', 100.0, 'takes of the queued samples per second', '1 .. 1000',
+                  low=1.0, high=1000.0, read_only=True),
+    ParameterSpec('service_timeout_s', 5.0, 'how long a service call waits for the owning node '
+                  '(s)', '0.001 .. 60', low=1e-3, high=60.0, read_only=True),
+)
 
 MIRROR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=64,
                         reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -58,14 +66,11 @@ class FoxgloveNode(Node):
     def __init__(self, *, node_name: str = 'foxglove', **kwargs: object) -> None:
         super().__init__(node_name, **kwargs)
         rig = declare_rig(self)
-        host = str(self.declare_parameter('host', '127.0.0.1').value)
-        port = self.declare_parameter('port', 8765).value
-        poll_hz = self.declare_parameter('poll_hz', 100.0).value
-        timeout_s = self.declare_parameter('service_timeout_s', 5.0).value
-        if not isinstance(port, int) or not 0 <= port <= 65535:
-            raise NodeStartupError(f"parameter 'port': must be 0..65535, got {port!r}")
-        if not (isinstance(poll_hz, float) and math.isfinite(poll_hz) and 1 <= poll_hz <= 1000):
-            raise NodeStartupError(f"parameter 'poll_hz': must be 1..1000, got {poll_hz!r}")
+        values = declare_parameters(self, PARAMETERS)
+        host = str(values['host'])
+        port = int(values['port'])
+        poll_hz = float(values['poll_hz'])
+        timeout_s = float(values['service_timeout_s'])
         self._typestore = console_typestore()
         # the bridge gives the services their allow-list, presence checks and replies
         self.bridge = ConsoleBridge(self, rig, service_timeout_s=float(timeout_s))

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from gastro_console.alarms import AlarmModel, DiagnosticSample
 from gastro_console.ring import DisplayTable
+from gastro_description.diagnostics import CONDITION_KEY, Condition, Status
 
 __all__ = ['ClientCursor', 'ConsoleModel', 'RigView']
 
@@ -110,10 +111,10 @@ class ConsoleModel:
     # -- outputs (the web shell calls these) --------------------------------------------------
     def summary(self) -> dict[str, object]:
         """Status and bars: small, sent with every frame."""
-        controller = self.status.get('controller', {})
-        sequencer = self.status.get('sequencer', {})
-        recorder = self.status.get('recorder', {})
-        estop = self.status.get('actuation: emergency stop', {})
+        controller = self.status.get(Status.CONTROLLER, {})
+        sequencer = self.status.get(Status.SEQUENCER, {})
+        recorder = self.status.get(Status.RECORDER, {})
+        estop = self.status.get(Status.ACTUATION_EMERGENCY_STOP, {})
         return {
             'time': {'now_s': self.now_s, 'source': 'sim time' if self.sim_time else 'wall time'},
             'controller': {'active': controller.get('controller', ''),
@@ -124,7 +125,7 @@ class ConsoleModel:
             'recording': {'state': recorder.get('message', ''), 'bag': recorder.get('bag', ''),
                           'messages': recorder.get('messages', '')},
             'estop': {'state': estop.get('message', ''),
-                      'latched': estop.get('message', '').startswith('latched')},
+                      'latched': estop.get(CONDITION_KEY) == Condition.EMERGENCY_STOP},
             'bars': [{'channel': ch, 'pressure_pa': self.pressure_cmd_pa[ch],
                       'vacuum_pa': self.vacuum_cmd_pa[ch]} for ch in self.rig.channel_names],
             'alarms': [alarm.as_dict() for alarm in self.alarms.active],

@@ -93,19 +93,25 @@ def test_min_max_decimation_keeps_the_peaks_a_stride_would_drop():
 
 def test_alarms_from_diagnostics_keep_their_time_and_clear():
     model = AlarmModel()
-    model.update(10.0, [DiagnosticSample('actuation: emergency stop', 2, 'latched: button'),
-                        DiagnosticSample('sensors: pa1', 1, 'stale: no sample for 0.3 s'),
+    estop = DiagnosticSample('actuation: emergency stop', 2, 'latched',
+                             (('condition', 'emergency_stop'), ('detail', 'button')))
+    model.update(10.0, [estop,
+                        DiagnosticSample('sensors: pa1', 1, 'stale: not answering',
+                                         (('condition', 'stale'),)),
                         DiagnosticSample('controller', 0, 'fh_sdre')])
     assert [(a.category, a.since_s) for a in model.active] == [('e-stop', 10.0),
                                                              ('stale sensor', 10.0)]
-    model.update(11.0, [DiagnosticSample('actuation: emergency stop', 2, 'latched: button')])
+    model.update(11.0, [estop])
     assert model.active[0].since_s == 10.0          # same alarm, same since
     model.update(12.0, [DiagnosticSample('actuation: emergency stop', 0, 'released')])
     assert [a.category for a in model.active] == ['stale sensor']
     assert model.history[0].cleared_s == 12.0 and model.history[0].since_s == 10.0
-    assert categorize('actuation: ta3', 'interlock: above 17.5 mm') == 'interlock'
-    assert categorize('actuation: pa1', 'watchdog: no fresh command') == 'watchdog'
-    assert categorize('health', 'rmse high') == 'health'
+    # by the condition key, never the words of the message
+    assert categorize('actuation: ta3', (('condition', 'interlock'),)) == 'interlock'
+    assert categorize('actuation: pa1', (('condition', 'watchdog'),)) == 'watchdog'
+    assert categorize('recorder: lost messages', (('condition', 'ok'),)) == 'recorder'
+    assert categorize('controller: pa1 health', (('condition', 'health'),)) == 'health'
+    assert categorize('sim', ()) == 'health'
 
 
 def test_console_raises_its_own_stale_alarm_for_a_silent_channel():

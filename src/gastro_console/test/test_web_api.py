@@ -237,4 +237,5 @@ def test_a_port_in_use_is_one_line(env, tmp_path):
     assert f'error: cannot serve on 127.0.0.1:{port}' in result.stderr
     bad = run_to_completion(['ros2', 'run', 'gastro_console', 'console', *NS, '-p',
                              'port:=70000'], env=env, timeout_s=60.0)
-    assert bad.returncode == 2 and "parameter 'port'" in bad.stderr
+    assert bad.returncode == 2 and '-p port:=70000: must be in 0 .. 65535' in bad.stderr, \
+        bad.stderr

@@ -315,7 +315,7 @@ class ControllerNode(Node):
             elif not np.isfinite(self._values[index]):
                 reasons.append(_NOT_FINITE)
             elif age[index] > self._max_age_s:
-                reasons.append(_STALE)
+                reasons.append(_MEASUREMENT_STALE)
             else:
                 reasons.append('')
         self._tick(now, reasons, self.get_clock().now().nanoseconds, ages_s=age)
@@ -340,7 +340,7 @@ class ControllerNode(Node):
             if seen is None and stamp_ns - first > max_age_ns:
                 reasons.append(_NO_MEASUREMENT)
             elif seen is not None and stamp_ns - seen > max_age_ns:
-                reasons.append(_STALE)      # behind the others by age_s
+                reasons.append(_MEASUREMENT_STALE)      # behind the others by age_s
                 ages_s[index] = (stamp_ns - seen) * 1e-9
             else:
                 return
@@ -406,7 +406,7 @@ class ControllerNode(Node):
             values: list[tuple[str, object]] = []
             if reason:
                 status = (Level.WARN, f'commands zeroed: {reason}', _REASON_CONDITION[reason])
-                if reason == _STALE:
+                if reason == _MEASUREMENT_STALE:
                     values = [(AGE_S_KEY, f'{ages_s[index]:.3f}'),
                               ('max_age_s', f'{self._max_age_s:.3f}')]
             elif exhausted[index]:
@@ -427,10 +427,10 @@ _SPECS = {spec.name: spec for spec in PARAMETERS}
 # why a channel's commands are zeroed: stable words (the age of a stale one is a value)
 _NO_MEASUREMENT = 'no measurement yet'
 _NOT_FINITE = 'measurement is NaN/inf'
-_STALE = 'measurement stale'
+_MEASUREMENT_STALE = 'measurement stale'
 _NO_REFERENCE = 'no reference yet'
 _REASON_CONDITION = {_NO_MEASUREMENT: Condition.WAITING, _NOT_FINITE: Condition.REFUSED,
-                     _STALE: Condition.STALE, _NO_REFERENCE: Condition.WAITING}
+                     _MEASUREMENT_STALE: Condition.STALE, _NO_REFERENCE: Condition.WAITING}
 
 
 class _Refusal(ValueError):

@@ -35,11 +35,6 @@ class DiagnosticItem:
 class DiagnosticsReporter:
     """Publishes a node's statuses on /diagnostics: on a level change, and at 1 Hz."""
 
-    OK = int(Level.OK)
-    WARN = int(Level.WARN)
-    ERROR = int(Level.ERROR)
-    STALE = int(Level.STALE)
-
     def __init__(self, node: Node, *, period_s: float = PUBLISH_PERIOD_S) -> None:
         self._node = node
         self._publisher = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
@@ -57,7 +52,7 @@ class DiagnosticsReporter:
         ``publish_now`` is true; never at once when it is false).
         """
         level_value = level[0] if isinstance(level, (bytes, bytearray)) else int(level)
-        if condition is None and level_value == self.OK:
+        if condition is None and level_value == Level.OK:
             condition = Condition.OK
         pairs = tuple((str(k), str(v)) for k, v in values)
         if condition is not None:

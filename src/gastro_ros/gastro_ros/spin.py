@@ -15,7 +15,7 @@ from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, l
 from gastro_ros.parameter_files import parameter_problems, syntax_problems, value_source
 from gastro_ros.rclpy_private import RCLError
 
-__all__ = ['NodeStartupError', 'declare_rig', 'spin_node']
+__all__ = ['NodeStartupError', 'declare_rig', 'spin_node', 'startup_error_line']
 
 NodeT = TypeVar('NodeT', bound=Node)
 
@@ -24,12 +24,15 @@ class NodeStartupError(RuntimeError):
     """A node cannot start (bad parameter, bad rig file, no device): one line, no traceback."""
 
 
-def _parameter_message(exc: Exception, argv: Sequence[str], node_fqn: str) -> str:
-    """A refused start value as one line naming where it came from: file and key, or ``-p``.
+def startup_error_line(exc: Exception, argv: Sequence[str], node_fqn: str = '') -> str:
+    """A node's start failure as one line; a refused start value names where it came from:
+    the parameter file and key, or the ``-p``.
 
     ``exc`` carries the parameter's name (``name`` of gastro_ros.parameters'
     ParameterValueError, the second argument of rclpy's parameter exceptions).
     """
+    if isinstance(exc, NodeStartupError) and not hasattr(exc, 'name'):
+        return str(exc)
     name = getattr(exc, 'name', None) or (exc.args[1] if len(exc.args) > 1 else None)
     problem = getattr(exc, 'problem', None) or str(exc)
     node_fqn = getattr(exc, 'node_fqn', '') or node_fqn
@@ -83,11 +86,8 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
             InvalidParameterValueException) as exc:
         # A refused start value (gastro_ros.parameters' ParameterValueError, or rclpy's own
         # from a bare declare_parameter): the file and key it came from, or the -p.
-        if isinstance(exc, NodeStartupError) and not hasattr(exc, 'name'):
-            message = str(exc)
-        else:
-            message = _parameter_message(
-                exc, argv, node.get_fully_qualified_name() if node is not None else '')
+        message = startup_error_line(
+            exc, argv, node.get_fully_qualified_name() if node is not None else '')
         print(f'error: {message}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):

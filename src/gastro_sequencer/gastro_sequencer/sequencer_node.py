@@ -20,7 +20,6 @@ import math
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Duration as DurationMsg
-from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -28,6 +27,7 @@ from rclpy.time import Time
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from gastro_description.diagnostics import Level, Status
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import REFERENCE_QOS
@@ -45,8 +45,6 @@ _WAVE_PARAMETERS = ('preset', 'wave', 'frequency_hz', 'amplitude_m', 'offset_m',
                     'wave_established')
 _MAX_RATE_HZ = 1000.0
 _MAX_PREVIEW_POINTS = 1000
-# DiagnosticStatus levels are one-byte `bytes`; the reporter wants the level as an int.
-_LEVEL_OK = DiagnosticStatus.OK[0]
 
 
 _DEFAULTS = SequencerSettings()
@@ -263,7 +261,7 @@ class SequencerNode(Node):
             state = 'waiting for the clock to autostart'
         phase_zero = sequencer.phase_zero_s
         self._diagnostics.set(
-            'sequencer', _LEVEL_OK, state,
+            Status.SEQUENCER, Level.OK, state,
             [('state', sequencer.state.value),
              ('preset', self._settings.preset),
              ('wave', self._settings.effective_wave()),
