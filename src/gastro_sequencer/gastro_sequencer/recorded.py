@@ -174,6 +174,47 @@ def load_recorded_csv(path: str | os.PathLike[str], *, rig: Rig, lags_s: np.ndar
     except ValueError:
         raise RecordedTrajectoryError(
             source, f"end must be 'hold' or 'loop', got {end!r}") from None
+    rows = _read_rows(path, source)
+    columns = _parse_header(rows[0], rig.channel_names, source)
+    times, samples = _read_samples(rows[1:], columns, rig, source)
+    minimum = 3 if end_mode is EndMode.LOOP else 2
+    if len(times) < minimum:
+        raise RecordedTrajectoryError(
+            source, f'too short: {len(times)} sample(s), at least {minimum} needed'
+            f'{" to loop" if end_mode is EndMode.LOOP else ""}')
+    positions, lags = _channel_positions(np.array(samples), columns, lags_s, rig, source)
+    if end_mode is EndMode.LOOP:
+        _close_loop(positions, columns, rows[-1][0], source)
+    times_array = np.array(times) - times[0]
+    if not columns.channels:
+        positions = positions[:, :1]
+    recording = RecordedTrajectory(rig.channel_names, times_array, positions, lags, end_mode,
+                                   source)
+    _check_interpolation(recording, columns, rows, rig, source)
+    return recording
+
+
+@dataclass(frozen=True)
+class _Columns:
+    """The header, read: names as written, the time scale, each displacement column's stem
+    ('displacement' or a channel) and scale; ``channels`` empty for one displacement column."""
+
+    line: int
+    names: list[str]
+    time_scale: float
+    stems: list[str]
+    scales: list[float]
+    channels: list[str]
+
+    def name_of(self, channel_index: int, channel_names: tuple[str, ...]) -> str:
+        """The column a channel's values come from."""
+        if not self.channels:
+            return self.names[1]
+        return self.names[1 + self.channels.index(channel_names[channel_index])]
+
+
+def _read_rows(path: str | os.PathLike[str], source: str) -> list[tuple[int, list[str]]]:
+    """(line number, cells) of every row that is not blank or a ``#`` comment."""
     try:
         with open(path, newline='', encoding='utf-8') as handle:
             rows = [(number, row) for number, row in enumerate(csv.reader(handle), start=1)
@@ -185,19 +226,21 @@ def load_recorded_csv(path: str | os.PathLike[str], *, rig: Rig, lags_s: np.ndar
         raise RecordedTrajectoryError(source, f'not a readable CSV text file ({exc})') from None
     if not rows:
         raise RecordedTrajectoryError(source, 'empty file: needs a header and samples')
+    return rows
 
-    header_line, header = rows[0]
-    header = [cell.strip() for cell in header]
+
+def _parse_header(row: tuple[int, list[str]], channel_names: tuple[str, ...],
+                  source: str) -> _Columns:
+    header_line, cells = row
+    header = [cell.strip() for cell in cells]
     time_unit = _parse_header_name(header[0], _TIME_UNITS)
     if time_unit is None or time_unit[0] != 'time':
         raise RecordedTrajectoryError(
             source, "first column must be time_s or time_ms (time with its unit)",
             line=header_line, column=header[0])
-    time_scale = time_unit[1]
     if len(header) < 2:
         raise RecordedTrajectoryError(source, 'no displacement column after the time column',
                                       line=header_line)
-    channel_names = rig.channel_names
     scales: list[float] = []
     stems: list[str] = []
     for name in header[1:]:
@@ -221,39 +264,35 @@ def load_recorded_csv(path: str | os.PathLike[str], *, rig: Rig, lags_s: np.ndar
             raise RecordedTrajectoryError(
                 source, "use either one 'displacement' column or one column per channel, "
                 "not both", line=header_line, column=header[1 + stems.index('displacement')])
-        column_channels: list[str] = []
+        channels: list[str] = []
     else:
         missing = [name for name in channel_names if name not in stems]
         if missing:
             raise RecordedTrajectoryError(
                 source, f"missing column(s) for channel(s) {', '.join(missing)}",
                 line=header_line)
-        column_channels = stems
+        channels = stems
+    return _Columns(header_line, header, time_unit[1], stems, scales, channels)
 
+
+def _read_samples(rows: list[tuple[int, list[str]]], columns: _Columns, rig: Rig,
+                  source: str) -> tuple[list[float], list[list[float]]]:
+    """Times (s) and displacements (m) of every sample row, each checked."""
+    header = columns.names
     times: list[float] = []
     samples: list[list[float]] = []
     course = rig.course
-    for number, row in rows[1:]:
+    for number, row in rows:
         if len(row) != len(header):
             raise RecordedTrajectoryError(
                 source, f'has {len(row)} fields, the header has {len(header)}', line=number)
-        values = []
-        for name, cell in zip(header, row):
-            try:
-                value = float(cell)
-            except ValueError:
-                raise RecordedTrajectoryError(source, f'not a number: {cell.strip()!r}',
-                                              line=number, column=name) from None
-            if not math.isfinite(value):
-                raise RecordedTrajectoryError(source, f'not a finite number: {cell.strip()!r}',
-                                              line=number, column=name)
-            values.append(value)
-        time_s = values[0] * time_scale
+        values = [_finite_cell(cell, source, number, name) for name, cell in zip(header, row)]
+        time_s = values[0] * columns.time_scale
         if times and time_s <= times[-1]:
             raise RecordedTrajectoryError(
                 source, f'time must increase strictly: {values[0]:g} after '
-                f'{times[-1] / time_scale:g}', line=number, column=header[0])
-        displacement = [value * scale for value, scale in zip(values[1:], scales)]
+                f'{times[-1] / columns.time_scale:g}', line=number, column=header[0])
+        displacement = [value * scale for value, scale in zip(values[1:], columns.scales)]
         for name, value, raw in zip(header[1:], displacement, values[1:]):
             if not course.min_m - 1e-12 <= value <= course.max_m + 1e-12:
                 raise RecordedTrajectoryError(
@@ -262,46 +301,60 @@ def load_recorded_csv(path: str | os.PathLike[str], *, rig: Rig, lags_s: np.ndar
                     column=name)
         times.append(time_s)
         samples.append(displacement)
-    minimum = 3 if end_mode is EndMode.LOOP else 2
-    if len(times) < minimum:
-        raise RecordedTrajectoryError(
-            source, f'too short: {len(times)} sample(s), at least {minimum} needed'
-            f'{" to loop" if end_mode is EndMode.LOOP else ""}')
+    return times, samples
 
-    positions = np.array(samples)
-    if column_channels:
-        order = [column_channels.index(name) for name in channel_names]
-        positions = positions[:, order]
-        lags = np.zeros(len(channel_names))
-    else:
-        lags = np.asarray(lags_s, dtype=float).reshape(-1)
-        if lags.shape != (len(channel_names),):
-            raise RecordedTrajectoryError(source, f'need {len(channel_names)} channel lags, '
-                                          f'got {lags.size}')
-    if end_mode is EndMode.LOOP:
-        seam = np.abs(positions[-1] - positions[0])
-        worst = int(np.argmax(seam))
-        if seam[worst] > LOOP_SEAM_TOLERANCE_M:
-            column = header[1 + (worst if column_channels else 0)]
-            raise RecordedTrajectoryError(
-                source, f'cannot loop: the last sample differs from the first by '
-                f'{seam[worst] * 1e3:.3g} mm (at most {LOOP_SEAM_TOLERANCE_M * 1e3:g} mm); '
-                "close the cycle or use end 'hold'", line=rows[-1][0], column=column)
-        positions[-1] = positions[0]
-    times_array = np.array(times) - times[0]
-    if not column_channels:
-        positions = positions[:, :1]
-    recording = RecordedTrajectory(channel_names, times_array, positions, lags, end_mode, source)
+
+def _finite_cell(cell: str, source: str, line: int, column: str) -> float:
+    try:
+        value = float(cell)
+    except ValueError:
+        raise RecordedTrajectoryError(source, f'not a number: {cell.strip()!r}',
+                                      line=line, column=column) from None
+    if not math.isfinite(value):
+        raise RecordedTrajectoryError(source, f'not a finite number: {cell.strip()!r}',
+                                      line=line, column=column)
+    return value
+
+
+def _channel_positions(positions: np.ndarray, columns: _Columns, lags_s: np.ndarray, rig: Rig,
+                       source: str) -> tuple[np.ndarray, np.ndarray]:
+    """Positions in rig channel order and each channel's lag (none for per-channel columns)."""
+    channel_names = rig.channel_names
+    if columns.channels:
+        order = [columns.channels.index(name) for name in channel_names]
+        return positions[:, order], np.zeros(len(channel_names))
+    lags = np.asarray(lags_s, dtype=float).reshape(-1)
+    if lags.shape != (len(channel_names),):
+        raise RecordedTrajectoryError(source, f'need {len(channel_names)} channel lags, '
+                                      f'got {lags.size}')
+    return positions, lags
+
+
+def _close_loop(positions: np.ndarray, columns: _Columns, last_line: int, source: str) -> None:
+    """A looped recording must end where it starts; the last sample is then set to the first."""
+    seam = np.abs(positions[-1] - positions[0])
+    worst = int(np.argmax(seam))
+    if seam[worst] > LOOP_SEAM_TOLERANCE_M:
+        column = columns.names[1 + (worst if columns.channels else 0)]
+        raise RecordedTrajectoryError(
+            source, f'cannot loop: the last sample differs from the first by '
+            f'{seam[worst] * 1e3:.3g} mm (at most {LOOP_SEAM_TOLERANCE_M * 1e3:g} mm); '
+            "close the cycle or use end 'hold'", line=last_line, column=column)
+    positions[-1] = positions[0]
+
+
+def _check_interpolation(recording: RecordedTrajectory, columns: _Columns,
+                         rows: list[tuple[int, list[str]]], rig: Rig, source: str) -> None:
+    """The spline's exact extremes stay inside the course (it can overshoot between samples)."""
+    course = rig.course
+    times_array = recording.times_s
     for column, (low, t_low, high, t_high) in enumerate(recording.extremes()):
         for value, at_s in ((low, t_low), (high, t_high)):
             if not course.min_m - 1e-12 <= value <= course.max_m + 1e-12:
                 nearest = int(np.argmin(np.abs(times_array - at_s)))
-                name = header[1 + (column_channels.index(channel_names[column])
-                                   if column_channels else 0)]
                 raise RecordedTrajectoryError(
                     source, f'the smooth interpolation between samples reaches '
                     f'{value * 1e3:.4g} mm at {at_s:.4g} s, outside the bellows course '
                     f'{course.min_m * 1e3:g}..{course.max_m * 1e3:g} mm (samples too close '
                     'to the limit for a smooth trajectory)', line=rows[1 + nearest][0],
-                    column=name)
-    return recording
+                    column=columns.name_of(column, rig.channel_names))
