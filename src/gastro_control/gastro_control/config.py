@@ -181,11 +181,6 @@ class ControllerConfig:
         value = getattr(self, name)
         return _PROFILE_CHOICES[self.profile][name] if value == PROFILE_DEFAULT else value
 
-    @classmethod
-    def string_choices(cls) -> dict[str, tuple[str, ...]]:
-        """The options that take one of a few strings, with their choices."""
-        return dict(_CHOICES)
-
     def with_changes(self, **changes: Any) -> ControllerConfig:
         """A validated copy with some fields changed (unknown names raise)."""
         known = {item.name for item in fields(self)}

@@ -7,7 +7,7 @@ from pathlib import Path
 import rclpy
 from rclpy.parameter import Parameter
 
-from gastro_ros.parameters import readme_table_problems
+from gastro_ros.parameters import file_problems, readme_table_problems
 from gastro_sensors.node import PARAMETERS, SensorsNode
 
 README = Path(__file__).resolve().parents[1] / 'README.md'
@@ -16,6 +16,11 @@ README = Path(__file__).resolve().parents[1] / 'README.md'
 def test_readme_table_matches_the_declarations() -> None:
     problems = readme_table_problems(README.read_text(encoding='utf-8'), 'sensors', PARAMETERS)
     assert not problems, problems[0]
+
+
+def test_the_parameter_file_holds_only_declared_values_of_the_right_type() -> None:
+    path = str(README.parent / 'config' / 'sensors.yaml')
+    assert file_problems(path, PARAMETERS, node_fqn='/gastro/sensors') == []
 
 
 def test_the_node_declares_exactly_these_with_their_defaults() -> None:
