@@ -188,7 +188,7 @@ def test_watchdog_on_sim_time_zeroes_and_recovers(harness: Harness) -> None:
     assert h.counts(PA1.pressure_regulator_pin) == 0
     assert not h.gpio.driven_high(PA1.solenoid_pin)  # safe (vacuum) line
     status = h.channel_diagnostic('pa1')
-    assert 'watchdog' in status.message and values(status)['watchdog_trips'] == '1'
+    assert values(status)['condition'] == 'watchdog' and values(status)['watchdog_trips'] == '1'
     run(h, 0.04, commands={'pa1': (75e3, 0.0)})
     assert h.counts(PA1.pressure_regulator_pin) == 614
 
@@ -201,7 +201,9 @@ def test_interlock_cuts_pressure_until_the_bellows_falls_back(harness: Harness) 
     h.step(commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit + 2e-4})
     assert h.counts(PA1.pressure_regulator_pin) == 0
     status = h.channel_diagnostic('pa1')
-    assert 'interlock' in status.message and values(status)['interlock_trips'] == '1'
+    assert values(status)['condition'] == 'interlock'
+    assert values(status)['interlock_trips'] == '1'
+    assert values(status)['pressure_inhibit'].startswith('interlock: displacement')
     print(f'\nFIGURE interlock: pressure cut within two ticks of a displacement of '
           f'{(limit + 2e-4) * 1e3:.1f} mm (limit {limit * 1e3:.1f} mm), vacuum still allowed')
     run(h, 0.02, commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit - 2e-4})

@@ -54,7 +54,8 @@ def on_outputs(msg):
         out.write(json.dumps({'t': time.monotonic(), 'safe': safe}) + '\n')
 def on_diagnostics(msg):
     for status in msg.status:
-        if status.name.startswith('actuation: ') and 'watchdog' in status.message:
+        if status.name.startswith('actuation: ') and any(
+                kv.key == 'condition' and kv.value == 'watchdog' for kv in status.values):
             out.write(json.dumps({'t': time.monotonic(), 'status': status.name,
                                   'message': status.message}) + '\n')
 def on_stream(name):

@@ -110,6 +110,10 @@ class Harness:
                     return status
         return None
 
+    def values(self, name: str) -> dict[str, str]:
+        status = self.diagnostic(name)
+        return {} if status is None else {kv.key: kv.value for kv in status.values}
+
     def set(self, name: str, value) -> bool:
         parameter = ParameterMsg(name=name)
         if isinstance(value, str):
@@ -186,8 +190,13 @@ def test_lockstep_answers_every_measurement_with_its_stamp(env, tmp_path) -> Non
             assert answer[(channel, 'vacuum_cmd')] == 0.0
         assert answer[('pa1', 'pressure_cmd')] > 0.0
         assert wait_for(lambda: harness.diagnostic('controller: ta2') is not None
-                        and 'stale' in harness.diagnostic('controller: ta2').message,
+                        and harness.values('controller: ta2').get('condition') == 'stale',
                         timeout_s=5.0, spin=harness.spin)
+        # the stable message; how far behind is the age_s value
+        assert harness.diagnostic('controller: ta2').message == \
+            'commands zeroed: measurement stale'
+        assert float(harness.values('controller: ta2')['age_s']) > 0.0
+        assert harness.values('controller: ma1').get('condition') == 'refused'
         assert 'NaN' in harness.diagnostic('controller: ma1').message
         assert harness.diagnostic('controller: ma1').level == bytes([1])
 
