@@ -14,7 +14,7 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from std_msgs.msg import Int32
 
-from gastro_description.diagnostics import CONDITION_KEY, Condition
+from gastro_description.diagnostics import CONDITION_KEY, Condition, Level
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.qos import COMMAND_QOS
@@ -41,7 +41,7 @@ def test_diagnostics_accepts_int_and_message_levels() -> None:
         executor.add_node(listener)
         reporter = DiagnosticsReporter(node, period_s=10.0)
         assert wait_for(lambda: node.count_subscribers('/diagnostics') > 0, timeout_s=5.0)
-        reporter.set('a', DiagnosticsReporter.WARN, 'int level', [('k', 1)])
+        reporter.set('a', Level.WARN, 'int level', [('k', 1)])
         reporter.set('b', DiagnosticStatus.ERROR, 'bytes level')
         assert wait_for(lambda: any(len(a.status) == 2 for a in received), timeout_s=5.0,
                         spin=lambda t: executor.spin_once(timeout_sec=t))
@@ -62,22 +62,22 @@ def test_diagnostics_publish_on_a_level_change_not_on_every_new_value() -> None:
     try:
         node = rclpy.create_node('diag_rate_probe', context=context)
         reporter = DiagnosticsReporter(node, period_s=3600.0)   # no periodic one in this test
-        reporter.set('x', DiagnosticsReporter.OK, 'tracking', [('age_s', 0.0)])
+        reporter.set('x', Level.OK, 'tracking', [('age_s', 0.0)])
         assert reporter.published_arrays == 1                  # a new status: at once
         for tick in range(1, 500):                            # 500 ticks of moving values
-            reporter.set('x', DiagnosticsReporter.OK, f'tracking {tick}', [('age_s', tick)])
+            reporter.set('x', Level.OK, f'tracking {tick}', [('age_s', tick)])
         assert reporter.published_arrays == 1
-        reporter.set('x', DiagnosticsReporter.WARN, 'stale', [('age_s', 0.3)],
+        reporter.set('x', Level.WARN, 'stale', [('age_s', 0.3)],
                      condition=Condition.STALE)
         assert reporter.published_arrays == 2                  # the level changed: at once
-        reporter.set('x', DiagnosticsReporter.WARN, 'stale', [('age_s', 0.4)],
+        reporter.set('x', Level.WARN, 'stale', [('age_s', 0.4)],
                      condition=Condition.STALE)
         assert reporter.published_arrays == 2
-        reporter.set('x', DiagnosticsReporter.WARN, 'refused', condition=Condition.REFUSED)
+        reporter.set('x', Level.WARN, 'refused', condition=Condition.REFUSED)
         assert reporter.published_arrays == 3                  # the condition changed
         item = reporter._items['x']
         assert item.values[0] == (CONDITION_KEY, Condition.REFUSED)
-        reporter.set('y', DiagnosticsReporter.OK, 'fine')
+        reporter.set('y', Level.OK, 'fine')
         assert reporter._items['y'].values == ((CONDITION_KEY, Condition.OK),)
         node.destroy_node()
     finally:
