@@ -55,9 +55,9 @@ from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
-from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.spin import declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, stamp_to_seconds
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
@@ -167,13 +167,14 @@ class ControllerNode(Node):
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
 
     # -- parameters ---------------------------------------------------------------------------
-    @staticmethod
-    def _read_config(values: dict[str, object]) -> ControllerConfig:
+    def _read_config(self, values: dict[str, object]) -> ControllerConfig:
         try:
             return ControllerConfig(**{item.name: values[item.name]
                                        for item in fields(ControllerConfig)})
         except ControllerConfigError as exc:
-            raise NodeStartupError(f'parameter {exc.field}: {exc.problem}') from None
+            # names the file and key (or -p) the value came from, as a type error does
+            raise ParameterValueError(exc.field, exc.problem,
+                                      node_fqn=self.get_fully_qualified_name()) from None
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         # Check everything first, then apply: a refused set changes nothing.

@@ -27,9 +27,9 @@ from gastro_description.diagnostics import Condition, Level, Status
 from gastro_ros.bursts import BurstSubscriptions
 from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, publisher_events
-from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.spin import declare_rig, spin_node
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['PARAMETERS', 'ExciterNode', 'main']
@@ -63,7 +63,8 @@ class ExciterNode(Node):
             self.exciter = Exciter(self.rig, ExcitationPlan(
                 **{item.name: values[item.name] for item in fields(ExcitationPlan)}))
         except ExcitationError as exc:
-            raise NodeStartupError(f'parameter {exc}') from None
+            raise ParameterValueError(exc.option, exc.problem,
+                                      node_fqn=self.get_fully_qualified_name()) from None
         self._trigger = str(values['trigger'])
         rate_hz = float(values['rate_hz'])
         # 0: the rig's limit (the value lives in rig.yaml only)

@@ -284,3 +284,14 @@ def test_bad_start_profile_is_one_line(env, tmp_path) -> None:
     assert process.stop() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
     assert lines[-1].startswith('error: -p profile:=textbook: must be one of engineered, paper')
+
+
+def test_an_inconsistent_gain_in_a_file_names_the_file_and_key(env, tmp_path) -> None:
+    params = tmp_path / 'gains.yaml'
+    params.write_text('/**/controller:\n  ros__parameters:\n    sdre_rearm_s: 30.0\n')
+    process = start_controller(env, tmp_path, '--params-file', str(params))
+    assert wait_for(lambda: not process.running(), timeout_s=20.0)
+    assert process.stop() == 2
+    lines = [line for line in process.output().splitlines() if line.strip()]
+    assert lines[-1] == (f'error: {params}: /**/controller.ros__parameters.sdre_rearm_s: must '
+                         'be shorter than sdre_horizon_s (20.0), got 30.0')
