@@ -29,9 +29,9 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from gastro_description.diagnostics import Level, Status
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.qos import REFERENCE_QOS
-from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.spin import declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, ns_to_sec_nanosec, s_to_ns
 from gastro_sequencer.presets import PRESETS
 from gastro_sequencer.sequencer import Sequencer, SequencerState
@@ -94,7 +94,9 @@ class SequencerNode(Node):
             self._preview_points = self._checked_points(self.get_parameter('preview_points').value)
             self._preview_dt_s = self._checked_dt(self.get_parameter('preview_dt_s').value)
         except SettingsError as exc:
-            raise NodeStartupError(str(exc)) from None
+            # names the file and key (or -p) the value came from
+            raise ParameterValueError(exc.parameter, exc.problem,
+                                      node_fqn=self.get_fully_qualified_name()) from None
         self._sequencer = Sequencer(source, transition_s=transition_s)
         self._pending_autostart = bool(self.get_parameter('autostart').value)
         self._last_tick: Time | None = None

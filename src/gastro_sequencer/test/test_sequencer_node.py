@@ -327,5 +327,5 @@ def test_bad_parameter_at_start_is_one_line_naming_it() -> None:
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
-    assert lines[0].startswith('error: parameter offset_m: ')
+    assert lines[0].startswith('error: -p offset_m:=0.016: ')
     assert 'beyond the bellows course max 18 mm' in lines[0]
