@@ -152,6 +152,11 @@ def _leaves(mapping: object, prefix: str = '') -> Iterator[tuple[str, object]]:
         yield prefix.rstrip('.'), mapping
 
 
+#: known repeats still to remove, each as (file name, key) with who and why; a new repeat fails
+#: the test, and so does an entry here that no file holds any more
+KNOWN_REPEATS: set[tuple[str, str]] = set()
+
+
 def test_node_parameter_files_repeat_no_rig_value() -> None:
     rig = yaml.safe_load((ROOT / 'src/gastro_description/config/rig.yaml').read_text())
     rig = rig['/**']['ros__parameters']['rig']
@@ -161,12 +166,18 @@ def test_node_parameter_files_repeat_no_rig_value() -> None:
     assert {'command_timeout_s', 'measurement_max_age_s', 'i2c_bus',
             'field_of_view_rad'} <= rig_keys
     problems = []
+    seen_known = set()
     for path in sorted((ROOT / 'src').glob('*/config/*.yaml')):
         if path.name == 'rig.yaml':
             continue
         document = yaml.safe_load(path.read_text(encoding='utf-8')) or {}
         for key, _ in _leaves(document):
-            if key.rsplit('.', 1)[-1] in rig_keys:
+            leaf = key.rsplit('.', 1)[-1]
+            if (path.name, leaf) in KNOWN_REPEATS:
+                seen_known.add((path.name, leaf))
+            elif leaf in rig_keys:
                 problems.append(f'{path.relative_to(ROOT)}: {key} is a rig value '
                                 '(it lives in rig.yaml only)')
     assert not problems, '\n'.join(problems)
+    assert seen_known == KNOWN_REPEATS, \
+        f'fixed, remove from KNOWN_REPEATS: {sorted(KNOWN_REPEATS - seen_known)}'
