@@ -110,6 +110,10 @@ class Harness:
                     return status
         return None
 
+    def values(self, name: str) -> dict[str, str]:
+        status = self.diagnostic(name)
+        return {} if status is None else {kv.key: kv.value for kv in status.values}
+
     def set(self, name: str, value) -> bool:
         parameter = ParameterMsg(name=name)
         if isinstance(value, str):
@@ -186,8 +190,13 @@ def test_lockstep_answers_every_measurement_with_its_stamp(env, tmp_path) -> Non
             assert answer[(channel, 'vacuum_cmd')] == 0.0
         assert answer[('pa1', 'pressure_cmd')] > 0.0
         assert wait_for(lambda: harness.diagnostic('controller: ta2') is not None
-                        and 'stale' in harness.diagnostic('controller: ta2').message,
+                        and harness.values('controller: ta2').get('condition') == 'stale',
                         timeout_s=5.0, spin=harness.spin)
+        # the stable message; how far behind is the age_s value
+        assert harness.diagnostic('controller: ta2').message == \
+            'commands zeroed: measurement stale'
+        assert float(harness.values('controller: ta2')['age_s']) > 0.0
+        assert harness.values('controller: ma1').get('condition') == 'refused'
         assert 'NaN' in harness.diagnostic('controller: ma1').message
         assert harness.diagnostic('controller: ma1').level == bytes([1])
 
@@ -265,7 +274,8 @@ def test_bad_start_parameter_is_one_line(env, tmp_path) -> None:
     assert wait_for(lambda: not process.running(), timeout_s=20.0)
     assert process.stop() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
-    assert lines[-1].startswith('error: parameter trigger: must be one of timer, measurements')
+    assert lines[-1].startswith('error: -p trigger:=sometimes: must be one of timer, '
+                                'measurements')
 
 
 def test_bad_start_profile_is_one_line(env, tmp_path) -> None:
@@ -273,4 +283,15 @@ def test_bad_start_profile_is_one_line(env, tmp_path) -> None:
     assert wait_for(lambda: not process.running(), timeout_s=20.0)
     assert process.stop() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
-    assert lines[-1].startswith('error: parameter profile: must be one of engineered, paper')
+    assert lines[-1].startswith('error: -p profile:=textbook: must be one of engineered, paper')
+
+
+def test_an_inconsistent_gain_in_a_file_names_the_file_and_key(env, tmp_path) -> None:
+    params = tmp_path / 'gains.yaml'
+    params.write_text('/**/controller:\n  ros__parameters:\n    sdre_rearm_s: 30.0\n')
+    process = start_controller(env, tmp_path, '--params-file', str(params))
+    assert wait_for(lambda: not process.running(), timeout_s=20.0)
+    assert process.stop() == 2
+    lines = [line for line in process.output().splitlines() if line.strip()]
+    assert lines[-1] == (f'error: {params}: /**/controller.ros__parameters.sdre_rearm_s: must '
+                         'be shorter than sdre_horizon_s (20.0), got 30.0')

@@ -372,6 +372,7 @@ class SimulatorEnsemble:
         pressure, vacuum, line_is_pressure, _ = safety.output_arrays()
         setpoint, setpoint_vac = regulator_setpoints(self.regulators, pressure, vacuum)
         if self._command_path is not None:
+            # the rig-like command path (RC, ripple, ITV linearity and hysteresis)
             setpoint, setpoint_vac = self._command_path.update(setpoint, setpoint_vac)
         self._pending.append((t_s + self._dead_time_s, setpoint, setpoint_vac))
         # The solenoid is commanded at once and moves after its switching time (the core
