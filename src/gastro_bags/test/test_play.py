@@ -1,10 +1,10 @@
 """``ros2 run gastro_bags play``: timing core, the command-refusal rule, and real playback.
 
 Round trip: a reference bag (bags/reference/sinusoid_pd, recorded from the simulated graph) is
-played onto the topics (reliable, at half speed: on a loaded 2-core machine the recorder falls
-seconds behind a full-speed 200 Hz graph and its 1000-deep queues overflow) and recorded again
-by the real recorder; both bags are analysed by
-replay and must give the same figures (and the same messages: header stamps are kept). The
+played onto the topics (reliable, at twice its speed, both processes with the recording
+transports of ``config/fastdds_recording.xml``, as the README says a recorded graph runs) and
+recorded again by the real recorder; both bags are analysed by replay and must give the same
+figures (and the same messages: header stamps are kept). The
 player publishes /clock from the playback position because the bag was recorded on sim time.
 """
 
@@ -30,6 +30,8 @@ from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_compl
 ROOT = Path(__file__).resolve().parents[3]
 REFERENCE_BAG = ROOT / 'bags' / 'reference' / 'sinusoid_pd'
 NS = ['--ros-args', '-r', '__ns:=/gastro']
+#: messages per two splits the recorder still records once playback is over (/diagnostics)
+SETTLED_GROWTH = 20
 
 
 def test_playback_clock_rate_and_offset():
@@ -59,7 +61,9 @@ def test_command_refusal_rule():
 
 
 def _wait_until_recorder_settles(env: dict[str, str], *, timeout_s: float = 90.0) -> None:
-    """Wait until the recorder's message count (its /diagnostics, once a split) stops growing.
+    """Wait until the recorder's message count (its /diagnostics, once a split) grows by no more
+    than a trickle: it records /diagnostics too (its own and this probe's view of them), so the
+    count never stands still; waiting for that took the whole timeout, 90 s of the test's 120.
 
     On a loaded machine the recorder takes its queue seconds behind the player; a SIGINT before
     it caught up would lose what is still queued, which is the recorder's business, not play's.
@@ -79,7 +83,8 @@ def _wait_until_recorder_settles(env: dict[str, str], *, timeout_s: float = 90.0
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     try:
-        wait_for(lambda: len(counts) >= 3 and counts[-1] == counts[-3], timeout_s=timeout_s,
+        wait_for(lambda: len(counts) >= 3 and counts[-1] - counts[-3] <= SETTLED_GROWTH,
+                 timeout_s=timeout_s,
                  spin=lambda t: executor.spin_once(timeout_sec=t))
     finally:
         executor.shutdown()
@@ -97,13 +102,15 @@ def _messages(bag: Path) -> dict[str, list[bytes]]:
 
 def test_reference_bag_played_and_recorded_again_gives_the_same_figures(tmp_path):
     env = isolated_ros_env()
+    env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(
+        Path(__file__).resolve().parents[1] / 'config' / 'fastdds_recording.xml')
     again = tmp_path / 'again'
     recorder = NodeProcess('gastro_bags', 'recorder', *NS, '-p', f'output:={again}', env=env,
                            log_path=tmp_path / 'recorder.log').start()
     try:
         result = run_to_completion(
             ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--reliable',
-             '--wait-for-subscribers', '1', '--rate', '0.5'], env=env, timeout_s=120.0)
+             '--wait-for-subscribers', '1', '--rate', '2'], env=env, timeout_s=120.0)
         assert result.returncode == 0, result.stdout + result.stderr
         assert 'play: ' in result.stdout
         _wait_until_recorder_settles(env)
