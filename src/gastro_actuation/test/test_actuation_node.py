@@ -252,10 +252,22 @@ def test_clamping_and_refusals_are_reported(harness: Harness) -> None:
     status = h.channel_diagnostic('pa1')
     assert status.message.startswith('refused: pressure_cmd is nan')
     assert int(values(status)['limits_hit']) >= 1
-    h.step(commands={'pa1': (50e3, -10e3)})
-    status = h.channel_diagnostic('pa1')
-    assert 'contradictory' in status.message
-    assert h.counts(PA1.vacuum_regulator_pin) == 0
+    # fault-injection suite: every bad command over DDS is refused with its reason on
+    # /diagnostics, and the registers keep the last good value through all of them
+    reasons = {}
+    for name, command, expected in (('inf', (math.inf, 0.0), 'inf'),
+                                    ('wrong sign', (-20e3, 0.0), 'pressure_cmd'),
+                                    ('contradictory', (50e3, -10e3), 'contradictory')):
+        h.step(commands={'pa1': command})
+        status = h.channel_diagnostic('pa1')
+        assert status.message.startswith('refused') and expected in status.message, \
+            (name, status.message)
+        assert h.counts(PA1.pressure_regulator_pin) == 778, name
+        assert h.counts(PA1.vacuum_regulator_pin) == 0, name
+        reasons[name] = status.message
+    print('\nFIGURE bad commands (NaN, inf, wrong sign, contradictory): 4 of 4 refused with the '
+          'reason on /diagnostics, pa1 kept 778 counts (95 kPa) and 0 vacuum through all; '
+          + '; '.join(f'{name}: {message!r}' for name, message in reasons.items()))
 
 
 def test_emergency_stop_latches_until_released(harness: Harness) -> None:

@@ -240,7 +240,7 @@ def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     last = int(values[-1])
     published_before_kill = sum(1 for t in graph.published_at if t <= killed_at)
     lost_s = killed_at - graph.published_at[last]
-    print(f'SIGKILL: {len(values)} displacement messages kept, '
+    print(f'\nFIGURE recorder SIGKILL: {len(values)} displacement messages kept, '
           f'{published_before_kill - last - 1} lost = {lost_s:.2f} s before the kill '
           f'(split 1.0 s)')
     assert lost_s < 1.0 + 2.0  # the open split plus a generous allowance for a loaded machine

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
+import time
 from collections import defaultdict
 from pathlib import Path
 
@@ -215,3 +217,112 @@ def test_at_start_up_no_channel_is_outside_the_calibration_and_answers_are_count
         process.stop(signal.SIGINT)
     assert f'0 of {len(CHANNELS)} sensors answered on fake:dead={everyone_dead}' in \
         process.output(), process.output()
+
+
+class TimedListener(Listener):
+    """A Listener that also keeps when (wall, monotonic) each message arrived."""
+
+    def __init__(self, domain_id: int) -> None:
+        super().__init__(domain_id)
+        self.arrivals: dict[str, list[float]] = defaultdict(list)
+        self.levels: list[tuple[float, str, int, str]] = []
+        for name in CHANNELS:
+            self.subscriptions.append(self.node.create_subscription(
+                Range, f'/gastro/{name}/displacement',
+                lambda _message, name=name: self.arrivals[name].append(time.monotonic()),
+                SENSOR_QOS))
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_levels,
+                                      DIAGNOSTICS_QOS)
+
+    def _on_levels(self, array: DiagnosticArray) -> None:
+        now = time.monotonic()
+        for status in array.status:
+            level = status.level[0] if isinstance(status.level, bytes) else int(status.level)
+            self.levels.append((now, status.name, level, status.message))
+
+    def first_level(self, name: str, level: int, after: float) -> float | None:
+        return next((t for t, n, lv, _ in self.levels if n == name and lv == level and t > after),
+                    None)
+
+    def first_arrival(self, name: str, after: float) -> float | None:
+        return next((t for t in self.arrivals[name] if t > after), None)
+
+    def rate_hz(self, name: str, start: float, end: float) -> float:
+        return sum(1 for t in self.arrivals[name] if start < t <= end) / (end - start)
+
+
+def test_fault_sensor_nack_and_mux_failure_figures(ros_env: dict[str, str],
+                                                   tmp_path: Path) -> None:
+    """Fault-injection suite: a sensor that NACKs, then a mux that stops answering, through the
+    register-level fake while the node runs at 100 Hz. Requirement: the faulty channel (every
+    channel for the mux) is flagged STALE and publishes nothing made up, the other channels go
+    on publishing, and everything comes back by itself. Figures (printed, wall time from the
+    fault being switched on or off at the fake, which looks at its control file every 50 ms):
+    flag latency, others' rate during the fault, recovery time."""
+    listener = TimedListener(int(ros_env['ROS_DOMAIN_ID']))
+    control_file = tmp_path / 'fake_bus.json'
+    control_file.write_text(json.dumps({'dead': []}))
+
+    def switch(**control) -> float:
+        temporary = tmp_path / 'fake_bus.json.tmp'
+        temporary.write_text(json.dumps({'dead': [], **control}))
+        os.replace(temporary, control_file)
+        return time.monotonic()
+
+    process = NodeProcess(
+        'gastro_sensors', 'sensors', '--ros-args', '-r', '__ns:=/gastro', '--params-file',
+        str(PARAMS_FILE), '-p', f'bus:=fake:period_s=4.0,control_file={control_file}',
+        '-p', 'rate_hz:=100.0', env=ros_env, log_path=tmp_path / 'sensors.log')
+    others = [name for name in CHANNELS if name != 'ta2']
+    try:
+        process.start()
+        assert listener.wait(lambda: all(len(listener.arrivals[n]) >= 50 for n in CHANNELS),
+                             30.0), process.output()
+        # --- sensor NACK on ta2 ---------------------------------------------------------------
+        fault_at = switch(dead=['ta2'])
+        assert listener.wait(lambda: listener.first_level('sensors: ta2', STALE, fault_at)
+                             is not None), process.output()
+        flagged_at = listener.first_level('sensors: ta2', STALE, fault_at)
+        listener.wait(lambda: False, 1.0)
+        during = {name: listener.rate_hz(name, flagged_at, flagged_at + 1.0) for name in others}
+        last_ta2 = max((t for t in listener.arrivals['ta2'] if t <= flagged_at + 1.0),
+                       default=fault_at)
+        assert listener.first_arrival('ta2', flagged_at + 0.2) is None, \
+            'a dead sensor published readings'
+        assert all(rate > 0.0 for rate in during.values()), during
+        back_at = switch(dead=[])
+        assert listener.wait(lambda: listener.first_arrival('ta2', back_at) is not None)
+        recovered_at = listener.first_arrival('ta2', back_at)
+        assert listener.wait(lambda: listener.first_level('sensors: ta2', 0, back_at)
+                             is not None)
+        print(f'\nFIGURE sensor NACK (ta2): STALE on /diagnostics '
+              f'{1e3 * (flagged_at - fault_at):.0f} ms after the fault, last reading '
+              f'{1e3 * (last_ta2 - fault_at):.0f} ms after it; '
+              f'the other six at {min(during.values()):.0f}-{max(during.values()):.0f} Hz during '
+              f'it (rate 100 Hz); readings again {1e3 * (recovered_at - back_at):.0f} ms after '
+              'the sensor answers')
+        # --- mux failure ----------------------------------------------------------------------
+        listener.wait(lambda: False, 0.5)
+        fault_at = switch(mux_dead=True)
+        assert listener.wait(lambda: all(listener.first_level(f'sensors: {n}', STALE, fault_at)
+                                         is not None for n in CHANNELS)), process.output()
+        flagged_at = max(listener.first_level(f'sensors: {n}', STALE, fault_at) for n in CHANNELS)
+        assert listener.wait(lambda: listener.first_level('sensors: mux', 2, fault_at)
+                             is not None)
+        mux_flag = listener.first_level('sensors: mux', 2, fault_at)
+        listener.wait(lambda: False, 0.5)
+        assert all(listener.first_arrival(n, flagged_at + 0.2) is None for n in CHANNELS), \
+            'readings published through a dead mux'
+        back_at = switch(mux_dead=False)
+        assert listener.wait(lambda: all(listener.first_arrival(n, back_at) is not None
+                                         for n in CHANNELS)), process.output()
+        recovered_at = max(listener.first_arrival(n, back_at) for n in CHANNELS)
+        assert listener.wait(lambda: all(listener.first_level(f'sensors: {n}', 0, back_at)
+                                         is not None for n in CHANNELS))
+        print(f'FIGURE mux failure: all seven STALE {1e3 * (flagged_at - fault_at):.0f} ms after '
+              f'the fault, mux ERROR {1e3 * (mux_flag - fault_at):.0f} ms; all seven reading again '
+              f'{1e3 * (recovered_at - back_at):.0f} ms after the mux answers')
+        assert process.stop(signal.SIGINT) == 0
+    finally:
+        process.stop()
+        listener.close()

@@ -12,8 +12,8 @@ sensors (``gastro_sensors.buses``):
   ``period_s`` (20), ``amplitude_m`` (0.004): the moving target, a sinusoid around the rig's
   neutral with a phase step per channel; ``noise_counts`` (0): Gaussian count noise (sd);
   ``dead``: channels whose sensor does not answer, joined by ``+`` (``dead=ta2+ma1``);
-  ``control_file``: a JSON file ``{"dead": ["ta2"]}`` re-read when it changes, to kill and revive
-  sensors while the node runs.
+  ``control_file``: a JSON file ``{"dead": ["ta2"], "mux_dead": false}`` re-read when it
+  changes, to kill and revive sensors (or the mux) while the node runs.
 actuation (``gastro_actuation.buses``):
   ``state_file``: the fake registers as JSON, rewritten on every change (what a test reads).
 """
@@ -82,7 +82,7 @@ class FakeRigSensorBus(FakeI2CBus):
         rng = np.random.default_rng(20260101)
         noise = (lambda: float(rng.normal(0.0, noise_counts))) if noise_counts > 0 else None
         hardware = rig.hardware
-        inner, _mux, self.sensors = build_fake_rig_bus(
+        inner, self.mux, self.sensors = build_fake_rig_bus(
             {channel.name: channel.mux_port for channel in rig.channels},
             mux_address=hardware.mux_address, sensor_address=hardware.sensor_address,
             neutral_m=rig.course.neutral_m, noise=noise, clock=clock)
@@ -123,6 +123,7 @@ class FakeRigSensorBus(FakeI2CBus):
         try:
             control = json.loads(self._control_file.read_text(encoding='utf-8') or '{}')
             self.set_dead(tuple(control.get('dead', ())))
+            self.mux.responsive = not control.get('mux_dead', False)
         except (ValueError, OSError):
             # Half-written by the test at this instant: read it again at the next poll.
             self._control_mtime_ns = None

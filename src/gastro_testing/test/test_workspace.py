@@ -110,9 +110,13 @@ def _stop_and_check(launcher: subprocess.Popen, pids: list[int], log_dir: Path,
     assert wait_for(lambda: (log_dir / 'seq_a.log').exists() and (log_dir / 'seq_b.log').exists(),
                     timeout_s=10.0)
     time.sleep(1.0)
+    sent_at = time.monotonic()
     launcher.send_signal(stop_signal)
     rest, _ = launcher.communicate(timeout=30)
+    stopped_ms = (time.monotonic() - sent_at) * 1e3
     assert launcher.returncode == 128 + stop_signal, rest
     assert 'graph stopped' in rest
     assert not any(_alive(pid) for pid in pids), 'a node outlived its launcher'
     assert 'did not stop' not in rest, rest
+    print(f'\nFIGURE graph {signal.Signals(stop_signal).name}: launcher and its {len(pids)} '
+          f'nodes gone {stopped_ms:.0f} ms after the signal, no orphan')
