@@ -27,6 +27,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from gastro_bags.typesupport import jazzy_typestore
+from gastro_description.diagnostics import Status
 from gastro_ros.qos import REFERENCE_QOS, SENSOR_QOS
 from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
@@ -275,7 +276,8 @@ def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
         assert wait_for(future.done, timeout_s=10.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t))
         result = future.result().results[0]
-        assert not result.successful and 'fixed while recording' in result.reason
+        # declared read-only (rclpy refuses it before the node's callback)
+        assert not result.successful and 'read-only' in result.reason, result.reason
         graph.spin(1.0)
     finally:
         assert process.stop(signal.SIGINT) == 0
@@ -284,8 +286,8 @@ def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
 
 
 @pytest.mark.parametrize('params, fragment', [
-    (['storage:=rosbag1'], "parameter 'storage' must be one of"),
-    (['split_duration_s:=0.0'], "parameter 'split_duration_s'"),
+    (['storage:=rosbag1'], '-p storage:=rosbag1: must be one of mcap, sqlite3'),
+    (['split_duration_s:=0.0'], '-p split_duration_s:=0.0: must be in 0.05 .. 60'),
     (["run_info:=['no_equals_sign']"], "parameter 'run_info': expected key=value"),
     (['min_free_space_mb:=900000000.0'], 'not enough free space'),
 ])
@@ -346,10 +348,10 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
     burst = graph.node.create_publisher(UInt32, 'burst', QoSProfile(
         depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
     process = recorder(env, bag, log=tmp_path / 'recorder.log').start()
-    statuses: list[str] = []
+    statuses: list[tuple[str, dict[str, str]]] = []
     graph.node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda array: statuses.extend(f'{s.name}: {s.message}' for s in array.status), 50)
+        DiagnosticArray, '/diagnostics', lambda array: statuses.extend(
+            (s.name, {kv.key: kv.value for kv in s.values}) for s in array.status), 50)
     sent = 0
 
     def send() -> None:
@@ -395,6 +397,6 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
     assert recorded[0] == 0 and recorded[-1] == sent - 1, (recorded[:3], recorded[-3:])
     assert counted > 0
     assert len(recorded) + counted == sent
-    assert any(s.startswith('recorder: lost messages:') and '/gastro/burst' in s
-               for s in statuses), statuses[-5:]
+    assert any(name == Status.RECORDER_LOST_MESSAGES and '/gastro/burst' in values
+               for name, values in statuses), statuses[-5:]
     assert 'message(s) lost so far' in process.output()
