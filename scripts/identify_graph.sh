@@ -8,5 +8,5 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 # shellcheck disable=SC1091
 source "$root/scripts/env.sh"
-exec "$root/scripts/launch.sh" --params "$root/config/identify_rig_graph.yaml" "$@" -- \
+exec "$root/scripts/launch.sh" --ready recorder --params "$root/config/identify_rig_graph.yaml" "$@" -- \
   gastro_actuation:actuation gastro_sensors:sensors gastro_bags:recorder gastro_control:exciter

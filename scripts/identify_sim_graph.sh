@@ -6,5 +6,5 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 # shellcheck disable=SC1091
 source "$root/scripts/env.sh"
-exec "$root/scripts/launch.sh" --params "$root/config/identify_sim_graph.yaml" --until sim "$@" -- \
+exec "$root/scripts/launch.sh" --ready recorder --params "$root/config/identify_sim_graph.yaml" --until sim "$@" -- \
   gastro_bags:recorder gastro_sim:sim gastro_control:exciter

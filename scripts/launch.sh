@@ -2,11 +2,14 @@
 # Start a gastro node graph with one parameter file, one namespace and one log directory.
 #
 #   scripts/launch.sh [--params FILE]... [--ns NS] [--log-dir DIR] [--until NAME] [--grace S] \
-#                     [--] PKG:EXE[:NAME] ...
+#                     [--ready NAME] [--] PKG:EXE[:NAME] ...
 #
 # Each PKG:EXE[:NAME] is started as `ros2 run PKG EXE --ros-args -r __ns:=NS -r __node:=NAME
 # --params-file FILE...` (NAME defaults to EXE), with its output in DIR/NAME.log. Later --params
 # files override earlier ones (ROS 2 semantics), so a run can add its overrides to the graph's file.
+# Nodes start in the order given; --ready NAME waits after starting NAME until its log says
+# "ready" (the recorder, once it has subscribed to the graph's topics: nothing the others
+# publish is lost to its start-up), at most --ready-timeout seconds (60).
 #
 # Stops: Ctrl-C or SIGTERM stops every node it started (SIGINT to each, SIGKILL after --grace
 # seconds), and so does any node exiting with an error, or the --until node exiting at all (the
@@ -15,13 +18,15 @@
 # the first failing node's code, or 130/143 when interrupted.
 set -uo pipefail
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
 
 params=()
 namespace=/gastro
 log_dir=""
 until_name=""
 grace_s=5
+ready_name=""
+ready_timeout_s=60
 while [ $# -gt 0 ]; do
   case "$1" in
     --params) params+=("$2"); shift 2 ;;
@@ -29,6 +34,8 @@ while [ $# -gt 0 ]; do
     --log-dir) log_dir="$2"; shift 2 ;;
     --until) until_name="$2"; shift 2 ;;
     --grace) grace_s="$2"; shift 2 ;;
+    --ready) ready_name="$2"; shift 2 ;;
+    --ready-timeout) ready_timeout_s="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     --) shift; break ;;
     -*) echo "launch: unknown option $1" >&2; usage >&2; exit 2 ;;
@@ -49,7 +56,12 @@ order=()
 ros_args=(--ros-args -r "__ns:=$namespace")
 for file in "${params[@]}"; do ros_args+=(--params-file "$file"); done
 
+# set before the first start: a signal while waiting for --ready stops what was started
+interrupted=0
+trap 'interrupted=130' INT
+trap 'interrupted=143' TERM
 for spec in "$@"; do
+  [ "$interrupted" -eq 0 ] || break
   IFS=: read -r package executable name <<< "$spec"
   if [ -z "${package:-}" ] || [ -z "${executable:-}" ]; then
     echo "launch: node spec '$spec' is not PKG:EXE[:NAME]" >&2; exit 2
@@ -60,11 +72,25 @@ for spec in "$@"; do
   pid_of[$name]=$!
   order+=("$name")
   echo "launch: started $name ($package/$executable, pid $!, log $log_dir/$name.log)"
+  if [ "$name" = "$ready_name" ]; then
+    ready_deadline=$(( $(date +%s) + ready_timeout_s ))
+    until grep -q ']: ready' "$log_dir/$name.log" 2>/dev/null; do
+      [ "$interrupted" -eq 0 ] || break
+      if ! kill -0 "${pid_of[$name]}" 2>/dev/null; then
+        echo "launch: $name exited before it was ready; last lines of $log_dir/$name.log:" >&2
+        tail -n 5 "$log_dir/$name.log" >&2
+        break
+      fi
+      if [ "$(date +%s)" -ge "$ready_deadline" ]; then
+        echo "launch: $name not ready within ${ready_timeout_s}s; starting the others" >&2
+        break
+      fi
+      sleep 0.05
+    done
+    grep -q ']: ready' "$log_dir/$name.log" 2>/dev/null && echo "launch: $name ready"
+  fi
 done
 
-interrupted=0
-trap 'interrupted=130' INT
-trap 'interrupted=143' TERM
 exit_code=0
 while [ "$interrupted" -eq 0 ]; do
   wait -n 2>/dev/null

@@ -9,6 +9,6 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 # shellcheck disable=SC1091
 source "$root/scripts/env.sh"
-exec "$root/scripts/launch.sh" --params "$root/config/rig_graph.yaml" "$@" -- \
+exec "$root/scripts/launch.sh" --ready recorder --params "$root/config/rig_graph.yaml" "$@" -- \
   gastro_actuation:actuation gastro_sensors:sensors gastro_bags:recorder \
   gastro_sequencer:sequencer gastro_control:controller

@@ -103,8 +103,12 @@ def run_once(extra_per_s: float, duration_s: float, work: Path, env: dict[str, s
         positions=[0.006] * 7, velocities=[0.0] * 7, accelerations=[0.0] * 7)] * 21)
     recorder.start()
     try:
+        # matched both ways: this side sees the recorder's readers, and the recorder has seen
+        # each writer (it subscribes the graph's topics before they are published)
         subscribed = wait_for(lambda: all(p.get_subscription_count() > 0
-                                          for p in publishers.values()), timeout_s=60.0)
+                                          for p in publishers.values()) and
+                              all(f'recording {name} ' in recorder.output()
+                                  for name in publishers), timeout_s=60.0)
         if not subscribed:
             raise RuntimeError('the recorder did not subscribe to every topic:\n'
                                + recorder.output()[-2000:])

@@ -62,11 +62,19 @@ from gastro_bags.run_info import (
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
 from gastro_description.diagnostics import DETAIL_KEY, Condition, Level, Status
+from gastro_description.rig import RigDescriptionError, load_rig
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.rclpy_private import take_messages, take_messages_lost
 from gastro_ros.spin import NodeStartupError, spin_node
 from gastro_ros.stamps import ns_to_sec_nanosec
+from gastro_ros.topics import (
+    displacement_topic,
+    pressure_cmd_topic,
+    raw_counts_topic,
+    vacuum_cmd_topic,
+)
 
 __all__ = ['PARAMETERS', 'PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags',
            'subscription_qos']
@@ -82,6 +90,23 @@ SUBSCRIPTION_DEPTH = 10000
 DRAIN_LIMIT = 20000
 #: messages of one topic taken in one run before the next topic's turn
 RUN_LIMIT = 2000
+#: the log line's first word once the graph's topics are subscribed (scripts/launch.sh --ready)
+READY_MARK = 'ready'
+
+
+def contract_topics(channels: tuple[str, ...]) -> dict[str, tuple[str, QoSProfile]]:
+    """The graph's topics (relative to its namespace; DESIGN.md's topic contract) with their
+    types and the QoS their publishers use: what the recorder subscribes at start."""
+    topics: dict[str, tuple[str, QoSProfile]] = {}
+    for channel in channels:
+        topics[displacement_topic(channel)] = ('sensor_msgs/msg/Range', SENSOR_QOS)
+        topics[raw_counts_topic(channel)] = ('std_msgs/msg/UInt16', SENSOR_QOS)
+        topics[pressure_cmd_topic(channel)] = ('sensor_msgs/msg/FluidPressure', COMMAND_QOS)
+        topics[vacuum_cmd_topic(channel)] = ('sensor_msgs/msg/FluidPressure', COMMAND_QOS)
+    topics['control/state'] = ('sensor_msgs/msg/JointState', STATE_QOS)
+    topics['reference'] = ('trajectory_msgs/msg/JointTrajectory', REFERENCE_QOS)
+    topics['/diagnostics'] = ('diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS_QOS)
+    return topics
 
 #: every parameter of the node, declared once (README table generated from it); all fixed for
 #: the duration of a recording
@@ -212,11 +237,18 @@ class RecorderNode(Node):
             self._discovery_period_s, self._discover, clock=steady)
         self.add_on_set_parameters_callback(self._refuse_changes)
         self.create_service(SetBool, '~/record', self._on_record)
+        # the graph's own topics are subscribed before anything is published on them
+        self._expected: dict[str, str] = {}  # subscribed ahead, not yet seen published: type
+        self._subscribe_contract()
         self._discover()
         self._report()
         self.get_logger().info(
             f'recording to {self._writer.path} ({self._storage}, '
             f'{self._split_duration_s:g} s splits)')
+        # what the graph scripts wait for before starting the other nodes (launch.sh --ready)
+        self.get_logger().info(
+            f'{READY_MARK}: subscribed to {len(self._recorded)} topics of the graph ahead of '
+            'their publishers; others are recorded once discovered')
 
     # ------------------------------------------------------------------ parameters
     def _declare_parameters(self) -> None:
@@ -313,10 +345,41 @@ class RecorderNode(Node):
     def _exclude_resolved(self) -> set[str]:
         return {self.resolve_topic_name(name) for name in self._exclude}
 
+    def _subscribe_contract(self) -> None:
+        """Subscribe the graph's own topics (the installed rig's channels) at start, with the
+        QoS their publishers use, so that nothing they publish is lost to the recorder's
+        discovery period. Each enters the bag when it is first seen published (with the QoS
+        offered then); one never published is never in the bag."""
+        if not self._discover_all:
+            return
+        try:
+            channels = load_rig().channel_names
+        except RigDescriptionError as exc:
+            self.get_logger().warning(f'graph topics not subscribed ahead: {exc}')
+            return
+        for name, (msgtype, qos) in contract_topics(channels).items():
+            topic = self.resolve_topic_name(name)
+            message_class = _message_class(msgtype)
+            if not self._wanted(topic) or message_class is None:
+                continue
+            self._recorded[topic] = self._subscribe(message_class, topic, QoSProfile(
+                history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
+                reliability=qos.reliability, durability=DurabilityPolicy.VOLATILE))
+            self._expected[topic] = msgtype
+
+    def _subscribe(self, message_class: type, topic: str, qos: QoSProfile) -> Any:
+        return self.create_subscription(
+            message_class, topic, _never_called, qos, raw=True,
+            callback_group=self._polled, event_callbacks=SubscriptionEventCallbacks(
+                message_lost=_never_called, use_default_callbacks=False))
+
     def _discover(self) -> None:
         if self._stopped:
             return
         for topic, types in self.get_topic_names_and_types():
+            if topic in self._expected:
+                self._confirm(topic, types)
+                continue
             if topic in self._recorded or not self._wanted(topic):
                 continue
             if len(types) != 1:
@@ -330,18 +393,50 @@ class RecorderNode(Node):
             if message_class is None or not knows_type(self._typestore, msgtype):
                 self._ignore(topic, f'type {msgtype} is not installed or has no definition')
                 continue
-            try:
-                self._writer.add_topic(TopicSpec(
-                    topic, msgtype, tuple(qos_to_rosbags(p) for p in offered)))
-            except BagWriteError as exc:
-                self._stop(str(exc))
+            if not self._add_to_bag(topic, msgtype, offered):
                 return
-            self._recorded[topic] = self.create_subscription(
-                message_class, topic, _never_called, subscription_qos(offered), raw=True,
-                callback_group=self._polled, event_callbacks=SubscriptionEventCallbacks(
-                    message_lost=_never_called, use_default_callbacks=False))
+            self._recorded[topic] = self._subscribe(
+                message_class, topic, subscription_qos(offered))
             self._loss.set_publisher_count(topic, len(offered))
             self.get_logger().info(f'recording {topic} ({msgtype})')
+
+    def _add_to_bag(self, topic: str, msgtype: str, offered: list[QoSProfile]) -> bool:
+        try:
+            self._writer.add_topic(TopicSpec(
+                topic, msgtype, tuple(qos_to_rosbags(p) for p in offered)))
+        except BagWriteError as exc:
+            self._stop(str(exc))
+            return False
+        return True
+
+    def _confirm(self, topic: str, types: list[str]) -> None:
+        """A topic subscribed ahead now has publishers: into the bag with their QoS. A
+        publisher of another type, or best effort where the graph's is reliable, gets the
+        subscription discovery would have made."""
+        offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+        if not offered:
+            return
+        msgtype = self._expected.pop(topic)
+        subscription = self._recorded[topic]
+        if (types != [msgtype] or
+                subscription.qos_profile.reliability != subscription_qos(offered).reliability):
+            self._recorded.pop(topic)
+            self._drain_topic(topic, subscription, msgtype)
+            self.destroy_subscription(subscription)
+            return  # the next look at the graph subscribes it as any other topic
+        if topic not in self._writer.topics_added:
+            if not self._add_to_bag(topic, msgtype, offered):
+                return
+        self._loss.set_publisher_count(topic, len(offered))
+        self.get_logger().info(f'recording {topic} ({msgtype}, subscribed ahead)')
+
+    def _drain_topic(self, topic: str, subscription: Any, msgtype: str) -> None:
+        """Record what a subscription about to be replaced still holds."""
+        run = take_messages(subscription, SUBSCRIPTION_DEPTH)
+        if run:
+            clock = self.get_clock()
+            self._record_run(topic, run, clock.now().nanoseconds, clock.ros_time_is_active,
+                             msgtype=msgtype)
 
     def _ignore(self, topic: str, reason: str) -> None:
         self._ignored.add(topic)
@@ -383,8 +478,15 @@ class RecorderNode(Node):
                     return
 
     def _record_run(self, topic: str, run: list[tuple[Any, dict]], now_ns: int,
-                    sim_time: bool) -> bool:
+                    sim_time: bool, *, msgtype: str | None = None) -> bool:
         """Count and write one topic's run of samples; False once recording has stopped."""
+        if topic not in self._writer.topics_added:
+            # subscribed ahead, published before the graph was looked at again: into the bag
+            # with the QoS offered now (its publisher is known: a sample came from it)
+            offered = ([info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+                       or [self._recorded[topic].qos_profile])
+            if not self._add_to_bag(topic, msgtype or self._expected[topic], offered):
+                return False
         infos = [info for _, info in run]
         received = [int(info.get('received_timestamp') or now_ns) for info in infos]
         self._loss.observe_samples(

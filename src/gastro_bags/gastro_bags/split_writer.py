@@ -145,6 +145,11 @@ class SplitBagWriter:
         return tuple(self._topics.values())
 
     @property
+    def topics_added(self) -> Mapping[str, TopicSpec]:
+        """The topics added so far, by name."""
+        return self._topics
+
+    @property
     def closed_splits(self) -> tuple[ClosedSplit, ...]:
         return tuple(self._closed)
 

@@ -88,9 +88,15 @@ class Graph:
         while time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=0.002)
 
-    def wait_recorder(self, timeout_s: float = 30.0) -> bool:
+    def wait_recorder(self, process: NodeProcess, timeout_s: float = 30.0) -> bool:
+        """Until the recorder has matched both publishers, both ways: it subscribes the graph's
+        topics before they are published, so this side may see its reader before the recorder
+        has discovered this writer (until then the recorder's reader drops what it gets); its
+        log says when it has (recording <topic>)."""
         return wait_for(lambda: self.displacement.get_subscription_count() > 0 and
-                        self.reference.get_subscription_count() > 0,
+                        self.reference.get_subscription_count() > 0 and
+                        f'recording {DISPLACEMENT} ' in process.output() and
+                        f'recording {REFERENCE} ' in process.output(),
                         timeout_s=timeout_s, spin=lambda t: self.executor.spin_once(
                             timeout_sec=t))
 
@@ -116,7 +122,8 @@ def recorder(env, output: Path, *params: str, log: Path | None = None) -> NodePr
     args = ['--ros-args', '-r', '__ns:=/gastro', '-p', f'output:={output}']
     for param in params:
         args += ['-p', param]
-    return NodeProcess('gastro_bags', 'recorder', *args, env=env, log_path=log)
+    return NodeProcess('gastro_bags', 'recorder', *args, env=env,
+                       log_path=log or output.parent / 'recorder.log')
 
 
 def read_bag(path: Path):
@@ -161,7 +168,7 @@ def test_records_namespace_diagnostics_with_matched_qos_and_run_info(env, graph,
                        "run_info:=['food_volume_ml=40','note=repeat 1']",
                        log=tmp_path / 'recorder.log').start()
     try:
-        assert graph.wait_recorder(), process.output()
+        assert graph.wait_recorder(process), process.output()
         graph.spin(2.2)
     finally:
         code = process.stop(signal.SIGINT)
@@ -205,9 +212,9 @@ def test_wall_time_receive_stamps_are_the_middlewares_not_the_poll(env, graph, t
     # The recorder takes queued samples every poll_period_s; on wall time each sample still gets
     # its own receive time (rosbag2's), not the time of the poll that took it.
     bag = tmp_path / 'bag'
-    process = recorder(env, bag, 'poll_period_s:=0.05').start()
+    process = recorder(env, bag, 'poll_period_s:=0.05', log=tmp_path / 'recorder.log').start()
     try:
-        assert graph.wait_recorder(), process.output()
+        assert graph.wait_recorder(process), process.output()
         graph.spin(1.5)
     finally:
         code = process.stop(signal.SIGINT)
@@ -228,7 +235,7 @@ def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     bag = tmp_path / 'bag'
     process = recorder(env, bag, 'split_duration_s:=1.0').start()
     try:
-        assert graph.wait_recorder()
+        assert graph.wait_recorder(process)
         graph.spin(2.5)
         os.killpg(process.process.pid, signal.SIGKILL)
         killed_at = time.monotonic()
@@ -253,7 +260,7 @@ def test_sigterm_closes_a_sqlite3_bag(env, graph, tmp_path):
     bag = tmp_path / 'bag'
     process = recorder(env, bag, 'storage:=sqlite3').start()
     try:
-        assert graph.wait_recorder()
+        assert graph.wait_recorder(process)
         graph.spin(1.0)
     finally:
         code = process.stop(signal.SIGTERM)
@@ -269,7 +276,7 @@ def test_parameter_changes_are_refused_while_recording(env, graph, tmp_path):
     bag = tmp_path / 'bag'
     process = recorder(env, bag).start()
     try:
-        assert graph.wait_recorder()
+        assert graph.wait_recorder(process)
         client = AsyncParameterClient(graph.node, '/gastro/recorder')
         assert client.wait_for_services(timeout_sec=20.0)
         future = client.set_parameters([Parameter('split_duration_s', value=5.0)])
@@ -321,7 +328,7 @@ def test_disk_full_at_run_time_stops_cleanly_keeping_closed_splits(env, tmp_path
                        '--ros-args', '-r', '__ns:=/gastro', '-p', f'output:={bag}']
     try:
         process.start()
-        assert fake.wait_recorder()
+        assert fake.wait_recorder(process)
         fake.started = time.monotonic()  # big messages from 3 s after the recorder is there
         assert wait_for(lambda: not process.running(), timeout_s=40.0,
                         spin=lambda t: fake.spin(t)), 'the recorder did not stop'
@@ -359,7 +366,7 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
         burst.publish(UInt32(data=sent))
         sent += 1
     try:
-        assert graph.wait_recorder(), process.output()
+        assert graph.wait_recorder(process), process.output()
         assert wait_for(lambda: burst.get_subscription_count() > 0, timeout_s=30.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
             process.output()
@@ -400,3 +407,50 @@ def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, 
     assert any(name == Status.RECORDER_LOST_MESSAGES and '/gastro/burst' in values
                for name, values in statuses), statuses[-5:]
     assert 'message(s) lost so far' in process.output()
+
+
+def test_start_up_loss_of_a_graph_topic_and_of_a_discovered_one(env, tmp_path):
+    # The recorder subscribes the graph's topics before it says 'ready' (what scripts/launch.sh
+    # --ready waits for); a node started after that loses to the recorder only what it sends
+    # before the two have discovered each other. A topic outside the graph's is subscribed once
+    # discovered (every discovery_period_s). Figures: samples (5 ms apart) missing at the start.
+    bag = tmp_path / 'bag'
+    process = recorder(env, bag).start()
+    context = None
+    try:
+        assert wait_for(lambda: ']: ready: subscribed to' in process.output(), timeout_s=60.0), \
+            process.output()
+        context = Context()
+        rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
+        node = rclpy.create_node('late_graph', namespace='/gastro', context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        graph_topic = node.create_publisher(Range, 'pa1/displacement', SENSOR_QOS)
+        other_topic = node.create_publisher(Range, 'probe/range', SENSOR_QOS)
+        sent = [0]
+
+        def tick():
+            for publisher in (graph_topic, other_topic):
+                publisher.publish(Range(range=float(sent[0])))
+            sent[0] += 1
+        node.create_timer(0.005, tick)
+        deadline = time.monotonic() + 4.0
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.002)
+    finally:
+        code = process.stop(signal.SIGINT)
+        if context is not None:
+            rclpy.try_shutdown(context=context)
+    assert code == 0, process.output()
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        values = {topic: [reader.deserialize(raw, c.msgtype).range
+                          for c, _, raw in reader.messages() if c.topic == topic]
+                  for topic in (DISPLACEMENT, '/gastro/probe/range')}
+    assert_contiguous(values[DISPLACEMENT], bag)
+    assert values['/gastro/probe/range'], 'the discovered topic was not recorded'
+    missing = {topic: int(v[0]) for topic, v in values.items()}
+    print(f'\nFIGURE recorder start-up, publisher started after ready: graph topic (subscribed '
+          f'ahead) first {missing[DISPLACEMENT]} samples missing '
+          f'({missing[DISPLACEMENT] * 5} ms), discovered topic first '
+          f'{missing["/gastro/probe/range"]} ({missing["/gastro/probe/range"] * 5} ms) of '
+          f'{sent[0]} sent')
