@@ -167,8 +167,8 @@ def test_missing_sensor_at_start_is_one_line_and_exit_2(ros_env: dict[str, str])
     (('-p', 'rate_hz:=20.0', '-p', 'filter_cutoff_hz:=15.0'),
      'error: parameter filter_cutoff_hz must be below half of rate_hz (10 Hz), got 15.0'),
     (('-p', 'rate_hz:=100',),
-     "error: parameter rate_hz: Trying to set parameter 'rate_hz' to '100' of type 'INTEGER', "
-     "expecting type 'DOUBLE': rate_hz"),
+     'error: -p rate_hz:=100: must be a floating-point number (200.0, not 200), got 100 '
+     '(integer)'),
 ])
 def test_bad_parameter_at_start_names_it(ros_env: dict[str, str], arguments, message) -> None:
     result = run_to_completion(
