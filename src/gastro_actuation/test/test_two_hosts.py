@@ -69,8 +69,9 @@ def on_diagnostics(msg):
         if status.name.startswith('actuation: ') and \
                 messages.get(status.name) != status.message:
             messages[status.name] = status.message
+            condition = next((kv.value for kv in status.values if kv.key == 'condition'), '')
             out.write(json.dumps({'t': time.monotonic(), 'status': status.name,
-                                  'message': status.message}) + '\n')
+                                  'message': status.message, 'condition': condition}) + '\n')
 commands = {}
 def on_command(line):
     def record(msg):
@@ -309,7 +310,7 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
         back_s.append(back - cut.t_up)
         # the partition is real: nothing drove an output from the vent until the link came back
         assert not [e for e in events if e.get('safe') is False and vent['t'] < e['t'] < cut.t_up]
-        reported = {e['status'] for e in events if 'status' in e and 'watchdog' in e['message']
+        reported = {e['status'] for e in events if e.get('condition') == 'watchdog'
                     and cut.t_down < e['t'] < cut.t_up}
         assert reported == {f'actuation: {name}' for name in CHANNELS}, \
             f'not every channel reported its watchdog during the cut: {sorted(reported)}'
