@@ -7,6 +7,7 @@ Thin shell: parameters, subscriptions, the timer and the service are mapped onto
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from rcl_interfaces.msg import SetParametersResult
@@ -40,11 +41,14 @@ from gastro_description.diagnostics import (
     Status,
     actuation_channel,
 )
+from gastro_ros.cdr import CdrError, decode_fluid_pressure, decode_range
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.polled import PolledGroup
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
+from gastro_ros.rclpy_private import take_messages
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
-from gastro_ros.stamps import ns_to_s, stamp_to_seconds
+from gastro_ros.stamps import ns_to_s
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['BACKENDS', 'BUS_PROVIDER_GROUP', 'PARAMETERS', 'ActuationNode', 'main']
@@ -86,6 +90,14 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('require_displacement', True,
                   'cut pressure when no fresh displacement (disable only without air)'),
 )
+
+
+#: most messages taken from one subscription per tick (a backlog is taken over several ticks)
+_TAKE_LIMIT = 64
+
+
+def _never_called(message: object) -> None:
+    """The callback of a polled subscription (its group never runs; the tick takes them)."""
 
 
 class ActuationNode(Node):
@@ -147,31 +159,32 @@ class ActuationNode(Node):
         self._hardware_fault = ''
 
     def _create_subscriptions(self) -> None:
-        """Per channel pressure_cmd, vacuum_cmd (kept for the tick's take) and displacement."""
-        # rclpy's default QoS-event handlers add waitables per subscription that the executor
-        # rebuilds on every spin; with 21 subscriptions at 200 Hz they were most of the node's
-        # CPU. A QoS mismatch still shows: commands stop arriving and the watchdog reports it.
+        """Per channel pressure_cmd, vacuum_cmd and displacement, taken by the tick itself."""
+        # The tick takes every command and displacement the middleware holds (raw CDR, decoded
+        # here) and then runs the safety core: the subscriptions sit in a group the executor
+        # never runs, so a message does not wake it (an executor cycle per message, 21 topics
+        # at 100-200 Hz, was most of this node's CPU; a starved node vents late). The watchdog
+        # measures a command's age from when the middleware received it (the message info's
+        # received_timestamp), so taking it at the tick does not age it. rclpy's default
+        # QoS-event handlers are off (they add waitables the executor rebuilds on every spin);
+        # a QoS mismatch still shows: commands stop arriving and the watchdog reports it.
         quiet = SubscriptionEventCallbacks(use_default_callbacks=False)
-        # The watchdog measures a command's age from when the middleware received it (the
-        # message info's received_timestamp), and every tick first takes the commands already
-        # received: on a loaded machine the timer can run before queued command callbacks, and
-        # commands that arrived on time must not look late (or trip the watchdog) for that.
+        polled = PolledGroup()
         self._wall_clock = Clock(clock_type=ClockType.SYSTEM_TIME)
         self._command_subscriptions: list[tuple[object, str, bool]] = []
+        self._displacement_subscriptions: list[tuple[object, str]] = []
         for channel in self.rig.channel_names:
             for pressure, topic in ((True, pressure_cmd_topic(channel)),
                                     (False, vacuum_cmd_topic(channel))):
                 subscription = self.create_subscription(
-                    FluidPressure, topic,
-                    lambda msg, info, ch=channel, p=pressure: self._on_command(
-                        ch, msg, pressure=p, info=info),
-                    COMMAND_QOS, event_callbacks=quiet)
+                    FluidPressure, topic, _never_called, COMMAND_QOS, raw=True,
+                    callback_group=polled, event_callbacks=quiet)
                 self._command_subscriptions.append((subscription, channel, pressure))
         for channel in self.rig.channel_names:
-            self.create_subscription(
-                Range, displacement_topic(channel),
-                lambda msg, ch=channel: self._on_displacement(ch, msg), SENSOR_QOS,
-                event_callbacks=quiet)
+            subscription = self.create_subscription(
+                Range, displacement_topic(channel), _never_called, SENSOR_QOS, raw=True,
+                callback_group=polled, event_callbacks=quiet)
+            self._displacement_subscriptions.append((subscription, channel))
 
     # ------------------------------------------------------------------ parameters
     def _config(self, values: dict) -> SafetyConfig:
@@ -251,49 +264,69 @@ class ActuationNode(Node):
     def _now_s(self) -> float:
         return ns_to_s(self.get_clock().now().nanoseconds)
 
-    def _on_displacement(self, channel: str, msg: Range) -> None:
-        self.core.submit_displacement(channel, self._now_s(), msg.range)
-        self.displacements_received += 1
+    def _receive_clock(self) -> tuple[float, int | None]:
+        """(node-clock now, wall now in ns or None on sim time), read once per take."""
+        now = self._now_s()
+        if self.get_clock().ros_time_is_active:
+            return now, None
+        return now, self._wall_clock.now().nanoseconds
 
-    def _received_s(self, info: object) -> float:
+    @staticmethod
+    def _received_s(info: object, now_s: float, wall_now_ns: int | None) -> float:
         """When the middleware received a message, on the node clock (sim time aware).
 
         The receive stamp is wall time (rmw's system clock). On wall time its age, taken off
         the node clock's now, places it on the node clock. On sim time the clock stands still or
         jumps with /clock, so wall seconds mean nothing there: the message counts at the sim
-        time it is taken (the tick still takes every queued command first). No stamp (an rmw
-        that does not fill it) or one from the future counts as now.
+        time it is taken (the tick takes every queued message first). No stamp (an rmw that
+        does not fill it) or one from the future counts as now.
         """
-        now = self._now_s()
         received_ns = info.get('received_timestamp', 0) if isinstance(info, dict) else 0
-        if not received_ns or self.get_clock().ros_time_is_active:
-            return now
-        age_s = (self._wall_clock.now().nanoseconds - received_ns) * 1e-9
-        return now - age_s if age_s > 0.0 else now
+        if not received_ns or wall_now_ns is None:
+            return now_s
+        age_s = (wall_now_ns - received_ns) * 1e-9
+        return now_s - age_s if age_s > 0.0 else now_s
 
-    def _take_queued_commands(self) -> int:
-        """Hand every command the middleware already holds to the core (before a tick)."""
+    def _take_queued(self) -> int:
+        """Hand every displacement and command the middleware holds to the core (the tick's
+        first step); returns how many messages were taken."""
+        now_s, wall_now_ns = self._receive_clock()
         taken = 0
-        for subscription, channel, pressure in self._command_subscriptions:
-            while True:
-                with subscription.handle:
-                    message = subscription.handle.take_message(subscription.msg_type,
-                                                               subscription.raw)
-                if message is None:
-                    break
-                self._on_command(channel, message[0], pressure=pressure, info=message[1])
+        core = self.core
+        for subscription, channel in self._displacement_subscriptions:
+            for data, info in take_messages(subscription, _TAKE_LIMIT):
                 taken += 1
+                try:
+                    _, displacement_m = decode_range(data)
+                except CdrError as exc:
+                    self.get_logger().warning(f'{channel}: a malformed displacement ({exc})',
+                                              throttle_duration_sec=1.0)
+                    continue
+                core.submit_displacement(channel, self._received_s(info, now_s, wall_now_ns),
+                                         displacement_m)
+                self.displacements_received += 1
+        for subscription, channel, pressure in self._command_subscriptions:
+            for data, info in take_messages(subscription, _TAKE_LIMIT):
+                taken += 1
+                self._on_command(channel, data, pressure=pressure,
+                                 received_s=self._received_s(info, now_s, wall_now_ns))
         return taken
 
-    def _on_command(self, channel: str, msg: FluidPressure, *, pressure: bool,
-                    info: object = None) -> None:
+    def _on_command(self, channel: str, data: bytes, *, pressure: bool,
+                    received_s: float) -> None:
         self.commands_received += 1
-        now = self._received_s(info)
-        stamp = stamp_to_seconds(msg.header.stamp)
+        topic = 'pressure_cmd' if pressure else 'vacuum_cmd'
+        try:
+            stamp_s, value = decode_fluid_pressure(data)
+        except CdrError as exc:
+            # cannot be paired or trusted: refused like a NaN (its stamp is unknown)
+            value, stamp_s = math.nan, 0.0
+            self.get_logger().warning(f'{channel}: a malformed {topic} ({exc})',
+                                      throttle_duration_sec=1.0)
         submit = self.core.submit_pressure if pressure else self.core.submit_vacuum
-        verdict = submit(channel, now, stamp, msg.fluid_pressure)
+        verdict = submit(channel, received_s, stamp_s, value)
         if verdict.verdict is Verdict.REFUSED and not self.core.emergency_stopped:
-            self._refused_at[channel] = now
+            self._refused_at[channel] = received_s
             self.get_logger().warning(f'{channel}: refused: {verdict.reason}',
                                       throttle_duration_sec=1.0)
 
@@ -338,7 +371,7 @@ class ActuationNode(Node):
         return response
 
     def _on_timer(self) -> None:
-        self._take_queued_commands()
+        self._take_queued()
         now = self._now_s()
         try:
             self._apply(self.core.update(now))

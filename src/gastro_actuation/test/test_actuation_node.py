@@ -23,6 +23,7 @@ from gastro_actuation.actuation_node import ActuationNode
 from gastro_description.diagnostics import actuation_channel
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, STATE_QOS
+from gastro_ros.rclpy_private import wait_for_subscriptions
 from gastro_ros.stamps import seconds_to_stamp
 from gastro_testing.processes import wait_for
 
@@ -96,8 +97,10 @@ class Harness:
         commands = commands or {}
         displacements = {c: NEUTRAL_M for c in CHANNELS}
         displacements.update(displacement or {})
-        target_cmd = self.node.commands_received + 2 * len(commands)
-        target_disp = self.node.displacements_received + len(CHANNELS)
+        # The node takes what is queued at its next tick (on the clock this test moves): wait
+        # until every message is queued at the node, then move the clock.
+        waiting = [s for s, _ in self.node._displacement_subscriptions] + [
+            s for s, channel, _ in self.node._command_subscriptions if channel in commands]
         for attempt in range(3):
             for channel, value in displacements.items():
                 msg = Range(range=value)
@@ -110,9 +113,7 @@ class Harness:
                         msg = FluidPressure(fluid_pressure=value)
                         msg.header.stamp = stamp
                         pub.publish(msg)
-            if wait_for(lambda: self.node.displacements_received >= target_disp
-                        and self.node.commands_received >= target_cmd,
-                        timeout_s=WAIT_S / 3, spin=self.spin):
+            if wait_for(lambda: self._queued(waiting), timeout_s=WAIT_S / 3, spin=self.spin):
                 break
         else:
             raise AssertionError('messages did not arrive')
@@ -121,6 +122,10 @@ class Harness:
         assert wait_for(lambda: self.node.last_tick_s is not None
                         and self.node.last_tick_s >= self.t - 1e-9,
                         timeout_s=WAIT_S, spin=self.spin), f'no tick at t={self.t}'
+
+    def _queued(self, subscriptions) -> bool:
+        """Whether each of the node's (polled) subscriptions has a message waiting."""
+        return all(wait_for_subscriptions(self.context, [s], 0) for s in subscriptions)
 
     def counts(self, pin: int) -> float:
         return self.pwm.duty(pin) * 4096
