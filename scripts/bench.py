@@ -57,6 +57,8 @@ BENCHES = [
      [sys.executable, 'src/gastro_sensors/bench/bench_sweep.py']),
     ('Actuation tick (gastro_actuation)',
      [sys.executable, 'src/gastro_actuation/bench/bench_actuation.py']),
+    ('Safety core per simulated step, 1 and 64 rigs (gastro_actuation)',
+     [sys.executable, 'src/gastro_actuation/bench/bench_safety_kernel.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
 ]

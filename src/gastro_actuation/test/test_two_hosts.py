@@ -55,6 +55,7 @@ rclpy.init()
 node = Node('board_listener', namespace='/gastro')
 out = open(sys.argv[1], 'w', buffering=1)
 last = [None]
+last_sent = [0]   # when the controller sent the last command that reached the board (wall ns)
 def on_outputs(msg):
     safe = all(value == 0.0 for value in msg.position)
     if safe != last[0]:
@@ -62,7 +63,7 @@ def on_outputs(msg):
         # 'stamp': when the actuation wrote the outputs (its clock: wall time, no sim time)
         stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         out.write(json.dumps({'t': time.monotonic(), 'wall': time.time(), 'stamp': stamp,
-                              'safe': safe}) + '\n')
+                              'safe': safe, 'last_command_sent_ns': last_sent[0]}) + '\n')
 messages = {}
 def on_diagnostics(msg):
     for status in msg.status:
@@ -73,7 +74,8 @@ def on_diagnostics(msg):
                                   'message': status.message}) + '\n')
 commands = {}
 def on_command(line):
-    def record(msg):
+    def record(msg, info):
+        last_sent[0] = max(last_sent[0], info.get('source_timestamp', 0))
         # only what tells the story: a line's command going zero / non-zero, or resuming
         now = time.monotonic()
         zero = msg.fluid_pressure == 0.0
@@ -272,7 +274,9 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             t_cut, t_cut_done = link.set_board_link(False)
             assert _wait(lambda: any(e.get('safe') is True and e['t'] > t_cut
                                      for e in _events(events_path)), 10.0), \
-                'the board did not vent after the cut:\n' + processes['actuation'].output()[-2000:]
+                (f'the board did not vent after the cut (load average {os.getloadavg()[0]:.1f}); '
+                 f'last board events: {_events(events_path)[-8:]}\n'
+                 + processes['actuation'].output()[-1500:] + processes['sim'].output()[-800:])
             time.sleep(max(0.0, CUT_S - (time.monotonic() - t_cut)))
             wall_up = time.time()
             t_up, _ = link.set_board_link(True)
@@ -301,18 +305,26 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
         vent = min((e for e in events if e.get('safe') is True and e['t'] > cut.t_down),
                    key=lambda e: e['t'])
         back = min(e['t'] for e in events if e.get('safe') is False and e['t'] > cut.t_up)
-        # Vent time: from the moment before the cut was asked to the actuation's own stamp of
-        # the safe outputs (taken right after its backend wrote them; wall clock both sides).
-        # The listener's receive time, a process that shares the loaded CPUs, is printed beside.
-        vents_ms.append((vent['stamp'] - cut.wall_down) * 1e3)
-        seen_ms.append((vent['t'] - cut.t_down) * 1e3)
+        # Vent time: to the actuation's own stamp of the safe outputs (taken right after its
+        # backend wrote them), from the latest moment the link is known to have been up: when
+        # the cut was asked for, or when the last command that reached the board was sent if
+        # later (on a loaded machine `ip` itself can take a while), wall clock everywhere. The
+        # listener's receive time, a process that shares the loaded CPUs, is printed beside.
+        up_until = max(cut.wall_down, vent['last_command_sent_ns'] * 1e-9)
+        vents_ms.append((vent['stamp'] - up_until) * 1e3)
+        seen_ms.append((vent['wall'] - up_until) * 1e3)
         back_s.append(back - cut.t_up)
         # the partition is real: nothing drove an output from the vent until the link came back
         assert not [e for e in events if e.get('safe') is False and vent['t'] < e['t'] < cut.t_up]
-        reported = {e['status'] for e in events if 'status' in e and 'watchdog' in e['message']
-                    and cut.t_down < e['t'] < cut.t_up}
-        assert reported == {f'actuation: {name}' for name in CHANNELS}, \
-            f'not every channel reported its watchdog during the cut: {sorted(reported)}'
+        # every channel says so on /diagnostics (its status as it stands when the link comes
+        # back: a channel whose commands were already late may have said it before the cut)
+        standing = {}
+        for e in events:
+            if 'status' in e and e['t'] < cut.t_up:
+                standing[e['status']] = e['message']
+        not_reported = [name for name in CHANNELS
+                        if 'watchdog' not in standing.get(f'actuation: {name}', '')]
+        assert not not_reported, f'no watchdog reported during the cut on {not_reported}'
         gaps = [g for g in loss['gaps'] if g['topic'] == topic
                 and g['start_ns'] * 1e-9 < cut.wall_up and g['end_ns'] * 1e-9 > cut.wall_down]
         assert gaps, f'no gap marked on {topic} over the cut: {loss["gaps"][-5:]}'
