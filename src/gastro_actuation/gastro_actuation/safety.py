@@ -1,6 +1,8 @@
 """The safety core: every rule between a command on the wire and a regulator (pure, no rclpy).
 
-Time is passed in (``t_s``, the node clock: sim time aware). Per channel:
+Time is passed in (``t_s``, the node clock: sim time aware). The rules run on arrays
+(members, channels) in :mod:`gastro_actuation.safety_kernel`: the actuation node is one member,
+the simulator (:class:`gastro_sim.ensemble.SimulatorEnsemble`) N, the same code. Per channel:
 
 * **Refusal**: a command that is NaN or infinite, has the wrong sign (pressure_cmd < 0,
   vacuum_cmd > 0), or contradicts the other line's command of the same stamp (both non-zero) is

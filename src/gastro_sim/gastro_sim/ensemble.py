@@ -24,8 +24,9 @@ API::
 
     ensemble = SimulatorEnsemble(rig, [config.with_seed(s) for s in range(64)])
     m = ensemble.measure()                        # EnsembleMeasurement, arrays (64, 7)
-    ensemble.command(ensemble.t_s, pressure_pa, vacuum_pa)    # (64, 7) each
-    ensemble.advance(ensemble.t_s, dt_s)
+    done = ensemble.command(ensemble.t_s, pressure_pa, vacuum_pa)   # (64, 7) each
+    done.refused, done.mode                       # what the safety core made of them
+    ensemble.advance(ensemble.t_s, dt_s)          # (the core ticks here if no command came)
 """
 
 from __future__ import annotations
