@@ -70,8 +70,9 @@ def on_diagnostics(msg):
         if status.name.startswith('actuation: ') and \
                 messages.get(status.name) != status.message:
             messages[status.name] = status.message
+            condition = next((kv.value for kv in status.values if kv.key == 'condition'), '')
             out.write(json.dumps({'t': time.monotonic(), 'status': status.name,
-                                  'message': status.message}) + '\n')
+                                  'message': status.message, 'condition': condition}) + '\n')
 commands = {}
 def on_command(line):
     def record(msg, info):
@@ -321,9 +322,9 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
         standing = {}
         for e in events:
             if 'status' in e and e['t'] < cut.t_up:
-                standing[e['status']] = e['message']
+                standing[e['status']] = e.get('condition', '')
         not_reported = [name for name in CHANNELS
-                        if 'watchdog' not in standing.get(f'actuation: {name}', '')]
+                        if standing.get(f'actuation: {name}') != 'watchdog']
         assert not not_reported, f'no watchdog reported during the cut on {not_reported}'
         gaps = [g for g in loss['gaps'] if g['topic'] == topic
                 and g['start_ns'] * 1e-9 < cut.wall_up and g['end_ns'] * 1e-9 > cut.wall_down]
