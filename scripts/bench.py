@@ -45,7 +45,8 @@ BENCHES = [
       '--json', '{tmp}/latency.json']),
     ('Controller cost per tick (gastro_control)',
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
-    ('Simulator: plant step, batch run and its parts, ensemble of 64 (gastro_sim)',
+    ('Simulator: plant step, one run (all included) and its parts, ensemble of 64 and its '
+     'parts, beside real time and the goals (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
     ('Sweep of 64 runs, process pool and dask LocalCluster (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/sweep_rate.py', '--runs', '64', '--seconds', '10']),
@@ -57,6 +58,8 @@ BENCHES = [
      [sys.executable, 'src/gastro_sensors/bench/bench_sweep.py']),
     ('Actuation tick (gastro_actuation)',
      [sys.executable, 'src/gastro_actuation/bench/bench_actuation.py']),
+    ('Safety core per simulated step, 1 and 64 rigs (gastro_actuation)',
+     [sys.executable, 'src/gastro_actuation/bench/bench_safety_kernel.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
 ]

@@ -23,6 +23,7 @@ from gastro_actuation.actuation_node import ActuationNode
 from gastro_description.diagnostics import actuation_channel
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, STATE_QOS
+from gastro_ros.rclpy_private import wait_for_subscriptions
 from gastro_ros.stamps import seconds_to_stamp
 from gastro_testing.processes import wait_for
 
@@ -96,8 +97,10 @@ class Harness:
         commands = commands or {}
         displacements = {c: NEUTRAL_M for c in CHANNELS}
         displacements.update(displacement or {})
-        target_cmd = self.node.commands_received + 2 * len(commands)
-        target_disp = self.node.displacements_received + len(CHANNELS)
+        # The node takes what is queued at its next tick (on the clock this test moves): wait
+        # until every message is queued at the node, then move the clock.
+        waiting = [s for s, _ in self.node._displacement_subscriptions] + [
+            s for s, channel, _ in self.node._command_subscriptions if channel in commands]
         for attempt in range(3):
             for channel, value in displacements.items():
                 msg = Range(range=value)
@@ -110,9 +113,7 @@ class Harness:
                         msg = FluidPressure(fluid_pressure=value)
                         msg.header.stamp = stamp
                         pub.publish(msg)
-            if wait_for(lambda: self.node.displacements_received >= target_disp
-                        and self.node.commands_received >= target_cmd,
-                        timeout_s=WAIT_S / 3, spin=self.spin):
+            if wait_for(lambda: self._queued(waiting), timeout_s=WAIT_S / 3, spin=self.spin):
                 break
         else:
             raise AssertionError('messages did not arrive')
@@ -121,6 +122,10 @@ class Harness:
         assert wait_for(lambda: self.node.last_tick_s is not None
                         and self.node.last_tick_s >= self.t - 1e-9,
                         timeout_s=WAIT_S, spin=self.spin), f'no tick at t={self.t}'
+
+    def _queued(self, subscriptions) -> bool:
+        """Whether each of the node's (polled) subscriptions has a message waiting."""
+        return all(wait_for_subscriptions(self.context, [s], 0) for s in subscriptions)
 
     def counts(self, pin: int) -> float:
         return self.pwm.duty(pin) * 4096
@@ -188,7 +193,7 @@ def test_watchdog_on_sim_time_zeroes_and_recovers(harness: Harness) -> None:
     assert h.counts(PA1.pressure_regulator_pin) == 0
     assert not h.gpio.driven_high(PA1.solenoid_pin)  # safe (vacuum) line
     status = h.channel_diagnostic('pa1')
-    assert 'watchdog' in status.message and values(status)['watchdog_trips'] == '1'
+    assert values(status)['condition'] == 'watchdog' and values(status)['watchdog_trips'] == '1'
     run(h, 0.04, commands={'pa1': (75e3, 0.0)})
     assert h.counts(PA1.pressure_regulator_pin) == 614
 
@@ -201,7 +206,9 @@ def test_interlock_cuts_pressure_until_the_bellows_falls_back(harness: Harness) 
     h.step(commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit + 2e-4})
     assert h.counts(PA1.pressure_regulator_pin) == 0
     status = h.channel_diagnostic('pa1')
-    assert 'interlock' in status.message and values(status)['interlock_trips'] == '1'
+    assert values(status)['condition'] == 'interlock'
+    assert values(status)['interlock_trips'] == '1'
+    assert values(status)['pressure_inhibit'].startswith('interlock: displacement')
     print(f'\nFIGURE interlock: pressure cut within two ticks of a displacement of '
           f'{(limit + 2e-4) * 1e3:.1f} mm (limit {limit * 1e3:.1f} mm), vacuum still allowed')
     run(h, 0.02, commands={'pa1': (75e3, 0.0)}, displacement={'pa1': limit - 2e-4})
@@ -254,10 +261,23 @@ def test_clamping_and_refusals_are_reported(harness: Harness) -> None:
     assert status.message == 'command refused (last_refusal)'
     assert values(status)['last_refusal'].startswith('pressure_cmd is nan')
     assert int(values(status)['limits_hit']) >= 1
-    h.step(commands={'pa1': (50e3, -10e3)})
-    status = h.channel_diagnostic('pa1')
-    assert values(status)['last_refusal'].startswith('contradictory')
-    assert h.counts(PA1.vacuum_regulator_pin) == 0
+    # fault-injection suite: every bad command over DDS is refused with its reason on
+    # /diagnostics, and the registers keep the last good value through all of them
+    reasons = {}
+    for name, command, expected in (('inf', (math.inf, 0.0), 'pressure_cmd is inf'),
+                                    ('wrong sign', (-20e3, 0.0), 'pressure_cmd'),
+                                    ('contradictory', (50e3, -10e3), 'contradictory')):
+        h.step(commands={'pa1': command})
+        status = h.channel_diagnostic('pa1')
+        reason = values(status)['last_refusal']
+        assert status.message == 'command refused (last_refusal)', (name, status.message)
+        assert reason.startswith(expected), (name, reason)
+        assert h.counts(PA1.pressure_regulator_pin) == 778, name
+        assert h.counts(PA1.vacuum_regulator_pin) == 0, name
+        reasons[name] = reason
+    print('\nFIGURE bad commands (NaN, inf, wrong sign, contradictory): 4 of 4 refused with the '
+          'reason on /diagnostics, pa1 kept 778 counts (95 kPa) and 0 vacuum through all; '
+          + '; '.join(f'{name}: {reason!r}' for name, reason in reasons.items()))
 
 
 def test_emergency_stop_latches_until_released(harness: Harness) -> None:

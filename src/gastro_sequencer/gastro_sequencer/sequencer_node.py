@@ -20,7 +20,6 @@ import math
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Duration as DurationMsg
-from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -28,10 +27,11 @@ from rclpy.time import Time
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from gastro_description.diagnostics import Level, Status
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.qos import REFERENCE_QOS
-from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
+from gastro_ros.spin import declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, ns_to_sec_nanosec, s_to_ns
 from gastro_sequencer.presets import PRESETS
 from gastro_sequencer.sequencer import Sequencer, SequencerState
@@ -45,8 +45,6 @@ _WAVE_PARAMETERS = ('preset', 'wave', 'frequency_hz', 'amplitude_m', 'offset_m',
                     'wave_established')
 _MAX_RATE_HZ = 1000.0
 _MAX_PREVIEW_POINTS = 1000
-# DiagnosticStatus levels are one-byte `bytes`; the reporter wants the level as an int.
-_LEVEL_OK = DiagnosticStatus.OK[0]
 
 
 _DEFAULTS = SequencerSettings()
@@ -96,7 +94,9 @@ class SequencerNode(Node):
             self._preview_points = self._checked_points(self.get_parameter('preview_points').value)
             self._preview_dt_s = self._checked_dt(self.get_parameter('preview_dt_s').value)
         except SettingsError as exc:
-            raise NodeStartupError(str(exc)) from None
+            # names the file and key (or -p) the value came from
+            raise ParameterValueError(exc.parameter, exc.problem,
+                                      node_fqn=self.get_fully_qualified_name()) from None
         self._sequencer = Sequencer(source, transition_s=transition_s)
         self._pending_autostart = bool(self.get_parameter('autostart').value)
         self._last_tick: Time | None = None
@@ -263,7 +263,7 @@ class SequencerNode(Node):
             state = 'waiting for the clock to autostart'
         phase_zero = sequencer.phase_zero_s
         self._diagnostics.set(
-            'sequencer', _LEVEL_OK, state,
+            Status.SEQUENCER, Level.OK, state,
             [('state', sequencer.state.value),
              ('preset', self._settings.preset),
              ('wave', self._settings.effective_wave()),
