@@ -9,7 +9,7 @@
         itv_hysteresis_pa: 2500.0        # SMC ITV00x0: hysteresis 0.5 % F.S. of 500 kPa
         itv_linearity_pa: 5000.0         # linearity +-1 % F.S. (seeded bow per channel)
         pwm_filter_time_constant_s: 0.01 # e.g. 10 kOhm x 1 uF after the PWM pin
-        pwm_frequency_hz: 1000.0
+        pwm_ripple_scale: 1.0            # the RC formula's ripple at rig.yaml's PWM frequency
         orifice_conductance_m3_per_s_pa: 4.0e-10   # ~0.04 dm3/(s bar): a micro 3-port valve
         orifice_critical_ratio: 0.3
         chamber_volume_m3: 5.0e-6

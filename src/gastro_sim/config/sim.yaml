@@ -73,7 +73,8 @@
         itv_hysteresis_pa: 0.0           # ITV play width (datasheet 0.5 % F.S. = 2.5 kPa)
         itv_linearity_pa: 0.0            # ITV linearity bow amplitude (+-1 % F.S. = 5 kPa)
         pwm_filter_time_constant_s: 0.0  # RC after the PWM output (0 = none)
-        pwm_frequency_hz: 0.0            # PWM frequency for the RC's ripple (0 = none)
+        pwm_ripple_scale: 0.0            # the RC's ripple at rig.yaml's PWM frequency (1 = the
+                                         # RC formula's amplitude, 0 = none)
         orifice_conductance_m3_per_s_pa: 0.0  # ISO 6358 sonic conductance C of the line (0 = the
                                          # linear fill of pneumatics.fill_time_constant_s)
         orifice_critical_ratio: 0.3      # ISO 6358 b

@@ -127,7 +127,7 @@ class RigEffectsConfig:
     itv_hysteresis_pa: float = 0.0
     itv_linearity_pa: float = 0.0
     pwm_filter_time_constant_s: float = 0.0
-    pwm_frequency_hz: float = 0.0
+    pwm_ripple_scale: float = 0.0
     orifice_conductance_m3_per_s_pa: float = 0.0
     orifice_critical_ratio: float = 0.3
     chamber_volume_m3: float = 5.0e-6
@@ -150,7 +150,7 @@ class RigEffectsConfig:
 
 # The fields that switch an effect on (the others only shape an effect that is on).
 _EFFECT_SWITCHES = ('itv_hysteresis_pa', 'itv_linearity_pa', 'pwm_filter_time_constant_s',
-                    'pwm_frequency_hz', 'orifice_conductance_m3_per_s_pa',
+                    'pwm_ripple_scale', 'orifice_conductance_m3_per_s_pa',
                     'switch_transient_fraction', 'sensor_drift_m_per_s', 'mullins_softening',
                     'loop_delay_s', 'closure_stiffness_n_per_m', 'rest_offset_sd_m',
                     'rest_fluctuation_force_n')
@@ -288,7 +288,7 @@ _BOUNDS: dict[str, tuple[float | None, float | None, bool]] = {
     'step_s': (0.0, 1.0, False),
     # effects (each bounded by what is physical; the plausible ranges are in the README)
     'itv_hysteresis_pa': (0.0, 2.0e4, True), 'itv_linearity_pa': (0.0, 2.0e4, True),
-    'pwm_filter_time_constant_s': (0.0, 1.0, True), 'pwm_frequency_hz': (0.0, None, True),
+    'pwm_filter_time_constant_s': (0.0, 1.0, True), 'pwm_ripple_scale': (0.0, 10.0, True),
     'orifice_conductance_m3_per_s_pa': (0.0, 1.0e-6, True),
     'orifice_critical_ratio': (0.0, 0.9, False), 'chamber_volume_m3': (0.0, 1.0e-3, False),
     'switch_transient_fraction': (0.0, 0.9, True), 'sensor_drift_m_per_s': (-1e-3, 1e-3, True),

@@ -287,7 +287,8 @@ class SimulatorEnsemble:
         self._t0 = self._t
         if not self.effects_on:
             return
-        command_path = CommandPath(configs, rngs, channels, configs[0].step_s)
+        command_path = CommandPath(configs, rngs, channels, configs[0].step_s,
+                                   pwm_frequency_hz=self.rig.hardware.pwm_frequency_hz)
         self._command_path = command_path if command_path.active else None
         slow = SlowMechanics(configs, rngs, self._arrays.rispa[ROW_STIFFNESS],
                              self._arrays.rispa[ROW_REST_FORCE])

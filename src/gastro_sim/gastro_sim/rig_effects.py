@@ -67,7 +67,7 @@ class CommandPath:
     """PWM -> RC -> op-amp -> ITV input stage, per member and channel (see module docstring)."""
 
     def __init__(self, configs: Sequence[SimConfig], rngs: Sequence[np.random.Generator],
-                 channels: int, step_s: float) -> None:
+                 channels: int, step_s: float, *, pwm_frequency_hz: float) -> None:
         effects = [c.effects for c in configs]
         members = len(configs)
         tau_rc = _column(effects, 'pwm_filter_time_constant_s')
@@ -75,7 +75,10 @@ class CommandPath:
         # exact discretisation of the RC at the command period (one command per step)
         self._rc_gain = np.where(tau_rc > 0.0, 1.0 - np.exp(-step_s / np.where(
             tau_rc > 0.0, tau_rc, 1.0)), 1.0)
-        frequency = _column(effects, 'pwm_frequency_hz')
+        # the PWM frequency is the rig's (rig.yaml hardware.pwm_frequency_hz); the effect's
+        # switch scales the ripple the RC formula gives (1: as computed, 0: none)
+        scale = _column(effects, 'pwm_ripple_scale')
+        frequency = np.where(scale > 0.0, float(pwm_frequency_hz), 0.0)
         tau_itv = np.array([[c.pneumatics.regulator_time_constant_s] for c in configs])
         # Peak ripple of an RC-filtered PWM at duty D: FS D (1 - D) / (2 f RC) (f RC >> 1).
         # A 5 ms step cannot carry a kHz tone: it enters at the step's Nyquist frequency with
@@ -84,8 +87,8 @@ class CommandPath:
         on = (frequency > 0.0) & (tau_rc > 0.0)
         lag = np.sqrt((1.0 + (2 * math.pi * nyquist * tau_itv) ** 2)
                       / (1.0 + (2 * math.pi * np.where(on, frequency, 1.0) * tau_itv) ** 2))
-        self._ripple = np.where(on, 1.0 / (2.0 * np.where(on, frequency, 1.0)
-                                           * np.where(on, tau_rc, 1.0)) * lag, 0.0)
+        self._ripple = np.where(on, scale / (2.0 * np.where(on, frequency, 1.0)
+                                             * np.where(on, tau_rc, 1.0)) * lag, 0.0)
         self._ripple_on = bool(on.any())
         self._sign = 1.0
         linearity = _column(effects, 'itv_linearity_pa')

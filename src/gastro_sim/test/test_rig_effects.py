@@ -247,7 +247,8 @@ def test_rosenbrock_with_effects_matches_radau() -> None:
 
 def test_itv_hysteresis_loop_has_the_configured_width() -> None:
     width = 2500.0
-    path = CommandPath([only(itv_hysteresis_pa=width)], [np.random.default_rng(0)], C, 0.005)
+    path = CommandPath([only(itv_hysteresis_pa=width)], [np.random.default_rng(0)], C, 0.005,
+                       pwm_frequency_hz=1000.0)
     up = np.linspace(0.0, 1e5, 201)
     rising = [path.update(np.full((1, C), p), np.zeros((1, C)))[0][0, 0] for p in up]
     falling = [path.update(np.full((1, C), p), np.zeros((1, C)))[0][0, 0] for p in up[::-1]]
@@ -263,7 +264,7 @@ def test_itv_hysteresis_loop_has_the_configured_width() -> None:
 def test_pwm_rc_filter_lags_as_an_exponential() -> None:
     tau, step = 0.01, 0.005
     path = CommandPath([only(pwm_filter_time_constant_s=tau)], [np.random.default_rng(0)], C,
-                       step)
+                       step, pwm_frequency_hz=1000.0)
     outputs = [path.update(np.full((1, C), 5e4), np.zeros((1, C)))[0][0, 0] for _ in range(6)]
     expected = 5e4 * (1.0 - np.exp(-step * np.arange(1, 7) / tau))
     assert np.allclose(outputs, expected, rtol=1e-12)
@@ -271,8 +272,8 @@ def test_pwm_rc_filter_lags_as_an_exponential() -> None:
 
 def test_pwm_ripple_has_the_rc_formula_amplitude_after_the_itv() -> None:
     tau, step, f_pwm = 0.01, 0.005, 1000.0
-    config = only(pwm_filter_time_constant_s=tau, pwm_frequency_hz=f_pwm)
-    path = CommandPath([config], [np.random.default_rng(0)], C, step)
+    config = only(pwm_filter_time_constant_s=tau, pwm_ripple_scale=1.0)
+    path = CommandPath([config], [np.random.default_rng(0)], C, step, pwm_frequency_hz=1000.0)
     outputs = np.array([path.update(np.full((1, C), 2.5e5), np.zeros((1, C)))[0][0, 0]
                         for _ in range(400)])
     ripple = 0.5 * np.ptp(outputs[-10:])
@@ -287,7 +288,7 @@ def test_pwm_ripple_has_the_rc_formula_amplitude_after_the_itv() -> None:
 def test_itv_linearity_error_is_a_bounded_bow() -> None:
     amplitude = 5000.0
     path = CommandPath([only(itv_linearity_pa=amplitude)], [np.random.default_rng(3)], C,
-                       0.005)
+                       0.005, pwm_frequency_hz=1000.0)
     for p in (2e4, 1e5, 2.5e5):
         out = path.update(np.full((1, C), p), np.zeros((1, C)))[0][0]
         bound = amplitude * 4 * (p / 5e5) * (1 - p / 5e5)
