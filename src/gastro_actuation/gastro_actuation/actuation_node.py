@@ -43,7 +43,7 @@ from gastro_description.diagnostics import (
 )
 from gastro_ros.cdr import CdrError, decode_fluid_pressure, decode_range
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.polled import PolledGroup
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.rclpy_private import take_messages
@@ -114,6 +114,10 @@ class ActuationNode(Node):
             self.core = SafetyCore(self.rig.channel_names,
                                    self._config({name: values[name] for name in _TUNABLE}))
         except SafetyConfigError as exc:
+            if exc.field in _TUNABLE:
+                # names the file and key (or -p) the value came from, as a type error does
+                raise ParameterValueError(exc.field, exc.problem,
+                                          node_fqn=self.get_fully_qualified_name()) from None
             raise NodeStartupError(f'parameter {exc}') from None
         self.backend = self._start_backend(str(values['backend']), str(values['bus']))
         self._reset_progress()
@@ -190,13 +194,15 @@ class ActuationNode(Node):
     def _config(self, values: dict) -> SafetyConfig:
         if not isinstance(values['require_displacement'], bool):
             raise SafetyConfigError(f"require_displacement must be true or false, "
-                                    f"got {values['require_displacement']!r}")
+                                    f"got {values['require_displacement']!r}",
+                                    field='require_displacement')
         # 0: the rig's watchdog (the value lives in rig.yaml only)
         timeout = values['command_timeout_s'] or self.rig.limits.command_timeout_s
         if isinstance(timeout, float) and 0.0 < timeout < 2.0 / self._rate_hz:
             # The watchdog is checked once per tick: it needs at least two ticks to mean anything.
             raise SafetyConfigError(f'command_timeout_s {timeout:g} s is shorter than two ticks '
-                                    f'at rate_hz {self._rate_hz:g} ({2.0 / self._rate_hz:g} s)')
+                                    f'at rate_hz {self._rate_hz:g} ({2.0 / self._rate_hz:g} s)',
+                                    field='command_timeout_s')
         return SafetyConfig.from_rig(
             self.rig, interlock_hysteresis_m=values['interlock_hysteresis_m'],
             displacement_timeout_s=values['displacement_timeout_s'],

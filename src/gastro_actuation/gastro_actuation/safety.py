@@ -81,7 +81,13 @@ class Line(enum.Enum):
 
 
 class SafetyConfigError(ValueError):
-    """A safety limit that makes no sense (names the field)."""
+    """A safety limit that makes no sense; ``field`` names it (when one field is to blame)."""
+
+    def __init__(self, message: str, *, field: str = '') -> None:
+        super().__init__(message)
+        self.field = field
+        self.problem = message[len(field):].lstrip() if field and message.startswith(field) \
+            else message
 
 
 class UnknownChannelError(KeyError):
@@ -122,10 +128,12 @@ class SafetyConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                     not math.isfinite(value):
-                raise SafetyConfigError(f'{name} must be a finite number, got {value!r}')
+                raise SafetyConfigError(f'{name} must be a finite number, got {value!r}',
+                                        field=name)
         for name, ok, problem in checks:
             if not ok:
-                raise SafetyConfigError(f'{name} {problem}, got {getattr(self, name)!r}')
+                raise SafetyConfigError(f'{name} {problem}, got {getattr(self, name)!r}',
+                                        field=name)
         if not isinstance(self.safe_line, Line):
             raise SafetyConfigError(f'safe_line must be a Line, got {self.safe_line!r}')
 

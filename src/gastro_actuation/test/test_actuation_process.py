@@ -126,3 +126,17 @@ def test_a_wrong_type_in_a_parameter_file_names_that_file_and_key_only(tmp_path:
     assert errors == [f'error: {bad}: /**/actuation.ros__parameters.rate_hz: must be a '
                       'floating-point number (200.0, not 200), got 200 (integer)'], result.stderr
     assert 'Traceback' not in result.stderr
+
+
+def test_a_value_the_safety_core_refuses_names_its_file_and_key(tmp_path: Path) -> None:
+    # Right type, wrong value: the safety core refuses it (shorter than two ticks); the error
+    # still says which file and key it came from, like a type error.
+    bad = tmp_path / 'timeout.yaml'
+    bad.write_text('/**/actuation:\n  ros__parameters:\n    command_timeout_s: 0.004\n')
+    result = run_to_completion(
+        ['ros2', 'run', 'gastro_actuation', 'actuation', '--ros-args', '-p', 'bus:=fake',
+         '--params-file', str(bad)], env=isolated_ros_env(), timeout_s=60.0)
+    assert result.returncode == 2, result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith('error:')]
+    assert errors == [f'error: {bad}: /**/actuation.ros__parameters.command_timeout_s: 0.004 s '
+                      'is shorter than two ticks at rate_hz 200 (0.01 s)'], result.stderr

@@ -37,7 +37,7 @@ from gastro_description.bus_providers import (
 )
 from gastro_description.diagnostics import Condition, Level, Status, sensors_channel
 from gastro_ros.diagnostics import DiagnosticsReporter
-from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.qos import SENSOR_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, seconds_to_stamp
@@ -101,7 +101,9 @@ class SensorsNode(Node):
             options = self._options_from({name: self.get_parameter(name).value
                                           for name in _SWEEP_PARAMETERS})
         except SweepOptionsError as exc:
-            raise NodeStartupError(f'parameter {exc}') from None
+            # names the file and key (or -p) the value came from, as a type error does
+            raise ParameterValueError(exc.field, exc.problem,
+                                      node_fqn=self.get_fully_qualified_name()) from None
 
         self._bus = self._open_bus()
         self._sweep = SensorSweep(self._bus, self._rig, clock=self._now_s, options=options)

@@ -58,7 +58,12 @@ __all__ = [
 
 
 class SweepOptionsError(ValueError):
-    """Sweep options that cannot work (names the option)."""
+    """Sweep options that cannot work; ``field`` names the option, ``problem`` says why."""
+
+    def __init__(self, field: str, problem: str) -> None:
+        super().__init__(f'{field} {problem}')
+        self.field = field
+        self.problem = problem
 
 
 class NoDeviceError(SensorBusError):
@@ -78,24 +83,24 @@ class SweepOptions:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
-            raise SweepOptionsError(f'rate_hz must be > 0, got {self.rate_hz}')
+            raise SweepOptionsError('rate_hz', f'must be > 0, got {self.rate_hz}')
         if isinstance(self.retries, bool) or not isinstance(self.retries, int) \
                 or not 0 <= self.retries <= 10:
-            raise SweepOptionsError(f'retries must be an integer 0..10, got {self.retries!r}')
+            raise SweepOptionsError('retries', f'must be an integer 0..10, got {self.retries!r}')
         if not math.isfinite(self.filter_cutoff_hz) or self.filter_cutoff_hz < 0.0:
-            raise SweepOptionsError(
-                f'filter_cutoff_hz must be >= 0 (0 = off), got {self.filter_cutoff_hz}')
+            raise SweepOptionsError('filter_cutoff_hz',
+                                    f'must be >= 0 (0 = off), got {self.filter_cutoff_hz}')
         if self.filter_cutoff_hz >= 0.5 * self.rate_hz:
             raise SweepOptionsError(
-                f'filter_cutoff_hz must be below half of rate_hz ({0.5 * self.rate_hz:g} Hz), '
+                'filter_cutoff_hz', f'must be below half of rate_hz ({0.5 * self.rate_hz:g} Hz), '
                 f'got {self.filter_cutoff_hz}')
         if isinstance(self.filter_order, bool) or not isinstance(self.filter_order, int) \
                 or not 1 <= self.filter_order <= 8:
-            raise SweepOptionsError(
-                f'filter_order must be an integer 1..8, got {self.filter_order!r}')
+            raise SweepOptionsError('filter_order',
+                                    f'must be an integer 1..8, got {self.filter_order!r}')
         if not math.isfinite(self.range_tolerance_m) or self.range_tolerance_m < 0.0:
-            raise SweepOptionsError(
-                f'range_tolerance_m must be >= 0, got {self.range_tolerance_m}')
+            raise SweepOptionsError('range_tolerance_m',
+                                    f'must be >= 0, got {self.range_tolerance_m}')
 
 
 @dataclass(frozen=True)

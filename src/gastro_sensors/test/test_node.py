@@ -165,7 +165,7 @@ def test_missing_sensor_at_start_is_one_line_and_exit_2(ros_env: dict[str, str])
 
 @pytest.mark.parametrize('arguments, message', [
     (('-p', 'rate_hz:=20.0', '-p', 'filter_cutoff_hz:=15.0'),
-     'error: parameter filter_cutoff_hz must be below half of rate_hz (10 Hz), got 15.0'),
+     'error: -p filter_cutoff_hz:=15.0: must be below half of rate_hz (10 Hz), got 15.0'),
     (('-p', 'rate_hz:=100',),
      'error: -p rate_hz:=100: must be a floating-point number (200.0, not 200), got 100 '
      '(integer)'),
@@ -176,6 +176,19 @@ def test_bad_parameter_at_start_names_it(ros_env: dict[str, str], arguments, mes
          *arguments], env=ros_env, timeout_s=60.0)
     assert result.returncode == 2
     assert result.stderr.strip() == message
+
+
+def test_a_value_the_sweep_refuses_names_its_file_and_key(ros_env: dict[str, str],
+                                                          tmp_path: Path) -> None:
+    bad = tmp_path / 'sensors.yaml'
+    bad.write_text('/**/sensors:\n  ros__parameters:\n    filter_cutoff_hz: 150.0\n')
+    result = run_to_completion(
+        ['ros2', 'run', 'gastro_sensors', 'sensors', '--ros-args', '-p', 'bus:=fake',
+         '--params-file', str(bad)], env=ros_env, timeout_s=60.0)
+    assert result.returncode == 2
+    assert result.stderr.strip() == (
+        f'error: {bad}: /**/sensors.ros__parameters.filter_cutoff_hz: must be below half of '
+        'rate_hz (50 Hz), got 150.0')
 
 
 def test_at_start_up_no_channel_is_outside_the_calibration_and_answers_are_counted(
