@@ -294,7 +294,13 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
         codes = {name: process.stop(signal.SIGINT) for name, process in processes.items()}
         if listener is not None:
             os.killpg(listener.pid, signal.SIGTERM)
-            listener.wait(timeout=10)
+            try:
+                listener.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                # the probe's rclpy shutdown can hang on a loaded machine; it is only a probe
+                # (what it wrote is flushed line by line), so end it rather than fail the test
+                os.killpg(listener.pid, signal.SIGKILL)
+                listener.wait(timeout=10)
         link.close()
     events = _events(events_path)
     load = os.getloadavg()[0]
