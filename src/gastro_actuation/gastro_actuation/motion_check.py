@@ -37,12 +37,12 @@ from __future__ import annotations
 
 import enum
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from gastro_description.bellows import NEWTON_STEPS, BellowsStatics
+from gastro_description.kernels import load_numba, numpy_rounding_jit
 
 __all__ = [
     'MotionCheck',
@@ -502,24 +502,13 @@ MotionCheck.fault = _row('_fault', None)
 del _block, _names, _index, _name
 
 
-def numba_wanted() -> bool:
-    """Compiled kernels on (default) unless ``GASTRO_NUMBA=0`` (or the simulator's older
-    ``GASTRO_SIM_NUMBA=0``) says otherwise."""
-    return (os.environ.get('GASTRO_NUMBA', '1') != '0'
-            and os.environ.get('GASTRO_SIM_NUMBA', '1') != '0')
-
-
 def _compile():
-    if not numba_wanted():
-        return None
-    try:
-        import numba
-    except ImportError:
+    numba = load_numba()
+    if numba is None:
         return None
     global _displacement_m, _minimum, _maximum
-    # No fastmath: the kernel rounds as numpy does (the fallback's numbers). The helpers are
-    # compiled first: the kernel calls them as compiled functions.
-    jit = numba.njit(cache=True, fastmath=False, error_model='numpy')
+    # The helpers are compiled first: the kernel calls them as compiled functions.
+    jit = numpy_rounding_jit(numba)
     _displacement_m, _minimum, _maximum = (jit(f) for f in (_displacement_m, _minimum,
                                                              _maximum))
     kernel = jit(motion_check_loops)

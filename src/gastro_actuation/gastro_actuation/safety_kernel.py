@@ -13,7 +13,7 @@ float vector (:func:`config_vector`, ``P_*``).
 
 Two engines, one arithmetic, as :mod:`gastro_sim.fast_plant`: element loops
 (:func:`submit_half`, :func:`submit_pairs_loops`, :func:`submit_displacements_loops`,
-:func:`tick_loops`), which numba compiles when it is installed (pinned; ``GASTRO_SIM_NUMBA=0``
+:func:`tick_loops`), which numba compiles when it is installed (pinned; ``GASTRO_NUMBA=0``
 turns it off), and numpy on whole arrays (``*_numpy``), the fallback. Only comparisons, selections
 and counts: the tests check both give the same state bit for bit. A message-by-message caller
 (the node) uses :func:`submit_half`, compiled or not.
@@ -22,9 +22,10 @@ and counts: the tests check both give the same state bit for bit. A message-by-m
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
+
+from gastro_description.kernels import load_numba, numpy_rounding_jit
 
 __all__ = [
     'FLOAT_ROWS',
@@ -496,13 +497,10 @@ def tick_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
 # ------------------------------------------------------------------------------ dispatch
 
 def _compile():
-    if os.environ.get('GASTRO_SIM_NUMBA', '1') == '0':
+    numba = load_numba()
+    if numba is None:
         return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    jit = numba.njit(cache=True, fastmath=False, error_model='numpy')
+    jit = numpy_rounding_jit(numba)
     half = jit(submit_half)
     clear = jit(_clear_demand)
     pairs = jit(_make_submit_pairs(half))

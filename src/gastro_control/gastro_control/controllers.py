@@ -46,7 +46,6 @@ runs (an ensemble's wide rig of members x channels too) run the same one.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,6 +69,7 @@ from gastro_control.laws import (
 )
 from gastro_control.model import MM_PER_M, ChannelModel, build_channel_models
 from gastro_control.switching import BumplessTransfer
+from gastro_description.kernels import load_numba, numpy_rounding_jit
 from gastro_description.rig import Rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 
@@ -459,15 +459,10 @@ def controller_tick_loops(law: int, feedforward: bool, neutral_m: float, measure
 
 
 def _compile():
-    if (os.environ.get('GASTRO_NUMBA', '1') == '0'
-            or os.environ.get('GASTRO_SIM_NUMBA', '1') == '0'):
+    numba = load_numba()
+    if numba is None:
         return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    # No fastmath: the kernel rounds as numpy does (the numpy path's numbers).
-    kernel = numba.njit(cache=True, fastmath=False, error_model='numpy')(controller_tick_loops)
+    kernel = numpy_rounding_jit(numba)(controller_tick_loops)
     # loaded from numba's cache at import (compiled once per machine, in make build)
     kernel.compile('void(i8, b1, f8, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8, f8[::1], '
                    'f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], b1, '

@@ -15,10 +15,11 @@ turns it off), else the same expressions on arrays; the same numbers bit for bit
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 from scipy import signal
+
+from gastro_description.kernels import load_numba, numpy_rounding_jit
 
 __all__ = ['FilterDesignError', 'FilterInputError', 'LowPassBank', 'LowPassFilter', 'compiled',
            'lowpass_loops']
@@ -137,15 +138,11 @@ def lowpass_loops(sos: np.ndarray, zi_unit: np.ndarray, samples: np.ndarray,
 
 
 def _compile():
-    if (os.environ.get('GASTRO_NUMBA', '1') == '0'
-            or os.environ.get('GASTRO_SIM_NUMBA', '1') == '0'):
+    numba = load_numba()
+    if numba is None:
         return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    # No fastmath: the kernel rounds as numpy does. Loaded from numba's cache at import.
-    kernel = numba.njit(cache=True, fastmath=False, error_model='numpy')(lowpass_loops)
+    # loaded from numba's cache at import
+    kernel = numpy_rounding_jit(numba)(lowpass_loops)
     kernel.compile('void(f8[:, ::1], f8[:, ::1], f8[::1], f8[:, :, ::1], b1[::1], f8[::1])')
     return kernel
 

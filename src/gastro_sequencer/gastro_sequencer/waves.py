@@ -30,13 +30,13 @@ Conventions (what every consumer can rely on):
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 
+from gastro_description.kernels import load_numba, numpy_rounding_jit
 from gastro_description.rig import Course, Rig
 
 __all__ = [
@@ -363,15 +363,11 @@ def travelling_wave_loops(sinusoid: bool, elapsed_s: float, lags_s: np.ndarray,
 
 
 def _compile():
-    if (os.environ.get('GASTRO_NUMBA', '1') == '0'
-            or os.environ.get('GASTRO_SIM_NUMBA', '1') == '0'):
+    numba = load_numba()
+    if numba is None:
         return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    # No fastmath: the kernel rounds as numpy does. Loaded from numba's cache at import.
-    kernel = numba.njit(cache=True, fastmath=False, error_model='numpy')(travelling_wave_loops)
+    # loaded from numba's cache at import
+    kernel = numpy_rounding_jit(numba)(travelling_wave_loops)
     # TravellingWave's lags are read-only (a frozen value): that array type, compiled now
     lags = numba.types.Array(numba.types.float64, 1, 'C', readonly=True)
     scalar = numba.types.float64

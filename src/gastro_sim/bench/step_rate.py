@@ -198,7 +198,7 @@ def main() -> int:
     dt = config.step_s
     steps = int(round(args.seconds / dt))
     print(f'numba compiled step: {fast_plant.compiled()} '
-          f'(GASTRO_SIM_NUMBA={os.environ.get("GASTRO_SIM_NUMBA", "unset")}); '
+          f'(GASTRO_NUMBA={os.environ.get("GASTRO_NUMBA", "unset")}); '
           f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
     plant_steps(rig, config, min(steps, 1000))
     reference = sequencer_reference(rig)

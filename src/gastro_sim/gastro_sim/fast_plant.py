@@ -20,7 +20,7 @@ both this and the agreement with the dense step).
 Two engines, one arithmetic: :func:`ros2_step_members_numpy` (arrays, vectorised across
 members: the fallback) and :func:`ros2_step_members_loops` (the same expressions in the same
 order, element by element), which numba compiles when it is installed (pinned in
-requirements.txt; ``GASTRO_SIM_NUMBA=0`` turns it off). Compiled, a loop needs no temporary
+requirements.txt; ``GASTRO_NUMBA=0`` turns it off). Compiled, a loop needs no temporary
 arrays; the tests check that all of them give the same numbers, bit for bit.
 :func:`ros2_step_members` runs the compiled one when there is one. Measured here
 (``src/gastro_sim/bench/step_rate.py``): see gastro_sim's README, "Speed".
@@ -29,12 +29,12 @@ arrays; the tests check that all of them give the same numbers, bit for bit.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from gastro_description.kernels import load_numba, numpy_rounding_jit
 from gastro_sim.plant import (
     ATMOSPHERE_PA,
     ORIFICE_LAMINAR_RATIO,
@@ -593,16 +593,10 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
 
 
 def _compile():
-    if os.environ.get('GASTRO_SIM_NUMBA', '1') == '0':
+    numba = load_numba()
+    if numba is None:
         return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    # No fastmath: the compiled step must round as numpy does (the fallback's numbers);
-    # error_model numpy: a division by zero gives inf/NaN as in numpy (the simulator's finite
-    # check reports it) instead of raising from inside the kernel.
-    step = numba.njit(cache=True, fastmath=False, error_model='numpy')(ros2_step_members_loops)
+    step = numpy_rounding_jit(numba)(ros2_step_members_loops)
     # Load (or compile, once per machine: ~6 s of CPU) the signature the simulator uses now,
     # at import, so no simulated step (a node's first lockstep step) pays for it.
     step.compile('f8[:, ::1](f8[:, ::1], f8, f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], '

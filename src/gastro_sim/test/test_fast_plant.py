@@ -16,6 +16,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from gastro_description.kernels import kernels_wanted
 from gastro_description.rig import load_rig
 from gastro_sim import fast_plant
 from gastro_sim.config import load_sim_config
@@ -125,8 +126,7 @@ def test_the_compiled_engine_is_used_when_numba_is_installed() -> None:
         import numba  # noqa: F401
     except ImportError:
         pytest.skip('numba not installed: the numpy engine runs (checked above)')
-    import os
-    assert fast_plant.compiled() == (os.environ.get('GASTRO_SIM_NUMBA', '1') != '0')
+    assert fast_plant.compiled() == kernels_wanted()
 
 
 def test_parameters_it_cannot_take_are_refused() -> None:
