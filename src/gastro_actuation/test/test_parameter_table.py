@@ -9,6 +9,7 @@ from rclpy.parameter import Parameter
 
 from gastro_actuation.actuation_node import PARAMETERS, ActuationNode
 from gastro_ros.parameters import file_problems, readme_table_problems
+from gastro_testing.declarations import assert_declares_exactly
 
 PACKAGE = Path(__file__).resolve().parents[1]
 
@@ -30,13 +31,7 @@ def test_the_node_declares_exactly_these_with_their_descriptions() -> None:
     try:
         node = ActuationNode(context=context,
                              parameter_overrides=[Parameter('backend', value='dry_run')])
-        declared = set(node.list_parameters([], 0).names) - {
-            'use_sim_time', 'start_type_description_service', 'rig_file'}
-        assert declared == {spec.name for spec in PARAMETERS}
-        for spec in PARAMETERS:
-            descriptor = node.describe_parameter(spec.name)
-            assert descriptor.description == spec.description
-            assert descriptor.read_only == spec.read_only
+        assert_declares_exactly(node, PARAMETERS, check_defaults=False)
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)

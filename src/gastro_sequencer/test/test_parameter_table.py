@@ -8,6 +8,7 @@ import rclpy
 
 from gastro_ros.parameters import file_problems, readme_table_problems
 from gastro_sequencer.sequencer_node import PARAMETERS, SequencerNode
+from gastro_testing.declarations import assert_declares_exactly
 
 README = Path(__file__).resolve().parents[1] / 'README.md'
 
@@ -27,16 +28,7 @@ def test_the_node_declares_exactly_these_with_their_defaults() -> None:
     rclpy.init(context=context)
     try:
         node = SequencerNode(context=context)
-        # rclpy's own: use_sim_time, start_type_description_service; the rig: rig_file
-        declared = set(node.list_parameters([], 0).names) - {
-            'use_sim_time', 'start_type_description_service', 'rig_file'}
-        assert declared == {spec.name for spec in PARAMETERS}
-        for spec in PARAMETERS:
-            value = node.get_parameter(spec.name).value
-            assert list(value) == list(spec.default) if spec.array_type else value == spec.default
-            descriptor = node.describe_parameter(spec.name)
-            assert descriptor.description == spec.description
-            assert descriptor.read_only == spec.read_only
+        assert_declares_exactly(node, PARAMETERS)
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
