@@ -10,7 +10,13 @@ export MPLBACKEND=Agg
 # Lint first (configured in ruff.toml, pinned in requirements.txt): a second, not a test run.
 ruff check --quiet .
 echo "lint: ruff clean"
-echo "tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID, discovery LOCALHOST"
+echo "tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID, graph tests on domains ${GASTRO_TEST_DOMAINS:-1-101}," \
+  "discovery LOCALHOST"
+# What killed earlier runs left (gastro_testing.netns, gastro_testing.shm): network namespaces
+# of dead test processes with whatever runs inside them, stray two-host probes, and Fast DDS
+# shared-memory files that no live process holds or maps (other sessions' are left alone).
+python -m gastro_testing.netns
+python -m gastro_testing.shm
 # Graph tests (real nodes over DDS, a browser, network namespaces) still fail now and then on a
 # loaded 2-core machine. A run with at most 5 failures runs just those tests once more, on their
 # own, and says so; the second run decides. More failures than that are a regression: no rerun.

@@ -20,7 +20,9 @@ the recorder counted as lost (against the cut's length).
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
 import os
 import signal
 import subprocess
@@ -33,7 +35,14 @@ import pytest
 import yaml
 
 from gastro_description.rig import load_rig
-from gastro_testing.processes import NodeProcess, isolated_ros_env
+from gastro_testing.netns import VethLink, namespaces_possible, remove_leftovers
+from gastro_testing.processes import (
+    NodeProcess,
+    isolated_ros_env,
+    run_to_completion,
+    sigterm_interrupts,
+    teardown_uninterrupted,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -70,9 +79,11 @@ def on_diagnostics(msg):
         if status.name.startswith('actuation: ') and \
                 messages.get(status.name) != status.message:
             messages[status.name] = status.message
-            condition = next((kv.value for kv in status.values if kv.key == 'condition'), '')
+            values = {kv.key: kv.value for kv in status.values}
             out.write(json.dumps({'t': time.monotonic(), 'status': status.name,
-                                  'message': status.message, 'condition': condition}) + '\n')
+                                  'message': status.message,
+                                  'condition': values.get('condition', ''),
+                                  'latch': values.get('motion_latch', '')}) + '\n')
 commands = {}
 def on_command(line):
     def record(msg, info):
@@ -97,6 +108,23 @@ except BaseException:
     pass
 '''
 
+#: ~/release_latch of the board's actuation, called from inside the board (as an operator does)
+RELEASE_LATCHES = r'''
+import sys
+import rclpy
+from std_srvs.srv import Trigger
+rclpy.init()
+node = rclpy.create_node('latch_release', namespace='/gastro')
+client = node.create_client(Trigger, '/gastro/actuation/release_latch')
+if not client.wait_for_service(timeout_sec=30.0):
+    sys.exit('release_latch: no service')
+future = client.call_async(Trigger.Request())
+rclpy.spin_until_future_complete(node, future, timeout_sec=30.0)
+if future.result() is None or not future.result().success:
+    sys.exit(f'release_latch: {future.result()}')
+print(future.result().message)
+'''
+
 
 @dataclass(frozen=True)
 class Cut:
@@ -109,78 +137,16 @@ class Cut:
     wall_up: float
 
 
-def _ip(*args: str) -> None:
-    subprocess.run(['ip', *args], check=True, capture_output=True, timeout=10)
+#: the simulated plant stands in for physics, which never waits for a CPU: it runs ahead of the
+#: nodes under test (nice -10; the test runs as root) so that a loaded machine slows the nodes,
+#: not the bellows they drive (a starved plant lags its commands, and the actuation's motion
+#: check rightly latches a bellows that does not move as the pressure must move it)
+PLANT_NICE = int(os.environ.get('GASTRO_TWO_HOSTS_PLANT_NICE', '-10'))
 
 
-class Link:
-    """Two namespaces and a veth pair between them; removed on close whatever happened."""
-
-    def __init__(self) -> None:
-        suffix = os.getpid() % 100000
-        self.board, self.workstation = f'gastro_b{suffix}', f'gastro_w{suffix}'
-        self.board_if, self.workstation_if = f'gvb{suffix}', f'gvw{suffix}'
-        subnet = 10 + os.getpid() % 240
-        self.board_ip, self.workstation_ip = f'10.201.{subnet}.1', f'10.201.{subnet}.2'
-        self._batch: subprocess.Popen[str] | None = None
-
-    def create(self) -> None:
-        _ip('netns', 'add', self.board)
-        _ip('netns', 'add', self.workstation)
-        _ip('link', 'add', self.board_if, 'type', 'veth', 'peer', 'name', self.workstation_if)
-        for ns, interface, address in ((self.board, self.board_if, self.board_ip),
-                                       (self.workstation, self.workstation_if,
-                                        self.workstation_ip)):
-            _ip('link', 'set', interface, 'netns', ns)
-            _ip('-n', ns, 'addr', 'add', f'{address}/30', 'dev', interface)
-            _ip('-n', ns, 'link', 'set', 'lo', 'up')
-            _ip('-n', ns, 'link', 'set', interface, 'up')
-            _ip('-n', ns, 'route', 'add', '224.0.0.0/4', 'dev', interface)
-
-    def set_board_link(self, up: bool) -> tuple[float, float]:
-        """The board's end of the cable up or down: (monotonic time before, after) the change.
-
-        Through one ``ip -batch`` process kept open (spawning ``ip`` takes 10-50 ms on a loaded
-        machine, which would blur the moment of the cut): the change is done when ``ip`` has
-        answered the ``link show`` that follows it.
-        """
-        if self._batch is None:
-            self._batch = subprocess.Popen(
-                ['ip', '-o', '-n', self.board, '-batch', '-'], stdin=subprocess.PIPE,
-                stdout=subprocess.PIPE, text=True, bufsize=1)
-        before = time.monotonic()
-        self._batch.stdin.write(f'link set {self.board_if} {"up" if up else "down"}\n'
-                                f'link show dev {self.board_if}\n')
-        self._batch.stdin.flush()
-        answer = self._batch.stdout.readline()
-        after = time.monotonic()
-        if self.board_if not in answer:
-            raise RuntimeError(f'ip -batch did not confirm the link change: {answer!r}')
-        return before, after
-
-    def close(self) -> None:
-        if self._batch is not None:
-            self._batch.stdin.close()
-            self._batch.wait(timeout=10)
-        for ns in (self.board, self.workstation):
-            subprocess.run(['ip', 'netns', 'del', ns], capture_output=True, timeout=10)
-
-
-def _namespaces_possible() -> str:
-    """'' when network namespaces can be made here, else why not."""
-    if os.geteuid() != 0:
-        return 'needs root (network namespaces and a veth pair)'
-    probe = f'gastro_probe{os.getpid()}'
-    result = subprocess.run(['ip', 'netns', 'add', probe], capture_output=True, text=True,
-                            timeout=10)
-    if result.returncode != 0:
-        return f'cannot create a network namespace: {result.stderr.strip()}'
-    subprocess.run(['ip', 'netns', 'del', probe], capture_output=True, timeout=10)
-    return ''
-
-
-def _in_ns(ns: str, process: NodeProcess) -> NodeProcess:
-    process.command = ['ip', 'netns', 'exec', ns, *process.command]
+def _in_ns(ns: str, process: NodeProcess, *, nice: int = 0) -> NodeProcess:
+    priority = ['nice', '-n', str(nice)] if nice else []
+    process.command = ['ip', 'netns', 'exec', ns, *priority, *process.command]
     return process
 
 
@@ -212,13 +178,79 @@ def _wait(predicate, timeout_s: float) -> bool:
     return predicate()
 
 
+def _stop_probe(probe: subprocess.Popen) -> None:
+    os.killpg(probe.pid, signal.SIGTERM)
+    try:
+        probe.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        # the probe's rclpy shutdown can hang on a loaded machine; it is only a probe (what it
+        # wrote is flushed line by line), so end it rather than fail the test
+        os.killpg(probe.pid, signal.SIGKILL)
+        probe.wait(timeout=10)
+
+
+def _standing_statuses(events: list[dict], before_t: float) -> dict[str, tuple[str, str]]:
+    """Each actuation status as the board last heard it before ``before_t``: (condition, text)."""
+    standing: dict[str, tuple[str, str]] = {}
+    for e in events:
+        if 'status' in e and e['t'] < before_t:
+            standing[e['status']] = (e.get('condition', ''), e.get('message', '')
+                                     + (f" ({e['latch']})" if e.get('latch') not in
+                                        (None, '', 'none') else ''))
+    return standing
+
+
+def _latched(events: list[dict]) -> list[str]:
+    """Channels whose latest actuation status is the motion check's latch."""
+    standing = _standing_statuses(events, math.inf)
+    return [name for name in CHANNELS
+            if standing.get(f'actuation: {name}', ('', ''))[0] == 'health']
+
+
+def _ready_to_cut(link: VethLink, board_env: dict[str, str], events_path: Path,
+                  processes: dict[str, NodeProcess]) -> int:
+    """Wait until the board is driving every channel, so that a cut has all of them to vent;
+    returns how many motion-check latches had to be released first.
+
+    The simulated plant takes the controller's commands, not the actuation's outputs (the
+    simulated pneumatics stand beside the actuation, not behind it). On a loaded machine the
+    actuation applies a command later than the plant gets it, the motion check then sees a
+    bellows move that the actuation did not drive and latches the channel (vented, its own
+    status, correctly so for what it saw). A latched channel has no watchdog left to show: it
+    is released here (``~/release_latch``, as an operator does) and the test goes on only once
+    the loop drives again. How many were released is printed with the figures.
+    """
+    def driving() -> bool:
+        changes = [e for e in _events(events_path) if 'safe' in e]
+        return bool(changes) and changes[-1]['safe'] is False
+    released = 0
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline:
+        latched = _latched(_events(events_path))
+        if latched:
+            result = run_to_completion(
+                ['ip', 'netns', 'exec', link.board, sys.executable, '-c', RELEASE_LATCHES],
+                env=board_env, timeout_s=60.0)
+            assert result.returncode == 0, result.stdout + result.stderr
+            released += len(latched)
+            _wait(lambda: not set(_latched(_events(events_path))) & set(latched), 10.0)
+        elif driving():
+            return released
+        time.sleep(0.05)
+    raise AssertionError(f'the board never drove every channel before a cut: latched '
+                         f'{_latched(_events(events_path))}, last events '
+                         f'{_events(events_path)[-8:]}\n' + processes['actuation'].output()[-2000:])
+
+
 def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
-    reason = _namespaces_possible()
+    reason = namespaces_possible()
     if reason:
         if os.environ.get('CI') == 'true':
             pytest.fail(f'the two-host test must run in CI: {reason}')
         pytest.skip(reason)
-    link = Link()
+    for line in remove_leftovers():      # what a killed earlier run left (never a live run's)
+        print(f'removed a leftover {line}')
+    link = VethLink()
     base = isolated_ros_env()
     base.update({'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4',
                  'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'})
@@ -232,7 +264,7 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
     processes = {
         'sim': _in_ns(link.board, NodeProcess(
             'gastro_sim', 'sim', *ns_args, '-p', 'mode:=realtime',
-            env=board_env, log_path=tmp_path / 'sim.log')),
+            env=board_env, log_path=tmp_path / 'sim.log'), nice=PLANT_NICE),
         'actuation': _in_ns(link.board, NodeProcess(
             'gastro_actuation', 'actuation', *ns_args, '-p', 'backend:=dry_run',
             env=board_env, log_path=tmp_path / 'actuation.log')),
@@ -249,59 +281,64 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
             'gastro_bags', 'recorder', *ns_args, '-p', f'output:={bag}',
             env=workstation_env, log_path=tmp_path / 'recorder.log')),
     }
-    listener: subprocess.Popen | None = None
     cuts: list[Cut] = []
-    try:
-        link.create()
-        listener = subprocess.Popen(
-            ['ip', 'netns', 'exec', link.board, sys.executable, str(listener_script),
-             str(events_path)], env=board_env, stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL, start_new_session=True)
-        for process in processes.values():
-            process.start()
+    codes: dict[str, int | None] = {}
+    latches_released = 0
+    # Teardown: every step runs whatever the one before it did (ExitStack), in this order: the
+    # nodes (SIGINT; the recorder closes its bag), the probe, then the namespaces (with anything
+    # still inside them). A runner's SIGTERM becomes KeyboardInterrupt so the teardown runs, and
+    # SIGINT / SIGTERM wait until it is done. What a SIGKILLed run leaves, remove_leftovers takes.
+    cleanup = contextlib.ExitStack()
+    with sigterm_interrupts():
+        try:
+            cleanup.callback(link.close)
+            link.create()
+            listener = subprocess.Popen(
+                ['ip', 'netns', 'exec', link.board, sys.executable, str(listener_script),
+                 str(events_path)], env=board_env, stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL, start_new_session=True)
+            cleanup.callback(_stop_probe, listener)
+            for name, process in reversed(processes.items()):
+                cleanup.callback(lambda name=name, process=process: codes.__setitem__(
+                    name, process.stop(signal.SIGINT)))
+            for process in processes.values():
+                process.start()
 
-        def driving_after(t0: float) -> bool:
-            return any(e.get('safe') is False and e['t'] > t0 for e in _events(events_path))
+            def driving_after(t0: float) -> bool:
+                return any(e.get('safe') is False and e['t'] > t0 for e in _events(events_path))
 
-        started = time.monotonic()
-        cpu_before = {name: _cpu_s(p.process.pid) for name, p in processes.items()}
-        assert _wait(lambda: driving_after(started), 90.0), \
-            'the loop never drove the outputs across the link:\n' + \
-            processes['actuation'].output()[-1500:] + processes['controller'].output()[-1500:]
-        time.sleep(2.0)  # the loop runs across the link
-        assert all(p.running() for p in processes.values())
-        for _ in range(CUTS):
-            wall_cut = time.time()
-            t_cut, t_cut_done = link.set_board_link(False)
-            assert _wait(lambda: any(e.get('safe') is True and e['t'] > t_cut
-                                     for e in _events(events_path)), 10.0), \
-                (f'the board did not vent after the cut (load average {os.getloadavg()[0]:.1f}); '
-                 f'last board events: {_events(events_path)[-8:]}\n'
-                 + processes['actuation'].output()[-1500:] + processes['sim'].output()[-800:])
-            time.sleep(max(0.0, CUT_S - (time.monotonic() - t_cut)))
-            wall_up = time.time()
-            t_up, _ = link.set_board_link(True)
-            cuts.append(Cut(t_cut, t_cut_done, wall_cut, t_up, wall_up))
-            assert _wait(lambda: driving_after(t_up), 60.0), \
-                'the graph did not recover after the link came back:\n' + \
-                processes['controller'].output()[-2000:]
-            time.sleep(RUN_BETWEEN_S)
-            assert all(p.running() for p in processes.values()), 'a node died: no restart allowed'
-        wall = time.monotonic() - started
-        cpu_share = {name: (_cpu_s(p.process.pid) - cpu_before[name]) / wall
-                     for name, p in processes.items()}
-    finally:
-        codes = {name: process.stop(signal.SIGINT) for name, process in processes.items()}
-        if listener is not None:
-            os.killpg(listener.pid, signal.SIGTERM)
-            try:
-                listener.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                # the probe's rclpy shutdown can hang on a loaded machine; it is only a probe
-                # (what it wrote is flushed line by line), so end it rather than fail the test
-                os.killpg(listener.pid, signal.SIGKILL)
-                listener.wait(timeout=10)
-        link.close()
+            started = time.monotonic()
+            cpu_before = {name: _cpu_s(p.process.pid) for name, p in processes.items()}
+            assert _wait(lambda: driving_after(started), 90.0), \
+                'the loop never drove the outputs across the link:\n' + \
+                processes['actuation'].output()[-1500:] + processes['controller'].output()[-1500:]
+            time.sleep(2.0)  # the loop runs across the link
+            assert all(p.running() for p in processes.values())
+            for _ in range(CUTS):
+                latches_released += _ready_to_cut(link, board_env, events_path, processes)
+                wall_cut = time.time()
+                t_cut, t_cut_done = link.set_board_link(False)
+                assert _wait(lambda: any(e.get('safe') is True and e['t'] > t_cut
+                                         for e in _events(events_path)), 10.0), \
+                    (f'the board did not vent after the cut (load average '
+                     f'{os.getloadavg()[0]:.1f}); last board events: {_events(events_path)[-8:]}\n'
+                     + processes['actuation'].output()[-1500:] + processes['sim'].output()[-800:])
+                time.sleep(max(0.0, CUT_S - (time.monotonic() - t_cut)))
+                wall_up = time.time()
+                t_up, _ = link.set_board_link(True)
+                cuts.append(Cut(t_cut, t_cut_done, wall_cut, t_up, wall_up))
+                assert _wait(lambda: driving_after(t_up), 60.0), \
+                    'the graph did not recover after the link came back:\n' + \
+                    processes['controller'].output()[-2000:]
+                time.sleep(RUN_BETWEEN_S)
+                assert all(p.running() for p in processes.values()), \
+                    'a node died: no restart allowed'
+            wall = time.monotonic() - started
+            cpu_share = {name: (_cpu_s(p.process.pid) - cpu_before[name]) / wall
+                         for name, p in processes.items()}
+        finally:
+            with teardown_uninterrupted():
+                cleanup.close()
     events = _events(events_path)
     load = os.getloadavg()[0]
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
@@ -325,13 +362,13 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
         assert not [e for e in events if e.get('safe') is False and vent['t'] < e['t'] < cut.t_up]
         # every channel says so on /diagnostics (its status as it stands when the link comes
         # back: a channel whose commands were already late may have said it before the cut)
-        standing = {}
-        for e in events:
-            if 'status' in e and e['t'] < cut.t_up:
-                standing[e['status']] = e.get('condition', '')
+        standing = _standing_statuses(events, cut.t_up)
         not_reported = [name for name in CHANNELS
-                        if standing.get(f'actuation: {name}') != 'watchdog']
-        assert not not_reported, f'no watchdog reported during the cut on {not_reported}'
+                        if standing.get(f'actuation: {name}', ('', ''))[0] != 'watchdog']
+        assert not not_reported, (
+            f'no watchdog reported during cut {cuts.index(cut) + 1} on {not_reported}: the '
+            f'board heard {standing}; load average {load:.1f}\n'
+            + (tmp_path / 'actuation.log').read_text(errors='replace')[-3000:])
         gaps = [g for g in loss['gaps'] if g['topic'] == topic
                 and g['start_ns'] * 1e-9 < cut.wall_up and g['end_ns'] * 1e-9 > cut.wall_down]
         assert gaps, f'no gap marked on {topic} over the cut: {loss["gaps"][-5:]}'
@@ -342,7 +379,8 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
           f'{RIG.limits.command_timeout_s * 1e3:.0f} ms + one {1e3 / RATE_HZ:.0f} ms tick); '
           f'seen by a listener on the board in {", ".join(f"{v:.0f}" for v in seen_ms)} ms; '
           f'cut took {max(c.t_down_done - c.t_down for c in cuts) * 1e3:.1f} ms at most; '
-          f'load average {load:.1f} on {os.cpu_count()} cores')
+          f'load average {load:.1f} on {os.cpu_count()} cores; {latches_released} motion-check '
+          f'latches released between cuts')
     print(f'FIGURE two hosts: link up -> outputs driven again in '
           f'{", ".join(f"{b:.2f}" for b in back_s)} s; recorder gap on {topic} '
           f'{", ".join(f"{g:.2f}" for g in gaps_s)} s for {CUT_S:.1f} s cuts; '

@@ -92,6 +92,32 @@ def _wait_until_recorder_settles(env: dict[str, str], *, timeout_s: float = 90.0
         rclpy.try_shutdown(context=context)
 
 
+def _wait_for_node(env: dict[str, str], name: str, process: NodeProcess, *,
+                   timeout_s: float = 60.0) -> None:
+    """Wait until node ``name`` (fully qualified) is on the graph, as a newcomer sees it.
+
+    play looks at the graph once, ``--delay`` after it starts; a node started just before it
+    may not be up yet (``ros2 run`` takes seconds on a loaded machine), and play then rightly
+    sees no actuation node at all. The test is about what play does with one that is there.
+    """
+    context = Context()
+    rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
+    node = rclpy.create_node('graph_probe', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+
+    def present() -> bool:
+        return name in {f'{ns.rstrip("/")}/{n}' for n, ns in node.get_node_names_and_namespaces()}
+    try:
+        assert wait_for(lambda: present() or not process.running(), timeout_s=timeout_s,
+                        spin=lambda t: executor.spin_once(timeout_sec=t)) and present(), \
+            f'{name} never appeared on the graph:\n{process.output()[-2000:]}'
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
 def _messages(bag: Path) -> dict[str, list[bytes]]:
     out: dict[str, list[bytes]] = {}
     with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
@@ -149,8 +175,10 @@ def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_pat
     unknown = NodeProcess('gastro_sequencer', 'sequencer', *NS, '-r', '__node:=actuation',
                           env=env, log_path=tmp_path / 'impostor.log').start()
     try:
+        _wait_for_node(env, '/gastro/actuation', unknown)
+        # --delay: play's own discovery of the node (a new participant) on a loaded machine
         refused = run_to_completion(
-            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2'],
+            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '4'],
             env=env, timeout_s=60.0)
         assert refused.returncode == 2, refused.stdout + refused.stderr
         assert 'refusing to play command topics' in refused.stderr
@@ -164,6 +192,7 @@ def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_pat
     safe = NodeProcess('gastro_actuation', 'actuation', *NS, '-p', 'backend:=dry_run', env=env,
                        log_path=tmp_path / 'actuation.log').start()
     try:
+        _wait_for_node(env, '/gastro/actuation', safe)
         played = run_to_completion(
             ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
              '--rate', '20', '--start-offset', '8'], env=env, timeout_s=60.0)

@@ -43,17 +43,19 @@ class Harness:
         self.commands: list[tuple[str, str, float, float, int]] = []
         self.states: list[JointState] = []
         self.diagnostics: list[DiagnosticArray] = []
+        self.subscriptions = []
         for ch in CHANNELS:
             for kind in ('pressure_cmd', 'vacuum_cmd'):
-                self.node.create_subscription(
+                self.subscriptions.append(self.node.create_subscription(
                     FluidPressure, f'{ch}/{kind}',
                     lambda msg, ch=ch, kind=kind: self.commands.append(
                         (ch, kind, stamp_to_seconds(msg.header.stamp), msg.fluid_pressure,
                          msg.header.stamp.sec * 10 ** 9 + msg.header.stamp.nanosec)),
-                    COMMAND_QOS)
-        self.node.create_subscription(JointState, 'control/state', self.states.append, STATE_QOS)
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append,
-                                      DIAGNOSTICS_QOS)
+                    COMMAND_QOS))
+        self.subscriptions.append(self.node.create_subscription(
+            JointState, 'control/state', self.states.append, STATE_QOS))
+        self.subscriptions.append(self.node.create_subscription(
+            DiagnosticArray, '/diagnostics', self.diagnostics.append, DIAGNOSTICS_QOS))
         self.set_parameters = self.node.create_client(SetParameters,
                                                       f'{NS}/controller/set_parameters')
 
@@ -66,10 +68,31 @@ class Harness:
             self.spin(0.01)
 
     def connected(self) -> bool:
+        """Every endpoint matched, both ways as far as this side can see: the controller's
+        readers matched to this node's writers, this node's readers to the controller's
+        writers (a command sent to a reader not yet matched is lost: reliable, volatile)."""
         return (all(p.get_subscription_count() > 0 for p in self.displacement.values())
                 and self.reference.get_subscription_count() > 0
-                and self.node.count_publishers(f'{NS}/ta3/vacuum_cmd') > 0
-                and self.node.count_publishers(f'{NS}/control/state') > 0)
+                and all(s.get_publisher_count() > 0 for s in self.subscriptions))
+
+    def send_reference(self, stamp_s: float, *, timeout_s: float = 20.0) -> None:
+        """Publish the reference until the controller reports it received one (its /diagnostics
+        'controller: reference'), once a second; the same message again changes nothing.
+
+        The first sample can reach the controller's reader before that reader has matched this
+        writer (discovery is not simultaneous on both sides) and the controller would then
+        answer the first measurements without a reference: commands 0, not what is tested.
+        """
+        def received() -> bool:
+            status = self.diagnostic('controller: reference')
+            return status is not None and status.message == 'reference received'
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self.publish_reference(stamp_s)
+            if wait_for(received, timeout_s=1.0, spin=self.spin):
+                return
+        raise AssertionError(f'the controller never reported the reference received in '
+                             f'{timeout_s:.0f} s: {self.values("controller: reference")}')
 
     def publish_reference(self, stamp_s: float, *, points: int = 400, step_s: float = 0.05
                           ) -> None:
@@ -149,8 +172,7 @@ def test_lockstep_answers_every_measurement_with_its_stamp(env, tmp_path) -> Non
     harness = Harness(env)
     try:
         assert wait_for(harness.connected, timeout_s=20.0, spin=harness.spin), process.output()
-        harness.publish_reference(100.0)
-        harness.spin_for(0.3)
+        harness.send_reference(100.0)
         for k in range(30):
             stamp = 100.0 + 0.005 * k
             for channel in CHANNELS:
@@ -222,7 +244,7 @@ def test_timer_mode_stamps_stale_channels_and_parameters(env, tmp_path) -> None:
     try:
         assert wait_for(harness.connected, timeout_s=20.0, spin=harness.spin), process.output()
         now = clock.now().nanoseconds * 1e-9
-        harness.publish_reference(now)
+        harness.send_reference(now)
         stamps = set()
         deadline = time.monotonic() + 1.0
         while time.monotonic() < deadline:

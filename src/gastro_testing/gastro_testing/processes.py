@@ -1,27 +1,37 @@
 """Test support shared by every package's tests: isolated DDS, node processes, waiting.
 
-Tests that start nodes must not hear each other or another run: :func:`isolated_ros_env` picks a
-random ROS_DOMAIN_ID and localhost-only discovery. :class:`NodeProcess` starts an installed
-executable the way a user does (``ros2 run``) in its own process group and always reaps it.
+Tests that start nodes must not hear each other or another run: :func:`isolated_ros_env` gives
+each a ROS_DOMAIN_ID of its own (in turn from a random start, in the run's range:
+``GASTRO_TEST_DOMAINS``, 1..101 by default) and localhost-only discovery. :class:`NodeProcess`
+starts an installed executable the way a user does (``ros2 run``) in its own process group and
+always reaps it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import random
 import signal
 import subprocess
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 
 __all__ = [
+    'TEST_DOMAINS',
     'NodeProcess',
     'default_signals',
     'isolated_ros_env',
     'run_to_completion',
+    'sigterm_interrupts',
+    'teardown_uninterrupted',
+    'test_domains',
     'wait_for',
 ]
+
+_HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def default_signals() -> None:
@@ -35,15 +45,93 @@ def default_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def isolated_ros_env(base: Mapping[str, str] | None = None, *,
-                     domains: tuple[int, int] = (1, 101)) -> dict[str, str]:
-    """A copy of the environment with a fresh random domain and localhost discovery.
+@contextlib.contextmanager
+def teardown_uninterrupted() -> Iterator[None]:
+    """SIGINT and SIGTERM held back while a teardown runs, and delivered when it is done.
 
-    Tests draw from 1..101; the demo and the benchmarks from 102..215, so a run of either never
-    shares a domain with a test run on the same machine.
+    A second Ctrl-C, or the SIGTERM of a runner giving up, must not cut a teardown short
+    halfway and leave a network namespace or a process behind. (Python handlers, not a signal
+    mask: DDS threads would take a masked signal and Python would still raise it here.)
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, _frame: pending.append(signum))
+                for sig in _HELD_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for sig in pending:
+            signal.raise_signal(sig)
+
+
+@contextlib.contextmanager
+def sigterm_interrupts() -> Iterator[None]:
+    """SIGTERM raises KeyboardInterrupt (as Ctrl-C does) while the block runs.
+
+    Python's default SIGTERM ends the process at once, skipping every ``finally``; a test that
+    made namespaces or background processes must get to its teardown when a runner stops it.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(_signum: int, _frame: object) -> None:
+        raise KeyboardInterrupt('SIGTERM')
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+#: the domains tests draw from unless ``GASTRO_TEST_DOMAINS`` says otherwise
+TEST_DOMAINS = (1, 101)
+_next_domain: dict[tuple[int, int], int] = {}
+
+
+def test_domains(environ: Mapping[str, str] | None = None) -> tuple[int, int]:
+    """The test run's domain range: ``GASTRO_TEST_DOMAINS`` (``LO-HI`` or one id), else 1..101.
+
+    Several sessions running the suite on one machine each give their own range, so a graph
+    test of one never hears a node of another (two random draws from 1..101 meet often enough:
+    a suite has ~100 graph tests).
+    """
+    text = (os.environ if environ is None else environ).get('GASTRO_TEST_DOMAINS', '').strip()
+    if not text:
+        return TEST_DOMAINS
+    low, _, high = text.partition('-')
+    try:
+        domains = (int(low), int(high or low))
+    except ValueError:
+        raise ValueError(f'GASTRO_TEST_DOMAINS={text!r}: expected LO-HI or one domain id, '
+                         'e.g. 22-29') from None
+    if not 0 <= domains[0] <= domains[1] <= 232:
+        raise ValueError(f'GASTRO_TEST_DOMAINS={text!r}: domain ids are 0..232, LO <= HI')
+    return domains
+
+
+def isolated_ros_env(base: Mapping[str, str] | None = None, *,
+                     domains: tuple[int, int] | None = None) -> dict[str, str]:
+    """A copy of the environment with a fresh domain and localhost discovery.
+
+    Tests draw from :func:`test_domains` (1..101 by default); the demo and the benchmarks from
+    102..215, so a run of either never shares a domain with a test run on the same machine.
+    Within one process the domains are taken in turn from a random start, so the next test never
+    gets the domain of the one before (a node still exiting, a graph cache entry).
     """
     env = dict(os.environ if base is None else base)
-    env['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(*domains))
+    low, high = domains if domains is not None else test_domains(env)
+    previous = _next_domain.get((low, high))
+    if previous is None:
+        domain = random.SystemRandom().randint(low, high)
+    else:
+        domain = low + (previous + 1 - low) % (high - low + 1)
+    _next_domain[(low, high)] = domain
+    env['ROS_DOMAIN_ID'] = str(domain)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
     env['PYTHONUNBUFFERED'] = '1'
@@ -125,7 +213,29 @@ class NodeProcess:
 
 def run_to_completion(command: Sequence[str], *, env: Mapping[str, str] | None = None,
                       timeout_s: float = 60.0) -> subprocess.CompletedProcess[str]:
-    """Run a command and capture its text output (for CLI tests)."""
-    return subprocess.run(list(command), env=dict(env) if env is not None else None,
-                          capture_output=True, text=True, timeout=timeout_s, check=False)
+    """Run a command and capture its text output (for CLI tests).
 
+    In its own process group, ended whole (SIGINT, then SIGKILL) if it outlives ``timeout_s``:
+    ``ros2 run`` starts the node as its child, and killing ``ros2`` alone would leave the node
+    running on the test's domain, where a later test drawing that domain would meet it.
+    """
+    process = subprocess.Popen(list(command), env=dict(env) if env is not None else None,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               stdin=subprocess.DEVNULL, text=True, start_new_session=True,
+                               preexec_fn=default_signals)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        with teardown_uninterrupted():
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(process.pid, signal.SIGINT)
+            try:
+                process.communicate(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                pass
+            # whatever of the group is still there (the node under ros2 run) goes too
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+        raise
+    return subprocess.CompletedProcess(process.args, process.returncode, stdout, stderr)
