@@ -13,6 +13,13 @@ and ``ROS_STATIC_PEERS`` = the other side's address. A listener inside the board
 every ``actuation/outputs`` message and every actuation status with the host's monotonic clock
 (shared by all namespaces), so the vent is timed from the moment the link went down.
 
+On a loaded machine (measured 2026-12-15, load 10-15 on 2 cores): the simulated plant runs at
+nice -10 (it stands in for physics), and the board must drive its outputs before each cut; a
+channel the motion check latched meanwhile (the simulated plant takes the controller's commands,
+so a late actuation sees the bellows move unasked) is released first and counted in the figures.
+Teardown (nodes, probe, namespaces) cannot be cut short; a killed run's namespaces are removed by
+the next (:mod:`gastro_testing.netns`).
+
 Figures printed: time from ``ip link set down`` to every output safe (requirement 150 ms), time
 from ``ip link set up`` to the loop driving the outputs again, and the seconds of displacement
 the recorder counted as lost (against the cut's length).
@@ -207,10 +214,11 @@ def _latched(events: list[dict]) -> list[str]:
             if standing.get(f'actuation: {name}', ('', ''))[0] == 'health']
 
 
-def _ready_to_cut(link: VethLink, board_env: dict[str, str], events_path: Path,
-                  processes: dict[str, NodeProcess]) -> int:
-    """Wait until the board is driving every channel, so that a cut has all of them to vent;
-    returns how many motion-check latches had to be released first.
+def _board_drives(link: VethLink, board_env: dict[str, str], events_path: Path,
+                  processes: dict[str, NodeProcess], *, timeout_s: float) -> int:
+    """Wait until the board drives its outputs with no channel latched (at the start, and
+    before each cut, so that a cut has every channel to vent); returns how many motion-check
+    latches had to be released first.
 
     The simulated plant takes the controller's commands, not the actuation's outputs (the
     simulated pneumatics stand beside the actuation, not behind it). On a loaded machine the
@@ -224,7 +232,7 @@ def _ready_to_cut(link: VethLink, board_env: dict[str, str], events_path: Path,
         changes = [e for e in _events(events_path) if 'safe' in e]
         return bool(changes) and changes[-1]['safe'] is False
     released = 0
-    deadline = time.monotonic() + 60.0
+    deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         latched = _latched(_events(events_path))
         if latched:
@@ -237,9 +245,10 @@ def _ready_to_cut(link: VethLink, board_env: dict[str, str], events_path: Path,
         elif driving():
             return released
         time.sleep(0.05)
-    raise AssertionError(f'the board never drove every channel before a cut: latched '
+    raise AssertionError(f'the loop never drove the board\'s outputs across the link: latched '
                          f'{_latched(_events(events_path))}, last events '
-                         f'{_events(events_path)[-8:]}\n' + processes['actuation'].output()[-2000:])
+                         f'{_events(events_path)[-8:]}\n' + processes['actuation'].output()[-1500:]
+                         + processes['controller'].output()[-1500:])
 
 
 def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
@@ -309,13 +318,13 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
 
             started = time.monotonic()
             cpu_before = {name: _cpu_s(p.process.pid) for name, p in processes.items()}
-            assert _wait(lambda: driving_after(started), 90.0), \
-                'the loop never drove the outputs across the link:\n' + \
-                processes['actuation'].output()[-1500:] + processes['controller'].output()[-1500:]
+            latches_released += _board_drives(link, board_env, events_path, processes,
+                                              timeout_s=90.0)
             time.sleep(2.0)  # the loop runs across the link
             assert all(p.running() for p in processes.values())
             for _ in range(CUTS):
-                latches_released += _ready_to_cut(link, board_env, events_path, processes)
+                latches_released += _board_drives(link, board_env, events_path, processes,
+                                                  timeout_s=60.0)
                 wall_cut = time.time()
                 t_cut, t_cut_done = link.set_board_link(False)
                 assert _wait(lambda: any(e.get('safe') is True and e['t'] > t_cut
@@ -380,7 +389,7 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
           f'seen by a listener on the board in {", ".join(f"{v:.0f}" for v in seen_ms)} ms; '
           f'cut took {max(c.t_down_done - c.t_down for c in cuts) * 1e3:.1f} ms at most; '
           f'load average {load:.1f} on {os.cpu_count()} cores; {latches_released} motion-check '
-          f'latches released between cuts')
+          f'latches released before the cuts')
     print(f'FIGURE two hosts: link up -> outputs driven again in '
           f'{", ".join(f"{b:.2f}" for b in back_s)} s; recorder gap on {topic} '
           f'{", ".join(f"{g:.2f}" for g in gaps_s)} s for {CUT_S:.1f} s cuts; '

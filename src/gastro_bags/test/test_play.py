@@ -171,9 +171,13 @@ def test_reference_bag_played_and_recorded_again_gives_the_same_figures(tmp_path
 
 def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_path):
     env = isolated_ros_env()
+    # the dry_run actuation of the last part, on a domain of its own, starts meanwhile
+    safe_env = isolated_ros_env()
     # a node named actuation that cannot say its backend: hardware cannot be ruled out
     unknown = NodeProcess('gastro_sequencer', 'sequencer', *NS, '-r', '__node:=actuation',
                           env=env, log_path=tmp_path / 'impostor.log').start()
+    safe = NodeProcess('gastro_actuation', 'actuation', *NS, '-p', 'backend:=dry_run',
+                       env=safe_env, log_path=tmp_path / 'actuation.log').start()
     try:
         _wait_for_node(env, '/gastro/actuation', unknown)
         # --delay: play's own discovery of the node (a new participant) on a loaded machine
@@ -187,17 +191,14 @@ def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_pat
             ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
              '--skip-commands', '--rate', '20'], env=env, timeout_s=60.0)
         assert skipped.returncode == 0, skipped.stdout + skipped.stderr
-    finally:
         unknown.stop()
-    safe = NodeProcess('gastro_actuation', 'actuation', *NS, '-p', 'backend:=dry_run', env=env,
-                       log_path=tmp_path / 'actuation.log').start()
-    try:
-        _wait_for_node(env, '/gastro/actuation', safe)
+        _wait_for_node(safe_env, '/gastro/actuation', safe)
         played = run_to_completion(
             ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
-             '--rate', '20', '--start-offset', '8'], env=env, timeout_s=60.0)
+             '--rate', '20', '--start-offset', '8'], env=safe_env, timeout_s=60.0)
         assert played.returncode == 0, played.stdout + played.stderr
     finally:
+        unknown.stop()
         safe.stop()
 
 
