@@ -11,6 +11,7 @@ player publishes /clock from the playback position because the bag was recorded 
 from __future__ import annotations
 
 import signal
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -178,7 +179,13 @@ def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_pat
                           env=env, log_path=tmp_path / 'impostor.log').start()
     safe = NodeProcess('gastro_actuation', 'actuation', *NS, '-p', 'backend:=dry_run',
                        env=safe_env, log_path=tmp_path / 'actuation.log').start()
+    # --skip-commands plays no command topic and so never looks at the graph: it runs while
+    # the impostor starts up
+    beside = ThreadPoolExecutor(max_workers=1)
     try:
+        skipped = beside.submit(run_to_completion, [
+            'ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
+            '--skip-commands', '--rate', '20'], env=env, timeout_s=90.0)
         _wait_for_node(env, '/gastro/actuation', unknown)
         # --delay: play's own discovery of the node (a new participant) on a loaded machine
         refused = run_to_completion(
@@ -187,9 +194,7 @@ def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_pat
         assert refused.returncode == 2, refused.stdout + refused.stderr
         assert 'refusing to play command topics' in refused.stderr
         assert '/gastro/actuation (backend unknown' in refused.stderr
-        skipped = run_to_completion(
-            ['ros2', 'run', 'gastro_bags', 'play', str(REFERENCE_BAG), '--delay', '2',
-             '--skip-commands', '--rate', '20'], env=env, timeout_s=60.0)
+        skipped = skipped.result()
         assert skipped.returncode == 0, skipped.stdout + skipped.stderr
         unknown.stop()
         _wait_for_node(safe_env, '/gastro/actuation', safe)
@@ -198,6 +203,7 @@ def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_pat
              '--rate', '20', '--start-offset', '8'], env=safe_env, timeout_s=60.0)
         assert played.returncode == 0, played.stdout + played.stderr
     finally:
+        beside.shutdown(wait=True)
         unknown.stop()
         safe.stop()
 
