@@ -50,6 +50,7 @@ __all__ = [
     'MotionCheckError',
     'MotionFault',
     'compiled',
+    'compiled_kernel',
     'motion_check_loops',
 ]
 
@@ -212,13 +213,7 @@ class MotionCheck:
         previous call.
         """
         config = self.config
-        dt = 0.0 if self._last_t is None else t_s - self._last_t
-        if dt < 0.0:
-            # The clock went back (sim restarted, bag looped): what the bounds say is void.
-            self._restart_bounds()
-            dt = 0.0
-        self._last_t = t_s
-        follow = 1.0 - math.exp(-dt / config.rise_time_constant_s) if dt > 0.0 else 0.0
+        follow = self.advance_clock(t_s)
         shape = self.shape
         if self._kernel is not None:
             return self._update_compiled(float(t_s), follow, applied_pa, displacement_m, valid,
@@ -277,6 +272,33 @@ class MotionCheck:
         self.lower_m = np.where(valid, np.maximum(self.lower_m, reading), self.lower_m)
         self.upper_m = np.where(valid, np.minimum(self.upper_m, reading), self.upper_m)
         return newly
+
+    @property
+    def compiled(self) -> bool:
+        """Whether this check runs the compiled kernel."""
+        return self._kernel is not None
+
+    def advance_clock(self, t_s: float) -> float:
+        """Move the check's clock to ``t_s``; how far the bounds follow their targets over the
+        elapsed time (``follow`` of :func:`motion_check_loops`). :meth:`update` starts with it;
+        a caller that runs the kernel itself (the simulator's fused step) calls it first."""
+        dt = 0.0 if self._last_t is None else t_s - self._last_t
+        if dt < 0.0:
+            # The clock went back (sim restarted, bag looped): what the bounds say is void.
+            self._restart_bounds()
+            dt = 0.0
+        self._last_t = t_s
+        return 1.0 - math.exp(-dt / self.config.rise_time_constant_s) if dt > 0.0 else 0.0
+
+    def kernel_arguments(self) -> tuple:
+        """The constants and state blocks :func:`motion_check_loops` takes after ``enabled``,
+        flat views of this check's own arrays (constants, area, span, floats, integers, latched,
+        fault): for a caller that runs the kernel on this state itself."""
+        rows = self._floats.shape[0]
+        return (self._constants, self._area, self._span_per_channel,
+                self._floats.reshape(rows, -1),
+                self._integers.reshape(len(_INTEGER_STATE), -1), self._latched.reshape(-1),
+                self._fault.reshape(-1))
 
     def _update_compiled(self, t_s: float, follow: float, applied_pa, displacement_m, valid,
                          new_sample) -> np.ndarray:
@@ -524,3 +546,8 @@ _KERNEL = _compile()
 def compiled() -> bool:
     """Whether :class:`MotionCheck` runs the compiled kernel by default."""
     return _KERNEL is not None
+
+
+def compiled_kernel():
+    """The compiled :func:`motion_check_loops` (None when off), for a compiled caller."""
+    return _KERNEL

@@ -392,17 +392,30 @@ class SafetyCore:
     # ------------------------------------------------------------------------- the tick
     def tick(self, t_s: float) -> None:
         """Every rule at ``t_s`` on every member; outputs in :meth:`output_arrays`."""
-        f = self._f
+        self.advance_clock(t_s)
+        latched = self._check_motion(t_s)
+        _K.tick(self._f, self._i, self._params, float(t_s), self._estop, latched)
+
+    def advance_clock(self, t_s: float) -> None:
+        """The part of :meth:`tick` before the rules: a clock that jumped back voids every age.
+        (A caller that runs the kernels itself, the simulator's fused step, calls it first.)"""
         if self._last_t is not None and t_s < self._last_t - _TIME_EPS_S:
             # The clock jumped back: ages measured across the jump mean nothing.
+            f = self._f
             self.clock_resets += 1
             self._clear_demand(np.ones(self._shape, dtype=bool))
             f[_K.F_DISPLACEMENT_T] = math.nan
             since = f[_K.F_SWITCH_SINCE]
             f[_K.F_SWITCH_SINCE] = np.where(np.isnan(since), since, t_s)
         self._last_t = t_s
-        latched = self._check_motion(t_s)
-        _K.tick(f, self._i, self._params, float(t_s), self._estop, latched)
+
+    def kernel_arguments(self) -> tuple:
+        """The arrays the rules run on, for a caller that runs the kernels itself (the
+        simulator's fused step): state floats and ints, the config vector, the emergency stops
+        (members,), the verdicts (2, members, channels), the motion check's sample counts seen,
+        the motion check (or None)."""
+        return (self._f, self._i, self._params, self._estop, self._verdicts,
+                self._samples_seen, self._motion)
 
     def output_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(pressure Pa, vacuum Pa, line is pressure, switching) of the last tick, views
@@ -482,7 +495,7 @@ class SafetyCore:
             t_s - displacement_t <= self.config.displacement_timeout_s + _TIME_EPS_S)
         samples = self._i[_K.I_SAMPLES]
         new_sample = samples != self._samples_seen
-        self._samples_seen = samples.copy()
+        self._samples_seen[...] = samples
         self._motion.update(t_s, f[_K.F_APPLIED].copy(), f[_K.F_DISPLACEMENT_M].copy(), valid,
                             new_sample)
         return np.ascontiguousarray(self._motion.latched)

@@ -25,12 +25,13 @@ import math
 
 import numpy as np
 
-from gastro_description.kernels import load_numba, numpy_rounding_jit
+from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
 
 __all__ = [
     'FLOAT_ROWS',
     'INT_ROWS',
     'compiled',
+    'compiled_kernels',
     'config_vector',
     'new_state',
     'submit_displacements',
@@ -183,23 +184,22 @@ def submit_half(f: np.ndarray, i: np.ndarray, params: np.ndarray, m: int, c: int
     return V_REFUSED
 
 
-def _make_submit_pairs(half):
-    def submit_pairs_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
-                           pressure: np.ndarray, vacuum: np.ndarray, estop: np.ndarray,
-                           verdicts: np.ndarray) -> None:
-        """Both commands of every (member, channel), stamped ``t_s`` and arrived at ``t_s``:
-        the pressure_cmd, then the vacuum_cmd, as the node takes them. Verdicts (2, M, C)."""
-        members, channels = pressure.shape
-        for m in range(members):
-            for c in range(channels):
-                verdicts[0, m, c] = half(f, i, params, m, c, True, t_s, t_s, pressure[m, c],
-                                         estop[m])
-                verdicts[1, m, c] = half(f, i, params, m, c, False, t_s, t_s, vacuum[m, c],
-                                         estop[m])
-    return submit_pairs_loops
+def submit_pairs_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
+                       pressure: np.ndarray, vacuum: np.ndarray, estop: np.ndarray,
+                       verdicts: np.ndarray) -> None:
+    """Both commands of every (member, channel), stamped ``t_s`` and arrived at ``t_s``:
+    the pressure_cmd, then the vacuum_cmd, as the node takes them. Verdicts (2, M, C)."""
+    members, channels = pressure.shape
+    for m in range(members):
+        for c in range(channels):
+            verdicts[0, m, c] = _half(f, i, params, m, c, True, t_s, t_s, pressure[m, c],
+                                      estop[m])
+            verdicts[1, m, c] = _half(f, i, params, m, c, False, t_s, t_s, vacuum[m, c],
+                                      estop[m])
 
 
-submit_pairs_loops = _make_submit_pairs(submit_half)
+#: what submit_pairs_loops calls (its compiled copy calls the compiled one)
+_half = submit_half
 
 
 def submit_displacements_loops(f: np.ndarray, i: np.ndarray, t_s: float,
@@ -224,110 +224,109 @@ def _clear_demand(f: np.ndarray, i: np.ndarray, m: int, c: int) -> None:
     i[I_BEFORE_VALID, m, c] = 0
 
 
-def _make_tick(clear):
-    def tick_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
-                   estop: np.ndarray, latched: np.ndarray) -> None:
-        """The tick at ``t_s``: mode, interlock, watchdog, line switching; outputs in
-        ``F_OUT_P``, ``F_OUT_V``, ``I_LINE_IS_PRESSURE``, ``I_SWITCHING``, ``I_MODE``."""
-        eps = TIME_EPS_S
-        require = params[P_REQUIRE_DISPLACEMENT] != 0.0
-        interlock = params[P_INTERLOCK]
-        release = params[P_INTERLOCK] - params[P_HYSTERESIS]
-        safe_line = 1 if params[P_SAFE_IS_PRESSURE] != 0.0 else 0
-        members, channels = latched.shape
-        for m in range(members):
-            for c in range(channels):
-                # Interlock first: its hysteresis state must follow the measurement in every
-                # mode.
-                inhibit = H_NONE
-                d = f[F_DISPLACEMENT_M, m, c]
-                d_t = f[F_DISPLACEMENT_T, m, c]
-                has = not math.isnan(d_t)
-                if not has:
-                    inhibit = H_NO_DISPLACEMENT if require else H_NONE
-                elif t_s - d_t > params[P_DISPLACEMENT_TIMEOUT] + eps:
-                    inhibit = H_STALE if require else H_NONE
-                elif not math.isfinite(d):
-                    inhibit = H_INVALID
-                if has and math.isfinite(d):
-                    if d > interlock:
-                        if i[I_INTERLOCKED, m, c] == 0:
-                            i[I_INTERLOCK_TRIPS, m, c] += 1
-                        i[I_INTERLOCKED, m, c] = 1
-                    elif d < release:
-                        i[I_INTERLOCKED, m, c] = 0
-                interlocked = i[I_INTERLOCKED, m, c] == 1
-                if interlocked:
-                    inhibit = H_INTERLOCK
-                last = f[F_LAST_COMMAND_T, m, c]
-                if estop[m]:
-                    mode = M_EMERGENCY_STOP
-                elif math.isnan(last):
-                    mode = M_WATCHDOG if i[I_WATCHDOG_TRIPPED, m, c] == 1 else M_IDLE
-                elif t_s - last > params[P_COMMAND_TIMEOUT] + eps:
-                    i[I_WATCHDOG_TRIPS, m, c] += 1
-                    i[I_WATCHDOG_TRIPPED, m, c] = 1
-                    clear(f, i, m, c)
-                    mode = M_WATCHDOG
-                elif inhibit != H_NONE:
-                    mode = M_INTERLOCK if interlocked else M_PRESSURE_INHIBITED
-                else:
-                    mode = M_ACTIVE
-                if latched[m, c]:
-                    clear(f, i, m, c)
-                    if mode != M_EMERGENCY_STOP:
-                        mode = M_MOTION_LATCH
-                # The line: the old regulator zeroed, the solenoid switched, its time waited,
-                # and only then the new regulator set; a zero demand keeps the line.
-                pressure = f[F_DEMAND_P, m, c]
-                vacuum = f[F_DEMAND_V, m, c]
-                line = i[I_LINE_IS_PRESSURE, m, c]
-                if (mode == M_EMERGENCY_STOP or mode == M_IDLE or mode == M_WATCHDOG
-                        or mode == M_MOTION_LATCH):
+def tick_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
+               estop: np.ndarray, latched: np.ndarray) -> None:
+    """The tick at ``t_s``: mode, interlock, watchdog, line switching; outputs in
+    ``F_OUT_P``, ``F_OUT_V``, ``I_LINE_IS_PRESSURE``, ``I_SWITCHING``, ``I_MODE``."""
+    eps = TIME_EPS_S
+    require = params[P_REQUIRE_DISPLACEMENT] != 0.0
+    interlock = params[P_INTERLOCK]
+    release = params[P_INTERLOCK] - params[P_HYSTERESIS]
+    safe_line = 1 if params[P_SAFE_IS_PRESSURE] != 0.0 else 0
+    members, channels = latched.shape
+    for m in range(members):
+        for c in range(channels):
+            # Interlock first: its hysteresis state must follow the measurement in every
+            # mode.
+            inhibit = H_NONE
+            d = f[F_DISPLACEMENT_M, m, c]
+            d_t = f[F_DISPLACEMENT_T, m, c]
+            has = not math.isnan(d_t)
+            if not has:
+                inhibit = H_NO_DISPLACEMENT if require else H_NONE
+            elif t_s - d_t > params[P_DISPLACEMENT_TIMEOUT] + eps:
+                inhibit = H_STALE if require else H_NONE
+            elif not math.isfinite(d):
+                inhibit = H_INVALID
+            if has and math.isfinite(d):
+                if d > interlock:
+                    if i[I_INTERLOCKED, m, c] == 0:
+                        i[I_INTERLOCK_TRIPS, m, c] += 1
+                    i[I_INTERLOCKED, m, c] = 1
+                elif d < release:
+                    i[I_INTERLOCKED, m, c] = 0
+            interlocked = i[I_INTERLOCKED, m, c] == 1
+            if interlocked:
+                inhibit = H_INTERLOCK
+            last = f[F_LAST_COMMAND_T, m, c]
+            if estop[m]:
+                mode = M_EMERGENCY_STOP
+            elif math.isnan(last):
+                mode = M_WATCHDOG if i[I_WATCHDOG_TRIPPED, m, c] == 1 else M_IDLE
+            elif t_s - last > params[P_COMMAND_TIMEOUT] + eps:
+                i[I_WATCHDOG_TRIPS, m, c] += 1
+                i[I_WATCHDOG_TRIPPED, m, c] = 1
+                _clear(f, i, m, c)
+                mode = M_WATCHDOG
+            elif inhibit != H_NONE:
+                mode = M_INTERLOCK if interlocked else M_PRESSURE_INHIBITED
+            else:
+                mode = M_ACTIVE
+            if latched[m, c]:
+                _clear(f, i, m, c)
+                if mode != M_EMERGENCY_STOP:
+                    mode = M_MOTION_LATCH
+            # The line: the old regulator zeroed, the solenoid switched, its time waited,
+            # and only then the new regulator set; a zero demand keeps the line.
+            pressure = f[F_DEMAND_P, m, c]
+            vacuum = f[F_DEMAND_V, m, c]
+            line = i[I_LINE_IS_PRESSURE, m, c]
+            if (mode == M_EMERGENCY_STOP or mode == M_IDLE or mode == M_WATCHDOG
+                    or mode == M_MOTION_LATCH):
+                pressure = 0.0
+                vacuum = 0.0
+                target = safe_line
+            else:
+                if mode == M_INTERLOCK or mode == M_PRESSURE_INHIBITED:
                     pressure = 0.0
-                    vacuum = 0.0
-                    target = safe_line
+                if pressure > 0.0:
+                    target = 1
+                elif vacuum < 0.0:
+                    target = 0
                 else:
-                    if mode == M_INTERLOCK or mode == M_PRESSURE_INHIBITED:
-                        pressure = 0.0
-                    if pressure > 0.0:
-                        target = 1
-                    elif vacuum < 0.0:
-                        target = 0
-                    else:
-                        target = line
-                if target != line:
-                    i[I_LINE_IS_PRESSURE, m, c] = target
-                    f[F_SWITCH_SINCE, m, c] = t_s
-                    i[I_LINE_SWITCHES, m, c] += 1
-                switching = False
-                since = f[F_SWITCH_SINCE, m, c]
-                if not math.isnan(since):
-                    if t_s - since + eps >= params[P_SWITCH_TIME]:
-                        f[F_SWITCH_SINCE, m, c] = math.nan
-                    else:
-                        switching = True
-                if switching:
-                    f[F_OUT_P, m, c] = 0.0
-                    f[F_OUT_V, m, c] = 0.0
-                    f[F_APPLIED, m, c] = 0.0
-                    if mode == M_ACTIVE:
-                        mode = M_SWITCHING
-                elif target == 1:
-                    f[F_OUT_P, m, c] = pressure
-                    f[F_OUT_V, m, c] = 0.0
-                    f[F_APPLIED, m, c] = pressure
+                    target = line
+            if target != line:
+                i[I_LINE_IS_PRESSURE, m, c] = target
+                f[F_SWITCH_SINCE, m, c] = t_s
+                i[I_LINE_SWITCHES, m, c] += 1
+            switching = False
+            since = f[F_SWITCH_SINCE, m, c]
+            if not math.isnan(since):
+                if t_s - since + eps >= params[P_SWITCH_TIME]:
+                    f[F_SWITCH_SINCE, m, c] = math.nan
                 else:
-                    f[F_OUT_P, m, c] = 0.0
-                    f[F_OUT_V, m, c] = vacuum
-                    f[F_APPLIED, m, c] = vacuum
-                i[I_SWITCHING, m, c] = 1 if switching else 0
-                i[I_MODE, m, c] = mode
-                i[I_INHIBIT, m, c] = inhibit
-    return tick_loops
+                    switching = True
+            if switching:
+                f[F_OUT_P, m, c] = 0.0
+                f[F_OUT_V, m, c] = 0.0
+                f[F_APPLIED, m, c] = 0.0
+                if mode == M_ACTIVE:
+                    mode = M_SWITCHING
+            elif target == 1:
+                f[F_OUT_P, m, c] = pressure
+                f[F_OUT_V, m, c] = 0.0
+                f[F_APPLIED, m, c] = pressure
+            else:
+                f[F_OUT_P, m, c] = 0.0
+                f[F_OUT_V, m, c] = vacuum
+                f[F_APPLIED, m, c] = vacuum
+            i[I_SWITCHING, m, c] = 1 if switching else 0
+            i[I_MODE, m, c] = mode
+            i[I_INHIBIT, m, c] = inhibit
 
 
-tick_loops = _make_tick(_clear_demand)
+#: what tick_loops calls (its compiled copy calls the compiled one)
+_clear = _clear_demand
 
 
 # ------------------------------------------------------------------------------ numpy engine
@@ -503,8 +502,10 @@ def _compile():
     jit = numpy_rounding_jit(numba)
     half = jit(submit_half)
     clear = jit(_clear_demand)
-    pairs = jit(_make_submit_pairs(half))
-    tick_compiled = jit(_make_tick(clear))
+    # copies calling the compiled parts (globals, not closures: numba's disk cache of a closure
+    # is keyed on its cells' pickles, which differ in every process: it never hit)
+    pairs = jit(with_globals(submit_pairs_loops, _half=half))
+    tick_compiled = jit(with_globals(tick_loops, _clear=clear))
     displacements = jit(submit_displacements_loops)
     # Loaded (or compiled once per machine) at import: no tick pays for it.
     state = 'f8[:, :, ::1], i8[:, :, ::1], f8[::1]'
@@ -521,6 +522,14 @@ _COMPILED = _compile()
 def compiled() -> bool:
     """Whether the compiled rules are in use (else numpy, the same numbers)."""
     return _COMPILED is not None
+
+
+def compiled_kernels():
+    """The compiled (submit_pairs, submit_displacements, tick), for a caller that composes them
+    into a compiled step of its own (the simulator's); None when the kernels are off."""
+    if _COMPILED is None:
+        return None
+    return _COMPILED[1], _COMPILED[3], _COMPILED[2]
 
 
 def submit_half_fast(f, i, params, m, c, is_pressure, t_s, stamp_s, value, estop) -> int:

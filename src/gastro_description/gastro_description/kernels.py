@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from types import ModuleType
+from types import FunctionType, ModuleType
 
-__all__ = ['kernels_wanted', 'load_numba', 'numpy_rounding_jit']
+__all__ = ['kernels_wanted', 'load_numba', 'numpy_rounding_jit', 'with_globals']
 
 
 def kernels_wanted() -> bool:
@@ -41,3 +41,20 @@ def numpy_rounding_jit(numba: ModuleType) -> Callable:
     instead of raising from inside the kernel.
     """
     return numba.njit(cache=True, fastmath=False, error_model='numpy')
+
+
+def with_globals(function: Callable, **names: object) -> Callable:
+    """A copy of ``function`` that sees ``names`` instead of its module's globals of those names.
+
+    How a kernel that calls other kernels gets their compiled versions: numba resolves the
+    globals a function reads when it compiles it. (A closure would do the same, but numba keys
+    a closure's disk cache on pickles of its cells, which differ in every process: the cached
+    machine code would never be found again.)
+    """
+    copy = FunctionType(function.__code__, {**function.__globals__, **names}, function.__name__,
+                        function.__defaults__, function.__closure__)
+    copy.__qualname__ = function.__qualname__
+    copy.__module__ = function.__module__
+    copy.__doc__ = function.__doc__
+    copy.__kwdefaults__ = function.__kwdefaults__
+    return copy

@@ -22,7 +22,7 @@ from scipy import signal
 from gastro_description.kernels import load_numba, numpy_rounding_jit
 
 __all__ = ['FilterDesignError', 'FilterInputError', 'LowPassBank', 'LowPassFilter', 'compiled',
-           'lowpass_loops']
+           'compiled_kernel', 'lowpass_loops']
 
 
 class FilterDesignError(ValueError):
@@ -70,6 +70,25 @@ class LowPassBank:
         self._zi_unit = signal.sosfilt_zi(self.sos)          # (sections, 2)
         self._state = np.zeros(self.shape + self._zi_unit.shape)
         self.primed = np.zeros(self.shape, dtype=bool)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether this bank runs the compiled kernel."""
+        return self._kernel is not None
+
+    @property
+    def zi_unit(self) -> np.ndarray:
+        """The sections' steady state for a unit input (a channel starts at it x its sample)."""
+        return self._zi_unit
+
+    def kernel_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(state (elements, sections, 2), primed (elements,)): flat views of this bank's own
+        state, for a caller that runs :func:`lowpass_loops` on it itself."""
+        if not (self._state.flags.c_contiguous and self.primed.flags.c_contiguous
+                and self.primed.flags.writeable):
+            self._state = np.ascontiguousarray(self._state)
+            self.primed = self.primed.copy()
+        return (self._state.reshape(-1, self.sos.shape[0], 2), self.primed.reshape(-1))
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         """Forget the history of the channels in ``mask`` (default all)."""
@@ -148,6 +167,11 @@ def _compile():
 
 
 _KERNEL = _compile()
+
+
+def compiled_kernel():
+    """The compiled :func:`lowpass_loops` (None when off), for a compiled caller."""
+    return _KERNEL
 
 
 def compiled() -> bool:

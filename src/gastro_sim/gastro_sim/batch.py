@@ -9,8 +9,7 @@ it, so the same seed gives the same trajectories:
     m = sim.measure()                       # displacement at t_k (float32, as Range carries it)
     r = reference(s_k)
     out = controller.update(s_k, s_k - s_k-1 (0 at the first tick), m, r, sample_times_s=s_k)
-    sim.command(t_k, out.pressure_cmd_pa, out.vacuum_cmd_pa)
-    sim.advance(t_k, dt)
+    sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)    # command, then advance
 
 API::
 
@@ -214,8 +213,7 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         arrays['pressure'][k] = out.pressure_cmd_pa
         arrays['vacuum'][k] = out.vacuum_cmd_pa
         arrays['chamber'][k] = chamber_pa
-        sim.command(t_k, out.pressure_cmd_pa, out.vacuum_cmd_pa)
-        sim.advance(t_k, dt)
+        sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)
     info = {'seed': str(sim_config.seed), 'step_s': repr(dt),
             'food_volume_m3': repr(sim_config.food.volume_m3), 'sim_file': sim_config.source}
     info.update(metadata or {})

@@ -32,7 +32,6 @@ API::
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -45,6 +44,7 @@ from gastro_actuation.safety import SafetyConfig, SafetyCore
 from gastro_description.calibration import counts_to_displacement_m
 from gastro_description.rig import Rig
 from gastro_sensors.filters import LowPassBank
+from gastro_sim import step_kernel
 from gastro_sim.config import SimConfig
 from gastro_sim.fast_plant import ROW_REST_FORCE, ROW_STIFFNESS, PlantArrays, ros2_step_members
 from gastro_sim.faults import Faults
@@ -162,7 +162,11 @@ class SimulatorEnsemble:
 
     def __init__(self, rig: Rig, configs: Sequence[SimConfig], *, faults: Faults | None = None,
                  t0_s: float = 0.0,
-                 params: Sequence[PlantParameters] | None = None) -> None:
+                 params: Sequence[PlantParameters] | None = None,
+                 fused: bool | None = None) -> None:
+        """``fused``: run each step as one compiled call (:mod:`gastro_sim.step_kernel`;
+        default: whenever it can, i.e. numba is there and the rig-like effects are off), or
+        piece by piece in numpy (False: the reference; the same numbers)."""
         if not configs:
             raise EnsembleError('an ensemble needs at least one member')
         configs = [config.check_against(rig.lumen_volume_m3) for config in configs]
@@ -244,14 +248,19 @@ class SimulatorEnsemble:
                 np.array(column, dtype=float) for column in zip(
                     *(cal.coefficients for cal in calibrations)))
         # Regulator setpoints act after the dead time; the solenoid after its switching time.
-        self._pending: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
-        self._setpoint_pa = np.zeros((members, channels))
-        self._setpoint_vac_pa = np.zeros((members, channels))
+        # The queue of set-points waiting out the dead time: a ring (due times, (pressure,
+        # vacuum) per member and channel) that both engines share.
+        capacity = max(8, 2 * math.ceil(self._dead_time_s / first.step_s) + 4)
+        self._ring_t = np.zeros(capacity)
+        self._ring_pv = np.zeros((capacity, 2, members, channels))
+        self._ring = np.zeros(2, dtype=np.int64)          # head, count
+        self._setpoints = np.zeros((2, members, channels))  # what the regulators are set to
         de_energized_is_pressure = rig.pneumatics.solenoid_energized_line == 'vacuum'
         self._line = np.full((members, channels), de_energized_is_pressure)
         self._line_wanted = self._line.copy()
         self._line_switch_at = np.full((members, channels), math.inf)
-        self._next_switch_s = math.inf           # the earliest of _line_switch_at
+        # the earliest of _line_switch_at, the earliest next conversion
+        self._schedule = np.array([math.inf, math.inf])
         self._inputs = np.zeros((6, members, channels))
         self._inputs_dirty = True
         self._setpoints_dirty = False
@@ -277,6 +286,7 @@ class SimulatorEnsemble:
         # (float32). It ticks at every command, and at a step no command came for.
         self.safety = SafetyCore(rig.channel_names, SafetyConfig.from_rig(rig), members=members)
         self._ticked_at_s = math.nan
+        self._init_fused(fused, members, channels)
 
     def _init_effects(self, configs, rngs, channels: int) -> None:
         """The rig-like effects on the signal paths (gastro_sim.rig_effects; all off in the
@@ -297,6 +307,169 @@ class SimulatorEnsemble:
         self._drift = drift if (drift != 0.0).any() else None
         fraction = _column(configs, lambda c: c.effects.switch_transient_fraction)
         self._switch_fraction = fraction if (fraction > 0.0).any() else None
+
+    # -- the fused step -------------------------------------------------------------------------
+
+    def _init_fused(self, fused: bool | None, members: int, channels: int) -> None:
+        """Whether steps run as one compiled call (:mod:`gastro_sim.step_kernel`), and its
+        constant arguments and scratch arrays."""
+        motion = self.safety.motion_check
+        lowpass = self._lowpass
+        possible = (_STEP is not None and not self.effects_on
+                    and self._inverse_sqrt_rows is not None
+                    and (lowpass is None or lowpass.compiled)
+                    and (motion is None or motion.compiled))
+        if fused and not possible:
+            raise EnsembleError(
+                'fused=True, but the fused step cannot run here: it needs the compiled kernels '
+                '(numba installed, GASTRO_NUMBA not 0), every calibration inverse_sqrt and the '
+                'rig-like effects off')
+        self.fused = possible if fused is None else bool(fused)
+        if not self.fused:
+            return
+        shape = (members, channels)
+        regulators = self.regulators
+        self._fused_members = np.ascontiguousarray(np.concatenate([
+            regulators.command_resolution_pa, regulators.pressure_regulator_min_pa,
+            regulators.vacuum_regulator_min_pa, regulators.pressure_supply_pa,
+            regulators.vacuum_supply_pa], axis=1).T)
+        self._fused_calibration = np.ascontiguousarray(np.stack(self._inverse_sqrt_rows))
+        self._fused_scratch = tuple(np.zeros(shape, dtype=dtype) for dtype in (
+            float, bool, bool, bool, bool, float, float))
+        self._fused_status = np.zeros(3, dtype=np.int64)
+        self._no_commands = np.zeros(shape)
+        if motion is None:
+            self._fused_motion = (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 0)),
+                                  np.zeros((0, 0), dtype=np.int64), np.zeros(0, dtype=bool),
+                                  np.zeros(0, dtype=np.int8), np.zeros(0, dtype=bool))
+        else:
+            self._fused_motion = (*motion.kernel_arguments(),
+                                  np.zeros(members * channels, dtype=bool))
+        if lowpass is None:
+            self._fused_sos = np.zeros((0, 6))
+            self._fused_zi = np.zeros((0, 2))
+        else:
+            self._fused_sos = np.ascontiguousarray(lowpass.sos)
+            self._fused_zi = np.ascontiguousarray(lowpass.zi_unit)
+        self._fused_faults()
+
+    def _fused_faults(self) -> None:
+        """The constants that depend on the faults (set again by :meth:`set_faults`)."""
+        masks = self._masks
+        self._fused_constants = np.array([
+            TIME_TOLERANCE_S, self._dead_time_s, self._switch_time_s, self._period_s,
+            float(step_kernel.FAILURE_MODES.index(self._faults.regulator_failure_mode)),
+            0.0 if self.safety.motion_check is None else 1.0,
+            0.0 if self._lowpass is None else 1.0])
+        self._fused_masks = tuple(np.ascontiguousarray(masks[name], dtype=dtype) for name, dtype
+                                  in (('available', bool), ('stuck', bool),
+                                      ('extra_noise', float), ('regulator_failure', bool),
+                                      ('leak_rate', float)))
+
+    def _fused_call(self, submit: bool, actuate: bool, t_s: float, dt_s: float,
+                    pressure: np.ndarray, vacuum: np.ndarray) -> None:
+        """``command`` (``dt_s`` 0) and/or ``advance`` (``dt_s`` > 0) as one compiled call."""
+        safety = self.safety
+        f, i, params, estop, verdicts, samples_seen, motion = safety.kernel_arguments()
+        follow, enabled = 0.0, False
+        if actuate:
+            safety.advance_clock(t_s)
+            if motion is not None:
+                follow, enabled = motion.advance_clock(t_s), bool(motion.enabled)
+            if self._ring[1] == self._ring_t.shape[0]:
+                self._grow_ring()
+        substeps = 0
+        if dt_s > 0.0:
+            substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
+            # every conversion of the step draws from the normals fetched now (the same stream)
+            reads = len(self.channel_names) * substeps * (
+                int(dt_s / substeps / self._period_s) + 3)
+            self._normal(reads)
+            self._noise_used -= reads
+        status = self._fused_status
+        status[step_kernel.S_NOISE_USED] = self._noise_used
+        lowpass = self._lowpass
+        if lowpass is None:
+            filter_state, primed = self._fused_zi.reshape(0, 0, 2), self._fused_scratch[1][0]
+        else:
+            filter_state, primed = lowpass.kernel_state()
+        displacement, arrived, valid, new_sample, not_latched, x0, x1 = self._fused_scratch
+        available, stuck, extra_noise, failed, leak_rate = self._fused_masks
+        arrays = self._arrays
+        self._y = _STEP(
+            submit, actuate, substeps > 0, float(t_s), float(dt_s), substeps, follow, enabled,
+            self._fused_constants, self._fused_members,
+            f, i, params, estop, verdicts, pressure, vacuum, samples_seen, displacement,
+            arrived, valid, new_sample, not_latched, *self._fused_motion,
+            self._ring_t, self._ring_pv, self._ring, self._setpoints, self._line,
+            self._line_wanted, self._line_switch_at, self._schedule, self._regulator_rate,
+            available, stuck, extra_noise, failed, leak_rate,
+            self._y, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
+            arrays.orifice_gain_per_s, arrays.channel_of_rispa, self._inputs,
+            self._sensed, self._next_conversion, self._sample_time, self._counts,
+            self._sensor_rows, self._fused_calibration, self._noise, x0, x1,
+            self._last_measured, self._fused_sos, self._fused_zi, filter_state, primed,
+            self._published, status)
+        self._noise_used = int(status[step_kernel.S_NOISE_USED])
+        if actuate:
+            self._ticked_at_s = t_s
+        if substeps:
+            bad = int(status[step_kernel.S_BAD_MEMBER])
+            if bad >= 0:
+                t_start = t_s + int(status[step_kernel.S_BAD_SUBSTEP]) * (dt_s / substeps)
+                raise FloatingPointError(
+                    f'the plant state became non-finite at t={t_start} s (member {bad})')
+            self._t = t_s + dt_s
+
+    # -- state shared by both engines ----------------------------------------------------------
+
+    @property
+    def _setpoint_pa(self) -> np.ndarray:
+        return self._setpoints[0]
+
+    @property
+    def _setpoint_vac_pa(self) -> np.ndarray:
+        return self._setpoints[1]
+
+    @property
+    def _next_switch_s(self) -> float:
+        return float(self._schedule[0])
+
+    @_next_switch_s.setter
+    def _next_switch_s(self, value: float) -> None:
+        self._schedule[0] = value
+
+    @property
+    def _next_conversion_min_s(self) -> float:
+        return float(self._schedule[1])
+
+    @_next_conversion_min_s.setter
+    def _next_conversion_min_s(self, value: float) -> None:
+        self._schedule[1] = value
+
+    def _push_pending(self, due_s: float, setpoint: np.ndarray, setpoint_vac: np.ndarray
+                      ) -> None:
+        head, count = int(self._ring[0]), int(self._ring[1])
+        if count == self._ring_t.shape[0]:
+            self._grow_ring()
+            head = 0
+        slot = (head + count) % self._ring_t.shape[0]
+        self._ring_t[slot] = due_s
+        self._ring_pv[slot, 0] = setpoint
+        self._ring_pv[slot, 1] = setpoint_vac
+        self._ring[1] = count + 1
+
+    def _grow_ring(self) -> None:
+        """Twice the room, the queue in order from slot 0 (commands came faster than steps)."""
+        head, count = int(self._ring[0]), int(self._ring[1])
+        capacity = self._ring_t.shape[0]
+        order = (head + np.arange(count)) % capacity
+        ring_t = np.zeros(2 * capacity)
+        ring_pv = np.zeros((2 * capacity, *self._ring_pv.shape[1:]))
+        ring_t[:count] = self._ring_t[order]
+        ring_pv[:count] = self._ring_pv[order]
+        self._ring_t, self._ring_pv = ring_t, ring_pv
+        self._ring[0] = 0
 
     # -- time and faults --------------------------------------------------------------------
 
@@ -320,6 +493,8 @@ class SimulatorEnsemble:
         self._faults = faults
         self._masks = self._fault_masks(faults)
         self._inputs_dirty = True
+        if self.fused:
+            self._fused_faults()
 
     def _fault_masks(self, faults: Faults) -> dict[str, np.ndarray]:
         def mask(names: frozenset[str]) -> np.ndarray:
@@ -352,8 +527,15 @@ class SimulatorEnsemble:
             if values.shape != shape:
                 raise CommandError(f'{what} must have shape {shape} (members, channels), got '
                                    f'{values.shape}')
-        verdicts = self.safety.submit_commands(t_s, pressure, vacuum)
-        setpoint, setpoint_vac = self._actuate(t_s)
+        if self.fused:
+            self._fused_call(True, True, t_s, 0.0, np.ascontiguousarray(pressure),
+                             np.ascontiguousarray(vacuum))
+            verdicts = self.safety.kernel_arguments()[4]
+            last = (self._ring[0] + self._ring[1] - 1) % self._ring_t.shape[0]
+            setpoint, setpoint_vac = self._ring_pv[last, 0].copy(), self._ring_pv[last, 1].copy()
+        else:
+            verdicts = self.safety.submit_commands(t_s, pressure, vacuum)
+            setpoint, setpoint_vac = self._actuate(t_s)
         safety = self.safety
         refused = (verdicts == safety_kernel.V_REFUSED).any(axis=0)
         return EnsembleActuation(
@@ -376,7 +558,7 @@ class SimulatorEnsemble:
         if self._command_path is not None:
             # the rig-like command path (RC, ripple, ITV linearity and hysteresis)
             setpoint, setpoint_vac = self._command_path.update(setpoint, setpoint_vac)
-        self._pending.append((t_s + self._dead_time_s, setpoint, setpoint_vac))
+        self._push_pending(t_s + self._dead_time_s, setpoint, setpoint_vac)
         # The solenoid is commanded at once and moves after its switching time (the core
         # holds both regulators at zero meanwhile).
         changed = line_is_pressure != self._line_wanted
@@ -424,8 +606,11 @@ class SimulatorEnsemble:
 
     def _apply_due_events(self, t_s: float) -> None:
         due = t_s + TIME_TOLERANCE_S
-        while self._pending and self._pending[0][0] <= due:
-            _, self._setpoint_pa, self._setpoint_vac_pa = self._pending.popleft()
+        ring = self._ring
+        while ring[1] > 0 and self._ring_t[ring[0]] <= due:
+            self._setpoints[...] = self._ring_pv[ring[0]]
+            ring[0] = (ring[0] + 1) % self._ring_t.shape[0]
+            ring[1] -= 1
             if self._masks['regulator_failure_any']:
                 self._inputs_dirty = True
             else:
@@ -447,12 +632,39 @@ class SimulatorEnsemble:
 
     # -- integration ------------------------------------------------------------------------
 
+    def step(self, t_s: float, dt_s: float, pressure_cmd_pa: np.ndarray,
+             vacuum_cmd_pa: np.ndarray) -> None:
+        """:meth:`command` then :meth:`advance` (one compiled call when :attr:`fused`), without
+        the report: what the safety core made of the commands stays in :attr:`safety`."""
+        if not self.fused:
+            self.command(t_s, pressure_cmd_pa, vacuum_cmd_pa)
+            self.advance(t_s, dt_s)
+            return
+        self.check_time(t_s, 'step')
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            from gastro_sim.simulator import SimulationTimeError
+            raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
+        shape = self._no_commands.shape
+        pressure = np.ascontiguousarray(pressure_cmd_pa, dtype=float)
+        vacuum = np.ascontiguousarray(vacuum_cmd_pa, dtype=float)
+        if pressure.shape != shape or vacuum.shape != shape:
+            from gastro_sim.simulator import CommandError  # (a cycle at import time)
+            bad, what = (pressure, 'pressure_cmd_pa') if pressure.shape != shape else \
+                (vacuum, 'vacuum_cmd_pa')
+            raise CommandError(f'{what} must have shape {shape} (members, channels), got '
+                               f'{bad.shape}')
+        self._fused_call(True, True, t_s, dt_s, pressure, vacuum)
+
     def advance(self, t_s: float, dt_s: float) -> None:
         """Integrate every member from ``t_s`` (the current time) to ``t_s + dt_s``."""
         self.check_time(t_s, 'advance')
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             from gastro_sim.simulator import SimulationTimeError
             raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
+        if self.fused:
+            self._fused_call(False, not abs(self._ticked_at_s - t_s) <= TIME_TOLERANCE_S,
+                             t_s, dt_s, self._no_commands, self._no_commands)
+            return
         if not abs(self._ticked_at_s - t_s) <= TIME_TOLERANCE_S:
             # No command at this step: the safety core ticks all the same (its watchdog).
             self._actuate(t_s)
@@ -651,6 +863,33 @@ def _compile_convert():
 
 
 _CONVERT = _compile_convert()
+
+
+def _compile_step():
+    """The fused step over the compiled kernels (:mod:`gastro_sim.step_kernel`), or None."""
+    from gastro_actuation import motion_check
+    from gastro_sensors import filters
+    from gastro_sim import fast_plant
+
+    rules = safety_kernel.compiled_kernels()
+    parts = (motion_check.compiled_kernel(), fast_plant.compiled_step(), _CONVERT,
+             filters.compiled_kernel())
+    if rules is None or any(part is None for part in parts):
+        return None
+    from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
+    submit_pairs, submit_displacements, tick = rules
+    motion, plant, convert, lowpass = parts
+    jit = numpy_rounding_jit(load_numba())
+    step = jit(with_globals(
+        step_kernel.step_loops, _submit_pairs=submit_pairs,
+        _submit_displacements=submit_displacements, _motion_check=motion, _tick=tick,
+        _plant_step=plant, _convert=convert, _lowpass=lowpass,
+        _apply_due_events=jit(step_kernel.apply_due_events_loops)))
+    step_kernel.drop_stale_cache(step)
+    return step
+
+
+_STEP = _compile_step()
 
 
 def warm_up() -> bool:

@@ -156,8 +156,7 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
         arrays['pressure'][k] = pressure
         arrays['vacuum'][k] = vacuum
         arrays['chamber'][k] = chamber
-        ensemble.command(t_k, pressure, vacuum)
-        ensemble.advance(t_k, dt)
+        ensemble.step(t_k, dt, pressure, vacuum)
     extra = _per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple)) \
         else [metadata or {}] * members
     results = []

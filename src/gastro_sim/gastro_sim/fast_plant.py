@@ -47,6 +47,7 @@ __all__ = [
     'PlantArrays',
     'PlantStructureError',
     'compiled',
+    'compiled_step',
     'ros2_step_members',
     'ros2_step_members_loops',
     'ros2_step_members_numpy',
@@ -605,6 +606,11 @@ def _compile():
 
 
 _COMPILED = _compile()
+
+
+def compiled_step():
+    """The compiled :func:`ros2_step_members_loops` (None when off), for a compiled caller."""
+    return _COMPILED
 
 
 def compiled() -> bool:

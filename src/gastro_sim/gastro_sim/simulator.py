@@ -172,6 +172,14 @@ class Simulator:
 
     # -- integration ------------------------------------------------------------------------
 
+    def step(self, t_s: float, dt_s: float, pressure_cmd_pa: np.ndarray,
+             vacuum_cmd_pa: np.ndarray) -> None:
+        """:meth:`command` then :meth:`advance` in one call (one compiled call when the
+        ensemble is fused), without the report; the safety core keeps what it made of them."""
+        pressure = self._checked(pressure_cmd_pa, 'pressure_cmd_pa')
+        vacuum = self._checked(vacuum_cmd_pa, 'vacuum_cmd_pa')
+        self._ensemble.step(t_s, dt_s, pressure[None, :], vacuum[None, :])
+
     def advance(self, t_s: float, dt_s: float) -> None:
         """Integrate from ``t_s`` (the current time) to ``t_s + dt_s``."""
         self._ensemble.advance(t_s, dt_s)
