@@ -37,6 +37,7 @@ __all__ = [
     'submit_displacements',
     'submit_displacements_loops',
     'submit_displacements_numpy',
+    'submit_block',
     'submit_half',
     'submit_pairs',
     'submit_pairs_loops',
@@ -103,103 +104,125 @@ def new_state(members: int, channels: int, safe_is_pressure: bool
 
 # ------------------------------------------------------------------------------ element loops
 
-def submit_half(f: np.ndarray, i: np.ndarray, params: np.ndarray, m: int, c: int,
-                is_pressure: bool, t_s: float, stamp_s: float, value: float,
-                estop: bool) -> int:
-    """One command message (a pressure_cmd or a vacuum_cmd) of member ``m``, channel ``c``.
+def submit_block(f: np.ndarray, i: np.ndarray, params: np.ndarray, m_start: int, m_stop: int,
+                 c_start: int, c_stop: int, is_pressure: bool, t_s: float, stamp_s: float,
+                 values: np.ndarray, estop: np.ndarray, verdicts: np.ndarray) -> None:
+    """One command message (a pressure_cmd or a vacuum_cmd) for each member ``m_start ..
+    m_stop - 1`` and channel ``c_start .. c_stop - 1``, all stamped ``stamp_s``, arrived at
+    ``t_s``: ``values``, ``estop`` and ``verdicts`` (``V_*``, out) are indexed from the block's
+    start. A refusal that counts leaves its reason in ``I_LAST_REFUSAL``.
 
-    Returns its verdict (``V_*``); a refusal that counts leaves its reason in ``I_LAST_REFUSAL``.
+    The rules as one loop (no call per element: compiled, a call that passes the state arrays
+    costs more than the rules themselves).
     """
     if stamp_s == 0.0:
         # Unstamped (against the contract): no pairing possible; the newer message wins.
         stamp_s = t_s
     own_v, own_s = (F_P_VALUE, F_P_STAMP) if is_pressure else (F_V_VALUE, F_V_STAMP)
     other_v, other_s = (F_V_VALUE, F_V_STAMP) if is_pressure else (F_P_VALUE, F_P_STAMP)
-    reason = R_NONE
-    if not math.isfinite(value):
-        reason = R_PRESSURE_NOT_FINITE if is_pressure else R_VACUUM_NOT_FINITE
-    elif is_pressure and value < 0.0:
-        reason = R_PRESSURE_NEGATIVE
-    elif not is_pressure and value > 0.0:
-        reason = R_VACUUM_POSITIVE
-    else:
-        if estop:
-            return V_REFUSED_ESTOP
-        other_exists = not math.isnan(f[other_s, m, c])
-        if other_exists and stamp_s < f[other_s, m, c]:
-            return V_SUPERSEDED
-        if stamp_s == f[F_REFUSED_STAMP, m, c]:
-            return V_REFUSED_STAMP
-        same_tick = other_exists and stamp_s == f[other_s, m, c]
-        if same_tick and value != 0.0 and f[other_v, m, c] != 0.0:
-            reason = R_CONTRADICTORY_PRESSURE if is_pressure else R_CONTRADICTORY_VACUUM
-        else:
-            verdict = V_ACCEPTED
-            if is_pressure and value > params[P_PRESSURE_MAX]:
-                value = params[P_PRESSURE_MAX]
-                verdict = V_CLAMPED
-            if not is_pressure and value < params[P_VACUUM_MIN]:
-                value = params[P_VACUUM_MIN]
-                verdict = V_CLAMPED
-            if verdict == V_CLAMPED:
-                i[I_CLAMPS, m, c] += 1
-            if f[F_TICK_STAMP, m, c] != stamp_s:
-                # First half of a new stamp: remember what to restore if its other half is
-                # refused.
-                f[F_TICK_STAMP, m, c] = stamp_s
-                f[F_B_P_VALUE, m, c] = f[F_P_VALUE, m, c]
-                f[F_B_P_STAMP, m, c] = f[F_P_STAMP, m, c]
-                f[F_B_V_VALUE, m, c] = f[F_V_VALUE, m, c]
-                f[F_B_V_STAMP, m, c] = f[F_V_STAMP, m, c]
-                f[F_B_DEMAND_P, m, c] = f[F_DEMAND_P, m, c]
-                f[F_B_DEMAND_V, m, c] = f[F_DEMAND_V, m, c]
-                f[F_B_LAST_COMMAND_T, m, c] = f[F_LAST_COMMAND_T, m, c]
-                i[I_BEFORE_VALID, m, c] = 1
-            other_value = f[other_v, m, c] if same_tick else 0.0
-            f[own_v, m, c] = value
-            f[own_s, m, c] = stamp_s
-            if is_pressure:
-                f[F_DEMAND_P, m, c] = value
-                f[F_DEMAND_V, m, c] = other_value
+    for m in range(m_start, m_stop):
+        stopped = estop[m - m_start]
+        for c in range(c_start, c_stop):
+            value = values[m - m_start, c - c_start]
+            reason = R_NONE
+            if not math.isfinite(value):
+                reason = R_PRESSURE_NOT_FINITE if is_pressure else R_VACUUM_NOT_FINITE
+            elif is_pressure and value < 0.0:
+                reason = R_PRESSURE_NEGATIVE
+            elif not is_pressure and value > 0.0:
+                reason = R_VACUUM_POSITIVE
             else:
-                f[F_DEMAND_P, m, c] = other_value
-                f[F_DEMAND_V, m, c] = value
-            f[F_LAST_COMMAND_T, m, c] = t_s
-            i[I_WATCHDOG_TRIPPED, m, c] = 0
-            return verdict
-    # Refuse the whole stamp: undo its other half if already applied, count, remember.
-    if f[F_TICK_STAMP, m, c] == stamp_s and i[I_BEFORE_VALID, m, c] == 1:
-        f[F_P_VALUE, m, c] = f[F_B_P_VALUE, m, c]
-        f[F_P_STAMP, m, c] = f[F_B_P_STAMP, m, c]
-        f[F_V_VALUE, m, c] = f[F_B_V_VALUE, m, c]
-        f[F_V_STAMP, m, c] = f[F_B_V_STAMP, m, c]
-        f[F_DEMAND_P, m, c] = f[F_B_DEMAND_P, m, c]
-        f[F_DEMAND_V, m, c] = f[F_B_DEMAND_V, m, c]
-        f[F_LAST_COMMAND_T, m, c] = f[F_B_LAST_COMMAND_T, m, c]
-        i[I_BEFORE_VALID, m, c] = 0
-    f[F_TICK_STAMP, m, c] = math.nan
-    f[F_REFUSED_STAMP, m, c] = stamp_s
-    i[I_REFUSALS, m, c] += 1
-    i[I_LAST_REFUSAL, m, c] = reason
-    return V_REFUSED
+                if stopped:
+                    verdicts[m - m_start, c - c_start] = V_REFUSED_ESTOP
+                    continue
+                other_exists = not math.isnan(f[other_s, m, c])
+                if other_exists and stamp_s < f[other_s, m, c]:
+                    verdicts[m - m_start, c - c_start] = V_SUPERSEDED
+                    continue
+                if stamp_s == f[F_REFUSED_STAMP, m, c]:
+                    verdicts[m - m_start, c - c_start] = V_REFUSED_STAMP
+                    continue
+                same_tick = other_exists and stamp_s == f[other_s, m, c]
+                if same_tick and value != 0.0 and f[other_v, m, c] != 0.0:
+                    reason = R_CONTRADICTORY_PRESSURE if is_pressure else R_CONTRADICTORY_VACUUM
+                else:
+                    verdict = V_ACCEPTED
+                    if is_pressure and value > params[P_PRESSURE_MAX]:
+                        value = params[P_PRESSURE_MAX]
+                        verdict = V_CLAMPED
+                    if not is_pressure and value < params[P_VACUUM_MIN]:
+                        value = params[P_VACUUM_MIN]
+                        verdict = V_CLAMPED
+                    if verdict == V_CLAMPED:
+                        i[I_CLAMPS, m, c] += 1
+                    if f[F_TICK_STAMP, m, c] != stamp_s:
+                        # First half of a new stamp: remember what to restore if its other half
+                        # is refused.
+                        f[F_TICK_STAMP, m, c] = stamp_s
+                        f[F_B_P_VALUE, m, c] = f[F_P_VALUE, m, c]
+                        f[F_B_P_STAMP, m, c] = f[F_P_STAMP, m, c]
+                        f[F_B_V_VALUE, m, c] = f[F_V_VALUE, m, c]
+                        f[F_B_V_STAMP, m, c] = f[F_V_STAMP, m, c]
+                        f[F_B_DEMAND_P, m, c] = f[F_DEMAND_P, m, c]
+                        f[F_B_DEMAND_V, m, c] = f[F_DEMAND_V, m, c]
+                        f[F_B_LAST_COMMAND_T, m, c] = f[F_LAST_COMMAND_T, m, c]
+                        i[I_BEFORE_VALID, m, c] = 1
+                    other_value = f[other_v, m, c] if same_tick else 0.0
+                    f[own_v, m, c] = value
+                    f[own_s, m, c] = stamp_s
+                    if is_pressure:
+                        f[F_DEMAND_P, m, c] = value
+                        f[F_DEMAND_V, m, c] = other_value
+                    else:
+                        f[F_DEMAND_P, m, c] = other_value
+                        f[F_DEMAND_V, m, c] = value
+                    f[F_LAST_COMMAND_T, m, c] = t_s
+                    i[I_WATCHDOG_TRIPPED, m, c] = 0
+                    verdicts[m - m_start, c - c_start] = verdict
+                    continue
+            # Refuse the whole stamp: undo its other half if already applied, count, remember.
+            if f[F_TICK_STAMP, m, c] == stamp_s and i[I_BEFORE_VALID, m, c] == 1:
+                f[F_P_VALUE, m, c] = f[F_B_P_VALUE, m, c]
+                f[F_P_STAMP, m, c] = f[F_B_P_STAMP, m, c]
+                f[F_V_VALUE, m, c] = f[F_B_V_VALUE, m, c]
+                f[F_V_STAMP, m, c] = f[F_B_V_STAMP, m, c]
+                f[F_DEMAND_P, m, c] = f[F_B_DEMAND_P, m, c]
+                f[F_DEMAND_V, m, c] = f[F_B_DEMAND_V, m, c]
+                f[F_LAST_COMMAND_T, m, c] = f[F_B_LAST_COMMAND_T, m, c]
+                i[I_BEFORE_VALID, m, c] = 0
+            f[F_TICK_STAMP, m, c] = math.nan
+            f[F_REFUSED_STAMP, m, c] = stamp_s
+            i[I_REFUSALS, m, c] += 1
+            i[I_LAST_REFUSAL, m, c] = reason
+            verdicts[m - m_start, c - c_start] = V_REFUSED
+
+
+def submit_half(f: np.ndarray, i: np.ndarray, params: np.ndarray, m: int, c: int,
+                is_pressure: bool, t_s: float, stamp_s: float, value: float,
+                estop: bool) -> int:
+    """One command message (a pressure_cmd or a vacuum_cmd) of member ``m``, channel ``c``
+    (:func:`submit_block` of one element). Returns its verdict (``V_*``)."""
+    values = np.full((1, 1), value)
+    stops = np.full(1, estop)
+    verdicts = np.zeros((1, 1), dtype=np.int64)
+    _block(f, i, params, m, m + 1, c, c + 1, is_pressure, t_s, stamp_s, values, stops,
+           verdicts)
+    return verdicts[0, 0]
 
 
 def submit_pairs_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
                        pressure: np.ndarray, vacuum: np.ndarray, estop: np.ndarray,
                        verdicts: np.ndarray) -> None:
     """Both commands of every (member, channel), stamped ``t_s`` and arrived at ``t_s``:
-    the pressure_cmd, then the vacuum_cmd, as the node takes them. Verdicts (2, M, C)."""
+    the pressure_cmd, then the vacuum_cmd, as the node takes them. Verdicts (2, M, C).
+    (Every pressure half before every vacuum half: each (member, channel) is on its own.)"""
     members, channels = pressure.shape
-    for m in range(members):
-        for c in range(channels):
-            verdicts[0, m, c] = _half(f, i, params, m, c, True, t_s, t_s, pressure[m, c],
-                                      estop[m])
-            verdicts[1, m, c] = _half(f, i, params, m, c, False, t_s, t_s, vacuum[m, c],
-                                      estop[m])
+    _block(f, i, params, 0, members, 0, channels, True, t_s, t_s, pressure, estop, verdicts[0])
+    _block(f, i, params, 0, members, 0, channels, False, t_s, t_s, vacuum, estop, verdicts[1])
 
 
-#: what submit_pairs_loops calls (its compiled copy calls the compiled one)
-_half = submit_half
+#: what submit_half and submit_pairs_loops call (their compiled copies call the compiled one)
+_block = submit_block
 
 
 def submit_displacements_loops(f: np.ndarray, i: np.ndarray, t_s: float,
@@ -500,11 +523,12 @@ def _compile():
     if numba is None:
         return None
     jit = numpy_rounding_jit(numba)
-    half = jit(submit_half)
+    block = jit(submit_block)
     clear = jit(_clear_demand)
     # copies calling the compiled parts (globals, not closures: numba's disk cache of a closure
     # is keyed on its cells' pickles, which differ in every process: it never hit)
-    pairs = jit(with_globals(submit_pairs_loops, _half=half))
+    half = jit(with_globals(submit_half, _block=block))
+    pairs = jit(with_globals(submit_pairs_loops, _block=block))
     tick_compiled = jit(with_globals(tick_loops, _clear=clear))
     displacements = jit(submit_displacements_loops)
     # Loaded (or compiled once per machine) at import: no tick pays for it.

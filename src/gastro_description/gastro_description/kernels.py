@@ -32,15 +32,16 @@ def load_numba() -> ModuleType | None:
     return numba
 
 
-def numpy_rounding_jit(numba: ModuleType) -> Callable:
+def numpy_rounding_jit(numba: ModuleType, *, nogil: bool = False) -> Callable:
     """numba's ``njit`` as every kernel here uses it.
 
     Cached on disk (compiled once per machine, in ``make build``; loaded at import after that);
     no fastmath, so a kernel rounds as its numpy fallback does; numpy's error model, so a
     division by zero gives inf / NaN as numpy does (the callers' finite checks report it)
-    instead of raising from inside the kernel.
+    instead of raising from inside the kernel. ``nogil``: the kernel releases the GIL (so that
+    threads can step independent arrays at once).
     """
-    return numba.njit(cache=True, fastmath=False, error_model='numpy')
+    return numba.njit(cache=True, fastmath=False, error_model='numpy', nogil=nogil)
 
 
 def with_globals(function: Callable, **names: object) -> Callable:

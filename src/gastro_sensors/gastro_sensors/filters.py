@@ -70,6 +70,7 @@ class LowPassBank:
         self._zi_unit = signal.sosfilt_zi(self.sos)          # (sections, 2)
         self._state = np.zeros(self.shape + self._zi_unit.shape)
         self.primed = np.zeros(self.shape, dtype=bool)
+        self._kernel_views = None
 
     @property
     def compiled(self) -> bool:
@@ -84,11 +85,16 @@ class LowPassBank:
     def kernel_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(state (elements, sections, 2), primed (elements,)): flat views of this bank's own
         state, for a caller that runs :func:`lowpass_loops` on it itself."""
+        cached = self._kernel_views
+        if cached is not None and cached[0] is self._state and cached[1] is self.primed:
+            return cached[2]
         if not (self._state.flags.c_contiguous and self.primed.flags.c_contiguous
                 and self.primed.flags.writeable):
             self._state = np.ascontiguousarray(self._state)
             self.primed = self.primed.copy()
-        return (self._state.reshape(-1, self.sos.shape[0], 2), self.primed.reshape(-1))
+        views = (self._state.reshape(-1, self.sos.shape[0], 2), self.primed.reshape(-1))
+        self._kernel_views = (self._state, self.primed, views)
+        return views
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         """Forget the history of the channels in ``mask`` (default all)."""

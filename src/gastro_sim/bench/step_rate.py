@@ -2,6 +2,7 @@
 """How fast the simulated rig steps, against real time and the goals (``make bench`` runs it).
 
     python src/gastro_sim/bench/step_rate.py [--seconds 10] [--members 64] [--ensemble-seconds 5]
+                                             [--threads N]
 
 Prints, all measured in this one run, each beside the real-time budget (one 5 ms step per 5 ms)
 and beside issue 13's goal as ratios (above 1 = faster than real time / better than the goal):
@@ -11,13 +12,14 @@ and beside issue 13's goal as ratios (above 1 = faster than real time / better t
 * one batch run (run_batch: plant + sensor model + actuation rules and motion check + controller
   core + reference, recording included) with PD and FH-SDRE: CPU per step against real time and
   against the goal (50 us, 100x real time), and where its time goes per component;
-* an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each): the aggregate
-  simulated seconds per second against real time (N per step) and against the goal (2,000
-  simulated s per s), and where an ensemble step goes.
+* an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each), in one thread and in
+  ``--threads`` shards at once: the aggregate simulated seconds per wall second against the goal
+  (2,000 simulated s per s) and per CPU second, and where an ensemble step goes.
 
 The machine is shared (two cores, other sessions' load): the CPU time of this process
-(process_time) is the figure that does not depend on the others, and the one the goals are
-compared with; wall time (perf_counter) is printed beside it.
+(process_time) is the figure that depends least on the others, and the one the single-run goal
+is compared with; the ensemble goal is per wall second, which only an idle machine shows (the
+load average is printed first).
 """
 
 from __future__ import annotations
@@ -106,8 +108,10 @@ def components(rig, config, reference, steps: int) -> None:
     """run_batch's loop with a clock around each part (FH-SDRE)."""
     sim = Simulator(rig, config)
     controller = make_controller('fh_sdre', rig)
-    parts = dict.fromkeys(('measure', 'reference', 'controller core', 'actuation (command)',
-                           'plant + sensors (advance)'), 0.0)
+    label = ('rig step (fused: safety core, regulators, plant, sensors)'
+             if sim.ensemble.fused else 'rig step (numpy engine)')
+    parts = dict.fromkeys(('measure (wire positions)', 'reference', 'controller core', label),
+                          0.0)
     dt = config.step_s
     previous = None
     total = time.process_time()
@@ -115,28 +119,24 @@ def components(rig, config, reference, steps: int) -> None:
         t_k = sim.t_s
         stamp = wire_time_s(t_k)
         c0 = time.process_time()
-        measurement = sim.measure()
-        measured = measurement.position_m.astype(np.float32).astype(np.float64)
+        measured, available = sim.wire_positions()
         c1 = time.process_time()
         ref = reference(stamp)
         c2 = time.process_time()
         out = controller.update(stamp, 0.0 if previous is None else stamp - previous, measured,
-                                ref, sample_times_s=np.where(measurement.available, stamp,
-                                                             np.nan))
+                                ref, sample_times_s=np.where(available, stamp, np.nan))
         previous = stamp
         c3 = time.process_time()
-        sim.command(t_k, out.pressure_cmd_pa, out.vacuum_cmd_pa)
+        sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)
         c4 = time.process_time()
-        sim.advance(t_k, dt)
-        c5 = time.process_time()
-        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3, c5 - c4)):
+        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3)):
             parts[key] += value
     total = time.process_time() - total
     print(f'where one FH-SDRE batch step goes (cpu, {steps} steps; process_time resolution '
           'blurs single parts, their sum is exact):')
     for key, value in parts.items():
-        print(f'  {key:<28} {value / steps * 1e6:8.1f} us')
-    print(f'  {"(loop, recording)":<28} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
+        print(f'  {key:<58} {value / steps * 1e6:8.1f} us')
+    print(f'  {"(loop)":<58} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
 
 
 def ensemble_components(rig, configs, reference, steps: int) -> None:
@@ -146,8 +146,9 @@ def ensemble_components(rig, configs, reference, steps: int) -> None:
     members, channels = len(configs), len(rig.channels)
     ensemble = SimulatorEnsemble(rig, configs)
     controller = make_controller('fh_sdre', wide_rig(rig, members))
-    parts = dict.fromkeys(('measure', 'reference', 'controller core', 'actuation (command)',
-                           'plant + sensors (advance)', 'recording'), 0.0)
+    parts = dict.fromkeys(('measure (wire positions)', 'reference', 'controller core',
+                           'rig step (fused)' if ensemble.fused else 'rig step (numpy engine)',
+                           'recording'), 0.0)
     dt = configs[0].step_s
     record = np.empty((steps, members, channels))
     previous = None
@@ -156,8 +157,7 @@ def ensemble_components(rig, configs, reference, steps: int) -> None:
         t_k = ensemble.t_s
         stamp = wire_time_s(t_k)
         c0 = time.process_time()
-        measurement = ensemble.measure()
-        measured = measurement.position_m.astype(np.float32).astype(np.float64)
+        measured, available = ensemble.wire_positions()
         c1 = time.process_time()
         sample = reference(stamp)
         wide = ReferenceSample(stamp, np.tile(sample.position_m, members),
@@ -166,18 +166,16 @@ def ensemble_components(rig, configs, reference, steps: int) -> None:
         c2 = time.process_time()
         out = controller.update(stamp, 0.0 if previous is None else stamp - previous,
                                 measured.reshape(-1), wide, sample_times_s=np.where(
-                                    measurement.available, stamp, np.nan).reshape(-1))
+                                    available, stamp, np.nan).reshape(-1))
         previous = stamp
         c3 = time.process_time()
-        ensemble.command(t_k, out.pressure_cmd_pa.reshape(members, channels),
-                         out.vacuum_cmd_pa.reshape(members, channels))
+        ensemble.step(t_k, dt, out.pressure_cmd_pa.reshape(members, channels),
+                      out.vacuum_cmd_pa.reshape(members, channels))
         c4 = time.process_time()
-        ensemble.advance(t_k, dt)
-        c5 = time.process_time()
         for target in range(7):                  # run_ensemble records seven such arrays
             record[k] = measured
-        c6 = time.process_time()
-        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3, c5 - c4, c6 - c5)):
+        c5 = time.process_time()
+        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3, c5 - c4)):
             parts[key] += value
     total = time.process_time() - total
     print(f'where one FH-SDRE ensemble step of {members} goes (cpu, {steps} steps):')
@@ -192,6 +190,9 @@ def main() -> int:
     parser.add_argument('--members', type=int, default=64, help='ensemble size')
     parser.add_argument('--ensemble-seconds', type=float, default=5.0,
                         help='simulated seconds of the ensemble run')
+    parser.add_argument('--threads', type=int, default=os.cpu_count() or 1,
+                        help='also run the ensemble in this many shards at once (default: one '
+                             'per core; run_ensemble(threads=...))')
     args = parser.parse_args()
     rig = load_rig()
     config = load_sim_config()
@@ -217,18 +218,23 @@ def main() -> int:
     configs = [config.with_seed(seed) for seed in range(members)]
     ensemble_steps = int(round(args.ensemble_seconds / dt))
     simulated = members * args.ensemble_seconds
+    threads = sorted({1, args.threads})
     for name in ('pd', 'fh_sdre'):
         factory = partial(make_controller, name)
-        run_ensemble(rig, configs, factory, reference, duration_s=0.1)          # warm up
-        clock = Clock()
-        run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds)
-        wall, cpu = clock.read()
-        line(f'ensemble of {members} ({name}), per step', wall, cpu, ensemble_steps, dt)
-        print(f'ensemble of {members} ({name}): {simulated / cpu:.0f} simulated s per cpu s '
-              f'({simulated / wall:.0f} per wall s) = {simulated / cpu:.0f}x real time; goal '
-              f'{GOAL_ENSEMBLE_RATE:g}: ratio {simulated / cpu / GOAL_ENSEMBLE_RATE:.2f} of the '
-              f'goal ({simulated / wall / GOAL_ENSEMBLE_RATE:.2f} on wall time); '
-              f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step')
+        for count in threads:
+            run_ensemble(rig, configs, factory, reference, duration_s=0.1,
+                         threads=count)                                            # warm up
+            clock = Clock()
+            run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds,
+                         threads=count)
+            wall, cpu = clock.read()
+            label = f'ensemble of {members} ({name}, {count} thread{"s" * (count > 1)})'
+            line(f'{label}, per step', wall, cpu, ensemble_steps, dt)
+            print(f'{label}: {simulated / wall:.0f} simulated s per wall s '
+                  f'({simulated / cpu:.0f} per cpu s); goal {GOAL_ENSEMBLE_RATE:g} per wall s: '
+                  f'ratio {simulated / wall / GOAL_ENSEMBLE_RATE:.2f} of the goal '
+                  f'({simulated / cpu / GOAL_ENSEMBLE_RATE:.2f} on cpu time); '
+                  f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step')
     ensemble_components(rig, configs, reference, ensemble_steps)
     return 0
 

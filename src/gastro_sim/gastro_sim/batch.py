@@ -6,7 +6,7 @@ it, so the same seed gives the same trajectories:
 
     t_k = sim.t_s                           # the simulator's clock (t_k-1 + dt)
     s_k = t_k as a message stamp (integer ns) read back as seconds
-    m = sim.measure()                       # displacement at t_k (float32, as Range carries it)
+    m = sim.wire_positions()                # displacement at t_k (float32, as Range carries it)
     r = reference(s_k)
     out = controller.update(s_k, s_k - s_k-1 (0 at the first tick), m, r, sample_times_s=s_k)
     sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)    # command, then advance
@@ -191,14 +191,13 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         stamp_s = wire_time_s(t_k)
         while schedule and schedule[0][0] <= t_k + 1e-9:
             sim.set_faults(schedule.pop(0)[1])
-        measurement = sim.measure()
         # On the wire the displacement is sensor_msgs/Range.range, a float32.
-        measured = measurement.position_m.astype(np.float32).astype(np.float64)
+        measured, available = sim.wire_positions()
         ref = reference(stamp_s)
         tick_dt = 0.0 if previous_stamp_s is None else stamp_s - previous_stamp_s
         previous_stamp_s = stamp_s
         out = controller.update(stamp_s, tick_dt, measured, ref,
-                                sample_times_s=np.where(measurement.available, stamp_s, np.nan))
+                                sample_times_s=np.where(available, stamp_s, np.nan))
         for what, values in (('force_n', out.force_n), ('pressure_cmd_pa', out.pressure_cmd_pa),
                              ('vacuum_cmd_pa', out.vacuum_cmd_pa)):
             if np.shape(values) != (channels,):

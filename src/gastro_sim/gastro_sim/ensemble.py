@@ -338,6 +338,7 @@ class SimulatorEnsemble:
             float, bool, bool, bool, bool, float, float))
         self._fused_status = np.zeros(3, dtype=np.int64)
         self._no_commands = np.zeros(shape)
+        self._fused_dt_s = math.nan
         if motion is None:
             self._fused_motion = (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 0)),
                                   np.zeros((0, 0), dtype=np.int64), np.zeros(0, dtype=bool),
@@ -380,12 +381,18 @@ class SimulatorEnsemble:
                 self._grow_ring()
         substeps = 0
         if dt_s > 0.0:
-            substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
-            # every conversion of the step draws from the normals fetched now (the same stream)
-            reads = len(self.channel_names) * substeps * (
-                int(dt_s / substeps / self._period_s) + 3)
-            self._normal(reads)
-            self._noise_used -= reads
+            if dt_s != self._fused_dt_s:
+                self._fused_dt_s = dt_s
+                substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
+                # at most this many normals per step: span / period + 2 conversions per substep
+                self._fused_reads = (substeps, len(self.channel_names) * substeps * (
+                    int(dt_s / substeps / self._period_s) + 3))
+            substeps, reads = self._fused_reads
+            if self._noise_used + reads > self._noise.shape[1]:
+                # every conversion of the step draws from the normals fetched now (the stream
+                # is the same as fetched conversion by conversion)
+                self._normal(reads)
+                self._noise_used -= reads
         status = self._fused_status
         status[step_kernel.S_NOISE_USED] = self._noise_used
         lowpass = self._lowpass
@@ -778,6 +785,14 @@ class SimulatorEnsemble:
         return EnsembleMeasurement(self._t, position, self._counts.copy(), available,
                                    sample_time)
 
+    def wire_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`measure`'s positions as ``sensor_msgs/Range`` carries them: float32 values,
+        as float64, NaN where none; whether each is there): what a batch run hands the
+        controller every step, without the rest of a measurement."""
+        available = self._masks['available'] & np.isfinite(self._published)
+        position = np.where(available, self._published, np.nan)
+        return position.astype(np.float32).astype(np.float64), available
+
     def true_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """(sensed RiSPA's true position, chamber pressure), both (members, channels)."""
         return self._y[:, self._sensed], self._y[:, self._pc]
@@ -880,7 +895,8 @@ def _compile_step():
     submit_pairs, submit_displacements, tick = rules
     motion, plant, convert, lowpass = parts
     jit = numpy_rounding_jit(load_numba())
-    step = jit(with_globals(
+    # nogil: run_ensemble's shards step in threads at once
+    step = numpy_rounding_jit(load_numba(), nogil=True)(with_globals(
         step_kernel.step_loops, _submit_pairs=submit_pairs,
         _submit_displacements=submit_displacements, _motion_check=motion, _tick=tick,
         _plant_step=plant, _convert=convert, _lowpass=lowpass,

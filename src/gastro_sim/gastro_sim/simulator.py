@@ -192,6 +192,12 @@ class Simulator:
         return Measurement(m.t_s, m.position_m[0], m.counts[0], m.available[0],
                            m.sample_time_s[0])
 
+    def wire_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """(positions as Range carries them, float32 values as float64 and NaN where none;
+        whether each is there), per channel: :meth:`measure` without the rest."""
+        position, available = self._ensemble.wire_positions()
+        return position[0], available[0]
+
     def true_state(self) -> TrueState:
         """The plant's true state now."""
         truth = self._ensemble.true_state()
