@@ -207,3 +207,36 @@ def test_a_stale_cache_is_emptied_when_a_part_changed(tmp_path: Path, monkeypatc
     os.utime(part, (now, now))                                      # the part was edited
     assert drop_stale_cache(step_loops, sources=[part])
     assert indexes[0].stat().st_mtime > now - 50                     # the index was emptied
+
+
+def test_threads_step_the_same_numbers_and_leave_no_thread_behind() -> None:
+    import threading
+
+    from gastro_sim.batch import BatchError
+
+    configs = [CONFIG.with_seed(seed) for seed in range(5)]
+    reference = sequencer_reference(RIG)
+    factory = partial(make_controller, 'fh_sdre')
+    alone = run_ensemble(RIG, configs, factory, reference, duration_s=0.5)
+    sharded = run_ensemble(RIG, configs, factory, reference, duration_s=0.5, threads=3)
+    for a, b in zip(alone, sharded):
+        for name in ('measured_m', 'true_m', 'force_n', 'pressure_cmd_pa', 'chamber_pressure_pa'):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), name)
+
+    class WrongShape:
+        """A controller core whose commands have the wrong shape: the run stops with an error."""
+
+        def __init__(self, rig) -> None:
+            self.core = make_controller('pd', rig)
+
+        def update(self, *args, **kwargs):
+            out = self.core.update(*args, **kwargs)
+            return type(out)(t_s=out.t_s, force_n=out.force_n[:-1],
+                             pressure_cmd_pa=out.pressure_cmd_pa, vacuum_cmd_pa=out.vacuum_cmd_pa,
+                             valid=out.valid)
+
+    with pytest.raises(BatchError, match='force_n'):
+        run_ensemble(RIG, configs, WrongShape, reference, duration_s=0.5, threads=3)
+    assert not [t for t in threading.enumerate() if t.name.startswith('ensemble-shard')]
+    with pytest.raises(BatchError, match='threads'):
+        run_ensemble(RIG, configs, factory, reference, duration_s=0.5, threads=0)
