@@ -151,6 +151,7 @@ def ensemble_components(rig, configs, reference, steps: int) -> None:
                            'recording'), 0.0)
     dt = configs[0].step_s
     record = np.empty((steps, members, channels))
+    ref_pos, ref_vel, ref_acc = (np.empty((members, channels)) for _ in range(3))
     previous = None
     total = time.process_time()
     for k in range(steps):
@@ -159,10 +160,12 @@ def ensemble_components(rig, configs, reference, steps: int) -> None:
         c0 = time.process_time()
         measured, available = ensemble.wire_positions()
         c1 = time.process_time()
-        sample = reference(stamp)
-        wide = ReferenceSample(stamp, np.tile(sample.position_m, members),
-                               np.tile(sample.velocity_m_s, members),
-                               np.tile(sample.acceleration_m_s2, members))
+        sample = reference(stamp)                # as run_ensemble: one call, broadcast rows
+        ref_pos[:] = sample.position_m
+        ref_vel[:] = sample.velocity_m_s
+        ref_acc[:] = sample.acceleration_m_s2
+        wide = ReferenceSample(stamp, ref_pos.reshape(-1), ref_vel.reshape(-1),
+                               ref_acc.reshape(-1))
         c2 = time.process_time()
         out = controller.update(stamp, 0.0 if previous is None else stamp - previous,
                                 measured.reshape(-1), wide, sample_times_s=np.where(
@@ -188,7 +191,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated seconds per case')
     parser.add_argument('--members', type=int, default=64, help='ensemble size')
-    parser.add_argument('--ensemble-seconds', type=float, default=5.0,
+    parser.add_argument('--ensemble-seconds', type=float, default=10.0,
                         help='simulated seconds of the ensemble run')
     parser.add_argument('--threads', type=int, default=os.cpu_count() or 1,
                         help='also run the ensemble in this many shards at once (default: one '
@@ -225,6 +228,9 @@ def main() -> int:
             run_ensemble(rig, configs, factory, reference, duration_s=0.1,
                          threads=count)                                            # warm up
             clock = Clock()
+            run_ensemble(rig, configs, factory, reference, duration_s=dt, threads=count)
+            setup_wall, setup_cpu = clock.read()          # building the rigs and the cores
+            clock = Clock()
             run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds,
                          threads=count)
             wall, cpu = clock.read()
@@ -234,7 +240,9 @@ def main() -> int:
                   f'({simulated / cpu:.0f} per cpu s); goal {GOAL_ENSEMBLE_RATE:g} per wall s: '
                   f'ratio {simulated / wall / GOAL_ENSEMBLE_RATE:.2f} of the goal '
                   f'({simulated / cpu / GOAL_ENSEMBLE_RATE:.2f} on cpu time); '
-                  f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step')
+                  f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step; '
+                  f'setting up the {members} rigs and their controllers (once, included): '
+                  f'{setup_cpu * 1e3:.0f} ms cpu')
     ensemble_components(rig, configs, reference, ensemble_steps)
     return 0
 
