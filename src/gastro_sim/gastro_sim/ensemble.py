@@ -20,6 +20,13 @@ Each step is split into the pieces the rig has, as replaceable functions:
   and calibration (gastro_description's ``counts_to_displacement_m``): the rig's code;
 * the plant (:func:`gastro_sim.fast_plant.ros2_step_members`) and the sensor model.
 
+Two engines run those pieces on the same state arrays: numpy, call by call (``fused=False``,
+the reference, and what runs without numba or with the rig-like effects on), and the fused step
+(:mod:`gastro_sim.step_kernel`), one compiled call per ``command``, ``advance`` or ``step``
+that composes the very kernels above. They leave every state array the same, bit for bit
+(``test_step_kernel.py``). :meth:`SimulatorEnsemble.step` is ``command`` then ``advance``
+without the report: what a batch run calls.
+
 API::
 
     ensemble = SimulatorEnsemble(rig, [config.with_seed(s) for s in range(64)])
@@ -27,6 +34,7 @@ API::
     done = ensemble.command(ensemble.t_s, pressure_pa, vacuum_pa)   # (64, 7) each
     done.refused, done.mode                       # what the safety core made of them
     ensemble.advance(ensemble.t_s, dt_s)          # (the core ticks here if no command came)
+    ensemble.step(ensemble.t_s, dt_s, pressure_pa, vacuum_pa)   # both, one compiled call
 """
 
 from __future__ import annotations
