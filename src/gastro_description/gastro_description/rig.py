@@ -14,6 +14,7 @@ import os
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -326,9 +327,10 @@ class Rig:
                 return segment
         raise KeyError(f'no segment {name!r} in {self.source}')
 
-    @property
+    @cached_property
     def rispas(self) -> tuple[RispaInfo, ...]:
-        """Every RiSPA in index order."""
+        """Every RiSPA in index order (built once per rig: a wide ensemble rig asks for it
+        per channel)."""
         infos = []
         for segment in self.segments:
             for index, bellows, position in zip(
