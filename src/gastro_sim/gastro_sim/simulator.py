@@ -172,6 +172,14 @@ class Simulator:
 
     # -- integration ------------------------------------------------------------------------
 
+    def step(self, t_s: float, dt_s: float, pressure_cmd_pa: np.ndarray,
+             vacuum_cmd_pa: np.ndarray) -> None:
+        """:meth:`command` then :meth:`advance` in one call (one compiled call when the
+        ensemble is fused), without the report; the safety core keeps what it made of them."""
+        pressure = self._checked(pressure_cmd_pa, 'pressure_cmd_pa')
+        vacuum = self._checked(vacuum_cmd_pa, 'vacuum_cmd_pa')
+        self._ensemble.step(t_s, dt_s, pressure[None, :], vacuum[None, :])
+
     def advance(self, t_s: float, dt_s: float) -> None:
         """Integrate from ``t_s`` (the current time) to ``t_s + dt_s``."""
         self._ensemble.advance(t_s, dt_s)
@@ -183,6 +191,12 @@ class Simulator:
         m = self._ensemble.measure()
         return Measurement(m.t_s, m.position_m[0], m.counts[0], m.available[0],
                            m.sample_time_s[0])
+
+    def wire_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """(positions as Range carries them, float32 values as float64 and NaN where none;
+        whether each is there), per channel: :meth:`measure` without the rest."""
+        position, available = self._ensemble.wire_positions()
+        return position[0], available[0]
 
     def true_state(self) -> TrueState:
         """The plant's true state now."""
