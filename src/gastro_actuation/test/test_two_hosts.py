@@ -369,15 +369,20 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
         back_s.append(back - cut.t_up)
         # the partition is real: nothing drove an output from the vent until the link came back
         assert not [e for e in events if e.get('safe') is False and vent['t'] < e['t'] < cut.t_up]
-        # every channel says so on /diagnostics (its status as it stands when the link comes
-        # back: a channel whose commands were already late may have said it before the cut)
-        standing = _standing_statuses(events, cut.t_up)
-        not_reported = [name for name in CHANNELS
-                        if standing.get(f'actuation: {name}', ('', ''))[0] != 'watchdog']
+        # every channel says so on /diagnostics: a watchdog status heard between the cut and the
+        # link's return, or the one it already stood at when the cut came (a channel whose
+        # commands were already late said it before). A status it takes after that (on a
+        # starved board, a stale displacement's interlock) does not undo what it said.
+        at_cut = _standing_statuses(events, cut.t_down)
+        said = {e['status'] for e in events if 'status' in e and e.get('condition') == 'watchdog'
+                and cut.t_down <= e['t'] < cut.t_up}
+        not_reported = [name for name in CHANNELS if f'actuation: {name}' not in said
+                        and at_cut.get(f'actuation: {name}', ('', ''))[0] != 'watchdog']
         assert not not_reported, (
             f'no watchdog reported during cut {cuts.index(cut) + 1} on {not_reported}: the '
-            f'board heard {standing}; load average {load:.1f}\n'
-            + (tmp_path / 'actuation.log').read_text(errors='replace')[-3000:])
+            f'board stood at {at_cut} when the cut came and at '
+            f'{_standing_statuses(events, cut.t_up)} when the link came back; load average '
+            f'{load:.1f}\n' + (tmp_path / 'actuation.log').read_text(errors='replace')[-3000:])
         gaps = [g for g in loss['gaps'] if g['topic'] == topic
                 and g['start_ns'] * 1e-9 < cut.wall_up and g['end_ns'] * 1e-9 > cut.wall_down]
         assert gaps, f'no gap marked on {topic} over the cut: {loss["gaps"][-5:]}'

@@ -110,7 +110,10 @@ def _stray_probes() -> list[int]:
         if not entry.name.isdigit():
             continue
         pid = int(entry.name)
-        if PROBE_SCRIPT not in _cmdline(pid):
+        argv = _cmdline(pid).split()
+        # the probe itself (python .../board_listener.py), not a shell or a viewer naming it
+        if not (len(argv) >= 2 and 'python' in Path(argv[0]).name
+                and argv[1].endswith(f'/{PROBE_SCRIPT}')):
             continue
         parent = _parent(pid)
         if parent <= 1 or 'pytest' not in _cmdline(parent):

@@ -6,6 +6,7 @@ process maps, a namespace with a process inside whose creator is gone, one whose
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -134,3 +135,29 @@ def test_leftover_namespaces_of_dead_runs_go_with_their_processes() -> None:
             inside.wait()
         for name in (dead, alive):
             subprocess.run(['ip', 'netns', 'del', name], capture_output=True)
+
+
+def test_a_probe_whose_test_is_gone_is_ended_and_one_whose_test_runs_is_not(tmp_path) -> None:
+    script = tmp_path / netns.PROBE_SCRIPT
+    script.write_text('import time\ntime.sleep(600)\n')
+    # orphaned as a killed test leaves it: its parent (a shell) exits at once
+    subprocess.run(['bash', '-c', f'{sys.executable} {script} & echo $! > {tmp_path}/pid'],
+                   check=True)
+    orphan = int((tmp_path / 'pid').read_text())
+    # one that this (pytest) process runs: a live test's probe
+    ours = subprocess.Popen([sys.executable, str(script)])
+    try:
+        deadline = time.monotonic() + 10.0
+        while orphan not in netns._stray_probes():           # reparented once bash is gone
+            assert time.monotonic() < deadline, 'the orphan never showed up as a stray'
+            time.sleep(0.05)
+        removed = netns.remove_leftovers()
+        assert f'stray {netns.PROBE_SCRIPT} process {orphan}' in removed, removed
+        assert not Path(f'/proc/{orphan}').exists() or \
+            Path(f'/proc/{orphan}/stat').read_text().rsplit(')', 1)[1].split()[0] == 'Z'
+        assert ours.poll() is None, 'a live test\'s probe was ended'
+    finally:
+        ours.kill()
+        ours.wait()
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(orphan, 9)
