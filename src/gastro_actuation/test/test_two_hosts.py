@@ -13,8 +13,9 @@ and ``ROS_STATIC_PEERS`` = the other side's address. A listener inside the board
 every ``actuation/outputs`` message and every actuation status with the host's monotonic clock
 (shared by all namespaces), so the vent is timed from the moment the link went down.
 
-On a loaded machine (measured 2026-12-15, load 10-15 on 2 cores): the simulated plant runs at
-nice -10 (it stands in for physics), and the board must drive its outputs before each cut; a
+On a loaded machine (measured 2026-12-15, load 10-15 on 2 cores): the board's processes run at
+nice -10 (the board is a computer of its own on a rig), and it must drive its outputs before each
+cut; a
 channel the motion check latched meanwhile (the simulated plant takes the controller's commands,
 so a late actuation sees the bellows move unasked) is released first and counted in the figures.
 Teardown (nodes, probe, namespaces) cannot be cut short; a killed run's namespaces are removed by
@@ -144,11 +145,12 @@ class Cut:
     wall_up: float
 
 
-#: the simulated plant stands in for physics, which never waits for a CPU: it runs ahead of the
-#: nodes under test (nice -10; the test runs as root) so that a loaded machine slows the nodes,
-#: not the bellows they drive (a starved plant lags its commands, and the actuation's motion
-#: check rightly latches a bellows that does not move as the pressure must move it)
-PLANT_NICE = int(os.environ.get('GASTRO_TWO_HOSTS_PLANT_NICE', '-10'))
+#: The board is a computer of its own on a rig: its processes (the simulated plant, which stands
+#: in for physics and never waits for a CPU, and the actuation) run at nice -10 (the test runs as
+#: root), so that the workstation's nodes and whatever else loads this one machine do not take
+#: the board's CPU. Starved, the plant lags its commands (and the motion check rightly latches a
+#: bellows that does not move as the pressure must move it) and the watchdog misses its 150 ms.
+BOARD_NICE = int(os.environ.get('GASTRO_TWO_HOSTS_BOARD_NICE', '-10'))
 
 
 def _in_ns(ns: str, process: NodeProcess, *, nice: int = 0) -> NodeProcess:
@@ -273,10 +275,10 @@ def test_cable_cut_vents_the_board_and_the_graph_recovers(tmp_path) -> None:
     processes = {
         'sim': _in_ns(link.board, NodeProcess(
             'gastro_sim', 'sim', *ns_args, '-p', 'mode:=realtime',
-            env=board_env, log_path=tmp_path / 'sim.log'), nice=PLANT_NICE),
+            env=board_env, log_path=tmp_path / 'sim.log'), nice=BOARD_NICE),
         'actuation': _in_ns(link.board, NodeProcess(
             'gastro_actuation', 'actuation', *ns_args, '-p', 'backend:=dry_run',
-            env=board_env, log_path=tmp_path / 'actuation.log')),
+            env=board_env, log_path=tmp_path / 'actuation.log'), nice=BOARD_NICE),
         'controller': _in_ns(link.workstation, NodeProcess(
             # health_reaction report: the health monitor's verdicts across a cut (a window
             # spanning the gap) are its own matter; this test is about the link

@@ -10,6 +10,7 @@ moving the channel, name the fault (``no response to pressure``, key ``fault`` =
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 
@@ -21,7 +22,7 @@ from sensor_msgs.msg import FluidPressure
 
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS
-from gastro_testing.processes import NodeProcess, isolated_ros_env
+from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 RIG = load_rig()
 DURATION_S = 6.0
@@ -61,10 +62,18 @@ def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None
             stamp = msg.header.stamp
             commands.append((stamp.sec + stamp.nanosec * 1e-9, msg.fluid_pressure))
         node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 50)
-        node.create_subscription(FluidPressure, 'ma1/pressure_cmd', on_pressure, COMMAND_QOS)
+        pressure_sub = node.create_subscription(FluidPressure, 'ma1/pressure_cmd', on_pressure,
+                                                COMMAND_QOS)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        with sim, controller, sequencer:
+        with controller, sequencer, contextlib.ExitStack() as later:
+            # the sim steps as soon as the controller is there; this listener must hear ma1's
+            # commands from the first (the check below needs one before the flag), so the sim
+            # starts only once it has matched the controller's writer
+            assert wait_for(lambda: pressure_sub.get_publisher_count() > 0, timeout_s=60.0,
+                            spin=lambda t: executor.spin_once(timeout_sec=t)), \
+                controller.output()[-2000:]
+            later.enter_context(sim)
             deadline = time.monotonic() + 120.0
             while sim.running() and time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.01)
