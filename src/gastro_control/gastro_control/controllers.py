@@ -145,6 +145,7 @@ class Controller:
         self.plant = NominalPlant.from_rig(self.rig, u_unit=self.config.u_unit,
                                            models=self.models)
         self.laws: dict[str, Law] = build_laws(self.plant, self.config)
+        self._pack()
 
     # -- what runs ----------------------------------------------------------------------------
     @property
@@ -270,46 +271,113 @@ class Controller:
                                    sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
         return self.demand(t_s, dt_s, observation), observation.valid
 
+    def _pack(self) -> None:
+        """The compiled tick's per-configuration arrays, made once (at start and at each
+        reconfigure), so that a tick hands the kernel a few arrays, not thirty arguments."""
+        allocator, plant = self.allocator, self.plant
+        settings = np.empty(_SETTINGS)
+        settings[_S_NEUTRAL] = self._neutral_m
+        settings[_S_RATE_TIME_CONSTANT] = self.estimator.time_constant_s
+        settings[_S_FORCE_DEADBAND] = allocator.force_deadband_n
+        settings[_S_MEASUREMENT_DEADBAND] = allocator.measurement_deadband_m
+        settings[_S_PRESSURE_MAX] = allocator.pressure_max_pa
+        settings[_S_VACUUM_MIN] = allocator.vacuum_min_pa
+        settings[_S_FEEDFORWARD] = 1.0 if self.config.feedforward else 0.0
+        settings[_S_FORCE_RULE] = 1.0 if allocator.rule == 'force' else 0.0
+        self._settings = settings
+        params = np.empty((_PARAMS, self._channels))
+        params[_P_MASS] = plant.mass
+        params[_P_K_T] = plant.k_t
+        params[_P_C_T] = plant.c_t
+        params[_P_INPUT_GAIN] = plant.input_gain
+        params[_P_AREA] = allocator.area_m2
+        self._params = params
+        self._riccati_law = self.laws['fh_sdre']
+
+    def _kernel_law(self) -> Law | None:
+        """The active law when the compiled tick has its branch, else None."""
+        law = self.laws[self._active]
+        return law if hasattr(law, 'kernel_table') and hasattr(law, 'kernel_code') else None
+
     def update(self, t_s: float, dt_s: float, measured_position_m: np.ndarray,
                reference: ReferenceSample, *, sample_times_s: np.ndarray | None = None,
                velocity_m_s: np.ndarray | None = None) -> ChannelCommands:
         """One control tick: commands for every channel (compiled when it can, see above)."""
-        law = self.active_law
-        if (self._kernel is None or velocity_m_s is not None or self.transfer.pending
-                or not hasattr(law, 'kernel_gains')):
+        transfer = self.transfer
+        law = self._kernel_law() if self._kernel is not None else None
+        if (law is None or velocity_m_s is not None
+                or (transfer._pending and transfer._last_output_n is not None)):
             return self.update_numpy(t_s, dt_s, measured_position_m, reference,
                                      sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
+        t = float(t_s)
+        riccati = self._riccati_law
+        if law is riccati and not riccati.kernel_riccati[0]:
+            # the gains are computed here, before the tick: refuse bad inputs first (a
+            # refused tick changes nothing, the horizon clock included)
+            measured_position_m, reference, sample_times_s = self._checked(
+                measured_position_m, reference, sample_times_s, copy=False)
+            law.fill_gain_table(t)
+        fade = transfer.fade(t)
         channels = self._channels
-        measured = self._check('measured_position_m', measured_position_m)
-        ref_pos = self._check('reference position', reference.position_m)
-        ref_vel = self._check('reference velocity', reference.velocity_m_s)
-        ref_acc = self._check('reference acceleration', reference.acceleration_m_s2)
-        times = self._check('sample_times_s', sample_times_s)
-        if times is None:
-            times = np.full(channels, float(t_s))
-        gain_e, gain_r = law.kernel_gains(float(t_s))
-        estimator, transfer, allocator = self.estimator, self.transfer, self.allocator
-        fade = transfer.fade(float(t_s))
-        plant = self.plant
         out = np.empty((5, channels))
         flags = np.empty((2, channels), dtype=bool)
-        self._kernel(
-            law.kernel_code, self.config.feedforward, self._neutral_m,
-            measured, ref_pos, ref_vel, ref_acc, times, estimator.time_constant_s,
-            estimator._last_error, estimator._last_time, estimator._rate, gain_e, gain_r,
-            plant.mass, plant.k_t, plant.c_t, plant.input_gain, fade is not None,
-            0.0 if fade is None else fade, transfer._offset_n, allocator.rule == 'force',
-            allocator.force_deadband_n, allocator.measurement_deadband_m, allocator.area_m2,
-            allocator.pressure_max_pa, allocator.vacuum_min_pa, allocator._line, out, flags)
+        estimator, allocator = self.estimator, self.allocator
+        arguments = [
+            law.kernel_code, t, sample_times_s is not None, fade is not None,
+            0.0 if fade is None else fade, self._settings, self._params,
+            riccati.kernel_riccati, riccati._horizon, law.kernel_table, law.kernel_index,
+            estimator._last_error, estimator._last_time, estimator._rate, transfer._offset_n,
+            allocator._line, measured_position_m, reference.position_m, reference.velocity_m_s,
+            reference.acceleration_m_s2,
+            sample_times_s if sample_times_s is not None else measured_position_m, out, flags]
+        try:
+            status = self._kernel(*arguments)
+        except TypeError:
+            # not float64 / contiguous / writable, or not an array at all: checked (wrong
+            # shapes raise ControllerInputError), converted and run again
+            status = _REFUSED
+        if status == _REFUSED:
+            arguments[16], checked_reference, times = self._checked(
+                measured_position_m, reference, sample_times_s, copy=True)
+            arguments[17:21] = (checked_reference.position_m, checked_reference.velocity_m_s,
+                                checked_reference.acceleration_m_s2,
+                                times if times is not None else arguments[16])
+            status = self._kernel(*arguments)
+        if status == _BAD_TIME_TO_GO:
+            law.kernel_gains(t)          # raises the Riccati solver's own error
+        if status != _DONE:
+            raise RuntimeError(f'compiled controller tick failed (status {status})')
         transfer._pending = False
         transfer._last_output_n = out[4]
         self._velocity_m_s = out[3]
-        valid = flags[0]
-        self.last_allocation = Allocation(pressure_cmd_pa=out[0], vacuum_cmd_pa=out[1],
-                                          applied_force_n=out[2], line=allocator._line.copy(),
-                                          saturated=flags[1])
-        return ChannelCommands(t_s=float(t_s), force_n=out[2], pressure_cmd_pa=out[0],
-                               vacuum_cmd_pa=out[1], valid=valid)
+        force = out[2]
+        self.last_allocation = _allocation(out[0], out[1], force, allocator._line.copy(),
+                                           flags[1])
+        return _commands(t, force, out[0], out[1], flags[0])
+
+    def _checked(self, measured_position_m: np.ndarray, reference: ReferenceSample,
+                 sample_times_s: np.ndarray | None, *, copy: bool
+                 ) -> tuple[np.ndarray, ReferenceSample, np.ndarray | None]:
+        """The inputs checked (ControllerInputError for a wrong shape) and, with ``copy``,
+        as fresh float64 arrays the compiled tick takes."""
+        check = self._check_copy if copy else self._check
+        measured = check('measured_position_m', measured_position_m)
+        position = check('reference position', reference.position_m)
+        velocity = check('reference velocity', reference.velocity_m_s)
+        acceleration = check('reference acceleration', reference.acceleration_m_s2)
+        times = check('sample_times_s', sample_times_s)
+        if copy:
+            reference = ReferenceSample(reference.t_s, position, velocity, acceleration)
+        return measured, reference, times
+
+    def _check_copy(self, name: str, values: np.ndarray | None) -> np.ndarray | None:
+        if values is None:
+            return None
+        array = np.array(values, dtype=np.float64)
+        if array.shape != (self._channels,):
+            raise ControllerInputError(
+                f'{name} must have one value per channel ({self._channels}), got {array.shape}')
+        return array
 
     def update_numpy(self, t_s: float, dt_s: float, measured_position_m: np.ndarray,
                      reference: ReferenceSample, *, sample_times_s: np.ndarray | None = None,
@@ -338,28 +406,110 @@ def make_controller(name: str, rig: Rig, config: ControllerConfig | None = None,
 _FH_SDRE, _FL_LQR, _PD, _OPEN_LOOP = (CONTROLLER_NAMES.index(name) for name in (
     'fh_sdre', 'fl_lqr', 'pd', 'open_loop'))
 
+# the compiled tick's status
+_DONE, _REFUSED, _BAD_TIME_TO_GO = 0, 1, 2
+# settings (scalars of the configuration)
+(_S_NEUTRAL, _S_RATE_TIME_CONSTANT, _S_FORCE_DEADBAND, _S_MEASUREMENT_DEADBAND, _S_PRESSURE_MAX,
+ _S_VACUUM_MIN, _S_FEEDFORWARD, _S_FORCE_RULE, _SETTINGS) = range(9)
+# rows of params (per channel)
+_P_MASS, _P_K_T, _P_C_T, _P_INPUT_GAIN, _P_AREA, _PARAMS = range(6)
 
-def controller_tick_loops(law: int, feedforward: bool, neutral_m: float, measured: np.ndarray,
-                          ref_position_m: np.ndarray, ref_velocity_m_s: np.ndarray,
-                          ref_acceleration_m_s2: np.ndarray, sample_times_s: np.ndarray,
-                          rate_time_constant_s: float, last_error: np.ndarray,
-                          last_time: np.ndarray, rate_state: np.ndarray, gain_e: np.ndarray,
-                          gain_r: np.ndarray, mass: np.ndarray, k_t: np.ndarray,
-                          c_t: np.ndarray, input_gain: np.ndarray, has_offset: bool,
-                          fade: float, offset_n: np.ndarray, force_rule: bool,
-                          force_deadband_n: float, measurement_deadband_m: float,
-                          area_m2: np.ndarray, pressure_max_pa: float, vacuum_min_pa: float,
-                          line: np.ndarray, out: np.ndarray, flags: np.ndarray) -> None:
+
+def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: bool, fade: float,
+                          settings: np.ndarray, params: np.ndarray, riccati: np.ndarray,
+                          horizon: np.ndarray, gains: np.ndarray, gain_index: np.ndarray,
+                          last_error: np.ndarray, last_time: np.ndarray,
+                          rate_state: np.ndarray, offset_n: np.ndarray, line: np.ndarray,
+                          measured: np.ndarray, ref_position_m: np.ndarray,
+                          ref_velocity_m_s: np.ndarray, ref_acceleration_m_s2: np.ndarray,
+                          sample_times_s: np.ndarray, out: np.ndarray, flags: np.ndarray) -> int:
     """:meth:`Controller.update_numpy` channel by channel, in place (for the compiler).
 
-    observe (units, validity, :class:`ErrorRateEstimator`), the law ``law`` (index in
-    :data:`CONTROLLER_NAMES`, gains ``gain_e``/``gain_r``), :class:`BumplessTransfer` without a
-    pending hand-over (the offset faded by ``fade``) and :class:`ForceAllocator`, with the same
-    expressions in the same order. Updates the estimator's, transfer's and allocator's state
-    arrays; ``out`` rows: pressure, vacuum, applied force, velocity estimate (m/s), the
-    transfer's output force; ``flags`` rows: valid, saturated.
+    Returns 0 when done; 1 (and changes nothing) when an input does not have one value per
+    channel; 2 (and changes nothing) when the FH-SDRE's time to go is not finite and >= 0.
+
+    ``settings`` and ``params`` (rows per channel) are the configuration, see
+    :meth:`Controller._pack`. observe (units, validity, :class:`ErrorRateEstimator`; a channel's
+    sample time is ``sample_times_s`` when ``has_times``, else ``t_s``), the law ``law`` (index
+    in :data:`CONTROLLER_NAMES`; channel i's gains on e and e_dot are ``gains[gain_index[i]]``;
+    for FH-SDRE with ``riccati[0]`` set, the tick first advances the horizon clock ``horizon``
+    ([armed, end]) as :meth:`FhSdreLaw.time_to_go` does and writes K(tau) into ``gains[0]`` by
+    :meth:`FiniteHorizonRiccati.gain_row`'s formula, from the terms in ``riccati``),
+    :class:`BumplessTransfer` without a pending hand-over (the offset faded by ``fade``) and
+    :class:`ForceAllocator`, with the same expressions in the same order. Updates the
+    estimator's, transfer's and allocator's state arrays; ``out`` rows: pressure, vacuum,
+    applied force, velocity estimate (m/s), the transfer's output force; ``flags`` rows: valid,
+    saturated.
     """
-    for i in range(measured.shape[0]):
+    channels = params.shape[1]
+    if (measured.shape[0] != channels or ref_position_m.shape[0] != channels
+            or ref_velocity_m_s.shape[0] != channels
+            or ref_acceleration_m_s2.shape[0] != channels
+            or (has_times and sample_times_s.shape[0] != channels)
+            or last_error.shape[0] != channels or last_time.shape[0] != channels
+            or rate_state.shape[0] != channels or offset_n.shape[0] != channels
+            or line.shape[0] != channels or gain_index.shape[0] != channels
+            or out.shape[0] < 5 or out.shape[1] != channels
+            or flags.shape[0] < 2 or flags.shape[1] != channels or gains.shape[1] != 2):
+        return _REFUSED
+    if law == _FH_SDRE and riccati[0] != 0.0:
+        # FhSdreLaw.time_to_go
+        horizon_s, rearm_s = riccati[1], riccati[2]
+        armed, end = horizon[0] != 0.0, horizon[1]
+        if not armed or end - t_s < rearm_s:
+            end = t_s + horizon_s
+        tau = end - t_s
+        if tau < 0.0 or not math.isfinite(tau):
+            return _BAD_TIME_TO_GO
+        # FiniteHorizonRiccati.gain_row (_solution_2x2_entries), term by term
+        r0, r1 = riccati[3], riccati[4]
+        l1, l2 = riccati[5], riccati[6]
+        z1_00, z1_01, z1_10, z1_11 = riccati[7], riccati[8], riccati[9], riccati[10]
+        z2_00, z2_01, z2_10, z2_11 = riccati[11], riccati[12], riccati[13], riccati[14]
+        w00, w01, w11 = riccati[15], riccati[16], riccati[18]
+        d00, d01, d11 = riccati[19], riccati[20], riccati[22]
+        p_00, p_01, p_11 = riccati[23], riccati[24], riccati[26]
+        f1, f2 = math.exp(l1 * tau), math.exp(l2 * tau)
+        e00 = f1 * z1_00 + f2 * z2_00
+        e01 = f1 * z1_01 + f2 * z2_01
+        e10 = f1 * z1_10 + f2 * z2_10
+        e11 = f1 * z1_11 + f2 * z2_11
+        a0, a1 = e00 * w00 + e01 * w01, e00 * w01 + e01 * w11
+        b0, b1 = e10 * w00 + e11 * w01, e10 * w01 + e11 * w11
+        x00 = w00 - (a0 * e00 + a1 * e01)
+        x01 = w01 - (a0 * e10 + a1 * e11)
+        x11 = w11 - (b0 * e10 + b1 * e11)
+        m00, m01 = 1.0 + x00 * d00 + x01 * d01, x00 * d01 + x01 * d11
+        m10, m11 = x01 * d00 + x11 * d01, 1.0 + x01 * d01 + x11 * d11
+        det = m00 * m11 - m01 * m10
+        n00 = (m11 * e00 - m01 * e10) / det
+        n01 = (m11 * e01 - m01 * e11) / det
+        n10 = (m00 * e10 - m10 * e00) / det
+        n11 = (m00 * e11 - m10 * e01) / det
+        g00, g01 = d00 * n00 + d01 * n10, d00 * n01 + d01 * n11
+        g10, g11 = d01 * n00 + d11 * n10, d01 * n01 + d11 * n11
+        p00 = p_00 + e00 * g00 + e10 * g10
+        p01 = p_01 + 0.5 * ((e00 * g01 + e10 * g11) + (e01 * g00 + e11 * g10))
+        p11 = p_11 + e01 * g01 + e11 * g11
+        horizon[0] = 1.0
+        horizon[1] = end
+        gains[0, 0] = r0 * p00 + r1 * p01
+        gains[0, 1] = r0 * p01 + r1 * p11
+    neutral_m = settings[_S_NEUTRAL]
+    rate_time_constant_s = settings[_S_RATE_TIME_CONSTANT]
+    force_deadband_n = settings[_S_FORCE_DEADBAND]
+    measurement_deadband_m = settings[_S_MEASUREMENT_DEADBAND]
+    pressure_max_pa = settings[_S_PRESSURE_MAX]
+    vacuum_min_pa = settings[_S_VACUUM_MIN]
+    feedforward = settings[_S_FEEDFORWARD] != 0.0
+    force_rule = settings[_S_FORCE_RULE] != 0.0
+    # the channels nearly always share one sample spacing: one exponential per tick, not one
+    # per channel (an ensemble's wide rig has hundreds)
+    keep_spacing = math.nan
+    keep_factor = 0.0
+    for i in range(channels):
+        mass, k_t, c_t = params[_P_MASS, i], params[_P_K_T, i], params[_P_C_T, i]
+        input_gain, area_m2 = params[_P_INPUT_GAIN, i], params[_P_AREA, i]
         # -- observe
         ref_mm = (ref_position_m[i] - neutral_m) * MM_PER_M
         ref_vel = ref_velocity_m_s[i] * MM_PER_M
@@ -370,14 +520,17 @@ def controller_tick_loops(law: int, feedforward: bool, neutral_m: float, measure
         if not valid:
             error_mm = math.nan
         # the rate estimator (ErrorRateEstimator.update)
-        when = sample_times_s[i]
+        when = sample_times_s[i] if has_times else t_s
         estimator_valid = math.isfinite(error_mm) and math.isfinite(when)
         started = estimator_valid and math.isfinite(last_error[i])
         spacing = when - last_time[i] if started else 0.0
         advancing = started and spacing > 0.0
         if advancing:
             if rate_time_constant_s > 0.0:
-                keep = math.exp(-spacing / rate_time_constant_s)
+                if spacing != keep_spacing:
+                    keep_factor = math.exp(-spacing / rate_time_constant_s)
+                    keep_spacing = spacing
+                keep = keep_factor
             else:
                 keep = 0.0
             difference = (error_mm - last_error[i]) / spacing
@@ -397,19 +550,20 @@ def controller_tick_loops(law: int, feedforward: bool, neutral_m: float, measure
             velocity_estimate = math.nan
             error_mm = rate = position_mm = velocity_mm_s = ref_mm = ref_vel = ref_acc = 0.0
         # -- the law
-        e_part = gain_e[i] * error_mm + gain_r[i] * rate
-        ff = mass[i] * ref_acc + c_t[i] * ref_vel + k_t[i] * ref_mm
+        row = gain_index[i]
+        e_part = gains[row, 0] * error_mm + gains[row, 1] * rate
+        ff = mass * ref_acc + c_t * ref_vel + k_t * ref_mm
         if law == _FH_SDRE:
-            feedback_n = e_part * input_gain[i]
+            feedback_n = e_part * input_gain
             demand = ff - feedback_n if feedforward else -feedback_n
         elif law == _FL_LQR:
             outer = -e_part
             if feedforward:
-                demand = ff + mass[i] * outer + k_t[i] * error_mm + c_t[i] * rate
+                demand = ff + mass * outer + k_t * error_mm + c_t * rate
             else:
-                demand = mass[i] * outer + k_t[i] * position_mm + c_t[i] * velocity_mm_s
+                demand = mass * outer + k_t * position_mm + c_t * velocity_mm_s
         elif law == _PD:
-            demand = -e_part * input_gain[i]
+            demand = -e_part * input_gain
         else:
             demand = ff
         if not valid:
@@ -443,7 +597,7 @@ def controller_tick_loops(law: int, feedforward: bool, neutral_m: float, measure
         if not allocation_valid:
             chosen = LINE_NONE
         line[i] = chosen
-        demand_pa = (force if allocation_valid else 0.0) / area_m2[i]
+        demand_pa = (force if allocation_valid else 0.0) / area_m2
         pressure = min(max(demand_pa, 0.0), pressure_max_pa) if chosen == LINE_PRESSURE else 0.0
         vacuum = min(max(demand_pa, vacuum_min_pa), 0.0) if chosen == LINE_VACUUM else 0.0
         saturated = allocation_valid and (
@@ -451,11 +605,45 @@ def controller_tick_loops(law: int, feedforward: bool, neutral_m: float, measure
             or demand_pa < vacuum_min_pa and chosen == LINE_VACUUM)
         out[0, i] = pressure + 0.0
         out[1, i] = vacuum + 0.0
-        out[2, i] = (pressure + vacuum) * area_m2[i]
+        out[2, i] = (pressure + vacuum) * area_m2
         out[3, i] = velocity_estimate
         out[4, i] = force
         flags[0, i] = valid
         flags[1, i] = saturated
+    return _DONE
+
+
+# The tick's results as the frozen dataclasses every caller gets. A frozen dataclass's own
+# __init__ sets each field through object.__setattr__ (~0.2 us a field, ~1 us an instance, two
+# instances a tick: a third of the compiled tick); these write the same fields straight into the
+# instance's __dict__ (what object.__setattr__ ends in). The classes have no __post_init__ to
+# skip; test_composition.py checks the instances equal the ones their __init__ makes.
+_new = object.__new__
+
+
+def _commands(t_s: float, force_n: np.ndarray, pressure_cmd_pa: np.ndarray,
+              vacuum_cmd_pa: np.ndarray, valid: np.ndarray) -> ChannelCommands:
+    commands = _new(ChannelCommands)
+    fields = commands.__dict__
+    fields['t_s'] = t_s
+    fields['force_n'] = force_n
+    fields['pressure_cmd_pa'] = pressure_cmd_pa
+    fields['vacuum_cmd_pa'] = vacuum_cmd_pa
+    fields['valid'] = valid
+    return commands
+
+
+def _allocation(pressure_cmd_pa: np.ndarray, vacuum_cmd_pa: np.ndarray,
+                applied_force_n: np.ndarray, line: np.ndarray,
+                saturated: np.ndarray) -> Allocation:
+    allocation = _new(Allocation)
+    fields = allocation.__dict__
+    fields['pressure_cmd_pa'] = pressure_cmd_pa
+    fields['vacuum_cmd_pa'] = vacuum_cmd_pa
+    fields['applied_force_n'] = applied_force_n
+    fields['line'] = line
+    fields['saturated'] = saturated
+    return allocation
 
 
 def _compile():
@@ -463,10 +651,13 @@ def _compile():
     if numba is None:
         return None
     kernel = numpy_rounding_jit(numba)(controller_tick_loops)
-    # loaded from numba's cache at import (compiled once per machine, in make build)
-    kernel.compile('void(i8, b1, f8, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8, f8[::1], '
-                   'f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], b1, '
-                   'f8, f8[::1], b1, f8, f8, f8[::1], f8, f8, i8[::1], f8[:, ::1], b1[:, ::1])')
+    # loaded from numba's cache at import (compiled once per machine, in make build); only
+    # this signature: other argument types raise TypeError (Controller.update converts them)
+    # instead of compiling another version
+    kernel.compile('i8(i8, f8, b1, b1, f8, f8[::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], '
+                   'i8[::1], f8[::1], f8[::1], f8[::1], f8[::1], i8[::1], f8[::1], f8[::1], '
+                   'f8[::1], f8[::1], f8[::1], f8[:, ::1], b1[:, ::1])')
+    kernel.disable_compile()
     return kernel
 
 

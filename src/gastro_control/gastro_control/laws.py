@@ -154,9 +154,39 @@ class FhSdreLaw:
         #: which solver each channel uses: one gather per tick, not a loop over channels (an
         #: ensemble's wide rig has members x channels of them)
         self._solver_index = np.array(solver_index, dtype=np.intp)
-        self.horizon_end_s: float | None = None
-        #: K(tau) per channel after the last update, u = -K [e, e_dot] (u_unit per mm, mm/s)
-        self.last_gain = np.zeros((len(plant.blocks), 2))
+        #: the horizon clock as the compiled tick reads and advances it: [armed (0/1), end (s)]
+        self._horizon = np.zeros(2)
+        #: K(tau) per solver after the last update (columns e, e_dot), see kernel_table
+        self._gain_table = np.zeros((len(self._solvers), 2))
+        terms = self._solvers[0]._scalar_terms
+        row = self._solvers[0]._r_inv_bt_row
+        #: what the compiled tick needs to compute K(tau) itself (FiniteHorizonRiccati.gain_row's
+        #: scalar formula): [1, horizon, re-arm, R^-1 B^T row (2), the solver's 22 scalar
+        #: terms], or [0, ...] when it cannot (several solvers, or no scalar form): the table
+        #: is then filled here before the tick
+        self.kernel_riccati = np.zeros(5 + 22)
+        self.kernel_riccati[1:3] = self._horizon_s, self._rearm_s
+        if len(self._solvers) == 1 and terms is not None and row is not None:
+            self.kernel_riccati[0] = 1.0
+            self.kernel_riccati[3:5] = row
+            self.kernel_riccati[5:] = terms
+
+    @property
+    def horizon_end_s(self) -> float | None:
+        """When the current horizon ends (s); None before the first tick and after a reset."""
+        return float(self._horizon[1]) if self._horizon[0] else None
+
+    @horizon_end_s.setter
+    def horizon_end_s(self, value: float | None) -> None:
+        if value is None:
+            self._horizon[:] = 0.0
+        else:
+            self._horizon[:] = 1.0, value
+
+    @property
+    def last_gain(self) -> np.ndarray:
+        """K(tau) per channel after the last update, u = -K [e, e_dot] (u_unit per mm, mm/s)."""
+        return self._gain_table[self._solver_index]
 
     def reset(self) -> None:
         self.horizon_end_s = None
@@ -170,25 +200,38 @@ class FhSdreLaw:
     #: the law's branch in the controller's compiled tick (gastro_control.controllers)
     kernel_code = LAW_NAMES.index('fh_sdre')
 
+    @property
+    def kernel_table(self) -> np.ndarray:
+        """The gains per solver (rows; columns e, e_dot), written at each tick (by
+        :meth:`fill_gain_table`, or by the compiled tick itself, see ``kernel_riccati``)."""
+        return self._gain_table
+
+    @property
+    def kernel_index(self) -> np.ndarray:
+        """Which row of :attr:`kernel_table` each channel uses."""
+        return self._solver_index
+
+    def fill_gain_table(self, t_s: float) -> np.ndarray:
+        """Advance the horizon to ``t_s`` and write K(tau) into :attr:`kernel_table`."""
+        tau = self.time_to_go(t_s)
+        if len(self._solvers) == 1 and (row := self._solvers[0].gain_row(tau)) is not None:
+            self._gain_table[0] = row                 # (the rig's channels share one model)
+        else:
+            self._gain_table[:] = [solver.gain(tau)[0] for solver in self._solvers]
+        return self._gain_table
+
     def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """What :meth:`update` multiplies e and e_dot with (u_unit per mm, mm/s), per channel;
-        the horizon advances as in :meth:`update` (the compiled tick calls this instead)."""
-        tau = self.time_to_go(t_s)
-        # rows e, e_dot (each contiguous, as the compiled tick takes them)
-        if len(self._solvers) == 1 and (row := self._solvers[0].gain_row(tau)) is not None:
-            per_channel = np.empty((2, len(self._solver_index)))
-            per_channel[0], per_channel[1] = row      # (the rig's channels share one model)
-        else:
-            gains = np.array([solver.gain(tau)[0] for solver in self._solvers])
-            per_channel = np.ascontiguousarray(gains.T)[:, self._solver_index].copy(order='C')
-        self.last_gain = per_channel.T
-        return per_channel[0], per_channel[1]
+        the horizon advances as in :meth:`update`."""
+        per_channel = self.fill_gain_table(t_s)[self._solver_index]
+        return np.ascontiguousarray(per_channel[:, 0]), np.ascontiguousarray(per_channel[:, 1])
 
     def update(self, t_s: float, dt_s: float, state: TrackingState,
                reference: ReferenceState) -> np.ndarray:
-        self.kernel_gains(t_s)
-        feedback_n = (self.last_gain[:, 0] * state.error_mm
-                      + self.last_gain[:, 1] * state.error_rate_mm_s) * self._plant.input_gain
+        self.fill_gain_table(t_s)
+        gain = self.last_gain
+        feedback_n = (gain[:, 0] * state.error_mm
+                      + gain[:, 1] * state.error_rate_mm_s) * self._plant.input_gain
         if self._feedforward:
             return self._plant.feedforward_n(reference) - feedback_n
         return -feedback_n
@@ -219,6 +262,9 @@ class FeedbackLinearizationLaw:
         self.gain = np.array(per_channel)
         self._kernel_gains = (np.ascontiguousarray(self.gain[:, 0]),
                               np.ascontiguousarray(self.gain[:, 1]))
+        #: the compiled tick's gain table (one row per channel) and row index
+        self.kernel_table = np.ascontiguousarray(self.gain, dtype=float)
+        self.kernel_index = np.arange(len(per_channel), dtype=np.intp)
 
     kernel_code = LAW_NAMES.index('fl_lqr')
 
@@ -261,6 +307,9 @@ class PdLaw:
         channels = len(plant.blocks)
         self._kernel_gains = (np.full(channels, float(self._kp)),
                               np.full(channels, float(self._kd)))
+        #: the compiled tick's gain table (one row for every channel) and row index
+        self.kernel_table = np.array([[float(self._kp), float(self._kd)]])
+        self.kernel_index = np.zeros(channels, dtype=np.intp)
 
     kernel_code = LAW_NAMES.index('pd')
 
@@ -285,6 +334,8 @@ class OpenLoopLaw:
         self._plant = plant
         zeros = np.zeros(len(plant.blocks))
         self._kernel_gains = (zeros, zeros)
+        self.kernel_table = np.zeros((1, 2))
+        self.kernel_index = np.zeros(len(plant.blocks), dtype=np.intp)
 
     kernel_code = LAW_NAMES.index('open_loop')
 
