@@ -111,6 +111,22 @@ class _Blend:
         return TrajectoryArrays(position, velocity, acceleration)
 
 
+def _sample(t_s: float, position_m: np.ndarray, velocity_m_s: np.ndarray,
+            acceleration_m_s2: np.ndarray) -> ReferenceSample:
+    """A :class:`ReferenceSample` of three rows of one wave sample (one length by
+    construction), without its __post_init__ shape check and the frozen dataclass's per-field
+    setattr (together ~1 us, most of the per-tick sample's cost): the fields go straight into
+    the instance's __dict__, where object.__setattr__ would put them (test_sequencer.py checks
+    the result equals the checked constructor's)."""
+    sample = object.__new__(ReferenceSample)
+    fields = sample.__dict__
+    fields['t_s'] = t_s
+    fields['position_m'] = position_m
+    fields['velocity_m_s'] = velocity_m_s
+    fields['acceleration_m_s2'] = acceleration_m_s2
+    return sample
+
+
 def _settle(timeline: _Hold | _Play | _Blend, t_s: float) -> _Hold | _Play | _Blend:
     """Drop blends that are over at ``t_s`` (they keep the timeline shallow)."""
     while isinstance(timeline, _Blend) and t_s >= timeline.end_s:
@@ -217,7 +233,7 @@ class Sequencer:
             # a wave playing (the common tick): its one-instant sample, compiled, the same
             # numbers as evaluate's row
             position, velocity, acceleration = timeline.source.sample(t_s - timeline.origin_s)
-            return ReferenceSample(t_s, position, velocity, acceleration)
+            return _sample(t_s, position, velocity, acceleration)
         values = self.evaluate(np.array([t_s]))
         return ReferenceSample(t_s, values.position_m[0], values.velocity_m_s[0],
                                values.acceleration_m_s2[0])

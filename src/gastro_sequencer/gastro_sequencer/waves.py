@@ -262,6 +262,15 @@ class TravellingWave:
             raise WaveError(f'lags must be finite and >= 0, got {lags.tolist()}')
         lags.setflags(write=False)
         object.__setattr__(self, 'lags_s', lags)
+        # what travelling_wave_loops reads of the spec, packed once (not a field: a frozen
+        # value's derived constant, made again by dataclasses.replace)
+        spec = self.spec
+        constants = np.array([
+            1.0 if spec.shape is WaveShape.SINUSOID else 0.0, 1.0 if self.established else 0.0,
+            spec.offset_m, spec.amplitude_m, spec.frequency_hz, spec.period_s, spec.edge_s,
+            spec.ramp_slope_m_s])
+        constants.setflags(write=False)
+        object.__setattr__(self, '_kernel_constants', constants)
 
     @classmethod
     def on_rig(cls, rig: Rig, spec: WaveSpec, *, wave_speed_m_s: float | None = None,
@@ -298,11 +307,9 @@ class TravellingWave:
         if _KERNEL is None:
             values = self.evaluate(np.array([elapsed_s]))
             return values.position_m[0], values.velocity_m_s[0], values.acceleration_m_s2[0]
-        spec = self.spec
-        out = np.empty((3, len(self.lags_s)))
-        _KERNEL(spec.shape is WaveShape.SINUSOID, float(elapsed_s), self.lags_s,
-                self.established, spec.offset_m, spec.amplitude_m, spec.frequency_hz,
-                spec.period_s, spec.edge_s, spec.ramp_slope_m_s, out)
+        lags = self.lags_s
+        out = np.empty((3, lags.shape[0]))
+        _KERNEL(self._kernel_constants, float(elapsed_s), lags, out)
         return out[0], out[1], out[2]
 
     def describe(self) -> str:
@@ -316,15 +323,18 @@ class TravellingWave:
         return text
 
 
-def travelling_wave_loops(sinusoid: bool, elapsed_s: float, lags_s: np.ndarray,
-                          established: bool, offset_m: float, amplitude_m: float,
-                          frequency_hz: float, period_s: float, edge_s: float, slope_m_s: float,
+def travelling_wave_loops(constants: np.ndarray, elapsed_s: float, lags_s: np.ndarray,
                           out: np.ndarray) -> None:
     """:meth:`TravellingWave.evaluate` at one instant, channel by channel (for the compiler).
 
     The same expressions in the same order as :func:`waveform` (sin and cos are the C
-    library's in both); ``out`` rows: position, velocity, acceleration.
+    library's in both); ``constants``: sinusoid (1/0), established (1/0), offset (m),
+    amplitude (m), frequency (Hz), period (s), sawtooth edge (s), ramp slope (m/s); ``out``
+    rows: position, velocity, acceleration.
     """
+    sinusoid, established = constants[0] != 0.0, constants[1] != 0.0
+    offset_m, amplitude_m, frequency_hz = constants[2], constants[3], constants[4]
+    period_s, edge_s, slope_m_s = constants[5], constants[6], constants[7]
     omega = 2.0 * math.pi * frequency_hz
     ramp_fraction = (period_s - edge_s) / period_s
     for j in range(lags_s.shape[0]):
@@ -368,11 +378,9 @@ def _compile():
         return None
     # loaded from numba's cache at import
     kernel = numpy_rounding_jit(numba)(travelling_wave_loops)
-    # TravellingWave's lags are read-only (a frozen value): that array type, compiled now
-    lags = numba.types.Array(numba.types.float64, 1, 'C', readonly=True)
-    scalar = numba.types.float64
-    kernel.compile((numba.types.boolean, scalar, lags, numba.types.boolean, scalar, scalar,
-                    scalar, scalar, scalar, scalar, numba.types.float64[:, ::1]))
+    # TravellingWave's constants and lags are read-only (a frozen value): that array type
+    frozen = numba.types.Array(numba.types.float64, 1, 'C', readonly=True)
+    kernel.compile((frozen, numba.types.float64, frozen, numba.types.float64[:, ::1]))
     return kernel
 
 

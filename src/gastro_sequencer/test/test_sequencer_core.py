@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from gastro_description.rig import load_rig
+from gastro_description.signals import ReferenceSample
 from gastro_sequencer.sequencer import Sequencer, SequencerError, SequencerState
 from gastro_sequencer.settings import SequencerSettings, build_source
 from gastro_sequencer.waves import waveform
@@ -118,3 +121,25 @@ def test_bad_commands_are_refused() -> None:
         sequencer.preview(0.0, points=0, step_s=0.1)
     with pytest.raises(SequencerError, match='step must be > 0'):
         sequencer.preview(0.0, points=3, step_s=0.0)
+
+
+@pytest.mark.parametrize('source', [PAPER, SAWTOOTH], ids=['sinusoid', 'sawtooth'])
+def test_the_per_tick_sample_is_the_checked_reference_sample_of_the_evaluated_row(source) -> None:
+    # sample() builds its ReferenceSample without the dataclass's checks (the per-tick path):
+    # it must equal, field by field and bit for bit, the checked one of evaluate's row, while
+    # playing, fading and holding.
+    sequencer = Sequencer(source, transition_s=1.0)
+    sequencer.start(2.0)
+    for t in np.arange(0.0, 30.0, 0.005):
+        if t == 20.0:
+            sequencer.stop(t)
+        sample = sequencer.sample(float(t))
+        row = sequencer.evaluate(np.array([t]))
+        checked = ReferenceSample(float(t), row.position_m[0], row.velocity_m_s[0],
+                                  row.acceleration_m_s2[0])
+        assert type(sample) is ReferenceSample
+        assert vars(sample).keys() == {field.name for field in dataclasses.fields(checked)}
+        assert sample.t_s == checked.t_s
+        for name in ('position_m', 'velocity_m_s', 'acceleration_m_s2'):
+            assert getattr(sample, name).tobytes() == getattr(checked, name).tobytes(), (name, t)
+            assert getattr(sample, name).shape == (len(RIG.channels),)
