@@ -350,10 +350,10 @@ class Controller:
         transfer._pending = False
         transfer._last_output_n = out[4]
         self._velocity_m_s = out[3]
-        force = out[2]
-        self.last_allocation = _allocation(out[0], out[1], force, allocator._line.copy(),
+        pressure, vacuum, force = out[0], out[1], out[2]
+        self.last_allocation = _allocation(pressure, vacuum, force, allocator._line.copy(),
                                            flags[1])
-        return _commands(t, force, out[0], out[1], flags[0])
+        return _commands(t, force, pressure, vacuum, flags[0])
 
     def _checked(self, measured_position_m: np.ndarray, reference: ReferenceSample,
                  sample_times_s: np.ndarray | None, *, copy: bool
