@@ -8,6 +8,9 @@ ratios, not the absolute times). Figures:
 * closed loop through the real graph on wall time at 100, 200 and 500 Hz: measurement-to-command
   latency p50/p99/max and missed ticks (goal: 200 Hz with p99 under 2 ms) - scripts/bench_latency.py
 * controller cost per tick for all seven channels, and a naive DRE reference - gastro_control
+* CPU per batch step of the controller core (each law, 7 and 448 channels) and of the
+  sequencer's sample, beside the 50 us budget of a whole step at 100x real time -
+  gastro_control/bench/tick_rate.py
 * the simulator's real-time factor: batch (in-process) and graph lockstep (4 processes over DDS)
 * a 64-run sweep (10 s simulated each) on the local process pool and on a dask LocalCluster:
   simulated seconds per wall second beside real time - gastro_sim/bench/sweep_rate.py
@@ -45,6 +48,9 @@ BENCHES = [
       '--json', '{tmp}/latency.json']),
     ('Controller cost per tick (gastro_control)',
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
+    ('Controller core and reference sample per batch step, 7 and 448 channels, beside the '
+     '50 us step budget (gastro_control)',
+     [sys.executable, 'src/gastro_control/bench/tick_rate.py']),
     ('Simulator: plant step, one run (all included) and its parts, ensemble of 64 and its '
      'parts, beside real time and the goals (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),

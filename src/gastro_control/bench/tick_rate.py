@@ -5,10 +5,10 @@
 What one batch-run step spends outside the simulator: ``Controller.update`` of each law, called
 as the batch runner calls it (measurements read back from float32, per-channel sample stamps),
 on the rig's 7 channels and on an ensemble's wide rig of 64 x 7 = 448 channels, and the
-sequencer core's ``sample(t)`` of the paper's wave. Each figure is CPU time
-(``time.process_time``) per call, the median of 5 batches, beside the 50 us budget of one whole
-5 ms step at 100x real time (issue 13) as a ratio (0.10: a tenth of the budget). The inputs are
-made before timing, so only the call is counted.
+sequencer core's ``sample(t)`` of the paper's sinusoid and of its sawtooth. Each figure is CPU
+time (``time.process_time``) per call, the median of 5 batches, beside the 50 us budget of one
+whole 5 ms step at 100x real time (issue 13) as a ratio (0.10: a tenth of the budget). The
+inputs are made before timing, so only the call is counted.
 """
 
 from __future__ import annotations
@@ -94,8 +94,8 @@ def controller_cost(rig: Rig, name: str, profile: str, ticks: int) -> float:
     return cpu_us_per_call(tick, ticks) - cpu_us_per_call(shift_only, ticks)
 
 
-def reference_cost(rig: Rig, calls: int) -> float:
-    sequencer = Sequencer(build_source(rig, SequencerSettings(preset='paper')))
+def reference_cost(rig: Rig, wave: str, calls: int) -> float:
+    sequencer = Sequencer(build_source(rig, SequencerSettings(preset='paper', wave=wave)))
     sequencer.start(0.0)
     sample = sequencer.sample
     return cpu_us_per_call(lambda index: sample(index * DT), calls)
@@ -119,9 +119,10 @@ def main() -> None:
                 cost = controller_cost(wide_or_not, name, profile, ticks)
                 label = f'{name} update, {profile}, {channels} ch'
                 print(f'{label:44s} {cost:9.2f} {BUDGET_US:7.1f}us {cost / BUDGET_US:7.3f}')
-    cost = reference_cost(rig, args.ticks)
-    label = f'sequencer sample(t), paper wave, {len(rig.channels)} ch'
-    print(f'{label:44s} {cost:9.2f} {BUDGET_US:7.1f}us {cost / BUDGET_US:7.3f}')
+    for wave in ('sinusoid', 'sawtooth'):
+        cost = reference_cost(rig, wave, args.ticks)
+        label = f'sequencer sample(t), paper {wave}, {len(rig.channels)} ch'
+        print(f'{label:44s} {cost:9.2f} {BUDGET_US:7.1f}us {cost / BUDGET_US:7.3f}')
 
 
 if __name__ == '__main__':

@@ -294,24 +294,21 @@ class Controller:
         self._params = params
         self._riccati_law = self.laws['fh_sdre']
 
-    def _kernel_law(self) -> Law | None:
-        """The active law when the compiled tick has its branch, else None."""
-        law = self.laws[self._active]
-        return law if hasattr(law, 'kernel_table') and hasattr(law, 'kernel_code') else None
-
     def update(self, t_s: float, dt_s: float, measured_position_m: np.ndarray,
                reference: ReferenceSample, *, sample_times_s: np.ndarray | None = None,
                velocity_m_s: np.ndarray | None = None) -> ChannelCommands:
         """One control tick: commands for every channel (compiled when it can, see above)."""
         transfer = self.transfer
-        law = self._kernel_law() if self._kernel is not None else None
-        if (law is None or velocity_m_s is not None
+        law = self.laws[self._active]
+        # (a law without a kernel_table has no branch in the compiled tick)
+        table = getattr(law, 'kernel_table', None) if self._kernel is not None else None
+        if (table is None or velocity_m_s is not None
                 or (transfer._pending and transfer._last_output_n is not None)):
             return self.update_numpy(t_s, dt_s, measured_position_m, reference,
                                      sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
         t = float(t_s)
         riccati = self._riccati_law
-        if law is riccati and not riccati.kernel_riccati[0]:
+        if law is riccati and not riccati.kernel_computes_gain:
             # the gains are computed here, before the tick: refuse bad inputs first (a
             # refused tick changes nothing, the horizon clock included)
             measured_position_m, reference, sample_times_s = self._checked(
@@ -325,7 +322,7 @@ class Controller:
         arguments = [
             law.kernel_code, t, sample_times_s is not None, fade is not None,
             0.0 if fade is None else fade, self._settings, self._params,
-            riccati.kernel_riccati, riccati._horizon, law.kernel_table, law.kernel_index,
+            riccati.kernel_riccati, riccati._horizon, table, law.kernel_index,
             estimator._last_error, estimator._last_time, estimator._rate, transfer._offset_n,
             allocator._line, measured_position_m, reference.position_m, reference.velocity_m_s,
             reference.acceleration_m_s2,

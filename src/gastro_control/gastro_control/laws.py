@@ -166,10 +166,18 @@ class FhSdreLaw:
         #: is then filled here before the tick
         self.kernel_riccati = np.zeros(5 + 22)
         self.kernel_riccati[1:3] = self._horizon_s, self._rearm_s
-        if len(self._solvers) == 1 and terms is not None and row is not None:
+        #: whether the compiled tick computes K(tau) itself (else fill_gain_table does)
+        self.kernel_computes_gain = (len(self._solvers) == 1 and terms is not None
+                                     and row is not None)
+        if self.kernel_computes_gain:
             self.kernel_riccati[0] = 1.0
             self.kernel_riccati[3:5] = row
             self.kernel_riccati[5:] = terms
+        #: the compiled tick's gain table: K(tau) per solver (rows; columns e, e_dot), written
+        #: at each tick (by fill_gain_table, or by the compiled tick itself), and which row
+        #: each channel uses
+        self.kernel_table = self._gain_table
+        self.kernel_index = self._solver_index
 
     @property
     def horizon_end_s(self) -> float | None:
@@ -199,17 +207,6 @@ class FhSdreLaw:
 
     #: the law's branch in the controller's compiled tick (gastro_control.controllers)
     kernel_code = LAW_NAMES.index('fh_sdre')
-
-    @property
-    def kernel_table(self) -> np.ndarray:
-        """The gains per solver (rows; columns e, e_dot), written at each tick (by
-        :meth:`fill_gain_table`, or by the compiled tick itself, see ``kernel_riccati``)."""
-        return self._gain_table
-
-    @property
-    def kernel_index(self) -> np.ndarray:
-        """Which row of :attr:`kernel_table` each channel uses."""
-        return self._solver_index
 
     def fill_gain_table(self, t_s: float) -> np.ndarray:
         """Advance the horizon to ``t_s`` and write K(tau) into :attr:`kernel_table`."""
