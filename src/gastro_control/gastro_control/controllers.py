@@ -35,12 +35,16 @@ estimate).
 Two engines, one arithmetic. The tick above, on the parts' own objects, is the numpy path. The
 same tick as one loop over channels (:func:`controller_tick_loops`, compiled by numba when it is
 installed, pinned; ``GASTRO_NUMBA=0`` turns it off) runs instead whenever it can: every law has
-its branch there (the law hands it its gains, :meth:`~gastro_control.laws.FhSdreLaw.kernel_gains`)
-and it updates the estimator's, the transfer's and the allocator's state in place. The tick of a
+its branch there (the law hands it a gain table, ``kernel_table`` and ``kernel_index``; FH-SDRE's
+K(tau) the kernel computes itself from ``kernel_riccati``, and advances its horizon clock) and it
+updates the estimator's, the transfer's and the allocator's state in place. The tick of a
 hand-over and a tick given ``velocity_m_s`` take the numpy path. Both give the same numbers bit
-for bit (``test_composition.py``). Why: on 7 channels the numpy tick is ~60 small numpy calls,
-~100 us; the compiled one a few microseconds, and the controller node and the simulator's batch
-runs (an ensemble's wide rig of members x channels too) run the same one.
+for bit (``test_composition.py``, ``test_fast_tick.py``). Why: on 7 channels the numpy tick is
+~60 small numpy calls, 50-100 us; the compiled one ~4.5 us (the kernel's arithmetic ~0.3 us; the
+rest is the call and the results, kept small: the configuration packed once by :meth:`_pack`,
+input lengths checked inside the kernel, results built without the dataclasses' ``__init__``),
+and the controller node and the simulator's batch runs (an ensemble's wide rig of members x
+channels too) run the same one.
 """
 
 from __future__ import annotations
