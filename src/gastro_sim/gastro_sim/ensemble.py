@@ -288,6 +288,9 @@ class SimulatorEnsemble:
                                         order=first.sensor.filter_order,
                                         shape=(members * channels,))
         self._published = self._filtered(self._last_measured)
+        self._wire = np.empty((members, channels))
+        self._wire_available = np.empty((members, channels), dtype=bool)
+        self._refresh_wire()
         # gastro_actuation's safety core (the rig's code: refusals, clamps, watchdog, interlock
         # with hysteresis, line switching order, motion check), one member per rig, on what
         # the actuation node would see: the published displacement as Range carries it
@@ -424,7 +427,7 @@ class SimulatorEnsemble:
             self._sensed, self._next_conversion, self._sample_time, self._counts,
             self._sensor_rows, self._fused_calibration, self._noise, x0, x1,
             self._last_measured, self._fused_sos, self._fused_zi, filter_state, primed,
-            self._published, status)
+            self._published, self._wire, self._wire_available, status)
         self._noise_used = int(status[step_kernel.S_NOISE_USED])
         if actuate:
             self._ticked_at_s = t_s
@@ -508,6 +511,7 @@ class SimulatorEnsemble:
         self._faults = faults
         self._masks = self._fault_masks(faults)
         self._inputs_dirty = True
+        self._refresh_wire()
         if self.fused:
             self._fused_faults()
 
@@ -702,6 +706,7 @@ class SimulatorEnsemble:
         self._t = t_s + dt_s
         self._apply_due_events(self._t)
         self._published = self._filtered(self._last_measured)
+        self._refresh_wire()
 
     def _filtered(self, values: np.ndarray) -> np.ndarray:
         if self._lowpass is None:
@@ -796,10 +801,15 @@ class SimulatorEnsemble:
     def wire_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """(:meth:`measure`'s positions as ``sensor_msgs/Range`` carries them: float32 values,
         as float64, NaN where none; whether each is there): what a batch run hands the
-        controller every step, without the rest of a measurement."""
+        controller every step, without the rest of a measurement (kept up to date by each
+        advance and fault change)."""
+        return self._wire.copy(), self._wire_available.copy()
+
+    def _refresh_wire(self) -> None:
         available = self._masks['available'] & np.isfinite(self._published)
         position = np.where(available, self._published, np.nan)
-        return position.astype(np.float32).astype(np.float64), available
+        self._wire[...] = position.astype(np.float32).astype(np.float64)
+        self._wire_available[...] = available
 
     def true_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """(sensed RiSPA's true position, chamber pressure), both (members, channels)."""

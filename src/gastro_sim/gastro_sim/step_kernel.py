@@ -128,7 +128,7 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
                y, rispa, scalar, fill, orifice, channel_of, inputs,
                sensed, next_conversion, sample_time, counts, sensor_rows, calibration,
                normals, x0, x1, last_measured,
-               sos, zi_unit, filter_state, primed, published, status):
+               sos, zi_unit, filter_state, primed, published, wire, wire_available, status):
     """One call of ``command`` (``submit`` and ``actuate``) and/or ``advance``
     (``advance``; ``actuate`` too when no command came at ``t_s``) of every member.
 
@@ -270,6 +270,13 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
         for m in range(members):
             for c in range(channels):
                 published[m, c] = last_measured[m, c]
+    # what the next step's controller reads (SimulatorEnsemble.wire_positions)
+    for m in range(members):
+        for c in range(channels):
+            value = published[m, c]
+            seen = available[c] and math.isfinite(value)
+            wire_available[m, c] = seen
+            wire[m, c] = np.float64(np.float32(value if seen else math.nan))
     return y
 
 

@@ -51,6 +51,8 @@ def state(ensemble: SimulatorEnsemble) -> dict[str, np.ndarray]:
         'line': truth.line_is_pressure, 'motion floats': motion._floats.copy(),
         'motion ints': motion._integers.copy(), 'motion latched': motion.latched.copy(),
         'time': np.array([ensemble.t_s]),
+        'wire positions': ensemble.wire_positions()[0],
+        'wire available': ensemble.wire_positions()[1],
     }
 
 
@@ -240,3 +242,24 @@ def test_threads_step_the_same_numbers_and_leave_no_thread_behind() -> None:
     assert not [t for t in threading.enumerate() if t.name.startswith('ensemble-shard')]
     with pytest.raises(BatchError, match='threads'):
         run_ensemble(RIG, configs, factory, reference, duration_s=0.5, threads=0)
+
+
+@pytest.mark.parametrize('fused', [False, pytest.param(True, marks=needs_kernels)])
+def test_wire_positions_are_the_measurement_as_range_carries_it(fused: bool) -> None:
+    ensemble = SimulatorEnsemble(RIG, [CONFIG.with_seed(8), CONFIG.with_seed(9)], fused=fused)
+
+    def check() -> None:
+        measured = ensemble.measure()
+        position, available = ensemble.wire_positions()
+        np.testing.assert_array_equal(available, measured.available)
+        np.testing.assert_array_equal(
+            position, measured.position_m.astype(np.float32).astype(np.float64))
+
+    check()                                                   # before the first step
+    for k in range(30):
+        if k == 10:
+            ensemble.set_faults(Faults(dropout=frozenset({NAMES[3]})))
+            check()                                           # a fault shows at once
+            assert not ensemble.wire_positions()[1][:, 3].any()
+        ensemble.step(ensemble.t_s, DT, np.full((2, C), 3e4), np.zeros((2, C)))
+        check()
