@@ -651,7 +651,8 @@ def _compile():
     numba = load_numba()
     if numba is None:
         return None
-    kernel = numpy_rounding_jit(numba)(controller_tick_loops)
+    # nogil: run_ensemble's blocks tick their controllers in threads at once
+    kernel = numpy_rounding_jit(numba, nogil=True)(controller_tick_loops)
     # loaded from numba's cache at import (compiled once per machine, in make build); only
     # this signature: other argument types raise TypeError (Controller.update converts them)
     # instead of compiling another version

@@ -3,7 +3,8 @@
 Pure module (no rclpy). Every member does exactly what :func:`gastro_sim.batch.run_batch` does
 for it alone, in the same order, and gets the same numbers (``test_ensemble.py``: to 1e-12):
 
-* the rigs step together in one :class:`gastro_sim.ensemble.SimulatorEnsemble`;
+* the rigs step together in one :class:`gastro_sim.ensemble.SimulatorEnsemble` (or, with
+  ``threads=N``, in N such ensembles of contiguous members, one per thread);
 * members that share a controller factory share one controller core built for a *wide* rig: the
   rig's channels repeated once per member (``pa1@0 .. ta3@0, pa1@1, ...``). Every controller
   core works channel by channel (errors, rate filter, law, allocation, line hysteresis), so a
@@ -81,61 +82,6 @@ def _blocks(members: int, shards: int) -> list[tuple[int, int]]:
     return list(zip(edges[:-1], edges[1:]))
 
 
-class _ShardStepper:
-    """Steps the shards of an ensemble at once: shard 0 in the calling thread, each other one
-    in a thread of its own, released together and awaited together every step."""
-
-    def __init__(self, ensembles: Sequence[SimulatorEnsemble], shards: Sequence[slice]) -> None:
-        self._ensembles, self._shards = list(ensembles), list(shards)
-        self._errors: list[BaseException | None] = [None] * len(ensembles)
-        self._call: tuple[float, float, np.ndarray, np.ndarray] | None = None
-        self._threads: list[threading.Thread] = []
-        if len(ensembles) > 1:
-            self._start = threading.Barrier(len(ensembles))
-            self._done = threading.Barrier(len(ensembles))
-            for index in range(1, len(ensembles)):
-                thread = threading.Thread(target=self._work, args=(index,), daemon=True,
-                                          name=f'ensemble-shard-{index}')
-                thread.start()
-                self._threads.append(thread)
-
-    def _run(self, index: int) -> None:
-        t_s, dt_s, pressure, vacuum = self._call
-        rows = self._shards[index]
-        try:
-            self._ensembles[index].step(t_s, dt_s, pressure[rows], vacuum[rows])
-        except BaseException as exc:     # handed to the caller's thread, raised there
-            self._errors[index] = exc
-
-    def _work(self, index: int) -> None:
-        while True:
-            self._start.wait()
-            if self._call is None:
-                return
-            self._run(index)
-            self._done.wait()
-
-    def step(self, t_s: float, dt_s: float, pressure: np.ndarray, vacuum: np.ndarray) -> None:
-        self._call = (t_s, dt_s, pressure, vacuum)
-        if self._threads:
-            self._start.wait()
-        self._run(0)
-        if self._threads:
-            self._done.wait()
-        for error in self._errors:
-            if error is not None:
-                self.close()
-                raise error
-
-    def close(self) -> None:
-        if self._threads:
-            self._call = None
-            self._start.wait()
-            for thread in self._threads:
-                thread.join()
-            self._threads = []
-
-
 def _count(rows: np.ndarray | slice) -> int:
     return rows.stop - rows.start if isinstance(rows, slice) else len(rows)
 
@@ -157,10 +103,57 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
                  threads: int = 1) -> list[BatchResult]:
     """Run every member for ``duration_s`` of simulated time (see the module docstring).
 
-    ``threads``: the simulated rigs step in this many shards at once (contiguous blocks of
-    members, one thread each; the compiled step releases the GIL). Members are independent, so
-    the numbers do not depend on it; the controllers and references run in the calling thread.
+    ``threads``: split the members into this many contiguous blocks, each run as an ensemble of
+    its own in a thread of its own (the compiled rig step and controller tick release the GIL,
+    so the blocks' arithmetic overlaps; no step waits for another block). Members are
+    independent, so the numbers do not depend on it. With threads > 1 the reference functions
+    are called from several threads: they must not keep state between calls (the sequencer's
+    do not), and each block builds its own controller cores from the factories.
     """
+    if not (isinstance(threads, int) and threads >= 1):
+        raise BatchError(f'threads must be an integer >= 1, got {threads!r}')
+    members = len(sim_configs)
+    if threads == 1 or members < 2:
+        return _run_block(rig, sim_configs, controllers, references, duration_s=duration_s,
+                          t0_s=t0_s, faults=faults, metadata=metadata)
+    blocks = _blocks(members, threads)
+    results: list[list[BatchResult] | None] = [None] * len(blocks)
+    errors: list[BaseException | None] = [None] * len(blocks)
+
+    def part(values, start: int, stop: int):
+        return values if callable(values) or isinstance(values, dict) or values is None \
+            else list(values)[start:stop]
+
+    def run(index: int) -> None:
+        start, stop = blocks[index]
+        try:
+            results[index] = _run_block(
+                rig, list(sim_configs)[start:stop], part(controllers, start, stop),
+                part(references, start, stop), duration_s=duration_s, t0_s=t0_s,
+                faults=faults, metadata=part(metadata, start, stop))
+        except BaseException as exc:     # raised in the caller's thread below
+            errors[index] = exc
+
+    workers = [threading.Thread(target=run, args=(index,), name=f'ensemble-shard-{index}',
+                                daemon=True) for index in range(1, len(blocks))]
+    for worker in workers:
+        worker.start()
+    run(0)
+    for worker in workers:
+        worker.join()
+    for error in errors:
+        if error is not None:
+            raise error
+    return [result for block in results for result in block]
+
+
+def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],
+               controllers: ControllerFactory | Sequence[ControllerFactory],
+               references: Reference | Sequence[Reference], *, duration_s: float,
+               t0_s: float, faults: Faults | None,
+               metadata: Sequence[dict[str, str]] | dict[str, str] | None
+               ) -> list[BatchResult]:
+    """:func:`run_ensemble` in the calling thread: every member in one ensemble."""
     members = len(sim_configs)
     if members == 0:
         raise BatchError('run_ensemble needs at least one member')
@@ -170,13 +163,7 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     steps = int(round(duration_s / dt))
     factories = _per_member(controllers, members, 'controllers')
     reference_of = _per_member(references, members, 'references')
-    if not (isinstance(threads, int) and threads >= 1):
-        raise BatchError(f'threads must be an integer >= 1, got {threads!r}')
-    shards = [slice(start, stop) for start, stop in _blocks(members, threads)]
-    ensembles = [SimulatorEnsemble(rig, sim_configs[rows], faults=faults, t0_s=t0_s)
-                 for rows in shards]
-    ensemble = ensembles[0]
-    stepper = _ShardStepper(ensembles, shards)
+    ensemble = SimulatorEnsemble(rig, sim_configs, faults=faults, t0_s=t0_s)
     channels = len(rig.channels)
     controller_groups = []
     for factory, rows in _groups(factories):
@@ -193,52 +180,43 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     force = np.empty((members, channels))
     pressure = np.empty((members, channels))
     vacuum = np.empty((members, channels))
-    measured = np.empty((members, channels))
-    available = np.empty((members, channels), dtype=bool)
-    true_position = np.empty((members, channels))
-    chamber = np.empty((members, channels))
     previous_stamp_s: float | None = None
-    try:
-        for k in range(steps):
-            t_k = ensemble.t_s
-            stamp_s = wire_time_s(t_k)
-            # On the wire the displacement is sensor_msgs/Range.range, a float32.
-            for shard, rows in zip(ensembles, shards):
-                measured[rows], available[rows] = shard.wire_positions()
-            for reference, rows in reference_groups:
-                sample = reference(stamp_s)
-                ref_pos[rows] = sample.position_m
-                ref_vel[rows] = sample.velocity_m_s
-                ref_acc[rows] = sample.acceleration_m_s2
-            tick_dt = 0.0 if previous_stamp_s is None else stamp_s - previous_stamp_s
-            previous_stamp_s = stamp_s
-            sample_times = np.where(available, stamp_s, np.nan)
-            for core, rows in controller_groups:
-                group_ref = ReferenceSample(stamp_s, ref_pos[rows].reshape(-1),
-                                            ref_vel[rows].reshape(-1), ref_acc[rows].reshape(-1))
-                out = core.update(stamp_s, tick_dt, measured[rows].reshape(-1), group_ref,
-                                  sample_times_s=sample_times[rows].reshape(-1))
-                width = _count(rows) * channels
-                for what, values, target in (('force_n', out.force_n, force),
-                                             ('pressure_cmd_pa', out.pressure_cmd_pa, pressure),
-                                             ('vacuum_cmd_pa', out.vacuum_cmd_pa, vacuum)):
-                    if np.shape(values) != (width,):
-                        raise BatchError(f'controller returned {what} of shape {np.shape(values)}, '
-                                         f'expected ({width},)')
-                    target[rows] = np.reshape(values, (_count(rows), channels))
-            for shard, rows in zip(ensembles, shards):
-                true_position[rows], chamber[rows] = shard.true_positions()
-            t[k] = t_k
-            arrays['reference'][k] = ref_pos
-            arrays['measured'][k] = measured
-            arrays['true'][k] = true_position
-            arrays['force'][k] = force
-            arrays['pressure'][k] = pressure
-            arrays['vacuum'][k] = vacuum
-            arrays['chamber'][k] = chamber
-            stepper.step(t_k, dt, pressure, vacuum)
-    finally:
-        stepper.close()
+    for k in range(steps):
+        t_k = ensemble.t_s
+        stamp_s = wire_time_s(t_k)
+        # On the wire the displacement is sensor_msgs/Range.range, a float32.
+        measured, available = ensemble.wire_positions()
+        for reference, rows in reference_groups:
+            sample = reference(stamp_s)
+            ref_pos[rows] = sample.position_m
+            ref_vel[rows] = sample.velocity_m_s
+            ref_acc[rows] = sample.acceleration_m_s2
+        tick_dt = 0.0 if previous_stamp_s is None else stamp_s - previous_stamp_s
+        previous_stamp_s = stamp_s
+        sample_times = np.where(available, stamp_s, np.nan)
+        for core, rows in controller_groups:
+            group_ref = ReferenceSample(stamp_s, ref_pos[rows].reshape(-1),
+                                        ref_vel[rows].reshape(-1), ref_acc[rows].reshape(-1))
+            out = core.update(stamp_s, tick_dt, measured[rows].reshape(-1), group_ref,
+                              sample_times_s=sample_times[rows].reshape(-1))
+            width = _count(rows) * channels
+            for what, values, target in (('force_n', out.force_n, force),
+                                         ('pressure_cmd_pa', out.pressure_cmd_pa, pressure),
+                                         ('vacuum_cmd_pa', out.vacuum_cmd_pa, vacuum)):
+                if np.shape(values) != (width,):
+                    raise BatchError(f'controller returned {what} of shape {np.shape(values)}, '
+                                     f'expected ({width},)')
+                target[rows] = np.reshape(values, (_count(rows), channels))
+        true_position, chamber = ensemble.true_positions()
+        t[k] = t_k
+        arrays['reference'][k] = ref_pos
+        arrays['measured'][k] = measured
+        arrays['true'][k] = true_position
+        arrays['force'][k] = force
+        arrays['pressure'][k] = pressure
+        arrays['vacuum'][k] = vacuum
+        arrays['chamber'][k] = chamber
+        ensemble.step(t_k, dt, pressure, vacuum)
     extra = _per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple)) \
         else [metadata or {}] * members
     results = []
