@@ -346,7 +346,7 @@ class SimulatorEnsemble:
             regulators.vacuum_supply_pa], axis=1).T)
         self._fused_calibration = np.ascontiguousarray(np.stack(self._inverse_sqrt_rows))
         self._fused_scratch = tuple(np.zeros(shape, dtype=dtype) for dtype in (
-            float, bool, bool, bool, bool, float, float))
+            bool, bool, bool, float, float))
         self._fused_status = np.zeros(3, dtype=np.int64)
         self._no_commands = np.zeros(shape)
         self._fused_dt_s = math.nan
@@ -360,6 +360,8 @@ class SimulatorEnsemble:
         if lowpass is None:
             self._fused_sos = np.zeros((0, 6))
             self._fused_zi = np.zeros((0, 2))
+            # the filter's state arguments when there is none (the kernel does not touch them)
+            self._fused_no_filter = (np.zeros((0, 0, 2)), np.zeros(0, dtype=bool))
         else:
             self._fused_sos = np.ascontiguousarray(lowpass.sos)
             self._fused_zi = np.ascontiguousarray(lowpass.zi_unit)
@@ -408,17 +410,17 @@ class SimulatorEnsemble:
         status[step_kernel.S_NOISE_USED] = self._noise_used
         lowpass = self._lowpass
         if lowpass is None:
-            filter_state, primed = self._fused_zi.reshape(0, 0, 2), self._fused_scratch[1][0]
+            filter_state, primed = self._fused_no_filter
         else:
             filter_state, primed = lowpass.kernel_state()
-        displacement, arrived, valid, new_sample, not_latched, x0, x1 = self._fused_scratch
+        valid, new_sample, not_latched, x0, x1 = self._fused_scratch
         available, stuck, extra_noise, failed, leak_rate = self._fused_masks
         arrays = self._arrays
         self._y = _STEP(
             submit, actuate, substeps > 0, float(t_s), float(dt_s), substeps, follow, enabled,
             self._fused_constants, self._fused_members,
-            f, i, params, estop, verdicts, pressure, vacuum, samples_seen, displacement,
-            arrived, valid, new_sample, not_latched, *self._fused_motion,
+            f, i, params, estop, verdicts, pressure, vacuum, samples_seen, valid, new_sample,
+            not_latched, *self._fused_motion,
             self._ring_t, self._ring_pv, self._ring, self._setpoints, self._line,
             self._line_wanted, self._line_switch_at, self._schedule, self._regulator_rate,
             available, stuck, extra_noise, failed, leak_rate,

@@ -120,7 +120,7 @@ KERNEL_NAMES = {
 def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_enabled,
                constants, member_rows,
                safety_f, safety_i, safety_params, estop, verdicts, pressure_cmd,
-               vacuum_cmd, samples_seen, displacement, arrived, valid, new_sample,
+               vacuum_cmd, samples_seen, valid, new_sample,
                not_latched, motion_constants, motion_area, motion_span, motion_floats,
                motion_integers, motion_latched, motion_fault, motion_newly,
                ring_t, ring_pv, ring, setpoints, line, line_wanted, line_switch_at,
@@ -142,14 +142,9 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
         _submit_pairs(safety_f, safety_i, safety_params, t_s, pressure_cmd, vacuum_cmd,
                      estop, verdicts)
     if actuate:
-        # what the sensors publish, as the actuation node receives it (Range: float32)
-        for m in range(members):
-            for c in range(channels):
-                value = published[m, c]
-                seen = available[c] and math.isfinite(value)
-                arrived[m, c] = seen
-                displacement[m, c] = np.float64(np.float32(value if seen else math.nan))
-        _submit_displacements(safety_f, safety_i, t_s, displacement, arrived)
+        # what the sensors publish, as the actuation node receives it (Range: float32): the
+        # wire positions the last advance (or fault change) left
+        _submit_displacements(safety_f, safety_i, t_s, wire, wire_available)
         latched = not_latched
         if constants[C_MOTION_ON] != 0.0:
             timeout = safety_params[P_DISPLACEMENT_TIMEOUT] + TIME_EPS_S

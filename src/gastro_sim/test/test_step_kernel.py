@@ -263,3 +263,16 @@ def test_wire_positions_are_the_measurement_as_range_carries_it(fused: bool) -> 
             assert not ensemble.wire_positions()[1][:, 3].any()
         ensemble.step(ensemble.t_s, DT, np.full((2, C), 3e4), np.zeros((2, C)))
         check()
+
+
+@needs_kernels
+def test_without_the_low_pass_too() -> None:
+    from dataclasses import replace
+
+    unfiltered = replace(CONFIG, sensor=replace(CONFIG.sensor, filter_cutoff_hz=0.0))
+    fused = SimulatorEnsemble(RIG, [unfiltered], fused=True)
+    reference = SimulatorEnsemble(RIG, [unfiltered], fused=False)
+    for k in range(200):
+        for ensemble in (fused, reference):
+            ensemble.step(ensemble.t_s, DT, np.full((1, C), 3e4 + 100.0 * k), np.zeros((1, C)))
+        assert_same(fused, reference, f'after step {k}')
