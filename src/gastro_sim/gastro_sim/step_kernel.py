@@ -7,8 +7,9 @@ motion check (:func:`~gastro_actuation.motion_check.motion_check_loops`), the pl
 (:func:`~gastro_sim.fast_plant.ros2_step_members_loops`), the sensor conversions
 (:func:`~gastro_sim.ensemble.convert_loops`) and gastro_sensors' low-pass
 (:func:`~gastro_sensors.filters.lowpass_loops`). Only the glue between them is written here:
-the regulators' set-points, the dead-time queue, the solenoids' switching and the plant's
-inputs, each the element-by-element form of the ensemble's numpy expressions.
+the regulators' set-points, the dead-time queue, the solenoids' switching, the plant's inputs,
+what the motion check is handed, and the next step's wire positions, each the element-by-element
+form of the ensemble's (and the safety core's) numpy expressions.
 
 Why one call: stepped piece by piece from Python, one 5 ms step of one rig costs ~100 us of
 interpreter and dispatch around ~10 us of arithmetic (measured, ``bench/step_rate.py``). The
