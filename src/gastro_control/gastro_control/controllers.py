@@ -72,8 +72,9 @@ from gastro_control.laws import (
     build_laws,
 )
 from gastro_control.model import MM_PER_M, ChannelModel, build_channel_models
+from gastro_control.riccati import solution_2x2_entries
 from gastro_control.switching import BumplessTransfer
-from gastro_description.kernels import load_numba, numpy_rounding_jit
+from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
 from gastro_description.rig import Rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 
@@ -462,36 +463,13 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
         tau = end - t_s
         if tau < 0.0 or not math.isfinite(tau):
             return _BAD_TIME_TO_GO
-        # FiniteHorizonRiccati.gain_row (_solution_2x2_entries), term by term
+        # FiniteHorizonRiccati.gain_row: the same solution_2x2_entries, compiled
         r0, r1 = riccati[3], riccati[4]
-        l1, l2 = riccati[5], riccati[6]
-        z1_00, z1_01, z1_10, z1_11 = riccati[7], riccati[8], riccati[9], riccati[10]
-        z2_00, z2_01, z2_10, z2_11 = riccati[11], riccati[12], riccati[13], riccati[14]
-        w00, w01, w11 = riccati[15], riccati[16], riccati[18]
-        d00, d01, d11 = riccati[19], riccati[20], riccati[22]
-        p_00, p_01, p_11 = riccati[23], riccati[24], riccati[26]
-        f1, f2 = math.exp(l1 * tau), math.exp(l2 * tau)
-        e00 = f1 * z1_00 + f2 * z2_00
-        e01 = f1 * z1_01 + f2 * z2_01
-        e10 = f1 * z1_10 + f2 * z2_10
-        e11 = f1 * z1_11 + f2 * z2_11
-        a0, a1 = e00 * w00 + e01 * w01, e00 * w01 + e01 * w11
-        b0, b1 = e10 * w00 + e11 * w01, e10 * w01 + e11 * w11
-        x00 = w00 - (a0 * e00 + a1 * e01)
-        x01 = w01 - (a0 * e10 + a1 * e11)
-        x11 = w11 - (b0 * e10 + b1 * e11)
-        m00, m01 = 1.0 + x00 * d00 + x01 * d01, x00 * d01 + x01 * d11
-        m10, m11 = x01 * d00 + x11 * d01, 1.0 + x01 * d01 + x11 * d11
-        det = m00 * m11 - m01 * m10
-        n00 = (m11 * e00 - m01 * e10) / det
-        n01 = (m11 * e01 - m01 * e11) / det
-        n10 = (m00 * e10 - m10 * e00) / det
-        n11 = (m00 * e11 - m10 * e01) / det
-        g00, g01 = d00 * n00 + d01 * n10, d00 * n01 + d01 * n11
-        g10, g11 = d01 * n00 + d11 * n10, d01 * n01 + d11 * n11
-        p00 = p_00 + e00 * g00 + e10 * g10
-        p01 = p_01 + 0.5 * ((e00 * g01 + e10 * g11) + (e01 * g00 + e11 * g10))
-        p11 = p_11 + e01 * g01 + e11 * g11
+        p00, p01, p11 = _riccati_entries(
+            tau, riccati[5], riccati[6], riccati[7], riccati[8], riccati[9], riccati[10],
+            riccati[11], riccati[12], riccati[13], riccati[14], riccati[15], riccati[16],
+            riccati[18], riccati[19], riccati[20], riccati[22], riccati[23], riccati[24],
+            riccati[26])
         horizon[0] = 1.0
         horizon[1] = end
         gains[0, 0] = r0 * p00 + r1 * p01
@@ -622,6 +600,10 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
 _new = object.__new__
 
 
+#: what controller_tick_loops calls for FH-SDRE's gain (its compiled copy: the compiled one)
+_riccati_entries = solution_2x2_entries
+
+
 def _commands(t_s: float, force_n: np.ndarray, pressure_cmd_pa: np.ndarray,
               vacuum_cmd_pa: np.ndarray, valid: np.ndarray) -> ChannelCommands:
     commands = _new(ChannelCommands)
@@ -652,7 +634,9 @@ def _compile():
     if numba is None:
         return None
     # nogil: run_ensemble's blocks tick their controllers in threads at once
-    kernel = numpy_rounding_jit(numba, nogil=True)(controller_tick_loops)
+    jit = numpy_rounding_jit(numba)
+    kernel = numpy_rounding_jit(numba, nogil=True)(with_globals(
+        controller_tick_loops, _riccati_entries=jit(solution_2x2_entries)))
     # loaded from numba's cache at import (compiled once per machine, in make build); only
     # this signature: other argument types raise TypeError (Controller.update converts them)
     # instead of compiling another version

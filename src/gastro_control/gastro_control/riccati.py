@@ -36,6 +36,7 @@ __all__ = [
     'FiniteHorizonRiccati',
     'RiccatiError',
     'lqr_gain',
+    'solution_2x2_entries',
 ]
 
 
@@ -174,33 +175,46 @@ class FiniteHorizonRiccati:
             raise RiccatiError(f'time to go must be finite and >= 0, got {tau}')
         (l1, l2, z1_00, z1_01, z1_10, z1_11, z2_00, z2_01, z2_10, z2_11, w00, w01, _, w11,
          d00, d01, _, d11, p_00, p_01, _, p_11) = self._scalar_terms
-        f1, f2 = math.exp(l1 * tau), math.exp(l2 * tau)
-        e00 = f1 * z1_00 + f2 * z2_00
-        e01 = f1 * z1_01 + f2 * z2_01
-        e10 = f1 * z1_10 + f2 * z2_10
-        e11 = f1 * z1_11 + f2 * z2_11
-        # E W E^T (symmetric)
-        a0, a1 = e00 * w00 + e01 * w01, e00 * w01 + e01 * w11
-        b0, b1 = e10 * w00 + e11 * w01, e10 * w01 + e11 * w11
-        x00 = w00 - (a0 * e00 + a1 * e01)
-        x01 = w01 - (a0 * e10 + a1 * e11)
-        x11 = w11 - (b0 * e10 + b1 * e11)
-        # M = I + X D0, then M^-1 E
-        m00, m01 = 1.0 + x00 * d00 + x01 * d01, x00 * d01 + x01 * d11
-        m10, m11 = x01 * d00 + x11 * d01, 1.0 + x01 * d01 + x11 * d11
-        det = m00 * m11 - m01 * m10
-        n00 = (m11 * e00 - m01 * e10) / det
-        n01 = (m11 * e01 - m01 * e11) / det
-        n10 = (m00 * e10 - m10 * e00) / det
-        n11 = (m00 * e11 - m10 * e01) / det
-        # D0 N, then E^T (D0 N)
-        g00, g01 = d00 * n00 + d01 * n10, d00 * n01 + d01 * n11
-        g10, g11 = d01 * n00 + d11 * n10, d01 * n01 + d11 * n11
-        p00 = p_00 + e00 * g00 + e10 * g10
-        p01 = p_01 + 0.5 * ((e00 * g01 + e10 * g11) + (e01 * g00 + e11 * g10))
-        p11 = p_11 + e01 * g01 + e11 * g11
-        return p00, p01, p11
+        return solution_2x2_entries(tau, l1, l2, z1_00, z1_01, z1_10, z1_11, z2_00, z2_01,
+                                    z2_10, z2_11, w00, w01, w11, d00, d01, d11, p_00, p_01,
+                                    p_11)
 
     def gain(self, time_to_go_s: float) -> np.ndarray:
         """K(tau) = R^-1 B^T P(tau); the control is u = -K x."""
         return self._r_inv_bt @ self.solution(time_to_go_s)
+
+
+def solution_2x2_entries(tau: float, l1: float, l2: float, z1_00: float, z1_01: float,
+                         z1_10: float, z1_11: float, z2_00: float, z2_01: float, z2_10: float,
+                         z2_11: float, w00: float, w01: float, w11: float, d00: float,
+                         d01: float, d11: float, p_00: float, p_01: float, p_11: float
+                         ) -> tuple[float, float, float]:
+    """(P00, P01, P11) of the 2x2 finite-horizon solution at time to go ``tau``, from its
+    precomputed scalar terms (eigenvalues, eigenvector blocks, W, D0 and the steady P): scalars
+    only, so the controller's compiled tick calls it too (the same arithmetic in both)."""
+    f1, f2 = math.exp(l1 * tau), math.exp(l2 * tau)
+    e00 = f1 * z1_00 + f2 * z2_00
+    e01 = f1 * z1_01 + f2 * z2_01
+    e10 = f1 * z1_10 + f2 * z2_10
+    e11 = f1 * z1_11 + f2 * z2_11
+    # E W E^T (symmetric)
+    a0, a1 = e00 * w00 + e01 * w01, e00 * w01 + e01 * w11
+    b0, b1 = e10 * w00 + e11 * w01, e10 * w01 + e11 * w11
+    x00 = w00 - (a0 * e00 + a1 * e01)
+    x01 = w01 - (a0 * e10 + a1 * e11)
+    x11 = w11 - (b0 * e10 + b1 * e11)
+    # M = I + X D0, then M^-1 E
+    m00, m01 = 1.0 + x00 * d00 + x01 * d01, x00 * d01 + x01 * d11
+    m10, m11 = x01 * d00 + x11 * d01, 1.0 + x01 * d01 + x11 * d11
+    det = m00 * m11 - m01 * m10
+    n00 = (m11 * e00 - m01 * e10) / det
+    n01 = (m11 * e01 - m01 * e11) / det
+    n10 = (m00 * e10 - m10 * e00) / det
+    n11 = (m00 * e11 - m10 * e01) / det
+    # D0 N, then E^T (D0 N)
+    g00, g01 = d00 * n00 + d01 * n10, d00 * n01 + d01 * n11
+    g10, g11 = d01 * n00 + d11 * n10, d01 * n01 + d11 * n11
+    p00 = p_00 + e00 * g00 + e10 * g10
+    p01 = p_01 + 0.5 * ((e00 * g01 + e10 * g11) + (e01 * g00 + e11 * g10))
+    p11 = p_11 + e01 * g01 + e11 * g11
+    return p00, p01, p11
