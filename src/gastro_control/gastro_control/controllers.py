@@ -85,6 +85,7 @@ __all__ = [
     'Observation',
     'UnknownControllerError',
     'compiled',
+    'compiled_tick',
     'controller_tick_loops',
     'make_controller',
 ]
@@ -345,10 +346,8 @@ class Controller:
                                 checked_reference.acceleration_m_s2,
                                 times if times is not None else arguments[16])
             status = self._kernel(*arguments)
-        if status == _BAD_TIME_TO_GO:
-            law.kernel_gains(t)          # raises the Riccati solver's own error
         if status != _DONE:
-            raise RuntimeError(f'compiled controller tick failed (status {status})')
+            self.kernel_failed(t, status)
         transfer._pending = False
         transfer._last_output_n = out[4]
         self._velocity_m_s = out[3]
@@ -356,6 +355,44 @@ class Controller:
         self.last_allocation = _allocation(pressure, vacuum, force, allocator._line.copy(),
                                            flags[1])
         return _commands(t, force, pressure, vacuum, flags[0])
+
+    # -- for a caller that runs the compiled tick itself --------------------------------------
+    def kernel_arguments(self, t_s: float) -> tuple | None:
+        """The compiled tick's configuration and state, for a compiled caller that ticks this
+        core itself from ``t_s`` on (the simulator's batch runs, ``gastro_sim.run_kernel``):
+        :func:`controller_tick_loops`' ``law`` and its arguments ``settings`` to ``line``, in
+        order. None when :meth:`update` would not run that tick alone at ``t_s``: no compiled
+        tick, a law without one, FH-SDRE gains computed in Python, a hand-over pending or a
+        transfer offset still fading. The caller ticks with ``has_times`` and without an
+        offset, then hands the last tick's results to :meth:`kernel_ticked`."""
+        transfer = self.transfer
+        law = self.laws[self._active]
+        table = getattr(law, 'kernel_table', None) if self._kernel is not None else None
+        riccati = self._riccati_law
+        if (table is None or (transfer._pending and transfer._last_output_n is not None)
+                or transfer.fade(float(t_s)) is not None
+                or (law is riccati and not riccati.kernel_computes_gain)):
+            return None
+        estimator, allocator = self.estimator, self.allocator
+        return (law.kernel_code, self._settings, self._params, riccati.kernel_riccati,
+                riccati._horizon, table, law.kernel_index, estimator._last_error,
+                estimator._last_time, estimator._rate, transfer._offset_n, allocator._line)
+
+    def kernel_ticked(self, out: np.ndarray, flags: np.ndarray) -> None:
+        """What :meth:`update` keeps of its compiled tick, from the caller's last tick
+        (``out``, ``flags`` as :func:`controller_tick_loops` wrote them; copied)."""
+        self.transfer._pending = False
+        self.transfer._last_output_n = out[4].copy()
+        self._velocity_m_s = out[3].copy()
+        self.last_allocation = _allocation(out[0].copy(), out[1].copy(), out[2].copy(),
+                                           self.allocator._line.copy(), flags[1].copy())
+
+    def kernel_failed(self, t_s: float, status: int) -> None:
+        """Raise what :meth:`update` raises for a compiled tick at ``t_s`` that returned
+        ``status`` (the Riccati solver's own error for a bad time to go)."""
+        if status == _BAD_TIME_TO_GO:
+            self.laws[self._active].kernel_gains(float(t_s))
+        raise RuntimeError(f'compiled controller tick failed (status {status})')
 
     def _checked(self, measured_position_m: np.ndarray, reference: ReferenceSample,
                  sample_times_s: np.ndarray | None, *, copy: bool
@@ -653,3 +690,9 @@ _KERNEL = _compile()
 def compiled() -> bool:
     """Whether :class:`Controller` runs the compiled tick by default."""
     return _KERNEL is not None
+
+
+def compiled_tick():
+    """The compiled :func:`controller_tick_loops` (None when off), for a compiled caller that
+    ticks a core itself (the simulator's batch runs, ``gastro_sim.run_kernel``)."""
+    return _KERNEL

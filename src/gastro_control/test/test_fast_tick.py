@@ -248,3 +248,53 @@ def test_the_fast_tick_runs_compiled_when_it_can(rig) -> None:
     if not compiled():
         with pytest.raises(ControllerInputError, match='compiled=True'):
             Controller(rig, compiled=True)
+
+
+@pytest.mark.skipif(not compiled(), reason='the compiled tick needs numba (installed by make)')
+@pytest.mark.parametrize('name', ['fh_sdre', 'pd', 'fl_lqr'])
+def test_a_caller_that_ticks_the_kernel_itself_leaves_what_update_leaves(rig, name) -> None:
+    # the simulator's compiled runs: kernel_arguments, the tick run by the caller (here from
+    # Python), kernel_ticked after the last one
+    from gastro_control.controllers import compiled_tick
+
+    config = ControllerConfig(**SHORT_HORIZON)
+    by_update = Controller(rig, config, active=name)
+    by_caller = Controller(rig, config, active=name)
+    channels = len(rig.channels)
+    rng = np.random.default_rng(5)
+    arguments = by_caller.kernel_arguments(0.0)
+    assert arguments is not None
+    tick = compiled_tick()
+    out, flags = np.zeros((5, channels)), np.zeros((2, channels), dtype=bool)
+    for k in range(400):
+        inputs = tick_inputs(k, channels, rng)
+        measured = np.asarray(inputs['measured'], dtype=float).copy()
+        times = np.asarray(inputs.get('sample_times_s', np.full(channels, inputs['t'])),
+                           dtype=float)
+        reference = inputs['reference']
+        commands = by_update.update(inputs['t'], DT, measured, reference, sample_times_s=times)
+        status = tick(arguments[0], inputs['t'], True, False, 0.0, *arguments[1:], measured,
+                      reference.position_m, reference.velocity_m_s,
+                      reference.acceleration_m_s2, times, out, flags)
+        assert status == 0
+        for row, field in enumerate(('pressure_cmd_pa', 'vacuum_cmd_pa', 'force_n')):
+            assert same(out[row], getattr(commands, field)), f'{field} at tick {k}'
+    by_caller.kernel_ticked(out, flags)
+    out[:] = np.nan                      # kept are copies
+    fast_state, slow_state = state_of(by_caller), state_of(by_update)
+    for key in fast_state:
+        assert same(fast_state[key], slow_state[key]), key
+    for field in dataclasses.fields(Allocation):
+        assert same(getattr(by_caller.last_allocation, field.name),
+                    getattr(by_update.last_allocation, field.name)), field.name
+
+
+def test_kernel_arguments_are_refused_when_update_would_not_tick_compiled(rig) -> None:
+    assert Controller(rig, compiled=False).kernel_arguments(0.0) is None
+    controller = Controller(rig, active='pd')
+    controller.update(0.0, DT, np.full(len(rig.channels), 0.006),
+                      ReferenceSample(0.0, *(np.full(len(rig.channels), v)
+                                             for v in (0.006, 0.0, 0.0))))
+    assert (controller.kernel_arguments(DT) is not None) == compiled()
+    controller.switch('fh_sdre')          # a hand-over is pending: update runs numpy
+    assert controller.kernel_arguments(DT) is None

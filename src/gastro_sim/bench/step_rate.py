@@ -12,9 +12,11 @@ and beside issue 13's goal as ratios (above 1 = faster than real time / better t
 * one batch run (run_batch: plant + sensor model + actuation rules and motion check + controller
   core + reference, recording included) with PD and FH-SDRE: CPU per step against real time and
   against the goal (50 us, 100x real time), and where its time goes per component;
-* an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each), in one thread and in
-  ``--threads`` shards at once: the aggregate simulated seconds per wall second against the goal
-  (2,000 simulated s per s) and per CPU second, and where an ensemble step goes.
+* an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each; in compiled runs of
+  steps, gastro_sim.run_kernel), in one thread and in ``--threads`` shards at once (one per
+  core by default), and FH-SDRE in one thread step by step from Python for comparison: the
+  aggregate simulated seconds per wall second against the goal (2,000 simulated s per s) and
+  per CPU second, and where an ensemble step goes.
 
 The machine is shared (two cores, other sessions' load): the CPU time of this process
 (process_time) is the figure that depends least on the others, and the one the single-run goal
@@ -36,8 +38,7 @@ from gastro_description.rig import load_rig
 from gastro_sim import fast_plant
 from gastro_sim.batch import run_batch, sequencer_reference, wire_time_s
 from gastro_sim.config import load_sim_config
-from gastro_sim.ensemble import SimulatorEnsemble
-from gastro_sim.ensemble_batch import run_ensemble, wide_rig
+from gastro_sim.ensemble_batch import compiled_runs, run_ensemble
 from gastro_sim.fast_plant import PlantArrays
 from gastro_sim.plant import PlantInputs, rosenbrock2_step
 from gastro_sim.simulator import Simulator
@@ -139,52 +140,39 @@ def components(rig, config, reference, steps: int) -> None:
     print(f'  {"(loop)":<58} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
 
 
-def ensemble_components(rig, configs, reference, steps: int) -> None:
-    """run_ensemble's loop (one controller and one reference for all) with a clock per part."""
-    from gastro_description.signals import ReferenceSample
+def ensemble_components(rig, configs, reference, seconds: float) -> None:
+    """Where run_ensemble's time goes (one FH-SDRE core and one reference for all, so the
+    steps run in compiled runs): the compiled calls, and the rest."""
+    from gastro_sim import ensemble_batch
 
-    members, channels = len(configs), len(rig.channels)
-    ensemble = SimulatorEnsemble(rig, configs)
-    controller = make_controller('fh_sdre', wide_rig(rig, members))
-    parts = dict.fromkeys(('measure (wire positions)', 'reference', 'controller core',
-                           'rig step (fused)' if ensemble.fused else 'rig step (numpy engine)',
-                           'recording'), 0.0)
-    dt = configs[0].step_s
-    record = np.empty((steps, members, channels))
-    ref_pos, ref_vel, ref_acc = (np.empty((members, channels)) for _ in range(3))
-    previous = None
-    total = time.process_time()
-    for k in range(steps):
-        t_k = ensemble.t_s
-        stamp = wire_time_s(t_k)
-        c0 = time.process_time()
-        measured, available = ensemble.wire_positions()
-        c1 = time.process_time()
-        sample = reference(stamp)                # as run_ensemble: one call, broadcast rows
-        ref_pos[:] = sample.position_m
-        ref_vel[:] = sample.velocity_m_s
-        ref_acc[:] = sample.acceleration_m_s2
-        wide = ReferenceSample(stamp, ref_pos.reshape(-1), ref_vel.reshape(-1),
-                               ref_acc.reshape(-1))
-        c2 = time.process_time()
-        out = controller.update(stamp, 0.0 if previous is None else stamp - previous,
-                                measured.reshape(-1), wide, sample_times_s=np.where(
-                                    available, stamp, np.nan).reshape(-1))
-        previous = stamp
-        c3 = time.process_time()
-        ensemble.step(t_k, dt, out.pressure_cmd_pa.reshape(members, channels),
-                      out.vacuum_cmd_pa.reshape(members, channels))
-        c4 = time.process_time()
-        for target in range(7):                  # run_ensemble records seven such arrays
-            record[k] = measured
-        c5 = time.process_time()
-        for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3, c5 - c4)):
-            parts[key] += value
-    total = time.process_time() - total
-    print(f'where one FH-SDRE ensemble step of {members} goes (cpu, {steps} steps):')
-    for key, value in parts.items():
-        print(f'  {key:<28} {value / steps * 1e6:8.1f} us')
-    print(f'  {"(loop)":<28} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
+    members, dt = len(configs), configs[0].step_s
+    steps = int(round(seconds / dt))
+    compiled = {'calls': 0.0}
+    real = ensemble_batch._RUN
+    if real is None:
+        print('(no compiled runs: numba off)')
+        return
+
+    def run(*arguments):
+        start = time.process_time()
+        y = real(*arguments)
+        compiled['calls'] += time.process_time() - start
+        return y
+
+    factory = partial(make_controller, 'fh_sdre')
+    ensemble_batch._RUN = run
+    try:
+        total = time.process_time()
+        run_ensemble(rig, configs, factory, reference, duration_s=seconds)
+        total = time.process_time() - total
+    finally:
+        ensemble_batch._RUN = real
+    print(f'where an FH-SDRE ensemble step of {members} goes (cpu, {steps} steps of a '
+          f'{seconds:g} s run):')
+    print(f'  {"compiled runs (controller tick, rig step, recording)":<58} '
+          f'{compiled["calls"] / steps * 1e6:8.1f} us')
+    print(f'  {"the rest (rigs and cores built, reference and clocks ahead, results)":<58} '
+          f'{(total - compiled["calls"]) / steps * 1e6:8.1f} us')
 
 
 def main() -> int:
@@ -222,28 +210,31 @@ def main() -> int:
     ensemble_steps = int(round(args.ensemble_seconds / dt))
     simulated = members * args.ensemble_seconds
     threads = sorted({1, args.threads})
-    for name in ('pd', 'fh_sdre'):
+    cases = [(name, count, None) for name in ('pd', 'fh_sdre') for count in threads]
+    cases.append(('fh_sdre', 1, False))           # the per-step loop, for comparison
+    for name, count, compiled in cases:
         factory = partial(make_controller, name)
-        for count in threads:
-            run_ensemble(rig, configs, factory, reference, duration_s=0.1,
-                         threads=count)                                            # warm up
-            clock = Clock()
-            run_ensemble(rig, configs, factory, reference, duration_s=dt, threads=count)
-            setup_wall, setup_cpu = clock.read()          # building the rigs and the cores
-            clock = Clock()
-            run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds,
-                         threads=count)
-            wall, cpu = clock.read()
-            label = f'ensemble of {members} ({name}, {count} thread{"s" * (count > 1)})'
-            line(f'{label}, per step', wall, cpu, ensemble_steps, dt)
-            print(f'{label}: {simulated / wall:.0f} simulated s per wall s '
-                  f'({simulated / cpu:.0f} per cpu s); goal {GOAL_ENSEMBLE_RATE:g} per wall s: '
-                  f'ratio {simulated / wall / GOAL_ENSEMBLE_RATE:.2f} of the goal '
-                  f'({simulated / cpu / GOAL_ENSEMBLE_RATE:.2f} on cpu time); '
-                  f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step; '
-                  f'setting up the {members} rigs and their controllers (once, included): '
-                  f'{setup_cpu * 1e3:.0f} ms cpu')
-    ensemble_components(rig, configs, reference, ensemble_steps)
+        options = {'threads': count, 'compiled': compiled}
+        run_ensemble(rig, configs, factory, reference, duration_s=0.1, **options)  # warm up
+        clock = Clock()
+        run_ensemble(rig, configs, factory, reference, duration_s=dt, **options)
+        setup_wall, setup_cpu = clock.read()          # building the rigs and the cores
+        clock = Clock()
+        run_ensemble(rig, configs, factory, reference, duration_s=args.ensemble_seconds,
+                     **options)
+        wall, cpu = clock.read()
+        how = 'step by step from Python' if compiled is False else (
+            'compiled runs' if compiled_runs() else 'step by step: no compiled runs')
+        label = f'ensemble of {members} ({name}, {count} thread{"s" * (count > 1)}, {how})'
+        line(f'{label}, per step', wall, cpu, ensemble_steps, dt)
+        print(f'{label}: {simulated / wall:.0f} simulated s per wall s '
+              f'({simulated / cpu:.0f} per cpu s); goal {GOAL_ENSEMBLE_RATE:g} per wall s: '
+              f'ratio {simulated / wall / GOAL_ENSEMBLE_RATE:.2f} of the goal '
+              f'({simulated / cpu / GOAL_ENSEMBLE_RATE:.2f} on cpu time); '
+              f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step; '
+              f'setting up the {members} rigs and their controllers (once, included): '
+              f'{setup_cpu * 1e3:.0f} ms cpu')
+    ensemble_components(rig, configs, reference, args.ensemble_seconds)
     return 0
 
 

@@ -11,6 +11,10 @@ it, so the same seed gives the same trajectories:
     out = controller.update(s_k, s_k - s_k-1 (0 at the first tick), m, r, sample_times_s=s_k)
     sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)    # command, then advance
 
+When it can (see :func:`run_batch`), that loop runs in compiled runs of steps
+(:mod:`gastro_sim.run_kernel`: the controller's compiled tick and the fused rig step called from
+one compiled loop, the reference sampled ahead); the numbers are the same, bit for bit.
+
 API::
 
     result = run_batch(rig, sim_config, controller, reference, duration_s=40.0)
@@ -169,10 +173,15 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
               reference: Callable[[float], ReferenceSample], *, duration_s: float,
               t0_s: float = 0.0, faults: Faults | None = None,
               fault_schedule: Sequence[tuple[float, Faults]] = (),
-              metadata: dict[str, str] | None = None) -> BatchResult:
+              metadata: dict[str, str] | None = None,
+              compiled: bool | None = None) -> BatchResult:
     """Run ``duration_s`` of simulated time from ``t0_s`` (see the module docstring).
 
     ``fault_schedule``: (time, faults) pairs applied when the run reaches each time.
+    ``compiled``: run the loop in compiled runs of steps (default: when it can, i.e. the fused
+    rig step is there, no fault schedule, and the core ticks compiled, see
+    :meth:`gastro_control.controllers.Controller.kernel_arguments`), or step by step from
+    Python (False; the same numbers). True when it cannot is a :class:`BatchError`.
     """
     dt = sim_config.step_s
     if not (math.isfinite(duration_s) and duration_s >= dt):
@@ -185,6 +194,36 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
     arrays = {name: np.empty(shape) for name in (
         'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')}
     schedule = sorted(fault_schedule, key=lambda item: item[0])
+    from gastro_sim import ensemble_batch  # (it imports this module)
+    plan = None if schedule or compiled is False else ensemble_batch._compiled_plan(
+        sim.ensemble, [(controller, slice(0, 1))], [(reference, slice(0, 1))], 1)
+    if compiled and plan is None:
+        raise BatchError('compiled=True, but this run cannot be compiled: it needs the fused rig '
+                         'step, no fault schedule and a core that ticks compiled')
+    if plan is not None:
+        # the loop below in compiled runs of steps (gastro_sim.run_kernel; the same numbers),
+        # recording into these arrays as a one-member ensemble's (members, steps, channels)
+        ensemble_batch._run_compiled(sim.ensemble, plan, reference, steps, dt, t,
+                                     {name: values[None] for name, values in arrays.items()})
+    else:
+        _run_steps(sim, controller, reference, schedule, steps, dt, t, arrays)
+    info = {'seed': str(sim_config.seed), 'step_s': repr(dt),
+            'food_volume_m3': repr(sim_config.food.volume_m3), 'sim_file': sim_config.source}
+    info.update(metadata or {})
+    return BatchResult(
+        channel_names=rig.channel_names,
+        channel_segments=tuple(c.segment for c in rig.channels),
+        t_s=t, reference_m=arrays['reference'], measured_m=arrays['measured'],
+        true_m=arrays['true'], force_n=arrays['force'], pressure_cmd_pa=arrays['pressure'],
+        vacuum_cmd_pa=arrays['vacuum'], chamber_pressure_pa=arrays['chamber'], metadata=info)
+
+
+def _run_steps(sim: Simulator, controller: ControllerCore,
+               reference: Callable[[float], ReferenceSample],
+               schedule: list[tuple[float, Faults]], steps: int, dt: float, t: np.ndarray,
+               arrays: dict[str, np.ndarray]) -> None:
+    """run_batch's loop, step by step from Python (the module docstring's)."""
+    channels = len(sim.rig.channels)
     previous_stamp_s: float | None = None
     for k in range(steps):
         t_k = sim.t_s
@@ -213,15 +252,6 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         arrays['vacuum'][k] = out.vacuum_cmd_pa
         arrays['chamber'][k] = chamber_pa
         sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)
-    info = {'seed': str(sim_config.seed), 'step_s': repr(dt),
-            'food_volume_m3': repr(sim_config.food.volume_m3), 'sim_file': sim_config.source}
-    info.update(metadata or {})
-    return BatchResult(
-        channel_names=rig.channel_names,
-        channel_segments=tuple(c.segment for c in rig.channels),
-        t_s=t, reference_m=arrays['reference'], measured_m=arrays['measured'],
-        true_m=arrays['true'], force_n=arrays['force'], pressure_cmd_pa=arrays['pressure'],
-        vacuum_cmd_pa=arrays['vacuum'], chamber_pressure_pa=arrays['chamber'], metadata=info)
 
 
 def wire_time_s(t_s: float) -> float:

@@ -67,6 +67,7 @@ __all__ = [
     'RegulatorModel',
     'SimulatorEnsemble',
     'convert_loops',
+    'fused_step',
     'regulator_setpoints',
     'warm_up',
 ]
@@ -380,66 +381,91 @@ class SimulatorEnsemble:
                                       ('extra_noise', float), ('regulator_failure', bool),
                                       ('leak_rate', float)))
 
+    def _fused_plan(self, dt_s: float) -> tuple[int, int]:
+        """(substeps, normals a step may use at most per member) of a fused step of ``dt_s``."""
+        if dt_s != self._fused_dt_s:
+            self._fused_dt_s = dt_s
+            substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
+            # at most this many normals per step: span / period + 2 conversions per substep
+            self._fused_reads = (substeps, len(self.channel_names) * substeps * (
+                int(dt_s / substeps / self._period_s) + 3))
+        return self._fused_reads
+
+    def _fused_make_room(self, reads: int, *, command: bool) -> None:
+        """Before a fused call: room in the dead-time queue for one more command (when it
+        takes one), and ``reads``
+        normals fetched (every conversion of the step draws from the normals fetched now; the
+        stream is the same as fetched conversion by conversion)."""
+        if command and self._ring[1] == self._ring_t.shape[0]:
+            self._grow_ring()
+        if self._noise_used + reads > self._noise.shape[1]:
+            self._normal(reads)
+            self._noise_used -= reads
+
+    def fused_run_arguments(self) -> tuple[tuple, tuple, tuple]:
+        """:func:`gastro_sim.step_kernel.step_loops`' state arguments as :meth:`step` passes
+        them: those between ``motion_enabled`` and the commands, those between the commands and
+        the plant state, and those after it. For a compiled caller that steps the ensemble
+        itself (:mod:`gastro_sim.run_kernel`); valid until the next step from Python (the
+        dead-time queue and the normals may be replaced then)."""
+        f, i, params, estop, verdicts, samples_seen, _ = self.safety.kernel_arguments()
+        lowpass = self._lowpass
+        filter_state, primed = (self._fused_no_filter if lowpass is None
+                                else lowpass.kernel_state())
+        valid, new_sample, not_latched, x0, x1 = self._fused_scratch
+        available, stuck, extra_noise, failed, leak_rate = self._fused_masks
+        arrays = self._arrays
+        self._fused_status[step_kernel.S_NOISE_USED] = self._noise_used
+        return ((self._fused_constants, self._fused_members, f, i, params, estop, verdicts),
+                (samples_seen, valid, new_sample, not_latched, *self._fused_motion,
+                 self._ring_t, self._ring_pv, self._ring, self._setpoints, self._line,
+                 self._line_wanted, self._line_switch_at, self._schedule,
+                 self._regulator_rate, available, stuck, extra_noise, failed, leak_rate),
+                (arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
+                 arrays.orifice_gain_per_s, arrays.channel_of_rispa, self._inputs,
+                 self._sensed, self._next_conversion, self._sample_time, self._counts,
+                 self._sensor_rows, self._fused_calibration, self._noise, x0, x1,
+                 self._last_measured, self._fused_sos, self._fused_zi, filter_state, primed,
+                 self._published, self._wire, self._wire_available, self._fused_status))
+
+    def _fused_done(self, y: np.ndarray, t_s: float, dt_s: float, substeps: int, *,
+                    actuated: bool = True) -> None:
+        """After fused steps up to the one at ``t_s``: the state, the normals used, the clock
+        (or the error of a state that became non-finite in that step)."""
+        status = self._fused_status
+        self._y = y
+        self._noise_used = int(status[step_kernel.S_NOISE_USED])
+        if actuated:
+            self._ticked_at_s = t_s
+        bad = int(status[step_kernel.S_BAD_MEMBER])
+        if bad >= 0:
+            t_start = t_s + int(status[step_kernel.S_BAD_SUBSTEP]) * (dt_s / substeps)
+            raise FloatingPointError(
+                f'the plant state became non-finite at t={t_start} s (member {bad})')
+        self._t = t_s + dt_s
+
     def _fused_call(self, submit: bool, actuate: bool, t_s: float, dt_s: float,
                     pressure: np.ndarray, vacuum: np.ndarray) -> None:
         """``command`` (``dt_s`` 0) and/or ``advance`` (``dt_s`` > 0) as one compiled call."""
         safety = self.safety
-        f, i, params, estop, verdicts, samples_seen, motion = safety.kernel_arguments()
+        motion = safety.motion_check
         follow, enabled = 0.0, False
+        substeps, reads = self._fused_plan(dt_s) if dt_s > 0.0 else (0, 0)
         if actuate:
             safety.advance_clock(t_s)
             if motion is not None:
                 follow, enabled = motion.advance_clock(t_s), bool(motion.enabled)
-            if self._ring[1] == self._ring_t.shape[0]:
-                self._grow_ring()
-        substeps = 0
-        if dt_s > 0.0:
-            if dt_s != self._fused_dt_s:
-                self._fused_dt_s = dt_s
-                substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
-                # at most this many normals per step: span / period + 2 conversions per substep
-                self._fused_reads = (substeps, len(self.channel_names) * substeps * (
-                    int(dt_s / substeps / self._period_s) + 3))
-            substeps, reads = self._fused_reads
-            if self._noise_used + reads > self._noise.shape[1]:
-                # every conversion of the step draws from the normals fetched now (the stream
-                # is the same as fetched conversion by conversion)
-                self._normal(reads)
-                self._noise_used -= reads
-        status = self._fused_status
-        status[step_kernel.S_NOISE_USED] = self._noise_used
-        lowpass = self._lowpass
-        if lowpass is None:
-            filter_state, primed = self._fused_no_filter
-        else:
-            filter_state, primed = lowpass.kernel_state()
-        valid, new_sample, not_latched, x0, x1 = self._fused_scratch
-        available, stuck, extra_noise, failed, leak_rate = self._fused_masks
-        arrays = self._arrays
-        self._y = _STEP(
-            submit, actuate, substeps > 0, float(t_s), float(dt_s), substeps, follow, enabled,
-            self._fused_constants, self._fused_members,
-            f, i, params, estop, verdicts, pressure, vacuum, samples_seen, valid, new_sample,
-            not_latched, *self._fused_motion,
-            self._ring_t, self._ring_pv, self._ring, self._setpoints, self._line,
-            self._line_wanted, self._line_switch_at, self._schedule, self._regulator_rate,
-            available, stuck, extra_noise, failed, leak_rate,
-            self._y, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-            arrays.orifice_gain_per_s, arrays.channel_of_rispa, self._inputs,
-            self._sensed, self._next_conversion, self._sample_time, self._counts,
-            self._sensor_rows, self._fused_calibration, self._noise, x0, x1,
-            self._last_measured, self._fused_sos, self._fused_zi, filter_state, primed,
-            self._published, self._wire, self._wire_available, status)
-        self._noise_used = int(status[step_kernel.S_NOISE_USED])
+        self._fused_make_room(reads, command=actuate)
+        head, middle, tail = self.fused_run_arguments()
+        y = _STEP(submit, actuate, substeps > 0, float(t_s), float(dt_s), substeps, follow,
+                  enabled, *head, pressure, vacuum, *middle, self._y, *tail)
+        if substeps:
+            self._fused_done(y, t_s, dt_s, substeps, actuated=actuate)
+            return
+        self._y = y
+        self._noise_used = int(self._fused_status[step_kernel.S_NOISE_USED])
         if actuate:
             self._ticked_at_s = t_s
-        if substeps:
-            bad = int(status[step_kernel.S_BAD_MEMBER])
-            if bad >= 0:
-                t_start = t_s + int(status[step_kernel.S_BAD_SUBSTEP]) * (dt_s / substeps)
-                raise FloatingPointError(
-                    f'the plant state became non-finite at t={t_start} s (member {bad})')
-            self._t = t_s + dt_s
 
     # -- state shared by both engines ----------------------------------------------------------
 
@@ -928,23 +954,38 @@ def _compile_step():
 _STEP = _compile_step()
 
 
+def fused_step():
+    """The compiled fused step (:func:`gastro_sim.step_kernel.step_loops` bound to its kernels;
+    None when off), for a compiled caller (:mod:`gastro_sim.run_kernel`)."""
+    return _STEP
+
+
 def warm_up() -> bool:
-    """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig.
+    """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig,
+    and a batch run of two steps.
 
     ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
-    pay the compile (~6 s of CPU for the plant; the motion check, filter and controller tick
-    compile at their modules' import, ~1-3 s each). Returns whether the compiled kernels are in
-    use.
+    pay the compile (~6 s of CPU for the plant and the fused step, ~4 s for the batch runners'
+    compiled runs; the motion check, filter and controller tick compile at their modules'
+    import, ~1-3 s each). Returns whether the compiled kernels are in use.
     """
-    # the rig's own kernels the simulator runs: they compile (or load) at import too
-    import gastro_control.controllers  # noqa: F401
+    # (importing the controllers compiles or loads the rig's own kernels the simulator runs)
+    from gastro_control.controllers import make_controller
     from gastro_description.rig import load_rig
+    from gastro_description.signals import ReferenceSample
     from gastro_sim.config import load_sim_config
+    from gastro_sim.ensemble_batch import run_ensemble
     from gastro_sim.fast_plant import compiled
 
     rig = load_rig()
-    ensemble = SimulatorEnsemble(rig, [load_sim_config()])
+    config = load_sim_config()
+    ensemble = SimulatorEnsemble(rig, [config])
     channels = len(rig.channels)
     ensemble.command(0.0, np.full((1, channels), 5e4), np.zeros((1, channels)))
     ensemble.advance(0.0, ensemble.configs[0].step_s)
+    # and the compiled runs of steps of the batch runners (gastro_sim.run_kernel, ~4 s)
+    hold, rest = np.full(channels, rig.course.neutral_m), np.zeros(channels)
+    run_ensemble(rig, [config], lambda wide: make_controller('pd', wide),
+                 lambda t_s: ReferenceSample(t_s, hold, rest, rest),
+                 duration_s=2 * config.step_s)
     return compiled()

@@ -35,12 +35,13 @@ import numpy as np
 
 from gastro_description.rig import Rig
 from gastro_description.signals import ReferenceSample
+from gastro_sim import run_kernel, step_kernel
 from gastro_sim.batch import BatchError, BatchResult, ControllerCore, wire_time_s
 from gastro_sim.config import SimConfig
-from gastro_sim.ensemble import SimulatorEnsemble
+from gastro_sim.ensemble import SimulatorEnsemble, fused_step
 from gastro_sim.faults import Faults
 
-__all__ = ['ControllerFactory', 'run_ensemble', 'wide_rig']
+__all__ = ['ControllerFactory', 'compiled_runs', 'run_ensemble', 'wide_rig']
 
 ControllerFactory = Callable[[Rig], ControllerCore]
 Reference = Callable[[float], ReferenceSample]
@@ -100,7 +101,7 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
                  references: Reference | Sequence[Reference], *, duration_s: float,
                  t0_s: float = 0.0, faults: Faults | None = None,
                  metadata: Sequence[dict[str, str]] | dict[str, str] | None = None,
-                 threads: int = 1) -> list[BatchResult]:
+                 threads: int = 1, compiled: bool | None = None) -> list[BatchResult]:
     """Run every member for ``duration_s`` of simulated time (see the module docstring).
 
     ``threads``: split the members into this many contiguous blocks, each run as an ensemble of
@@ -109,13 +110,19 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     independent, so the numbers do not depend on it. With threads > 1 the reference functions
     are called from several threads: they must not keep state between calls (the sequencer's
     do not), and each block builds its own controller cores from the factories.
+
+    ``compiled``: run the steps in compiled runs of steps (:mod:`gastro_sim.run_kernel`;
+    default: whenever it can: the fused rig step is there, one controller core and one
+    reference serve every member and the core can tick compiled, see
+    :meth:`gastro_control.controllers.Controller.kernel_arguments`), or step by step from
+    Python (False; the same numbers). True when it cannot is a :class:`BatchError`.
     """
     if not (isinstance(threads, int) and threads >= 1):
         raise BatchError(f'threads must be an integer >= 1, got {threads!r}')
     members = len(sim_configs)
     if threads == 1 or members < 2:
         return _run_block(rig, sim_configs, controllers, references, duration_s=duration_s,
-                          t0_s=t0_s, faults=faults, metadata=metadata)
+                          t0_s=t0_s, faults=faults, metadata=metadata, compiled=compiled)
     blocks = _blocks(members, threads)
     results: list[list[BatchResult] | None] = [None] * len(blocks)
     errors: list[BaseException | None] = [None] * len(blocks)
@@ -130,7 +137,7 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
             results[index] = _run_block(
                 rig, list(sim_configs)[start:stop], part(controllers, start, stop),
                 part(references, start, stop), duration_s=duration_s, t0_s=t0_s,
-                faults=faults, metadata=part(metadata, start, stop))
+                faults=faults, metadata=part(metadata, start, stop), compiled=compiled)
         except BaseException as exc:     # raised in the caller's thread below
             errors[index] = exc
 
@@ -151,8 +158,8 @@ def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],
                controllers: ControllerFactory | Sequence[ControllerFactory],
                references: Reference | Sequence[Reference], *, duration_s: float,
                t0_s: float, faults: Faults | None,
-               metadata: Sequence[dict[str, str]] | dict[str, str] | None
-               ) -> list[BatchResult]:
+               metadata: Sequence[dict[str, str]] | dict[str, str] | None,
+               compiled: bool | None) -> list[BatchResult]:
     """:func:`run_ensemble` in the calling thread: every member in one ensemble."""
     members = len(sim_configs)
     if members == 0:
@@ -170,10 +177,43 @@ def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],
         core = factory(wide_rig(rig, _count(rows)))
         controller_groups.append((core, rows))
     reference_groups = _groups(reference_of)
-    shape = (steps, members, channels)
+    # member by member: each member's series is one contiguous block (its result's arrays are
+    # views of it, no copy)
+    shape = (members, steps, channels)
     t = np.empty(steps)
     arrays = {name: np.empty(shape) for name in (
         'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')}
+    plan = _compiled_plan(ensemble, controller_groups, reference_groups, members)
+    if compiled and plan is None:
+        raise BatchError('compiled=True, but this run cannot be compiled: it needs the fused rig '
+                         'step, one controller core and one reference for every member, and a '
+                         'core that ticks compiled')
+    if plan is not None and compiled is not False:
+        _run_compiled(ensemble, plan, reference_groups[0][0], steps, dt, t, arrays)
+    else:
+        _run_stepwise(ensemble, controller_groups, reference_groups, steps, dt, t, arrays)
+    extra = _per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple)) \
+        else [metadata or {}] * members
+    results = []
+    for m, config in enumerate(sim_configs):
+        info = {'seed': str(config.seed), 'step_s': repr(dt),
+                'food_volume_m3': repr(config.food.volume_m3), 'sim_file': config.source}
+        info.update(extra[m])
+        results.append(BatchResult(
+            channel_names=rig.channel_names,
+            channel_segments=tuple(c.segment for c in rig.channels),
+            t_s=t.copy(), **{f'{name}': arrays[key][m] for name, key in (
+                ('reference_m', 'reference'), ('measured_m', 'measured'), ('true_m', 'true'),
+                ('force_n', 'force'), ('pressure_cmd_pa', 'pressure'),
+                ('vacuum_cmd_pa', 'vacuum'), ('chamber_pressure_pa', 'chamber'))},
+            metadata=info))
+    return results
+
+
+def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_groups,
+                  steps: int, dt: float, t: np.ndarray, arrays: dict[str, np.ndarray]) -> None:
+    """The run step by step from Python: what :func:`_run_compiled` does in compiled runs."""
+    members, channels = ensemble.members, len(ensemble.channel_names)
     ref_pos = np.empty((members, channels))
     ref_vel = np.empty((members, channels))
     ref_acc = np.empty((members, channels))
@@ -209,27 +249,117 @@ def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],
                 target[rows] = np.reshape(values, (_count(rows), channels))
         true_position, chamber = ensemble.true_positions()
         t[k] = t_k
-        arrays['reference'][k] = ref_pos
-        arrays['measured'][k] = measured
-        arrays['true'][k] = true_position
-        arrays['force'][k] = force
-        arrays['pressure'][k] = pressure
-        arrays['vacuum'][k] = vacuum
-        arrays['chamber'][k] = chamber
+        arrays['reference'][:, k] = ref_pos
+        arrays['measured'][:, k] = measured
+        arrays['true'][:, k] = true_position
+        arrays['force'][:, k] = force
+        arrays['pressure'][:, k] = pressure
+        arrays['vacuum'][:, k] = vacuum
+        arrays['chamber'][:, k] = chamber
         ensemble.step(t_k, dt, pressure, vacuum)
-    extra = _per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple)) \
-        else [metadata or {}] * members
-    results = []
-    for m, config in enumerate(sim_configs):
-        info = {'seed': str(config.seed), 'step_s': repr(dt),
-                'food_volume_m3': repr(config.food.volume_m3), 'sim_file': config.source}
-        info.update(extra[m])
-        results.append(BatchResult(
-            channel_names=rig.channel_names,
-            channel_segments=tuple(c.segment for c in rig.channels),
-            t_s=t.copy(), **{f'{name}': arrays[key][:, m].copy() for name, key in (
-                ('reference_m', 'reference'), ('measured_m', 'measured'), ('true_m', 'true'),
-                ('force_n', 'force'), ('pressure_cmd_pa', 'pressure'),
-                ('vacuum_cmd_pa', 'vacuum'), ('chamber_pressure_pa', 'chamber'))},
-            metadata=info))
-    return results
+
+
+#: steps per compiled call: the reference and the clocks are made ahead for this many
+_CHUNK_STEPS = 256
+
+
+def _compiled_plan(ensemble: SimulatorEnsemble, controller_groups, reference_groups,
+                   members: int) -> tuple | None:
+    """(core, its kernel arguments) when :func:`_run_compiled` can run this block, else None."""
+    if _RUN is None or not ensemble.fused or len(controller_groups) != 1 \
+            or len(reference_groups) != 1:
+        return None
+    core, rows = controller_groups[0]
+    if _count(rows) != members or not callable(getattr(core, 'kernel_arguments', None)):
+        return None
+    arguments = core.kernel_arguments(wire_time_s(ensemble.t_s))
+    return None if arguments is None else (core, arguments)
+
+
+def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference, steps: int,
+                  dt: float, t: np.ndarray, arrays: dict[str, np.ndarray]) -> None:
+    """:func:`_run_stepwise` in compiled runs of :data:`_CHUNK_STEPS` steps (run_kernel)."""
+    core, controller_arguments = plan
+    members, channels = ensemble.members, len(ensemble.channel_names)
+    size = members * channels
+    out = np.zeros((5, size))
+    flags = np.zeros((2, size), dtype=bool)
+    controller = (*controller_arguments, out, flags, *(np.empty(size) for _ in range(4)))
+    record = (t, *(arrays[name] for name in (
+        'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')))
+    substeps, reads = ensemble._fused_plan(dt)
+    safety = ensemble.safety
+    motion = safety.motion_check
+    enabled = motion is not None and bool(motion.enabled)
+    result = np.zeros(3, dtype=np.int64)
+    t_next = ensemble.t_s
+    ticked = False
+    for first in range(0, steps, _CHUNK_STEPS):
+        count = min(_CHUNK_STEPS, steps - first)
+        t_s, stamp_s, follow = np.empty(count), np.empty(count), np.zeros(count)
+        ref = np.empty((3, count, channels))
+        # what the per-step loop does before each step's compiled calls, ahead
+        for j in range(count):
+            t_s[j] = t_next
+            stamp = wire_time_s(t_next)
+            stamp_s[j] = stamp
+            sample = reference(stamp)
+            ref[0, j] = sample.position_m
+            ref[1, j] = sample.velocity_m_s
+            ref[2, j] = sample.acceleration_m_s2
+            safety.advance_clock(t_next)
+            if motion is not None:
+                follow[j] = motion.advance_clock(t_next)
+            t_next = t_next + dt
+        start = 0
+        while start < count:
+            ensemble._fused_make_room(reads, command=True)
+            head, middle, tail = ensemble.fused_run_arguments()
+            y = _RUN(start, count, first, dt, substeps, reads, enabled, t_s, stamp_s, follow,
+                     ref[0], ref[1], ref[2], controller, head, middle, ensemble._y, tail,
+                     record, result)
+            stopped, code = int(result[run_kernel.R_STOPPED_AT]), int(result[run_kernel.R_CODE])
+            ticked = ticked or stopped > start or code == run_kernel.STOP_BAD_STATE
+            if code == run_kernel.STOP_BAD_STATE:
+                # where the per-step loop stands when that step raises
+                ensemble._t = float(t_s[stopped])
+                ensemble._fused_done(y, float(t_s[stopped]), dt, substeps)   # raises
+            if stopped > start:
+                ensemble._fused_done(y, float(t_s[stopped - 1]), dt, substeps)
+            if code == run_kernel.STOP_CONTROLLER:
+                core.kernel_failed(float(stamp_s[stopped]),
+                                   int(result[run_kernel.R_CONTROLLER_STATUS]))
+            if stopped == start and code != run_kernel.STOP_DONE:
+                # (room was made just before: a call that cannot take one step is a bug)
+                raise RuntimeError(f'compiled run stuck at step {first + start}: '
+                                   f'{run_kernel.STOP_NAMES[code]}')
+            start = stopped
+    if ticked:
+        core.kernel_ticked(out, flags)
+
+
+def _compile_run():
+    """:func:`gastro_sim.run_kernel.run_loops` over the controller tick and the fused rig step
+    (both compiled), or None."""
+    from gastro_control import controllers
+    from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
+
+    tick, step = controllers.compiled_tick(), fused_step()
+    if tick is None or step is None:
+        return None
+    # nogil: run_ensemble's blocks run in threads at once
+    run = numpy_rounding_jit(load_numba(), nogil=True)(with_globals(
+        run_kernel.run_loops, _tick=tick, _step=step))
+    # its cache must go when any part it compiles in changed (numba looks at one file only)
+    parts = [*step_kernel.PARTS, 'gastro_control.controllers', 'gastro_control.riccati',
+             run_kernel.__name__]
+    step_kernel.drop_stale_cache(run, sources=step_kernel.part_sources(parts))
+    return run
+
+
+_RUN = _compile_run()
+
+
+def compiled_runs() -> bool:
+    """Whether run_ensemble can run compiled runs of steps (numba there and wanted)."""
+    return _RUN is not None

@@ -57,11 +57,13 @@ __all__ = [
     'M_VACUUM_MIN',
     'M_VACUUM_SUPPLY',
     'MEMBER_ROWS',
+    'PARTS',
     'S_BAD_MEMBER',
     'S_BAD_SUBSTEP',
     'S_NOISE_USED',
     'apply_due_events_loops',
     'drop_stale_cache',
+    'part_sources',
     'KERNEL_NAMES',
     'step_loops',
 ]
@@ -279,27 +281,34 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
 
 #: the modules whose kernels the fused step compiles in (numba's cache of a function looks only
 #: at its own file's stamp: a change in these must not leave a stale fused step behind)
-_PARTS = ('gastro_actuation.safety_kernel', 'gastro_actuation.motion_check',
-          'gastro_sim.fast_plant', 'gastro_sim.ensemble', 'gastro_sensors.filters',
-          'gastro_description.bellows', __name__)
+PARTS = ('gastro_actuation.safety_kernel', 'gastro_actuation.motion_check',
+         'gastro_sim.fast_plant', 'gastro_sim.ensemble', 'gastro_sensors.filters',
+         'gastro_description.bellows', __name__)
+
+
+def part_sources(modules: Sequence[str] = PARTS) -> list[Path]:
+    """The source files of ``modules`` (those imported)."""
+    return [Path(module.__file__) for module in map(sys.modules.get, modules)
+            if module is not None and getattr(module, '__file__', None)]
 
 
 def drop_stale_cache(dispatcher, *, sources: Sequence[Path] | None = None) -> bool:
     """Empty ``dispatcher``'s on-disk cache when a source it compiles in (default: the modules
-    of :data:`_PARTS`) changed after the cache was written: numba would load the old machine
+    of :data:`PARTS`) changed after the cache was written: numba would load the old machine
     code, its cache checks only the file of the function itself. Returns whether it did."""
     cache = getattr(dispatcher, '_cache', None)     # numba's per-function cache (no public name)
     if cache is None or not hasattr(cache, 'cache_path'):
         return False
     function = dispatcher.py_func
-    stem = function.__module__.rsplit('.', 1)[-1] + '.'
-    written = [path.stat().st_mtime for path in Path(cache.cache_path).glob(stem + '*.nbi')
-               if function.__name__ in path.name]
+    # numba names the index <module>.<qualname>-<first line>.py<version>.nbi: older indexes of
+    # the same function (it started at another line) stay behind and do not count
+    name = (f'{function.__module__.rsplit(".", 1)[-1]}.{function.__qualname__}-'
+            f'{function.__code__.co_firstlineno}.')
+    written = [path.stat().st_mtime for path in Path(cache.cache_path).glob(name + '*nbi')]
     if not written:
         return False
     if sources is None:
-        sources = [Path(module.__file__) for module in map(sys.modules.get, _PARTS)
-                   if module is not None and getattr(module, '__file__', None)]
+        sources = part_sources()
     newest = max((Path(source).resolve().stat().st_mtime for source in sources), default=0.0)
     if newest <= min(written):
         return False

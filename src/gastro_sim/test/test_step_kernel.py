@@ -209,6 +209,14 @@ def test_a_stale_cache_is_emptied_when_a_part_changed(tmp_path: Path, monkeypatc
     os.utime(part, (now, now))                                      # the part was edited
     assert drop_stale_cache(step_loops, sources=[part])
     assert indexes[0].stat().st_mtime > now - 50                     # the index was emptied
+    # an index the function left when it started at another line (an edit above it) is not
+    # its cache: were it counted, the cache would be emptied in every process from then on
+    other_line = indexes[0].with_name(indexes[0].name.replace(
+        f'step_loops-{step_loops.py_func.__code__.co_firstlineno}.', 'step_loops-1.'))
+    other_line.write_bytes(indexes[0].read_bytes())
+    os.utime(other_line, (now - 200, now - 200))
+    os.utime(indexes[0], (now + 50, now + 50))
+    assert not drop_stale_cache(step_loops, sources=[part])
 
 
 def test_threads_step_the_same_numbers_and_leave_no_thread_behind() -> None:
