@@ -103,12 +103,24 @@ def test_graph_lockstep_equals_batch(tmp_path) -> None:
 
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        with sim, controller, sequencer:
-            deadline = time.monotonic() + 150.0
-            while sim.running() and time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.01)
-            for _ in range(50):   # drain what is still queued
-                executor.spin_once(timeout_sec=0.01)
+        with sim, controller:
+            # The lockstep run starts once a reference came (plus start_delay_s), and takes ~2 s
+            # of wall time: the sequencer starts only when this listener hears of the sim's and
+            # the controller's state publishers, or it could miss the run's first part.
+            deadline = time.monotonic() + 60.0
+            while time.monotonic() < deadline and not (
+                    node.count_publishers('/gastro/sim/true_state') > 0
+                    and node.count_publishers('/gastro/control/state') > 0):
+                executor.spin_once(timeout_sec=0.05)
+            settle = time.monotonic() + 0.5          # (the writers' side of the match)
+            while time.monotonic() < settle:
+                executor.spin_once(timeout_sec=0.05)
+            with sequencer:
+                deadline = time.monotonic() + 150.0
+                while sim.running() and time.monotonic() < deadline:
+                    executor.spin_once(timeout_sec=0.01)
+                for _ in range(50):   # drain what is still queued
+                    executor.spin_once(timeout_sec=0.01)
             assert not sim.running(), 'the sim did not finish its max_duration_s run:\n' + \
                 sim.output()[-2000:]
             assert sim.process.returncode == 0, sim.output()[-2000:]
