@@ -66,6 +66,7 @@ __all__ = [
     'EnsembleTruth',
     'RegulatorModel',
     'SimulatorEnsemble',
+    'check_shared_schedule',
     'convert_loops',
     'fused_step',
     'regulator_setpoints',
@@ -166,6 +167,24 @@ def _column(configs: Sequence[SimConfig], getter) -> np.ndarray:
     return np.array([[float(getter(config))] for config in configs])
 
 
+def check_shared_schedule(configs: Sequence[SimConfig]) -> None:
+    """Raise :class:`EnsembleError` naming the first member whose step or event schedule differs
+    from member 0's (what the members of one ensemble must share)."""
+    first = configs[0]
+    for index, config in enumerate(configs[1:], start=1):
+        for what, get in (('step_s', lambda c: c.step_s), ('substeps', lambda c: c.substeps),
+                          ('pneumatics.regulator_dead_time_s',
+                           lambda c: c.pneumatics.regulator_dead_time_s),
+                          ('effects.loop_delay_s', lambda c: c.effects.loop_delay_s),
+                          ('sensor.sample_period_s', lambda c: c.sensor.sample_period_s),
+                          ('sensor.filter_cutoff_hz', lambda c: c.sensor.filter_cutoff_hz),
+                          ('sensor.filter_order', lambda c: c.sensor.filter_order)):
+            if get(config) != get(first):
+                raise EnsembleError(
+                    f'member {index}: {what} = {get(config)!r} differs from member 0\'s '
+                    f'{get(first)!r} (members share the step and event schedule)')
+
+
 class SimulatorEnsemble:
     """N simulated rigs in lockstep (see the module docstring)."""
 
@@ -179,19 +198,8 @@ class SimulatorEnsemble:
         if not configs:
             raise EnsembleError('an ensemble needs at least one member')
         configs = [config.check_against(rig.lumen_volume_m3) for config in configs]
+        check_shared_schedule(configs)
         first = configs[0]
-        for index, config in enumerate(configs[1:], start=1):
-            for what, get in (('step_s', lambda c: c.step_s), ('substeps', lambda c: c.substeps),
-                              ('pneumatics.regulator_dead_time_s',
-                               lambda c: c.pneumatics.regulator_dead_time_s),
-                              ('effects.loop_delay_s', lambda c: c.effects.loop_delay_s),
-                              ('sensor.sample_period_s', lambda c: c.sensor.sample_period_s),
-                              ('sensor.filter_cutoff_hz', lambda c: c.sensor.filter_cutoff_hz),
-                              ('sensor.filter_order', lambda c: c.sensor.filter_order)):
-                if get(config) != get(first):
-                    raise EnsembleError(
-                        f'member {index}: {what} = {get(config)!r} differs from member 0\'s '
-                        f'{get(first)!r} (members share the step and event schedule)')
         self.rig = rig
         self.configs = tuple(configs)
         self.channel_names = rig.channel_names

@@ -3,13 +3,17 @@
 Pure module (no rclpy). Every member does exactly what :func:`gastro_sim.batch.run_batch` does
 for it alone, in the same order, and gets the same numbers (``test_ensemble.py``: to 1e-12):
 
-* the rigs step together in one :class:`gastro_sim.ensemble.SimulatorEnsemble` (or, with
-  ``threads=N``, in N such ensembles of contiguous members, one per thread);
-* members that share a controller factory share one controller core built for a *wide* rig: the
-  rig's channels repeated once per member (``pa1@0 .. ta3@0, pa1@1, ...``). Every controller
-  core works channel by channel (errors, rate filter, law, allocation, line hysteresis), so a
-  wide core is G cores side by side in one set of arrays, and the controllers' own code runs
-  unchanged (no copy of any law here);
+* the rigs step together in :class:`gastro_sim.ensemble.SimulatorEnsemble` objects: with compiled
+  runs of steps (:mod:`gastro_sim.run_kernel`: the controller tick, the fused rig step and the
+  recording in one compiled loop), one ensemble per (controller factory, reference) pair, as
+  a compiled run serves one core and one reference; stepped from Python, one ensemble of all
+  (``threads=N``: N blocks of contiguous members). The ensembles run in turn or on ``threads``
+  threads at once;
+* members of one ensemble that share a controller factory share one controller core built for
+  a *wide* rig: the rig's channels repeated once per member (``pa1@0 .. ta3@0, pa1@1, ...``).
+  Every controller core works channel by channel (errors, rate filter, law, allocation, line
+  hysteresis), so a wide core is G cores side by side in one set of arrays, and the
+  controllers' own code runs unchanged (no copy of any law here);
 * members that share a reference function share one call per step.
 
 API::
@@ -21,7 +25,7 @@ API::
 ``controllers`` / ``references``: one callable for every member, or one per member; members
 whose callables are the same object are grouped. A controller factory takes a rig and returns a
 core (``make_controller(name, rig, config)`` with name and config bound); it is called once per
-group with the wide rig.
+ensemble and group, with the wide rig.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ from gastro_description.signals import ReferenceSample
 from gastro_sim import run_kernel, step_kernel
 from gastro_sim.batch import BatchError, BatchResult, ControllerCore, wire_time_s
 from gastro_sim.config import SimConfig
-from gastro_sim.ensemble import SimulatorEnsemble, fused_step
+from gastro_sim.ensemble import SimulatorEnsemble, check_shared_schedule, fused_step
 from gastro_sim.faults import Faults
 
 __all__ = ['ControllerFactory', 'compiled_runs', 'run_ensemble', 'wide_rig']
@@ -104,54 +108,97 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
                  threads: int = 1, compiled: bool | None = None) -> list[BatchResult]:
     """Run every member for ``duration_s`` of simulated time (see the module docstring).
 
-    ``threads``: split the members into this many contiguous blocks, each run as an ensemble of
-    its own in a thread of its own (the compiled rig step and controller tick release the GIL,
-    so the blocks' arithmetic overlaps; no step waits for another block). Members are
-    independent, so the numbers do not depend on it. With threads > 1 the reference functions
-    are called from several threads: they must not keep state between calls (the sequencer's
-    do not), and each block builds its own controller cores from the factories.
+    ``threads``: run the ensembles below on this many threads at once (the compiled runs, the
+    fused rig step and the controller tick release the GIL, so their arithmetic overlaps; no
+    step waits for another ensemble). Members are independent, so the numbers do not depend on
+    how they are split. With threads > 1 the reference functions are called from several
+    threads: they must not keep state between calls (the sequencer's do not), and each
+    ensemble builds its own controller cores from the factories.
 
     ``compiled``: run the steps in compiled runs of steps (:mod:`gastro_sim.run_kernel`;
-    default: whenever it can: the fused rig step is there, one controller core and one
-    reference serve every member and the core can tick compiled, see
+    default: whenever it can: the fused rig step is there and the cores tick compiled, see
     :meth:`gastro_control.controllers.Controller.kernel_arguments`), or step by step from
-    Python (False; the same numbers). True when it cannot is a :class:`BatchError`.
+    Python (False; the same numbers). A compiled run serves one controller core and one
+    reference, so the members that share a factory and a reference run as an ensemble of their
+    own (one per pair, in turn or on the threads); without compiled runs all members are one
+    ensemble, split into ``threads`` contiguous blocks. True when a run cannot be compiled is
+    a :class:`BatchError`.
     """
     if not (isinstance(threads, int) and threads >= 1):
         raise BatchError(f'threads must be an integer >= 1, got {threads!r}')
-    members = len(sim_configs)
-    if threads == 1 or members < 2:
-        return _run_block(rig, sim_configs, controllers, references, duration_s=duration_s,
-                          t0_s=t0_s, faults=faults, metadata=metadata, compiled=compiled)
-    blocks = _blocks(members, threads)
-    results: list[list[BatchResult] | None] = [None] * len(blocks)
-    errors: list[BaseException | None] = [None] * len(blocks)
+    configs = list(sim_configs)
+    members = len(configs)
+    if members == 0:
+        raise BatchError('run_ensemble needs at least one member')
+    factories = _per_member(controllers, members, 'controllers')
+    reference_of = _per_member(references, members, 'references')
+    extra = (_per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple))
+             else None)
+    jobs = _jobs(configs, factories, reference_of, threads=threads, compiled=compiled)
+    results: list[BatchResult | None] = [None] * members
 
-    def part(values, start: int, stop: int):
-        return values if callable(values) or isinstance(values, dict) or values is None \
-            else list(values)[start:stop]
+    def run(job: list[int]) -> None:
+        done = _run_block(rig, [configs[m] for m in job], [factories[m] for m in job],
+                          [reference_of[m] for m in job], duration_s=duration_s, t0_s=t0_s,
+                          faults=faults,
+                          metadata=metadata if extra is None else [extra[m] for m in job],
+                          compiled=compiled)
+        for m, result in zip(job, done):
+            results[m] = result
 
-    def run(index: int) -> None:
-        start, stop = blocks[index]
-        try:
-            results[index] = _run_block(
-                rig, list(sim_configs)[start:stop], part(controllers, start, stop),
-                part(references, start, stop), duration_s=duration_s, t0_s=t0_s,
-                faults=faults, metadata=part(metadata, start, stop), compiled=compiled)
-        except BaseException as exc:     # raised in the caller's thread below
-            errors[index] = exc
+    workers = min(threads, len(jobs))
+    if workers == 1:
+        for job in jobs:
+            run(job)
+        return results
+    # each thread takes the next job until none is left; the first error is raised here
+    pending = list(reversed(jobs))
+    lock = threading.Lock()
+    errors: list[BaseException] = []
 
-    workers = [threading.Thread(target=run, args=(index,), name=f'ensemble-shard-{index}',
-                                daemon=True) for index in range(1, len(blocks))]
-    for worker in workers:
-        worker.start()
-    run(0)
-    for worker in workers:
-        worker.join()
-    for error in errors:
-        if error is not None:
-            raise error
-    return [result for block in results for result in block]
+    def worker() -> None:
+        while True:
+            with lock:
+                if errors or not pending:
+                    return
+                job = pending.pop()
+            try:
+                run(job)
+            except BaseException as exc:     # raised in the caller's thread below
+                with lock:
+                    errors.append(exc)
+
+    shards = [threading.Thread(target=worker, name=f'ensemble-shard-{index}', daemon=True)
+              for index in range(1, workers)]
+    for shard in shards:
+        shard.start()
+    worker()
+    for shard in shards:
+        shard.join()
+    if errors:
+        raise errors[0]
+    return results
+
+
+def _jobs(configs: list[SimConfig], factories: list, reference_of: list, *, threads: int,
+          compiled: bool | None) -> list[list[int]]:
+    """The members in the ensembles they run in (member indices, in order).
+
+    With compiled runs, members that share a controller factory and a reference are an
+    ensemble of their own (a compiled run serves one core and one reference): as many
+    ensembles as pairs (members are independent; each member's numbers do not change). One
+    such ensemble, or all members when runs are stepped from Python, is split into ``threads``
+    contiguous blocks instead.
+    """
+    members = len(configs)
+    pairs: dict[tuple[int, int], list[int]] = {}
+    if _RUN is not None and compiled is not False:
+        for m in range(members):
+            pairs.setdefault((id(factories[m]), id(reference_of[m])), []).append(m)
+    if len(pairs) > 1:
+        check_shared_schedule(configs)      # what one ensemble of them all would refuse
+        return list(pairs.values())
+    return [list(range(start, stop)) for start, stop in _blocks(members, threads)]
 
 
 def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],

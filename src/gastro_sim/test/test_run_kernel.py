@@ -24,7 +24,7 @@ from gastro_description.rig import load_rig
 from gastro_sim import ensemble_batch, run_kernel
 from gastro_sim.batch import BatchError, run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
-from gastro_sim.ensemble import SimulatorEnsemble
+from gastro_sim.ensemble import EnsembleError, SimulatorEnsemble
 from gastro_sim.ensemble_batch import run_ensemble, wide_rig
 from gastro_sim.faults import Faults
 
@@ -166,13 +166,34 @@ def test_a_state_gone_non_finite_raises_where_the_loop_raises(monkeypatch) -> No
         assert (arrays[name][:, 21:] == -1.0).all() and (arrays[name][:, 20] != -1.0).any()
 
 
+def test_members_of_several_laws_and_references_run_compiled_in_ensembles_of_their_own(
+        monkeypatch) -> None:
+    spy = StopCodes(ensemble_batch._RUN)
+    monkeypatch.setattr(ensemble_batch, '_RUN', spy)
+    fh_sdre, pd = partial(make_controller, 'fh_sdre'), partial(make_controller, 'pd')
+    sawtooth = sequencer_reference(RIG, wave='sawtooth')
+    factories, references = [pd, fh_sdre, pd, pd], [REFERENCE, REFERENCE, sawtooth, REFERENCE]
+    compiled = run_ensemble(RIG, members(4), factories, references, duration_s=1.0,
+                            threads=2)
+    # three (law, reference) pairs: three ensembles, each in compiled runs
+    assert spy.codes.count(run_kernel.STOP_DONE) == 3
+    stepwise = run_ensemble(RIG, members(4), factories, references, duration_s=1.0,
+                            compiled=False)
+    assert_same_runs(compiled, stepwise)
+    # members in separate ensembles still share one schedule, as one ensemble would require
+    other_step = replace(CONFIG, step_s=0.004)
+    with pytest.raises(EnsembleError, match='member 1: step_s'):
+        run_ensemble(RIG, [CONFIG, other_step], [pd, fh_sdre], REFERENCE, duration_s=0.1)
+
+
 def test_a_run_that_cannot_be_compiled_is_refused_or_stepped() -> None:
-    two_laws = [partial(make_controller, 'pd'), partial(make_controller, 'fh_sdre')]
+    rig_like = [load_sim_config(plant='rig_like').with_seed(seed) for seed in (1, 2)]
+    factory = partial(make_controller, 'pd')
     with pytest.raises(BatchError, match='cannot be compiled'):
-        run_ensemble(RIG, members(2), two_laws, REFERENCE, duration_s=0.1, compiled=True)
+        run_ensemble(RIG, rig_like, factory, REFERENCE, duration_s=0.1, compiled=True)
     # by default it runs step by step, with the same numbers as asked for explicitly
-    assert_same_runs(run_ensemble(RIG, members(2), two_laws, REFERENCE, duration_s=0.5),
-                     run_ensemble(RIG, members(2), two_laws, REFERENCE, duration_s=0.5,
+    assert_same_runs(run_ensemble(RIG, rig_like, factory, REFERENCE, duration_s=0.5),
+                     run_ensemble(RIG, rig_like, factory, REFERENCE, duration_s=0.5,
                                   compiled=False))
 
 
