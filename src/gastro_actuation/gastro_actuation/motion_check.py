@@ -372,21 +372,41 @@ class MotionCheck:
 
 
 # ----------------------------------------------------------------------------- the kernels
-def _displacement_m(pressure: float, area: float, k: float, stiffening: float,
-                    area_slope: float, span: float, low: float, high: float) -> float:
-    """:meth:`BellowsStatics.displacement_from_neutral_m` for one element (same arithmetic)."""
-    d = area * pressure / (k + area * area_slope * pressure / span)
+def _displacements_m(pressure: float, area: float, k_first: float, k_second: float,
+                     stiffening: float, area_slope: float, span: float, low: float,
+                     high: float) -> tuple[float, float]:
+    """:meth:`BellowsStatics.displacement_from_neutral_m` for one element and two springs (same
+    arithmetic, each solve on its own). The two Newton solves run side by side: each step's
+    division waits on the one before it, so one solve leaves the divider idle most of the
+    time; two independent ones fill it (measured: the motion check's largest cost)."""
+    d_first = area * pressure / (k_first + area * area_slope * pressure / span)
+    d_second = area * pressure / (k_second + area * area_slope * pressure / span)
     if pressure > 0.0:
-        cubic = k * stiffening / (3.0 * span * span)
-        linear = k + area * area_slope * pressure / span
+        cubic_first = k_first * stiffening / (3.0 * span * span)
+        linear_first = k_first + area * area_slope * pressure / span
+        cubic_second = k_second * stiffening / (3.0 * span * span)
+        linear_second = k_second + area * area_slope * pressure / span
+        first_done = second_done = False
         for _ in range(NEWTON_STEPS):
-            residual = linear * d + cubic * (d * d * d) - area * pressure
-            slope = linear + 3.0 * cubic * d * d
-            step = d - residual / slope
-            if step == d:
-                break           # a fixed point: the remaining steps would return it unchanged
-            d = step
-    return min(max(d, low), high)
+            if not first_done:
+                residual = (linear_first * d_first + cubic_first * (d_first * d_first * d_first)
+                            - area * pressure)
+                slope = linear_first + 3.0 * cubic_first * d_first * d_first
+                step = d_first - residual / slope
+                # a fixed point: the remaining steps would return it unchanged
+                first_done = step == d_first
+                d_first = step
+            if not second_done:
+                residual = (linear_second * d_second
+                            + cubic_second * (d_second * d_second * d_second)
+                            - area * pressure)
+                slope = linear_second + 3.0 * cubic_second * d_second * d_second
+                step = d_second - residual / slope
+                second_done = step == d_second
+                d_second = step
+            if first_done and second_done:
+                break
+    return min(max(d_first, low), high), min(max(d_second, low), high)
 
 
 def _minimum(a: float, b: float) -> float:
@@ -431,9 +451,8 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
             # the same held pressure as at the last solve (PWM steps): the same targets
             lower_target, upper_target = lower_targets[i], upper_targets[i]
         else:
-            stiff = _displacement_m(before, area, k_stiff, stiffening, slope, span, low_d,
-                                    high_d)
-            soft = _displacement_m(before, area, k_soft, stiffening, slope, span, low_d, high_d)
+            stiff, soft = _displacements_m(before, area, k_stiff, k_soft, stiffening, slope, span,
+                                           low_d, high_d)
             away = min(max(soft / fraction, low_d), high_d)
             lower_target = neutral + (fraction * stiff if before >= 0.0 else away)
             upper_target = neutral + (fraction * stiff if before <= 0.0 else away)
@@ -528,10 +547,10 @@ def _compile():
     numba = load_numba()
     if numba is None:
         return None
-    global _displacement_m, _minimum, _maximum
+    global _displacements_m, _minimum, _maximum
     # The helpers are compiled first: the kernel calls them as compiled functions.
     jit = numpy_rounding_jit(numba)
-    _displacement_m, _minimum, _maximum = (jit(f) for f in (_displacement_m, _minimum,
+    _displacements_m, _minimum, _maximum = (jit(f) for f in (_displacements_m, _minimum,
                                                              _maximum))
     kernel = jit(motion_check_loops)
     # loaded from numba's cache at import (compiled once per machine, in make build)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How fast the simulated rig steps, against real time and the goals (``make bench`` runs it).
 
-    python src/gastro_sim/bench/step_rate.py [--seconds 10] [--members 64] [--ensemble-seconds 5]
+    python src/gastro_sim/bench/step_rate.py [--seconds 10] [--members 64] [--ensemble-seconds 60]
                                              [--threads N]
 
 Prints, all measured in this one run, each beside the real-time budget (one 5 ms step per 5 ms)
@@ -10,13 +10,17 @@ and beside issue 13's goal as ratios (above 1 = faster than real time / better t
 * the plant's ROS2 step alone: the dense reference (69x69 LU, gastro_sim.plant), the structured
   step in numpy and compiled (gastro_sim.fast_plant), and their ratio;
 * one batch run (run_batch: plant + sensor model + actuation rules and motion check + controller
-  core + reference, recording included) with PD and FH-SDRE: CPU per step against real time and
-  against the goal (50 us, 100x real time), and where its time goes per component;
+  core + reference, recording included; in compiled runs of steps, gastro_sim.run_kernel) with
+  PD and FH-SDRE: CPU per step against real time and against the goal (50 us, 100x real time);
+  FH-SDRE stepped from Python for comparison, where that loop's time goes per component, and
+  how much of the compiled run is inside its compiled calls;
 * an ensemble of N members (run_ensemble, PD and FH-SDRE, one seed each; in compiled runs of
   steps, gastro_sim.run_kernel), in one thread and in ``--threads`` shards at once (one per
   core by default), and FH-SDRE in one thread step by step from Python for comparison: the
   aggregate simulated seconds per wall second against the goal (2,000 simulated s per s) and
-  per CPU second, and where an ensemble step goes.
+  per CPU second, and where an ensemble step goes. The ensemble runs last 60 s (the issue's
+  studies are of 60 s runs), so the set-up of the rigs and cores (once per run) counts as much
+  as it does in such a study.
 
 The machine is shared (two cores, other sessions' load): the CPU time of this process
 (process_time) is the figure that depends least on the others, and the one the single-run goal
@@ -106,7 +110,8 @@ def plant_steps(rig, config, steps: int) -> None:
 
 
 def components(rig, config, reference, steps: int) -> None:
-    """run_batch's loop with a clock around each part (FH-SDRE)."""
+    """run_batch's loop stepped from Python (``compiled=False``) with a clock around each part
+    (FH-SDRE)."""
     sim = Simulator(rig, config)
     controller = make_controller('fh_sdre', rig)
     label = ('rig step (fused: safety core, regulators, plant, sensors)'
@@ -133,53 +138,48 @@ def components(rig, config, reference, steps: int) -> None:
         for key, value in zip(parts, (c1 - c0, c2 - c1, c3 - c2, c4 - c3)):
             parts[key] += value
     total = time.process_time() - total
-    print(f'where one FH-SDRE batch step goes (cpu, {steps} steps; process_time resolution '
-          'blurs single parts, their sum is exact):')
+    print(f'where one FH-SDRE batch step stepped from Python goes (cpu, {steps} steps; '
+          'process_time resolution blurs single parts, their sum is exact):')
     for key, value in parts.items():
         print(f'  {key:<58} {value / steps * 1e6:8.1f} us')
     print(f'  {"(loop)":<58} {(total - sum(parts.values())) / steps * 1e6:8.1f} us')
 
 
-def ensemble_components(rig, configs, reference, seconds: float) -> None:
-    """Where run_ensemble's time goes (one FH-SDRE core and one reference for all, so the
-    steps run in compiled runs): the compiled calls, and the rest."""
+def compiled_parts(label: str, run, steps: int) -> None:
+    """Where ``run()``'s CPU goes: inside the compiled runs of steps, and the rest."""
     from gastro_sim import ensemble_batch
 
-    members, dt = len(configs), configs[0].step_s
-    steps = int(round(seconds / dt))
-    compiled = {'calls': 0.0}
     real = ensemble_batch._RUN
     if real is None:
-        print('(no compiled runs: numba off)')
+        print(f'{label}: no compiled runs (numba off)')
         return
+    inside = [0.0]
 
-    def run(*arguments):
+    def timed(*arguments):
         start = time.process_time()
         y = real(*arguments)
-        compiled['calls'] += time.process_time() - start
+        inside[0] += time.process_time() - start
         return y
 
-    factory = partial(make_controller, 'fh_sdre')
-    ensemble_batch._RUN = run
+    ensemble_batch._RUN = timed
     try:
         total = time.process_time()
-        run_ensemble(rig, configs, factory, reference, duration_s=seconds)
+        run()
         total = time.process_time() - total
     finally:
         ensemble_batch._RUN = real
-    print(f'where an FH-SDRE ensemble step of {members} goes (cpu, {steps} steps of a '
-          f'{seconds:g} s run):')
-    print(f'  {"compiled runs (controller tick, rig step, recording)":<58} '
-          f'{compiled["calls"] / steps * 1e6:8.1f} us')
-    print(f'  {"the rest (rigs and cores built, reference and clocks ahead, results)":<58} '
-          f'{(total - compiled["calls"]) / steps * 1e6:8.1f} us')
+    print(f'where {label} goes (cpu, {steps} steps):')
+    print(f'  {"compiled runs (controller tick, rig step, recording)":<70} '
+          f'{inside[0] / steps * 1e6:8.1f} us')
+    print(f'  {"the rest (rigs and cores built, reference and clocks ahead, results)":<70} '
+          f'{(total - inside[0]) / steps * 1e6:8.1f} us')
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated seconds per case')
     parser.add_argument('--members', type=int, default=64, help='ensemble size')
-    parser.add_argument('--ensemble-seconds', type=float, default=10.0,
+    parser.add_argument('--ensemble-seconds', type=float, default=60.0,
                         help='simulated seconds of the ensemble run')
     parser.add_argument('--threads', type=int, default=os.cpu_count() or 1,
                         help='also run the ensemble in this many shards at once (default: one '
@@ -199,12 +199,21 @@ def main() -> int:
         clock = Clock()
         run_batch(rig, config, make_controller(name, rig), reference, duration_s=args.seconds)
         wall, cpu = clock.read()
-        line(f'batch run with {name}', wall, cpu, steps, dt)
+        line(f'batch run with {name} ({"compiled runs" if compiled_runs() else "per step"})',
+             wall, cpu, steps, dt)
         per_cpu = cpu / steps
         print(f'one run ({name}), all included: {per_cpu * 1e6:.1f} us cpu per {dt * 1e3:g} ms '
               f'step = {dt / per_cpu:.1f}x real time; goal {GOAL_STEP_S * 1e6:g} us '
               f'({dt / GOAL_STEP_S:g}x): ratio {GOAL_STEP_S / per_cpu:.2f} of the goal')
+    clock = Clock()
+    run_batch(rig, config, make_controller('fh_sdre', rig), reference, duration_s=args.seconds,
+              compiled=False)
+    wall, cpu = clock.read()
+    line('batch run with fh_sdre, step by step from Python', wall, cpu, steps, dt)
     components(rig, config, reference, steps)
+    compiled_parts('one FH-SDRE batch step in compiled runs', lambda: run_batch(
+        rig, config, make_controller('fh_sdre', rig), reference, duration_s=args.seconds),
+        steps)
     members = args.members
     configs = [config.with_seed(seed) for seed in range(members)]
     ensemble_steps = int(round(args.ensemble_seconds / dt))
@@ -234,7 +243,9 @@ def main() -> int:
               f'{cpu / ensemble_steps / members * 1e6:.1f} us cpu per member-step; '
               f'setting up the {members} rigs and their controllers (once, included): '
               f'{setup_cpu * 1e3:.0f} ms cpu')
-    ensemble_components(rig, configs, reference, args.ensemble_seconds)
+    compiled_parts(f'an FH-SDRE ensemble step of {members}', lambda: run_ensemble(
+        rig, configs, partial(make_controller, 'fh_sdre'), reference,
+        duration_s=args.ensemble_seconds), ensemble_steps)
     return 0
 
 
