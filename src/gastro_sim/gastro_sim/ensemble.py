@@ -68,6 +68,7 @@ __all__ = [
     'SimulatorEnsemble',
     'check_shared_schedule',
     'convert_loops',
+    'fused_possible',
     'fused_step',
     'regulator_setpoints',
     'warm_up',
@@ -335,8 +336,7 @@ class SimulatorEnsemble:
         constant arguments and scratch arrays."""
         motion = self.safety.motion_check
         lowpass = self._lowpass
-        possible = (_STEP is not None and not self.effects_on
-                    and self._inverse_sqrt_rows is not None
+        possible = (fused_possible(self.rig, self.configs)
                     and (lowpass is None or lowpass.compiled)
                     and (motion is None or motion.compiled))
         if fused and not possible:
@@ -960,6 +960,13 @@ def _compile_step():
 
 
 _STEP = _compile_step()
+
+
+def fused_possible(rig: Rig, configs: Sequence[SimConfig]) -> bool:
+    """Whether an ensemble of ``configs`` on ``rig`` steps fused by default (the compiled
+    kernels there, every calibration ``inverse_sqrt``, the rig-like effects off)."""
+    return (_STEP is not None and not any(config.effects.active for config in configs)
+            and all(channel.calibration.model == 'inverse_sqrt' for channel in rig.channels))
 
 
 def fused_step():

@@ -42,7 +42,12 @@ from gastro_description.signals import ReferenceSample
 from gastro_sim import run_kernel, step_kernel
 from gastro_sim.batch import BatchError, BatchResult, ControllerCore, wire_time_s
 from gastro_sim.config import SimConfig
-from gastro_sim.ensemble import SimulatorEnsemble, check_shared_schedule, fused_step
+from gastro_sim.ensemble import (
+    SimulatorEnsemble,
+    check_shared_schedule,
+    fused_possible,
+    fused_step,
+)
 from gastro_sim.faults import Faults
 
 __all__ = ['ControllerFactory', 'compiled_runs', 'run_ensemble', 'wide_rig']
@@ -134,7 +139,7 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     reference_of = _per_member(references, members, 'references')
     extra = (_per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple))
              else None)
-    jobs = _jobs(configs, factories, reference_of, threads=threads, compiled=compiled)
+    jobs = _jobs(rig, configs, factories, reference_of, threads=threads, compiled=compiled)
     results: list[BatchResult | None] = [None] * members
 
     def run(job: list[int]) -> None:
@@ -180,19 +185,20 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     return results
 
 
-def _jobs(configs: list[SimConfig], factories: list, reference_of: list, *, threads: int,
-          compiled: bool | None) -> list[list[int]]:
+def _jobs(rig: Rig, configs: list[SimConfig], factories: list, reference_of: list, *,
+          threads: int, compiled: bool | None) -> list[list[int]]:
     """The members in the ensembles they run in (member indices, in order).
 
     With compiled runs, members that share a controller factory and a reference are an
     ensemble of their own (a compiled run serves one core and one reference): as many
     ensembles as pairs (members are independent; each member's numbers do not change). One
-    such ensemble, or all members when runs are stepped from Python, is split into ``threads``
-    contiguous blocks instead.
+    such ensemble, or all members when runs are stepped from Python (numba off, the rig-like
+    effects on: then one ensemble of all steps every core at once, which costs less than one
+    Python step per pair), is split into ``threads`` contiguous blocks instead.
     """
     members = len(configs)
     pairs: dict[tuple[int, int], list[int]] = {}
-    if _RUN is not None and compiled is not False:
+    if _RUN is not None and compiled is not False and fused_possible(rig, configs):
         for m in range(members):
             pairs.setdefault((id(factories[m]), id(reference_of[m])), []).append(m)
     if len(pairs) > 1:

@@ -186,6 +186,26 @@ def test_members_of_several_laws_and_references_run_compiled_in_ensembles_of_the
         run_ensemble(RIG, [CONFIG, other_step], [pd, fh_sdre], REFERENCE, duration_s=0.1)
 
 
+def test_members_that_step_from_python_stay_one_ensemble(monkeypatch) -> None:
+    # (the rig-like effects: no fused step, so one numpy step serves every core at once)
+    built = []
+    original_init = SimulatorEnsemble.__init__
+
+    def counted(self, rig, configs, **options):
+        built.append(len(configs))
+        original_init(self, rig, configs, **options)
+
+    monkeypatch.setattr(SimulatorEnsemble, '__init__', counted)
+    rig_like = [load_sim_config(plant='rig_like').with_seed(seed) for seed in (1, 2, 3)]
+    pd = partial(make_controller, 'pd')
+    two_laws = [pd, partial(make_controller, 'fh_sdre'), pd]
+    run_ensemble(RIG, rig_like, two_laws, REFERENCE, duration_s=0.1)
+    assert built == [3]
+    built.clear()
+    run_ensemble(RIG, members(3), two_laws, REFERENCE, duration_s=0.1)  # fused: one per pair
+    assert sorted(built) == [1, 2]
+
+
 def test_a_run_that_cannot_be_compiled_is_refused_or_stepped() -> None:
     rig_like = [load_sim_config(plant='rig_like').with_seed(seed) for seed in (1, 2)]
     factory = partial(make_controller, 'pd')
