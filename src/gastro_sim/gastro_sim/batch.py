@@ -201,8 +201,9 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         raise BatchError('compiled=True, but this run cannot be compiled: it needs the fused rig '
                          'step, no fault schedule and a core that ticks compiled')
     if plan is not None:
-        # the loop below in compiled runs of steps (gastro_sim.run_kernel; the same numbers),
-        # recording into these arrays as a one-member ensemble's (members, steps, channels)
+        # _run_steps' loop in compiled runs of steps (gastro_sim.run_kernel; the same
+        # numbers), recording into these arrays as a one-member ensemble's (members, steps,
+        # channels)
         ensemble_batch._run_compiled(sim.ensemble, plan, reference, steps, dt, t,
                                      {name: values[None] for name, values in arrays.items()})
     else:

@@ -401,9 +401,8 @@ class SimulatorEnsemble:
 
     def _fused_make_room(self, reads: int, *, command: bool) -> None:
         """Before a fused call: room in the dead-time queue for one more command (when it
-        takes one), and ``reads``
-        normals fetched (every conversion of the step draws from the normals fetched now; the
-        stream is the same as fetched conversion by conversion)."""
+        takes one), and ``reads`` normals fetched (every conversion of the step draws from the
+        normals fetched now; the stream is the same as fetched conversion by conversion)."""
         if command and self._ring[1] == self._ring_t.shape[0]:
             self._grow_ring()
         if self._noise_used + reads > self._noise.shape[1]:
