@@ -273,6 +273,7 @@ def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_grou
     force = np.empty((members, channels))
     pressure = np.empty((members, channels))
     vacuum = np.empty((members, channels))
+    sample_rows = np.empty((3, channels))
     previous_stamp_s: float | None = None
     for k in range(steps):
         t_k = ensemble.t_s
@@ -280,10 +281,10 @@ def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_grou
         # On the wire the displacement is sensor_msgs/Range.range, a float32.
         measured, available = ensemble.wire_positions()
         for reference, rows in reference_groups:
-            sample = reference(stamp_s)
-            ref_pos[rows] = sample.position_m
-            ref_vel[rows] = sample.velocity_m_s
-            ref_acc[rows] = sample.acceleration_m_s2
+            _reference_rows(reference(stamp_s), channels, sample_rows)
+            ref_pos[rows] = sample_rows[0]
+            ref_vel[rows] = sample_rows[1]
+            ref_acc[rows] = sample_rows[2]
         tick_dt = 0.0 if previous_stamp_s is None else stamp_s - previous_stamp_s
         previous_stamp_s = stamp_s
         sample_times = np.where(available, stamp_s, np.nan)
@@ -347,6 +348,7 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
     result = np.zeros(3, dtype=np.int64)
     t_next = ensemble.t_s
     ticked = False
+    failure: Exception | None = None
     for first in range(0, steps, _CHUNK_STEPS):
         count = min(_CHUNK_STEPS, steps - first)
         t_s, stamp_s, follow = np.empty(count), np.empty(count), np.zeros(count)
@@ -356,10 +358,11 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
             t_s[j] = t_next
             stamp = wire_time_s(t_next)
             stamp_s[j] = stamp
-            sample = reference(stamp)
-            ref[0, j] = sample.position_m
-            ref[1, j] = sample.velocity_m_s
-            ref[2, j] = sample.acceleration_m_s2
+            try:
+                _reference_rows(reference(stamp), channels, ref[:, j])
+            except Exception as exc:      # raised after the steps before it, as the loop does
+                failure, count = exc, j
+                break
             safety.advance_clock(t_next)
             if motion is not None:
                 follow[j] = motion.advance_clock(t_next)
@@ -387,8 +390,27 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
                 raise RuntimeError(f'compiled run stuck at step {first + start}: '
                                    f'{run_kernel.STOP_NAMES[code]}')
             start = stopped
+        if failure is not None:
+            break
     if ticked:
         core.kernel_ticked(out, flags)
+    if failure is not None:
+        raise failure
+
+
+def _reference_rows(sample: ReferenceSample, channels: int, rows: np.ndarray) -> None:
+    """A reference sample's position, velocity and acceleration into ``rows`` (3, channels);
+    a field without one value per channel is refused as the controller core refuses it."""
+    from gastro_control.controllers import ControllerInputError
+
+    for row, (name, values) in enumerate((('reference position', sample.position_m),
+                                          ('reference velocity', sample.velocity_m_s),
+                                          ('reference acceleration',
+                                           sample.acceleration_m_s2))):
+        if np.shape(values) != (channels,):
+            raise ControllerInputError(f'{name} must have one value per channel ({channels}), '
+                                       f'got {np.shape(values)}')
+        rows[row] = values
 
 
 def _compile_run():

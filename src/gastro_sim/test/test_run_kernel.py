@@ -19,8 +19,9 @@ from functools import partial
 import numpy as np
 import pytest
 
-from gastro_control.controllers import make_controller
+from gastro_control.controllers import ControllerInputError, make_controller
 from gastro_description.rig import load_rig
+from gastro_description.signals import ReferenceSample
 from gastro_sim import ensemble_batch, run_kernel
 from gastro_sim.batch import BatchError, run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
@@ -248,3 +249,26 @@ def test_a_batch_run_with_a_fault_schedule_steps_from_python() -> None:
     after = result.t_s >= 1.0 - 1e-9           # from the step it is applied at
     assert np.isnan(result.measured_m[after, 0]).all()
     assert np.isfinite(result.measured_m[~after, 0]).all()
+
+
+def test_a_reference_that_fails_mid_run_fails_both_runners_after_the_same_steps() -> None:
+    def failing(stamp_s: float):
+        sample = REFERENCE(stamp_s)
+        if stamp_s > 0.3 - 1e-9:                  # step 60: one value short
+            return ReferenceSample(stamp_s, sample.position_m[:-1], sample.velocity_m_s[:-1],
+                                   sample.acceleration_m_s2[:-1])
+        return sample
+
+    cores = []
+    for compiled in (True, False):
+        core = make_controller('fh_sdre', RIG)
+        with pytest.raises(ControllerInputError, match='reference position must have one value'):
+            run_batch(RIG, CONFIG, core, failing, duration_s=1.0, compiled=compiled)
+        cores.append(core)
+    # the 60 steps before it ran in both: the cores stand at the same tick
+    np.testing.assert_array_equal(cores[0].velocity_estimate_m_s, cores[1].velocity_estimate_m_s)
+    assert np.isfinite(cores[0].velocity_estimate_m_s).all()
+    for compiled in (True, False):
+        with pytest.raises(ControllerInputError, match='reference position'):
+            run_ensemble(RIG, members(2), partial(make_controller, 'pd'), failing,
+                         duration_s=1.0, compiled=compiled)
