@@ -362,9 +362,12 @@ class Controller:
         core itself from ``t_s`` on (the simulator's batch runs, ``gastro_sim.run_kernel``):
         :func:`controller_tick_loops`' ``law`` and its arguments ``settings`` to ``line``, in
         order. None when :meth:`update` would not run that tick alone at ``t_s``: no compiled
-        tick, a law without one, FH-SDRE gains computed in Python, a hand-over pending or a
-        transfer offset still fading. The caller ticks with ``has_times`` and without an
-        offset, then hands the last tick's results to :meth:`kernel_ticked`."""
+        tick, a law without one, FH-SDRE gains computed in Python, a hand-over pending, a
+        transfer offset still fading, or a subclass with an ``update`` of its own (a caller
+        ticking the kernel would bypass it). The caller ticks with ``has_times`` and without
+        an offset, then hands the last tick's results to :meth:`kernel_ticked`."""
+        if type(self).update is not Controller.update:
+            return None
         transfer = self.transfer
         law = self.laws[self._active]
         table = getattr(law, 'kernel_table', None) if self._kernel is not None else None

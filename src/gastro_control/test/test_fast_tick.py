@@ -298,3 +298,10 @@ def test_kernel_arguments_are_refused_when_update_would_not_tick_compiled(rig) -
     assert (controller.kernel_arguments(DT) is not None) == compiled()
     controller.switch('fh_sdre')          # a hand-over is pending: update runs numpy
     assert controller.kernel_arguments(DT) is None
+
+
+    class Logged(Controller):             # an update of its own must not be bypassed
+        def update(self, *arguments, **options):
+            return super().update(*arguments, **options)
+
+    assert Logged(rig, active='pd').kernel_arguments(0.0) is None

@@ -181,7 +181,8 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
     ``compiled``: run the loop in compiled runs of steps (default: when it can, i.e. the fused
     rig step is there, no fault schedule, and the core ticks compiled, see
     :meth:`gastro_control.controllers.Controller.kernel_arguments`), or step by step from
-    Python (False; the same numbers). True when it cannot is a :class:`BatchError`.
+    Python (False; the same numbers). True when it cannot is a :class:`BatchError`. The
+    reference must be a function of time alone: compiled runs sample it up to 256 steps ahead.
     """
     dt = sim_config.step_s
     if not (math.isfinite(duration_s) and duration_s >= dt):

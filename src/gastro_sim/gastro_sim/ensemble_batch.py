@@ -123,7 +123,8 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     ``compiled``: run the steps in compiled runs of steps (:mod:`gastro_sim.run_kernel`;
     default: whenever it can: the fused rig step is there and the cores tick compiled, see
     :meth:`gastro_control.controllers.Controller.kernel_arguments`), or step by step from
-    Python (False; the same numbers). A compiled run serves one controller core and one
+    Python (False; the same numbers). The reference must be a function of time alone: compiled
+    runs sample it up to 256 steps ahead. A compiled run serves one controller core and one
     reference, so the members that share a factory and a reference run as an ensemble of their
     own (one per pair, in turn or on the threads); without compiled runs all members are one
     ensemble, split into ``threads`` contiguous blocks. True when a run cannot be compiled is
