@@ -139,16 +139,14 @@ def run_ensemble(rig: Rig, sim_configs: Sequence[SimConfig],
     factories = _per_member(controllers, members, 'controllers')
     reference_of = _per_member(references, members, 'references')
     extra = (_per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple))
-             else None)
+             else [metadata or {}] * members)
     jobs = _jobs(rig, configs, factories, reference_of, threads=threads, compiled=compiled)
     results: list[BatchResult | None] = [None] * members
 
     def run(job: list[int]) -> None:
         done = _run_block(rig, [configs[m] for m in job], [factories[m] for m in job],
                           [reference_of[m] for m in job], duration_s=duration_s, t0_s=t0_s,
-                          faults=faults,
-                          metadata=metadata if extra is None else [extra[m] for m in job],
-                          compiled=compiled)
+                          faults=faults, metadata=[extra[m] for m in job], compiled=compiled)
         for m, result in zip(job, done):
             results[m] = result
 
@@ -208,22 +206,17 @@ def _jobs(rig: Rig, configs: list[SimConfig], factories: list, reference_of: lis
     return [list(range(start, stop)) for start, stop in _blocks(members, threads)]
 
 
-def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],
-               controllers: ControllerFactory | Sequence[ControllerFactory],
-               references: Reference | Sequence[Reference], *, duration_s: float,
-               t0_s: float, faults: Faults | None,
-               metadata: Sequence[dict[str, str]] | dict[str, str] | None,
+def _run_block(rig: Rig, sim_configs: list[SimConfig], factories: list[ControllerFactory],
+               reference_of: list[Reference], *, duration_s: float, t0_s: float,
+               faults: Faults | None, metadata: list[dict[str, str]],
                compiled: bool | None) -> list[BatchResult]:
-    """:func:`run_ensemble` in the calling thread: every member in one ensemble."""
+    """:func:`run_ensemble`'s members of one ensemble (each given its factory, reference and
+    metadata), in the calling thread."""
     members = len(sim_configs)
-    if members == 0:
-        raise BatchError('run_ensemble needs at least one member')
     dt = sim_configs[0].step_s
     if not (math.isfinite(duration_s) and duration_s >= dt):
         raise BatchError(f'duration_s must be at least one step ({dt} s), got {duration_s!r}')
     steps = int(round(duration_s / dt))
-    factories = _per_member(controllers, members, 'controllers')
-    reference_of = _per_member(references, members, 'references')
     ensemble = SimulatorEnsemble(rig, sim_configs, faults=faults, t0_s=t0_s)
     channels = len(rig.channels)
     controller_groups = []
@@ -246,13 +239,11 @@ def _run_block(rig: Rig, sim_configs: Sequence[SimConfig],
         _run_compiled(ensemble, plan, reference_groups[0][0], steps, dt, t, arrays)
     else:
         _run_stepwise(ensemble, controller_groups, reference_groups, steps, dt, t, arrays)
-    extra = _per_member(metadata, members, 'metadata') if isinstance(metadata, (list, tuple)) \
-        else [metadata or {}] * members
     results = []
     for m, config in enumerate(sim_configs):
         info = {'seed': str(config.seed), 'step_s': repr(dt),
                 'food_volume_m3': repr(config.food.volume_m3), 'sim_file': config.source}
-        info.update(extra[m])
+        info.update(metadata[m])
         results.append(BatchResult(
             channel_names=rig.channel_names,
             channel_segments=tuple(c.segment for c in rig.channels),

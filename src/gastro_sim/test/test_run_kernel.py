@@ -272,3 +272,14 @@ def test_a_reference_that_fails_mid_run_fails_both_runners_after_the_same_steps(
         with pytest.raises(ControllerInputError, match='reference position'):
             run_ensemble(RIG, members(2), partial(make_controller, 'pd'), failing,
                          duration_s=1.0, compiled=compiled)
+
+
+def test_metadata_follows_each_member_across_ensembles() -> None:
+    pd, fh_sdre = partial(make_controller, 'pd'), partial(make_controller, 'fh_sdre')
+    results = run_ensemble(RIG, members(3), [pd, fh_sdre, pd], REFERENCE, duration_s=0.1,
+                           metadata=[{'run': 'a'}, {'run': 'b'}, {'run': 'c'}])
+    assert [r.metadata['run'] for r in results] == ['a', 'b', 'c']
+    assert [r.metadata['seed'] for r in results] == [str(c.seed) for c in members(3)]
+    shared = run_ensemble(RIG, members(2), pd, REFERENCE, duration_s=0.1,
+                          metadata={'run': 'z'})
+    assert [r.metadata['run'] for r in shared] == ['z', 'z']
