@@ -32,6 +32,7 @@ __all__ = [
     'HealthLimits',
     'IDENTIFIED_KEYS',
     'IdentifiedModel',
+    'MEASURED_KEYS',
     'Limits',
     'MIN_STIFFNESS_MARGIN',
     'Mcp4728Config',
@@ -132,6 +133,13 @@ class RispaInfo:
 IDENTIFIED_KEYS = ('k_t_n_per_m', 'c_t_ns_per_m', 'stiffening', 'vacuum_gain', 'dead_time_s',
                    'lag_s', 'lag_product_s2', 'offset_m', 'viscoelastic_ratio',
                    'viscoelastic_time_constant_s')
+#: What a channel's recorded run measured of its sensor and its loop's timing, beside the fitted
+#: model (each optional in the file: absent = not measured, NaN here; nothing downstream may then
+#: take a simulator's figure for it). noise_sd_m: sd of the published displacement's noise (a
+#: robust estimate: 1.4826 x the median absolute deviation of a high-pass residual);
+#: quantization_m: the step of the published displacement (0: none seen); tick_jitter_s: sd of
+#: the delay from a measurement's stamp to the command answering it, i.e. the loop's timing jitter.
+MEASURED_KEYS = ('noise_sd_m', 'quantization_m', 'tick_jitter_s')
 
 
 @dataclass(frozen=True)
@@ -151,10 +159,18 @@ class IdentifiedModel:
     ci95: tuple[tuple[str, float], ...] = ()
     heldout_nrmse: float = math.nan
     quality: str = 'good'
+    #: MEASURED_KEYS: NaN when the file does not give them (not measured)
+    noise_sd_m: float = math.nan
+    quantization_m: float = math.nan
+    tick_jitter_s: float = math.nan
 
     def half_width(self, key: str) -> float:
         """The 95 % half-width of ``key`` (0 when the file gives none)."""
         return dict(self.ci95).get(key, 0.0)
+
+    def measured(self, key: str) -> bool:
+        """Whether the file gives ``key`` (one of MEASURED_KEYS) as measured."""
+        return math.isfinite(getattr(self, key))
 
 
 @dataclass(frozen=True)
@@ -565,10 +581,16 @@ def _read_identified(reader: _Reader) -> IdentifiedModel:
     for key in ('stiffening', 'dead_time_s', 'lag_s', 'lag_product_s2', 'viscoelastic_ratio'):
         if values[key] < 0.0:
             raise reader.error(key, f'must be >= 0, got {values[key]}')
+    measured = {}
+    for key in MEASURED_KEYS:
+        if reader.has(key):
+            measured[key] = reader.float(key)
+            if measured[key] < 0.0:
+                raise reader.error(key, f'must be >= 0, got {measured[key]}')
     ci95: list[tuple[str, float]] = []
     if reader.has('ci95'):
         ci = reader.section('ci95')
-        for key in IDENTIFIED_KEYS:
+        for key in IDENTIFIED_KEYS + MEASURED_KEYS:
             if ci.has(key):
                 width = ci.float(key)
                 if width < 0.0:
@@ -578,7 +600,8 @@ def _read_identified(reader: _Reader) -> IdentifiedModel:
     nrmse = reader.float('heldout_nrmse') if reader.has('heldout_nrmse') else math.nan
     quality = reader.str('quality', choices=('good', 'poor')) if reader.has('quality') else 'good'
     reader.done()
-    return IdentifiedModel(**values, ci95=tuple(ci95), heldout_nrmse=nrmse, quality=quality)
+    return IdentifiedModel(**values, **measured, ci95=tuple(ci95), heldout_nrmse=nrmse,
+                           quality=quality)
 
 
 def _read_hardware(reader: _Reader, source: str) -> Hardware:

@@ -165,3 +165,28 @@ def test_polynomial_calibration_and_errors() -> None:
         calibration.displacement_to_counts(0.01)
     with pytest.raises(CalibrationError, match='finite'):
         Calibration('polynomial', (math.nan,))
+
+
+IDENTIFIED = {'k_t_n_per_m': 640.0, 'c_t_ns_per_m': 980.0, 'stiffening': 0.0,
+              'vacuum_gain': 1.0, 'dead_time_s': 0.02, 'lag_s': 0.1, 'lag_product_s2': 0.0,
+              'offset_m': 0.0, 'viscoelastic_ratio': 0.0, 'viscoelastic_time_constant_s': 1.0}
+
+
+def test_identified_measured_noise_and_timing_are_optional(document) -> None:
+    """A channel's measured noise, quantization and jitter: read when given, NaN when not."""
+    section = document['/**']['ros__parameters']['rig']['channels']
+    section['pa1']['identified'] = dict(IDENTIFIED, noise_sd_m=4.0e-5, quantization_m=1.0e-5,
+                                        tick_jitter_s=0.002, ci95={'noise_sd_m': 2.0e-6})
+    section['pa2']['identified'] = dict(IDENTIFIED)
+    rig = parse_rig(document)
+    measured = rig.channel('pa1').identified
+    assert (measured.noise_sd_m, measured.quantization_m, measured.tick_jitter_s) == (
+        4.0e-5, 1.0e-5, 0.002)
+    assert measured.measured('noise_sd_m') and measured.half_width('noise_sd_m') == 2.0e-6
+    unmeasured = rig.channel('pa2').identified
+    assert not any(unmeasured.measured(key) for key in ('noise_sd_m', 'quantization_m',
+                                                          'tick_jitter_s'))
+    assert math.isnan(unmeasured.noise_sd_m)
+    section['pa1']['identified']['noise_sd_m'] = -1.0e-5
+    with pytest.raises(RigDescriptionError, match=r'pa1\.identified\.noise_sd_m: must be >= 0'):
+        parse_rig(document)
