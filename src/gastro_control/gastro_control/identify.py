@@ -28,7 +28,10 @@ support it. Definitions printed with the results:
 Output: the input rig file with each channel's ``identified`` section (k_t, c_t against the
 channel's effective area, see :data:`gastro_description.rig.IDENTIFIED_KEYS`) and Table 3's
 ``rispa.k_t_n_per_m`` / ``c_t_ns_per_m`` replaced by the channels' means, so the controllers
-(per channel) and the simulator (its nominal) load it with ``rig_file:=``.
+(per channel) and the simulator (its nominal) load it with ``rig_file:=``. Its
+``limits.pressure_max_pa`` is derived from the identified stiffness (:func:`derive_pressure_limit`:
+the rig loader's rule and margin, per channel); a softer rig lowers it, and ``identify`` prints
+one line per channel saying why. It never refuses because the limit moved.
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ from gastro_control.channel_model import (
     SensorFilter,
     simulate_channel,
 )
+from gastro_description.bellows import BellowsStatics
 from gastro_description.rig import IDENTIFIED_KEYS, Rig, RigDescriptionError, load_rig
 
 __all__ = [
@@ -58,6 +62,8 @@ __all__ = [
     'ChannelRecord',
     'IdentifyError',
     'Identification',
+    'PressureLimit',
+    'derive_pressure_limit',
     'fit_channel',
     'identify_records',
     'main',
@@ -385,8 +391,87 @@ def identify_records(rig: Rig, records: dict[str, list[ChannelRecord]], *,
 
 
 # --------------------------------------------------------------------------- output
+@dataclass(frozen=True)
+class PressureLimit:
+    """The pressure limit the identified stiffness allows, and why (one line per channel)."""
+
+    before_pa: float
+    after_pa: float
+    lines: tuple[str, ...]
+
+    @property
+    def changed(self) -> bool:
+        return self.after_pa != self.before_pa
+
+
+#: the derived limit is rounded down to this step, Pa (below the regulators' resolution matters
+#: nothing; a round figure reads as what it is, a bound)
+PRESSURE_LIMIT_STEP_PA = 100.0
+
+
+def derive_pressure_limit(rig: Rig, identification: Identification) -> PressureLimit:
+    """The largest ``limits.pressure_max_pa`` that keeps every identified bellows inside.
+
+    The rig loader's rule (gastro_description.rig, ``_check_pressure_limit``), with today's
+    ``limits.stiffness_margin``: a bellows that margin softer than its stiffness, held at the
+    limit by a controller reading a stuck sensor, must stay below the displacement interlock.
+    Here the stiffness is each channel's identified k_t (not only the channels' mean, which the
+    loader checks): the softest channel sets the limit. The limit is never raised above the one
+    the rig file gave: a stiffer rig does not widen what the lab chose.
+    """
+    limits = rig.limits
+    statics = rig.bellows_statics()
+    softer = 1.0 - limits.stiffness_margin
+    interlock_d = limits.displacement_interlock_m - rig.course.neutral_m
+    fits = {fit.channel: fit for fit in identification.fits}
+    ks = []
+    safe = {}
+    for channel in rig.channels:
+        fit = fits.get(channel.name)
+        if fit is None:
+            continue
+        k = fit.rig_values(channel.effective_area_m2)[0]['k_t_n_per_m']
+        ks.append(k)
+        own = BellowsStatics(k, statics.stiffening, statics.area_slope, statics.min_m,
+                             statics.neutral_m, statics.max_m)
+        safe[channel.name] = (k, float(own.pressure_for_displacement_pa(
+            interlock_d, channel.effective_area_m2, stiffness_scale=softer)))
+    if ks:
+        # what the loader will check of the file written: the channels' mean k_t, every area
+        mean = BellowsStatics(float(np.mean(ks)), statics.stiffening, statics.area_slope,
+                              statics.min_m, statics.neutral_m, statics.max_m)
+        loader_safe = min(float(mean.pressure_for_displacement_pa(
+            interlock_d, channel.effective_area_m2, stiffness_scale=softer))
+            for channel in rig.channels)
+    else:
+        loader_safe = math.inf
+    lowest = min([loader_safe] + [value for _, value in safe.values()])
+    bound = math.floor(lowest / PRESSURE_LIMIT_STEP_PA) * PRESSURE_LIMIT_STEP_PA
+    after = min(limits.pressure_max_pa, bound)
+    interlock_mm = limits.displacement_interlock_m * 1e3
+    lines = []
+    for name, (k, value) in safe.items():
+        lines.append(f'{name}: k_t {rig.rispa.k_t_n_per_m:.0f} -> {k:.0f} N/m identified; a '
+                     f'bellows {limits.stiffness_margin:.0%} softer ({k * softer:.0f} N/m) '
+                     f'reaches the {interlock_mm:.2f} mm interlock at {value / 1e3:.1f} kPa'
+                     + ('  <- sets the limit' if after < limits.pressure_max_pa and
+                        value == lowest else ''))
+    if after < limits.pressure_max_pa:
+        lines.append(f'limits.pressure_max_pa: {limits.pressure_max_pa:.0f} -> {after:.0f} Pa '
+                     '(lowered so that no identified bellows, softer by the stiffness margin, '
+                     'can be held past the interlock)')
+    else:
+        lines.append(f'limits.pressure_max_pa: {limits.pressure_max_pa:.0f} Pa unchanged (every '
+                     f'identified bellows allows at least {lowest / 1e3:.1f} kPa; the limit is '
+                     'never raised above the rig file\'s)')
+    return PressureLimit(limits.pressure_max_pa, after, tuple(lines))
+
+
 def write_rig_file(rig: Rig, identification: Identification, out: str | Path) -> Path:
-    """The rig file at ``rig.source`` with the identified sections (see module docstring)."""
+    """The rig file at ``rig.source`` with the identified sections (see module docstring).
+
+    ``limits.pressure_max_pa`` is written as :func:`derive_pressure_limit` derives it.
+    """
     source = Path(rig.source)
     try:
         document = yaml.safe_load(source.read_text(encoding='utf-8'))
@@ -407,6 +492,8 @@ def write_rig_file(rig: Rig, identification: Identification, out: str | Path) ->
     if ks:
         rig_map['rispa']['k_t_n_per_m'] = _clean(float(np.mean(ks)))
         rig_map['rispa']['c_t_ns_per_m'] = _clean(float(np.mean(cs)))
+    limit = derive_pressure_limit(rig, identification)
+    rig_map['limits']['pressure_max_pa'] = float(limit.after_pa)
     rig_map['name'] = f'{rig.name} (identified)'
     header = (f'# Identified by gastro_control identify from {source.name}: every channel\'s\n'
               '# `identified` section holds its fitted model and 95 % half-widths (ci95);\n'
@@ -526,6 +613,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'error: {exc}', file=sys.stderr)
         return 2
     print(format_report(rig, identification))
+    print('\n'.join(derive_pressure_limit(rig, identification).lines))
     print(f'wrote {out}')
     if args.plot:
         print(f'wrote {write_plot(identification, args.plot)}')
