@@ -7,6 +7,7 @@
   <maintainer email="gastro-dev@example.org">gastro developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>gastro_control</exec_depend>
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -13,7 +13,6 @@ from collections.abc import Sequence
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import SetBool, Trigger
@@ -46,7 +45,7 @@ from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.polled import PolledGroup
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS, STATE_QOS
-from gastro_ros.rclpy_private import take_messages
+from gastro_ros.rclpy_private import RCLError, take_messages
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
@@ -381,7 +380,7 @@ class ActuationNode(Node):
         now = self._now_s()
         try:
             self._apply(self.core.update(now))
-        except _rclpy.RCLError:
+        except RCLError:
             # A signal shut the context down between the hardware write and the publish: the
             # outputs are put safe by make_safe() on the way out, nothing to publish any more.
             if self.context.ok():

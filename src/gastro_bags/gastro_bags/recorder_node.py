@@ -35,7 +35,6 @@ from rclpy.callback_groups import CallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidHandle
-from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -66,7 +65,7 @@ from gastro_description.rig import RigDescriptionError, load_rig
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS
-from gastro_ros.rclpy_private import take_messages, take_messages_lost
+from gastro_ros.rclpy_private import RCLError, take_messages, take_messages_lost
 from gastro_ros.spin import NodeStartupError, spin_node
 from gastro_ros.stamps import ns_to_sec_nanosec
 from gastro_ros.topics import (
@@ -79,7 +78,6 @@ from gastro_ros.topics import (
 __all__ = ['PARAMETERS', 'PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags',
            'subscription_qos']
 
-RCLError = rclpy_implementation.RCLError
 GLOBAL_TOPICS = ('/diagnostics', '/clock')
 NEVER_DISCOVERED = ('/rosout', '/parameter_events')
 #: each recorded topic's queue (keep-last): what the recorder may fall behind by, per topic,

@@ -12,6 +12,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from gastro_control.registry import LAW_NAMES
+
 __all__ = [
     'ALLOW_LIST', 'ActionRefused', 'ActionReply', 'AllowListError', 'CONTROLLER_CHOICES',
     'ParameterSet', 'ServiceCall', 'action_by_id', 'check_allow_list', 'resolve',
@@ -21,8 +23,9 @@ TRIGGER = 'std_srvs/srv/Trigger'
 SET_BOOL = 'std_srvs/srv/SetBool'
 #: nodes whose parameters the console must never set (they act on the air)
 NO_PARAMETER_NODES = ('actuation',)
-#: what the controller node offers today; the node is the authority and refuses anything else
-CONTROLLER_CHOICES = ('fh_sdre', 'fl_lqr', 'pd', 'open_loop')
+#: the laws the controller node offers: the law registry's names (the node is still the
+#: authority and refuses anything else)
+CONTROLLER_CHOICES = LAW_NAMES
 _IDENTIFIER = re.compile(r'[a-z][a-z0-9_]{0,31}')
 
 

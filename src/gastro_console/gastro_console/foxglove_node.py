@@ -35,6 +35,7 @@ from gastro_console.foxglove_schema import (
 )
 from gastro_console.ros_bridge import ConsoleBridge, PolledGroup
 from gastro_ros.parameters import ParameterSpec, declare_parameters
+from gastro_ros.rclpy_private import take_messages
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 
 __all__ = ['PARAMETERS', 'FoxgloveNode', 'main']
@@ -123,12 +124,8 @@ class FoxgloveNode(Node):
     def _mirror(self) -> None:
         now_ns = self.get_clock().now().nanoseconds
         for subscription, channel in self._mirrors:
-            for _ in range(MIRROR_QOS.depth):
-                with subscription.handle:
-                    taken = subscription.handle.take_message(subscription.msg_type, True)
-                if taken is None:
-                    break
-                channel.log(bytes(taken[0]), log_time=now_ns)
+            for data, _ in take_messages(subscription, MIRROR_QOS.depth):
+                channel.log(bytes(data), log_time=now_ns)
 
     def close(self) -> None:
         self.server.stop()

@@ -40,6 +40,7 @@ from gastro_console.alarms import DiagnosticSample
 from gastro_console.view import ClientCursor, ConsoleModel, RigView
 from gastro_description.rig import Rig
 from gastro_ros.cdr import CdrError, decode_fluid_pressure, decode_range, decode_trajectory
+from gastro_ros.rclpy_private import take_messages
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
 
 __all__ = ['ConsoleBridge', 'PolledGroup', 'rig_view']
@@ -126,13 +127,9 @@ class ConsoleBridge:
         with self._lock:
             self.model.on_time(now_s, sim_time=clock.ros_time_is_active)
             for subscription, handler in self._takes:
-                for _ in range(subscription.qos_profile.depth):
-                    with subscription.handle:
-                        taken = subscription.handle.take_message(subscription.msg_type, True)
-                    if taken is None:
-                        break
+                for data, _ in take_messages(subscription, subscription.qos_profile.depth):
                     try:
-                        handler(taken[0])
+                        handler(data)
                     except CdrError:
                         continue  # a malformed sample is not worth a display
             self.model.display_tick(now_s)

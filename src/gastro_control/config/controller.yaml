@@ -8,7 +8,7 @@
 # multiply or weigh u (kp, kd, r_weight) are per kPa instead of per N.
 /**/controller:
   ros__parameters:
-    controller: "fh_sdre"            # fh_sdre | fl_lqr | pd | open_loop (switchable, bumpless)
+    controller: "fh_sdre"            # a law of gastro_control/registry.py (switchable, bumpless)
     profile: "engineered"            # engineered | paper (switchable, bumpless)
     u_unit: "newton"                 # newton (N per bellows) | kilopascal (chamber pressure)
     trigger: "timer"                 # timer (rig) | measurements (lockstep simulator)

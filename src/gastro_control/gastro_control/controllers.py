@@ -64,14 +64,18 @@ from gastro_control.allocation import (
 from gastro_control.config import ControllerConfig
 from gastro_control.estimation import ErrorRateEstimator
 from gastro_control.laws import (
-    LAW_NAMES,
+    FeedbackLinearizationLaw,
+    FhSdreLaw,
     Law,
     NominalPlant,
+    OpenLoopLaw,
+    PdLaw,
     ReferenceState,
     TrackingState,
     build_laws,
 )
 from gastro_control.model import MM_PER_M, ChannelModel, build_channel_models
+from gastro_control.registry import LAW_NAMES, UnknownLawError, check_law_name
 from gastro_control.riccati import solution_2x2_entries
 from gastro_control.switching import BumplessTransfer
 from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
@@ -90,11 +94,10 @@ __all__ = [
     'make_controller',
 ]
 
+#: the registry's law names (gastro_control.registry.LAWS)
 CONTROLLER_NAMES = LAW_NAMES
-
-
-class UnknownControllerError(ValueError):
-    """A controller name that is not one of :data:`CONTROLLER_NAMES`."""
+#: a law name the registry does not have (the registry's error, under its older name here)
+UnknownControllerError = UnknownLawError
 
 
 class ControllerInputError(ValueError):
@@ -112,11 +115,7 @@ class Observation:
     velocity_m_s: np.ndarray
 
 
-def _check_name(name: str) -> str:
-    if name not in CONTROLLER_NAMES:
-        raise UnknownControllerError(
-            f'unknown controller {name!r} (known: {", ".join(CONTROLLER_NAMES)})')
-    return name
+_check_name = check_law_name
 
 
 class Controller:
@@ -129,6 +128,7 @@ class Controller:
         if compiled and _KERNEL is None:
             raise ControllerInputError('compiled=True, but the compiled controller tick is off '
                                        '(numba missing or GASTRO_NUMBA=0)')
+        self._compiled_demanded = bool(compiled)
         self.rig = rig
         self.config = config if config is not None else ControllerConfig()
         self._active = _check_name(active)
@@ -146,6 +146,7 @@ class Controller:
         self._velocity_m_s = np.full(self._channels, np.nan)
         self.last_allocation: Allocation | None = None
         self._kernel = _KERNEL if compiled is None or compiled else None
+        self._refuse_uncompiled(self._active)
 
     def _build_laws(self) -> None:
         self.plant = NominalPlant.from_rig(self.rig, u_unit=self.config.u_unit,
@@ -177,6 +178,7 @@ class Controller:
     def switch(self, name: str) -> None:
         """Make ``name`` the active law from the next tick on (bumpless)."""
         _check_name(name)
+        self._refuse_uncompiled(name)
         if name != self._active:
             self._active = name
             # the incoming law starts afresh (the FH-SDRE arms a new horizon)
@@ -203,6 +205,26 @@ class Controller:
             law.reset()
         self._velocity_m_s[:] = np.nan
         self.last_allocation = None
+
+    def compiled_refusal(self, name: str | None = None) -> str | None:
+        """Why law ``name`` (default: the active one) cannot run in the compiled tick, naming
+        the law; None when it can. A law has a branch there only if its class is exactly the
+        one that branch was written for: a subclass or an unregistered class computes its own
+        arithmetic, which the branch of another law (or open loop) would silently replace."""
+        name = self._active if name is None else _check_name(name)
+        if self._kernel is None:
+            return (f'controller {name!r}: the compiled controller tick is off (numba missing, '
+                    'GASTRO_NUMBA=0 or compiled=False)')
+        law = self.laws[name]
+        if _BRANCH_OF.get(type(law)) is None:
+            return (f'controller {name!r} ({type(law).__name__}) has no branch in the compiled '
+                    'controller tick')
+        return None
+
+    def _refuse_uncompiled(self, name: str) -> None:
+        """compiled=True: a law the compiled tick cannot run is refused, before any tick."""
+        if self._compiled_demanded and (reason := self.compiled_refusal(name)) is not None:
+            raise ControllerInputError(f'compiled=True, but {reason}')
 
     # -- one tick -----------------------------------------------------------------------------
     def _check(self, name: str, values: np.ndarray | None) -> np.ndarray | None:
@@ -306,9 +328,9 @@ class Controller:
         """One control tick: commands for every channel (compiled when it can, see above)."""
         transfer = self.transfer
         law = self.laws[self._active]
-        # (a law without a kernel_table has no branch in the compiled tick)
-        table = getattr(law, 'kernel_table', None) if self._kernel is not None else None
-        if (table is None or velocity_m_s is not None
+        # (a law whose class has no branch in the compiled tick runs its own update, in numpy)
+        code = _BRANCH_OF.get(type(law)) if self._kernel is not None else None
+        if (code is None or velocity_m_s is not None
                 or (transfer._pending and transfer._last_output_n is not None)):
             return self.update_numpy(t_s, dt_s, measured_position_m, reference,
                                      sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
@@ -326,9 +348,9 @@ class Controller:
         flags = np.empty((2, channels), dtype=bool)
         estimator, allocator = self.estimator, self.allocator
         arguments = [
-            law.kernel_code, t, sample_times_s is not None, fade is not None,
+            code, t, sample_times_s is not None, fade is not None,
             0.0 if fade is None else fade, self._settings, self._params,
-            riccati.kernel_riccati, riccati._horizon, table, law.kernel_index,
+            riccati.kernel_riccati, riccati._horizon, law.kernel_table, law.kernel_index,
             estimator._last_error, estimator._last_time, estimator._rate, transfer._offset_n,
             allocator._line, measured_position_m, reference.position_m, reference.velocity_m_s,
             reference.acceleration_m_s2,
@@ -366,20 +388,30 @@ class Controller:
         transfer offset still fading, or a subclass with an ``update`` of its own (a caller
         ticking the kernel would bypass it). The caller ticks with ``has_times`` and without
         an offset, then hands the last tick's results to :meth:`kernel_ticked`."""
-        if type(self).update is not Controller.update:
+        if self.kernel_refusal(t_s) is not None:
             return None
-        transfer = self.transfer
-        law = self.laws[self._active]
-        table = getattr(law, 'kernel_table', None) if self._kernel is not None else None
-        riccati = self._riccati_law
-        if (table is None or (transfer._pending and transfer._last_output_n is not None)
-                or transfer.fade(float(t_s)) is not None
-                or (law is riccati and not riccati.kernel_computes_gain)):
-            return None
+        transfer, law, riccati = self.transfer, self.laws[self._active], self._riccati_law
         estimator, allocator = self.estimator, self.allocator
-        return (law.kernel_code, self._settings, self._params, riccati.kernel_riccati,
-                riccati._horizon, table, law.kernel_index, estimator._last_error,
+        return (_BRANCH_OF[type(law)], self._settings, self._params, riccati.kernel_riccati,
+                riccati._horizon, law.kernel_table, law.kernel_index, estimator._last_error,
                 estimator._last_time, estimator._rate, transfer._offset_n, allocator._line)
+
+    def kernel_refusal(self, t_s: float) -> str | None:
+        """Why :meth:`kernel_arguments` gives None at ``t_s`` (naming the law), or None."""
+        if type(self).update is not Controller.update:
+            return (f'{type(self).__name__} has an update of its own (a caller ticking the '
+                    'compiled kernel would bypass it)')
+        if (reason := self.compiled_refusal()) is not None:
+            return reason
+        transfer, law, riccati = self.transfer, self.laws[self._active], self._riccati_law
+        if transfer._pending and transfer._last_output_n is not None:
+            return f'controller {self._active!r}: a bumpless hand-over is pending'
+        if transfer.fade(float(t_s)) is not None:
+            return f'controller {self._active!r}: a bumpless transfer offset is still fading'
+        if law is riccati and not riccati.kernel_computes_gain:
+            return (f"controller {self._active!r}: the channels' models differ, so the FH-SDRE "
+                    'gains are computed in Python, not in the compiled tick')
+        return None
 
     def kernel_ticked(self, out: np.ndarray, flags: np.ndarray) -> None:
         """What :meth:`update` keeps of its compiled tick, from the caller's last tick
@@ -395,7 +427,9 @@ class Controller:
         ``status`` (the Riccati solver's own error for a bad time to go)."""
         if status == _BAD_TIME_TO_GO:
             self.laws[self._active].kernel_gains(float(t_s))
-        raise RuntimeError(f'compiled controller tick failed (status {status})')
+        reason = _STATUS_TEXT.get(status, 'an unknown status')
+        raise RuntimeError(f'compiled controller tick of {self._active!r} failed at '
+                           f't = {t_s!r} s: {reason} (status {status})')
 
     def _checked(self, measured_position_m: np.ndarray, reference: ReferenceSample,
                  sample_times_s: np.ndarray | None, *, copy: bool
@@ -445,11 +479,19 @@ def make_controller(name: str, rig: Rig, config: ControllerConfig | None = None,
 
 # -- the compiled tick ----------------------------------------------------------------------
 
-_FH_SDRE, _FL_LQR, _PD, _OPEN_LOOP = (CONTROLLER_NAMES.index(name) for name in (
-    'fh_sdre', 'fl_lqr', 'pd', 'open_loop'))
+# the compiled tick's branches (its own codes, not positions in the registry)
+_FH_SDRE, _FL_LQR, _PD, _OPEN_LOOP = range(4)
+#: the branch of each law class the compiled tick was written for, by exact class
+_BRANCH_OF: dict[type, int] = {FhSdreLaw: _FH_SDRE, FeedbackLinearizationLaw: _FL_LQR,
+                               PdLaw: _PD, OpenLoopLaw: _OPEN_LOOP}
 
 # the compiled tick's status
-_DONE, _REFUSED, _BAD_TIME_TO_GO = 0, 1, 2
+_DONE, _REFUSED, _BAD_TIME_TO_GO, _UNKNOWN_LAW = 0, 1, 2, 3
+_STATUS_TEXT = {
+    _REFUSED: 'an input or state array without one value per channel',
+    _BAD_TIME_TO_GO: "the FH-SDRE's time to go is not finite and >= 0",
+    _UNKNOWN_LAW: 'a law code with no branch in the compiled tick',
+}
 # settings (scalars of the configuration)
 (_S_NEUTRAL, _S_RATE_TIME_CONSTANT, _S_FORCE_DEADBAND, _S_MEASUREMENT_DEADBAND, _S_PRESSURE_MAX,
  _S_VACUUM_MIN, _S_FEEDFORWARD, _S_FORCE_RULE, _SETTINGS) = range(9)
@@ -468,12 +510,14 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
     """:meth:`Controller.update_numpy` channel by channel, in place (for the compiler).
 
     Returns 0 when done; 1 (and changes nothing) when an input does not have one value per
-    channel; 2 (and changes nothing) when the FH-SDRE's time to go is not finite and >= 0.
+    channel; 2 (and changes nothing) when the FH-SDRE's time to go is not finite and >= 0;
+    3 (and changes nothing) when ``law`` is not one of its branches (never another law's or
+    open loop's arithmetic in its place).
 
     ``settings`` and ``params`` (rows per channel) are the configuration, see
     :meth:`Controller._pack`. observe (units, validity, :class:`ErrorRateEstimator`; a channel's
-    sample time is ``sample_times_s`` when ``has_times``, else ``t_s``), the law ``law`` (index
-    in :data:`CONTROLLER_NAMES`; channel i's gains on e and e_dot are ``gains[gain_index[i]]``;
+    sample time is ``sample_times_s`` when ``has_times``, else ``t_s``), the law ``law`` (its branch
+    code, :data:`_BRANCH_OF`; channel i's gains on e and e_dot are ``gains[gain_index[i]]``;
     for FH-SDRE with ``riccati[0]`` set, the tick first advances the horizon clock ``horizon``
     ([armed, end]) as :meth:`FhSdreLaw.time_to_go` does and writes K(tau) into ``gains[0]`` by
     :meth:`FiniteHorizonRiccati.gain_row`'s formula, from the terms in ``riccati``),
@@ -494,6 +538,8 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
             or out.shape[0] < 5 or out.shape[1] != channels
             or flags.shape[0] < 2 or flags.shape[1] != channels or gains.shape[1] != 2):
         return _REFUSED
+    if law != _FH_SDRE and law != _FL_LQR and law != _PD and law != _OPEN_LOOP:
+        return _UNKNOWN_LAW
     if law == _FH_SDRE and riccati[0] != 0.0:
         # FhSdreLaw.time_to_go
         horizon_s, rearm_s = riccati[1], riccati[2]
@@ -583,7 +629,7 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
                 demand = mass * outer + k_t * position_mm + c_t * velocity_mm_s
         elif law == _PD:
             demand = -e_part * input_gain
-        else:
+        else:                                   # _OPEN_LOOP (checked above: nothing else)
             demand = ff
         if not valid:
             demand = 0.0

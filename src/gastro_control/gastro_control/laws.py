@@ -35,7 +35,6 @@ the force b u:
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -43,11 +42,11 @@ import numpy as np
 
 from gastro_control.config import ControllerConfig
 from gastro_control.model import ChannelModel, RadialBlock, build_channel_models
+from gastro_control.registry import LAWS, law_class
 from gastro_control.riccati import FiniteHorizonRiccati, lqr_gain
 from gastro_description.rig import Rig
 
 __all__ = [
-    'LAW_NAMES',
     'FeedbackLinearizationLaw',
     'FhSdreLaw',
     'Law',
@@ -59,7 +58,6 @@ __all__ = [
     'build_laws',
 ]
 
-LAW_NAMES = ('fh_sdre', 'fl_lqr', 'pd', 'open_loop')
 #: N per kPa on 1 m^2
 _N_PER_KPA_M2 = 1e3
 
@@ -205,9 +203,6 @@ class FhSdreLaw:
             self.horizon_end_s = t_s + self._horizon_s
         return self.horizon_end_s - t_s
 
-    #: the law's branch in the controller's compiled tick (gastro_control.controllers)
-    kernel_code = LAW_NAMES.index('fh_sdre')
-
     def fill_gain_table(self, t_s: float) -> np.ndarray:
         """Advance the horizon to ``t_s`` and write K(tau) into :attr:`kernel_table`."""
         tau = self.time_to_go(t_s)
@@ -263,8 +258,6 @@ class FeedbackLinearizationLaw:
         self.kernel_table = np.ascontiguousarray(self.gain, dtype=float)
         self.kernel_index = np.arange(len(per_channel), dtype=np.intp)
 
-    kernel_code = LAW_NAMES.index('fl_lqr')
-
     def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """The outer loop's gains on e and e_dot, per channel (see FhSdreLaw.kernel_gains)."""
         return self._kernel_gains
@@ -308,8 +301,6 @@ class PdLaw:
         self.kernel_table = np.array([[float(self._kp), float(self._kd)]])
         self.kernel_index = np.zeros(channels, dtype=np.intp)
 
-    kernel_code = LAW_NAMES.index('pd')
-
     def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """kp and kd per channel (see FhSdreLaw.kernel_gains)."""
         return self._kernel_gains
@@ -334,8 +325,6 @@ class OpenLoopLaw:
         self.kernel_table = np.zeros((1, 2))
         self.kernel_index = np.zeros(len(plant.blocks), dtype=np.intp)
 
-    kernel_code = LAW_NAMES.index('open_loop')
-
     def kernel_gains(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """No feedback (see FhSdreLaw.kernel_gains)."""
         return self._kernel_gains
@@ -348,14 +337,7 @@ class OpenLoopLaw:
         return self._plant.feedforward_n(reference)
 
 
-_FACTORIES: dict[str, Callable[[NominalPlant, ControllerConfig], Law]] = {
-    'fh_sdre': FhSdreLaw,
-    'fl_lqr': FeedbackLinearizationLaw,
-    'pd': PdLaw,
-    'open_loop': OpenLoopLaw,
-}
-
-
 def build_laws(plant: NominalPlant, config: ControllerConfig) -> dict[str, Law]:
-    """Every law of :data:`LAW_NAMES` for ``plant`` with ``config``'s gains and profile."""
-    return {name: _FACTORIES[name](plant, config) for name in LAW_NAMES}
+    """Every law of the registry (:data:`gastro_control.registry.LAWS`) for ``plant`` with
+    ``config``'s gains and profile."""
+    return {name: law_class(name)(plant, config) for name in LAWS}

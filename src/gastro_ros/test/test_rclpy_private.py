@@ -6,8 +6,10 @@ If one of these fails after an rclpy upgrade, the message names the API; the hot
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import rclpy
@@ -95,3 +97,50 @@ def test_cdr_and_stamps_import_without_rclpy() -> None:
             'assert not bad, bad\n')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def _private_rclpy_uses(source: str) -> list[str]:
+    """Where ``source`` uses a private rclpy API: an import from rclpy's C extension
+    (``rclpy.impl``, ``rclpy._rclpy_pybind11``), an entity's ``handle.take_message``, or a
+    name-mangled rclpy attribute (``_EventHandler__...``)."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            modules = [node.module]
+        elif isinstance(node, ast.Import):
+            modules = [alias.name for alias in node.names]
+        else:
+            modules = []
+        found += [f'line {node.lineno}: import {module}' for module in modules
+                  if module.startswith(('rclpy.impl', 'rclpy._'))]
+        if isinstance(node, ast.Attribute):
+            if (node.attr == 'take_message' and isinstance(node.value, ast.Attribute)
+                    and node.value.attr == 'handle'):
+                found.append(f'line {node.lineno}: .handle.take_message')
+            if node.attr.startswith('_EventHandler__'):
+                found.append(f'line {node.lineno}: .{node.attr}')
+    return found
+
+
+def test_the_checker_finds_each_kind_of_private_use() -> None:
+    source = ('from rclpy.impl.implementation_singleton import rclpy_implementation\n'
+              'import rclpy._rclpy_pybind11\n'
+              'x = subscription.handle.take_message(t, True)\n'
+              'y = handler._EventHandler__event\n'
+              'from rclpy.node import Node\n')
+    assert len(_private_rclpy_uses(source)) == 4
+
+
+def test_private_rclpy_apis_only_in_rclpy_private() -> None:
+    """No package module outside gastro_ros/rclpy_private.py reaches into rclpy's privates
+    (tests excepted: this one and the compatibility checks above name them on purpose)."""
+    source_root = Path(__file__).resolve().parents[2]
+    allowed = source_root / 'gastro_ros' / 'gastro_ros' / 'rclpy_private.py'
+    offenders = {}
+    for path in sorted(source_root.glob('*/*/*.py')):
+        if path.parent.name == 'test' or path == allowed:
+            continue
+        if uses := _private_rclpy_uses(path.read_text()):
+            offenders[str(path.relative_to(source_root))] = uses
+    assert len(list(source_root.glob('*/*/*.py'))) > 50        # (the tree really was scanned)
+    assert not offenders, offenders

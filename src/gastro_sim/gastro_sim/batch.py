@@ -196,11 +196,15 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')}
     schedule = sorted(fault_schedule, key=lambda item: item[0])
     from gastro_sim import ensemble_batch  # (it imports this module)
-    plan = None if schedule or compiled is False else ensemble_batch._compiled_plan(
-        sim.ensemble, [(controller, slice(0, 1))], [(reference, slice(0, 1))], 1)
+    if schedule:
+        plan, refusal = None, 'a fault schedule runs step by step'
+    elif compiled is False:
+        plan, refusal = None, ''
+    else:
+        plan, refusal = ensemble_batch._compiled_plan(
+            sim.ensemble, [(controller, slice(0, 1))], [(reference, slice(0, 1))], 1)
     if compiled and plan is None:
-        raise BatchError('compiled=True, but this run cannot be compiled: it needs the fused rig '
-                         'step, no fault schedule and a core that ticks compiled')
+        raise BatchError(f'compiled=True, but this run cannot be compiled: {refusal}')
     if plan is not None:
         # _run_steps' loop in compiled runs of steps (gastro_sim.run_kernel; the same
         # numbers), recording into these arrays as a one-member ensemble's (members, steps,

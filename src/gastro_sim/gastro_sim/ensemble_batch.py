@@ -230,11 +230,9 @@ def _run_block(rig: Rig, sim_configs: list[SimConfig], factories: list[Controlle
     t = np.empty(steps)
     arrays = {name: np.empty(shape) for name in (
         'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')}
-    plan = _compiled_plan(ensemble, controller_groups, reference_groups, members)
+    plan, refusal = _compiled_plan(ensemble, controller_groups, reference_groups, members)
     if compiled and plan is None:
-        raise BatchError('compiled=True, but this run cannot be compiled: it needs the fused rig '
-                         'step, one controller core and one reference for every member, and a '
-                         'core that ticks compiled')
+        raise BatchError(f'compiled=True, but this run cannot be compiled: {refusal}')
     if plan is not None and compiled is not False:
         _run_compiled(ensemble, plan, reference_groups[0][0], steps, dt, t, arrays)
     else:
@@ -310,16 +308,27 @@ _CHUNK_STEPS = 256
 
 
 def _compiled_plan(ensemble: SimulatorEnsemble, controller_groups, reference_groups,
-                   members: int) -> tuple | None:
-    """(core, its kernel arguments) when :func:`_run_compiled` can run this block, else None."""
-    if _RUN is None or not ensemble.fused or len(controller_groups) != 1 \
-            or len(reference_groups) != 1:
-        return None
+                   members: int) -> tuple[tuple | None, str]:
+    """((core, its kernel arguments), '') when :func:`_run_compiled` can run this block, else
+    (None, why not: the law named when the controller core is the reason)."""
+    if _RUN is None:
+        return None, 'the compiled run loop is off (numba missing or GASTRO_NUMBA=0)'
+    if not ensemble.fused:
+        return None, 'it needs the fused rig step'
+    if len(controller_groups) != 1 or len(reference_groups) != 1:
+        return None, 'it needs one controller core and one reference for every member'
     core, rows = controller_groups[0]
-    if _count(rows) != members or not callable(getattr(core, 'kernel_arguments', None)):
-        return None
-    arguments = core.kernel_arguments(wire_time_s(ensemble.t_s))
-    return None if arguments is None else (core, arguments)
+    if _count(rows) != members:
+        return None, 'it needs one controller core for every member'
+    if not callable(getattr(core, 'kernel_arguments', None)):
+        return None, f'the controller core {type(core).__name__} has no compiled tick'
+    t_s = wire_time_s(ensemble.t_s)
+    arguments = core.kernel_arguments(t_s)
+    if arguments is None:
+        refusal = getattr(core, 'kernel_refusal', None)
+        return None, (refusal(t_s) if callable(refusal) else None) or \
+            f'the controller core {type(core).__name__} cannot tick compiled now'
+    return (core, arguments), ''
 
 
 def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference, steps: int,

@@ -150,8 +150,8 @@ def test_a_state_gone_non_finite_raises_where_the_loop_raises(monkeypatch) -> No
         groups, references = [(core, slice(0, 2))], [(poisoned, slice(0, 2))]
         with pytest.raises(FloatingPointError) as error:
             if compiled:
-                plan = ensemble_batch._compiled_plan(ensemble, groups, references, 2)
-                assert plan is not None
+                plan, refusal = ensemble_batch._compiled_plan(ensemble, groups, references, 2)
+                assert plan is not None, refusal
                 ensemble_batch._run_compiled(ensemble, plan, poisoned, steps, dt, t, arrays)
             else:
                 ensemble_batch._run_stepwise(ensemble, groups, references, steps, dt, t, arrays)
