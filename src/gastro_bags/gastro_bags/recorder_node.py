@@ -13,6 +13,9 @@ recorder the largest CPU user of a 200 Hz graph and slowed the lockstep loop it 
 speed.
 Receive stamps: on wall time the middleware's own receive time of each sample (what rosbag2
 records); on sim time the node clock when the sample is taken (sim time, at most one poll late).
+On sim time nothing is stamped before the clock has started (the first non-zero /clock): what
+is taken before is held, bounded, and written stamped with the first /clock time (see
+:mod:`gastro_bags.bag_time`; the run info's ``bag_time`` says how many).
 
 Parameters: :data:`PARAMETERS`, all fixed for the duration of a recording (the package README's
 table is generated from it). ``~/record`` (std_srvs/SetBool) pauses (false) and resumes (true)
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from dataclasses import replace
 from datetime import datetime, timezone
 from itertools import repeat
 from pathlib import Path
@@ -48,6 +52,7 @@ from rosbags.interfaces import (
 )
 from std_srvs.srv import SetBool
 
+from gastro_bags.bag_time import PreClockHold, bag_time_rule
 from gastro_bags.loss import LOST_MESSAGES_KEY, LossCounter
 from gastro_bags.run_info import (
     CUSTOM_DATA_KEY,
@@ -216,14 +221,21 @@ class RecorderNode(Node):
         self._loss = LossCounter(gap_s=self._gap_s)
         self._lost_reported = 0
         self._gaps_reported = 0
-        run_info = self._run_info()
+        # on sim time, what arrives before the clock has started waits here (bag_time)
+        self._pre_clock = PreClockHold()
+        self._clock_started = not self._on_sim_time()
+        self._run_info_written = False
+        self._run_info_value = self._run_info()
         try:
             self._writer = SplitBagWriter(
                 self._output, typestore=self._typestore, storage=self._storage,
-                custom_data={CUSTOM_DATA_KEY: run_info.to_json()},
+                custom_data={CUSTOM_DATA_KEY: self._run_info_value.to_json()},
                 min_free_bytes=int(self._min_free_mb * 2 ** 20),
                 compress=self._compression == 'zstd')
-            self._write_run_info(run_info)
+            if self._clock_started:
+                self._write_run_info(self.get_clock().now().nanoseconds)
+            else:
+                self._add_run_info_topic()
         except BagWriteError as exc:
             raise NodeStartupError(str(exc)) from None
         self._diagnostics = DiagnosticsReporter(self)
@@ -305,20 +317,68 @@ class RecorderNode(Node):
                     f"parameter 'parameters_file': {self._parameters_file} is not YAML") from None
             parameters = loaded if isinstance(loaded, dict) else {'value': loaded}
         now = Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds
+        sim_time = self._on_sim_time()
         return RunInfo(
             controller=self._controller, preset=self._preset, reference=self._reference,
             seed=None if self._seed < 0 else self._seed,
             git_revision=self._git_revision or git_revision(),
             started_at=datetime.fromtimestamp(now * 1e-9, timezone.utc).isoformat(),
-            parameters=parameters, extra=extra)
+            parameters=parameters, extra=extra,
+            bag_time={'clock': 'sim' if sim_time else 'wall',
+                      'rule': bag_time_rule(sim_time=sim_time)})
 
-    def _write_run_info(self, run_info: RunInfo) -> None:
+    def _on_sim_time(self) -> bool:
+        return self.get_clock().ros_time_is_active
+
+    def _add_run_info_topic(self) -> str:
         topic = self.resolve_topic_name(RUN_INFO_TOPIC)
-        self._writer.add_topic(TopicSpec(topic, RUN_INFO_TYPE))
-        message = self._typestore.types['std_msgs/msg/String'](data=run_info.to_json())
-        data = self._typestore.serialize_cdr(message, RUN_INFO_TYPE)
-        self._writer.write(topic, self.get_clock().now().nanoseconds, data)
+        if topic not in self._writer.topics_added:
+            self._writer.add_topic(TopicSpec(topic, RUN_INFO_TYPE))
         self._ignored.add(topic)
+        return topic
+
+    def _write_run_info(self, stamp_ns: int) -> None:
+        """The run info as a message (and in metadata.yaml): at start, and again whenever the
+        recorder learns more (the last one is complete)."""
+        topic = self._add_run_info_topic()
+        text = self._run_info_value.to_json()
+        self._writer.set_custom_data(CUSTOM_DATA_KEY, text)
+        message = self._typestore.types['std_msgs/msg/String'](data=text)
+        data = self._typestore.serialize_cdr(message, RUN_INFO_TYPE)
+        self._writer.write(topic, stamp_ns, data)
+        self._run_info_written = True
+
+    def _update_run_info(self, **changes: Any) -> None:
+        """New sections of the run info: into metadata.yaml now, and as a run_info message once
+        the clock has started (before that, the first message carries them)."""
+        self._run_info_value = replace(self._run_info_value, **changes)
+        self._writer.set_custom_data(CUSTOM_DATA_KEY, self._run_info_value.to_json())
+        if self._clock_started and not self._stopped:
+            try:
+                self._write_run_info(self.get_clock().now().nanoseconds)
+            except BagWriteError as exc:
+                self._stop(str(exc))
+
+    def _start_clock(self, now_ns: int) -> bool:
+        """Sim time has started: the run info first, then everything held, stamped ``now_ns``;
+        False once recording has stopped."""
+        self._clock_started = True
+        held = self._pre_clock.release(now_ns)
+        self._run_info_value = replace(
+            self._run_info_value,
+            bag_time={**self._run_info_value.bag_time, **self._pre_clock.summary()})
+        try:
+            self._write_run_info(now_ns)
+            for topic, data in held:
+                self._writer.write(topic, now_ns, data)
+        except BagWriteError as exc:
+            self._stop(str(exc))
+            return False
+        self._message_count += len(held)
+        self.get_logger().info(
+            f'clock started at {now_ns * 1e-9:.3f} s: {len(held)} message(s) taken before it '
+            f'written at that time, {self._pre_clock.dropped_total} dropped')
+        return True
 
     # ------------------------------------------------------------------ recording
     def _wanted(self, topic: str) -> bool:
@@ -462,6 +522,9 @@ class RecorderNode(Node):
         clock = self.get_clock()
         sim_time = clock.ros_time_is_active
         now_ns = clock.now().nanoseconds
+        if sim_time and not self._clock_started and now_ns > 0 and not self._stopped:
+            if not self._start_clock(now_ns):
+                return
         budget = DRAIN_LIMIT
         busy = True
         while busy and budget > 0 and not self._stopped:
@@ -493,6 +556,9 @@ class RecorderNode(Node):
             return False
         if self._paused:
             return True  # taken and dropped: the queue must not fill while paused
+        if sim_time and not self._clock_started:
+            self._pre_clock.hold(topic, [data for data, _ in run])
+            return True
         stamps = repeat(now_ns) if sim_time else received
         try:
             self._message_count += self._writer.write_many(
@@ -547,7 +613,10 @@ class RecorderNode(Node):
             [('bag', self._writer.path), ('storage', self._storage),
              ('topics', len(self._recorded)), ('messages', self._message_count),
              ('closed_splits', len(self._writer.closed_splits)),
-             ('unflushed_messages', self._writer.pending_messages)])
+             ('unflushed_messages', self._writer.pending_messages)]
+            + ([] if self._clock_started else
+               [('waiting_for_clock', 'messages held until the first non-zero /clock'),
+                ('held_messages', len(self._pre_clock.held))]))
 
     def _stop(self, reason: str) -> None:
         """Recording cannot go on: keep what is on disk, report, shut the node down."""
@@ -570,6 +639,14 @@ class RecorderNode(Node):
             self._count_losses()
         except (RCLError, InvalidHandle):
             pass
+        if not self._clock_started:
+            dropped = self._pre_clock.drop_held()
+            self._run_info_value = replace(
+                self._run_info_value,
+                bag_time={**self._run_info_value.bag_time, **self._pre_clock.summary()})
+            self._writer.set_custom_data(CUSTOM_DATA_KEY, self._run_info_value.to_json())
+            self._say(f'the clock never started (no non-zero /clock): {dropped} message(s) '
+                      'taken were not written (counted in the run info, bag_time)', warning=True)
         try:
             self._writer.close()
         except BagWriteError as exc:

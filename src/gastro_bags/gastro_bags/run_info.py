@@ -5,8 +5,29 @@ both readable without gastro:
 
 * in metadata.yaml ``custom_data`` (rosbag2's own free-form map; rosbags' MCAP writer also copies
   metadata.yaml into each split's ``rosbag2`` metadata record) under the key ``gastro.run_info``;
-* as one ``std_msgs/msg/String`` message holding the same JSON on ``<namespace>/run_info``, the
-  first message of the bag, so Foxglove / PlotJuggler show it beside the data.
+* as ``std_msgs/msg/String`` messages holding the same JSON on ``<namespace>/run_info``, the
+  first message of the bag, so Foxglove / PlotJuggler show it beside the data. What the
+  recorder learns during the run (the sensor chain, the bag-time counts) is written again:
+  the last run_info message, and metadata.yaml, hold the complete run info.
+
+Besides what the run's parameters say, the recorder fills two sections, both JSON objects at
+the top level of the run info:
+
+``sensor_chain``
+    The displacement sensor chain the run's data went through, from the sensors node's own
+    parameters (fetched over its parameter service once the node appears)::
+
+        {"filter_cutoff_hz": 10.0, "filter_order": 2, "rate_hz": 100.0,
+         "node": "/gastro/sensors", "source": "sensors node parameters"}
+
+    ``filter_cutoff_hz`` 0 means the sensors node's low-pass was off. Without a sensors node
+    (the simulator publishes the displacements itself) or when its parameters could not be
+    read, the section is ``{"source": "not recorded", "reason": "..."}``: the sensor chain of
+    that run is unknown, and a reader must estimate it or name its assumption.
+``bag_time``
+    How the messages were stamped: ``clock`` ("sim" or "wall"), ``rule`` (in words) and, on sim
+    time, ``first_clock_ns``, ``held_before_first_clock`` (stamped with the first /clock time)
+    and ``dropped_before_first_clock`` (see :mod:`gastro_bags.bag_time`).
 """
 
 from __future__ import annotations
@@ -22,6 +43,8 @@ __all__ = [
     'CUSTOM_DATA_KEY',
     'RUN_INFO_TOPIC',
     'RUN_INFO_TYPE',
+    'SENSOR_CHAIN_FROM_NODE',
+    'SENSOR_CHAIN_NOT_RECORDED',
     'RunInfo',
     'RunInfoError',
     'git_revision',
@@ -29,6 +52,9 @@ __all__ = [
 ]
 
 CUSTOM_DATA_KEY = 'gastro.run_info'
+#: ``sensor_chain['source']`` when the sensors node's parameters were read, and when not
+SENSOR_CHAIN_FROM_NODE = 'sensors node parameters'
+SENSOR_CHAIN_NOT_RECORDED = 'not recorded'
 #: relative to the recorder's namespace (so /gastro/run_info in the standard graph)
 RUN_INFO_TOPIC = 'run_info'
 RUN_INFO_TYPE = 'std_msgs/msg/String'
@@ -40,7 +66,8 @@ class RunInfoError(ValueError):
 
 @dataclass(frozen=True)
 class RunInfo:
-    """What was run: controller, preset, parameters, code revision, seed, free-form keys."""
+    """What was run: controller, preset, parameters, code revision, seed, free-form keys, the
+    sensor chain and how the bag was stamped (see the module docstring)."""
 
     controller: str = ''
     preset: str = ''
@@ -50,12 +77,15 @@ class RunInfo:
     started_at: str = ''
     parameters: Mapping[str, Any] = field(default_factory=dict)
     extra: Mapping[str, str] = field(default_factory=dict)
+    sensor_chain: Mapping[str, Any] = field(default_factory=dict)
+    bag_time: Mapping[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> str:
         return json.dumps({
             'controller': self.controller, 'preset': self.preset, 'reference': self.reference,
             'seed': self.seed, 'git_revision': self.git_revision, 'started_at': self.started_at,
             'parameters': dict(self.parameters), 'extra': dict(self.extra),
+            'sensor_chain': dict(self.sensor_chain), 'bag_time': dict(self.bag_time),
         }, sort_keys=True)
 
     @classmethod
@@ -76,6 +106,8 @@ class RunInfo:
             started_at=str(data.get('started_at') or ''),
             parameters=dict(data.get('parameters') or {}),
             extra={str(k): str(v) for k, v in (data.get('extra') or {}).items()},
+            sensor_chain=_mapping(data.get('sensor_chain')),
+            bag_time=_mapping(data.get('bag_time')),
         )
 
     def get(self, key: str, default: str = '') -> str:
@@ -85,6 +117,11 @@ class RunInfo:
         if key == 'seed':
             return default if self.seed is None else str(self.seed)
         return self.extra.get(key, default)
+
+
+def _mapping(value: object) -> dict[str, Any]:
+    """A section of the run info: an object, or empty (a bag written before it existed)."""
+    return dict(value) if isinstance(value, dict) else {}
 
 
 def parse_key_values(entries: Iterable[str]) -> dict[str, str]:

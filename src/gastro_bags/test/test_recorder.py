@@ -231,6 +231,73 @@ def test_wall_time_receive_stamps_are_the_middlewares_not_the_poll(env, graph, t
         assert 0.0 <= age_s < 0.5, age_s
 
 
+def test_sim_time_nothing_stamped_before_the_first_clock(env, graph, tmp_path):
+    # On sim time the recorder stamps with its node clock, which reads 0 until a non-zero
+    # /clock arrives (gastro's simulator publishes /clock = 0 first). What it takes before that
+    # is held and written at the first clock time: read back with rosbags, no log_time is 0,
+    # none is before the first non-zero /clock in the bag, and nothing published is missing.
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock as ClockMessage
+
+    bag = tmp_path / 'bag'
+    clock = graph.node.create_publisher(ClockMessage, '/clock', QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))  # as the simulator's
+    process = recorder(env, bag, 'use_sim_time:=true', log=tmp_path / 'recorder.log').start()
+    start_ns = 1_000 * 10 ** 9  # a run's clock far from 0: a 0 stamp cannot pass for it
+    sim_ns = [0]
+
+    def tick_clock() -> None:
+        message = ClockMessage()
+        message.clock.sec, message.clock.nanosec = divmod(sim_ns[0], 10 ** 9)
+        clock.publish(message)
+        if sim_ns[0]:
+            sim_ns[0] += 5_000_000
+    graph.node.create_timer(0.005, tick_clock)
+    try:
+        assert graph.wait_recorder(process), process.output()
+        # matched both ways with /clock = 0 on the wire: all of this must be held
+        assert wait_for(lambda: 'recording /clock ' in process.output(), timeout_s=30.0,
+                        spin=lambda t: graph.executor.spin_once(timeout_sec=t))
+        graph.spin(1.0)
+        held_before = graph.published
+        sim_ns[0] = start_ns
+        assert wait_for(lambda: 'clock started at' in process.output(), timeout_s=30.0,
+                        spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
+            process.output()
+        graph.spin(1.5)
+    finally:
+        code = process.stop(signal.SIGINT)
+    assert code == 0, process.output()
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        rows = [(c.topic, timestamp, raw) for c, timestamp, raw in reader.messages()]
+        clocks = [reader.deserialize(raw, 'rosgraph_msgs/msg/Clock').clock
+                  for topic, _, raw in rows if topic == '/clock']
+        values = [reader.deserialize(raw, 'sensor_msgs/msg/Range').range
+                  for topic, _, raw in rows if topic == DISPLACEMENT]
+        run_infos = [json.loads(reader.deserialize(raw, 'std_msgs/msg/String').data)
+                     for topic, _, raw in rows if topic == '/gastro/run_info']
+    log_times = [timestamp for _, timestamp, _ in rows]
+    first_clock_ns = min(c.sec * 10 ** 9 + c.nanosec for c in clocks
+                         if c.sec * 10 ** 9 + c.nanosec > 0)
+    assert first_clock_ns >= start_ns
+    assert 0 not in log_times
+    assert min(log_times) >= first_clock_ns, (min(log_times), first_clock_ns)
+    assert_contiguous(values, bag)
+    assert values[0] < held_before - 100, 'the displacements sent before the clock are missing'
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    bag_time = json.loads(info['custom_data']['gastro.run_info'])['bag_time']
+    assert bag_time['clock'] == 'sim' and bag_time['dropped_before_first_clock'] == 0
+    assert bag_time['first_clock_ns'] >= first_clock_ns
+    held = bag_time['held_before_first_clock']
+    assert held >= held_before - values[0]
+    assert min(log_times) == bag_time['first_clock_ns']
+    assert sum(1 for t in log_times if t == bag_time['first_clock_ns']) >= held
+    assert run_infos and run_infos[-1]['bag_time'] == bag_time
+    print(f'\nFIGURE sim time: {held} message(s) taken before the first /clock, written at '
+          f'{bag_time["first_clock_ns"] * 1e-9:.3f} s (first /clock {first_clock_ns * 1e-9:.3f} '
+          's), none dropped, no log_time 0')
+
+
 def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     bag = tmp_path / 'bag'
     process = recorder(env, bag, 'split_duration_s:=1.0').start()
