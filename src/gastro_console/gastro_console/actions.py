@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from gastro_control.registry import LAW_NAMES
 
 __all__ = [
-    'ALLOW_LIST', 'ActionRefused', 'ActionReply', 'AllowListError', 'CONTROLLER_CHOICES',
+    'ALLOW_LIST', 'ActionRefused', 'ActionReply', 'AllowListError', 'CONFIRM_FIRST',
+    'CONTROLLER_CHOICES',
     'ParameterSet', 'ServiceCall', 'action_by_id', 'check_allow_list', 'resolve',
 ]
 
@@ -82,6 +83,10 @@ ALLOW_LIST: tuple[Action, ...] = (
     ServiceCall('estop_release', 'release e-stop', 'actuation', 'emergency_stop', SET_BOOL,
                 False),
 )
+
+#: actions a page must ask for twice: the first request gets a short-lived nonce, the second
+#: echoes it (releasing an e-stop re-arms the air; it must never be one stray request)
+CONFIRM_FIRST = frozenset({'estop_release'})
 
 
 def check_allow_list(actions: tuple[Action, ...]) -> None:

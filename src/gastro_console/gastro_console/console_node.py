@@ -4,21 +4,26 @@ Parameters: :data:`PARAMETERS` (read at start; the package README's table is gen
 it) and ``rig_file``, the rig description (channels, limits).
 
 The console is never in the control loop: it publishes nothing, and the rig runs on if it dies.
+Who may use it: :mod:`gastro_console.security` (Host and Origin checked on every request, a
+per-start token in every action; beyond loopback, in every request).
 """
 
 from __future__ import annotations
 
 import asyncio
 import signal
+import socket
 import sys
 import threading
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from gastro_console.ros_bridge import ConsoleBridge
+from gastro_console.security import TOKEN_QUERY, AccessPolicy, OriginError, is_loopback_host
 from gastro_console.web import make_app, serve
 from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.spin import NodeStartupError, declare_rig, startup_error_line
@@ -27,9 +32,12 @@ __all__ = ['PARAMETERS', 'ConsoleNode', 'main']
 
 #: every parameter of the node, declared once (README table generated from it)
 PARAMETERS: tuple[ParameterSpec, ...] = (
-    ParameterSpec('host', '127.0.0.1', "address to bind; the lab network ('0.0.0.0' or the "
-                  "board's address) is an explicit choice: anyone who reaches the page can stop "
-                  'the wave or press e-stop', read_only=True),
+    ParameterSpec('host', '127.0.0.1', "address to bind; beyond loopback ('0.0.0.0' or the "
+                  "board's address) every request needs this start's token, which the start-up "
+                  'line prints in the URL to open', read_only=True),
+    ParameterSpec('allowed_origins', [], 'origins (scheme://host:port) allowed besides the '
+                  "console's own, e.g. a reverse proxy's; their pages still need the token",
+                  read_only=True, array_type=Parameter.Type.STRING_ARRAY),
     ParameterSpec('port', 8080, 'TCP port; 0 picks a free one (tests); the address is printed '
                   'once bound (console: serving URL)', '0 .. 65535', low=0, high=65535,
                   read_only=True),
@@ -56,6 +64,15 @@ class ConsoleNode(Node):
         timeout_s = float(values['service_timeout_s'])
         if not self.host:
             raise NodeStartupError("parameter 'host': must not be empty")
+        #: listening beyond loopback: other machines reach it without a browser's Origin
+        self.beyond_loopback = not is_loopback_host(self.host)
+        hostnames = (socket.gethostname(), socket.getfqdn()) if self.beyond_loopback else ()
+        try:
+            self.policy = AccessPolicy.create(
+                allowed_origins=tuple(values['allowed_origins']), hostnames=hostnames,
+                token_for_reads=self.beyond_loopback)
+        except OriginError as exc:
+            raise NodeStartupError(f"parameter 'allowed_origins': {exc}") from None
         self.bridge = ConsoleBridge(self, rig, window_s=window_s, display_hz=self.display_hz,
                                     service_timeout_s=timeout_s)
 
@@ -86,13 +103,22 @@ async def _serve_until_shutdown(node: ConsoleNode) -> None:
                 pass
     node.context.on_shutdown(on_shutdown)
 
-    def ready(url: str) -> None:
-        node.get_logger().info(f'console: open {url} (the browser e-stop does not replace the '
-                               'hardware e-stop)')
-        print(f'console: serving {url}', flush=True)
+    def ready(url: str, port: int) -> None:
+        if node.beyond_loopback:
+            # the operator needs the token: it is in the URL to open (the page keeps it)
+            where = socket.getfqdn() if node.host in ('0.0.0.0', '::') else node.host
+            open_url = (f'http://{where if ":" not in where else f"[{where}]"}:{port}/'
+                        f'?{TOKEN_QUERY}={node.policy.token}')
+            line = (f'console: serving {url} beyond 127.0.0.1: every request needs the token; '
+                    f'open {open_url}')
+        else:
+            line = f'console: serving {url} (loopback; actions need the token the page carries)'
+        node.get_logger().info(f'{line} (the browser e-stop does not replace the hardware '
+                               'e-stop)')
+        print(line, flush=True)
 
-    await serve(make_app(node.bridge, display_hz=node.display_hz), host=node.host,
-                port=node.port, stopped=stopped, on_ready=ready)
+    await serve(make_app(node.bridge, policy=node.policy, display_hz=node.display_hz),
+                host=node.host, port=node.port, stopped=stopped, on_ready=ready)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -2,11 +2,15 @@
 through /usr/bin/chromedriver (nothing downloaded).
 
 The graph is the simulated rig of config/sim_graph.yaml (sim in lockstep, sequencer, controller)
-plus the actuation node on its dry-run backend and the console, each started as a user does. The
-test loads the page, sees the plots' data advance, switches the controller, presses e-stop and
-sees the actuation node latch (on the page, from the node's /diagnostics, and in the node's own
-log), releases it, and saves a screenshot (``GASTRO_CONSOLE_SCREENSHOT=path`` also copies it
-there: that is how docs/console.png was made).
+plus the actuation node on its dry-run backend and the console, each started as a user does.
+First a page served from another origin (another local port) tries what any web page the
+operator opens could: a form POST, a ``fetch`` without and with a preflight, reading the console
+page (for its token) and a WebSocket; each fails, and the actuation node (which logs every
+e-stop call and release) shows nothing ran. Then the operator's page: it loads, the plots' data
+advance, it switches the controller, presses e-stop and sees the actuation node latch (on the
+page, from the node's /diagnostics, and in the node's own log), releases it through the confirm
+dialog (dismissed once: nothing released), and saves a screenshot
+(``GASTRO_CONSOLE_SCREENSHOT=path`` also copies it there: that is how docs/console.png was made).
 
 Without chromium and chromium-driver the test skips saying so; with CI=true it fails instead
 (.ci/run installs both).
@@ -14,9 +18,14 @@ Without chromium and chromium-driver the test skips saying so; with CI=true it f
 
 from __future__ import annotations
 
+import functools
+import http.server
+import json
 import os
 import re
 import shutil
+import threading
+import urllib.request
 from pathlib import Path
 
 import pytest
@@ -49,9 +58,59 @@ def _overlay(path: Path) -> Path:
     return path
 
 
+#: the foreign page: each attempt writes what became of it into window.results
+FOREIGN_PAGE = """<!doctype html><html><body>
+<iframe name="sink" id="sink"></iframe>
+<form id="form" method="POST" action="CONSOLE/api/action" enctype="text/plain" target="sink">
+<input name='{"action": "estop", "pad": "' value='"}'></form>
+<script>
+window.results = {};
+const consoleUrl = 'CONSOLE';
+const note = (key) => (value) => { window.results[key] = String(value); };
+document.getElementById('sink').onload = () => {
+  if (window.formSent) window.results.form = 'answered (cross-origin: unreadable)'; };
+window.formSent = true;
+document.getElementById('form').submit();
+fetch(consoleUrl + '/api/action', {method: 'POST', mode: 'no-cors',
+  headers: {'Content-Type': 'text/plain'}, body: JSON.stringify({action: 'estop_release'})})
+  .then((r) => note('fetch_no_cors')('sent, opaque ' + r.type), note('fetch_no_cors'));
+fetch(consoleUrl + '/api/action', {method: 'POST', headers: {'Content-Type': 'application/json',
+  'X-Gastro-Token': 'guessed'}, body: JSON.stringify({action: 'estop'})})
+  .then((r) => note('fetch_json')('status ' + r.status), note('fetch_json'));
+fetch(consoleUrl + '/').then((r) => r.text()).then(
+  (t) => note('read_page')('read ' + t.length), note('read_page'));
+const ws = new WebSocket(consoleUrl.replace('http', 'ws') + '/ws');
+ws.onopen = () => { note('ws')('open'); ws.send(JSON.stringify(
+  {op: 'action', id: 1, action: 'estop'})); };
+ws.onclose = (event) => { if (!window.results.ws) note('ws')('closed ' + event.code); };
+</script></body></html>"""
+
+
+class _ForeignSite:
+    """The foreign page on another local port (another origin), served from a thread."""
+
+    def __init__(self, directory: Path) -> None:
+        handler = functools.partial(_QuietHandler, directory=str(directory))
+        self.server = http.server.ThreadingHTTPServer(('127.0.0.1', 0), handler)
+        self.url = f'http://127.0.0.1:{self.server.server_address[1]}/foreign.html'
+        self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
+        self.thread.start()
+
+    def close(self) -> None:
+        self.server.shutdown()
+        self.server.server_close()
+        self.thread.join(timeout=5.0)
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, format: str, *args: object) -> None:  # noqa: A002 - the base's name
+        pass
+
+
 def test_console_in_a_real_browser(tmp_path):
     _browser_or_skip()
     from selenium import webdriver
+    from selenium.common.exceptions import NoAlertPresentException
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
@@ -71,6 +130,7 @@ def test_console_in_a_real_browser(tmp_path):
                  ('sequencer', 'gastro_sequencer', 'sequencer'),
                  ('sim', 'gastro_sim', 'sim'))}
     driver = None
+    foreign = None
     try:
         for node in nodes.values():
             node.start()
@@ -91,17 +151,48 @@ def test_console_in_a_real_browser(tmp_path):
             options.add_argument(argument)
         driver = webdriver.Chrome(service=Service(executable_path=str(CHROMEDRIVER)),
                                   options=options)
-        driver.get(address[0])
-        assert 'does not replace the' in driver.find_element(By.ID, 'hardware-estop-note').text
 
         def js(expression: str):
             return driver.execute_script(f'return {expression};')
 
+        def logs() -> str:
+            return '\n'.join(f'--- {n}\n{p.output()[-1500:]}' for n, p in nodes.items())
+
+        # a page of another origin tries every way a page has; each fails
+        console_origin = address[0].rstrip('/')
+        (tmp_path / 'foreign.html').write_text(FOREIGN_PAGE.replace('CONSOLE', console_origin))
+        foreign = _ForeignSite(tmp_path)
+
+        def estop_available() -> bool:
+            # the attempts must meet a present actuation node, or "nothing ran" proves nothing
+            with urllib.request.urlopen(f'{console_origin}/api/state', timeout=10) as reply:
+                availability = json.load(reply)['availability']
+            return all(availability[a]['available'] for a in ('estop', 'estop_release'))
+        assert wait_for(estop_available, timeout_s=60.0, poll_s=0.2), logs()
+        driver.get(foreign.url)
+        assert wait_for(lambda: len(js('window.results') or {}) == 5, timeout_s=30.0), \
+            js('window.results')
+        results = js('window.results')
+        assert results['form'].startswith('answered'), results       # it reached the console
+        assert results['fetch_no_cors'].startswith('sent'), results  # and so did this
+        assert results['fetch_json'].startswith('TypeError'), results  # the preflight refused
+        assert results['read_page'].startswith('TypeError'), results   # the token stays unread
+        assert results['ws'].startswith('closed'), results             # the upgrade refused
+        actuation_log = nodes['actuation'].output()
+        assert 'emergency stop latched' not in actuation_log, actuation_log
+        assert 'released' not in actuation_log, actuation_log
+
+        driver.get(address[0])
+        assert 'does not replace the' in driver.find_element(By.ID, 'hardware-estop-note').text
+
         def text(element_id: str) -> str:
             return driver.find_element(By.ID, element_id).text
 
-        def logs() -> str:
-            return '\n'.join(f'--- {n}\n{p.output()[-1500:]}' for n, p in nodes.items())
+        def alert():
+            try:
+                return driver.switch_to.alert
+            except NoAlertPresentException:
+                return None
 
         # the plots' data advance (sim time, from the lockstep graph)
         assert wait_for(lambda: (js('window.gastroConsole.rows') or 0) > 30,
@@ -144,8 +235,17 @@ def test_console_in_a_real_browser(tmp_path):
         if os.environ.get('GASTRO_CONSOLE_SCREENSHOT'):
             shutil.copy(screenshot, os.environ['GASTRO_CONSOLE_SCREENSHOT'])
 
-        # release
+        # release: a confirm dialog; dismissed, nothing is released
         driver.find_element(By.ID, 'action-estop_release').click()
+        assert wait_for(lambda: alert() is not None, timeout_s=30.0), text('reply-estop')
+        assert 'Release the emergency stop?' in alert().text
+        alert().dismiss()
+        assert wait_for(lambda: 'cancelled' in text('reply-estop'), timeout_s=30.0)
+        assert text('estop-state').startswith('latched')
+        assert 'released' not in nodes['actuation'].output()
+        driver.find_element(By.ID, 'action-estop_release').click()
+        assert wait_for(lambda: alert() is not None, timeout_s=30.0), text('reply-estop')
+        alert().accept()
         assert wait_for(lambda: 'released' in text('reply-estop'), timeout_s=30.0)
         assert wait_for(lambda: text('estop-state') == 'released', timeout_s=30.0), \
             text('estop-state')
@@ -153,5 +253,7 @@ def test_console_in_a_real_browser(tmp_path):
     finally:
         if driver is not None:
             driver.quit()
+        if foreign is not None:
+            foreign.close()
         for node in reversed(list(nodes.values())):
             node.stop()

@@ -24,6 +24,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from gastro_console.console_node import ConsoleNode
+from gastro_console.security import TOKEN_HEADER
 from gastro_console.web import make_app
 from gastro_testing.processes import NodeProcess, isolated_ros_env, run_to_completion, wait_for
 
@@ -75,7 +76,10 @@ def console(env):
 
 
 async def _client(console: InProcessConsole) -> TestClient:
-    client = TestClient(TestServer(make_app(console.node.bridge), host='127.0.0.1', port=0))
+    """A client that acts as the console's page does: with the token it was given."""
+    client = TestClient(TestServer(make_app(console.node.bridge, policy=console.node.policy),
+                                   host='127.0.0.1', port=0),
+                        headers={TOKEN_HEADER: console.node.policy.token})
     await client.start_server()
     return client
 
@@ -114,7 +118,8 @@ def test_refusals_and_absent_nodes_without_a_graph(console):
                 reply = await response.json()
                 assert response.status == 403 and reply['outcome'] == 'rejected', reply
                 assert fragment in reply['message']
-            response = await client.post('/api/action', data=b'not json')
+            response = await client.post('/api/action', data=b'not json',
+                                         headers={'Content-Type': 'application/json'})
             assert response.status == 400
 
             layout = await (await client.get('/api/layout')).json()
@@ -125,7 +130,8 @@ def test_refusals_and_absent_nodes_without_a_graph(console):
             assert (await ws.receive_json(timeout=10))['type'] == 'layout'
             frame = await ws.receive_json(timeout=10)
             assert frame['type'] == 'frame' and 'summary' in frame
-            await ws.send_json({'op': 'action', 'id': 7, 'action': 'record_start'})
+            await ws.send_json({'op': 'action', 'id': 7, 'action': 'record_start',
+                                'token': console.node.policy.token})
             while True:
                 message = await ws.receive_json(timeout=10)
                 if message['type'] == 'reply':
@@ -185,6 +191,10 @@ def test_real_nodes_reply_refuse_and_latch(console, env, tmp_path):
                     a['category'] == 'e-stop' for a in summary['alarms'])
             assert await _wait_until(latched, 10.0)
             status, reply = await act('estop_release')
+            assert (status, reply['outcome']) == (202, 'confirm'), reply   # the second step
+            response = await client.post('/api/action', json={'action': 'estop_release',
+                                                              'confirm': reply['confirm']})
+            status, reply = response.status, await response.json()
             assert reply['outcome'] == 'done' and reply['message'].startswith('released')
 
             async def controller_is_pd() -> bool:

@@ -77,6 +77,19 @@
     });
   }
 
+  // this start's token (inside the page: a page of another origin cannot read it); every
+  // action carries it, and the WebSocket URL too (needed when the console listens beyond loopback)
+  const TOKEN = document.querySelector('meta[name="gastro-token"]').content;
+  const CONFIRM_TEXT = {estop_release: 'Release the emergency stop? The actuation node re-arms ' +
+    'the air and the controller may drive the channels again.'};
+
+  async function postAction(body) {
+    const response = await fetch('/api/action', {method: 'POST',
+      headers: {'Content-Type': 'application/json', 'X-Gastro-Token': TOKEN},
+      body: JSON.stringify(body)});
+    return response.json();
+  }
+
   async function act(action) {
     const group = GROUP_OF[action];
     const body = {action: action};
@@ -85,9 +98,16 @@
     reply.className = 'reply';
     reply.textContent = `${action}: waiting for the node ...`;
     try {
-      const response = await fetch('/api/action', {method: 'POST',
-        headers: {'Content-Type': 'application/json'}, body: JSON.stringify(body)});
-      const result = await response.json();
+      let result = await postAction(body);
+      if (result.outcome === 'confirm') {
+        // the deliberate second step: the console does it only if this comes back in time
+        if (!window.confirm(CONFIRM_TEXT[action] || `${action}?`)) {
+          reply.className = 'reply refused';
+          reply.textContent = `${action}: cancelled here, nothing sent`;
+          return;
+        }
+        result = await postAction(Object.assign({confirm: result.confirm}, body));
+      }
       reply.className = `reply ${result.outcome}`;
       const who = result.outcome === 'rejected' ? 'console' : (result.target || 'node');
       reply.textContent = `${action}: ${result.outcome} (${who}): ${result.message}`;
@@ -192,7 +212,7 @@
   }
 
   function connect() {
-    const socket = new WebSocket(`ws://${window.location.host}/ws`);
+    const socket = new WebSocket(`ws://${window.location.host}/ws?token=${encodeURIComponent(TOKEN)}`);
     socket.onopen = () => { $('connection').textContent = 'live'; $('connection').className = 'pill live'; };
     socket.onclose = () => {
       $('connection').textContent = 'console lost: reconnecting';
