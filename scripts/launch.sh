@@ -11,6 +11,11 @@
 # "ready" (the recorder, once it has subscribed to the graph's topics: nothing the others
 # publish is lost to its start-up), at most --ready-timeout seconds (60).
 #
+# The parameter files are checked whole once every node has started: a value that no node of the
+# graph declares (under /** too), a section that reaches no node (a misspelt /**/ctrller, or a
+# relative 'controller:', which rcl reads as /controller) stops the graph with exit 2, one line
+# per problem naming the file, the line, the section and the nearest declared name.
+#
 # Stops: Ctrl-C or SIGTERM stops every node it started (SIGINT to each, SIGKILL after --grace
 # seconds), and so does any node exiting with an error, or the --until node exiting at all (the
 # simulator ends a timed run that way). Each node runs in its own process group, so a node that
@@ -18,7 +23,7 @@
 # the first failing node's code, or 130/143 when interrupted.
 set -uo pipefail
 
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 
 params=()
 namespace=/gastro
@@ -50,6 +55,12 @@ done
 mkdir -p "$log_dir" || { echo "launch: cannot create log directory $log_dir" >&2; exit 2; }
 command -v ros2 >/dev/null || { echo "launch: no ros2 on PATH (source scripts/env.sh)" >&2; exit 2; }
 
+# every node started through gastro_ros.spin writes what it declares here (graph_parameters)
+declared_dir="$log_dir/declared"
+rm -rf "$declared_dir"
+export GASTRO_DECLARED_PARAMETERS_DIR="$declared_dir"
+node_fqns=()
+
 set -m   # job control: every background node gets its own process group
 declare -A pid_of=()
 order=()
@@ -67,6 +78,7 @@ for spec in "$@"; do
     echo "launch: node spec '$spec' is not PKG:EXE[:NAME]" >&2; exit 2
   fi
   name="${name:-$executable}"
+  node_fqns+=(--node "${namespace%/}/$name")
   ros2 run "$package" "$executable" "${ros_args[@]}" -r "__node:=$name" \
     > "$log_dir/$name.log" 2>&1 < /dev/null &
   pid_of[$name]=$!
@@ -91,6 +103,13 @@ for spec in "$@"; do
   fi
 done
 
+if [ "$interrupted" -eq 0 ] && [ "${#params[@]}" -gt 0 ]; then
+  python3 -m gastro_ros.graph_parameters --declared-dir "$declared_dir" "${node_fqns[@]}" \
+    -- "${params[@]}" > "$log_dir/parameter_check.log" 2>&1 < /dev/null &
+  pid_of[parameter_check]=$!
+  order+=(parameter_check)
+fi
+
 exit_code=0
 while [ "$interrupted" -eq 0 ]; do
   wait -n 2>/dev/null
@@ -104,6 +123,9 @@ while [ "$interrupted" -eq 0 ]; do
       unset "pid_of[$name]"
       echo "launch: $name exited with code $code"
       if [ "$name" = "$until_name" ]; then exit_code=$code; stop=1
+      elif [ "$name" = parameter_check ]; then
+        if [ "$code" -eq 0 ]; then cat "$log_dir/$name.log"
+        else cat "$log_dir/$name.log" >&2; exit_code=$code; stop=1; fi
       elif [ "$code" -ne 0 ]; then exit_code=$code; stop=1
         echo "launch: $name failed; last lines of $log_dir/$name.log:" >&2
         tail -n 5 "$log_dir/$name.log" >&2

@@ -26,7 +26,7 @@ from gastro_console.ros_bridge import ConsoleBridge
 from gastro_console.security import TOKEN_QUERY, AccessPolicy, OriginError, is_loopback_host
 from gastro_console.web import make_app, serve
 from gastro_ros.parameters import ParameterSpec, declare_parameters
-from gastro_ros.spin import NodeStartupError, declare_rig, startup_error_line
+from gastro_ros.spin import NodeStartupError, check_command_line, declare_rig, startup_error_line
 
 __all__ = ['PARAMETERS', 'ConsoleNode', 'main']
 
@@ -129,6 +129,7 @@ def main(args: list[str] | None = None) -> int:
     spinner = None
     try:
         node = ConsoleNode()
+        check_command_line(node, sys.argv if args is None else args)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         spinner = threading.Thread(target=_spin, args=(executor,), name='ros')

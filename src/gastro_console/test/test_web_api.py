@@ -236,6 +236,17 @@ def test_console_process_stops_cleanly_on_a_signal(env, tmp_path, signum):
     assert code == 0, console.output()
 
 
+def test_a_misspelt_console_parameter_is_one_line(env, tmp_path):
+    # the console used to start with an unknown -p or params-file key and ignore it
+    params = tmp_path / 'console.yaml'
+    params.write_text('/**/console:\n  ros__parameters:\n    prot: 8081\n')
+    result = run_to_completion(['ros2', 'run', 'gastro_console', 'console', *NS,
+                                '--params-file', str(params)], env=env, timeout_s=60.0)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert 'prot' in result.stderr and "'port'" in result.stderr, result.stderr
+    assert 'Traceback' not in result.stderr
+
+
 def test_a_port_in_use_is_one_line(env, tmp_path):
     with socket.socket() as taken:
         taken.bind(('127.0.0.1', 0))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable, Sequence
 from typing import TypeVar
@@ -12,10 +13,12 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, load_rig
+from gastro_ros.graph_parameters import DECLARED_DIR_ENV, write_declared
 from gastro_ros.parameter_files import parameter_problems, syntax_problems, value_source
 from gastro_ros.rclpy_private import RCLError
 
-__all__ = ['NodeStartupError', 'declare_rig', 'spin_node', 'startup_error_line']
+__all__ = ['NodeStartupError', 'check_command_line', 'declare_rig', 'spin_node',
+           'startup_error_line']
 
 NodeT = TypeVar('NodeT', bound=Node)
 
@@ -52,6 +55,20 @@ def declare_rig(node: Node) -> Rig:
         raise NodeStartupError(str(exc)) from None
 
 
+def check_command_line(node: Node, argv: Sequence[str]) -> None:
+    """Refuse a value on the command line that ``node`` does not declare (rcl would ignore it),
+    then write what it declares where the graph's parameter check reads it: launch.sh names the
+    directory in ``GASTRO_DECLARED_PARAMETERS_DIR`` (a node started alone writes nothing)."""
+    declared = node.list_parameters([], 0).names
+    problems = parameter_problems(argv, node_fqn=node.get_fully_qualified_name(),
+                                  declared=declared)
+    if problems:
+        raise NodeStartupError('; '.join(problems))
+    directory = os.environ.get(DECLARED_DIR_ENV)
+    if directory:
+        write_declared(directory, node.get_fully_qualified_name(), declared)
+
+
 def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = None,
               *, on_shutdown: Callable[[NodeT], None] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C / shutdown, clean up; the body of every main().
@@ -77,10 +94,7 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
     node = None
     try:
         node = node_factory()
-        problems = parameter_problems(argv, node_fqn=node.get_fully_qualified_name(),
-                                      declared=node.list_parameters([], 0).names)
-        if problems:
-            raise NodeStartupError('; '.join(problems))
+        check_command_line(node, argv)
         rclpy.spin(node)
     except (NodeStartupError, InvalidParameterTypeException,
             InvalidParameterValueException) as exc:

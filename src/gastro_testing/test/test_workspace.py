@@ -120,3 +120,30 @@ def _stop_and_check(launcher: subprocess.Popen, pids: list[int], log_dir: Path,
     assert 'did not stop' not in rest, rest
     print(f'\nFIGURE graph {signal.Signals(stop_signal).name}: launcher and its {len(pids)} '
           f'nodes gone {stopped_ms:.0f} ms after the signal, no orphan')
+
+
+@pytest.mark.ros
+def test_launcher_checks_the_parameter_files_against_the_whole_graph(tmp_path) -> None:
+    # What every node alone passes and rcl ignores: a key no node declares under /**, a misspelt
+    # node section, a relative one (rcl reads 'seq_b:' as /seq_b, not /launchtest/seq_b).
+    params = tmp_path / 'graph.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    preset: paper\n    presett: paper\n'
+                      '/**/seqa:\n  ros__parameters:\n    preset: paper\n'
+                      'seq_b:\n  ros__parameters:\n    preset: paper\n')
+    result = subprocess.run(
+        [str(ROOT / 'scripts' / 'launch.sh'), '--ns', '/launchtest', '--log-dir',
+         str(tmp_path / 'logs'), '--params', str(params),
+         'gastro_sequencer:sequencer:seq_a', 'gastro_sequencer:sequencer:seq_b'],
+        env=isolated_ros_env(), capture_output=True, text=True, timeout=180,
+        start_new_session=True, preexec_fn=default_signals)
+    assert result.returncode == 2, result.stdout + result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith('error: ')]
+    assert errors == [
+        f"error: {params}:4: /**.ros__parameters.presett: no parameter 'presett' in any of the "
+        "2 nodes it reaches (did you mean 'preset'?)",
+        f"error: {params}:5: section '/**/seqa' reaches no node of this graph "
+        "(/launchtest/seq_a, /launchtest/seq_b); did you mean '/**/seq_a'?",
+        f"error: {params}:8: section 'seq_b' reaches no node of this graph (/launchtest/seq_a, "
+        "/launchtest/seq_b); rcl reads a section without a leading '/' from the root namespace, "
+        "so 'seq_b' means '/seq_b': write '/**/seq_b' (or '/launchtest/seq_b')"], result.stderr
+    assert 'graph stopped' in result.stdout
