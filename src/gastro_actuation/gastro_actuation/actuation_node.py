@@ -131,6 +131,7 @@ class ActuationNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.timer = self.create_timer(1.0 / self._rate_hz, self._on_timer)
         self._set_backend_status()
+        self._report_safety_limits()
         self.diagnostics.set(Status.ACTUATION_EMERGENCY_STOP, Level.OK, 'released')
         self.get_logger().info(
             f'actuation: backend {self.backend.name}, {len(self.rig.channels)} channels at '
@@ -231,6 +232,7 @@ class ActuationNode(Node):
         except (SafetyConfigError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.core.reconfigure(config)
+        self._report_safety_limits()
         if release:
             self._release_latch(release)
         return SetParametersResult(successful=True)
@@ -500,6 +502,23 @@ class ActuationNode(Node):
             ('vacuum_min_pa', f'{self.core.config.vacuum_min_pa:.0f}'),
             ('displacement_interlock_m', f'{self.core.config.displacement_interlock_m:.4f}'),
         ]
+
+    def _report_safety_limits(self) -> None:
+        """The limits and timings in force, SI, with the rig file they came from: a unit slip
+        that passed the rig's plausible ranges is still seen by whoever reads them."""
+        config = self.core.config
+        values = [(name, f'{getattr(config, name):g}') for name in (
+            'pressure_max_pa', 'vacuum_min_pa', 'command_timeout_s', 'displacement_interlock_m',
+            'interlock_hysteresis_m', 'displacement_timeout_s', 'solenoid_switch_time_s')]
+        values += [('safe_line', config.safe_line.value),
+                   ('require_displacement', config.require_displacement),
+                   ('motion_check', config.motion_check is not None),
+                   ('rig_file', self.rig.source)]
+        self.diagnostics.set(
+            Status.ACTUATION_SAFETY_LIMITS, Level.OK,
+            f'pressure <= {config.pressure_max_pa / 1e3:g} kPa, vacuum >= '
+            f'{config.vacuum_min_pa / 1e3:g} kPa, watchdog {config.command_timeout_s:g} s, '
+            f'interlock {config.displacement_interlock_m * 1e3:g} mm', values)
 
     def _set_backend_status(self) -> None:
         values: list[tuple[str, object]] = [('backend', self.backend.name)]

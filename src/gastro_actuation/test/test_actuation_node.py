@@ -20,7 +20,7 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import SetBool
 
 from gastro_actuation.actuation_node import ActuationNode
-from gastro_description.diagnostics import actuation_channel
+from gastro_description.diagnostics import Status, actuation_channel
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, STATE_QOS
 from gastro_ros.rclpy_private import wait_for_subscriptions
@@ -321,6 +321,31 @@ def test_parameters_are_validated_at_run_time(harness: Harness) -> None:
     assert not result.successful and 'two ticks' in result.reason  # 200 Hz: 10 ms minimum
     result = node.set_parameters([Parameter('command_timeout_s', value=0.25)])[0]
     assert result.successful and node.core.config.command_timeout_s == 0.25
+
+
+def test_safety_limits_are_on_diagnostics_from_the_start(harness: Harness) -> None:
+    """What the watchdog and the clamps run on, SI, beside the rig file it came from."""
+    h = harness
+
+    def limits(timeout_s: str) -> dict[str, str]:
+        # the status showing this watchdog (a publication already on its way may show the last)
+        name = Status.ACTUATION_SAFETY_LIMITS
+
+        def shown() -> bool:
+            return name in h.diagnostics and \
+                values(h.diagnostics[name])['command_timeout_s'] == timeout_s
+        h.node.diagnostics.publish()
+        assert wait_for(shown, timeout_s=WAIT_S, spin=h.spin), h.diagnostics.get(name)
+        return values(h.diagnostics[name])
+    reported = limits('0.1')
+    assert float(reported['pressure_max_pa']) == RIG.limits.pressure_max_pa
+    assert float(reported['vacuum_min_pa']) == RIG.limits.vacuum_min_pa
+    assert float(reported['command_timeout_s']) == RIG.limits.command_timeout_s
+    assert float(reported['displacement_interlock_m']) == RIG.limits.displacement_interlock_m
+    assert float(reported['solenoid_switch_time_s']) == RIG.pneumatics.solenoid_switch_time_s
+    assert reported['rig_file'] == RIG.source and reported['safe_line'] == 'vacuum'
+    assert h.node.set_parameters([Parameter('command_timeout_s', value=0.25)])[0].successful
+    limits('0.25')
 
 
 def test_destroying_the_node_leaves_outputs_safe(harness: Harness) -> None:

@@ -115,6 +115,7 @@ class Status:
     SENSORS_MUX = status_name('sensors', 'mux')
     ACTUATION_EMERGENCY_STOP = status_name('actuation', 'emergency stop')
     ACTUATION_BACKEND = status_name('actuation', 'backend')
+    ACTUATION_SAFETY_LIMITS = status_name('actuation', 'safety limits')
     CONTROLLER = status_name('controller')
     CONTROLLER_REFERENCE = status_name('controller', 'reference')
     EXCITER = status_name('exciter')

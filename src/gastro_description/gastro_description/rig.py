@@ -22,6 +22,7 @@ import numpy as np
 
 from gastro_description.bellows import BellowsStatics
 from gastro_description.calibration import Calibration, CalibrationError
+from gastro_description.plausible import has_likely_slip, plausibility_problem
 from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
@@ -440,6 +441,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
         source=source,
     )
     reader.done()
+    reader.refuse_implausible()
     return _check_pressure_limit(rig)
 
 
@@ -458,10 +460,47 @@ def _find_rig_mapping(document: Any, source: str) -> Mapping[str, Any]:
 
 
 class _Reader(MappingReader):
-    """The rig file's reader: :class:`MappingReader` raising :class:`RigDescriptionError`."""
+    """The rig file's reader: :class:`MappingReader` raising :class:`RigDescriptionError`;
+    every number is also checked against its plausible range (:mod:`gastro_description.plausible`).
+
+    A number that a likely unit slip explains is refused at once ("95.0 Pa: did you mean kPa
+    (95000 Pa)?"); one outside its range without such an explanation is refused after the
+    loader's own checks (:meth:`refuse_implausible`), whose messages are more specific.
+    """
 
     def __init__(self, mapping: Any, source: str, prefix: str) -> None:
         super().__init__(mapping, source, prefix, error=RigDescriptionError)
+        self._implausible: list[Exception] = []
+
+    def section(self, name: str) -> _Reader:
+        reader = super().section(name)
+        reader._implausible = self._implausible
+        return reader
+
+    def float(self, name: str, **checks: Any) -> float:
+        value = super().float(name, **checks)
+        self._check_plausible(name, self.key(name), value)
+        return value
+
+    def list(self, name: str, kind: type, **checks: Any) -> tuple[Any, ...]:
+        items = super().list(name, kind, **checks)
+        if kind is float:
+            for position, item in enumerate(items):
+                self._check_plausible(f'{name}[{position}]', self.key(name), item)
+        return items
+
+    def refuse_implausible(self) -> None:
+        """Raise the first implausible number no unit slip explained (read by any section)."""
+        if self._implausible:
+            raise self._implausible[0]
+
+    def _check_plausible(self, name: str, key: str, value: float) -> None:
+        problem = plausibility_problem(key, value)
+        if not problem:
+            return
+        if has_likely_slip(key, value):
+            raise self.error(name, problem)
+        self._implausible.append(self.error(name, problem))
 
 
 def _read_segments(reader: _Reader, source: str) -> tuple[Segment, ...]:
