@@ -29,7 +29,7 @@ build: $(VENV_STAMP)
 	$(ENV) $(LOCK) colcon --log-base log build --symlink-install --event-handlers console_cohesion- summary- \
 		--base-paths src
 	@# compile the simulator's numba kernels into their cache once, not in the first test
-	$(ENV) python -c "from gastro_sim.ensemble import warm_up; warm_up()"
+	$(ENV) python -c "from gastro_sim.ensemble_batch import warm_up; warm_up()"
 	@touch $(BUILD_STAMP)
 
 test: build

@@ -331,7 +331,7 @@ class Controller:
         # (a law whose class has no branch in the compiled tick runs its own update, in numpy)
         code = _BRANCH_OF.get(type(law)) if self._kernel is not None else None
         if (code is None or velocity_m_s is not None
-                or (transfer._pending and transfer._last_output_n is not None)):
+                or transfer.pending):
             return self.update_numpy(t_s, dt_s, measured_position_m, reference,
                                      sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
         t = float(t_s)
@@ -370,8 +370,7 @@ class Controller:
             status = self._kernel(*arguments)
         if status != _DONE:
             self.kernel_failed(t, status)
-        transfer._pending = False
-        transfer._last_output_n = out[4]
+        transfer.ticked(out[4])
         self._velocity_m_s = out[3]
         pressure, vacuum, force = out[0], out[1], out[2]
         self.last_allocation = _allocation(pressure, vacuum, force, allocator._line.copy(),
@@ -404,7 +403,7 @@ class Controller:
         if (reason := self.compiled_refusal()) is not None:
             return reason
         transfer, law, riccati = self.transfer, self.laws[self._active], self._riccati_law
-        if transfer._pending and transfer._last_output_n is not None:
+        if transfer.pending:
             return f'controller {self._active!r}: a bumpless hand-over is pending'
         if transfer.fade(float(t_s)) is not None:
             return f'controller {self._active!r}: a bumpless transfer offset is still fading'
@@ -416,8 +415,7 @@ class Controller:
     def kernel_ticked(self, out: np.ndarray, flags: np.ndarray) -> None:
         """What :meth:`update` keeps of its compiled tick, from the caller's last tick
         (``out``, ``flags`` as :func:`controller_tick_loops` wrote them; copied)."""
-        self.transfer._pending = False
-        self.transfer._last_output_n = out[4].copy()
+        self.transfer.ticked(out[4].copy())
         self._velocity_m_s = out[3].copy()
         self.last_allocation = _allocation(out[0].copy(), out[1].copy(), out[2].copy(),
                                            self.allocator._line.copy(), flags[1].copy())

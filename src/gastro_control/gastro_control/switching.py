@@ -63,6 +63,13 @@ class BumplessTransfer:
         elapsed = max(0.0, t_s - self._offset_start_s)
         return self._offset_n * math.exp(-elapsed / self._time_constant_s)
 
+    def ticked(self, output_n: np.ndarray) -> None:
+        """A tick done without :meth:`apply` (the controller's compiled tick, which applies
+        the offset itself): ``output_n`` (kept, not copied) is the last command, and no
+        hand-over is pending."""
+        self._pending = False
+        self._last_output_n = output_n
+
     def apply(self, t_s: float, demand_n: np.ndarray, valid: np.ndarray) -> np.ndarray:
         """The force to command: the law's demand plus the offset; 0 on invalid channels."""
         if self._pending and self._last_output_n is not None:

@@ -60,18 +60,19 @@ from gastro_sim.plant import PlantParameters, TruthPlant, build_plant_parameters
 from gastro_sim.rig_effects import CommandPath, SlowMechanics, switch_transient
 
 __all__ = [
+    'CommandError',
     'EnsembleActuation',
     'EnsembleError',
     'EnsembleMeasurement',
     'EnsembleTruth',
     'RegulatorModel',
+    'SimulationTimeError',
     'SimulatorEnsemble',
     'check_shared_schedule',
     'convert_loops',
     'fused_possible',
     'fused_step',
     'regulator_setpoints',
-    'warm_up',
 ]
 
 TIME_TOLERANCE_S = 1e-9
@@ -81,6 +82,14 @@ _NOISE_BLOCK_READS = 256
 
 class EnsembleError(ValueError):
     """Members that cannot share one ensemble (schedule differs), or inputs of the wrong shape."""
+
+
+class CommandError(ValueError):
+    """Commands of the wrong shape (what the safety core refuses is reported, not raised)."""
+
+
+class SimulationTimeError(RuntimeError):
+    """A call for a time other than the simulator's own (time must be explicit and consistent)."""
 
 
 @dataclass(frozen=True)
@@ -389,7 +398,7 @@ class SimulatorEnsemble:
                                       ('extra_noise', float), ('regulator_failure', bool),
                                       ('leak_rate', float)))
 
-    def _fused_plan(self, dt_s: float) -> tuple[int, int]:
+    def fused_plan(self, dt_s: float) -> tuple[int, int]:
         """(substeps, normals a step may use at most per member) of a fused step of ``dt_s``."""
         if dt_s != self._fused_dt_s:
             self._fused_dt_s = dt_s
@@ -399,7 +408,7 @@ class SimulatorEnsemble:
                 int(dt_s / substeps / self._period_s) + 3))
         return self._fused_reads
 
-    def _fused_make_room(self, reads: int, *, command: bool) -> None:
+    def fused_make_room(self, reads: int, *, command: bool) -> None:
         """Before a fused call: room in the dead-time queue for one more command (when it
         takes one), and ``reads`` normals fetched (every conversion of the step draws from the
         normals fetched now; the stream is the same as fetched conversion by conversion)."""
@@ -408,6 +417,13 @@ class SimulatorEnsemble:
         if self._noise_used + reads > self._noise.shape[1]:
             self._normal(reads)
             self._noise_used -= reads
+
+    @property
+    def fused_plant_state(self) -> np.ndarray:
+        """The plant state array (members, state) :func:`gastro_sim.step_kernel.step_loops`
+        takes after the middle arguments of :meth:`fused_run_arguments` (not a copy: for a
+        compiled caller, which hands the array the step returns to :meth:`fused_done`)."""
+        return self._y
 
     def fused_run_arguments(self) -> tuple[tuple, tuple, tuple]:
         """:func:`gastro_sim.step_kernel.step_loops`' state arguments as :meth:`step` passes
@@ -435,7 +451,7 @@ class SimulatorEnsemble:
                  self._last_measured, self._fused_sos, self._fused_zi, filter_state, primed,
                  self._published, self._wire, self._wire_available, self._fused_status))
 
-    def _fused_done(self, y: np.ndarray, t_s: float, dt_s: float, substeps: int, *,
+    def fused_done(self, y: np.ndarray, t_s: float, dt_s: float, substeps: int, *,
                     actuated: bool = True) -> None:
         """After fused steps up to the one at ``t_s``: the state, the normals used, the clock
         (or the error of a state that became non-finite in that step)."""
@@ -446,6 +462,9 @@ class SimulatorEnsemble:
             self._ticked_at_s = t_s
         bad = int(status[step_kernel.S_BAD_MEMBER])
         if bad >= 0:
+            # the clock stands where a step-by-step run stands when that step raises: at its
+            # start (a compiled caller's run of steps may have begun earlier)
+            self._t = t_s
             t_start = t_s + int(status[step_kernel.S_BAD_SUBSTEP]) * (dt_s / substeps)
             raise FloatingPointError(
                 f'the plant state became non-finite at t={t_start} s (member {bad})')
@@ -457,17 +476,17 @@ class SimulatorEnsemble:
         safety = self.safety
         motion = safety.motion_check
         follow, enabled = 0.0, False
-        substeps, reads = self._fused_plan(dt_s) if dt_s > 0.0 else (0, 0)
+        substeps, reads = self.fused_plan(dt_s) if dt_s > 0.0 else (0, 0)
         if actuate:
             safety.advance_clock(t_s)
             if motion is not None:
                 follow, enabled = motion.advance_clock(t_s), bool(motion.enabled)
-        self._fused_make_room(reads, command=actuate)
+        self.fused_make_room(reads, command=actuate)
         head, middle, tail = self.fused_run_arguments()
         y = _STEP(submit, actuate, substeps > 0, float(t_s), float(dt_s), substeps, follow,
                   enabled, *head, pressure, vacuum, *middle, self._y, *tail)
         if substeps:
-            self._fused_done(y, t_s, dt_s, substeps, actuated=actuate)
+            self.fused_done(y, t_s, dt_s, substeps, actuated=actuate)
             return
         self._y = y
         self._noise_used = int(self._fused_status[step_kernel.S_NOISE_USED])
@@ -532,7 +551,6 @@ class SimulatorEnsemble:
 
     def check_time(self, t_s: float, what: str) -> None:
         if not math.isfinite(t_s) or abs(t_s - self._t) > TIME_TOLERANCE_S:
-            from gastro_sim.simulator import SimulationTimeError  # (a cycle at import time)
             raise SimulationTimeError(
                 f'{what} at t={t_s!r} s, but the simulator is at t={self._t!r} s')
 
@@ -576,7 +594,6 @@ class SimulatorEnsemble:
         shape = (self.members, len(self.channel_names))
         pressure = np.asarray(pressure_cmd_pa, dtype=float)
         vacuum = np.asarray(vacuum_cmd_pa, dtype=float)
-        from gastro_sim.simulator import CommandError  # (a cycle at import time)
         for what, values in (('pressure_cmd_pa', pressure), ('vacuum_cmd_pa', vacuum)):
             if values.shape != shape:
                 raise CommandError(f'{what} must have shape {shape} (members, channels), got '
@@ -696,13 +713,11 @@ class SimulatorEnsemble:
             return
         self.check_time(t_s, 'step')
         if not (math.isfinite(dt_s) and dt_s > 0.0):
-            from gastro_sim.simulator import SimulationTimeError
             raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
         shape = self._no_commands.shape
         pressure = np.ascontiguousarray(pressure_cmd_pa, dtype=float)
         vacuum = np.ascontiguousarray(vacuum_cmd_pa, dtype=float)
         if pressure.shape != shape or vacuum.shape != shape:
-            from gastro_sim.simulator import CommandError  # (a cycle at import time)
             bad, what = (pressure, 'pressure_cmd_pa') if pressure.shape != shape else \
                 (vacuum, 'vacuum_cmd_pa')
             raise CommandError(f'{what} must have shape {shape} (members, channels), got '
@@ -713,7 +728,6 @@ class SimulatorEnsemble:
         """Integrate every member from ``t_s`` (the current time) to ``t_s + dt_s``."""
         self.check_time(t_s, 'advance')
         if not (math.isfinite(dt_s) and dt_s > 0.0):
-            from gastro_sim.simulator import SimulationTimeError
             raise SimulationTimeError(f'advance needs a finite dt > 0, got {dt_s!r}')
         if self.fused:
             self._fused_call(False, not abs(self._ticked_at_s - t_s) <= TIME_TOLERANCE_S,
@@ -972,34 +986,3 @@ def fused_step():
     """The compiled fused step (:func:`gastro_sim.step_kernel.step_loops` bound to its kernels;
     None when off), for a compiled caller (:mod:`gastro_sim.run_kernel`)."""
     return _STEP
-
-
-def warm_up() -> bool:
-    """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig,
-    and a batch run of two steps.
-
-    ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
-    pay the compile (~6 s of CPU for the plant and the fused step, ~4 s for the batch runners'
-    compiled runs; the motion check, filter and controller tick compile at their modules'
-    import, ~1-3 s each). Returns whether the compiled kernels are in use.
-    """
-    # (importing the controllers compiles or loads the rig's own kernels the simulator runs)
-    from gastro_control.controllers import make_controller
-    from gastro_description.rig import load_rig
-    from gastro_description.signals import ReferenceSample
-    from gastro_sim.config import load_sim_config
-    from gastro_sim.ensemble_batch import run_ensemble
-    from gastro_sim.fast_plant import compiled
-
-    rig = load_rig()
-    config = load_sim_config()
-    ensemble = SimulatorEnsemble(rig, [config])
-    channels = len(rig.channels)
-    ensemble.command(0.0, np.full((1, channels), 5e4), np.zeros((1, channels)))
-    ensemble.advance(0.0, ensemble.configs[0].step_s)
-    # and the compiled runs of steps of the batch runners (gastro_sim.run_kernel, ~4 s)
-    hold, rest = np.full(channels, rig.course.neutral_m), np.zeros(channels)
-    run_ensemble(rig, [config], lambda wide: make_controller('pd', wide),
-                 lambda t_s: ReferenceSample(t_s, hold, rest, rest),
-                 duration_s=2 * config.step_s)
-    return compiled()

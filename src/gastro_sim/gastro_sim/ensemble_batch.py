@@ -40,8 +40,8 @@ import numpy as np
 from gastro_description.rig import Rig
 from gastro_description.signals import ReferenceSample
 from gastro_sim import run_kernel, step_kernel
-from gastro_sim.batch import BatchError, BatchResult, ControllerCore, wire_time_s
-from gastro_sim.config import SimConfig
+from gastro_sim.batch_result import BatchError, BatchResult, ControllerCore, wire_time_s
+from gastro_sim.config import SimConfig, load_sim_config
 from gastro_sim.ensemble import (
     SimulatorEnsemble,
     check_shared_schedule,
@@ -50,7 +50,7 @@ from gastro_sim.ensemble import (
 )
 from gastro_sim.faults import Faults
 
-__all__ = ['ControllerFactory', 'compiled_runs', 'run_ensemble', 'wide_rig']
+__all__ = ['ControllerFactory', 'compiled_runs', 'run_ensemble', 'warm_up', 'wide_rig']
 
 ControllerFactory = Callable[[Rig], ControllerCore]
 Reference = Callable[[float], ReferenceSample]
@@ -342,7 +342,7 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
     controller = (*controller_arguments, out, flags, *(np.empty(size) for _ in range(4)))
     record = (t, *(arrays[name] for name in (
         'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')))
-    substeps, reads = ensemble._fused_plan(dt)
+    substeps, reads = ensemble.fused_plan(dt)
     safety = ensemble.safety
     motion = safety.motion_check
     enabled = motion is not None and bool(motion.enabled)
@@ -370,19 +370,18 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
             t_next = t_next + dt
         start = 0
         while start < count:
-            ensemble._fused_make_room(reads, command=True)
+            ensemble.fused_make_room(reads, command=True)
             head, middle, tail = ensemble.fused_run_arguments()
             y = _RUN(start, count, first, dt, substeps, reads, enabled, t_s, stamp_s, follow,
-                     ref[0], ref[1], ref[2], controller, head, middle, ensemble._y, tail,
-                     record, result)
+                     ref[0], ref[1], ref[2], controller, head, middle,
+                     ensemble.fused_plant_state, tail, record, result)
             stopped, code = int(result[run_kernel.R_STOPPED_AT]), int(result[run_kernel.R_CODE])
             ticked = ticked or stopped > start or code == run_kernel.STOP_BAD_STATE
             if code == run_kernel.STOP_BAD_STATE:
-                # where the per-step loop stands when that step raises
-                ensemble._t = float(t_s[stopped])
-                ensemble._fused_done(y, float(t_s[stopped]), dt, substeps)   # raises
+                # (the clock then stands where the per-step loop stands when that step raises)
+                ensemble.fused_done(y, float(t_s[stopped]), dt, substeps)   # raises
             if stopped > start:
-                ensemble._fused_done(y, float(t_s[stopped - 1]), dt, substeps)
+                ensemble.fused_done(y, float(t_s[stopped - 1]), dt, substeps)
             if code == run_kernel.STOP_CONTROLLER:
                 core.kernel_failed(float(stamp_s[stopped]),
                                    int(result[run_kernel.R_CONTROLLER_STATUS]))
@@ -439,3 +438,31 @@ _RUN = _compile_run()
 def compiled_runs() -> bool:
     """Whether run_ensemble can run compiled runs of steps (numba there and wanted)."""
     return _RUN is not None
+
+
+def warm_up() -> bool:
+    """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig,
+    and a batch run of two steps.
+
+    ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
+    pay the compile (~6 s of CPU for the plant and the fused step, ~4 s for the batch runners'
+    compiled runs; the motion check, filter and controller tick compile at their modules'
+    import, ~1-3 s each). Returns whether the compiled kernels are in use.
+    """
+    # (importing the controllers compiles or loads the rig's own kernels the simulator runs)
+    from gastro_control.controllers import make_controller
+    from gastro_description.rig import load_rig
+    from gastro_sim.fast_plant import compiled
+
+    rig = load_rig()
+    config = load_sim_config()
+    ensemble = SimulatorEnsemble(rig, [config])
+    channels = len(rig.channels)
+    ensemble.command(0.0, np.full((1, channels), 5e4), np.zeros((1, channels)))
+    ensemble.advance(0.0, ensemble.configs[0].step_s)
+    # and the compiled runs of steps of the batch runners (gastro_sim.run_kernel, ~4 s)
+    hold, rest = np.full(channels, rig.course.neutral_m), np.zeros(channels)
+    run_ensemble(rig, [config], lambda wide: make_controller('pd', wide),
+                 lambda t_s: ReferenceSample(t_s, hold, rest, rest),
+                 duration_s=2 * config.step_s)
+    return compiled()

@@ -30,6 +30,7 @@ from gastro_actuation.safety import refusal_reason
 from gastro_actuation.safety_kernel import MODE_NAMES
 from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
+from gastro_sim.ensemble import CommandError, SimulationTimeError, SimulatorEnsemble
 from gastro_sim.faults import Faults
 from gastro_sim.plant import PlantParameters, TruthPlant
 from gastro_sim.sensor import SensorModel
@@ -43,12 +44,6 @@ __all__ = [
     'TrueState',
 ]
 
-class CommandError(ValueError):
-    """Commands of the wrong shape (what the safety core refuses is reported, not raised)."""
-
-
-class SimulationTimeError(RuntimeError):
-    """A call for a time other than the simulator's own (time must be explicit and consistent)."""
 
 
 @dataclass(frozen=True)
@@ -99,8 +94,6 @@ class Simulator:
 
     def __init__(self, rig: Rig, config: SimConfig, *, faults: Faults | None = None,
                  t0_s: float = 0.0) -> None:
-        from gastro_sim.ensemble import SimulatorEnsemble
-
         self.rig = rig
         self.config = config.check_against(rig.lumen_volume_m3)
         self.channel_names = rig.channel_names

@@ -1,6 +1,6 @@
 """A member runner that steps a chunk of sweep members together (pure, no rclpy).
 
-:func:`run_members_ensemble` is a drop-in for :func:`gastro_sim.sweep.run_members`
+:func:`run_members_ensemble` is a drop-in for :func:`gastro_sim.sweep_member.run_members`
 (``Sequence[RunSpec] -> list[SweepRow]``): it groups the members that can share an ensemble
 (same rig, duration, step, substeps, dead time, sensor period and filter: what
 :class:`gastro_sim.ensemble.SimulatorEnsemble` requires them to share) and runs each group with
@@ -18,7 +18,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from gastro_sim.sweep import MemberSetup, SweepRow, failed_row, member_setup, run_member, score
+from gastro_sim.sweep_member import (
+    MemberSetup,
+    SweepRow,
+    failed_row,
+    member_setup,
+    run_member,
+    score,
+)
 from gastro_sim.sweep_spec import RunSpec
 
 __all__ = ['ensemble_key', 'run_members_ensemble']
