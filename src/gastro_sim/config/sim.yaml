@@ -66,6 +66,44 @@
         damping_ns_per_m: 400.0          # viscous flow of the fluid, at fill fraction 1
         contact_smoothing_m: 3.0e-4
 
+      # Samples squeezed by the rings (gastro_sim.contact; curves, derivations and how to measure
+      # your own: docs/contact.md). `sample` picks one of `names` ("none": an empty lumen; the
+      # food volumes above are the `food` section). Forces in N, lengths in m, per listed RiSPA
+      # (one value = the same for each). NOT measured: sized to this rig's forces (a RiSPA's
+      # spring gives 2.6 N at 4 mm, its bellows 7.5 N at 95 kPa) so that a squeeze matters.
+      contact:
+        sample: "none"
+        names: ["gelatin_regular", "gelatin_irregular", "balloon"]
+        gelatin_regular:                 # a cylinder of gelatin, 56 mm across, in the MA
+          kind: "solid"
+          rispas: [5, 6, 7, 8]
+          gap_m: [0.0015]                # MA's 29.5 mm radius less the piece's 28 mm
+          force_at_1mm_n: [0.8]          # virgin curve F1 (depth / 1 mm)^n
+          exponent: 1.5                  # Hertz: a curved elastic body under a flat pad
+          recovery_fraction: 0.85        # 15 % of the deepest squeeze stays as a dent ...
+          unloading_exponent: 2.0
+          recovery_time_constant_s: 3.0  # ... and heals with this time constant
+          damping_s_per_m: 50.0          # Hunt-Crossley alpha: +6.5 % at the wave's 1.3 mm/s
+        gelatin_irregular:               # a broken piece across MA and TA: uneven gap and stiffness
+          kind: "solid"
+          rispas: [4, 5, 6, 7, 8, 9]
+          gap_m: [0.0025, 0.0010, 0.0006, 0.0018, 0.0012, 0.0028]
+          force_at_1mm_n: [0.6, 1.2, 1.0, 1.4, 0.7, 0.9]
+          exponent: 1.6
+          recovery_fraction: 0.75
+          unloading_exponent: 2.5
+          recovery_time_constant_s: 5.0
+          damping_s_per_m: 50.0
+        balloon:                         # an air-filled latex balloon, 54 mm across, in the TA
+          kind: "balloon"
+          rispas: [9, 10, 11, 12]
+          gap_m: [0.0025, 0.0015, 0.0015, 0.0025]  # its ends curve away from the outer rings
+          radius_m: 0.027
+          volume_m3: 8.2e-5              # 4/3 pi r^3
+          inflation_pressure_pa: 3000.0  # a toy latex balloon's over-pressure
+          pad_width_m: 0.010             # a RiSPA's face: the 10 mm spacing
+          damping_s_per_m: 5.0
+
       # What a real rig has that this nominal plant lacks (gastro_sim.rig_effects): every effect
       # off here (0); config/rig_like.yaml switches them on (plant:=rig_like). Plausible ranges
       # and their sources: src/gastro_sim/README.md, "Rig-like effects".

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from gastro_description.yaml_files import MappingReader, read_yaml_file
+from gastro_sim.contact import ContactConfig, parse_contact_section
 
 __all__ = [
     'FoodConfig',
@@ -171,6 +172,7 @@ class SimConfig:
     source: str = '<memory>'
     effects: RigEffectsConfig = RigEffectsConfig()
     plant: str = 'nominal'
+    contact: ContactConfig = ContactConfig()
 
     def check_against(self, lumen_volume_m3: float) -> SimConfig:
         """Return self, or raise if the food does not fit in the rig's lumen."""
@@ -329,6 +331,9 @@ def parse_sim_config(document: Any, *, source: str = '<memory>') -> SimConfig:
                   if section.has(item.name)}
         section.done(known=[item.name for item in fields(RigEffectsConfig)])
         sections['effects'] = RigEffectsConfig(**values)
+    if reader.has('contact'):
+        # optional: a file without it has an empty lumen (no sample to squeeze)
+        sections['contact'] = parse_contact_section(reader.section('contact'))
     reader.done()
     pneumatics: PneumaticsConfig = sections['pneumatics']
     if pneumatics.vacuum_regulator_min_pa <= pneumatics.vacuum_supply_pa:

@@ -38,7 +38,7 @@ def test_shipped_file_loads_with_si_values() -> None:
 
 
 def test_every_leaf_is_a_ros2_parameter_scalar(document: dict) -> None:
-    """Loadable as --params-file: no nested lists or nulls."""
+    """Loadable as --params-file: no nested lists, mixed lists or nulls."""
     def leaves(node):
         if isinstance(node, dict):
             for value in node.values():
@@ -46,7 +46,12 @@ def test_every_leaf_is_a_ros2_parameter_scalar(document: dict) -> None:
         else:
             yield node
     for leaf in leaves(section(document)):
-        assert isinstance(leaf, (int, float, str, bool)), leaf
+        if isinstance(leaf, list):
+            # a ROS 2 array parameter: non-empty, one scalar type throughout
+            assert leaf and len({type(item) for item in leaf}) == 1, leaf
+            assert isinstance(leaf[0], (int, float, str, bool)), leaf
+        else:
+            assert isinstance(leaf, (int, float, str, bool)), leaf
 
 
 @pytest.mark.parametrize('path', [('seed',), ('mismatch', 'spread'), ('mechanics', 'stiffening'),

@@ -1,0 +1,190 @@
+"""The contact model against its documentation, closed forms and Boyle's law."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from scipy.integrate import quad
+
+from gastro_sim.config import SimConfigError, load_sim_config, parse_sim_config
+from gastro_sim.contact import (
+    ATMOSPHERE_PA,
+    FREE,
+    LOADING,
+    RELEASE,
+    BalloonSample,
+    SolidSample,
+    advance,
+    contact_force,
+    initial_state,
+    quasi_static_path,
+)
+
+DOC = Path(__file__).resolve().parents[3] / 'docs' / 'contact.md'
+SAMPLES = load_sim_config().contact.samples
+
+
+def _documented_rows():
+    text = DOC.read_text()
+    table = text.split('<!-- contact-curves')[1].split('<!-- end contact-curves')[0]
+    rows = []
+    for line in table.splitlines():
+        cells = [cell.strip() for cell in line.strip().strip('|').split('|')]
+        if len(cells) == 5 and re.fullmatch(r'[0-9.]+', cells[3]):
+            rows.append((cells[0], int(cells[1]), cells[2], float(cells[3]), float(cells[4])))
+    return rows
+
+
+def test_the_documented_curves_are_the_models() -> None:
+    rows = _documented_rows()
+    assert {row[0] for row in rows} == set(SAMPLES), 'every preset has its documented curve'
+    for preset, rispa, path, depth_mm, force_n in rows:
+        sample = SAMPLES[preset]
+        if path == 'load':
+            walk = [depth_mm * 1e-3]
+        else:
+            deepest = float(re.fullmatch(r'release from ([0-9.]+) mm', path).group(1))
+            walk = [deepest * 1e-3, depth_mm * 1e-3]
+        got = quasi_static_path(sample, rispa, walk)[-1]
+        assert got == pytest.approx(force_n, abs=1e-3), (preset, path, depth_mm)
+
+
+def _solid(**changes) -> SolidSample:
+    values = dict(name='test', rispas=(3,), gap_m=(0.001,), force_at_1mm_n=(0.8,), exponent=1.5,
+                  recovery_fraction=0.8, unloading_exponent=2.0, recovery_time_constant_s=2.0,
+                  damping_s_per_m=0.0)
+    values.update(changes)
+    return SolidSample(**values)
+
+
+def test_a_squeeze_and_its_release_dissipate_the_closed_form_energy() -> None:
+    sample = _solid()
+    deepest = 3e-3
+    loading = np.linspace(0.0, deepest, 3001)
+    release = loading[::-1]
+    forces_in = quasi_static_path(sample, 3, loading)
+    forces_out = quasi_static_path(sample, 3, np.concatenate([loading, release]))[len(loading):]
+    work_in = np.trapezoid(forces_in, loading)
+    work_out = np.trapezoid(forces_out[::-1], loading)
+    n, m, f1, r = 1.5, 2.0, 0.8, 0.8
+    peak = f1 * (deepest / 1e-3) ** n
+    dent = (1 - r) * deepest
+    expected_in, _ = quad(lambda d: f1 * (d / 1e-3) ** n, 0.0, deepest)
+    expected_out, _ = quad(lambda d: peak * ((d - dent) / (deepest - dent)) ** m, dent, deepest)
+    assert work_in == pytest.approx(expected_in, rel=1e-4)
+    assert work_out == pytest.approx(expected_out, rel=1e-3)
+    assert work_out < work_in                   # the loop dissipates: the release curve is lower
+
+
+def test_the_three_phases_along_a_squeeze() -> None:
+    sample = _solid()
+    state = initial_state(12)
+    phases = []
+    for depth in (-0.5e-3, 1e-3, 2e-3, 1.5e-3, 0.3e-3):
+        closing = np.zeros(12)
+        closing[2] = 0.001 + depth
+        phases.append(int(contact_force(sample, state, closing, np.zeros(12)).phase[2]))
+        state = advance(sample, state, closing, dt=1e-3)
+    # below the gap: free; deeper each time: loading; back up: release; inside the dent: free
+    assert phases == [FREE, LOADING, LOADING, RELEASE, FREE]
+
+
+def test_the_dent_heals_with_its_time_constant() -> None:
+    sample = _solid(recovery_time_constant_s=2.0)
+    closing = np.zeros(12)
+    closing[2] = 0.001 + 3e-3
+    state = advance(sample, initial_state(12), closing, dt=0.005)
+    assert state.deepest_m[2] == pytest.approx(3e-3)
+    closing[2] = 0.0                           # released, off the sample
+    for _ in range(400):                       # 2 s = one time constant
+        state = advance(sample, state, closing, dt=0.005)
+    assert state.deepest_m[2] == pytest.approx(3e-3 * np.exp(-1.0), rel=1e-9)
+    for _ in range(4000):
+        state = advance(sample, state, closing, dt=0.005)
+    closing[2] = 0.001 + 1e-3
+    healed = contact_force(sample, state, closing, np.zeros(12)).force_n[2]
+    assert healed == pytest.approx(0.8, rel=1e-3)   # the virgin curve again
+
+
+def test_viscosity_adds_on_closing_and_never_pulls() -> None:
+    sample = _solid(damping_s_per_m=50.0)
+    closing = np.zeros(12)
+    closing[2] = 0.002
+    state = initial_state(12)
+    still = contact_force(sample, state, closing, np.zeros(12)).force_n[2]
+    velocity = np.zeros(12)
+    velocity[2] = 2e-3
+    assert contact_force(sample, state, closing, velocity).force_n[2] == pytest.approx(
+        still * 1.1)
+    velocity[2] = -1.0                          # pulled away fast
+    assert contact_force(sample, state, closing, velocity).force_n[2] == 0.0
+    assert np.count_nonzero(contact_force(sample, state, closing, velocity).force_n) == 0
+
+
+def test_the_balloon_follows_boyle_and_couples_its_rings() -> None:
+    balloon = SAMPLES['balloon']
+    assert isinstance(balloon, BalloonSample)
+    depth = 2e-3
+    closing = np.full(12, -0.01)
+    closing[9] = balloon.gap_m[1] + depth      # RiSPA 10 alone
+    alone = contact_force(balloon, initial_state(12), closing, np.zeros(12))
+    # independently: pV = const for the gas, from ambient + inflation at rest
+    half_chord = np.sqrt(2 * balloon.radius_m * depth)
+    displaced = balloon.pad_width_m * (4.0 / 3.0) * half_chord * depth
+    absolute = ((ATMOSPHERE_PA + balloon.inflation_pressure_pa) * balloon.volume_m3
+                / (balloon.volume_m3 - displaced))
+    assert alone.pressure_pa == pytest.approx(absolute - ATMOSPHERE_PA, rel=1e-12)
+    area = balloon.pad_width_m * 2 * half_chord
+    assert alone.force_n[9] == pytest.approx((absolute - ATMOSPHERE_PA) * area, rel=1e-12)
+    closing[10] = balloon.gap_m[2] + 3e-3     # RiSPA 11 squeezes too
+    both = contact_force(balloon, initial_state(12), closing, np.zeros(12))
+    assert both.force_n[9] > alone.force_n[9] and both.pressure_pa > alone.pressure_pa
+    assert np.count_nonzero(both.force_n) == 2
+
+
+def test_no_sample_no_force() -> None:
+    forces = contact_force(None, initial_state(12), np.full(12, 0.012), np.ones(12))
+    assert not forces.force_n.any() and not forces.phase.any()
+
+
+def _document(contact: dict) -> dict:
+    path = Path(load_sim_config().source)
+    document = yaml.safe_load(path.read_text())
+    document['/**']['ros__parameters']['sim']['contact'] = contact
+    return document
+
+
+def _gelatin(**changes) -> dict:
+    entry = {'kind': 'solid', 'rispas': [5, 6], 'gap_m': [0.001], 'force_at_1mm_n': [0.8],
+             'exponent': 1.5, 'recovery_fraction': 0.8, 'unloading_exponent': 2.0,
+             'recovery_time_constant_s': 3.0, 'damping_s_per_m': 50.0}
+    entry.update(changes)
+    return entry
+
+
+def test_a_preset_is_read_with_one_value_for_every_rispa() -> None:
+    config = parse_sim_config(_document({'sample': 'gel', 'names': ['gel'],
+                                          'gel': _gelatin()}), source='sim.yaml')
+    assert config.contact.selected().gap_m == (0.001, 0.001)
+
+
+@pytest.mark.parametrize('contact, key, words', [
+    ({'sample': 'jelly', 'names': ['gel'], 'gel': _gelatin()}, 'contact.sample', 'one of none'),
+    ({'sample': 'gel', 'names': ['gel'], 'gel': _gelatin(gap_m=[0.001, 0.002, 0.003])},
+     'contact.gel.gap_m', 'one per RiSPA'),
+    ({'sample': 'gel', 'names': ['gel'], 'gel': _gelatin(gap_m=[1.5])},
+     'contact.gel.gap_m[0]', 'must be in 0..0.012'),       # mm written as m
+    ({'sample': 'gel', 'names': ['gel'], 'gel': _gelatin(rispas=[13])},
+     'contact.gel.rispas[0]', 'must be in 1..12'),
+    ({'sample': 'gel', 'names': ['gel'], 'gel': {**_gelatin(), 'exponnent': 1.5}},
+     'contact.gel.exponnent', 'exponent'),
+])
+def test_a_wrong_preset_names_the_file_and_the_key(contact, key, words) -> None:
+    with pytest.raises(SimConfigError) as caught:
+        parse_sim_config(_document(contact), source='my_sim.yaml')
+    message = str(caught.value)
+    assert 'my_sim.yaml' in message and key in message and words in message, message
