@@ -23,7 +23,13 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from gastro_console.ros_bridge import ConsoleBridge
-from gastro_console.security import TOKEN_QUERY, AccessPolicy, OriginError, is_loopback_host
+from gastro_console.security import (
+    TOKEN_QUERY,
+    AccessPolicy,
+    OriginError,
+    is_loopback_host,
+    operator_address,
+)
 from gastro_console.web import make_app, serve
 from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.spin import NodeStartupError, check_command_line, declare_rig, startup_error_line
@@ -106,9 +112,8 @@ async def _serve_until_shutdown(node: ConsoleNode) -> None:
     def ready(url: str, port: int) -> None:
         if node.beyond_loopback:
             # the operator needs the token: it is in the URL to open (the page keeps it)
-            where = socket.getfqdn() if node.host in ('0.0.0.0', '::') else node.host
-            open_url = (f'http://{where if ":" not in where else f"[{where}]"}:{port}/'
-                        f'?{TOKEN_QUERY}={node.policy.token}')
+            where = operator_address(node.host, socket.gethostname())
+            open_url = f'http://{where}:{port}/?{TOKEN_QUERY}={node.policy.token}'
             line = (f'console: serving {url} beyond 127.0.0.1: every request needs the token; '
                     f'open {open_url}')
         else:

@@ -38,7 +38,7 @@ from urllib.parse import urlsplit
 __all__ = [
     'AccessPolicy', 'AccessRefused', 'BadJson', 'CONFIRM_TTL_S', 'ConfirmationBook',
     'DEFAULT_PORTS', 'MAX_BODY_BYTES', 'MAX_JSON_DEPTH', 'OriginError', 'TOKEN_HEADER',
-    'TOKEN_QUERY', 'authority', 'is_json_content_type',
+    'TOKEN_QUERY', 'authority', 'is_json_content_type', 'operator_address',
     'is_loopback_host', 'json_too_deep', 'new_token', 'normalize_origin', 'parse_json_object',
 ]
 
@@ -132,6 +132,13 @@ def is_loopback_host(host: str) -> bool:
         return ipaddress.ip_address(host.strip('[]')).is_loopback
     except ValueError:
         return False
+
+
+def operator_address(bind_host: str, machine_name: str) -> str:
+    """The address an operator opens for a server bound to ``bind_host``: the machine's name
+    for a wildcard bind (0.0.0.0 or ::, not an address to open), IPv6 in brackets."""
+    host = machine_name if bind_host in ('0.0.0.0', '::', '') else bind_host
+    return f'[{host}]' if ':' in host and not host.startswith('[') else host
 
 
 def is_json_content_type(content_type: str | None) -> bool:

@@ -5,7 +5,8 @@ The graph is the simulated rig of config/sim_graph.yaml (sim in lockstep, sequen
 plus the actuation node on its dry-run backend and the console, each started as a user does.
 First a page served from another origin (another local port) tries what any web page the
 operator opens could: a form POST, a ``fetch`` without and with a preflight, reading the console
-page (for its token) and a WebSocket; each fails, and the actuation node (which logs every
+page (for its token), a WebSocket, and the Foxglove server (services on, even with its token)
+and the SDK's own server behind its gate; each fails, and the actuation node (which logs every
 e-stop call and release) shows nothing ran. Then the operator's page: it loads, the plots' data
 advance, it switches the controller, presses e-stop and sees the actuation node latch (on the
 page, from the node's /diagnostics, and in the node's own log), releases it through the confirm
@@ -54,6 +55,7 @@ def _overlay(path: Path) -> Path:
         '/**/sim': {'ros__parameters': {'max_duration_s': 900.0}},
         '/**/actuation': {'ros__parameters': {'backend': 'dry_run'}},
         '/**/console': {'ros__parameters': {'port': 0, 'host': '127.0.0.1'}},
+        '/**/foxglove': {'ros__parameters': {'port': 0, 'services': True}},
     }))
     return path
 
@@ -83,6 +85,12 @@ const ws = new WebSocket(consoleUrl.replace('http', 'ws') + '/ws');
 ws.onopen = () => { note('ws')('open'); ws.send(JSON.stringify(
   {op: 'action', id: 1, action: 'estop'})); };
 ws.onclose = (event) => { if (!window.results.ws) note('ws')('closed ' + event.code); };
+// the Foxglove server, even with its token known; and the SDK's own server behind the gate
+for (const [key, url] of [['foxglove', 'FOXGLOVE'], ['internal', 'wss://127.0.0.1:INTERNAL/']]) {
+  const fox = new WebSocket(url, ['foxglove.sdk.v1']);
+  fox.onopen = () => note(key)('open');
+  fox.onclose = (event) => { if (!window.results[key]) note(key)('closed ' + event.code); };
+}
 </script></body></html>"""
 
 
@@ -125,6 +133,7 @@ def test_console_in_a_real_browser(tmp_path):
                                log_path=tmp_path / f'{name}.log')
              for name, package, executable in (
                  ('console', 'gastro_console', 'console'),
+                 ('foxglove', 'gastro_console', 'foxglove'),
                  ('actuation', 'gastro_actuation', 'actuation'),
                  ('controller', 'gastro_control', 'controller'),
                  ('sequencer', 'gastro_sequencer', 'sequencer'),
@@ -160,7 +169,19 @@ def test_console_in_a_real_browser(tmp_path):
 
         # a page of another origin tries every way a page has; each fails
         console_origin = address[0].rstrip('/')
-        (tmp_path / 'foreign.html').write_text(FOREIGN_PAGE.replace('CONSOLE', console_origin))
+        foxglove: list[re.Match] = []
+
+        def foxglove_address() -> bool:
+            output = nodes['foxglove'].output()
+            found = re.search(r'foxglove: serving (ws://\S+/\?token=\S+)', output)
+            internal = re.search(r'internal server wss://127\.0\.0\.1:(\d+)', output)
+            if found and internal:
+                foxglove.extend((found, internal))
+            return bool(foxglove) or not nodes['foxglove'].running()
+        assert wait_for(foxglove_address, timeout_s=60.0) and foxglove, logs()
+        (tmp_path / 'foreign.html').write_text(
+            FOREIGN_PAGE.replace('CONSOLE', console_origin)
+            .replace('FOXGLOVE', foxglove[0].group(1)).replace('INTERNAL', foxglove[1].group(1)))
         foreign = _ForeignSite(tmp_path)
 
         def estop_available() -> bool:
@@ -170,7 +191,7 @@ def test_console_in_a_real_browser(tmp_path):
             return all(availability[a]['available'] for a in ('estop', 'estop_release'))
         assert wait_for(estop_available, timeout_s=60.0, poll_s=0.2), logs()
         driver.get(foreign.url)
-        assert wait_for(lambda: len(js('window.results') or {}) == 5, timeout_s=30.0), \
+        assert wait_for(lambda: len(js('window.results') or {}) == 7, timeout_s=30.0), \
             js('window.results')
         results = js('window.results')
         assert results['form'].startswith('answered'), results       # it reached the console
@@ -178,6 +199,9 @@ def test_console_in_a_real_browser(tmp_path):
         assert results['fetch_json'].startswith('TypeError'), results  # the preflight refused
         assert results['read_page'].startswith('TypeError'), results   # the token stays unread
         assert results['ws'].startswith('closed'), results             # the upgrade refused
+        assert results['foxglove'].startswith('closed'), results       # refused: foreign Origin
+        assert results['internal'].startswith('closed'), results       # no browser trusts it
+        assert 'refused a connection' in nodes['foxglove'].output()
         actuation_log = nodes['actuation'].output()
         assert 'emergency stop latched' not in actuation_log, actuation_log
         assert 'released' not in actuation_log, actuation_log

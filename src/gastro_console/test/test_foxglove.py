@@ -3,7 +3,8 @@
 The client is aiohttp's WebSocket client with the subprotocol ``foxglove.sdk.v1``, decoding the
 protocol by hand (JSON ops and the binary opcodes): it checks the contract topics are advertised
 with ros2msg schemas, subscribes, deserializes the CDR it receives with rosbags (an independent
-decoder), and calls the e-stop service, which the real actuation node (dry-run backend) answers.
+decoder), and calls the e-stop service (offered with ``services:=true``, the connection carrying
+the token), which the real actuation node (dry-run backend) answers.
 The graph: sim (realtime), sequencer, actuation, each started as a user does.
 """
 
@@ -57,8 +58,8 @@ def test_schema_services_cover_the_allow_list_and_round_trip():
 
 def test_foxglove_protocol_client_sees_topics_cdr_and_estop(tmp_path):
     env = isolated_ros_env()
-    foxglove = NodeProcess('gastro_console', 'foxglove', *NS, '-p', 'port:=0', env=env,
-                           log_path=tmp_path / 'foxglove.log')
+    foxglove = NodeProcess('gastro_console', 'foxglove', *NS, '-p', 'port:=0',
+                           '-p', 'services:=true', env=env, log_path=tmp_path / 'foxglove.log')
     graph = [NodeProcess('gastro_sim', 'sim', *NS, '-p', 'mode:=realtime', env=env,
                          log_path=tmp_path / 'sim.log'),
              NodeProcess('gastro_sequencer', 'sequencer', *NS, env=env,
@@ -154,7 +155,11 @@ def test_foxglove_protocol_client_sees_topics_cdr_and_estop(tmp_path):
                         break
                     await asyncio.sleep(1.0)
                 assert (response.success, response.message) == (True, 'emergency stop latched')
+                # releasing takes a second call from the same client within the time
                 response = await call(False, 200)
+                assert not response.success and response.message.startswith('confirm'), response
+                assert 'released' not in graph[2].output()
+                response = await call(False, 201)
                 assert response.success and response.message.startswith('released')
 
     try:
