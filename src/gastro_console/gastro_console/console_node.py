@@ -122,7 +122,12 @@ async def _serve_until_shutdown(node: ConsoleNode) -> None:
                                'e-stop)')
         print(line, flush=True)
 
-    await serve(make_app(node.bridge, policy=node.policy, display_hz=node.display_hz),
+    def refused(line: str) -> None:
+        # what a foreign page (or a page of an earlier start) tried; throttled against a flood
+        node.get_logger().warning(f'console: refused {line}', throttle_duration_sec=5.0)
+
+    await serve(make_app(node.bridge, policy=node.policy, display_hz=node.display_hz,
+                         on_refused=refused),
                 host=node.host, port=node.port, stopped=stopped, on_ready=ready)
 
 

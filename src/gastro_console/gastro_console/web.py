@@ -104,10 +104,12 @@ def _local_address(request: web.Request) -> tuple[str, int]:
 
 def make_app(backend: ConsoleBackend, *, policy: AccessPolicy, display_hz: float = 30.0,
              confirm_ttl_s: float | None = None,
-             monotonic: Callable[[], float] = time.monotonic) -> web.Application:
+             monotonic: Callable[[], float] = time.monotonic,
+             on_refused: Callable[[str], None] | None = None) -> web.Application:
     """The console app; ``policy`` says who may read and act (its token goes into the page).
 
-    ``monotonic`` times the confirmations (a paused sim clock must not keep one alive).
+    ``monotonic`` times the confirmations (a paused sim clock must not keep one alive);
+    ``on_refused(line)`` hears each request refused by the Host, Origin or token check.
     """
     confirmations = ConfirmationBook() if confirm_ttl_s is None else \
         ConfirmationBook(ttl_s=confirm_ttl_s)
@@ -127,6 +129,8 @@ def make_app(backend: ConsoleBackend, *, policy: AccessPolicy, display_hz: float
                 policy.check_token(request.headers.get(TOKEN_HEADER)
                                    or request.query.get(TOKEN_QUERY))
         except AccessRefused as exc:
+            if on_refused is not None:
+                on_refused(f'{request.method} {request.path} from {request.remote}: {exc}')
             return _refusal(exc.status, str(exc))
         response = await handler(request)
         if not response.prepared:   # a WebSocket has sent its headers already
@@ -144,6 +148,8 @@ def make_app(backend: ConsoleBackend, *, policy: AccessPolicy, display_hz: float
         try:
             policy.check_token(presented_token)
         except AccessRefused as exc:
+            if on_refused is not None:
+                on_refused(f'action {action_id!r}: {exc}')
             return exc.status, {'action': action_id if isinstance(action_id, str) else None,
                                 'outcome': 'rejected', 'success': False, 'message': str(exc)}
         if isinstance(action_id, str) and action_id in CONFIRM_FIRST:

@@ -288,6 +288,7 @@ def test_foreign_requests_are_refused_and_nothing_runs(tmp_path):
         assert wait_for(lambda: diagnostics.last(Status.SEQUENCER, 'state') == 'stopped' and
                         diagnostics.last(Status.CONTROLLER, 'controller') == 'pd',
                         timeout_s=10.0, poll_s=0.1), diagnostics.heard[-20:]
+        assert 'console: refused POST /api/action' in console.output()   # the operator hears
         assert all(node.running() for node in [console, *graph]), logs()
     finally:
         diagnostics.close()

@@ -217,6 +217,13 @@
     socket.onclose = () => {
       $('connection').textContent = 'console lost: reconnecting';
       $('connection').className = 'pill down';
+      // a console started again has a new token: this page's is refused, only a reload helps
+      fetch('/api/state', {headers: {'X-Gastro-Token': TOKEN}}).then((response) => {
+        if (response.status === 401 || response.status === 403) {
+          $('connection').textContent = 'console restarted: reload the page (beyond loopback: ' +
+            'the URL it printed at start)';
+        }
+      }, () => {});
       window.setTimeout(connect, 1000);
     };
     socket.onmessage = (event) => {
