@@ -124,6 +124,16 @@ def normalize_origin(origin: str) -> str:
     return f'{scheme}://{authority(parts.hostname, port or DEFAULT_PORTS[scheme])}'
 
 
+def _unmapped(ip: str) -> str:
+    """An IPv4-mapped IPv6 address (``::ffff:127.0.0.1``, a socket bound to ``::``) as IPv4."""
+    try:
+        address = ipaddress.ip_address(ip)
+    except ValueError:
+        return ip
+    mapped = getattr(address, 'ipv4_mapped', None)
+    return str(mapped) if mapped is not None else ip
+
+
 def is_loopback_host(host: str) -> bool:
     """True when binding ``host`` serves this machine only (127.0.0.0/8, ::1, 'localhost')."""
     if host.lower() == 'localhost':
@@ -173,6 +183,7 @@ class AccessPolicy:
 
     def served_authorities(self, local_ip: str, local_port: int) -> frozenset[str]:
         """Every ``host:port`` a request arriving on ``local_ip:local_port`` may name."""
+        local_ip = _unmapped(local_ip)
         names = {authority(local_ip, local_port)}
         if is_loopback_host(local_ip):
             names.update(f'{n}:{local_port}' for n in LOOPBACK_NAMES)

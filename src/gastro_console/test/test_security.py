@@ -43,6 +43,9 @@ def test_host_must_name_the_served_address():
     assert wide.check_host('192.0.2.7:8080', '192.0.2.7', 8080) == '192.0.2.7:8080'
     assert wide.check_host('rigboard:8080', '192.0.2.7', 8080) == 'rigboard:8080'
     assert refused(wide.check_host, 'localhost:8080', '192.0.2.7', 8080) == 403
+    # bound to '::', an IPv4 client arrives on a mapped address
+    assert policy.check_host('127.0.0.1:8080', '::ffff:127.0.0.1', 8080) == '127.0.0.1:8080'
+    assert policy.check_host('localhost:8080', '::ffff:127.0.0.1', 8080) == 'localhost:8080'
 
 
 def test_origin_must_be_the_console_or_an_allowed_one():

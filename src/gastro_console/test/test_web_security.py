@@ -39,6 +39,9 @@ pytestmark = pytest.mark.ros
 NS = ['--ros-args', '-r', '__ns:=/gastro']
 EVIL = 'http://evil.example'
 ATTACKED = (('estop', None), ('estop_release', None), ('wave_stop', None), ('controller', 'pd'))
+#: tried too, refused alike (no recorder in this graph to watch, and the wave is left running)
+ALSO_TRIED = (('record_start', None), ('record_stop', None), ('wave_start', None),
+              ('wave_restart', None))
 
 
 class DiagnosticsLog:
@@ -201,7 +204,7 @@ def test_foreign_requests_are_refused_and_nothing_runs(tmp_path):
             assert status == expected, (what, status, reply)
             assert no_traceback(reply), (what, reply)
 
-        for action, value in ATTACKED:
+        for action, value in ATTACKED + ALSO_TRIED:
             body = action_body(action, value)
             # the foreign page's own requests (no custom header without a preflight, no token)
             for content_type in ('application/x-www-form-urlencoded', 'text/plain;charset=UTF-8',
