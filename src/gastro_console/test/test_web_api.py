@@ -137,6 +137,18 @@ def test_refusals_and_absent_nodes_without_a_graph(console):
                 if message['type'] == 'reply':
                     break
             assert message['id'] == 7 and message['outcome'] == 'absent'
+            # the release's second step over the WebSocket: a nonce first, then the call
+            token = console.node.policy.token
+            await ws.send_json({'op': 'action', 'id': 8, 'action': 'estop_release',
+                                'token': token})
+            while (message := await ws.receive_json(timeout=10))['type'] != 'reply':
+                pass
+            assert (message['id'], message['outcome']) == (8, 'confirm'), message
+            await ws.send_json({'op': 'action', 'id': 9, 'action': 'estop_release',
+                                'token': token, 'confirm': message['confirm']})
+            while (message := await ws.receive_json(timeout=10))['type'] != 'reply':
+                pass
+            assert (message['id'], message['outcome']) == (9, 'absent'), message
             await ws.send_json({'op': 'publish', 'topic': '/gastro/pa1/pressure_cmd'})
             while (message := await ws.receive_json(timeout=10))['type'] != 'error':
                 pass
