@@ -50,7 +50,11 @@ class InternalTls:
 
 
 def internal_tls(*, openssl: str | None = None) -> InternalTls:
-    """A fresh self-signed P-256 certificate for IP 127.0.0.1, valid two days."""
+    """A fresh self-signed P-256 certificate for IP 127.0.0.1.
+
+    Valid ten years: the gate pins its SHA-256 and checks nothing else, so a run of days must
+    not meet an expiry; it is made anew at every start and never written where it outlives it.
+    """
     binary = openssl or shutil.which('openssl')
     if binary is None:
         raise GateError('the Foxglove gate needs the openssl command for its internal '
@@ -59,7 +63,7 @@ def internal_tls(*, openssl: str | None = None) -> InternalTls:
         key, cert = Path(folder) / 'key.pem', Path(folder) / 'cert.pem'
         result = subprocess.run(
             [binary, 'req', '-x509', '-newkey', 'ec', '-pkeyopt', 'ec_paramgen_curve:prime256v1',
-             '-nodes', '-keyout', str(key), '-out', str(cert), '-days', '2',
+             '-nodes', '-keyout', str(key), '-out', str(cert), '-days', '3650',
              '-subj', '/CN=gastro-foxglove-internal', '-addext', 'subjectAltName=IP:127.0.0.1'],
             capture_output=True, text=True, timeout=60, check=False)
         if result.returncode != 0:
