@@ -15,10 +15,13 @@ stamp, for the lockstep simulator) and every field of
 bad value at start stops the node with one line naming the file and key (or ``-p``) it came
 from; at run time it is refused with the reason and the running state is kept.
 
-A channel whose measurement is missing, NaN or older than ``measurement_max_age_s`` commands
-0 Pa / 0 Pa, /diagnostics says why, the other channels go on, and it recovers by itself with the
-next good measurement. The reference is evaluated at each measurement's stamp from the preview
-points (quintic Hermite, :mod:`gastro_control.reference`).
+A channel whose measurement is missing, refused at the door (:mod:`gastro_control.readings`:
+non-finite, outside the sensor's valid range or the course, stamped in the future) or older
+than ``measurement_max_age_s`` commands 0 Pa / 0 Pa, /diagnostics says why (a refusal with its
+count and last reason), the other channels go on, and it recovers by itself with the next good
+measurement; a refused reading never becomes the channel's measurement or stamp. The
+reference is evaluated at each measurement's stamp from the preview points (quintic Hermite,
+:mod:`gastro_control.reference`).
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ from gastro_control.config import (
 )
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
 from gastro_control.health import FAULT_TEXT, REACTIONS, HealthMonitor
+from gastro_control.readings import ReadingDoor, ReadingLimits
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_description.diagnostics import (
     AGE_S_KEY,
@@ -53,7 +57,12 @@ from gastro_description.diagnostics import (
 )
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.bursts import BurstSubscriptions
-from gastro_ros.cdr import CdrError, decode_range_ns, encode_fluid_pressure, encode_joint_state
+from gastro_ros.cdr import (
+    CdrError,
+    decode_range_reading_ns,
+    encode_fluid_pressure,
+    encode_joint_state,
+)
 from gastro_ros.diagnostics import DiagnosticsReporter
 from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
@@ -100,6 +109,8 @@ class ControllerNode(Node):
         self.controller = Controller(self.rig, self._config, active=self._active_at_start)
         # health monitor (gastro_control.health): flags latch; setting health_reaction clears them
         self.health = HealthMonitor(self.rig, reaction=self._reaction_at_start)
+        # every displacement is checked before it is used (refused ones never become state)
+        self.door = ReadingDoor(self.channel_names, ReadingLimits.from_rig(self.rig))
         self._reset_inputs()
         self.diagnostics = DiagnosticsReporter(self)
         self._create_publishers()
@@ -134,6 +145,8 @@ class ControllerNode(Node):
         self._stamps = np.full(count, np.nan)
         self._stamp_ns: list[int | None] = [None] * count
         self._values = np.full(count, np.nan)
+        # the stamp of each channel's last refused reading (lockstep: refused, not awaited)
+        self._refused_stamp_ns: list[int | None] = [None] * count
         self._first_stamp_ns: int | None = None
         self._last_tick_s: float | None = None
         self._last_lockstep_ns: int | None = None
@@ -272,11 +285,22 @@ class ControllerNode(Node):
     def _on_displacement(self, index: int, data: bytes) -> None:
         # Serialized bytes (raw subscription, see gastro_ros.cdr): 7 per tick.
         try:
-            stamp_ns, value = decode_range_ns(data)
+            stamp_ns, value, min_range, max_range = decode_range_reading_ns(data)
         except CdrError as exc:
             self.get_logger().warning(
                 f'{self.channel_names[index]}: malformed displacement ignored ({exc})',
                 throttle_duration_sec=1.0)
+            return
+        refusal = self.door.check(index, now_s=self._now_s(), stamp_s=ns_to_s(stamp_ns),
+                                  value_m=value, min_range_m=min_range, max_range_m=max_range)
+        if refusal is not None:
+            self.get_logger().warning(f'{self.channel_names[index]}: displacement refused: '
+                                      f'{refusal.reason}', throttle_duration_sec=1.0)
+            if refusal.kind != 'future':
+                # a lockstep step's reading, refused: that step need not wait for it
+                self._refused_stamp_ns[index] = stamp_ns
+                if self._trigger == 'measurements':
+                    self._try_lockstep_tick(stamp_ns)
             return
         self._stamps[index] = ns_to_s(stamp_ns)  # as stamp_to_seconds rounds it
         self._stamp_ns[index] = stamp_ns
@@ -311,10 +335,10 @@ class ControllerNode(Node):
         age = now - self._stamps
         reasons = []
         for index in range(len(self.channel_names)):
-            if not np.isfinite(self._stamps[index]):
+            if self.door.refused_now[index]:
+                reasons.append(_READING_REFUSED)
+            elif not np.isfinite(self._stamps[index]):
                 reasons.append(_NO_MEASUREMENT)
-            elif not np.isfinite(self._values[index]):
-                reasons.append(_NOT_FINITE)
             elif age[index] > self._max_age_s:
                 reasons.append(_MEASUREMENT_STALE)
             else:
@@ -333,7 +357,10 @@ class ControllerNode(Node):
         for index in range(len(self.channel_names)):
             seen = self._stamp_ns[index]
             if seen == stamp_ns:
-                reasons.append('' if np.isfinite(self._values[index]) else _NOT_FINITE)
+                reasons.append('')
+                continue
+            if self._refused_stamp_ns[index] == stamp_ns:
+                reasons.append(_READING_REFUSED)
                 continue
             # A channel counts as missing (instead of awaited) once it is older than the age
             # limit, so a dead channel does not stall the lockstep of the others.
@@ -418,6 +445,9 @@ class ControllerNode(Node):
                           Condition.OUT_OF_RANGE)
             else:
                 status = (Level.OK, 'controlling', Condition.OK)
+            if self.door.refusals[index]:
+                values += [('readings_refused', self.door.refusals[index]),
+                           ('last_refused_reading', self.door.last_reason[index])]
             if status != self._channel_status[index] or (values and refresh):
                 self._channel_status[index] = status
                 self.diagnostics.set(controller_channel(name), status[0], status[1], values,
@@ -427,10 +457,10 @@ class ControllerNode(Node):
 _SPECS = {spec.name: spec for spec in PARAMETERS}
 # why a channel's commands are zeroed: stable words (the age of a stale one is a value)
 _NO_MEASUREMENT = 'no measurement yet'
-_NOT_FINITE = 'measurement is NaN/inf'
+_READING_REFUSED = 'reading refused'
 _MEASUREMENT_STALE = 'measurement stale'
 _NO_REFERENCE = 'no reference yet'
-_REASON_CONDITION = {_NO_MEASUREMENT: Condition.WAITING, _NOT_FINITE: Condition.REFUSED,
+_REASON_CONDITION = {_NO_MEASUREMENT: Condition.WAITING, _READING_REFUSED: Condition.REFUSED,
                      _MEASUREMENT_STALE: Condition.STALE, _NO_REFERENCE: Condition.WAITING}
 
 

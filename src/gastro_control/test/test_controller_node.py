@@ -12,6 +12,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from rclpy.duration import Duration as ClockDuration
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -218,9 +219,14 @@ def test_lockstep_answers_every_measurement_with_its_stamp(env, tmp_path) -> Non
         assert harness.diagnostic('controller: ta2').message == \
             'commands zeroed: measurement stale'
         assert float(harness.values('controller: ta2')['age_s']) > 0.0
+        # NaN refused at the door: reported with the count and the reason
         assert harness.values('controller: ma1').get('condition') == 'refused'
-        assert 'NaN' in harness.diagnostic('controller: ma1').message
+        assert harness.diagnostic('controller: ma1').message == 'commands zeroed: reading refused'
         assert harness.diagnostic('controller: ma1').level == bytes([1])
+        # (the count as of the status change; refreshed at the reporter's period)
+        assert int(harness.values('controller: ma1')['readings_refused']) >= 1
+        assert harness.values('controller: ma1')['last_refused_reading'] == \
+            'reading nan is not finite'
 
         # ta2 comes back: answered again by itself
         stamp = 100.0 + 0.005 * 60
@@ -230,6 +236,114 @@ def test_lockstep_answers_every_measurement_with_its_stamp(env, tmp_path) -> Non
                         timeout_s=5.0, spin=harness.spin)
         assert harness.commands_at(stamp)[('ta2', 'pressure_cmd')] > 0.0
         assert wait_for(lambda: harness.diagnostic('controller: ta2').message == 'controlling',
+                        timeout_s=5.0, spin=harness.spin)
+    finally:
+        harness.close()
+        process.stop()
+
+
+def test_a_reading_no_bellows_can_have_is_refused_and_its_channel_zeroed(env, tmp_path) -> None:
+    """-1 m (the Range says 0 .. 0.018 m, the course too) is refused at the door: pa1 answers
+    0 Pa / 0 Pa for it, /diagnostics says why, and the next good reading is used at once."""
+    process = start_controller(env, tmp_path, '-p', 'trigger:=measurements')
+    harness = Harness(env)
+
+    def step(k: int, values: dict[str, float]) -> dict[tuple[str, str], float]:
+        stamp = 100.0 + 0.005 * k
+        for channel in CHANNELS:
+            harness.publish_displacement(channel, stamp, values.get(channel, 0.0061))
+        assert wait_for(lambda: len(harness.commands_at(stamp)) == 2 * len(CHANNELS),
+                        timeout_s=5.0, spin=harness.spin), (k, process.output())
+        return harness.commands_at(stamp)
+    try:
+        assert wait_for(harness.connected, timeout_s=20.0, spin=harness.spin), process.output()
+        harness.send_reference(100.0)
+        for k in range(20):
+            answer = step(k, {})
+        assert answer[('pa1', 'pressure_cmd')] > 0.0
+        answer = step(20, {'pa1': -1.0})
+        assert answer[('pa1', 'pressure_cmd')] == 0.0 and answer[('pa1', 'vacuum_cmd')] == 0.0
+        assert answer[('pa2', 'pressure_cmd')] > 0.0          # the others go on
+        assert wait_for(lambda: harness.values('controller: pa1').get('condition') == 'refused',
+                        timeout_s=5.0, spin=harness.spin)
+        reported = harness.values('controller: pa1')
+        assert harness.diagnostic('controller: pa1').message == 'commands zeroed: reading refused'
+        assert reported['readings_refused'] == '1'
+        assert reported['last_refused_reading'].startswith(
+            'reading -1000.000 mm outside the message range 0.000 .. 18.000 mm'), reported
+        answer = step(21, {})
+        assert answer[('pa1', 'pressure_cmd')] > 0.0          # the next good reading is used
+        assert wait_for(lambda: harness.diagnostic('controller: pa1').message == 'controlling',
+                        timeout_s=5.0, spin=harness.spin)
+        # the state answering the refused step shows no -1 m: pa1's position there is NaN
+        state = next(s for s in harness.states
+                     if abs(stamp_to_seconds(s.header.stamp) - 100.1) < 1e-9)
+        assert math.isnan(state.position[0]) and state.position[1] == pytest.approx(0.0061)
+    finally:
+        harness.close()
+        process.stop()
+
+
+def test_readings_stamped_in_the_future_do_not_poison_the_channel(env, tmp_path) -> None:
+    """Half a second of pa1 readings stamped 10 s ahead (a sensor clock running ahead), then
+    good ones: refused while they last (pa1 zeroed), and from the good readings on pa1 is
+    answered like ma2, which saw the same readings throughout (issue 25: ~12 s of commands
+    down to -80 kPa after such a burst)."""
+    process = start_controller(env, tmp_path, '-p', 'rate_hz:=100.0', '-p',
+                               'measurement_max_age_s:=0.5',  # a loaded test machine
+                               '-p', 'health_reaction:=report')
+    harness = Harness(env)
+    clock = harness.node.get_clock()
+    omega = 2.0 * math.pi * 0.05
+
+    def publish_for(seconds: float, pa1_ahead_s: float) -> list[int]:
+        # every channel reads 0.2 mm below the reference: a moderate push, not a saturated one
+        stamps = []
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            now = clock.now()
+            value = 0.006 + 0.004 * math.sin(omega * now.nanoseconds * 1e-9) - 0.0002
+            ahead = now + ClockDuration(seconds=pa1_ahead_s)
+            for channel in CHANNELS:
+                harness.publish_displacement(
+                    channel, 0.0, value, stamp=(ahead if channel == 'pa1' else now).to_msg())
+            stamps.append(now.nanoseconds)
+            harness.spin_for(0.01)
+        return stamps
+
+    def net_commands(channel: str, stamps: list[int]) -> dict[int, float]:
+        """pressure + vacuum (Pa, one of them is 0) answering each of ``stamps`` (both seen)."""
+        wanted = set(stamps)
+        halves: dict[int, list[float]] = {}
+        for ch, _, _, value, stamp_ns in harness.commands:
+            if ch == channel and stamp_ns in wanted:
+                halves.setdefault(stamp_ns, []).append(value)
+        return {stamp: sum(values) for stamp, values in halves.items() if len(values) == 2}
+    try:
+        assert wait_for(harness.connected, timeout_s=20.0, spin=harness.spin), process.output()
+        harness.send_reference(clock.now().nanoseconds * 1e-9)
+        publish_for(0.5, 0.0)
+        burst = publish_for(0.5, 10.0)
+        assert wait_for(lambda: harness.values('controller: pa1').get('condition') == 'refused',
+                        timeout_s=5.0, spin=harness.spin), process.output()
+        assert 'ahead of the node clock (tolerance 0.25 s)' in \
+            harness.values('controller: pa1')['last_refused_reading']
+        after = publish_for(1.0, 0.0)
+        harness.spin_for(0.2)
+        # no command ever answered a stamp from the future; pa1 was zeroed meanwhile
+        assert all(stamp_ns <= after[-1] for ch, *_, stamp_ns in harness.commands if ch == 'pa1')
+        during = [c for c in harness.commands if c[0] == 'pa1' and
+                  burst[0] + 0.1e9 < c[4] <= burst[-1]]
+        assert during and all(value == 0.0 for *_, value, _ in during)
+        # from the good readings on pa1 answers them (their stamps) as ma2 does, and alike
+        pa1, ma2 = net_commands('pa1', after), net_commands('ma2', after)
+        # (a timer tick may fall between two channels' messages of one stamp: compared where
+        # both answered the same measurement)
+        both = sorted(set(pa1) & set(ma2))
+        assert sum(1 for stamp in both if ma2[stamp] != 0.0) >= 3
+        assert [pa1[stamp] for stamp in both] == pytest.approx([ma2[stamp] for stamp in both],
+                                                               abs=1.0)
+        assert wait_for(lambda: harness.diagnostic('controller: pa1').message == 'controlling',
                         timeout_s=5.0, spin=harness.spin)
     finally:
         harness.close()

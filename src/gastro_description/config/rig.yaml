@@ -220,6 +220,11 @@
         displacement_interlock_m: 0.0175 # pressure cut above this (rupture at 0.018)
         command_timeout_s: 0.1           # actuation watchdog
         measurement_max_age_s: 0.05      # control: older measurements make a channel stale
+        # The controller refuses a displacement further than this outside the course (or the
+        # Range message's own min_range..max_range): no bellows is there. 50x raw_noise_m, so
+        # noise alone never gets there, and a calibration up to 1 mm off at the course ends is
+        # still used; -1 m, a reading in mm (6.0 for 6 mm), a sensor that lost its target are not.
+        reading_margin_m: 0.001
 
       # The controller's health monitor (gastro_control/health.py): what the model and the
       # sensor may explain, so a residual beyond it is a fault and not the plant's normal spread.

@@ -138,6 +138,7 @@ PLAUSIBLE_RANGES: Mapping[str, PlausibleRange] = {
                                    '(c_t/k_t = 1.5 s)'),
     'limits.measurement_max_age_s': _r(1e-3, 1.0, 's', _S,
                                        'a few sensor sweeps (10 ms each): 1 ms .. 1 s'),
+    'limits.reading_margin_m': _r(1e-5, 0.01, 'm', _M, 'beyond noise, within a course'),
     'limits.stiffness_margin': _r(0.0, 1.0, '', (), 'a fraction of k_t'),
     'limits.motion_check.expected_fraction': _r(0.0, 1.0, '', (), 'a fraction'),
     'limits.motion_check.tolerance_m': _r(1e-5, 1e-2, 'm', _M, '10 um .. 10 mm'),

@@ -277,6 +277,8 @@ class Limits:
     motion_check: MotionCheckLimits
     #: the largest pressure_max_pa the loader accepts (derived, see Rig.safe_pressure_max_pa)
     safe_pressure_max_pa: float = math.inf
+    #: a displacement this far outside the course (or its Range's min/max) is refused
+    reading_margin_m: float = 0.001
 
 
 @dataclass(frozen=True)
@@ -790,6 +792,7 @@ def _read_limits(
         measurement_max_age_s=reader.float('measurement_max_age_s', positive=True),
         stiffness_margin=reader.float('stiffness_margin'),
         motion_check=_read_motion_check(reader.section('motion_check')),
+        reading_margin_m=reader.float('reading_margin_m', positive=True),
     )
     if not MIN_STIFFNESS_MARGIN <= limits.stiffness_margin < 1.0:
         # Cast silicone varies bellows to bellows and softens over cycles: a limit derived for

@@ -27,8 +27,9 @@ import numpy as np
 from gastro_ros.stamps import ns_to_sec_nanosec, sec_nanosec_to_s
 
 __all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
-           'decode_range', 'decode_range_ns', 'decode_trajectory', 'decode_uint16', 'encode_clock',
-           'encode_fluid_pressure', 'encode_joint_state', 'encode_range', 'header_stamp_ns']
+           'decode_range', 'decode_range_ns', 'decode_range_reading_ns', 'decode_trajectory',
+           'decode_uint16', 'encode_clock', 'encode_fluid_pressure', 'encode_joint_state',
+           'encode_range', 'header_stamp_ns']
 
 
 class CdrError(ValueError):
@@ -97,6 +98,7 @@ class _Cursor:
 
 _STAMP = {'<': struct.Struct('<iII'), '>': struct.Struct('>iII')}
 _FLOAT = {'<': struct.Struct('<f'), '>': struct.Struct('>f')}
+_FLOATS4 = {'<': struct.Struct('<4f'), '>': struct.Struct('>4f')}
 _DOUBLE = {'<': struct.Struct('<d'), '>': struct.Struct('>d')}
 _U32 = {'<': struct.Struct('<I'), '>': struct.Struct('>I')}
 _DURATION = {'<': struct.Struct('<iI'), '>': struct.Struct('>iI')}
@@ -147,6 +149,19 @@ def decode_range_ns(data: bytes | memoryview) -> tuple[int, float]:
     """sensor_msgs/Range -> (header stamp ns, range m)."""
     sec, nanosec, value = _range(data)
     return sec * 1_000_000_000 + nanosec, value
+
+
+def decode_range_reading_ns(data: bytes | memoryview) -> tuple[int, float, float, float]:
+    """sensor_msgs/Range -> (header stamp ns, range m, min_range m, max_range m)."""
+    endian, sec, nanosec, position = _header(data)
+    position += 1  # radiation_type (uint8)
+    position += -(position - 4) % 4  # float32 alignment
+    try:
+        # field_of_view, min_range, max_range, range
+        _, low, high, value = _FLOATS4[endian].unpack_from(data, position)
+    except struct.error:
+        raise CdrError('sensor_msgs/Range truncated') from None
+    return sec * 1_000_000_000 + nanosec, value, low, high
 
 
 def decode_fluid_pressure(data: bytes | memoryview) -> tuple[float, float]:

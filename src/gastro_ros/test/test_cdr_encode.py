@@ -17,6 +17,7 @@ from gastro_ros.cdr import (
     decode_fluid_pressure_ns,
     decode_range,
     decode_range_ns,
+    decode_range_reading_ns,
     encode_clock,
     encode_fluid_pressure,
     encode_joint_state,
@@ -55,6 +56,10 @@ def test_range_is_rclpy_bytes(frame):
     assert header_stamp_ns(ours) == STAMP_NS
     assert decode_range(ours)[1] == pytest.approx(0.0123, rel=1e-7)
     assert decode_range_ns(ours) == (STAMP_NS, decode_range(ours)[1])
+    # the reading with its valid range, against rclpy's own deserializer of rclpy's bytes
+    theirs = deserialize_message(serialize_message(message), Range)
+    assert decode_range_reading_ns(serialize_message(message)) == (
+        STAMP_NS, theirs.range, theirs.min_range, theirs.max_range)
 
 
 @pytest.mark.parametrize('frame', FRAMES)
