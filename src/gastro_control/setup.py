@@ -23,6 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'contact_force = gastro_control.contact_force_node:main',
             'controller = gastro_control.controller_node:main',
             'exciter = gastro_control.exciter_node:main',
             'identify = gastro_control.identify:main',

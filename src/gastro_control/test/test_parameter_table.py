@@ -6,14 +6,15 @@ from pathlib import Path
 
 import pytest
 
-from gastro_control import controller_node, exciter_node
+from gastro_control import contact_force_node, controller_node, exciter_node
 from gastro_ros.parameters import file_problems, readme_table_problems
 
 PACKAGE = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize('node, module', [('controller', controller_node),
-                                          ('exciter', exciter_node)])
+                                          ('exciter', exciter_node),
+                                          ('contact_force', contact_force_node)])
 def test_readme_table_matches_the_declarations(node: str, module: object) -> None:
     problems = readme_table_problems((PACKAGE / 'README.md').read_text(encoding='utf-8'),
                                      node, module.PARAMETERS)

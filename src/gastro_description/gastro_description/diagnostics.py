@@ -118,6 +118,7 @@ class Status:
     ACTUATION_SAFETY_LIMITS = status_name('actuation', 'safety limits')
     CONTROLLER = status_name('controller')
     CONTROLLER_REFERENCE = status_name('controller', 'reference')
+    CONTACT_FORCE = status_name('contact_force')
     EXCITER = status_name('exciter')
     EXCITER_INTERLOCK_MARGIN = status_name('exciter', 'interlock margin')
     SEQUENCER = status_name('sequencer')

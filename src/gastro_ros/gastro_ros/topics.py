@@ -5,7 +5,8 @@ Pure module (no rclpy): the bag analysis finds its topics with the same function
 
 from __future__ import annotations
 
-__all__ = ['displacement_topic', 'pressure_cmd_topic', 'raw_counts_topic', 'vacuum_cmd_topic']
+__all__ = ['contact_force_topic', 'displacement_topic', 'pressure_cmd_topic', 'raw_counts_topic',
+           'vacuum_cmd_topic']
 
 
 def displacement_topic(channel: str) -> str:
@@ -26,3 +27,9 @@ def pressure_cmd_topic(channel: str) -> str:
 def vacuum_cmd_topic(channel: str) -> str:
     """Relative topic of a channel's vacuum command (sensor_msgs/FluidPressure, Pa <= 0)."""
     return f'{channel}/vacuum_cmd'
+
+
+def contact_force_topic(channel: str) -> str:
+    """Relative topic of a channel's contact force (geometry_msgs/WrenchStamped, force.x
+    outward, N)."""
+    return f'{channel}/contact_force'

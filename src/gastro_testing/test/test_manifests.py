@@ -32,7 +32,7 @@ IMPORT_KEYS = {
 #: ROS packages imported under their own name
 ROS_PACKAGES = {
     'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'diagnostic_msgs', 'sensor_msgs', 'std_msgs',
-    'std_srvs', 'trajectory_msgs', 'rosgraph_msgs', 'ament_index_python',
+    'std_srvs', 'trajectory_msgs', 'rosgraph_msgs', 'ament_index_python', 'geometry_msgs',
 }
 #: declared without an import, and why
 USED_WITHOUT_IMPORT = {
