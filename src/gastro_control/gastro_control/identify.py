@@ -40,7 +40,7 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +53,13 @@ from gastro_control.channel_model import (
     ModelGrid,
     SensorFilter,
     simulate_channel,
+)
+from gastro_control.sensor_figures import (
+    NoiseFigure,
+    estimate_sensor_filter,
+    noise_sd,
+    quantization_step,
+    tick_jitter_s,
 )
 from gastro_description.bellows import BellowsStatics
 from gastro_description.rig import IDENTIFIED_KEYS, Rig, RigDescriptionError, load_rig
@@ -88,11 +95,34 @@ class ChannelRecord:
     command_pa: np.ndarray
     measured_m: np.ndarray
     source: str = '<memory>'
+    #: the readings as published (not resampled), for the quantization step; None: measured_m
+    readings_m: np.ndarray | None = None
+    #: per command, the delay from the stamp of the measurement it answers to its receipt (s)
+    command_delays_s: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.command_pa.shape != self.measured_m.shape or self.command_pa.ndim != 1:
             raise IdentifyError(f'{self.source}: {self.channel}: command and measurement must '
                                 'be 1-D arrays of one length')
+
+    @property
+    def rest_samples(self) -> int:
+        """Samples at rest at the start: before the first command (the plant has not moved)."""
+        moving = np.flatnonzero(self.command_pa != 0.0)
+        return int(moving[0]) if moving.size else int(self.command_pa.size)
+
+    def rest_readings_m(self) -> np.ndarray:
+        """The published readings of the rest at the start."""
+        if self.readings_m is None:
+            return self.measured_m[:self.rest_samples]
+        return self.readings_m[:max(1, int(round(self.rest_samples * self.dt_s
+                                                 / self.reading_period_s)))]
+
+    @property
+    def reading_period_s(self) -> float:
+        if self.readings_m is None:
+            return self.dt_s
+        return self.dt_s * self.measured_m.size / max(self.readings_m.size, 1)
 
 
 @dataclass(frozen=True)
@@ -111,6 +141,21 @@ class ChannelFit:
     predicted_m: tuple[np.ndarray, ...]  # per record, the whole run
     records: tuple[ChannelRecord, ...]
     fit_samples: tuple[int, ...]         # per record, where the held-out part starts
+    #: what the run measured (see gastro_control.sensor_figures); NaN: not measured
+    noise_rest: NoiseFigure = NoiseFigure(math.nan, math.nan, 0)
+    noise_excited: NoiseFigure = NoiseFigure(math.nan, math.nan, 0)
+    quantization_m: float = math.nan
+    tick_jitter_s: float = math.nan
+
+    def measured_values(self) -> tuple[dict[str, float], dict[str, float]]:
+        """The rig file's MEASURED_KEYS that this run measured, and their half-widths."""
+        noise = self.noise_rest if math.isfinite(self.noise_rest.sd_m) else self.noise_excited
+        values = {'noise_sd_m': noise.sd_m, 'quantization_m': self.quantization_m,
+                  'tick_jitter_s': self.tick_jitter_s}
+        widths = {'noise_sd_m': noise.half_width_m}
+        return ({k: v for k, v in values.items() if math.isfinite(v)},
+                {k: v for k, v in widths.items() if math.isfinite(v) and k in values
+                 and math.isfinite(values[k])})
 
     def rig_values(self, area_m2: float) -> tuple[dict[str, float], dict[str, float]]:
         """The rig file's ``identified`` values and their 95 % half-widths (delta method)."""
@@ -139,6 +184,7 @@ class ChannelFit:
 class Identification:
     fits: tuple[ChannelFit, ...]
     holdout_fraction: float
+    sensor_chain: SensorChain | None = None
 
     @property
     def poor_channels(self) -> tuple[str, ...]:
@@ -165,10 +211,11 @@ def read_records(paths: Sequence[str | Path], rig: Rig, *,
                 wanted = [c for c in reader.connections if c.topic.startswith(f'{ns}/') and
                           c.topic.rsplit('/', 1)[-1] in ('displacement', 'pressure_cmd',
                                                          'vacuum_cmd')]
-                for connection, _t, raw in reader.messages(connections=wanted):
+                for connection, log_ns, raw in reader.messages(connections=wanted):
                     decode = (decode_range_ns if connection.topic.endswith('/displacement')
                               else decode_fluid_pressure_ns)
-                    streams.setdefault(connection.topic, []).append(decode(bytes(raw)))
+                    streams.setdefault(connection.topic, []).append(
+                        (*decode(bytes(raw)), log_ns))
         except IdentifyError:
             raise
         except Exception as exc:  # noqa: BLE001 rosbags raises many kinds
@@ -191,10 +238,13 @@ def _record(name: str, displacement: list, pressure: list, vacuum: list, *,
     values = y[:, 1]
     command_stamps = []
     command_values = []
+    delays = []
     for series in (pressure, vacuum):
         array = np.array(sorted(series), dtype=float)
         command_stamps.append(array[:, 0] * 1e-9)
         command_values.append(array[:, 1])
+        # (stamp, value, log time): the recorder's receipt minus the measurement's stamp
+        delays.append((array[:, 2] - array[:, 0]) * 1e-9)
     if stamps.size < 100:
         raise IdentifyError(f'{source}: {name}: only {stamps.size} measurements')
     dt = float(np.median(np.diff(stamps)))
@@ -214,7 +264,66 @@ def _record(name: str, displacement: list, pressure: list, vacuum: list, *,
     for times, series in zip(command_stamps, command_values):
         index = np.searchsorted(times, grid + 1e-9, side='right') - 1
         command += np.where(index >= 0, series[np.clip(index, 0, None)], 0.0)
-    return ChannelRecord(name, dt, command, measured, source)
+    inside = ok & (stamps >= first) & (stamps < last)
+    return ChannelRecord(name, dt, command, measured, source, readings_m=values[inside],
+                         command_delays_s=delays[0])
+
+
+def read_sensor_chain(paths: Sequence[str | Path]) -> tuple[SensorFilter, str] | None:
+    """The sensor chain the recorded run(s) stored (the recorder's run info), or None.
+
+    The recorder stores the sensors node's parameters in the run info's ``sensor_chain``
+    section (``filter_cutoff_hz``, ``filter_order``, ``rate_hz``, ``source``); a run whose section
+    is missing or says "not recorded" says nothing. Several runs must agree.
+    """
+    found: list[tuple[SensorFilter, str]] = []
+    for path in paths:
+        chain = _recorded_sensor_chain(Path(path))
+        if chain is None:
+            return None
+        found.append(chain)
+    filters = {chain[0] for chain in found}
+    if len(filters) > 1:
+        raise IdentifyError('the runs went through different sensor filters: ' + '; '.join(
+            f'{p}: {c[1]}' for p, c in zip(paths, found)))
+    return found[0] if found else None
+
+
+def _recorded_sensor_chain(bag: Path) -> tuple[SensorFilter, str] | None:
+    import json
+
+    texts = []
+    metadata = bag / 'metadata.yaml'
+    if metadata.is_file():
+        try:
+            document = yaml.safe_load(metadata.read_text(encoding='utf-8')) or {}
+        except (OSError, yaml.YAMLError):
+            document = {}
+        info = document.get('rosbag2_bagfile_information', {}) if isinstance(document,
+                                                                             dict) else {}
+        custom = info.get('custom_data') if isinstance(info, dict) else None
+        if isinstance(custom, dict) and isinstance(custom.get('gastro.run_info'), str):
+            texts.append(custom['gastro.run_info'])
+    for text in texts:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError:
+            continue
+        chain = data.get('sensor_chain') if isinstance(data, dict) else None
+        if not isinstance(chain, dict) or 'filter_cutoff_hz' not in chain:
+            continue
+        try:
+            cutoff = float(chain['filter_cutoff_hz'])
+            order = int(chain.get('filter_order', 2))
+        except (TypeError, ValueError):
+            raise IdentifyError(f'{bag}: run info sensor_chain: filter_cutoff_hz / filter_order '
+                                f'are not numbers ({chain!r})') from None
+        rate = chain.get('rate_hz')
+        where = chain.get('node', 'the sensors node')
+        detail = (f'{cutoff:g} Hz order-{order} Butterworth' if cutoff > 0.0
+                  else 'no low-pass') + (f', {float(rate):g} Hz' if rate is not None else '')
+        return SensorFilter(cutoff, order), f'{detail} (recorded in the run: {where})'
+    return None
 
 
 # --------------------------------------------------------------------------- fitting
@@ -262,7 +371,34 @@ def _bandwidth(residuals: np.ndarray, cap: int) -> int:
     return max(1, min(lag, cap))
 
 
+#: replicates of the moving-block bootstrap (the 2.5 / 97.5 % points of 400 are within about
+#: +-10 % of their limit)
+BOOTSTRAP_REPLICATES = 400
+
+
+def _block_bootstrap_half_widths(jac: np.ndarray, residuals: np.ndarray, block: int,
+                                 seed: int = 0) -> np.ndarray:
+    """95 % half-widths from a moving-block bootstrap of the linearised fit.
+
+    Each replicate is the fit's one Gauss-Newton step from the estimate on residuals resampled
+    in circular blocks of ``block`` samples: blocks keep what the dead time, the lags, the
+    sensor's filter and the model's errors correlate over, so the spread is that of a fit to
+    a record with this run's noise and timing.
+    """
+    n = residuals.size
+    step = np.linalg.pinv(jac.T @ jac) @ jac.T                 # (p, n)
+    rng = np.random.default_rng(seed)
+    blocks = -(-n // block)
+    index = (rng.integers(0, n, size=(BOOTSTRAP_REPLICATES, blocks))[:, :, None]
+             + np.arange(block)[None, None, :]).reshape(BOOTSTRAP_REPLICATES, -1)[:, :n] % n
+    centred = residuals - residuals.mean()
+    deltas = np.stack([step @ centred[row] for row in index])  # (B, p)
+    low, high = np.percentile(deltas, [2.5, 97.5], axis=0)
+    return 0.5 * (high - low)
+
+
 def _sandwich_half_widths(jac: np.ndarray, residuals: np.ndarray) -> np.ndarray:
+    """The larger of the Newey-West sandwich's and a moving-block bootstrap's half-widths."""
     n, p = jac.shape
     bread = np.linalg.pinv(jac.T @ jac)
     scores = jac * residuals[:, None]
@@ -275,7 +411,9 @@ def _sandwich_half_widths(jac: np.ndarray, residuals: np.ndarray) -> np.ndarray:
     cov = bread @ meat @ bread
     # A small-sample correction (n / (n - p)) like the plain estimate's.
     cov *= n / max(n - p, 1)
-    return Z95 * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    sandwich = Z95 * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    bootstrap = _block_bootstrap_half_widths(jac, residuals, block=min(2 * bandwidth, n // 10))
+    return np.maximum(sandwich, bootstrap)
 
 
 def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
@@ -294,8 +432,12 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
 
     x0 = _initial_guess(records, grid)
 
-    def solve(terms: tuple[str, ...], start: np.ndarray):
+    def solve(terms: tuple[str, ...], start: np.ndarray, *, second_lag: bool = True):
         free = np.array([True] * 7 + [False] * 3)
+        if not second_lag:
+            free[4] = False
+            start = start.copy()
+            start[4] = _LOWER[4]
         start = start.copy()
         for term in terms:
             index, initial, also = _OPTIONAL[term]
@@ -312,15 +454,29 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         widths = np.zeros(full.size)
         # A parameter held at a bound is fixed there for the covariance (its column would make
         # J^T J singular and spill into the others' intervals); its half-width is written as 0.
-        # The second lag counts as absent (at its bound) when its time constant, about
-        # lag_product / lag, is shorter than one sample: nothing in the record can show it.
         x_full = start.copy()
         x_full[free] = result.x
         at_bound = (x_full - _LOWER < _AT_BOUND) | (_UPPER - x_full < _AT_BOUND)
-        at_bound[4] |= x_full[4] / x_full[3] < grid.dt_s
+        # ... but not a dead time at 0: its column (the response to a little delay) is well
+        # defined there, and a 0 +- 0 would claim the run proves there is none
+        at_bound[2] = False
+        # (A second lag shorter than a sample stays in: it trades against the dead time, and
+        # fixing it would hand the dead time an interval that ignores the trade.)
         active = at_bound[free]
         inner = np.flatnonzero(free)[~active]
-        widths[inner] = _sandwich_half_widths(result.jac[:, ~active], result.fun)
+        jac = np.array(result.jac)
+        # The dead time enters through a delay interpolated linearly between samples: the sum
+        # of squares has a kink at every whole sample, and the solver's tiny-step difference
+        # there sees one side only. Its column for the intervals is the central difference
+        # over one sample, the resolution the record has.
+        dead = int(np.flatnonzero(np.flatnonzero(free) == 2)[0])
+        half = 0.5 * grid.dt_s
+        plus, minus = result.x.copy(), result.x.copy()
+        plus[dead] += half
+        minus[dead] = max(minus[dead] - half, 0.0)
+        jac[:, dead] = ((residual(plus, free, start) - residual(minus, free, start))
+                        / (plus[dead] - minus[dead]))
+        widths[inner] = _sandwich_half_widths(jac[:, ~active], result.fun)
         return full, widths, float(np.sum(result.fun ** 2))
 
     linear = solve((), x0)
@@ -341,6 +497,13 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         if kept == terms:
             break
         terms = kept
+    # The second lag is kept only when its interval excludes 0: a second lag the record
+    # cannot tell from a little more dead time would leave both intervals as wide as the
+    # trade between them. Without it the pneumatic path is a dead time and one lag, which a
+    # step tells apart.
+    if not chosen[0][4] - chosen[1][4] > 0.0:
+        kept = tuple(term for term in _OPTIONAL if chosen[0][_OPTIONAL[term][0]] > 0.0)
+        chosen = solve(kept, chosen[0], second_lag=False)
     full, widths, _ = chosen
     supported = bool(full[7] > 0.0)
     params = ChannelModelParameters.from_vector(full)
@@ -354,6 +517,19 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
     heldout = float(np.sqrt(np.mean(held_err ** 2)) / max(np.std(held_y), 1e-12))
     fit_nrmse = float(np.sqrt(np.mean(fit_err ** 2)) / max(np.std(fit_y), 1e-12))
     half_width = dict(zip(PARAMETER_NAMES, widths.tolist()))
+    rest = [r.measured_m[:r.rest_samples] for r in records]
+    longest = int(np.argmax([segment.size for segment in rest]))
+    noise_rest = noise_sd(rest[longest], grid.dt_s)
+    excited = np.concatenate([(r.measured_m - p)[r.rest_samples:s]
+                              for p, r, s in zip(predicted, records, splits)])
+    noise_excited = noise_sd(excited, grid.dt_s)
+    quantization = quantization_step(records[longest].rest_readings_m())
+    if not math.isfinite(quantization):
+        # no two distinct readings at rest: the noise is below the step; the whole run shows it
+        quantization = quantization_step(np.concatenate(
+            [r.readings_m if r.readings_m is not None else r.measured_m for r in records]))
+    delays = [r.command_delays_s for r in records if r.command_delays_s is not None]
+    jitter = tick_jitter_s(np.concatenate(delays)) if delays else math.nan
     reasons = []
     if not heldout <= options.poor_nrmse:
         reasons.append(f'held-out NRMSE {heldout:.3f} > {options.poor_nrmse:g}')
@@ -365,7 +541,61 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
                       heldout_nrmse=heldout, fit_nrmse=fit_nrmse,
                       stiffening_supported=bool(supported), poor=bool(reasons),
                       reasons=tuple(reasons), samples=int(sum(splits)), predicted_m=predicted,
-                      records=tuple(records), fit_samples=tuple(splits))
+                      records=tuple(records), fit_samples=tuple(splits),
+                      noise_rest=noise_rest, noise_excited=noise_excited,
+                      quantization_m=quantization, tick_jitter_s=jitter)
+
+
+@dataclass(frozen=True)
+class SensorChain:
+    """The low-pass the fit models the readings through, and where that came from."""
+
+    sensor: SensorFilter
+    #: 'stated' (the command line), 'recorded' (the run's run info), 'estimated' (the noise
+    #: at rest) or 'assumed' (none of those: the sensors node's defaults, named as such)
+    basis: str
+    detail: str
+
+    def describe(self) -> str:
+        return f'sensor chain ({self.basis}): {self.detail}'
+
+
+#: what is assumed when neither the command line, nor the run, nor its noise says (the sensors
+#: node's defaults); ``identify`` says so in its output and in the rig file
+ASSUMED_SENSOR = SensorFilter(10.0, 2)
+
+
+def _filter_name(sensor: SensorFilter) -> str:
+    return (f'{sensor.cutoff_hz:g} Hz order-{sensor.order} Butterworth'
+            if sensor.cutoff_hz > 0.0 else 'no low-pass')
+
+
+def choose_sensor_chain(records: dict[str, list[ChannelRecord]], *,
+                        stated: SensorFilter | None = None,
+                        recorded: tuple[SensorFilter, str] | None = None) -> SensorChain:
+    """The sensor chain: stated > recorded in the run > estimated from its noise > assumed."""
+    if stated is not None:
+        return SensorChain(stated, 'stated', f'{_filter_name(stated)} (--sensor-filter-hz)')
+    if recorded is not None:
+        return SensorChain(recorded[0], 'recorded', recorded[1])
+    runs = [run for runs in records.values() for run in runs]
+    dts = {round(run.dt_s, 6) for run in runs}
+    if runs and len(dts) == 1:
+        quantization = np.array([quantization_step(run.rest_readings_m()) for run in runs])
+        step = float(np.nanmax(quantization)) if np.isfinite(quantization).any() else 0.0
+        estimate = estimate_sensor_filter([run.measured_m[:run.rest_samples] for run in runs],
+                                          runs[0].dt_s, quantization_m=step)
+        if estimate is not None:
+            return SensorChain(
+                estimate.sensor, 'estimated',
+                f'{_filter_name(estimate.sensor)} (estimated: the best match of the noise at '
+                f'rest, autocorrelation mismatch {estimate.mismatch:.3f} against '
+                f'{estimate.unfiltered_mismatch:.3f} unfiltered; the run does not record its '
+                'sensor chain: state it with --sensor-filter-hz if known)')
+    return SensorChain(ASSUMED_SENSOR, 'assumed',
+                       f'{_filter_name(ASSUMED_SENSOR)} ASSUMED (the sensors node\'s defaults): '
+                       'the run does not record its sensor chain and its rest shows no noise to '
+                       'estimate it from; state it with --sensor-filter-hz')
 
 
 def model_grid(rig: Rig, dt_s: float, sensor: SensorFilter = SensorFilter()) -> ModelGrid:
@@ -375,8 +605,15 @@ def model_grid(rig: Rig, dt_s: float, sensor: SensorFilter = SensorFilter()) -> 
 
 def identify_records(rig: Rig, records: dict[str, list[ChannelRecord]], *,
                      channels: Sequence[str] | None = None,
-                     options: FitOptions = FitOptions()) -> Identification:
-    """Fit every channel (or ``channels``) of the rig."""
+                     options: FitOptions = FitOptions(),
+                     sensor_chain: SensorChain | None = None) -> Identification:
+    """Fit every channel (or ``channels``) of the rig.
+
+    ``sensor_chain``: the readings' low-pass (see :func:`choose_sensor_chain`); when given it
+    replaces ``options.sensor``.
+    """
+    if sensor_chain is not None:
+        options = replace(options, sensor=sensor_chain.sensor)
     fits = []
     for name in channels or rig.channel_names:
         runs = records[name]
@@ -387,7 +624,7 @@ def identify_records(rig: Rig, records: dict[str, list[ChannelRecord]], *,
             raise IdentifyError(f'{name}: runs sampled at different rates {sorted(dts)}')
         fits.append(fit_channel(runs, model_grid(rig, runs[0].dt_s, options.sensor),
                                 options=options))
-    return Identification(tuple(fits), options.holdout_fraction)
+    return Identification(tuple(fits), options.holdout_fraction, sensor_chain)
 
 
 # --------------------------------------------------------------------------- output
@@ -485,7 +722,10 @@ def write_rig_file(rig: Rig, identification: Identification, out: str | Path) ->
         ks.append(values['k_t_n_per_m'])
         cs.append(values['c_t_ns_per_m'])
         section = {key: _clean(values[key]) for key in IDENTIFIED_KEYS}
+        measured, measured_widths = fit.measured_values()
+        section.update({key: _clean(value) for key, value in measured.items()})
         section['ci95'] = {key: _clean(widths[key]) for key in IDENTIFIED_KEYS}
+        section['ci95'].update({key: _clean(value) for key, value in measured_widths.items()})
         section['heldout_nrmse'] = _clean(fit.heldout_nrmse)
         section['quality'] = 'poor' if fit.poor else 'good'
         rig_map['channels'][fit.channel]['identified'] = section
@@ -499,6 +739,9 @@ def write_rig_file(rig: Rig, identification: Identification, out: str | Path) ->
               '# `identified` section holds its fitted model and 95 % half-widths (ci95);\n'
               '# rispa.k_t_n_per_m / c_t_ns_per_m are the channels\' means. Load it with\n'
               '# rig_file:=<this file>.\n')
+    if identification.sensor_chain is not None:
+        header += f'# {identification.sensor_chain.describe()}\n'
+    header += ''.join(f'# {line}\n' for line in limit.lines)
     path = Path(out)
     path.write_text(header + yaml.safe_dump(document, sort_keys=False, width=100),
                     encoding='utf-8')
@@ -569,6 +812,24 @@ def format_report(rig: Rig, identification: Identification) -> str:
     lines.append(f'+- = 95 % interval (Newey-West sandwich covariance); k_t, c_t against each '
                  f'channel\'s effective area; held out: last '
                  f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')
+    lines.append(f'{"channel":<7} {"noise rest um":>15} {"noise excited um":>17} '
+                 f'{"quantization um":>16} {"tick jitter ms":>15}')
+    for fit in identification.fits:
+        def um(figure: NoiseFigure) -> str:
+            return (f'{figure.sd_m * 1e6:.2f}+-{figure.half_width_m * 1e6:.2f}'
+                    if math.isfinite(figure.sd_m) else 'not measured')
+        quantization = (f'{fit.quantization_m * 1e6:.2f}' if math.isfinite(fit.quantization_m)
+                        else 'not measured')
+        jitter = (f'{fit.tick_jitter_s * 1e3:.3f}' if math.isfinite(fit.tick_jitter_s)
+                  else 'not measured')
+        lines.append(f'{fit.channel:<7} {um(fit.noise_rest):>15} {um(fit.noise_excited):>17} '
+                     f'{quantization:>16} {jitter:>15}')
+    lines.append('noise = 1.4826 x MAD of the residual above 1 Hz (rest: the readings before the '
+                 'first command; excited: readings minus the model); quantization = spacing of '
+                 'the distinct readings at rest (0: none seen); tick jitter = sd of the delay '
+                 'from a measurement\'s stamp to the recorded command answering it')
+    if identification.sensor_chain is not None:
+        lines.append(identification.sensor_chain.describe())
     poor = [f for f in identification.fits if f.poor]
     if poor:
         lines.append('poor fits: ' + '; '.join(f'{f.channel} ({", ".join(f.reasons)})'
@@ -590,9 +851,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--holdout', type=float, default=0.2,
                         help='fraction of each run held out of the fit (default 0.2)')
     parser.add_argument('--poor-nrmse', type=float, default=0.10)
-    parser.add_argument('--sensor-filter-hz', type=float, default=10.0,
-                        help="the sensors' low-pass cutoff (0 = none; default 10, as "
-                             'gastro_sensors and the simulator run it)')
+    parser.add_argument('--sensor-filter-hz', type=float, default=None,
+                        help="the sensors' low-pass cutoff the run went through (0 = none). "
+                             'Default: what the run recorded; else estimated from the noise at '
+                             'rest; else the sensors node defaults, named as an assumption')
     parser.add_argument('--sensor-filter-order', type=int, default=2)
     args = parser.parse_args(argv)
     if not 0.05 <= args.holdout <= 0.5:
@@ -605,9 +867,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             if name not in rig.channel_names:
                 raise IdentifyError(f'--channels: no channel {name!r} in {rig.source}')
         records = read_records(args.bags, rig, namespace=args.namespace)
-        options = FitOptions(holdout_fraction=args.holdout, poor_nrmse=args.poor_nrmse,
-                             sensor=SensorFilter(args.sensor_filter_hz, args.sensor_filter_order))
-        identification = identify_records(rig, records, channels=channels, options=options)
+        if args.sensor_filter_hz is not None and not (
+                args.sensor_filter_hz >= 0.0 and 1 <= args.sensor_filter_order <= 8):
+            raise IdentifyError('--sensor-filter-hz must be >= 0, --sensor-filter-order 1..8')
+        stated = (None if args.sensor_filter_hz is None
+                  else SensorFilter(args.sensor_filter_hz, args.sensor_filter_order))
+        chain = choose_sensor_chain(records, stated=stated,
+                                    recorded=read_sensor_chain(args.bags))
+        print(chain.describe())
+        options = FitOptions(holdout_fraction=args.holdout, poor_nrmse=args.poor_nrmse)
+        identification = identify_records(rig, records, channels=channels, options=options,
+                                          sensor_chain=chain)
         out = write_rig_file(rig, identification, args.out)
     except (IdentifyError, RigDescriptionError) as exc:
         print(f'error: {exc}', file=sys.stderr)

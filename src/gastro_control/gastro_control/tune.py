@@ -4,17 +4,19 @@
         --out tuned_fh_sdre.yaml
 
 Pure module (no rclpy). The plant of each channel is the rig file's identified model
-(:mod:`gastro_control.channel_model`: dead time, second-order pneumatic lag, bellows compliance,
-time constant and stiffening, the vacuum line's gain, the sensors' low-pass); the ensemble is the
-nominal plant plus ``--plants - 1`` plants drawn from the identified 95 % intervals (normal,
-sigma = half-width / 1.96, one draw per channel and parameter, seeded). Every candidate gain set
-runs the paper's sinusoid (the sequencer's ``paper`` preset, wave established) on every plant at
-once in one vectorised closed loop that does what the controller cores do each tick: error and
-its filtered rate (:class:`gastro_control.estimation.ErrorRateEstimator`'s filter), the model
-feedforward from the rig file's k_t and c_t, the law (FH-SDRE gain from
-:class:`gastro_control.riccati.FiniteHorizonRiccati` at the tick's time to go, FL's LQR gain and
-cancellation, PD), the force rule's line hysteresis and the limits' clamps, the interlock. A test
-runs the real cores on the same plant and checks the two agree.
+(:mod:`gastro_control.channel_model`: dead time, pneumatic lag, bellows compliance, time
+constant and stiffening, the vacuum line's gain) with what the identifying run measured of its
+sensor and timing (the ``identified`` sections' noise_sd_m, quantization_m, tick_jitter_s: noise,
+rounding to the step, a late tick's extra delay) behind the sensors' low-pass (from identify's
+header line in the rig file, or stated). The ensemble is the nominal plant plus ``--plants - 1``
+plants drawn from the identified 95 % intervals (normal, sigma = half-width / 1.96, one draw per
+channel and parameter, seeded). Every candidate gain set runs the paper's sinusoid (the
+sequencer's ``paper`` preset, wave established) on every plant, and each run is the real
+controller core, the node's (:func:`gastro_control.controllers.make_controller`), ticking on
+:class:`IdentifiedPlants`, with the actuation's interlock between them: no loop of tune's own.
+The before / after figures on the nominal plant are the prediction ``tune`` prints: what the
+tuned gains should give on the rig (``src/gastro_sim/bench/tune_predict.py`` checks it against a
+plant identify identified).
 
 Objective, minimised over a grid (then a finer grid around the best): the mean over the plants
 of (mean segment RMSE in mm + ``lambda`` x mean segment control norm). Robustness constraint: a
@@ -22,13 +24,15 @@ candidate counts only if on **every** plant the loop stays stable and within the
 ringing (RMS of the measured displacement above ``ringing_hz`` = 1 Hz, 4th-order Butterworth
 high-pass run forward and back, max over channels) stays below ``--ringing-limit-mm``, no
 command saturates on more than 1 % of the ticks, nothing reaches the interlock, and the error
-stays below 3 mm. Gains searched: FH-SDRE and FL-LQR ``q_weight`` (Q = S = q I, R = I) and the
-error-rate filter ``velocity_filter_s``; PD ``kp_n_per_mm`` and ``kd_ns_per_mm``.
+stays below 3 mm. Gains searched (``--points`` per gain, a coarse grid then a finer one):
+FH-SDRE and FL-LQR ``q_weight`` (Q = S = q I, R = I) and the error-rate filter
+``velocity_filter_s``; PD ``kp_n_per_mm`` and ``kd_ns_per_mm``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from collections.abc import Sequence
@@ -40,10 +44,17 @@ import yaml
 from scipy import signal
 
 from gastro_control.config import ControllerConfig
-from gastro_control.laws import NominalPlant, ReferenceState, TrackingState, build_laws
+from gastro_control.controllers import make_controller
 from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
 from gastro_control.model import MM_PER_M
-from gastro_description.rig import IdentifiedModel, Rig, RigDescriptionError, load_rig
+from gastro_description.rig import (
+    MEASURED_KEYS,
+    IdentifiedModel,
+    Rig,
+    RigDescriptionError,
+    load_rig,
+)
+from gastro_description.signals import ReferenceSample
 
 __all__ = [
     'EnsemblePlants',
@@ -59,9 +70,9 @@ __all__ = [
 
 TUNED_CONTROLLERS = ('fh_sdre', 'fl_lqr', 'pd')
 RINGING_HZ = 1.0
-RINGING_DEFINITION = (f'ringing = RMS of the measured displacement above {RINGING_HZ:g} Hz '
-                      '(4th-order Butterworth high-pass, forward and back) over the window, mm')
-_TAU_POINTS = np.concatenate([[0.0], np.geomspace(0.01, 60.0, 48)])
+RINGING_DEFINITION = (f'ringing = RMS of the displacement above {RINGING_HZ:g} Hz (4th-order '
+                      'Butterworth high-pass, forward and back) over the window, mm (tune: the '
+                      "bellows' own, without the sensor's noise; a bag: the measured one)")
 
 
 class TuneError(ValueError):
@@ -82,6 +93,10 @@ class EnsemblePlants:
     stiffening: np.ndarray
     viscoelastic_ratio: np.ndarray
     viscoelastic_time_constant_s: np.ndarray
+    #: what the identifying run measured (0 where it did not: see sample_plants)
+    noise_sd_m: np.ndarray
+    quantization_m: np.ndarray
+    tick_jitter_s: np.ndarray
 
     @property
     def count(self) -> int:
@@ -136,6 +151,12 @@ def sample_plants(rig: Rig, count: int, *, seed: int = 0) -> EnsemblePlants:
             out[1:] += sigma * rng.standard_normal((count - 1, len(models)))
         return np.maximum(out, low)
 
+    def measured(key: str) -> np.ndarray:
+        # the same figure on every plant: what the run measured (its interval is narrow
+        # beside the model's); not measured: 0 here, and tune names it (unmeasured)
+        value = np.array([getattr(m, key) if m.measured(key) else 0.0 for m in models])
+        return np.tile(value, (count, 1))
+
     k = draw('k_t_n_per_m', 1.0)
     c = draw('c_t_ns_per_m', 1.0)
     lag = draw('lag_s', 1e-3)
@@ -145,7 +166,26 @@ def sample_plants(rig: Rig, count: int, *, seed: int = 0) -> EnsemblePlants:
                           vacuum_gain=draw('vacuum_gain', 0.05), offset_m=draw('offset_m', -1.0),
                           stiffening=draw('stiffening', 0.0),
                           viscoelastic_ratio=draw('viscoelastic_ratio', 0.0),
-                          viscoelastic_time_constant_s=draw('viscoelastic_time_constant_s', 0.1))
+                          viscoelastic_time_constant_s=draw('viscoelastic_time_constant_s', 0.1),
+                          noise_sd_m=measured('noise_sd_m'),
+                          quantization_m=measured('quantization_m'),
+                          tick_jitter_s=measured('tick_jitter_s'))
+
+
+def unmeasured(rig: Rig) -> list[str]:
+    """``channel.key`` of every measured figure (MEASURED_KEYS) the rig file does not give."""
+    return [f'{channel.name}.{key}' for channel, model in zip(rig.channels, _identified(rig))
+            for key in MEASURED_KEYS if not model.measured(key)]
+
+
+def _sequencer(rig: Rig, *, preset: str = 'paper', wave: str = ''):
+    from gastro_sequencer.sequencer import Sequencer
+    from gastro_sequencer.settings import SequencerSettings, build_source
+
+    sequencer = Sequencer(build_source(rig, SequencerSettings(preset=preset, wave=wave,
+                                                              wave_established=True)))
+    sequencer.start(0.0)
+    return sequencer
 
 
 def reference_arrays(rig: Rig, t_s: np.ndarray, *, preset: str = 'paper',
@@ -175,131 +215,149 @@ class LoopFigures:
     measured_m: np.ndarray | None = None   # (T, N, C) when asked
 
 
-def _law_tables(controller: str, rig: Rig,
-                configs: Sequence[ControllerConfig]) -> tuple[np.ndarray, np.ndarray]:
-    """Each config's law as linear coefficients, read by probing the law itself.
+class IdentifiedPlants:
+    """The identified model of every (run, channel) with its sensor chain, stepped tick by tick.
 
-    Every law is linear in the error, its rate and the reference (FL's paper form through the
-    measured position q = r + e and its rate): force = F . [r, r', r''] - G(tau) . [e, e'].
-    Returns G (K, C, T, 2) at every :data:`_TAU_POINTS` (FH-SDRE's time to go; the others do
-    not depend on it) and F (K, C, 3).
+    Per run (N) and channel (C): the command (Pa, signed) waits the dead time (linear between
+    ticks) plus, when the run measured a tick jitter, a random extra delay of |normal| x that
+    sd; then the second-order pneumatic lag and the bellows (exact ZOH of the linear parts,
+    the stiffening explicit), offset, the sensors' low-pass, normal noise of the measured sd,
+    rounding to the measured quantization step, and the float32 of ``sensor_msgs/Range``.
     """
-    gains = np.zeros((len(configs), len(rig.channels), _TAU_POINTS.size, 2))
-    feedforward = np.zeros((len(configs), len(rig.channels), 3))
-    channels = len(rig.channels)
-    zero = np.zeros(channels)
-    one = np.ones(channels)
-    for i, config in enumerate(configs):
-        plant = NominalPlant.from_rig(rig, u_unit=config.u_unit)
-        law = build_laws(plant, config)[controller]
 
-        def probe(tau: float, e=zero, rate=zero, pos=zero, vel=zero, acc=zero) -> np.ndarray:
-            law.reset()
-            if controller == 'fh_sdre':
-                # the law re-arms below sdre_rearm_s, as it does when running
-                law.horizon_end_s = 100.0 + tau
-            state = TrackingState(error_mm=e, error_rate_mm_s=rate, position_mm=pos + e,
-                                  velocity_mm_s=vel + rate)
-            return law.update(100.0, 0.005, state, ReferenceState(pos, vel, acc))
+    def __init__(self, rig: Rig, plants: EnsemblePlants, repeats: int, *, dt_s: float,
+                 sensor_filter_hz: float, sensor_filter_order: int, noise: bool,
+                 seed: int = 0) -> None:
+        def per_plant(values: np.ndarray) -> np.ndarray:
+            return np.tile(values, (repeats, 1))
 
-        feedforward[i] = np.stack([probe(1.0, pos=one), probe(1.0, vel=one),
-                                   probe(1.0, acc=one)], axis=-1)
-        taus = _TAU_POINTS if controller == 'fh_sdre' else _TAU_POINTS[:1]
-        for t_index, tau in enumerate(taus):
-            gains[i, :, t_index, 0] = -probe(float(tau), e=one)
-            gains[i, :, t_index, 1] = -probe(float(tau), rate=one)
-        if controller != 'fh_sdre':
-            gains[i] = gains[i, :, :1, :]
-    return gains, feedforward
+        self.rig = rig
+        self.dt_s = dt_s
+        neutral = rig.course.neutral_m
+        span = rig.course.max_m - neutral
+        self.neutral = neutral
+        self.gain = per_plant(plants.gain_m_per_pa)
+        shape = self.gain.shape
+        big_t = per_plant(plants.time_constant_s)
+        rho = per_plant(plants.viscoelastic_ratio)
+        tau_ve = per_plant(plants.viscoelastic_time_constant_s)
+        self.stiff = per_plant(plants.stiffening) / (3.0 * span ** 2)
+        self.vac_gain = per_plant(plants.vacuum_gain)
+        self.offset = per_plant(plants.offset_m)
+        self.delay = per_plant(plants.dead_time_s) / dt_s
+        zero = np.zeros(shape)
+        self.noise_sd = per_plant(plants.noise_sd_m) if noise else zero
+        self.quantization = per_plant(plants.quantization_m) if noise else zero
+        self.jitter = per_plant(plants.tick_jitter_s) / dt_s if noise else zero
+        self.max_delay = int(np.ceil((self.delay + 4.0 * self.jitter).max())) + 2
+        self.ad = np.zeros(shape + (2, 2))
+        self.bd = np.zeros(shape + (2,))
+        self.am = np.zeros(shape + (2, 2))
+        self.bm = np.zeros(shape + (2,))
+        lag, product = per_plant(plants.lag_s), per_plant(plants.lag_product_s2)
+        for index in np.ndindex(*shape):
+            a_cont = np.array([[0.0, 1.0], [-1.0 / product[index],
+                                            -lag[index] / product[index]]])
+            b_cont = np.array([[0.0], [1.0 / product[index]]])
+            a_disc, b_disc, *_ = signal.cont2discrete(
+                (a_cont, b_cont, np.eye(2), np.zeros((2, 1))), dt_s, method='zoh')
+            self.ad[index] = a_disc
+            self.bd[index] = b_disc[:, 0]
+            a_cont = np.array([[-(1.0 + rho[index]) / big_t[index], rho[index] / big_t[index]],
+                               [1.0 / tau_ve[index], -1.0 / tau_ve[index]]])
+            b_cont = np.array([[1.0 / big_t[index]], [0.0]])
+            a_disc, b_disc, *_ = signal.cont2discrete(
+                (a_cont, b_cont, np.eye(2), np.zeros((2, 1))), dt_s, method='zoh')
+            self.am[index] = a_disc
+            self.bm[index] = b_disc[:, 0]
+        self.sos = (signal.butter(sensor_filter_order, sensor_filter_hz, btype='lowpass',
+                                  fs=1.0 / dt_s, output='sos') if sensor_filter_hz > 0.0 else None)
+        self.history = np.zeros((self.max_delay + 2,) + shape)   # newest first, Pa
+        self.lag_state = np.zeros(shape + (2,))
+        self.mech_state = np.zeros(shape + (2,))
+        self.d = np.zeros(shape)
+        y0 = neutral + self.offset
+        self.filter_state = None
+        if self.sos is not None:
+            self.filter_state = (signal.sosfilt_zi(self.sos)[None, None, :, :]
+                                 * y0[:, :, None, None])
+        self.rng = np.random.default_rng(seed)
+        #: the bellows' true position (before the sensor chain)
+        self.position_m = y0.copy()
+        self.measured = self.publish(y0)
+
+    def publish(self, position_m: np.ndarray) -> np.ndarray:
+        """The reading of ``position_m`` through the sensor chain (advances its filter)."""
+        x = position_m
+        if self.sos is not None:
+            for section in range(self.sos.shape[0]):
+                b0, b1, b2, _a0, a1, a2 = self.sos[section]
+                z = self.filter_state[:, :, section, :]
+                out = b0 * x + z[..., 0]
+                z0 = b1 * x - a1 * out + z[..., 1]
+                z1 = b2 * x - a2 * out
+                self.filter_state[:, :, section, 0] = z0
+                self.filter_state[:, :, section, 1] = z1
+                x = out
+        x = x + self.noise_sd * self.rng.standard_normal(x.shape)
+        step = self.quantization
+        x = np.where(step > 0.0, np.round(x / np.where(step > 0.0, step, 1.0)) * step, x)
+        return x.astype(np.float32).astype(float)
+
+    def step(self, pressure_pa: np.ndarray, vacuum_pa: np.ndarray) -> np.ndarray:
+        """Apply one tick's commands, advance one tick; the next reading."""
+        command = pressure_pa + self.vac_gain * vacuum_pa
+        self.history = np.roll(self.history, 1, axis=0)
+        self.history[0] = command
+        delay = self.delay + np.abs(self.rng.standard_normal(self.delay.shape)) * self.jitter
+        delay = np.minimum(delay, self.max_delay)
+        whole = np.floor(delay).astype(int)
+        frac = delay - whole
+        delayed = ((1.0 - frac) * np.take_along_axis(self.history, whole[None], 0)[0]
+                   + frac * np.take_along_axis(self.history, whole[None] + 1, 0)[0])
+        pressure_out = self.lag_state[..., 0]
+        drive = self.gain * pressure_out - self.stiff * np.maximum(self.d, 0.0) ** 3
+        self.mech_state = (np.einsum('ncij,ncj->nci', self.am, self.mech_state)
+                           + self.bm * drive[..., None])
+        self.d = self.mech_state[..., 0]
+        self.lag_state = (np.einsum('ncij,ncj->nci', self.ad, self.lag_state)
+                          + self.bd * delayed[..., None])
+        self.position_m = self.neutral + self.offset + self.d
+        measured = self.publish(self.position_m)
+        if not np.all(np.isfinite(measured)):
+            measured = np.nan_to_num(measured, nan=self.rig.limits.displacement_interlock_m)
+        self.measured = measured
+        return measured
 
 
 def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
                  plants: EnsemblePlants, *, duration_s: float = 50.0, skip_s: float = 10.0,
                  dt_s: float = 0.005, sensor_filter_hz: float = 10.0, sensor_filter_order: int = 2,
-                 keep_traces: bool = False) -> LoopFigures:
-    """Every config on every plant; runs ordered config-major (index = config * P + plant)."""
+                 noise: bool = True, seed: int = 0, keep_traces: bool = False) -> LoopFigures:
+    """Every config on every plant; runs ordered config-major (index = config * P + plant).
+
+    Each run is the real controller core (:func:`gastro_control.controllers.make_controller`,
+    the node's) ticking on :class:`IdentifiedPlants` (``noise``: with the measured noise,
+    quantization and tick jitter; without them, the model alone).
+    """
     if controller not in TUNED_CONTROLLERS:
         raise TuneError(f'controller must be one of {", ".join(TUNED_CONTROLLERS)}, '
                         f'got {controller!r}')
     steps = int(round(duration_s / dt_s))
     t = np.arange(steps) * dt_s
-    ref_m, ref_v, ref_a = reference_arrays(rig, t)
-    channels = len(rig.channels)
+    sequencer = _sequencer(rig)
     n_cfg, n_plant = len(configs), plants.count
-    shape = (n_cfg * n_plant, channels)
-
-    def per_plant(values: np.ndarray) -> np.ndarray:
-        return np.tile(values, (n_cfg, 1))
-
-    tables, feedforward = _law_tables(controller, rig, configs)   # (K, C, T, 2), (K, C, 3)
-    tables = np.repeat(tables, n_plant, axis=0)                 # (N, C, T, 2)
-    feedforward = np.repeat(feedforward, n_plant, axis=0)       # (N, C, 3)
-    measurement_rule = [c.line_rule for c in configs]
-    if len(set(measurement_rule)) != 1:
-        raise TuneError('every candidate must use one switching rule')
-    measurement_rule = measurement_rule[0] == 'measurement'
-    band = configs[0].measurement_deadband_m
-    filter_tau = np.repeat(np.array([c.velocity_filter_s for c in configs]), n_plant)[:, None]
-    keep_rate = np.exp(-dt_s / filter_tau) if np.all(filter_tau > 0) else np.zeros_like(filter_tau)
-    horizon = configs[0].sdre_horizon_s
-    rearm = configs[0].sdre_rearm_s
-    deadband = np.repeat(np.array([c.force_deadband_n for c in configs]), n_plant)[:, None]
+    shape = (n_cfg * n_plant, len(rig.channels))
+    # One core per candidate, over the channels of all the plants side by side (as the
+    # simulator's ensembles run one core over many rigs): the same arithmetic per channel.
+    wide = dataclasses.replace(rig, channels=tuple(
+        dataclasses.replace(channel, name=f'{channel.name}@{m}')
+        for m in range(n_plant) for channel in rig.channels))
+    cores = [make_controller(controller, wide, config) for config in configs]
+    plant = IdentifiedPlants(rig, plants, n_cfg, dt_s=dt_s, sensor_filter_hz=sensor_filter_hz,
+                             sensor_filter_order=sensor_filter_order, noise=noise, seed=seed)
     area = np.array([ch.effective_area_m2 for ch in rig.channels])
     limits = rig.limits
-    neutral = rig.course.neutral_m
-    span = rig.course.max_m - neutral
-    # plant arrays (N, C)
-    gain = per_plant(plants.gain_m_per_pa)
-    big_t = per_plant(plants.time_constant_s)
-    rho = per_plant(plants.viscoelastic_ratio)
-    tau_ve = per_plant(plants.viscoelastic_time_constant_s)
-    stiff = per_plant(plants.stiffening) / (3.0 * span ** 2)
-    vac_gain = per_plant(plants.vacuum_gain)
-    offset = per_plant(plants.offset_m)
-    delay = per_plant(plants.dead_time_s) / dt_s
-    whole = np.floor(delay).astype(int)
-    frac = delay - whole
-    max_delay = int(whole.max()) + 2
-    # second-order lag, exact ZOH, as x+ = Ad x + Bd u per element
-    ad = np.zeros(shape + (2, 2))
-    bd = np.zeros(shape + (2,))
-    lag, product = per_plant(plants.lag_s), per_plant(plants.lag_product_s2)
-    # bellows [d, s] (s: the viscoelastic branch's dashpot): T d' = F - d - rho (d - s),
-    # tau s' = d - s, F = K p - stiffening term, exact ZOH per element
-    am = np.zeros(shape + (2, 2))
-    bm = np.zeros(shape + (2,))
-    for index in np.ndindex(*shape):
-        a_cont = np.array([[0.0, 1.0], [-1.0 / product[index], -lag[index] / product[index]]])
-        b_cont = np.array([[0.0], [1.0 / product[index]]])
-        a_disc, b_disc, *_ = signal.cont2discrete((a_cont, b_cont, np.eye(2), np.zeros((2, 1))),
-                                                  dt_s, method='zoh')
-        ad[index] = a_disc
-        bd[index] = b_disc[:, 0]
-        a_cont = np.array([[-(1.0 + rho[index]) / big_t[index], rho[index] / big_t[index]],
-                           [1.0 / tau_ve[index], -1.0 / tau_ve[index]]])
-        b_cont = np.array([[1.0 / big_t[index]], [0.0]])
-        a_disc, b_disc, *_ = signal.cont2discrete((a_cont, b_cont, np.eye(2), np.zeros((2, 1))),
-                                                  dt_s, method='zoh')
-        am[index] = a_disc
-        bm[index] = b_disc[:, 0]
-    sos = None
-    if sensor_filter_hz > 0.0:
-        sos = signal.butter(sensor_filter_order, sensor_filter_hz, btype='lowpass',
-                            fs=1.0 / dt_s, output='sos')
-    # states
-    history = np.zeros((max_delay + 1,) + shape)     # ring of effective commands (Pa)
-    lag_state = np.zeros(shape + (2,))
-    mech_state = np.zeros(shape + (2,))
-    d = np.zeros(shape)
-    y0 = neutral + offset
-    filter_state = None
-    if sos is not None:
-        zi = signal.sosfilt_zi(sos)
-        filter_state = zi[None, None, :, :] * y0[:, :, None, None]
-    rate = np.zeros(shape)
-    last_error = np.full(shape, np.nan)
-    line = np.zeros(shape, dtype=int)
-    horizon_end: float | None = None
     window = t >= skip_s - 1e-9
     n_win = int(window.sum())
     sq_err = np.zeros(shape)
@@ -308,87 +366,45 @@ def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
     interlocked = np.zeros(shape, dtype=bool)
     max_error = np.zeros(shape)
     measured_trace = np.zeros((n_win,) + shape, dtype=np.float32)
+    position_trace = np.zeros((n_win,) + shape, dtype=np.float32)
+    pressure = np.zeros(shape)
+    vacuum = np.zeros(shape)
+    force = np.zeros(shape)
     row = 0
-    measured = y0.copy()
+    measured = plant.measured
     for k in range(steps):
-        tk = t[k]
-        # -- controller: the cores' prepare / law / allocate
-        ref_mm = (ref_m[k] - neutral) * MM_PER_M
-        error = (measured - neutral) * MM_PER_M - ref_mm
-        if k == 0:
-            rate = np.zeros(shape)
-        else:
-            rate = keep_rate * rate + (1.0 - keep_rate) * (error - last_error) / dt_s
-        last_error = error
-        if controller == 'fh_sdre':
-            if horizon_end is None or horizon_end - tk < rearm:
-                horizon_end = tk + horizon
-            tau = horizon_end - tk
-        else:
-            tau = 0.0
-        position = np.searchsorted(_TAU_POINTS, tau) - 1
-        position = min(max(position, 0), _TAU_POINTS.size - 2)
-        w = (tau - _TAU_POINTS[position]) / (_TAU_POINTS[position + 1] - _TAU_POINTS[position])
-        w = min(max(w, 0.0), 1.0)
-        g = (1.0 - w) * tables[:, :, position, :] + w * tables[:, :, position + 1, :]
-        force = (feedforward[..., 0] * ref_mm + feedforward[..., 1] * ref_v[k] * MM_PER_M
-                 + feedforward[..., 2] * ref_a[k] * MM_PER_M
-                 - (g[..., 0] * error + g[..., 1] * rate))
-        by_force = np.where(force > deadband, 1, np.where(force < -deadband, -1, line))
-        if measurement_rule:
-            above = measured > neutral + band
-            below = measured < neutral - band
-            line = np.where(above, 1, np.where(below, -1, np.where(line == 0, by_force, line)))
-        else:
-            line = by_force
+        tk = float(t[k])
+        reference = sequencer.sample(tk)
+        wide_reference = ReferenceSample(
+            tk, np.tile(reference.position_m, n_plant), np.tile(reference.velocity_m_s, n_plant),
+            np.tile(reference.acceleration_m_s2, n_plant))
+        tick_dt = dt_s if k else 0.0
+        for index, core in enumerate(cores):
+            rows = slice(index * n_plant, (index + 1) * n_plant)
+            out = core.update(tk, tick_dt, measured[rows].reshape(-1), wide_reference)
+            force[rows] = out.force_n.reshape(n_plant, -1)
+            pressure[rows] = out.pressure_cmd_pa.reshape(n_plant, -1)
+            vacuum[rows] = out.vacuum_cmd_pa.reshape(n_plant, -1)
         demand = force / area
-        pressure = np.where(line == 1, np.clip(demand, 0.0, limits.pressure_max_pa), 0.0)
-        vacuum = np.where(line == -1, np.clip(demand, limits.vacuum_min_pa, 0.0), 0.0)
-        is_saturated = ((demand > limits.pressure_max_pa) & (line == 1)) | \
-            ((demand < limits.vacuum_min_pa) & (line == -1))
-        applied = (pressure + vacuum) * area
+        is_saturated = (((demand > limits.pressure_max_pa) & (pressure > 0.0))
+                        | ((demand < limits.vacuum_min_pa) & (vacuum < 0.0)))
         # -- actuation's interlock, then the plant
         cut = measured > limits.displacement_interlock_m
-        pressure = np.where(cut, 0.0, pressure)
-        command = pressure + vac_gain * vacuum
-        history = np.roll(history, 1, axis=0)
-        history[0] = command
-        index_now = np.minimum(whole, max_delay)
-        delayed = (1.0 - frac) * np.take_along_axis(history, index_now[None], 0)[0] + \
-            frac * np.take_along_axis(history, np.minimum(index_now + 1, max_delay)[None], 0)[0]
+        applied_pressure = np.where(cut, 0.0, pressure)
         if window[k]:
+            error = (measured - np.asarray(reference.position_m)) * MM_PER_M
             sq_err += error ** 2
-            sq_force += applied ** 2
+            sq_force += ((pressure + vacuum) * area) ** 2
             saturated += is_saturated
             interlocked |= cut
             max_error = np.maximum(max_error, np.abs(error))
             measured_trace[row] = measured
+            position_trace[row] = plant.position_m
             row += 1
-        # advance one step: lag (ZOH), bellows (exact linear part, stiffening explicit)
-        pressure_out = lag_state[..., 0]
-        drive = gain * pressure_out - stiff * np.maximum(d, 0.0) ** 3
-        mech_state = np.einsum('ncij,ncj->nci', am, mech_state) + bm * drive[..., None]
-        d = mech_state[..., 0]
-        lag_state = np.einsum('ncij,ncj->nci', ad, lag_state) + bd * delayed[..., None]
-        position_m = neutral + offset + d
-        if sos is not None:
-            x = position_m
-            for section in range(sos.shape[0]):
-                b0, b1, b2, _a0, a1, a2 = sos[section]
-                z = filter_state[:, :, section, :]
-                out = b0 * x + z[..., 0]
-                z0 = b1 * x - a1 * out + z[..., 1]
-                z1 = b2 * x - a2 * out
-                filter_state[:, :, section, 0] = z0
-                filter_state[:, :, section, 1] = z1
-                x = out
-            measured = x
-        else:
-            measured = position_m
-        if not np.all(np.isfinite(measured)):
-            measured = np.nan_to_num(measured, nan=limits.displacement_interlock_m)
+        measured = plant.step(applied_pressure, vacuum)
     highpass = signal.butter(4, RINGING_HZ, btype='highpass', fs=1.0 / dt_s, output='sos')
-    highpassed = signal.sosfiltfilt(highpass, measured_trace.astype(float), axis=0)
+    # ringing of the bellows itself: the sensor's noise is not the loop's ringing
+    highpassed = signal.sosfiltfilt(highpass, position_trace.astype(float), axis=0)
     ringing = np.sqrt(np.mean(highpassed ** 2,
                               axis=0)) * MM_PER_M
     return LoopFigures(rmse_mm=np.sqrt(sq_err / n_win), control_norm=np.sqrt(sq_force),
@@ -460,18 +476,25 @@ def _candidates(controller: str, base: ControllerConfig, centre: tuple[float, fl
 def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
                     base: ControllerConfig = ControllerConfig(), lam: float = 5e-4,
                     ringing_limit_mm: float = 0.02, duration_s: float = 50.0,
-                    skip_s: float = 10.0, points: int = 7) -> TuneResult:
-    """Grid search (coarse, then fine around the best) under the robustness constraint."""
+                    skip_s: float = 10.0, points: int = 5, sensor_filter_hz: float = 10.0,
+                    sensor_filter_order: int = 2, seed: int = 0) -> TuneResult:
+    """Grid search (coarse, then fine around the best) under the robustness constraint.
+
+    Every candidate runs the real controller core on the identified plants with their measured
+    noise, quantization and tick jitter (:func:`run_ensemble`); the figures of ``before`` and
+    ``after`` on plant 0 (the identified values) are the prediction ``tune`` prints.
+    """
     n_plant = plants.count
-    before = run_ensemble(rig, controller, [base], plants, duration_s=duration_s, skip_s=skip_s)
+    loop = dict(duration_s=duration_s, skip_s=skip_s, sensor_filter_hz=sensor_filter_hz,
+                sensor_filter_order=sensor_filter_order, seed=seed)
+    before = run_ensemble(rig, controller, [base], plants, **loop)
     objective_before, feasible_before = _score(rig, before, 1, n_plant, lam, ringing_limit_mm)
     best_config, best_value = None, math.inf
     total = feasible_total = 0
     centre = None
     for width in (2.0 if controller != 'pd' else 1.0, 0.4):
         configs = _candidates(controller, base, centre, width, points)
-        figures = run_ensemble(rig, controller, configs, plants, duration_s=duration_s,
-                               skip_s=skip_s)
+        figures = run_ensemble(rig, controller, configs, plants, **loop)
         objective, feasible = _score(rig, figures, len(configs), n_plant, lam, ringing_limit_mm)
         total += len(configs)
         feasible_total += int(feasible.sum())
@@ -485,10 +508,31 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
     if best_config is None:
         raise TuneError(f'{controller}: no candidate keeps every sampled plant stable and within '
                         'the limits (widen the grid or relax --ringing-limit-mm)')
-    after = run_ensemble(rig, controller, [best_config], plants, duration_s=duration_s,
-                         skip_s=skip_s)
+    after = run_ensemble(rig, controller, [best_config], plants, **loop)
     return TuneResult(controller, base, best_config, before, after, float(objective_before[0]),
                       best_value, bool(feasible_before[0]), total, feasible_total)
+
+
+def _sensor_filter(rig: Rig, cutoff_hz: float | None,
+                   order: int | None) -> tuple[tuple[float, int], str]:
+    """The sensor low-pass for the prediction: stated, else identify's header line, else 10 Hz."""
+    import re
+
+    if cutoff_hz is not None:
+        return (cutoff_hz, order or 2), f'{cutoff_hz:g} Hz order {order or 2} (stated)'
+    try:
+        header = Path(rig.source).read_text(encoding='utf-8').split('\n', 40)[:40]
+    except OSError:
+        header = []
+    for line in header:
+        match = re.match(r'# sensor chain \((\w+)\): (no low-pass|([0-9.]+) Hz order-(\d+))',
+                         line)
+        if match:
+            value = (0.0, 2) if match.group(2) == 'no low-pass' else (
+                float(match.group(3)), int(match.group(4)))
+            return value, f'{line[2:]} (from the rig file {Path(rig.source).name})'
+    return (10.0, 2), ('10 Hz order 2 ASSUMED (the sensors node\'s defaults: the rig file does '
+                       'not say; state it with --sensor-filter-hz)')
 
 
 def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
@@ -514,7 +558,9 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
                          for s in rig.segments))
     if not result.feasible_before:
         lines.append('before: NOT stable and within limits on every sampled plant')
-    lines.append(f'segment figures on the nominal identified plant; objective = mean over the '
+    lines.append(f'segment figures (the prediction) on the nominal identified plant with its '
+                 f'measured noise, quantization and jitter, the real controller core in the '
+                 f'loop; objective = mean over the '
                  f'plants of (mean segment RMSE mm + {lam:g} x mean segment control norm)')
     return '\n'.join(lines)
 
@@ -542,7 +588,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help=f'{" | ".join(TUNED_CONTROLLERS)} | all (default fh_sdre)')
     parser.add_argument('--out', required=True,
                         help='controller parameter file to write (with all: <stem>_<ctrl>.yaml)')
-    parser.add_argument('--plants', type=int, default=6, help='ensemble size (default 6)')
+    parser.add_argument('--plants', type=int, default=4, help='ensemble size (default 4)')
+    parser.add_argument('--points', type=int, default=5,
+                        help='grid points per gain and stage (default 5)')
+    parser.add_argument('--sensor-filter-hz', type=float, default=None,
+                        help="the sensors' low-pass (0 = none); default: what identify wrote in "
+                             "the rig file's header, else the sensors node's 10 Hz (named)")
+    parser.add_argument('--sensor-filter-order', type=int, default=None)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--lambda', dest='lam', type=float, default=5e-4,
                         help='weight of the control norm (default 5e-4)')
@@ -562,6 +614,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if poor:
             print(f'note: identify marked {", ".join(poor)} poor: their plants are the best fit, '
                   'not a good one')
+        missing = unmeasured(rig)
+        if missing:
+            print('note: not measured, so left out of the prediction (run identify on a run '
+                  f'with a rest at its start): {", ".join(missing)}')
+        sensor, basis = _sensor_filter(rig, args.sensor_filter_hz, args.sensor_filter_order)
+        print(f'sensor chain in the prediction: {basis}')
         loose = unidentified(rig)
         if loose:
             print(f'note: intervals capped at {UNIDENTIFIED_FRACTION:.0%} of the value (not '
@@ -570,7 +628,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         for name in names:
             result = tune_controller(rig, name, plants=plants, lam=args.lam,
                                      ringing_limit_mm=args.ringing_limit_mm,
-                                     duration_s=args.duration, skip_s=args.skip)
+                                     duration_s=args.duration, skip_s=args.skip,
+                                     points=args.points, sensor_filter_hz=sensor[0],
+                                     sensor_filter_order=sensor[1], seed=args.seed)
             print(format_result(rig, result, args.lam))
             target = out if len(names) == 1 else out.with_name(f'{out.stem}_{name}{out.suffix}')
             print(f'wrote {write_parameter_file(result, rig, target)}')

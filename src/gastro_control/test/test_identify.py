@@ -73,3 +73,82 @@ def test_a_stiffer_rig_keeps_the_rig_files_limit(tmp_path):
     written = load_rig(write_rig_file(rig, identification, tmp_path / 'identified.yaml'))
     assert written.limits.pressure_max_pa == rig.limits.pressure_max_pa
     assert np.isclose(written.rispa.k_t_n_per_m, 1.1 * rig.rispa.k_t_n_per_m, rtol=1e-5)
+
+
+# --------------------------------------------------------------------------- measured figures
+def _synthetic_run(seed: int, *, noise_m: float, step_m: float, dead_s: float, lag_s: float,
+                   stiffness_scale: float, duration_s: float = 60.0):
+    """A record of the identified model itself (the truth known exactly): the exciter's plan,
+    normal noise and quantization on the unfiltered reading, as float32."""
+    from gastro_control.channel_model import ModelGrid, SensorFilter, simulate_channel
+    from gastro_control.excitation import ExcitationPlan
+    from gastro_control.identify import ChannelRecord
+
+    rig = load_rig()
+    channel = rig.channel('ma1')
+    plan = ExcitationPlan(settle_s=4.0, step_hold_s=4.0, chirp_start_hz=0.02, chirp_s=30.0,
+                          prbs_s=10.0)
+    dt = 0.005
+    t = np.arange(0.0, min(duration_s, plan.duration_s(1)), dt)
+    command = plan.command_pa(t, 0)
+    k = rig.rispa.k_t_n_per_m * stiffness_scale
+    truth = ChannelModelParameters(channel.effective_area_m2 / k * 1e6, 1.2, dead_s, lag_s,
+                                   1e-7, 1.0, 0.0, 0.0)
+    grid = ModelGrid(dt, rig.course.neutral_m, rig.course.max_m - rig.course.neutral_m,
+                     SensorFilter(0.0, 2))
+    clean = simulate_channel(truth, command, grid)
+    rng = np.random.default_rng(seed)
+    noisy = clean + noise_m * rng.standard_normal(clean.size)
+    if step_m > 0.0:
+        noisy = np.round(noisy / step_m) * step_m
+    measured = noisy.astype(np.float32).astype(float)
+    record = ChannelRecord('ma1', dt, command, measured)
+    return rig, {'ma1': [record]}, float(np.std(measured - clean)), k
+
+
+def test_measured_noise_quantization_and_dead_time_are_written(tmp_path):
+    from gastro_control.identify import choose_sensor_chain, identify_records
+
+    rig, records, true_noise, true_k = _synthetic_run(
+        4, noise_m=3e-5, step_m=1e-5, dead_s=0.02, lag_s=0.12, stiffness_scale=0.9)
+    chain = choose_sensor_chain(records)
+    assert chain.basis == 'estimated' and chain.sensor.cutoff_hz == 0.0   # unfiltered: found
+    identification = identify_records(rig, records, channels=['ma1'], sensor_chain=chain)
+    written = load_rig(write_rig_file(rig, identification, tmp_path / 'identified.yaml'))
+    model = written.channel('ma1').identified
+    assert all(model.measured(key) for key in ('noise_sd_m', 'quantization_m'))
+    assert not model.measured('tick_jitter_s')      # no stamps in this record: not measured
+    assert abs(model.noise_sd_m / true_noise - 1.0) < 0.1
+    assert abs(model.noise_sd_m - true_noise) <= model.half_width('noise_sd_m') * 1.5
+    assert abs(model.quantization_m - 1e-5) < 1e-8
+    assert abs(model.dead_time_s - 0.02) <= max(model.half_width('dead_time_s'), 0.004)
+    assert model.half_width('dead_time_s') > 0.0
+    assert abs(model.k_t_n_per_m / true_k - 1.0) < 0.02
+    assert 'sensor chain (estimated)' in (tmp_path / 'identified.yaml').read_text()
+
+
+def test_intervals_cover_the_truth_over_seeds():
+    """Small multi-seed case of the envelope benchmark (src/gastro_sim/bench/
+    identify_envelope.py): the truth inside the stated 95 % intervals, nearly always."""
+    from gastro_control.identify import identify_records
+
+    inside = []
+    cases = [(11, 5e-6, 0.0, 0.0, 0.05, 0.7), (12, 1e-4, 2e-5, 0.03, 0.15, 1.3),
+             (13, 4e-5, 1e-5, 0.01, 0.09, 1.0)]
+    for seed, noise, step, dead, lag, scale in cases:
+        rig, records, _, true_k = _synthetic_run(seed, noise_m=noise, step_m=step,
+                                                 dead_s=dead, lag_s=lag,
+                                                 stiffness_scale=scale)
+        from gastro_control.channel_model import SensorFilter
+        from gastro_control.identify import SensorChain
+        chain = SensorChain(SensorFilter(0.0, 2), 'stated', 'none')
+        fit = identify_records(rig, records, channels=['ma1'], sensor_chain=chain).fits[0]
+        values, widths = fit.rig_values(rig.channel('ma1').effective_area_m2)
+        truth = {'k_t_n_per_m': true_k, 'c_t_ns_per_m': 1.2 * true_k, 'dead_time_s': dead,
+                 'lag_s': lag}
+        for key, true_value in truth.items():
+            inside.append(abs(values[key] - true_value) <= widths[key])
+            # every interval says something: narrower than the value's scale
+            assert widths[key] < max(abs(true_value), 0.03), (seed, key, widths[key])
+    # 12 intervals at 95 %: at most one miss
+    assert sum(inside) >= len(inside) - 1, inside

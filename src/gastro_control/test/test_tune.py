@@ -1,4 +1,5 @@
-"""tune's vectorised closed loop against the real controller cores, and the tuner's contract."""
+"""tune's identified plant (the real controller core in the loop) against a plain loop, the noise
+in its prediction, and the tuner's contract."""
 
 from __future__ import annotations
 
@@ -102,7 +103,7 @@ def reference_loop(rig, controller_name, config, duration_s, dt=0.005):
 
 
 @pytest.mark.parametrize('controller', ['fh_sdre', 'fl_lqr', 'pd'])
-def test_vectorised_loop_matches_the_real_cores(controller):
+def test_identified_plant_matches_a_plain_loop(controller):
     rig = identified_rig()
     config = ControllerConfig()
     plants = sample_plants(rig, 1)
@@ -134,3 +135,25 @@ def test_tune_refuses_a_rig_without_identification(tmp_path, capsys):
     assert 'identified: missing' in capsys.readouterr().err
     with pytest.raises(TuneError):
         sample_plants(load_rig(), 2)
+
+
+def test_the_prediction_includes_the_measured_noise():
+    rig = identified_rig()
+    noisy = dataclasses.replace(rig, channels=tuple(
+        dataclasses.replace(channel, identified=dataclasses.replace(
+            channel.identified, noise_sd_m=5e-5, quantization_m=1e-5, tick_jitter_s=0.002))
+        for channel in rig.channels))
+    config = ControllerConfig()
+    quiet = run_ensemble(noisy, 'pd', [config], sample_plants(noisy, 1), duration_s=12.0,
+                         skip_s=2.0, noise=False, keep_traces=True)
+    loud = run_ensemble(noisy, 'pd', [config], sample_plants(noisy, 1), duration_s=12.0,
+                        skip_s=2.0, keep_traces=True)
+    # without the noise: the model alone, as on the rig file without measured figures
+    plain = run_ensemble(rig, 'pd', [config], sample_plants(rig, 1), duration_s=12.0,
+                         skip_s=2.0, keep_traces=True)
+    assert np.array_equal(quiet.measured_m, plain.measured_m)
+    assert np.all(loud.rmse_mm > quiet.rmse_mm)
+    # the readings carry the noise and the step: on the 10 um lattice, spread about the model's
+    readings = loud.measured_m[:, 0, :].astype(float)
+    assert np.allclose(readings / 1e-5, np.round(readings / 1e-5), atol=1e-2)
+    assert 3e-5 < np.std(np.diff(readings[:, 0])) / np.sqrt(2.0) < 8e-5
