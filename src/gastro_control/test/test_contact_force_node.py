@@ -20,7 +20,7 @@ from sensor_msgs.msg import FluidPressure, Range
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS
 from gastro_ros.stamps import stamp_to_ns
-from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
+from gastro_testing.processes import NodeProcess, isolated_ros_env
 
 pytestmark = pytest.mark.ros
 RIG = load_rig()

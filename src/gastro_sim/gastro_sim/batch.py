@@ -203,6 +203,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--skip', type=float, default=10.0,
                         help='seconds left out of the figures at the start (default 10)')
     parser.add_argument('--food-ml', type=float, default=None, help='food volume (ml)')
+    parser.add_argument('--contact', default=None,
+                        help="a contact sample of the sim file's contact section in the lumen "
+                             '(gelatin_regular, gelatin_irregular, balloon; none: empty)')
     parser.add_argument('--seed', type=int, default=None)
     parser.add_argument('--sim-file', default=None)
     parser.add_argument('--plant', default='nominal', choices=PLANTS,
@@ -220,6 +223,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             config = config.with_seed(args.seed)
         if args.food_ml is not None:
             config = config.with_food(args.food_ml * 1e-6)
+        if args.contact is not None:
+            config = config.with_contact(args.contact)
     except (RigDescriptionError, SimConfigError) as exc:
         print(f'error: {exc}', file=sys.stderr)
         return 2

@@ -198,6 +198,15 @@ class SimConfig:
                                  f'must be below half the step rate ({0.5 / step_s:g} Hz)')
         return replace(self, step_s=float(step_s))
 
+    def with_contact(self, sample: str) -> SimConfig:
+        """The same configuration with another of its contact samples in the lumen ('none':
+        empty)."""
+        names = ('none', *self.contact.samples)
+        if sample not in names:
+            raise SimConfigError(self.source, 'contact.sample',
+                                 f'must be one of {", ".join(names)}, got {sample!r}')
+        return replace(self, contact=replace(self.contact, sample=sample))
+
     def with_seed(self, seed: int) -> SimConfig:
         """The same configuration with another seed."""
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:

@@ -46,6 +46,7 @@ __all__ = [
     'BalloonSample',
     'ContactConfig',
     'ContactForces',
+    'ContactForcing',
     'ContactSample',
     'ContactState',
     'FREE',
@@ -293,3 +294,45 @@ def _per_rispa(section, key: str, rispas: tuple[int, ...], *, low: float,
             raise section.error(f'{key}[{position}]', f'must be in {low:g}..{high:g}, '
                                                       f'got {value!r}')
     return values
+
+
+# --- the samples in the simulator's plant ----------------------------------------------------
+
+class ContactForcing:
+    """Each member's sample pushing on its RiSPAs, as a force held over each plant step.
+
+    The plant's ODE takes it through its rest-force row (a force per RiSPA, constant over the
+    step): the contact force is computed from the state at the step's start and subtracted
+    (it pushes the wall outward, against closing). Held explicitly, the force is stable while
+    its stiffness stays below ~2 c / h (4e5 N/m for Table 3's c at 5 ms); a gelatin preset's
+    is ~2e3 N/m at 3 mm. After the step each sample's state (its dent) advances.
+    """
+
+    def __init__(self, samples: Sequence[ContactSample | None], *, neutral_m: float,
+                 rest_force_n: np.ndarray) -> None:
+        self._samples = tuple(samples)
+        self._neutral_m = float(neutral_m)
+        self._base = np.array(rest_force_n, dtype=float, copy=True)   # (members, rispas)
+        members, rispas = self._base.shape
+        if len(self._samples) != members:
+            raise ValueError(f'{len(self._samples)} samples for {members} members')
+        self._states = [initial_state(rispas) for _ in range(members)]
+        self.force_n = np.zeros((members, rispas))
+        self.phase = np.zeros((members, rispas), dtype=int)
+
+    def before_step(self, rispa: np.ndarray, row: int, position_m: np.ndarray,
+                    velocity_m_s: np.ndarray, *, base_rewritten: bool) -> None:
+        """Write this step's rest force less the contact force into ``rispa[row]``; with
+        ``base_rewritten`` another stage (the rest fluctuation) wrote this step's base there."""
+        base = rispa[row].copy() if base_rewritten else self._base
+        for member, sample in enumerate(self._samples):
+            forces = contact_force(sample, self._states[member],
+                                   position_m[member] - self._neutral_m, velocity_m_s[member])
+            self.force_n[member] = forces.force_n
+            self.phase[member] = forces.phase
+        rispa[row] = base - self.force_n
+
+    def after_step(self, position_m: np.ndarray, h_s: float) -> None:
+        for member, sample in enumerate(self._samples):
+            self._states[member] = advance(sample, self._states[member],
+                                           position_m[member] - self._neutral_m, h_s)

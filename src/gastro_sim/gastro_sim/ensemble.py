@@ -54,6 +54,7 @@ from gastro_description.rig import Rig
 from gastro_sensors.filters import LowPassBank
 from gastro_sim import step_kernel
 from gastro_sim.config import SimConfig
+from gastro_sim.contact import ContactForcing
 from gastro_sim.fast_plant import ROW_REST_FORCE, ROW_STIFFNESS, PlantArrays, ros2_step_members
 from gastro_sim.faults import Faults
 from gastro_sim.plant import PlantParameters, TruthPlant, build_plant_parameters
@@ -115,6 +116,8 @@ class EnsembleTruth:
     vacuum_regulator_pa: np.ndarray
     line_is_pressure: np.ndarray
     sensed_position_m: np.ndarray
+    #: (members, rispas): the sample's push on each RiSPA over the last step (N, outward)
+    contact_force_n: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -325,6 +328,11 @@ class SimulatorEnsemble:
         self._command_path = self._slow = None
         self._drift = self._switch_fraction = None
         self._t0 = self._t
+        samples = [config.contact.selected() for config in configs]
+        self._contact = None
+        if any(sample is not None for sample in samples):
+            self._contact = ContactForcing(samples, neutral_m=self.rig.course.neutral_m,
+                                           rest_force_n=self._arrays.rispa[ROW_REST_FORCE])
         if not self.effects_on:
             return
         command_path = CommandPath(configs, rngs, channels, configs[0].step_s,
@@ -352,7 +360,7 @@ class SimulatorEnsemble:
             raise EnsembleError(
                 'fused=True, but the fused step cannot run here: it needs the compiled kernels '
                 '(numba installed, GASTRO_NUMBA not 0), every calibration inverse_sqrt and the '
-                'rig-like effects off')
+                'rig-like effects off and no contact sample')
         self.fused = possible if fused is None else bool(fused)
         if not self.fused:
             return
@@ -744,9 +752,16 @@ class SimulatorEnsemble:
             y_start = self._y
             if self._slow is not None:
                 self._slow.before_step(self._arrays.rispa, (ROW_STIFFNESS, ROW_REST_FORCE), h)
+            if self._contact is not None:
+                self._contact.before_step(
+                    self._arrays.rispa, ROW_REST_FORCE, y_start[:, self._x],
+                    y_start[:, self.layout.block('v')],
+                    base_rewritten=self._slow is not None and self._slow.writes_rest_force)
             self._y = ros2_step_members(y_start, h, self._arrays, self._plant_inputs())
             if self._slow is not None:
                 self._slow.after_step(y_start[:, self._x], self._y[:, self._x])
+            if self._contact is not None:
+                self._contact.after_step(self._y[:, self._x], h)
             if not np.isfinite(self._y).all():
                 bad = int(np.argwhere(~np.isfinite(self._y).all(axis=1))[0, 0])
                 raise FloatingPointError(
@@ -873,7 +888,8 @@ class SimulatorEnsemble:
             chamber_pressure_pa=y[:, self._pc].copy(),
             pressure_regulator_pa=y[:, lay.block('p_pressure')].copy(),
             vacuum_regulator_pa=y[:, lay.block('p_vacuum')].copy(),
-            line_is_pressure=self._line.copy(), sensed_position_m=position[:, self._sensed])
+            line_is_pressure=self._line.copy(), sensed_position_m=position[:, self._sensed],
+            contact_force_n=None if self._contact is None else self._contact.force_n.copy())
 
     @property
     def state_vectors(self) -> np.ndarray:
@@ -977,8 +993,10 @@ _STEP = _compile_step()
 
 def fused_possible(rig: Rig, configs: Sequence[SimConfig]) -> bool:
     """Whether an ensemble of ``configs`` on ``rig`` steps fused by default (the compiled
-    kernels there, every calibration ``inverse_sqrt``, the rig-like effects off)."""
+    kernels there, every calibration ``inverse_sqrt``, the rig-like effects off, no contact
+    sample in the lumen)."""
     return (_STEP is not None and not any(config.effects.active for config in configs)
+            and all(config.contact.selected() is None for config in configs)
             and all(channel.calibration.model == 'inverse_sqrt' for channel in rig.channels))
 
 

@@ -159,6 +159,8 @@ class SlowMechanics:
         self._force_sd = _column(effects, 'rest_fluctuation_force_n')
         self._force_tau = _column(effects, 'rest_fluctuation_time_s')
         self._fluctuation_on = bool((self._force_sd > 0.0).any())
+        #: whether before_step writes the rest-force row afresh each step
+        self.writes_rest_force = self._fluctuation_on
         self.fluctuation_n = np.zeros_like(self._k0)
         self._normals = np.empty((len(configs), 0))
         self._used = 0

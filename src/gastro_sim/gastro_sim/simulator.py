@@ -70,6 +70,8 @@ class TrueState:
     vacuum_regulator_pa: np.ndarray
     line_is_pressure: np.ndarray
     sensed_position_m: np.ndarray
+    #: per RiSPA: the contact sample's push over the last step (N, outward; 0 without one)
+    contact_force_n: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -204,6 +206,8 @@ class Simulator:
             vacuum_regulator_pa=truth.vacuum_regulator_pa[0],
             line_is_pressure=truth.line_is_pressure[0],
             sensed_position_m=truth.sensed_position_m[0],
+            contact_force_n=(np.zeros_like(truth.position_m[0]) if truth.contact_force_n is None
+                             else truth.contact_force_n[0]),
         )
 
     def true_positions(self) -> tuple[np.ndarray, np.ndarray]:

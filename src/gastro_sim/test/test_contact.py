@@ -188,3 +188,52 @@ def test_a_wrong_preset_names_the_file_and_the_key(contact, key, words) -> None:
         parse_sim_config(_document(contact), source='my_sim.yaml')
     message = str(caught.value)
     assert 'my_sim.yaml' in message and key in message and words in message, message
+
+
+def test_a_sample_in_the_simulated_lumen_pushes_back_and_the_estimate_sees_it() -> None:
+    from gastro_control.channel_model import SensorFilter
+    from gastro_control.contact_force import ContactForceEstimator, contact_force_models
+    from gastro_description.rig import load_rig
+    from gastro_sim.simulator import Simulator
+
+    rig = load_rig()
+    config = load_sim_config()
+    names = rig.channel_names
+    squeezed = names.index('ma1')               # RiSPAs 5 and 6: under gelatin_regular
+    free = names.index('pa1')
+    results = {}
+    for sample in ('none', 'gelatin_regular'):
+        sim = Simulator(rig, config.with_contact(sample))
+        if sample != 'none':
+            assert not sim.ensemble.fused        # the fused step has no contact in it
+        estimator = ContactForceEstimator(
+            contact_force_models(rig), nominal_dt_s=config.step_s,
+            sensor=SensorFilter(config.sensor.filter_cutoff_hz, config.sensor.filter_order))
+        rows = []
+        for step in range(int(18.0 / config.step_s)):
+            t = sim.t_s
+            pressure = np.zeros(len(names))
+            pressure[[squeezed, free]] = min(t / 6.0, 1.0) * 60000.0    # ramp, then hold
+            measured = sim.measure().position_m
+            estimate = estimator.update(t, config.step_s if step else 0.0, pressure, measured)
+            sim.step(t, config.step_s, pressure, np.zeros(len(names)))
+            truth = sim.true_state()
+            sensed = rig.channels[squeezed].sensed_rispa - 1
+            rows.append((t, truth.position_m[sensed], truth.contact_force_n[sensed],
+                         estimate.force_n[squeezed], estimate.sd_n[squeezed],
+                         estimate.in_contact[free], estimate.force_n[free], estimate.sd_n[free]))
+        results[sample] = np.array(rows)
+    empty, gel = results['none'], results['gelatin_regular']
+    hold = gel[:, 0] > 12.0
+    assert (empty[:, 2] == 0.0).all()
+    # the gel holds the ring back: less closing under the same pressure, and a real push
+    assert gel[hold, 1].mean() < empty[hold, 1].mean() - 0.5e-3
+    assert gel[hold, 2].min() > 1.0
+    # the estimate, on Table 3 (the shipped rig file identifies nothing), covers the truth;
+    # measured: 2.7 N against 1.4 N, 2.3 sd high (the plant's smaller bellows area, its
+    # conduit, ring coupling and viscoelastic branch are not in Table 3): identify first
+    error = np.abs(gel[hold, 3] - gel[hold, 2])
+    assert (error <= 3.0 * gel[hold, 4]).all(), (error.max(), gel[hold, 4].min())
+    assert gel[hold, 3].mean() > 0.5 * gel[hold, 2].mean()
+    # pa1, under the same pressure with nothing to squeeze, never reads as contact
+    assert not gel[gel[:, 0] > 5.0, 5].any()
