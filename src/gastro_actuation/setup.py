@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'actuation = gastro_actuation.actuation_node:main',
+            'actuation = gastro_ros.node_main:actuation',
         ],
     },
 )

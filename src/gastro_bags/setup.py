@@ -25,9 +25,9 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'recorder = gastro_bags.recorder_node:main',
+            'recorder = gastro_ros.node_main:recorder',
             'analyze = gastro_bags.cli:main',
-            'play = gastro_bags.play_node:main',
+            'play = gastro_ros.node_main:play',
         ],
     },
 )

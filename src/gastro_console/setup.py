@@ -22,8 +22,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'console = gastro_console.console_node:main',
-            'foxglove = gastro_console.foxglove_node:main',
+            'console = gastro_ros.node_main:console',
+            'foxglove = gastro_ros.node_main:foxglove',
         ],
     },
 )

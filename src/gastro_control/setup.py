@@ -23,9 +23,9 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'contact_force = gastro_control.contact_force_node:main',
-            'controller = gastro_control.controller_node:main',
-            'exciter = gastro_control.exciter_node:main',
+            'contact_force = gastro_ros.node_main:contact_force',
+            'controller = gastro_ros.node_main:controller',
+            'exciter = gastro_ros.node_main:exciter',
             'identify = gastro_control.identify:main',
             'tune = gastro_control.tune:main',
         ],

@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'sensors = gastro_sensors.node:main',
+            'sensors = gastro_ros.node_main:sensors',
             'calibrate = gastro_sensors.calibrate_cli:main',
         ],
     },

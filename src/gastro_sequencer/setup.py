@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'sequencer = gastro_sequencer.sequencer_node:main',
+            'sequencer = gastro_ros.node_main:sequencer',
         ],
     },
 )

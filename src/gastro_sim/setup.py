@@ -23,7 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'sim = gastro_sim.sim_node:main',
+            'sim = gastro_ros.node_main:sim',
             'batch = gastro_sim.batch:main',
             'sweep = gastro_sim.sweep_cli:main',
             'fit_paper = gastro_sim.fit_paper:main',
