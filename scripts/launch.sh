@@ -2,7 +2,7 @@
 # Start a gastro node graph with one parameter file, one namespace and one log directory.
 #
 #   scripts/launch.sh [--params FILE]... [--ns NS] [--log-dir DIR] [--until NAME] [--grace S] \
-#                     [--ready NAME] [--] PKG:EXE[:NAME] ...
+#                     [--ready NAME] [--stop-on-recorder-exit] [--] PKG:EXE[:NAME] ...
 #
 # Each PKG:EXE[:NAME] is started as `ros2 run PKG EXE --ros-args -r __ns:=NS -r __node:=NAME
 # --params-file FILE...` (NAME defaults to EXE), with its output in DIR/NAME.log. Later --params
@@ -21,9 +21,18 @@
 # simulator ends a timed run that way). Each node runs in its own process group, so a node that
 # forked children is stopped whole and no orphan is left. Exit code: the --until node's code, or
 # the first failing node's code, or 130/143 when interrupted.
+#
+# The recorder (gastro_bags:recorder) is the exception: the graph outlives it. When it ends for
+# any reason (SIGKILL, a crash, a failure to write), the rig goes on and the recorder is started
+# again (at once, then after 1, 2, 4 .. 60 s if it keeps ending within a minute) with
+# interrupted:=<what ended it>; it raises that on /diagnostics until acknowledged and records
+# into a new bag (or only reports "not recording" with restart_on_failure false). Only a refusal
+# of its parameters at the first start (exit 2) stops the graph. --stop-on-recorder-exit: the
+# recorder's end stops the whole graph instead, and a failure to write ends the recorder
+# (restart_on_failure:=false).
 set -uo pipefail
 
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; }
 
 params=()
 namespace=/gastro
@@ -32,6 +41,7 @@ until_name=""
 grace_s=5
 ready_name=""
 ready_timeout_s=60
+stop_on_recorder_exit=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --params) params+=("$2"); shift 2 ;;
@@ -41,6 +51,7 @@ while [ $# -gt 0 ]; do
     --grace) grace_s="$2"; shift 2 ;;
     --ready) ready_name="$2"; shift 2 ;;
     --ready-timeout) ready_timeout_s="$2"; shift 2 ;;
+    --stop-on-recorder-exit) stop_on_recorder_exit=1; shift ;;
     -h|--help) usage; exit 0 ;;
     --) shift; break ;;
     -*) echo "launch: unknown option $1" >&2; usage >&2; exit 2 ;;
@@ -60,6 +71,8 @@ declared_dir="$log_dir/declared"
 rm -rf "$declared_dir"
 export GASTRO_DECLARED_PARAMETERS_DIR="$declared_dir"
 node_fqns=()
+recorder_name=""
+recorder_started_s=0
 
 set -m   # job control: every background node gets its own process group
 declare -A pid_of=()
@@ -79,7 +92,12 @@ for spec in "$@"; do
   fi
   name="${name:-$executable}"
   node_fqns+=(--node "${namespace%/}/$name")
-  ros2 run "$package" "$executable" "${ros_args[@]}" -r "__node:=$name" \
+  node_args=()
+  if [ "$package:$executable" = gastro_bags:recorder ]; then
+    recorder_name=$name; recorder_started_s=$(date +%s)
+    [ "$stop_on_recorder_exit" -eq 0 ] || node_args=(-p restart_on_failure:=false)
+  fi
+  ros2 run "$package" "$executable" "${ros_args[@]}" -r "__node:=$name" "${node_args[@]}" \
     > "$log_dir/$name.log" 2>&1 < /dev/null &
   pid_of[$name]=$!
   order+=("$name")
@@ -110,11 +128,45 @@ if [ "$interrupted" -eq 0 ] && [ "${#params[@]}" -gt 0 ]; then
   order+=(parameter_check)
 fi
 
+# The recorder ended: start it again after a backoff (a background sleep ends `wait -n`).
+recorder_restarts=0
+restart_delay_s=0
+restart_timer=""
+restart_reason=""
+schedule_recorder_restart() {
+  local code=$1 signal_name=""
+  [ "$code" -le 128 ] || signal_name=" (SIG$(kill -l $((code - 128)) 2>/dev/null))"
+  restart_reason="exit code $code$signal_name at $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  if [ $(( $(date +%s) - recorder_started_s )) -ge 60 ]; then restart_delay_s=0; fi
+  echo "launch: the graph keeps running without $recorder_name; starting it again in" \
+    "${restart_delay_s}s (it reports the interruption on /diagnostics until acknowledged)" >&2
+  sleep "$restart_delay_s" &
+  restart_timer=$!
+  restart_delay_s=$(( restart_delay_s == 0 ? 1 : (restart_delay_s >= 30 ? 60 : restart_delay_s * 2) ))
+}
+start_recorder_again() {
+  local previous_bag
+  previous_bag=$(grep -o 'recording \(again \)\{0,1\}to [^ ]*' "$log_dir/$recorder_name.log" \
+    2>/dev/null | tail -n 1 | sed 's/.* to //')
+  ros2 run gastro_bags recorder "${ros_args[@]}" -r "__node:=$recorder_name" \
+    -p "interrupted:='$restart_reason'" -p "previous_bag:='$previous_bag'" \
+    >> "$log_dir/$recorder_name.log" 2>&1 < /dev/null &
+  pid_of[$recorder_name]=$!
+  recorder_started_s=$(date +%s)
+  recorder_restarts=$(( recorder_restarts + 1 ))
+  echo "launch: started $recorder_name again (pid $!, after $restart_reason; previous bag" \
+    "${previous_bag:-unknown})"
+}
+
 exit_code=0
 while [ "$interrupted" -eq 0 ]; do
   wait -n 2>/dev/null
   [ "$interrupted" -eq 0 ] || break
   stop=0
+  if [ -n "$restart_timer" ] && ! kill -0 "$restart_timer" 2>/dev/null; then
+    wait "$restart_timer" 2>/dev/null; restart_timer=""
+    start_recorder_again
+  fi
   for name in "${order[@]}"; do
     pid="${pid_of[$name]:-}"
     [ -n "$pid" ] || continue
@@ -123,6 +175,17 @@ while [ "$interrupted" -eq 0 ]; do
       unset "pid_of[$name]"
       echo "launch: $name exited with code $code"
       if [ "$name" = "$until_name" ]; then exit_code=$code; stop=1
+      elif [ "$name" = "$recorder_name" ] && [ "$stop_on_recorder_exit" -eq 0 ] &&
+           { [ "$code" -ne 2 ] || [ "$recorder_restarts" -gt 0 ]; }; then
+        if [ "$code" -eq 2 ]; then
+          echo "launch: $name refused to start again (code 2); the graph runs unrecorded;" \
+            "last lines of $log_dir/$name.log:" >&2
+          tail -n 5 "$log_dir/$name.log" >&2
+        else
+          schedule_recorder_restart "$code"
+        fi
+      elif [ "$name" = "$recorder_name" ]; then exit_code=$code; stop=1  # --stop-on-recorder-exit
+        echo "launch: $name ended; stopping the graph (--stop-on-recorder-exit)" >&2
       elif [ "$name" = parameter_check ]; then
         if [ "$code" -eq 0 ]; then cat "$log_dir/$name.log"
         else cat "$log_dir/$name.log" >&2; exit_code=$code; stop=1; fi
@@ -133,9 +196,10 @@ while [ "$interrupted" -eq 0 ]; do
     fi
   done
   [ "$stop" -eq 0 ] || break
-  [ "${#pid_of[@]}" -gt 0 ] || break
+  [ "${#pid_of[@]}" -gt 0 ] || [ -n "$restart_timer" ] || break
 done
 trap '' INT TERM   # the shutdown below must not be interrupted half way
+[ -z "$restart_timer" ] || kill -- "-$restart_timer" 2>/dev/null
 
 alive() { for name in "${!pid_of[@]}"; do kill -0 "${pid_of[$name]}" 2>/dev/null && return 0; done; return 1; }
 for name in "${!pid_of[@]}"; do kill -INT -- "-${pid_of[$name]}" 2>/dev/null; done

@@ -26,6 +26,7 @@ parameters (controller .. run_info) are stored in the bag (see :mod:`gastro_bags
 from __future__ import annotations
 
 import importlib
+import shutil
 import sys
 from dataclasses import replace
 from datetime import datetime, timezone
@@ -34,14 +35,21 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterEvent, SetParametersResult
+from rcl_interfaces.srv import GetParameters
 from rclpy.callback_groups import CallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidHandle
 from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_parameter_events,
+)
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -50,7 +58,7 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from std_srvs.srv import SetBool
+from std_srvs.srv import SetBool, Trigger
 
 from gastro_bags.bag_time import PreClockHold, bag_time_rule
 from gastro_bags.loss import LOST_MESSAGES_KEY, LossCounter
@@ -58,10 +66,13 @@ from gastro_bags.run_info import (
     CUSTOM_DATA_KEY,
     RUN_INFO_TOPIC,
     RUN_INFO_TYPE,
+    SENSOR_CHAIN_PARAMETERS,
     RunInfo,
     RunInfoError,
     git_revision,
     parse_key_values,
+    sensor_chain_from_parameters,
+    sensor_chain_not_recorded,
 )
 from gastro_bags.split_writer import STORAGE_FORMATS, BagWriteError, SplitBagWriter, TopicSpec
 from gastro_bags.typesupport import jazzy_typestore, knows_type
@@ -80,8 +91,8 @@ from gastro_ros.topics import (
     vacuum_cmd_topic,
 )
 
-__all__ = ['PARAMETERS', 'PolledGroup', 'RecorderNode', 'main', 'qos_to_rosbags',
-           'subscription_qos']
+__all__ = ['PARAMETERS', 'PolledGroup', 'RecorderNode', 'free_space_problem', 'main',
+           'qos_to_rosbags', 'restart_bag_path', 'subscription_qos']
 
 GLOBAL_TOPICS = ('/diagnostics', '/clock')
 NEVER_DISCOVERED = ('/rosout', '/parameter_events')
@@ -95,6 +106,9 @@ DRAIN_LIMIT = 20000
 RUN_LIMIT = 2000
 #: the log line's first word once the graph's topics are subscribed (scripts/launch.sh --ready)
 READY_MARK = 'ready'
+#: after a failure to write, the first wait before a new bag, doubled per failure in a row
+RETRY_FIRST_S = 1.0
+RETRY_MAX_S = 60.0
 
 
 def contract_topics(channels: tuple[str, ...]) -> dict[str, tuple[str, QoSProfile]]:
@@ -134,10 +148,22 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('gap_s', 1.0, 'a topic silent longer than this and then back is marked as a '
                   'gap (metadata gastro.lost_messages)', '0.01 .. 3600', low=0.01, high=3600.0,
                   read_only=True),
-    ParameterSpec('min_free_space_mb', 20.0, 'refuse to start, or stop cleanly, below this much '
-                  'free disk (MiB)', '0 .. 1e9', low=0.0, high=1e9, read_only=True),
+    ParameterSpec('min_free_space_mb', 20.0, 'refuse to start, or stop writing cleanly (see '
+                  'restart_on_failure), below this much free disk (MiB)', '0 .. 1e9', low=0.0,
+                  high=1e9, read_only=True),
     ParameterSpec('record', True, 'record from the start; ~/record (std_srvs/SetBool) pauses '
                   'and resumes', read_only=True),
+    ParameterSpec('restart_on_failure', True, 'after a failure to write (full disk, I/O error), '
+                  'or when scripts/launch.sh restarts a recorder that died: record again into '
+                  'a new bag (<output>-2, -3, ...), retrying with backoff (1 s doubling to '
+                  '60 s); false: a failure ends the recorder (exit 1), and restarted by '
+                  'launch.sh it only reports "not recording" until ~/record true',
+                  read_only=True),
+    ParameterSpec('interrupted', '', 'set by scripts/launch.sh when it restarts a recorder that '
+                  'died: what ended it (raised on /diagnostics until ~/acknowledge)',
+                  read_only=True),
+    ParameterSpec('previous_bag', '', 'set by scripts/launch.sh with interrupted: the bag the '
+                  'recorder that died was writing', read_only=True),
     ParameterSpec('controller', '', 'run metadata: controller', read_only=True),
     ParameterSpec('preset', '', 'run metadata: preset / experiment', read_only=True),
     ParameterSpec('reference', '', 'run metadata: reference shape', read_only=True),
@@ -149,6 +175,9 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   'parameters', read_only=True),
     ParameterSpec('run_info', [], "run metadata: 'key=value' entries",
                   array_type=Parameter.Type.STRING_ARRAY, read_only=True),
+    ParameterSpec('sensors_node', 'sensors', "run metadata: the sensors node whose filter and "
+                  "rate parameters go into the run info's sensor_chain (relative names resolve "
+                  'in the namespace)', read_only=True),
 )
 
 
@@ -205,7 +234,15 @@ def _message_class(msgtype: str) -> type | None:
 
 
 class RecorderNode(Node):
-    """Records the graph; ``failure`` receives the reason if recording has to stop."""
+    """Records the graph; ``failure`` receives the reason of every failure to record.
+
+    A failure to write (full disk, I/O error) closes what it can of the bag (the closed splits
+    stay readable) and reports ``not recording``; with ``restart_on_failure`` the node records
+    again into a new bag after a backoff, without it the node ends. scripts/launch.sh starts a
+    recorder process that ended again, with ``interrupted`` saying why: it records into a new
+    bag, or (``restart_on_failure`` false) only reports ``not recording`` until ~/record true.
+    Either way the interruption is an ERROR on /diagnostics until ~/acknowledge.
+    """
 
     def __init__(self, *, failure: list[str] | None = None) -> None:
         super().__init__('recorder')
@@ -213,10 +250,23 @@ class RecorderNode(Node):
         self._declare_parameters()
         self._typestore = jazzy_typestore()
         self._recorded: dict[str, Any] = {}
+        self._types: dict[str, str] = {}  # each recorded topic's type (a new bag adds them)
         self._ignored: set[str] = set()
         self._message_count = 0
-        self._stopped = False
         self._paused = not self._record_at_start
+        self._writer: SplitBagWriter | None = None
+        self._last_bag = ''
+        # why nothing is written (a failure, or a restart without restart_on_failure); None
+        # while recording or paused
+        self._not_recording: str | None = None
+        self._not_recorded_messages = 0  # taken and dropped since recording stopped
+        # an interruption the operator has not acknowledged yet (~/acknowledge)
+        self._interruption: dict[str, str] | None = None
+        # what the next bag continues (its run info's continues_from), acknowledged or not
+        self._continues: dict[str, str] | None = None
+        self._failures_in_a_row = 0
+        self._retry_timer: Any = None
+        self._retry_delay_s = 0.0
         # lost samples per topic (gastro_bags.loss): sequence gaps + message-lost events
         self._loss = LossCounter(gap_s=self._gap_s)
         self._lost_reported = 0
@@ -224,22 +274,29 @@ class RecorderNode(Node):
         # on sim time, what arrives before the clock has started waits here (bag_time)
         self._pre_clock = PreClockHold()
         self._clock_started = not self._on_sim_time()
-        self._run_info_written = False
         self._run_info_value = self._run_info()
-        try:
-            self._writer = SplitBagWriter(
-                self._output, typestore=self._typestore, storage=self._storage,
-                custom_data={CUSTOM_DATA_KEY: self._run_info_value.to_json()},
-                min_free_bytes=int(self._min_free_mb * 2 ** 20),
-                compress=self._compression == 'zstd')
-            if self._clock_started:
-                self._write_run_info(self.get_clock().now().nanoseconds)
-            else:
-                self._add_run_info_topic()
-        except BagWriteError as exc:
-            raise NodeStartupError(str(exc)) from None
         self._diagnostics = DiagnosticsReporter(self)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._steady = steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self._interrupted:
+            # started again by scripts/launch.sh after the recorder process died
+            self._interruption = {'reason': self._interrupted, 'since': _utc_now(),
+                                  'previous_bag': self._previous_bag, 'resumed_at': '',
+                                  'bag': ''}
+            self._continues = {'previous_bag': self._previous_bag, 'reason': self._interrupted,
+                               'stopped_at': self._interruption['since']}
+            self.get_logger().error(f'the previous recorder was interrupted: {self._interrupted}'
+                                    f' (bag {self._previous_bag or "unknown"})')
+        if self._interrupted and not self._restart_on_failure:
+            self._not_recording = (f'the previous recorder was interrupted '
+                                   f'({self._interrupted}); restart_on_failure is false')
+        else:
+            try:
+                self._open_bag(restart_bag_path(self._output) if self._interrupted
+                               else Path(self._output))
+            except BagWriteError as exc:
+                if not self._interrupted:
+                    raise NodeStartupError(str(exc)) from None
+                self._fail(str(exc))
         self._split_timer = self.create_timer(self._split_duration_s, self._rotate, clock=steady)
         self._polled = PolledGroup()
         self._poll_timer = self.create_timer(self._poll_period_s, self._drain, clock=steady)
@@ -247,14 +304,17 @@ class RecorderNode(Node):
             self._discovery_period_s, self._discover, clock=steady)
         self.add_on_set_parameters_callback(self._refuse_changes)
         self.create_service(SetBool, '~/record', self._on_record)
+        self.create_service(Trigger, '~/acknowledge', self._on_acknowledge)
         # the graph's own topics are subscribed before anything is published on them
         self._expected: dict[str, str] = {}  # subscribed ahead, not yet seen published: type
+        self._watch_sensors_node()
         self._subscribe_contract()
         self._discover()
         self._report()
-        self.get_logger().info(
-            f'recording to {self._writer.path} ({self._storage}, '
-            f'{self._split_duration_s:g} s splits)')
+        if self._writer is not None:
+            self.get_logger().info(
+                f'recording to {self._writer.path} ({self._storage}, '
+                f'{self._split_duration_s:g} s splits)')
         # what the graph scripts wait for before starting the other nodes (launch.sh --ready)
         self.get_logger().info(
             f'{READY_MARK}: subscribed to {len(self._recorded)} topics of the graph ahead of '
@@ -282,6 +342,10 @@ class RecorderNode(Node):
         self._parameters_file = str(values['parameters_file'])
         self._extra = [str(item) for item in values['run_info']]
         self._record_at_start = bool(values['record'])
+        self._sensors_node = str(values['sensors_node'])
+        self._restart_on_failure = bool(values['restart_on_failure'])
+        self._interrupted = str(values['interrupted'])
+        self._previous_bag = str(values['previous_bag'])
         if self._compression == 'zstd' and self._storage != 'mcap':
             raise NodeStartupError("parameter compression: 'zstd' needs storage 'mcap', got "
                                    f'{self._storage!r}')
@@ -325,13 +389,111 @@ class RecorderNode(Node):
             started_at=datetime.fromtimestamp(now * 1e-9, timezone.utc).isoformat(),
             parameters=parameters, extra=extra,
             bag_time={'clock': 'sim' if sim_time else 'wall',
-                      'rule': bag_time_rule(sim_time=sim_time)})
+                      'rule': bag_time_rule(sim_time=sim_time)},
+            sensor_chain=sensor_chain_not_recorded(
+                f'no sensors node {self._sensors_fqn} seen while recording'))
+
+    @property
+    def _sensors_fqn(self) -> str:
+        name = self._sensors_node
+        if name.startswith('/'):
+            return name
+        return f'{self.get_namespace().rstrip("/")}/{name}'
+
+    # ------------------------------------------------------------------ sensor chain
+    def _watch_sensors_node(self) -> None:
+        """The sensors node's filter and rate into the run info: read over its parameter
+        service once it appears; later changes from /parameter_events."""
+        self._sensor_chain_known = False
+        self._sensor_request: Any = None
+        self._sensor_client = self.create_client(
+            GetParameters, f'{self._sensors_fqn}/get_parameters')
+        self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
+                                 qos_profile_parameter_events)
+
+    def _look_for_sensors_node(self) -> None:
+        if self._sensor_chain_known or self._sensor_request is not None:
+            return
+        fqns = {f'{namespace.rstrip("/")}/{name}'
+                for name, namespace in self.get_node_names_and_namespaces()}
+        if self._sensors_fqn not in fqns or not self._sensor_client.service_is_ready():
+            return
+        request = GetParameters.Request(names=list(SENSOR_CHAIN_PARAMETERS.values()))
+        self._sensor_request = self._sensor_client.call_async(request)
+        self._sensor_request.add_done_callback(self._on_sensor_parameters)
+
+    def _on_sensor_parameters(self, future: Any) -> None:
+        self._sensor_request = None
+        try:
+            response = future.result()
+        except Exception as exc:  # the service went away mid-call: try again next look
+            self.get_logger().warning(f'sensor chain not read from {self._sensors_fqn}: {exc}')
+            return
+        if response is None:
+            return
+        names = list(SENSOR_CHAIN_PARAMETERS.values())
+        values = {name: (parameter_value_to_python(value) if value.type else None)
+                  for name, value in zip(names, response.values)}
+        self._sensor_chain_known = True
+        chain = sensor_chain_from_parameters(self._sensors_fqn, values)
+        self.get_logger().info(f'sensor chain from {self._sensors_fqn}: {values}')
+        self._update_run_info(sensor_chain=chain)
+
+    def _on_parameter_event(self, event: ParameterEvent) -> None:
+        if not self._sensor_chain_known or event.node != self._sensors_fqn:
+            return
+        watched = set(SENSOR_CHAIN_PARAMETERS.values())
+        changed = [p for p in (*event.new_parameters, *event.changed_parameters)
+                   if p.name in watched]
+        if not changed:
+            return
+        chain = dict(self._run_info_value.sensor_chain)
+        stamp_ns = self.get_clock().now().nanoseconds
+        chain['changes'] = [*chain.get('changes', []), *(
+            {'stamp_ns': stamp_ns, 'name': p.name,
+             'value': parameter_value_to_python(p.value)} for p in changed)]
+        self.get_logger().warning(
+            f'sensor chain changed while recording: '
+            f'{ {p.name: parameter_value_to_python(p.value) for p in changed} }')
+        self._update_run_info(sensor_chain=chain)
 
     def _on_sim_time(self) -> bool:
         return self.get_clock().ros_time_is_active
 
+    def _open_bag(self, path: Path) -> None:
+        """A new bag (at start, or recording again after an interruption): the run info first,
+        each topic added as its next message arrives."""
+        run_info = self._run_info_value
+        if self._continues is not None:
+            run_info = replace(run_info, continues_from={
+                **self._continues,
+                'messages_not_recorded': (None if self._interrupted and not self._last_bag
+                                          else self._not_recorded_messages)})
+        self._run_info_value = run_info
+        writer = SplitBagWriter(
+            path, typestore=self._typestore, storage=self._storage,
+            custom_data={CUSTOM_DATA_KEY: run_info.to_json()},
+            min_free_bytes=int(self._min_free_mb * 2 ** 20),
+            compress=self._compression == 'zstd')
+        self._writer = writer
+        self._continues = None
+        self._last_bag = str(writer.path)
+        self._message_count = 0
+        self._loss = LossCounter(gap_s=self._gap_s)
+        self._lost_reported = self._gaps_reported = 0
+        try:
+            if self._clock_started:
+                self._write_run_info(self.get_clock().now().nanoseconds)
+            else:
+                self._add_run_info_topic()
+        except BagWriteError:
+            self._writer = None
+            writer.close()
+            raise
+
     def _add_run_info_topic(self) -> str:
         topic = self.resolve_topic_name(RUN_INFO_TOPIC)
+        assert self._writer is not None
         if topic not in self._writer.topics_added:
             self._writer.add_topic(TopicSpec(topic, RUN_INFO_TYPE))
         self._ignored.add(topic)
@@ -341,27 +503,30 @@ class RecorderNode(Node):
         """The run info as a message (and in metadata.yaml): at start, and again whenever the
         recorder learns more (the last one is complete)."""
         topic = self._add_run_info_topic()
+        assert self._writer is not None
         text = self._run_info_value.to_json()
         self._writer.set_custom_data(CUSTOM_DATA_KEY, text)
         message = self._typestore.types['std_msgs/msg/String'](data=text)
         data = self._typestore.serialize_cdr(message, RUN_INFO_TYPE)
         self._writer.write(topic, stamp_ns, data)
-        self._run_info_written = True
 
     def _update_run_info(self, **changes: Any) -> None:
         """New sections of the run info: into metadata.yaml now, and as a run_info message once
         the clock has started (before that, the first message carries them)."""
         self._run_info_value = replace(self._run_info_value, **changes)
+        if self._writer is None or self._not_recording is not None:
+            return  # the next bag starts with it
         self._writer.set_custom_data(CUSTOM_DATA_KEY, self._run_info_value.to_json())
-        if self._clock_started and not self._stopped:
+        if self._clock_started:
             try:
                 self._write_run_info(self.get_clock().now().nanoseconds)
             except BagWriteError as exc:
-                self._stop(str(exc))
+                self._fail(str(exc))
 
     def _start_clock(self, now_ns: int) -> bool:
         """Sim time has started: the run info first, then everything held, stamped ``now_ns``;
         False once recording has stopped."""
+        assert self._writer is not None
         self._clock_started = True
         held = self._pre_clock.release(now_ns)
         self._run_info_value = replace(
@@ -372,7 +537,7 @@ class RecorderNode(Node):
             for topic, data in held:
                 self._writer.write(topic, now_ns, data)
         except BagWriteError as exc:
-            self._stop(str(exc))
+            self._fail(str(exc))
             return False
         self._message_count += len(held)
         self.get_logger().info(
@@ -424,6 +589,7 @@ class RecorderNode(Node):
                 history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
                 reliability=qos.reliability, durability=DurabilityPolicy.VOLATILE))
             self._expected[topic] = msgtype
+            self._types[topic] = msgtype
 
     def _subscribe(self, message_class: type, topic: str, qos: QoSProfile) -> Any:
         return self.create_subscription(
@@ -432,8 +598,7 @@ class RecorderNode(Node):
                 message_lost=_never_called, use_default_callbacks=False))
 
     def _discover(self) -> None:
-        if self._stopped:
-            return
+        self._look_for_sensors_node()
         for topic, types in self.get_topic_names_and_types():
             if topic in self._expected:
                 self._confirm(topic, types)
@@ -455,15 +620,18 @@ class RecorderNode(Node):
                 return
             self._recorded[topic] = self._subscribe(
                 message_class, topic, subscription_qos(offered))
+            self._types[topic] = msgtype
             self._loss.set_publisher_count(topic, len(offered))
             self.get_logger().info(f'recording {topic} ({msgtype})')
 
     def _add_to_bag(self, topic: str, msgtype: str, offered: list[QoSProfile]) -> bool:
+        if self._writer is None or self._not_recording is not None:
+            return True  # added to the next bag with its first message there
         try:
             self._writer.add_topic(TopicSpec(
                 topic, msgtype, tuple(qos_to_rosbags(p) for p in offered)))
         except BagWriteError as exc:
-            self._stop(str(exc))
+            self._fail(str(exc))
             return False
         return True
 
@@ -482,7 +650,7 @@ class RecorderNode(Node):
             self._drain_topic(topic, subscription, msgtype)
             self.destroy_subscription(subscription)
             return  # the next look at the graph subscribes it as any other topic
-        if topic not in self._writer.topics_added:
+        if self._writer is not None and topic not in self._writer.topics_added:
             if not self._add_to_bag(topic, msgtype, offered):
                 return
         self._loss.set_publisher_count(topic, len(offered))
@@ -502,16 +670,23 @@ class RecorderNode(Node):
 
     def _on_record(self, request: SetBool.Request, response: SetBool.Response
                    ) -> SetBool.Response:
-        if self._stopped:
-            response.success, response.message = False, 'recording has failed; see /diagnostics'
-        elif request.data == (not self._paused):
+        if self._not_recording is not None:
+            if not request.data:
+                response.success, response.message = False, 'not recording (see /diagnostics)'
+                return response
+            self._retry()  # the operator's start: now, whatever the backoff said
+            response.success = self._not_recording is None
+            response.message = (f'recording to {self._last_bag}' if response.success
+                                else f'cannot record: {self._not_recording}')
+            return response
+        if request.data == (not self._paused):
             response.success = False
             response.message = f'already {"recording" if request.data else "paused"}'
         else:
             self._paused = not request.data
             response.success = True
-            response.message = (f'recording to {self._writer.path}' if request.data
-                                else f'paused; {self._writer.path} stays open')
+            response.message = (f'recording to {self._last_bag}' if request.data
+                                else f'paused; {self._last_bag} stays open')
             self.get_logger().info(response.message)
             self._report()
         return response
@@ -522,12 +697,13 @@ class RecorderNode(Node):
         clock = self.get_clock()
         sim_time = clock.ros_time_is_active
         now_ns = clock.now().nanoseconds
-        if sim_time and not self._clock_started and now_ns > 0 and not self._stopped:
+        if (sim_time and not self._clock_started and now_ns > 0
+                and self._writer is not None and self._not_recording is None):
             if not self._start_clock(now_ns):
                 return
         budget = DRAIN_LIMIT
         busy = True
-        while busy and budget > 0 and not self._stopped:
+        while busy and budget > 0:
             busy = False
             for topic, subscription in list(self._recorded.items()):
                 run = take_messages(subscription, min(budget, RUN_LIMIT))
@@ -541,19 +717,21 @@ class RecorderNode(Node):
     def _record_run(self, topic: str, run: list[tuple[Any, dict]], now_ns: int,
                     sim_time: bool, *, msgtype: str | None = None) -> bool:
         """Count and write one topic's run of samples; False once recording has stopped."""
+        if self._writer is None or self._not_recording is not None:
+            # taken and dropped: the queues must not fill while nothing can be written
+            self._not_recorded_messages += len(run)
+            return True
         if topic not in self._writer.topics_added:
             # subscribed ahead, published before the graph was looked at again: into the bag
             # with the QoS offered now (its publisher is known: a sample came from it)
             offered = ([info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
                        or [self._recorded[topic].qos_profile])
-            if not self._add_to_bag(topic, msgtype or self._expected[topic], offered):
+            if not self._add_to_bag(topic, msgtype or self._types[topic], offered):
                 return False
         infos = [info for _, info in run]
         received = [int(info.get('received_timestamp') or now_ns) for info in infos]
         self._loss.observe_samples(
             topic, [info.get('publication_sequence_number') for info in infos], received)
-        if self._stopped:
-            return False
         if self._paused:
             return True  # taken and dropped: the queue must not fill while paused
         if sim_time and not self._clock_started:
@@ -564,7 +742,7 @@ class RecorderNode(Node):
             self._message_count += self._writer.write_many(
                 topic, zip(stamps, (data for data, _ in run)))
         except BagWriteError as exc:
-            self._stop(str(exc))
+            self._fail(str(exc))
             return False
         return True
 
@@ -582,21 +760,24 @@ class RecorderNode(Node):
             self._say(f'gap: {len(gaps)} topic(s) silent for up to {longest.duration_s:.2f} s '
                       f'(e.g. {longest.topic}), marked in the bag metadata', warning=True)
         total = self._loss.total
-        self._writer.set_custom_data(LOST_MESSAGES_KEY, self._loss.to_json())
+        if self._writer is not None:
+            self._writer.set_custom_data(LOST_MESSAGES_KEY, self._loss.to_json())
         if total != self._lost_reported:
             self._lost_reported = total
             self._say(f'{total} message(s) lost so far: {self._loss.lost_by_topic()}',
                       warning=True)
 
     def _rotate(self) -> None:
-        if self._stopped:
+        if self._writer is None or self._not_recording is not None:
+            self._report()
             return
         self._count_losses()
         try:
-            self._writer.rotate()
+            if self._writer.rotate() is not None:
+                self._failures_in_a_row = 0  # a split on disk: this bag works
             self._writer.check_free_space()
         except BagWriteError as exc:
-            self._stop(str(exc))
+            self._fail(str(exc))
             return
         self._report()
 
@@ -608,6 +789,18 @@ class RecorderNode(Node):
             'messages lost (total, per topic)' if lost else 'none lost',
             [('total', lost), ('gaps', self._loss.gap_count)]
             + list(self._loss.lost_by_topic().items()))
+        self._report_interruption()
+        if self._writer is None or self._not_recording is not None:
+            retry = (f'in {self._retry_delay_s:g} s into a new bag'
+                     if self._retry_timer is not None else
+                     'off (restart_on_failure false): ~/record true starts a new bag')
+            self._diagnostics.set(
+                Status.RECORDER, Level.ERROR, 'not recording (detail)',
+                [(DETAIL_KEY, self._not_recording or ''), ('retry', retry),
+                 ('last_bag', self._last_bag),
+                 ('messages_not_recorded', self._not_recorded_messages)],
+                condition=Condition.NOT_RECORDING)
+            return
         self._diagnostics.set(
             Status.RECORDER, Level.OK, 'paused' if self._paused else 'recording',
             [('bag', self._writer.path), ('storage', self._storage),
@@ -618,16 +811,102 @@ class RecorderNode(Node):
                [('waiting_for_clock', 'messages held until the first non-zero /clock'),
                 ('held_messages', len(self._pre_clock.held))]))
 
-    def _stop(self, reason: str) -> None:
-        """Recording cannot go on: keep what is on disk, report, shut the node down."""
-        if self._stopped:
+    def _report_interruption(self) -> None:
+        """ERROR from an interruption until the operator acknowledges it (~/acknowledge)."""
+        if self._interruption is None:
+            self._diagnostics.set(Status.RECORDER_INTERRUPTION, Level.OK,
+                                  'no unacknowledged interruption')
             return
-        self._stopped = True
+        resumed = bool(self._interruption['resumed_at'])
+        self._diagnostics.set(
+            Status.RECORDER_INTERRUPTION, Level.ERROR,
+            'recording was interrupted: acknowledge to clear' if resumed else
+            'not recording: acknowledge to clear',
+            [(DETAIL_KEY, self._interruption['reason']),
+             ('since', self._interruption['since']),
+             ('previous_bag', self._interruption['previous_bag'] or 'unknown'),
+             ('resumed_at', self._interruption['resumed_at'] or 'not yet'),
+             ('bag', self._interruption['bag'])],
+            condition=Condition.NOT_RECORDING)
+
+    def _fail(self, reason: str) -> None:
+        """Writing failed: keep what is on disk (the closed splits), report "not recording"
+        until acknowledged, and record again into a new bag after a backoff. Without
+        ``restart_on_failure`` the node ends instead (exit 1; scripts/launch.sh starts it
+        again, not recording, to keep reporting)."""
+        if self._not_recording is not None:
+            return
+        self._not_recording = reason
+        self._not_recorded_messages = 0
         self._failure.append(reason)
-        self.get_logger().error(reason)
-        self._diagnostics.set(Status.RECORDER, Level.ERROR, 'recording stopped (detail)',
-                              [(DETAIL_KEY, reason)], condition=Condition.HARDWARE_FAULT)
-        self.context.try_shutdown()
+        self.get_logger().error(f'not recording: {reason}')
+        if self._writer is not None:
+            try:
+                self._writer.close()  # a failed writer drops only its open split
+            except BagWriteError:
+                pass
+            self._writer = None
+        self._interruption = {'reason': reason, 'since': _utc_now(),
+                              'previous_bag': self._last_bag, 'resumed_at': '', 'bag': ''}
+        self._continues = {'previous_bag': self._last_bag, 'reason': reason,
+                           'stopped_at': self._interruption['since']}
+        if self._restart_on_failure:
+            self._schedule_retry()
+        self._report()
+        if not self._restart_on_failure:
+            self.context.try_shutdown()
+
+    def _schedule_retry(self) -> None:
+        self._cancel_retry()
+        self._retry_delay_s = min(RETRY_MAX_S, RETRY_FIRST_S * 2 ** self._failures_in_a_row)
+        self._failures_in_a_row += 1
+        self._retry_timer = self.create_timer(self._retry_delay_s, self._retry,
+                                              clock=self._steady)
+        self.get_logger().warning(f'recording again in {self._retry_delay_s:g} s, into a new bag')
+
+    def _cancel_retry(self) -> None:
+        if self._retry_timer is not None:
+            self._retry_timer.cancel()
+            self.destroy_timer(self._retry_timer)
+            self._retry_timer = None
+
+    def _retry(self) -> None:
+        """Record again into a new bag: the next free name after the parameter's."""
+        self._cancel_retry()
+        if self._not_recording is None:
+            return
+        path = restart_bag_path(self._output)
+        problem = free_space_problem(path.parent, int(self._min_free_mb * 2 ** 20))
+        try:
+            if problem is not None:
+                raise BagWriteError(problem)
+            self._open_bag(path)
+        except BagWriteError as exc:
+            self.get_logger().error(f'still not recording: {exc}')
+            self._not_recording = str(exc)
+            if self._restart_on_failure:
+                self._schedule_retry()
+            self._report()
+            return
+        reason = self._not_recording
+        self._not_recording = None
+        if self._interruption is not None:  # else already acknowledged
+            self._interruption.update(resumed_at=_utc_now(), bag=self._last_bag)
+        self.get_logger().warning(
+            f'recording again to {self._last_bag} after: {reason} '
+            f'({self._not_recorded_messages} message(s) not recorded meanwhile)')
+        self._report()
+
+    def _on_acknowledge(self, request: Trigger.Request, response: Trigger.Response
+                        ) -> Trigger.Response:
+        if self._interruption is None:
+            response.success, response.message = False, 'nothing to acknowledge'
+            return response
+        reason, self._interruption = self._interruption['reason'], None
+        response.success, response.message = True, f'acknowledged: {reason}'
+        self.get_logger().info(f'interruption acknowledged: {reason}')
+        self._report()
+        return response
 
     def close_bag(self) -> None:
         """Close the last split (clean shutdown: SIGINT, SIGTERM, end of spin)."""
@@ -639,22 +918,25 @@ class RecorderNode(Node):
             self._count_losses()
         except (RCLError, InvalidHandle):
             pass
+        self._cancel_retry()
+        writer = self._writer
+        if writer is None:
+            return  # not recording: the last bag was closed when writing failed
         if not self._clock_started:
             dropped = self._pre_clock.drop_held()
             self._run_info_value = replace(
                 self._run_info_value,
                 bag_time={**self._run_info_value.bag_time, **self._pre_clock.summary()})
-            self._writer.set_custom_data(CUSTOM_DATA_KEY, self._run_info_value.to_json())
+            writer.set_custom_data(CUSTOM_DATA_KEY, self._run_info_value.to_json())
             self._say(f'the clock never started (no non-zero /clock): {dropped} message(s) '
                       'taken were not written (counted in the run info, bag_time)', warning=True)
         try:
-            self._writer.close()
+            writer.close()
         except BagWriteError as exc:
-            if not self._failure:
-                self._failure.append(str(exc))
-        if not self._failure:
-            self._say(f'closed {self._writer.path}: {self._message_count} messages in '
-                      f'{len(self._writer.closed_splits)} split(s), {self._loss.total} lost')
+            self._failure.append(str(exc))
+            return
+        self._say(f'closed {writer.path}: {self._message_count} messages in '
+                  f'{len(writer.closed_splits)} split(s), {self._loss.total} lost')
 
     def _say(self, text: str, *, warning: bool = False) -> None:
         """Log, or print once the context is gone (at shutdown: logging would also try /rosout,
@@ -664,6 +946,38 @@ class RecorderNode(Node):
             (log.warning if warning else log.info)(text)
         else:
             print(f'[{"WARN" if warning else "INFO"}] [recorder]: {text}', file=sys.stderr)
+
+
+def restart_bag_path(output: str | Path) -> Path:
+    """Where recording goes on after an interruption: ``<output>`` if it does not exist yet,
+    else the first of ``<output>-2``, ``<output>-3``, ... that does not."""
+    base = Path(output)
+    if not base.exists():
+        return base
+    number = 2
+    while (candidate := base.with_name(f'{base.name}-{number}')).exists():
+        number += 1
+    return candidate
+
+
+def free_space_problem(directory: Path, min_free_bytes: int) -> str | None:
+    """Why a new bag cannot start in ``directory`` (less free space than required), or None."""
+    if min_free_bytes <= 0:
+        return None
+    try:
+        free = shutil.disk_usage(directory if str(directory) else '.').free
+    except OSError as exc:
+        return f'cannot look at the free space of {directory} ({exc.strerror})'
+    if free < min_free_bytes:
+        return (f'not enough free space for a new bag in {directory}: {free / 2 ** 20:.1f} MiB '
+                f'free, min_free_space_mb is {min_free_bytes / 2 ** 20:g}')
+    return None
+
+
+def _utc_now() -> str:
+    """Wall time now, UTC, ISO 8601 (when an interruption began or ended, for the operator)."""
+    now = Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds
+    return datetime.fromtimestamp(now * 1e-9, timezone.utc).isoformat(timespec='seconds')
 
 
 def _never_called(message: object) -> None:

@@ -20,7 +20,10 @@ the top level of the run info:
         {"filter_cutoff_hz": 10.0, "filter_order": 2, "rate_hz": 100.0,
          "node": "/gastro/sensors", "source": "sensors node parameters"}
 
-    ``filter_cutoff_hz`` 0 means the sensors node's low-pass was off. Without a sensors node
+    ``filter_cutoff_hz`` 0 means the sensors node's low-pass was off. The values are those
+    first read; a later change of one of these parameters (the sensors node takes them while
+    running) is appended to ``changes`` as ``{"stamp_ns", "name", "value"}`` (bag time), and a
+    new run_info message is written then. Without a sensors node
     (the simulator publishes the displacements itself) or when its parameters could not be
     read, the section is ``{"source": "not recorded", "reason": "..."}``: the sensor chain of
     that run is unknown, and a reader must estimate it or name its assumption.
@@ -28,6 +31,11 @@ the top level of the run info:
     How the messages were stamped: ``clock`` ("sim" or "wall"), ``rule`` (in words) and, on sim
     time, ``first_clock_ns``, ``held_before_first_clock`` (stamped with the first /clock time)
     and ``dropped_before_first_clock`` (see :mod:`gastro_bags.bag_time`).
+``continues_from``
+    Empty for a run's first bag. In a bag the recorder started after an interruption (a
+    failure to write, or its process restarted by scripts/launch.sh): ``previous_bag``,
+    ``reason``, ``stopped_at`` (UTC) and ``messages_not_recorded`` (taken and dropped while
+    nothing could be written; null when the process itself had died).
 """
 
 from __future__ import annotations
@@ -47,14 +55,20 @@ __all__ = [
     'SENSOR_CHAIN_NOT_RECORDED',
     'RunInfo',
     'RunInfoError',
+    'SENSOR_CHAIN_PARAMETERS',
     'git_revision',
     'parse_key_values',
+    'sensor_chain_from_parameters',
+    'sensor_chain_not_recorded',
 ]
 
 CUSTOM_DATA_KEY = 'gastro.run_info'
 #: ``sensor_chain['source']`` when the sensors node's parameters were read, and when not
 SENSOR_CHAIN_FROM_NODE = 'sensors node parameters'
 SENSOR_CHAIN_NOT_RECORDED = 'not recorded'
+#: the sensors node's parameter behind each ``sensor_chain`` key (gastro_sensors.node)
+SENSOR_CHAIN_PARAMETERS = {'filter_cutoff_hz': 'filter_cutoff_hz',
+                           'filter_order': 'filter_order', 'rate_hz': 'rate_hz'}
 #: relative to the recorder's namespace (so /gastro/run_info in the standard graph)
 RUN_INFO_TOPIC = 'run_info'
 RUN_INFO_TYPE = 'std_msgs/msg/String'
@@ -79,6 +93,7 @@ class RunInfo:
     extra: Mapping[str, str] = field(default_factory=dict)
     sensor_chain: Mapping[str, Any] = field(default_factory=dict)
     bag_time: Mapping[str, Any] = field(default_factory=dict)
+    continues_from: Mapping[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> str:
         return json.dumps({
@@ -86,6 +101,7 @@ class RunInfo:
             'seed': self.seed, 'git_revision': self.git_revision, 'started_at': self.started_at,
             'parameters': dict(self.parameters), 'extra': dict(self.extra),
             'sensor_chain': dict(self.sensor_chain), 'bag_time': dict(self.bag_time),
+            'continues_from': dict(self.continues_from),
         }, sort_keys=True)
 
     @classmethod
@@ -108,6 +124,7 @@ class RunInfo:
             extra={str(k): str(v) for k, v in (data.get('extra') or {}).items()},
             sensor_chain=_mapping(data.get('sensor_chain')),
             bag_time=_mapping(data.get('bag_time')),
+            continues_from=_mapping(data.get('continues_from')),
         )
 
     def get(self, key: str, default: str = '') -> str:
@@ -117,6 +134,20 @@ class RunInfo:
         if key == 'seed':
             return default if self.seed is None else str(self.seed)
         return self.extra.get(key, default)
+
+
+def sensor_chain_from_parameters(node: str, values: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``sensor_chain`` section from the sensors node's parameter values (by parameter
+    name); a parameter the node did not have is null."""
+    chain: dict[str, Any] = {key: values.get(parameter)
+                             for key, parameter in SENSOR_CHAIN_PARAMETERS.items()}
+    chain.update(node=node, source=SENSOR_CHAIN_FROM_NODE, changes=[])
+    return chain
+
+
+def sensor_chain_not_recorded(reason: str) -> dict[str, Any]:
+    """The ``sensor_chain`` section when the run does not say which chain it went through."""
+    return {'source': SENSOR_CHAIN_NOT_RECORDED, 'reason': reason}
 
 
 def _mapping(value: object) -> dict[str, Any]:

@@ -195,6 +195,8 @@ def test_records_namespace_diagnostics_with_matched_qos_and_run_info(env, graph,
     assert run_info['extra'] == {'food_volume_ml': '40', 'note': 'repeat 1'}
     assert run_info['parameters'] == {'controller': {'ros__parameters': {'kp_n_per_mm': 5.0}}}
     assert run_info['git_revision']
+    assert run_info['sensor_chain'] == {
+        'source': 'not recorded', 'reason': 'no sensors node /gastro/sensors seen while recording'}
     # second reader: the mcap library on every split, decoded by rclpy
     mcap_values = []
     for name in info['relative_file_paths']:
@@ -282,8 +284,10 @@ def test_sim_time_nothing_stamped_before_the_first_clock(env, graph, tmp_path):
     assert first_clock_ns >= start_ns
     assert 0 not in log_times
     assert min(log_times) >= first_clock_ns, (min(log_times), first_clock_ns)
-    assert_contiguous(values, bag)
+    # every displacement sent before the clock started, from the first recorded, is in the bag
+    # (held); after it, a best-effort stream on a loaded machine may lose some on the wire
     assert values[0] < held_before - 100, 'the displacements sent before the clock are missing'
+    assert set(range(int(values[0]), held_before)) <= set(values)
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     bag_time = json.loads(info['custom_data']['gastro.run_info'])['bag_time']
     assert bag_time['clock'] == 'sim' and bag_time['dropped_before_first_clock'] == 0
@@ -386,13 +390,38 @@ def test_unwritable_output_is_one_line(env, tmp_path):
                                      'Not a directory')
 
 
-def test_disk_full_at_run_time_stops_cleanly_keeping_closed_splits(env, tmp_path):
+def _recorder_statuses(fake: Graph) -> list[tuple[str, int, str, dict[str, str]]]:
+    """Every recorder status the fake graph hears on /diagnostics: name, level, message, values."""
+    statuses: list[tuple[str, int, str, dict[str, str]]] = []
+    fake.node.create_subscription(
+        DiagnosticArray, '/diagnostics', lambda array: statuses.extend(
+            (s.name, s.level[0], s.message, {kv.key: kv.value for kv in s.values})
+            for s in array.status if s.name.startswith('recorder')), 50)
+    return statuses
+
+
+def _prlimit_recorder(env, bag: Path, log: Path, *params: str) -> NodeProcess:
     """RLIMIT_FSIZE (prlimit) makes every file beyond 1.5 MB fail with EFBIG, as a full disk."""
-    fake = Graph(env, big_reference_after_s=3.0)
-    bag = tmp_path / 'bag'
-    process = NodeProcess('prlimit', '', env=env, log_path=tmp_path / 'log')
+    process = NodeProcess('prlimit', '', env=env, log_path=log)
     process.command = ['prlimit', '--fsize=1500000', 'ros2', 'run', 'gastro_bags', 'recorder',
                        '--ros-args', '-r', '__ns:=/gastro', '-p', f'output:={bag}']
+    for param in params:
+        process.command += ['-p', param]
+    return process
+
+
+def _call(fake: Graph, client, request):
+    assert client.wait_for_service(timeout_sec=20.0)
+    future = client.call_async(request)
+    assert wait_for(future.done, timeout_s=20.0,
+                    spin=lambda t: fake.executor.spin_once(timeout_sec=t))
+    return future.result()
+
+
+def test_disk_full_without_restart_stops_cleanly_keeping_closed_splits(env, tmp_path):
+    fake = Graph(env, big_reference_after_s=3.0)
+    bag = tmp_path / 'bag'
+    process = _prlimit_recorder(env, bag, tmp_path / 'log', 'restart_on_failure:=false')
     try:
         process.start()
         assert fake.wait_recorder(process)
@@ -404,9 +433,125 @@ def test_disk_full_at_run_time_stops_cleanly_keeping_closed_splits(env, tmp_path
         fake.close()
     assert code == 1, process.output()
     assert 'error: cannot write bag' in process.output() and 'File too large' in process.output()
+    assert not (tmp_path / 'bag-2').exists()
     _, values, _ = read_bag(bag)
     assert_contiguous(values, bag)
     assert len(values) > 100
+
+
+def test_restarted_without_restart_on_failure_reports_until_acknowledged(env, graph, tmp_path):
+    # what scripts/launch.sh starts after a recorder died, restart_on_failure false: no bag,
+    # "not recording" on /diagnostics (the interruption an ERROR until acknowledged, the state
+    # an ERROR until recording again); ~/record true starts a new bag next to the old one
+    from std_srvs.srv import SetBool, Trigger
+
+    statuses = _recorder_statuses(graph)
+    acknowledge = graph.node.create_client(Trigger, '/gastro/recorder/acknowledge')
+    record = graph.node.create_client(SetBool, '/gastro/recorder/record')
+    bag = tmp_path / 'bag'
+    bag.mkdir()  # the bag of the recorder that died
+    process = recorder(env, bag, 'restart_on_failure:=false',
+                       'interrupted:=exit code 137 (SIGKILL)', f'previous_bag:={bag}',
+                       log=tmp_path / 'recorder.log').start()
+    try:
+        assert wait_for(lambda: {Status.RECORDER_INTERRUPTION, Status.RECORDER} <= {
+            name for name, level, _, _ in statuses if level == 2}, timeout_s=30.0,
+                        spin=lambda t: graph.spin(t)), process.output()
+        interruption = [values for name, level, _, values in statuses
+                        if name == Status.RECORDER_INTERRUPTION][-1]
+        assert interruption['detail'] == 'exit code 137 (SIGKILL)'
+        assert interruption['previous_bag'] == str(bag)
+        state = [(level, message, values) for name, level, message, values in statuses
+                 if name == Status.RECORDER][-1]
+        assert state[:2] == (2, 'not recording (detail)') and 'restart_on_failure' in state[2][
+            'detail']
+        assert not (tmp_path / 'bag-2').exists()
+        reply = _call(graph, acknowledge, Trigger.Request())
+        assert reply.success and 'SIGKILL' in reply.message, reply.message
+        count = len(statuses)
+        assert wait_for(lambda: any(name == Status.RECORDER_INTERRUPTION and level == 0
+                                    for name, level, _, _ in statuses[count:]), timeout_s=10.0,
+                        spin=lambda t: graph.spin(t))
+        # acknowledged, and still not recording: the state stays an error
+        assert [level for name, level, _, _ in statuses[count:] if name == Status.RECORDER][
+            -1] == 2
+        assert not _call(graph, acknowledge, Trigger.Request()).success
+        reply = _call(graph, record, SetBool.Request(data=True))
+        assert reply.success and reply.message.endswith('bag-2'), reply.message
+        count = len(statuses)
+        assert wait_for(lambda: any(name == Status.RECORDER and level == 0
+                                    for name, level, _, _ in statuses[count:]), timeout_s=10.0,
+                        spin=lambda t: graph.spin(t))
+        graph.spin(1.5)
+    finally:
+        code = process.stop(signal.SIGINT)
+    assert code == 0, process.output()
+    _, values, _ = read_bag(tmp_path / 'bag-2')
+    assert_contiguous(values, tmp_path / 'bag-2')
+    info = yaml.safe_load((tmp_path / 'bag-2' / 'metadata.yaml').read_text())[
+        'rosbag2_bagfile_information']
+    continues = json.loads(info['custom_data']['gastro.run_info'])['continues_from']
+    assert continues['previous_bag'] == str(bag) and continues['messages_not_recorded'] is None
+
+
+def test_disk_full_records_again_into_a_new_bag(env, tmp_path):
+    # restart_on_failure (default): after the failure the recorder opens bag-2 (after 1 s),
+    # which records once the big messages stop; the interruption stays an error on
+    # /diagnostics until acknowledged, and bag-2's run info says what it continues
+    from std_srvs.srv import Trigger
+
+    fake = Graph(env, big_reference_after_s=3.0)
+    statuses = _recorder_statuses(fake)
+    acknowledge = fake.node.create_client(Trigger, '/gastro/recorder/acknowledge')
+    bag = tmp_path / 'bag'
+    process = _prlimit_recorder(env, bag, tmp_path / 'log')
+    try:
+        process.start()
+        assert fake.wait_recorder(process)
+        fake.started = time.monotonic()
+        assert wait_for(lambda: any(name == Status.RECORDER and level == 2 for
+                                    name, level, _, _ in statuses), timeout_s=40.0,
+                        spin=lambda t: fake.spin(t)), process.output()[-2000:]
+        fake.big_after = None  # the disk has room again (small messages only)
+        assert wait_for(lambda: 'recording again to' in process.output(), timeout_s=40.0,
+                        spin=lambda t: fake.spin(t)), process.output()[-2000:]
+        count = len(statuses)
+        assert wait_for(lambda: any(name == Status.RECORDER and level == 0
+                                    for name, level, _, _ in statuses[count:]), timeout_s=10.0,
+                        spin=lambda t: fake.spin(t))
+        fake.spin(2.5)  # splits closed in the new bag
+        after = [(name, level, message) for name, level, message, _ in statuses[count:]]
+        # recording again, and the interruption an ERROR until someone acknowledges it
+        assert (Status.RECORDER_INTERRUPTION, 2,
+                'recording was interrupted: acknowledge to clear') in after
+        reply = _call(fake, acknowledge, Trigger.Request())
+        assert reply.success and 'File too large' in reply.message, reply.message
+        count = len(statuses)
+        assert wait_for(lambda: any(name == Status.RECORDER_INTERRUPTION and level == 0
+                                    for name, level, _, _ in statuses[count:]), timeout_s=10.0,
+                        spin=lambda t: fake.spin(t))
+    finally:
+        code = process.stop(signal.SIGINT)
+        fake.close()
+    assert code == 1, process.output()  # the run had a failure to record: said at exit
+    _, first, _ = read_bag(bag)
+    assert_contiguous(first, bag)
+    new_bags = sorted(tmp_path.glob('bag-*'))
+    assert new_bags, list(tmp_path.iterdir())
+    _, values, _ = read_bag(new_bags[-1])
+    assert_contiguous(values, new_bags[-1])
+    assert len(values) > 50 and values[0] > first[-1]
+    info = yaml.safe_load((new_bags[-1] / 'metadata.yaml').read_text())[
+        'rosbag2_bagfile_information']
+    continues = json.loads(info['custom_data']['gastro.run_info'])['continues_from']
+    assert continues['previous_bag'] in {str(bag), *map(str, new_bags[:-1])}
+    assert 'File too large' in continues['reason']
+    assert continues['messages_not_recorded'] >= 0
+    print(f'\nFIGURE disk full: {len(first)} displacements in {bag.name}, '
+          f'{len(new_bags)} new bag(s), {len(values)} in {new_bags[-1].name} '
+          f'({values[0] - first[-1] - 1:.0f} in neither: the failed open split and the wait; '
+          f'{continues["messages_not_recorded"]} messages of all topics taken and dropped '
+          'while waiting)')
 
 
 def test_lost_messages_are_counted_per_topic_in_the_bag_and_on_diagnostics(env, graph, tmp_path):
@@ -521,3 +666,56 @@ def test_start_up_loss_of_a_graph_topic_and_of_a_discovered_one(env, tmp_path):
           f'({missing[DISPLACEMENT] * 5} ms), discovered topic first '
           f'{missing["/gastro/probe/range"]} ({missing["/gastro/probe/range"] * 5} ms) of '
           f'{sent[0]} sent')
+
+
+def test_sensor_chain_from_the_sensors_node_parameters_into_the_run_info(env, tmp_path):
+    # The sensors node (on the fake rig's bus) with a chain that is not its default; the
+    # recorder reads it over its parameter service, and a change while recording is appended
+    # with its time. Read back from the bag: metadata.yaml and the last run_info message.
+    bag = tmp_path / 'bag'
+    process = recorder(env, bag, log=tmp_path / 'recorder.log').start()
+    sensors = NodeProcess(
+        'gastro_sensors', 'sensors', '--ros-args', '-r', '__ns:=/gastro', '-p',
+        'bus:=fake:period_s=4.0', '-p', 'rate_hz:=50.0', '-p', 'filter_cutoff_hz:=7.5', '-p',
+        'filter_order:=3',
+        env=env, log_path=tmp_path / 'sensors.log')
+    context = Context()
+    rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
+    node = rclpy.create_node('chain_test', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+
+    def spin(t: float) -> None:
+        executor.spin_once(timeout_sec=t)
+    try:
+        assert wait_for(lambda: ']: ready' in process.output(), timeout_s=60.0), process.output()
+        sensors.start()
+        assert wait_for(lambda: 'sensor chain from /gastro/sensors' in process.output(),
+                        timeout_s=90.0, spin=spin), process.output() + sensors.output()
+        client = AsyncParameterClient(node, '/gastro/sensors')
+        assert client.wait_for_services(timeout_sec=20.0)
+        future = client.set_parameters([Parameter('filter_cutoff_hz', value=5.0)])
+        assert wait_for(future.done, timeout_s=20.0, spin=spin)
+        assert future.result().results[0].successful, future.result()
+        assert wait_for(lambda: 'sensor chain changed while recording' in process.output(),
+                        timeout_s=20.0, spin=spin), process.output()
+        spin(1.2)  # the next split closes with the metadata
+    finally:
+        sensors.stop(signal.SIGINT)
+        code = process.stop(signal.SIGINT)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    assert code == 0, process.output()
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    chain = json.loads(info['custom_data']['gastro.run_info'])['sensor_chain']
+    assert (chain['filter_cutoff_hz'], chain['filter_order'], chain['rate_hz']) == (7.5, 3, 50.0)
+    assert chain['source'] == 'sensors node parameters' and chain['node'] == '/gastro/sensors'
+    assert [(c['name'], c['value']) for c in chain['changes']] == [('filter_cutoff_hz', 5.0)]
+    assert chain['changes'][0]['stamp_ns'] > 0
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        texts = [reader.deserialize(raw, c.msgtype).data for c, _, raw in reader.messages()
+                 if c.topic == '/gastro/run_info']
+    assert len(texts) >= 3  # at start, when the chain was read, when it changed
+    assert json.loads(texts[0])['sensor_chain']['source'] == 'not recorded'
+    assert json.loads(texts[-1])['sensor_chain'] == chain

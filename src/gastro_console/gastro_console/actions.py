@@ -79,6 +79,7 @@ ALLOW_LIST: tuple[Action, ...] = (
     ParameterSet('controller', 'controller', 'controller', 'controller', CONTROLLER_CHOICES),
     ServiceCall('record_start', 'start recording', 'recorder', 'record', SET_BOOL, True),
     ServiceCall('record_stop', 'stop recording', 'recorder', 'record', SET_BOOL, False),
+    ServiceCall('record_acknowledge', 'acknowledge', 'recorder', 'acknowledge', TRIGGER),
     ServiceCall('estop', 'emergency stop', 'actuation', 'emergency_stop', SET_BOOL, True),
     ServiceCall('estop_release', 'release e-stop', 'actuation', 'emergency_stop', SET_BOOL,
                 False),

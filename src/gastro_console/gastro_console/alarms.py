@@ -3,7 +3,10 @@
 Every diagnostic status at WARN or above is an active alarm, keyed by its name, with the time it
 was first seen at that level and message; it clears when the status returns to OK. The console
 also raises an alarm of its own for a channel whose displacement has not been heard for
-``stale_after_s`` (a dead sensor node publishes no diagnostics at all). Each alarm carries a
+``stale_after_s`` (a dead sensor node publishes no diagnostics at all), and for a recorder whose
+status has not been heard for ``RECORDER_SILENT_S`` (a recorder that died cannot say it is not
+recording; the one scripts/launch.sh starts again then reports the interruption until
+acknowledged). Each alarm carries a
 category an operator scans for: e-stop, interlock, watchdog, stale sensor, recorder, health,
 read from the status's ``condition`` key and its name (:mod:`gastro_description.diagnostics`),
 never from the message text.
@@ -18,6 +21,7 @@ from dataclasses import dataclass
 from gastro_description.diagnostics import (
     AGE_S_KEY,
     CONDITION_KEY,
+    CONSOLE_RECORDER,
     Condition,
     Level,
     Status,
@@ -28,6 +32,10 @@ from gastro_description.diagnostics import (
 __all__ = ['Alarm', 'AlarmModel', 'DiagnosticSample', 'categorize']
 
 HISTORY_LENGTH = 50
+#: the recorder publishes its status every second (and at once on a change): silent this long,
+#: three publications missed on a reliable topic, it is gone or stalled (no false alarm from
+#: the transport; a recorder blocked for 3 s is not recording either)
+RECORDER_SILENT_S = 3.0
 #: the category of each condition an operator scans for (the rest: 'health')
 _CATEGORIES = {
     Condition.EMERGENCY_STOP: 'e-stop',
@@ -103,6 +111,18 @@ class AlarmModel:
                                             (AGE_S_KEY, f'{age:.1f}'))))
             else:
                 self._set(t_s, name, Level.OK, 'fresh', 'stale sensor')
+
+    def check_recorder(self, t_s: float, heard_s: float | None) -> None:
+        """The console's own alarm: the recorder's status heard once, then silent for
+        ``RECORDER_SILENT_S`` (None: never heard; a graph without a recorder is no alarm)."""
+        if heard_s is None:
+            return
+        if t_s - heard_s > RECORDER_SILENT_S:
+            self._set(t_s, CONSOLE_RECORDER, Level.ERROR,
+                      f'not recording: the recorder not heard for more than '
+                      f'{RECORDER_SILENT_S:g} s', 'recorder')
+        else:
+            self._set(t_s, CONSOLE_RECORDER, Level.OK, 'recorder heard', 'recorder')
 
     def _set(self, t_s: float, name: str, level: int, message: str, category: str) -> None:
         current = self._active.get(name)

@@ -59,6 +59,7 @@ class ConsoleModel:
         self.vacuum_cmd_pa = {ch: 0.0 for ch in rig.channel_names}
         self.last_heard_s: dict[str, float | None] = {ch: None for ch in rig.channel_names}
         self.alarms = AlarmModel(stale_after_s=stale_after_s)
+        self.recorder_heard_s: float | None = None
         self.status: dict[str, dict[str, str]] = {}
         self.now_s: float | None = None
         self.sim_time = False
@@ -69,9 +70,11 @@ class ConsoleModel:
         if self.now_s is not None and now_s < self.now_s - 1.0:
             self.alarms.reset_times()
             self.last_heard_s = {ch: None for ch in self.rig.channel_names}
+            self.recorder_heard_s = None
         self.now_s = now_s
         self.sim_time = sim_time
         self.alarms.check_stale(now_s, self.last_heard_s)
+        self.alarms.check_recorder(now_s, self.recorder_heard_s)
 
     def display_tick(self, now_s: float) -> bool:
         """Sample every line's latest value into the table (a line not fresh shows a gap)."""
@@ -105,6 +108,8 @@ class ConsoleModel:
     def on_diagnostics(self, t_s: float, statuses: list[DiagnosticSample]) -> None:
         self.alarms.update(t_s, statuses)
         for sample in statuses:
+            if sample.name == Status.RECORDER:
+                self.recorder_heard_s = t_s
             self.status[sample.name] = {'level': str(sample.level), 'message': sample.message,
                                         **_status_values(sample)}
 

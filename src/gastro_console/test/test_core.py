@@ -124,10 +124,25 @@ def test_console_raises_its_own_stale_alarm_for_a_silent_channel():
     assert model.active == []
 
 
+def test_a_recorder_gone_silent_is_an_alarm_until_heard_again():
+    # a SIGKILLed recorder cannot report; the console notices its status missing
+    model = AlarmModel()
+    model.check_recorder(5.0, None)                # never heard: no recorder in this graph
+    assert model.active == []
+    model.check_recorder(5.0, 2.5)
+    assert model.active == []
+    model.check_recorder(5.6, 2.5)                 # 3.1 s silent: three publications missed
+    assert [(a.name, a.category, a.level) for a in model.active] == [
+        ('console: recorder', 'recorder', 2)]
+    assert model.active[0].message.startswith('not recording')
+    model.check_recorder(6.0, 5.9)                 # heard again (the recorder started again)
+    assert model.active == []
+
+
 def test_allow_list_maps_each_action_to_one_call_and_never_sets_actuation():
     assert {a.action_id for a in ALLOW_LIST} == {
         'wave_start', 'wave_stop', 'wave_restart', 'controller', 'record_start', 'record_stop',
-        'estop', 'estop_release'}
+        'record_acknowledge', 'estop', 'estop_release'}
     for action in ALLOW_LIST:
         if isinstance(action, ParameterSet):
             assert action.node != 'actuation'

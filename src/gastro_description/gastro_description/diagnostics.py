@@ -15,6 +15,7 @@ from enum import IntEnum
 __all__ = [
     'AGE_S_KEY',
     'CONDITION_KEY',
+    'CONSOLE_RECORDER',
     'CONDITIONS',
     'DETAIL_KEY',
     'FOOD_VOLUME_KEY',
@@ -79,6 +80,8 @@ class Condition:
     IMPLAUSIBLE = 'implausible'
     #: the health monitor's verdict on a channel (stuck, noise burst, no response, leak, ...)
     HEALTH = 'health'
+    #: the recorder writes nothing (a failure, a restart), or did not for a while (unacknowledged)
+    NOT_RECORDING = 'not_recording'
 
 
 CONDITIONS = frozenset(value for name, value in vars(Condition).items()
@@ -127,6 +130,8 @@ class Status:
     SIM_MOTION_CHECK = status_name('sim', 'motion check')
     RECORDER = status_name('recorder')
     RECORDER_LOST_MESSAGES = status_name('recorder', 'lost messages')
+    #: ERROR from an interruption of recording until the operator acknowledges it
+    RECORDER_INTERRUPTION = status_name('recorder', 'interruption')
 
 
 STATUS_NAMES = frozenset(value for name, value in vars(Status).items()
@@ -151,6 +156,10 @@ def controller_channel(channel: str) -> str:
 def controller_health(channel: str) -> str:
     """The controller's health monitor verdict on one channel."""
     return status_name('controller', f'{channel} health')
+
+
+#: the console's own alarm: the recorder's status not heard (the recorder is gone)
+CONSOLE_RECORDER = status_name('console', 'recorder')
 
 
 def console_displacement(channel: str) -> str:
