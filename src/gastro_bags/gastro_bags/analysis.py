@@ -28,6 +28,11 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
 * **Watchdog trips**: from /diagnostics, the growth of a status' ``watchdog_trips`` value over
   the run, or else the number of times a status enters the ``condition`` ``watchdog``
   (keys from :mod:`gastro_description.diagnostics`, never the message text).
+* **Contact** (where the bag has ``<ch>/contact_force``): the force held from each sample to
+  the next (a hold capped at the gap threshold below); **mean contact force** is its time
+  average over the window, with the force clipped at 0; **time above the threshold** sums the
+  holds above ``contact_threshold_n``; **RMSE outside contact** takes the measurements whose
+  latest force sample is at or below the threshold.
 * **Stale time**: from /diagnostics, the time a status spends in the ``condition`` ``stale``
   (summed over statuses); beside it the **sensor gap time** measured on the displacement
   stamps themselves: the time by which gaps between samples exceed a threshold, the larger of
@@ -57,6 +62,7 @@ from gastro_description.rig import Rig
 __all__ = [
     'AnalysisError',
     'ChannelFigures',
+    'ContactFigures',
     'DiagnosticFigures',
     'RunAnalysis',
     'RunFigures',
@@ -73,6 +79,18 @@ __all__ = [
 
 class AnalysisError(ValueError):
     """The run cannot be analysed (window empty after the transient, no aligned samples)."""
+
+
+@dataclass(frozen=True)
+class ContactFigures:
+    """One channel's contact over the window (see the module docstring)."""
+
+    threshold_n: float
+    samples: int
+    mean_force_n: float
+    peak_force_n: float
+    time_above_s: float
+    rmse_outside_contact_mm: float
 
 
 @dataclass(frozen=True)
@@ -93,6 +111,7 @@ class ChannelFigures:
     period_s: float
     reference_period_s: float
     sensor_gap_s: float
+    contact: ContactFigures | None = None
 
 
 @dataclass(frozen=True)
@@ -391,7 +410,8 @@ def _command_force(commands: Series, vacuum: Series, area_m2: float
 
 
 def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
-                resample_hz: float = 20.0, label: str | None = None) -> RunAnalysis:
+                resample_hz: float = 20.0, label: str | None = None,
+                contact_threshold_n: float = 0.5) -> RunAnalysis:
     """All figures of one run (see the module docstring for every definition)."""
     present, t0, t1 = _analysis_window(data, rig.channel_names, transient_s)
     state = data.state
@@ -402,7 +422,8 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
     measured_grids, reference_grids, positions = [], [], []
     for name in present:
         figures, grids, trace = _analyze_channel(data, rig, name, t0, t1, resample_hz,
-                                                 use_state=use_state)
+                                                 use_state=use_state,
+                                                 contact_threshold_n=contact_threshold_n)
         channel_figures.append(figures)
         measured_grids.append(grids[0])
         reference_grids.append(grids[1])
@@ -481,7 +502,7 @@ def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: flo
 
 
 def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
-                     resample_hz: float, *, use_state: bool
+                     resample_hz: float, *, use_state: bool, contact_threshold_n: float = 0.5
                      ) -> tuple[ChannelFigures, tuple[np.ndarray, np.ndarray], tuple]:
     """One channel's figures, its (measured, reference) grids for the wave, its traces."""
     channel = rig.channel(name)
@@ -517,9 +538,33 @@ def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
         peak_displacement_mm=float(np.nanmax(measured)) * 1e3,
         peak_occlusion_pct=float((np.nanmax(measured) - rig.course.neutral_m) / radius * 100.0),
         period_s=math.nan, reference_period_s=math.nan,
-        sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None))))
+        sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None))),
+        contact=_contact_figures(data.contact_force.get(name), t0, t1, gap_threshold,
+                                 contact_threshold_n, stamps[covered], measured[covered],
+                                 reference[covered]))
     trace = (stamps, measured, reference, effort_stamps, effort if has_effort else np.zeros(0))
     return figures, (measured_grid, reference_grid), trace
+
+
+def _contact_figures(force: Series | None, t0: float, t1: float, gap_threshold_s: float,
+                     threshold_n: float, stamps: np.ndarray, measured: np.ndarray,
+                     reference: np.ndarray) -> ContactFigures | None:
+    if force is None:
+        return None
+    inside = (force.stamps_s >= t0) & (force.stamps_s <= t1) & np.isfinite(force.values)
+    times, values = force.stamps_s[inside], np.maximum(force.values[inside], 0.0)
+    if times.size < 2:
+        return None
+    hold = np.minimum(np.diff(np.append(times, t1)), gap_threshold_s)
+    latest = np.searchsorted(times, stamps, side='right') - 1
+    outside = (latest >= 0) & (values[np.maximum(latest, 0)] <= threshold_n)
+    return ContactFigures(
+        threshold_n=threshold_n, samples=int(times.size),
+        mean_force_n=float(np.sum(values * hold) / np.sum(hold)),
+        peak_force_n=float(values.max()),
+        time_above_s=float(np.sum(hold[values > threshold_n])),
+        rmse_outside_contact_mm=(rmse(measured[outside], reference[outside]) * 1e3
+                                 if outside.any() else math.nan))
 
 
 def _food_volume_ml(data: BagData) -> float | None:

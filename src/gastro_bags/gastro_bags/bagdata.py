@@ -47,6 +47,7 @@ JOINT_STATE = 'sensor_msgs/msg/JointState'
 FLUID_PRESSURE = 'sensor_msgs/msg/FluidPressure'
 DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
 STRING = 'std_msgs/msg/String'
+WRENCH = 'geometry_msgs/msg/WrenchStamped'
 
 
 @dataclass(frozen=True)
@@ -126,6 +127,8 @@ class BagData:
     diagnostics: tuple[DiagnosticRecord, ...]
     message_count: int
     topics: tuple[str, ...]
+    #: per channel, where the bag has ``<ch>/contact_force``: the outward force (N)
+    contact_force: Mapping[str, Series] = field(default_factory=dict)
 
 
 def _stamp(header: object) -> float:
@@ -175,6 +178,7 @@ def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagDat
     displacement_topics = {f'{ns}/{name}/displacement': name for name in channels}
     pressure_topics = {f'{ns}/{name}/pressure_cmd': name for name in channels}
     vacuum_topics = {f'{ns}/{name}/vacuum_cmd': name for name in channels}
+    contact_topics = {f'{ns}/{name}/contact_force': name for name in channels}
     reference_topic = f'{ns}/reference'
     state_topic = f'{ns}/control/state'
     run_info_topic = f'{ns}/run_info'
@@ -188,10 +192,14 @@ def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagDat
     wanted = {reference_topic, state_topic, run_info_topic, '/diagnostics',
               *displacement_topics, *pressure_topics, *vacuum_topics}
     wanted = {topic for topic in wanted if topic in topics}
+    contact_topics = {topic: name for topic, name in contact_topics.items()
+                      if topics.get(topic) == WRENCH}
+    wanted |= set(contact_topics)
 
     displacement: dict[str, list[tuple[float, float]]] = {name: [] for name in channels}
     pressure: dict[str, list[tuple[float, float]]] = {name: [] for name in channels}
     vacuum: dict[str, list[tuple[float, float]]] = {name: [] for name in channels}
+    contact: dict[str, list[tuple[float, float]]] = {name: [] for name in contact_topics.values()}
     reference: list[tuple[float, tuple[str, ...], list[float], list, list, list]] = []
     state: list[tuple[float, tuple[str, ...], list, list, list]] = []
     diagnostics: list[DiagnosticRecord] = []
@@ -210,6 +218,9 @@ def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagDat
             pressure[pressure_topics[topic]].append(decode_fluid_pressure(raw))
         elif topic in vacuum_topics:
             vacuum[vacuum_topics[topic]].append(decode_fluid_pressure(raw))
+        elif topic in contact_topics:
+            msg = deserialize(raw, WRENCH)
+            contact[contact_topics[topic]].append((_stamp(msg.header), msg.wrench.force.x))
         elif topic == '/diagnostics':
             msg = deserialize(raw, DIAGNOSTICS)
             stamp = _stamp(msg.header)
@@ -234,7 +245,8 @@ def _load(bag: Path, channels: tuple[str, ...], namespace: str | None) -> BagDat
         commands={name: CommandSeries(_series(pressure[name]), _series(vacuum[name]))
                   for name in channels},
         diagnostics=tuple(sorted(diagnostics, key=lambda record: record.stamp_s)),
-        message_count=count, topics=tuple(sorted(topics)))
+        message_count=count, topics=tuple(sorted(topics)),
+        contact_force={name: _series(pairs) for name, pairs in contact.items()})
 
 
 def _custom_data(bag: Path) -> Mapping[str, str]:

@@ -16,7 +16,14 @@ from pathlib import Path
 
 from gastro_bags.analysis import AnalysisError, RunAnalysis, analyze_run
 from gastro_bags.bagdata import BagReadError, load_bag
-from gastro_bags.report import definitions, food_table, health_table, table4, to_json
+from gastro_bags.report import (
+    contact_table,
+    definitions,
+    food_table,
+    health_table,
+    table4,
+    to_json,
+)
 from gastro_description.rig import RigDescriptionError, load_rig
 
 __all__ = ['build_parser', 'main']
@@ -42,6 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--plots', type=Path, default=None, metavar='DIR',
                         help='write tracking.png (Fig. 8), sawtooth.png (Fig. 9), '
                              'effort_vs_food.png (Fig. 10)')
+    parser.add_argument('--contact-threshold', type=float, default=0.5, metavar='N',
+                        help='contact force above which a channel counts as in contact '
+                             '(default 0.5 N)')
     parser.add_argument('--no-paper', action='store_true',
                         help="leave the paper's rows out of Table 4")
     return parser
@@ -56,7 +66,8 @@ def _analyse(arguments: argparse.Namespace) -> list[RunAnalysis]:
     for index, bag in enumerate(arguments.bags):
         data = load_bag(bag, channels=rig.channel_names, namespace=arguments.namespace)
         analyses.append(analyze_run(data, rig, transient_s=arguments.transient,
-                                    label=labels[index] if labels else None))
+                                    label=labels[index] if labels else None,
+                                    contact_threshold_n=arguments.contact_threshold))
     return analyses
 
 
@@ -78,6 +89,9 @@ def main(args: Sequence[str] | None = None) -> int:
         food = food_table(runs)
         if food is not None:
             tables.append(food)
+        contact = contact_table(runs)
+        if contact is not None:
+            tables.append(contact)
         lines = definitions(runs)
         outputs = {'text': None, 'markdown': arguments.markdown, 'csv': arguments.csv}
         for kind, target in outputs.items():

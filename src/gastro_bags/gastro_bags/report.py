@@ -24,6 +24,7 @@ from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
 __all__ = [
     'Group',
     'Table',
+    'contact_table',
     'definitions',
     'food_table',
     'group_runs',
@@ -205,6 +206,26 @@ def food_table(runs: Sequence[RunFigures]) -> Table | None:
         rows.append((controller, *norms, *errors))
     return Table('Effort against food volume (Fig. 10): mean ± std over repeats',
                  headers, tuple(rows))
+
+
+def contact_table(runs: Sequence[RunFigures]) -> Table | None:
+    """Per run and channel with a contact_force topic: mean and peak force, time above the
+    threshold, RMSE outside contact beside the whole window's."""
+    headers = ('Run', 'Channel', 'Mean force (N)', 'Peak (N)', 'Threshold (N)',
+               'Time above (s)', 'RMSE outside contact (mm)', 'RMSE (mm)')
+    rows = []
+    for run in runs:
+        for channel in run.channels:
+            contact = channel.contact
+            if contact is None:
+                continue
+            rows.append((run.label, channel.channel, f'{contact.mean_force_n:.3f}',
+                         f'{contact.peak_force_n:.3f}', f'{contact.threshold_n:g}',
+                         f'{contact.time_above_s:.1f}',
+                         f'{contact.rmse_outside_contact_mm:.3f}', f'{channel.rmse_mm:.3f}'))
+    if not rows:
+        return None
+    return Table('Contact (channels with <ch>/contact_force)', headers, tuple(rows))
 
 
 def definitions(runs: Sequence[RunFigures]) -> list[str]:

@@ -58,6 +58,10 @@ class SyntheticRun:
     #: (channel, start_s, end_s): that channel publishes no displacement in [start, end)
     dropout: tuple[str, float, float] | None = None
     run_info: RunInfoLike | None = None
+    #: (channel, start_s, end_s, force_n, shortfall_m): that channel publishes contact_force
+    #: (WrenchStamped; 0 N outside [start, end)) and, inside, measures shortfall_m below its
+    #: reference (the contents hold the ring back)
+    contact: tuple[tuple[str, float, float, float, float], ...] = ()
     start_s: float = 100.0
     storage: str = 'mcap'
 
@@ -126,6 +130,12 @@ def write_synthetic_bag(path: str | Path, rig: Rig, run: SyntheticRun,
                for n in names]
         c_diag = writer.add_connection('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
                                        typestore=store)
+        Wrench = types['geometry_msgs/msg/Wrench']
+        WrenchStamped = types['geometry_msgs/msg/WrenchStamped']
+        Vector3 = types['geometry_msgs/msg/Vector3']
+        c_contact = {entry[0]: writer.add_connection(
+            f'{namespace}/{entry[0]}/contact_force', 'geometry_msgs/msg/WrenchStamped',
+            typestore=store) for entry in run.contact}
 
         def put(connection: object, t: float, message: object, msgtype: str) -> None:
             nonlocal count
@@ -154,6 +164,15 @@ def write_synthetic_bag(path: str | Path, rig: Rig, run: SyntheticRun,
             put(c_ref, t, JointTrajectory(header=header(t), joint_names=list(names),
                                           points=points), 'trajectory_msgs/msg/JointTrajectory')
             measured = np.array([reference_value(run, t, lag) for lag in lags]) + bias
+            for channel, begin, end, force_n, shortfall in run.contact:
+                touching = begin <= t - run.start_s < end
+                if touching:
+                    measured[names.index(channel)] -= shortfall
+                put(c_contact[channel], t, WrenchStamped(
+                    header=header(t, channel),
+                    wrench=Wrench(force=Vector3(x=force_n if touching else 0.0, y=0.0, z=0.0),
+                                  torque=Vector3(x=0.0, y=0.0, z=0.0))),
+                    'geometry_msgs/msg/WrenchStamped')
             for index in range(len(names)):
                 if run.dropout is not None and run.dropout[0] == names[index] and \
                         run.dropout[1] <= t - run.start_s < run.dropout[2]:
