@@ -13,6 +13,7 @@ import os
 import re
 import signal
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -139,6 +140,7 @@ def test_sigkilled_recorder_leaves_the_graph_running_and_records_again(tmp_path,
             launch.text()
         pids = launch.pids()
         os.kill(pids['recorder'], signal.SIGKILL)
+        killed_at = time.monotonic()
         assert wait_for(lambda: 'started recorder again' in launch.text(), timeout_s=60.0,
                         spin=spin), launch.text()
         # "not recording" on /diagnostics, from the recorder started again, until acknowledged
@@ -146,6 +148,7 @@ def test_sigkilled_recorder_leaves_the_graph_running_and_records_again(tmp_path,
                                     and 'SIGKILL' in values.get('detail', '')
                                     for name, level, _, values in statuses),
                         timeout_s=120.0, spin=spin), launch.text()
+        reported_s = time.monotonic() - killed_at
         interruption = [values for name, level, _, values in statuses
                         if name == Status.RECORDER_INTERRUPTION and level == 2][-1]
         assert interruption['previous_bag'] == str(bag)
@@ -168,7 +171,8 @@ def test_sigkilled_recorder_leaves_the_graph_running_and_records_again(tmp_path,
     gap_s = (min(new_displacements) - max(old_displacements)) * 1e-9
     print(f'\nFIGURE recorder SIGKILLed: {len(old_displacements)} displacements in the old bag '
           f'(readable), {len(new_displacements)} in the new one, {gap_s:.2f} s of sim time '
-          'unrecorded between them; sim, sequencer, controller ran on')
+          f'unrecorded between them; sim, sequencer, controller ran on; the interruption on '
+          f'/diagnostics {reported_s:.1f} s (wall) after the kill, load {os.getloadavg()[0]:.1f}')
 
 
 def test_stop_on_recorder_exit_stops_the_whole_graph(tmp_path, listener):
