@@ -10,9 +10,11 @@
   <exec_depend>gastro_bags</exec_depend>
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
+  <test_depend>python3-yaml</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -64,6 +64,10 @@
       #   effective_area_m2   bellows area turning pressure into the RiSPA's radial force
       #                       (10 mm bellows ~ 79 mm^2: 6.5 N needs ~82 kPa)
       #   calibration         counts -> displacement, see gastro_description/calibration.py
+      #   force_sensor        optional: the measured contact force on an ADS1115 input (main
+      #                       bus), e.g. {adc_address: 72, positive: "ain0", negative: "gnd",
+      #                       full_scale_v: 4.096, rate_sps: 860, newtons_per_volt: 2.0,
+      #                       zero_v: 0.5}: F = (V - zero_v) x newtons_per_volt (docs/contact.md)
       channels:
         names: ["pa1", "pa2", "ma1", "ma2", "ta1", "ta2", "ta3"]
         pa1:

@@ -112,6 +112,13 @@ PLAUSIBLE_RANGES: Mapping[str, PlausibleRange] = {
     'channels.*.identified.noise_sd_m': _r(0.0, 1e-3, 'm', _M_SMALL, 'sensor noise < 1 mm sd'),
     'channels.*.identified.quantization_m': _r(0.0, 1e-3, 'm', _M_SMALL, 'a step < 1 mm'),
     'channels.*.identified.tick_jitter_s': _r(0.0, 0.5, 's', _S, 'loop jitter < 0.5 s'),
+    'channels.*.force_sensor.full_scale_v': _r(0.256, 6.144, 'V', (('mV', 1e-3),),
+                                               "the ADS1115's ranges: 0.256 .. 6.144 V"),
+    'channels.*.force_sensor.newtons_per_volt': _r(0.05, 500.0, 'N/V', (('N/mV', 1e3),),
+                                                   'a bridge amplifier or stretchable sensor '
+                                                   'spanning 0.1 .. 1000 N over its volts'),
+    'channels.*.force_sensor.zero_v': _r(-6.144, 6.144, 'V', (('mV', 1e-3),),
+                                         "within the ADS1115's widest range"),
     'hardware.vcnl4040.led_current_a': _r(0.05, 0.2, 'A', (('mA', 1e-3),),
                                           'VCNL4040 LED_I: 50 .. 200 mA'),
     'hardware.vcnl4040.field_of_view_rad': _r(0.01, math.pi, 'rad', (('deg', math.pi / 180.0),),

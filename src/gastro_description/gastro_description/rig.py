@@ -23,11 +23,13 @@ import numpy as np
 from gastro_description.bellows import BellowsStatics
 from gastro_description.calibration import Calibration, CalibrationError
 from gastro_description.plausible import has_likely_slip, plausibility_problem
+from gastro_description.registers import ads1115
 from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
     'Bellows',
     'Channel',
+    'ForceSensor',
     'Course',
     'Hardware',
     'HealthLimits',
@@ -190,6 +192,21 @@ class Channel:
     calibration: Calibration
     position_m: float
     identified: IdentifiedModel | None = None
+    force_sensor: ForceSensor | None = None
+
+
+@dataclass(frozen=True)
+class ForceSensor:
+    """A channel's measured contact force: a bridge or stretchable sensor on an ADS1115 input
+    (on the main bus, not behind the mux): force = (volts - zero_v) x newtons_per_volt."""
+
+    adc_address: int
+    positive: str
+    negative: str
+    full_scale_v: float
+    rate_sps: int
+    newtons_per_volt: float
+    zero_v: float
 
 
 @dataclass(frozen=True)
@@ -599,6 +616,8 @@ def _read_channels(
             position_m=sum(positions[index] for index in rispas) / len(rispas),
             identified=(_read_identified(ch.section('identified')) if ch.has('identified')
                         else None),
+            force_sensor=(_read_force_sensor(ch.section('force_sensor'))
+                          if ch.has('force_sensor') else None),
             **pins,
         )
         ch.done()
@@ -612,6 +631,32 @@ def _read_channels(
         raise RigDescriptionError(
             source, 'channels.names', 'channels must be listed in propagation order (PA -> TA)')
     return tuple(channels)
+
+
+def _read_force_sensor(reader: _Reader) -> ForceSensor:
+    inputs = {name for pair in ads1115.MUX_INPUTS.values() for name in pair}
+    address = reader.int('adc_address', low=min(ads1115.ADDRESSES), high=max(ads1115.ADDRESSES))
+    positive = reader.str('positive', choices=tuple(sorted(inputs - {'gnd'})))
+    negative = reader.str('negative', choices=tuple(sorted(inputs)))
+    if (positive, negative) not in ads1115.MUX_INPUTS.values():
+        pairs = ', '.join(f'{p}-{n}' for p, n in ads1115.MUX_INPUTS.values())
+        raise reader.error('negative', f'the ADS1115 has no input pair {positive}-{negative} '
+                                       f'(it has {pairs})')
+    full_scale = reader.float('full_scale_v')
+    if full_scale not in ads1115.FULL_SCALE_V.values():
+        ranges = ', '.join(f'{v:g}' for v in sorted(set(ads1115.FULL_SCALE_V.values())))
+        raise reader.error('full_scale_v', f'the ADS1115 has no {full_scale:g} V range (it has '
+                                           f'{ranges} V)')
+    rate = reader.int('rate_sps', low=8, high=860)
+    if rate not in ads1115.DATA_RATES_SPS.values():
+        rates = ', '.join(str(v) for v in ads1115.DATA_RATES_SPS.values())
+        raise reader.error('rate_sps', f'the ADS1115 has no {rate} SPS rate (it has {rates})')
+    sensor = ForceSensor(adc_address=address, positive=positive, negative=negative,
+                         full_scale_v=full_scale, rate_sps=rate,
+                         newtons_per_volt=reader.float('newtons_per_volt'),
+                         zero_v=reader.float('zero_v'))
+    reader.done()
+    return sensor
 
 
 def _read_identified(reader: _Reader) -> IdentifiedModel:

@@ -122,6 +122,9 @@ def test_every_number_read_from_the_rig_has_a_range_and_its_slips_are_caught(mon
     document = shipped()
     document['/**']['ros__parameters']['rig']['channels']['pa1']['identified'] = copy.deepcopy(
         IDENTIFIED)
+    document['/**']['ros__parameters']['rig']['channels']['pa1']['force_sensor'] = {
+        'adc_address': 72, 'positive': 'ain0', 'negative': 'gnd', 'full_scale_v': 2.048,
+        'rate_sps': 860, 'newtons_per_volt': 2.0, 'zero_v': 0.5}
     parse_rig(document)
     assert any(key == 'limits.command_timeout_s' for key, _ in seen)
     missing = set()

@@ -7,6 +7,10 @@ Thin shell over :class:`gastro_sensors.sweep.SensorSweep`: parameters, messages,
   radiation_type INFRARED, min/max range = the rig's bellows course. The value is the filtered
   calibrated displacement; a reading outside the course is published as it is (consumers see it
   is outside [min_range, max_range]) and flagged on /diagnostics, never clipped.
+* ``<ch>/contact_force`` geometry_msgs/WrenchStamped, for a channel with a ``force_sensor`` in
+  the rig file (an ADS1115 input): ``wrench.force.x`` the measured contact force (N, outward),
+  stamped at the end of its conversion, frame ``<ch>_force``. An ADC error is logged and on
+  /diagnostics; that chip is retried at the next sweep.
 * ``<ch>/raw_counts`` std_msgs/UInt16: the PS_Data register exactly as read (12 or 16 bits),
   published right after the displacement of the same reading. A bare UInt16 because it is what
   the chip gives (lossless, no unit to invent) and the calibration holds each displacement for
@@ -22,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import (
     SetParametersResult,
 )
@@ -41,8 +46,10 @@ from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_pa
 from gastro_ros.qos import SENSOR_QOS
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, seconds_to_stamp
-from gastro_ros.topics import displacement_topic, raw_counts_topic
+from gastro_ros.topics import contact_force_topic, displacement_topic, raw_counts_topic
+from gastro_sensors.ads1115 import AdcError
 from gastro_sensors.drivers import BusOpenError, I2CBus, open_bus, parse_bus_spec
+from gastro_sensors.force import ForceChannels, ForceReading
 from gastro_sensors.plausibility import PlausibilityCheck
 from gastro_sensors.sweep import (
     ChannelHealth,
@@ -121,6 +128,18 @@ class SensorsNode(Node):
         self._plausibility = PlausibilityCheck(self._rig)
         self._field_of_view_rad = self._rig.hardware.vcnl4040.field_of_view_rad
 
+        self._forces = ForceChannels(self._bus, self._rig)
+        self._force_errors = 0
+        if self._forces.channel_names:
+            try:
+                self._forces.check()
+            except AdcError as exc:
+                self._sweep.close()
+                self._bus.close()
+                raise NodeStartupError(f'{self._bus_name}: {exc}') from None
+        self._force_publishers = {
+            name: self.create_publisher(WrenchStamped, contact_force_topic(name), SENSOR_QOS)
+            for name in self._forces.channel_names}
         self._displacement_publishers = {}
         self._counts_publishers = {}
         for channel in self._rig.channels:
@@ -204,6 +223,8 @@ class SensorsNode(Node):
             self._overruns += 1
         try:
             self._publish(result)
+            if self._force_publishers:
+                self._publish_forces(self._forces.poll(self._now_s()))
             self._report_changes()
         except Exception:
             # A SIGINT/SIGTERM shuts the context down while this callback may be publishing:
@@ -225,6 +246,19 @@ class SensorsNode(Node):
                 message.header.frame_id = f'{reading.channel}_proximity'
                 self._displacement_publishers[reading.channel].publish(message)
             self._counts_publishers[reading.channel].publish(UInt16(data=int(reading.counts)))
+
+    def _publish_forces(self, readings: list[ForceReading]) -> None:
+        for reading in readings:
+            if reading.error:
+                self._force_errors += 1
+                self.get_logger().warning(f'{reading.channel}: force sensor: {reading.error}',
+                                          throttle_duration_sec=5.0)
+                continue
+            message = WrenchStamped()
+            message.header.stamp = seconds_to_stamp(reading.stamp_s)
+            message.header.frame_id = f'{reading.channel}_force'
+            message.wrench.force.x = float(reading.force_n)
+            self._force_publishers[reading.channel].publish(message)
 
     def _channel_status(self, health: ChannelHealth) -> tuple[int, str]:
         if health.stale:
@@ -312,7 +346,9 @@ class SensorsNode(Node):
             ('max_ms', f'{statistics.max_s * 1e3:.3f}'), ('rate_hz', f'{options.rate_hz:g}'),
             ('sensor_period_ms', f'{sensor_period_s * 1e3:.3f}'),
             ('duplicate_samples', 'yes' if period_s < sensor_period_s else 'no'),
-            ('overruns', self._overruns), ('bus', self._bus_name)), publish_now=False)
+            ('overruns', self._overruns), ('bus', self._bus_name),
+            ('force_sensors', ', '.join(self._forces.channel_names) or 'none'),
+            ('force_errors', self._force_errors)), publish_now=False)
         for health in self._sweep.health():
             status = self._channel_status(health)
             self._reported_levels[health.channel] = status

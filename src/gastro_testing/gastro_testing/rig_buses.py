@@ -12,8 +12,10 @@ sensors (``gastro_sensors.buses``):
   ``period_s`` (20), ``amplitude_m`` (0.004): the moving target, a sinusoid around the rig's
   neutral with a phase step per channel; ``noise_counts`` (0): Gaussian count noise (sd);
   ``dead``: channels whose sensor does not answer, joined by ``+`` (``dead=ta2+ma1``);
-  ``control_file``: a JSON file ``{"dead": ["ta2"], "mux_dead": false}`` re-read when it
-  changes, to kill and revive sensors (or the mux) while the node runs.
+  ``control_file``: a JSON file ``{"dead": ["ta2"], "mux_dead": false, "force_n": {"ma1": 1.5}}``
+  re-read when it changes, to kill and revive sensors (or the mux) while the node runs, and to
+  set the force on a channel's force sensor (a fake ADS1115 per ``adc_address`` of the rig
+  file's ``force_sensor`` sections, on the main bus; 0 N where not set).
 actuation (``gastro_actuation.buses``):
   ``state_file``: the fake registers as JSON, rewritten on every change (what a test reads).
 """
@@ -29,6 +31,7 @@ import numpy as np
 
 from gastro_description.rig import Rig
 from gastro_testing.fake_actuation_bus import FakeI2cBus, FakeMcp4728, FakeMcp23017, FakePca9685
+from gastro_testing.fake_adc import FakeAds1115
 from gastro_testing.fake_sensor_bus import (
     DEFAULT_ORIGIN_OFFSET_M,
     FakeI2CBus,
@@ -90,6 +93,15 @@ class FakeRigSensorBus(FakeI2CBus):
         self._names = rig.channel_names
         self._clock = clock
         self._target = target
+        self.force_n: dict[str, float] = {}
+        self.adcs: dict[int, FakeAds1115] = {}
+        self._force_sensors = {channel.name: channel.force_sensor for channel in rig.channels
+                               if channel.force_sensor is not None}
+        for sensor in self._force_sensors.values():
+            if sensor.adc_address not in self.adcs:
+                self.adcs[sensor.adc_address] = FakeAds1115(address=sensor.adc_address,
+                                                            clock=clock)
+                self._devices.append(self.adcs[sensor.adc_address])
         self._control_file = Path(control_file) if control_file else None
         self._control_mtime_ns: int | None = None
         self._next_poll_s = float('-inf')
@@ -107,6 +119,14 @@ class FakeRigSensorBus(FakeI2CBus):
         for index, name in enumerate(self._names):
             sensor: FakeVcnl4040 = self.sensors[name]
             sensor.distance_m = DEFAULT_ORIGIN_OFFSET_M + self._target.displacement_m(t_s, index)
+        for name, force_sensor in self._force_sensors.items():
+            # the bridge's output: its zero plus the force over its sensitivity
+            adc = self.adcs[force_sensor.adc_address]
+            force = self.force_n.get(name, 0.0)
+            volts = force_sensor.zero_v + force / force_sensor.newtons_per_volt
+            adc.inputs[force_sensor.positive] = volts
+            if force_sensor.negative != 'gnd':
+                adc.inputs[force_sensor.negative] = 0.0
         self.log.clear()    # a node never reads the log: keep it from growing for hours
         if self._control_file is not None and t_s >= self._next_poll_s:
             self._next_poll_s = t_s + CONTROL_FILE_POLL_S
@@ -124,6 +144,7 @@ class FakeRigSensorBus(FakeI2CBus):
             control = json.loads(self._control_file.read_text(encoding='utf-8') or '{}')
             self.set_dead(tuple(control.get('dead', ())))
             self.mux.responsive = not control.get('mux_dead', False)
+            self.force_n = {str(k): float(v) for k, v in control.get('force_n', {}).items()}
         except (ValueError, OSError):
             # Half-written by the test at this instant: read it again at the next poll.
             self._control_mtime_ns = None
