@@ -184,7 +184,8 @@ while [ "$interrupted" -eq 0 ]; do
         else
           schedule_recorder_restart "$code"
         fi
-      elif [ "$name" = "$recorder_name" ]; then exit_code=$code; stop=1  # --stop-on-recorder-exit
+      elif [ "$name" = "$recorder_name" ] && [ "$stop_on_recorder_exit" -eq 1 ]; then
+        exit_code=$code; stop=1
         echo "launch: $name ended; stopping the graph (--stop-on-recorder-exit)" >&2
       elif [ "$name" = parameter_check ]; then
         if [ "$code" -eq 0 ]; then cat "$log_dir/$name.log"
