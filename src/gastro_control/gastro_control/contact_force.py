@@ -145,7 +145,8 @@ class ContactForceEstimator:
     """The contact force of every channel, fed one tick at a time."""
 
     def __init__(self, models: tuple[ContactForceModel, ...], *, nominal_dt_s: float,
-                 sensor: SensorFilter, bandwidth_hz: float = 2.0) -> None:
+                 sensor: SensorFilter, bandwidth_hz: float = 2.0,
+                 max_gap_s: float = 1.0) -> None:
         if not models:
             raise ValueError('no channel to estimate')
         if not (nominal_dt_s > 0.0 and bandwidth_hz > 0.0):
@@ -155,6 +156,7 @@ class ContactForceEstimator:
         self._count = len(models)
         self._dt = float(nominal_dt_s)
         self._bandwidth_time_s = 1.0 / (2.0 * math.pi * bandwidth_hz)
+        self._max_gap_s = float(max_gap_s)
         field = lambda name: np.array([getattr(m, name) for m in models], dtype=float)  # noqa: E731
         self._k = field('stiffness_n_per_m')
         self._c = field('damping_ns_per_m')
@@ -191,7 +193,7 @@ class ContactForceEstimator:
         self._pressure_rate = np.zeros(n)
         self._viscoelastic = np.full(n, np.nan)
         self._last_y = np.full(n, np.nan)
-        self._last_t = math.nan
+        self._last_valid_t = np.full(n, -np.inf)
         self._rate = np.zeros(n)
         self._force = np.zeros(n)
         self._sos_state = (None if self._sos is None
@@ -243,8 +245,8 @@ class ContactForceEstimator:
     def update(self, t: float, dt: float, command_pa: np.ndarray,
                displacement_m: np.ndarray) -> ContactForceEstimate:
         """Feed the command sent at ``t`` and the displacement measured for ``t`` (NaN:
-        missing, that channel restarts when it comes back); ``dt`` is the real time since the
-        previous tick."""
+        missing; a channel back within ``max_gap_s`` goes on over the gap, after a longer one
+        it restarts); ``dt`` is the real time since the previous tick."""
         command = np.asarray(command_pa, dtype=float)
         y = np.asarray(displacement_m, dtype=float)
         if command.shape != (self._count,) or y.shape != (self._count,):
@@ -272,24 +274,29 @@ class ContactForceEstimator:
         extension = np.maximum(d, 0.0)
         pneumatic = self._area * (1.0 - self._area_slope * extension / self._span) * self._pressure2
         pneumatic_seen = self._sensor_filtered(pneumatic)
-        fresh = valid & ~self._started
+        # a channel's own time since its last good sample: a short gap (a late sample, a
+        # loaded machine) is integrated over; only a long one restarts the channel
+        elapsed = np.where(self._started, t - self._last_valid_t, np.inf)
+        resumes = valid & (elapsed <= self._max_gap_s)
+        fresh = valid & ~resumes
+        advancing = resumes & (elapsed > 0.0)
+        step = np.where(advancing, elapsed, 0.0)
         self._viscoelastic = np.where(fresh, d, self._viscoelastic)
-        ve_keep = np.exp(-dt / self._ve_time) if dt > 0.0 else np.ones(self._count)
+        ve_keep = np.exp(-step / self._ve_time)
         self._viscoelastic = np.where(valid, d + (self._viscoelastic - d) * ve_keep,
                                       self._viscoelastic)
         spring = self._k * (d + self._stiffening * extension ** 3 / (3.0 * self._span ** 2)) \
             + self._ve_ratio * self._k * (d - self._viscoelastic)
-        keep = math.exp(-dt / self._bandwidth_time_s) if dt > 0.0 else 1.0
-        advancing = valid & self._started & (dt > 0.0)
-        raw_rate = np.where(advancing, (y - self._last_y) / max(dt, 1e-12), 0.0)
+        keep = np.exp(-step / self._bandwidth_time_s)
+        raw_rate = np.where(advancing, (y - self._last_y) / np.maximum(step, 1e-12), 0.0)
         self._rate = np.where(advancing, keep * self._rate + (1.0 - keep) * raw_rate,
-                              np.where(valid, self._rate, 0.0))
+                              np.where(fresh, 0.0, self._rate))
         balance = pneumatic_seen - spring - self._c * self._rate
         self._force = np.where(advancing, keep * self._force + (1.0 - keep) * balance,
                                np.where(fresh, 0.0, self._force))
-        self._started = valid
-        self._last_y = np.where(valid, y, np.nan)
-        self._last_t = t
+        self._started = self._started | valid
+        self._last_y = np.where(valid, y, self._last_y)
+        self._last_valid_t = np.where(valid, t, self._last_valid_t)
 
         sd = np.sqrt(
             (self._k * self._noise * self._noise_gain_position) ** 2

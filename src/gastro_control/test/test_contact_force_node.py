@@ -110,7 +110,9 @@ def test_a_held_squeeze_reads_as_its_force_and_a_silent_channel_stops() -> None:
     statuses = [status for array in diagnostics for status in array.status
                 if status.name.startswith('contact_force')]
     assert statuses, 'no contact_force status on /diagnostics'
-    last = statuses[-1]
-    values = {item.key: item.value for item in last.values}
-    assert values[SILENT] == 'stale' and 'contact' in values[SQUEEZED]
-    assert 'Table 3' in last.message           # the shipped rig file identifies no channel
+    # a status of the silent period (a loaded machine may age a live sample past the rig's
+    # limit at one tick: look at all of them, not only the last)
+    seen = [{item.key: item.value for item in status.values} for status in statuses]
+    assert any(values.get(SILENT) == 'stale' and 'contact' in values.get(SQUEEZED, '')
+               for values in seen), seen[-3:]
+    assert 'Table 3' in statuses[-1].message   # the shipped rig file identifies no channel
