@@ -1,43 +1,48 @@
-"""Health monitor that knows the plant: measurements checked against the model (pure, no rclpy).
+"""Health monitor that knows the plant and measures its sensor (pure, no rclpy).
 
-Each channel's bellows obeys the controllers' radial model (Eqs. 1-3 with the mass dropped: it
-is a 1 us pole) ``c_t r_dot + k_t r = A p`` with r the displacement from neutral and p the
-chamber's gauge pressure, which follows the command through the pneumatics' first-order lag
-(``rig.health.pressure_time_constant_s``). Every ``window_s`` the monitor fits a line to each
-channel's measurements of the window and computes
+The design, its derivation and its stated false-alarm rate are in docs/health.md; in short:
 
-* the **force residual** ``d = c_t r_dot + k_t r_mean - A p_mean`` (N per bellows): the force
-  the bellows shows minus the force the commands sent. The model is not exact, so d is compared
-  with what its uncertainty explains, ``u (c_t |r_dot| + k_t |r_mean| + A |p_mean|) + F_0 +
-  z sd_noise`` (u = ``model_force_uncertainty``, F_0 = ``unmodelled_force_n``, z =
-  ``threshold_sigma``, sd_noise the residual's sd from the sensor noise), all from the rig file;
-* the **noise level**: rms of the second difference at ``NOISE_LAG_S`` divided by sqrt(6), the
-  sd of white noise (a 0.05 Hz wave curves by nanometres in 10 ms), against
-  ``rig.health.sensor_noise_m`` measured with the same statistic;
-* **no variation**: every sample of the window the same float32 (a real sensor always shows its
-  read noise; a frozen one shows nothing once the low-pass has settled).
+Each channel's bellows obeys the rig's model ``c_t r_dot + F_spring(r) = A(r) p`` (Table 3 and
+the rig's bellows statics: stiffening and effective area toward the stop), with r the
+displacement from neutral and p the chamber's gauge pressure, which follows the command through
+the pneumatics' first-order lag (``pressure_time_constant_s``, or the identified lag + dead time
+when the rig file has them). Every :data:`HOP_S` the monitor fits a line, on the measurements'
+own sample times (a late tick or a repeated sample moves nothing), to the last ``window_s`` of
+each channel's fresh measurements and computes:
 
-A channel is flagged, per channel, when ``confirm_windows`` windows in a row fail the same way:
+* the **force residual** ``d = c_t r_dot + F_spring(r_mean) - A p_mean`` (N per bellows) against
+  what the model's stated uncertainty explains: ``u (c_t |r_dot| + |F_spring|)`` (u =
+  ``model_force_uncertainty``: stiffness, damping, food) ``+ u_A A |p|`` (``area_uncertainty``)
+  ``+ A dtau |p_dot|`` (a lag wrong by ``lag_uncertainty_s``)
+  ``+ F_0`` (``unmodelled_force_n``) ``+ z sd`` (the residual's sd from the measured noise);
+* the **noise level**: the median absolute deviation (scaled to an sd) of the high-pass residual
+  ``r_k - interpolation of r_{k-L}, r_{k+L}`` at the samples' own times (L = :data:`NOISE_LAG_S`),
+  normalised to the sd of one reading. It is measured, never assumed: a slow, robust tracker
+  (:class:`NoiseTracker`, the 90th percentile of the windows' figures in log steps a fault cannot
+  move by more than ~4 % a second) starts from the rig file's measured noise or, without one,
+  from the first :data:`ACQUIRE_S` of data; it never goes below quantization / sqrt(12);
+* **no variation**: every fresh sample of the window the same float32.
 
-=============== ======================================================================
-fault           condition
-=============== ======================================================================
-stuck_sensor    no variation while the command asked for a visible move
-noise_burst     noise level > sensor_noise_m (1 + z / sqrt(2 n)), n independent samples
-no_response     short of the commanded force and the bellows shows less than
-                ``no_response_fraction`` of it, stands still (moves less than z noise sd
-                over the window), shows no force at all, or shows a force that does
-                not change while the commanded one changes by more than the bound
-                (regulator or line failure)
-leak            the bellows shows less force than commanded, beyond the bound, but responds
-runaway         the bellows shows more force than commanded, beyond the bound (a regulator
-                passing its supply, a line stuck open)
-=============== ======================================================================
+Findings are of two kinds. **Dangers** latch and, with the reaction ``hold``, hold the channel at
+0 Pa / 0 Pa (its neutral) until the operator clears them (:meth:`HealthMonitor.reset`; the node's
+``~/reset_health`` service, the console's "reset health"); **notices** are reported while they
+last, adapted to (the danger checks use the larger of the tracked and the current noise), and
+never hold:
 
-Flags latch (the operator clears them with :meth:`HealthMonitor.reset`), and the reaction is
-one of :data:`REACTIONS`: ``report`` (flag only), ``hold`` (flag and command the channel 0 Pa /
-0 Pa, its neutral, the default: what a lab operator wants), ``stop`` (flag and command every
-channel 0 / 0: the wave stops).
+=============== ========= ===============================================================
+finding         kind      condition (confirmed over :data:`CONFIRM_S` in a row)
+=============== ========= ===============================================================
+stuck_sensor    danger    no variation while the commands asked for a visible move
+no_response     danger    short of the commanded force beyond the bound and the bellows shows
+                          less than ``no_response_fraction`` of it, no force, or stands still
+leak            danger    short of the commanded force beyond the bound, but responding
+runaway         danger    more force than commanded beyond the bound, moving the way it
+                          pushes (a regulator passing its supply, a line stuck open)
+noise_burst     notice    noise level > :data:`NOISE_BURST_RATIO` x the tracked noise
+=============== ========= ===============================================================
+
+The reaction is one of :data:`REACTIONS`: ``report`` (flag only), ``hold`` (hold the channels
+with a danger, the default), ``stop`` (a danger on any channel holds every channel).
 """
 
 from __future__ import annotations
@@ -52,19 +57,30 @@ from gastro_description.rig import Rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 
 __all__ = [
+    'ACQUIRE_S',
+    'CLEAR_TEXT',
+    'CONFIRM_S',
+    'DANGERS',
     'FAULTS',
     'FAULT_TEXT',
+    'HOP_S',
+    'NOISE_BURST_RATIO',
     'NOISE_LAG_S',
+    'NOTICES',
     'REACTIONS',
     'ChannelHealth',
     'HealthMonitor',
     'HealthSettingsError',
     'MonitoredController',
+    'NoiseTracker',
     'first_flags',
+    'high_pass_noise_sd',
 ]
 
-FAULTS = ('stuck_sensor', 'noise_burst', 'no_response', 'leak', 'runaway')
-#: the stable text each fault's /diagnostics message starts with
+DANGERS = ('stuck_sensor', 'no_response', 'leak', 'runaway')
+NOTICES = ('noise_burst',)
+FAULTS = DANGERS + NOTICES
+#: the stable text each finding's /diagnostics message starts with
 FAULT_TEXT = {
     'stuck_sensor': 'stuck sensor',
     'noise_burst': 'noise burst',
@@ -72,10 +88,34 @@ FAULT_TEXT = {
     'leak': 'leak',
     'runaway': 'runaway',
 }
+#: what the operator does about a held channel (the /diagnostics text and the console say it)
+CLEAR_TEXT = {
+    'stuck_sensor': 'check the sensor and its cable, then reset health',
+    'no_response': 'check the regulators, the supply and the line, then reset health',
+    'leak': 'check the line and the bellows for a leak, then reset health',
+    'runaway': 'check the regulator (it may pass its supply) and the line, then reset health',
+    'noise_burst': 'reported only; the monitor adapts (check the sensor if it persists)',
+}
 REACTIONS = ('report', 'hold', 'stop')
-#: lag of the noise statistic's second difference: two ticks at 200 Hz, short enough that the
-#: wave's own curvature stays far below the noise
-NOISE_LAG_S = 0.01
+#: the monitor evaluates the last ``window_s`` of data this often
+HOP_S = 0.25
+#: how long each finding must hold, hop after hop, before it is raised (the detection-time
+#: budgets: stuck sensor 2 s, no response or leak 3 s, runaway 1 s, each including the window)
+CONFIRM_S = {'stuck_sensor': 0.75, 'no_response': 1.0, 'leak': 1.0, 'runaway': 0.5,
+             'noise_burst': 0.5}
+#: a notice clears after this long without it
+NOTICE_CLEAR_S = 2.0
+#: lag of the noise statistic's high-pass residual: beyond most of the 10 Hz filter's memory,
+#: short enough that the wave's own curvature stays far below the noise (0.5 um at 20 ms)
+NOISE_LAG_S = 0.02
+#: start-up: the noise is acquired (largest window figure) over this long before it is tracked
+ACQUIRE_S = 2.0
+#: a window's noise beyond this many times the tracked figure is a noise burst (notice)
+NOISE_BURST_RATIO = 4.0
+#: the tracker's log step per window (up by 0.9 of it, down by 0.1: the 90th percentile)
+TRACKER_STEP = 0.04
+#: the median absolute deviation of a normal variable times this is its sd
+_MAD_TO_SD = 1.4826
 
 
 class HealthSettingsError(ValueError):
@@ -84,7 +124,7 @@ class HealthSettingsError(ValueError):
 
 @dataclass(frozen=True)
 class ChannelHealth:
-    """One channel's verdict: ``fault`` is '' while healthy; ``detail`` holds the figures at
+    """One channel's finding: ``fault`` is '' while healthy; ``detail`` holds the figures at
     detection (frozen, so the /diagnostics text does not change with live values)."""
 
     fault: str = ''
@@ -92,41 +132,150 @@ class ChannelHealth:
     detail: str = ''
 
     @property
+    def danger(self) -> bool:
+        return self.fault in DANGERS
+
+    @property
     def text(self) -> str:
         return f'{FAULT_TEXT[self.fault]}: {self.detail}' if self.fault else 'ok'
 
+    @property
+    def clear_text(self) -> str:
+        return CLEAR_TEXT.get(self.fault, '')
+
+
+def high_pass_noise_sd(t_s: np.ndarray, r: np.ndarray, fresh: np.ndarray,
+                       lag: int) -> np.ndarray:
+    """Per column, the sd of one reading from the median absolute deviation of the residual
+    ``r_k - (r_{k-L} (s_{k+L} - s_k) + r_{k+L} (s_k - s_{k-L})) / (s_{k+L} - s_{k-L})``.
+
+    ``t_s``: (n, C) sample times; a residual with a non-fresh sample is left out. For white
+    noise of sd s the residual's sd is ``s sqrt(1 + w_-^2 + w_+^2)`` (the interpolation
+    weights), so it is divided by that: exact for any spacing. NaN where too few residuals.
+    """
+    n = r.shape[0]
+    if n <= 2 * lag:
+        return np.full(r.shape[1], np.nan)
+    s0, s1, s2 = t_s[:-2 * lag], t_s[lag:-lag], t_s[2 * lag:]
+    span = s2 - s0
+    ok = fresh[:-2 * lag] & fresh[lag:-lag] & fresh[2 * lag:] & (span > 0.0)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        w_minus = np.where(ok, (s2 - s1) / span, 0.5)
+        w_plus = 1.0 - w_minus
+        residual = (r[lag:-lag] - w_minus * r[:-2 * lag] - w_plus * r[2 * lag:]) / np.sqrt(
+            1.0 + w_minus ** 2 + w_plus ** 2)
+    residual = np.where(ok, np.abs(residual), np.nan)
+    enough = ok.sum(axis=0) >= 8
+    out = np.full(r.shape[1], np.nan)
+    if enough.any():
+        out[enough] = _MAD_TO_SD * np.nanmedian(residual[:, enough], axis=0)
+    return out
+
+
+class NoiseTracker:
+    """Each channel's noise sd, measured: acquired over the first :data:`ACQUIRE_S`, then the
+    90th percentile of the windows' figures tracked in log steps of :data:`TRACKER_STEP` (up by
+    0.9 of a step when a window is above, down by 0.1 when below), so a fault moves it by at most
+    ~4 % a second and a real change of the sensor is followed within minutes.
+    """
+
+    def __init__(self, initial_m: np.ndarray, floor_m: np.ndarray) -> None:
+        self.floor_m = np.asarray(floor_m, dtype=float)
+        self._initial = np.asarray(initial_m, dtype=float)
+        self._log = np.where(np.isfinite(self._initial) & (self._initial > 0.0),
+                             np.log(np.maximum(self._initial, 1e-12)), np.nan)
+        self._acquired_s = np.zeros_like(self.floor_m)
+
+    @property
+    def acquired(self) -> np.ndarray:
+        return self._acquired_s >= ACQUIRE_S - 1e-9
+
+    @property
+    def sd_m(self) -> np.ndarray:
+        """The tracked sd, never below the floor (quantization / sqrt(12)); NaN before any."""
+        return np.maximum(np.exp(self._log), self.floor_m)
+
+    def update(self, window_sd_m: np.ndarray, use: np.ndarray, hop_s: float) -> None:
+        """Take one window's figures where ``use`` (no finding on the channel)."""
+        figure = np.maximum(window_sd_m, self.floor_m)
+        use = use & np.isfinite(figure) & (figure > 0.0)
+        log_figure = np.log(np.where(use, figure, 1.0))
+        acquiring = use & ~self.acquired
+        # acquisition: the largest figure seen (and the rig file's, when it gives one)
+        self._log = np.where(acquiring, np.fmax(self._log, log_figure), self._log)
+        self._acquired_s = np.where(acquiring, self._acquired_s + hop_s, self._acquired_s)
+        tracking = use & ~acquiring & np.isfinite(self._log)
+        step = np.where(log_figure > self._log, 0.9 * TRACKER_STEP, -0.1 * TRACKER_STEP)
+        self._log = np.where(tracking, self._log + step, self._log)
+
 
 @dataclass
-class _Window:
-    t: list[float]
-    r: list[np.ndarray]
-    p: list[np.ndarray]
-    valid: list[np.ndarray]
+class _Streaks:
+    """Per finding, how long it has held hop after hop, per channel (s)."""
+
+    held_s: dict[str, np.ndarray]
+    notice_quiet_s: np.ndarray
 
 
 class HealthMonitor:
     """Per-channel fault detection from measurements and the commands sent (see module doc)."""
 
     def __init__(self, rig: Rig, *, reaction: str = 'hold') -> None:
-        if reaction not in REACTIONS:
-            raise HealthSettingsError(
-                f'health reaction must be one of {", ".join(REACTIONS)}, got {reaction!r}')
-        self.reaction = reaction
+        self.set_reaction(reaction)
         self.channel_names = rig.channel_names
-        self.settings = rig.health
-        self.neutral_m = rig.course.neutral_m
-        self.k_n_per_m = rig.rispa.k_t_n_per_m
-        self.c_ns_per_m = rig.rispa.c_t_ns_per_m
-        self.area_m2 = np.array([channel.effective_area_m2 for channel in rig.channels])
+        s = self.settings = rig.health
         count = len(self.channel_names)
+        self.neutral_m = rig.course.neutral_m
+        self.span_m = rig.course.max_m - rig.course.neutral_m
+        self.stiffening = rig.bellows.stiffening
+        self.area_slope = rig.bellows.area_slope
+        self.limit_m = rig.limits.displacement_interlock_m - rig.course.neutral_m
+        identified = [channel.identified for channel in rig.channels]
+        self.k_n_per_m = np.array([m.k_t_n_per_m if m is not None else rig.rispa.k_t_n_per_m
+                                   for m in identified])
+        self.c_ns_per_m = np.array([m.c_t_ns_per_m if m is not None else rig.rispa.c_t_ns_per_m
+                                    for m in identified])
+        self.lag_s = np.array([m.lag_s + m.dead_time_s if m is not None
+                               else s.pressure_time_constant_s for m in identified])
+        self.lag_s = np.maximum(self.lag_s, 1e-3)
+        self.area_m2 = np.array([channel.effective_area_m2 for channel in rig.channels])
+        measured_noise = np.array([m.noise_sd_m if m is not None else math.nan
+                                   for m in identified])
+        quantization = np.array([m.quantization_m if m is not None else math.nan
+                                 for m in identified])
+        self.noise_measured = np.isfinite(measured_noise)
+        self.quantization_m = np.where(np.isfinite(quantization), quantization, 0.0)
+        #: without a measured figure the danger checks never assume less noise than this
+        self.assumed_noise_m = np.where(self.noise_measured, 0.0, s.unmeasured_noise_m)
+        self.noise = NoiseTracker(measured_noise,
+                                  np.maximum(self.quantization_m / math.sqrt(12.0), 1e-9))
+        #: the one WARN a rig file without measured noise gets (None when every channel has it)
+        self.calibration_note: str | None = None
+        if not self.noise_measured.all():
+            missing = [n for n, ok in zip(self.channel_names, self.noise_measured) if not ok]
+            self.calibration_note = (
+                f'{rig.source}: no measured sensor noise for {len(missing)} of {count} channels '
+                f'({", ".join(missing[:3])}{", ..." if len(missing) > 3 else ""}): the health '
+                f'checks measure it on line and assume at least '
+                f'{s.unmeasured_noise_m * 1e3:.3f} mm sd. To calibrate, record a run with '
+                'the exciter and run `ros2 run gastro_control identify`, which writes '
+                'noise_sd_m and quantization_m into the rig file')
         self._p_lag = np.zeros(count)
         self._last_t: float | None = None
-        self._window: _Window | None = None
-        self._streak = [('', 0)] * count
-        self._previous: list[tuple[float, float] | None] = [None] * count
+        self._last_eval_t: float | None = None
+        self._last_sample = np.full(count, np.nan)
+        self._chunks: list[tuple[np.ndarray, ...]] = []
+        self._streaks = self._new_streaks()
         self.flags: list[ChannelHealth] = [ChannelHealth()] * count
-        #: (t_s, channel, fault) of every flag raised, in order
+        self.notices: list[ChannelHealth] = [ChannelHealth()] * count
+        #: (t_s, channel, finding) of every danger and notice raised, in order
         self.events: list[tuple[float, str, str]] = []
+        #: the last window's noise figure per channel (m), for /diagnostics
+        self.window_noise_m = np.full(count, np.nan)
+
+    def _new_streaks(self) -> _Streaks:
+        count = len(self.channel_names)
+        return _Streaks({name: np.zeros(count) for name in FAULTS}, np.zeros(count))
 
     # -- control ----------------------------------------------------------------------------
     def set_reaction(self, reaction: str) -> None:
@@ -135,20 +284,29 @@ class HealthMonitor:
                 f'health reaction must be one of {", ".join(REACTIONS)}, got {reaction!r}')
         self.reaction = reaction
 
-    def reset(self) -> None:
-        """Clear every latched flag (the operator has looked at the rig)."""
+    def reset(self) -> list[str]:
+        """Clear every latched danger (the operator has looked at the rig); the measured noise
+        is kept. Returns the channels that were flagged."""
         count = len(self.channel_names)
+        cleared = [name for name, flag in zip(self.channel_names, self.flags) if flag.fault]
         self.flags = [ChannelHealth()] * count
-        self._streak = [('', 0)] * count
-        self._previous = [None] * count
-        self._window = None
+        self.notices = [ChannelHealth()] * count
+        self._streaks = self._new_streaks()
+        self._chunks = []
+        self._last_eval_t = None
+        return cleared
 
     @property
     def flagged(self) -> np.ndarray:
         return np.array([bool(flag.fault) for flag in self.flags])
 
+    @property
+    def noise_sd_m(self) -> np.ndarray:
+        """Each channel's measured noise sd (m): tracked, never below quantization/sqrt(12)."""
+        return self.noise.sd_m
+
     def held(self) -> np.ndarray:
-        """Channels whose commands the reaction zeroes."""
+        """Channels whose commands the reaction zeroes (dangers only)."""
         flagged = self.flagged
         if self.reaction == 'report':
             return np.zeros_like(flagged)
@@ -168,123 +326,224 @@ class HealthMonitor:
 
     # -- observation ------------------------------------------------------------------------
     def observe(self, t_s: float, measured_m: np.ndarray, pressure_cmd_pa: np.ndarray,
-                vacuum_cmd_pa: np.ndarray) -> list[tuple[str, ChannelHealth]]:
-        """Take one tick (the measurement at ``t_s`` and the commands sent for it).
+                vacuum_cmd_pa: np.ndarray, *,
+                sample_times_s: np.ndarray | None = None) -> list[tuple[str, ChannelHealth]]:
+        """Take one tick: the measurement (sampled at ``sample_times_s``, default ``t_s``) and
+        the commands sent at ``t_s``. Returns the findings raised by this tick."""
+        count = len(self.channel_names)
+        return self.observe_block(
+            np.array([t_s], dtype=float), np.reshape(measured_m, (1, count)),
+            np.reshape(pressure_cmd_pa, (1, count)), np.reshape(vacuum_cmd_pa, (1, count)),
+            sample_times_s=None if sample_times_s is None
+            else np.reshape(sample_times_s, (1, count)))
 
-        Returns the flags raised by this tick as (channel, verdict) pairs.
-        """
+    def observe_block(self, t_s: np.ndarray, measured_m: np.ndarray, pressure_cmd_pa: np.ndarray,
+                      vacuum_cmd_pa: np.ndarray, *, sample_times_s: np.ndarray | None = None
+                      ) -> list[tuple[str, ChannelHealth]]:
+        """:meth:`observe` for n ticks at once (arrays (n, channels)): the same numbers as n
+        calls (the batch runs and the false-alarm benchmark scan recorded runs with it)."""
+        t = np.asarray(t_s, dtype=float)
         measured = np.asarray(measured_m, dtype=float)
-        commanded = np.asarray(pressure_cmd_pa, dtype=float) + np.asarray(vacuum_cmd_pa,
-                                                                          dtype=float)
-        if self._last_t is not None and t_s > self._last_t:
-            # the chamber pressure lags the command (exact first-order step)
-            decay = math.exp(-(t_s - self._last_t) / self.settings.pressure_time_constant_s)
-            self._p_lag = commanded + (self._p_lag - commanded) * decay
-        elif self._last_t is None:
-            self._p_lag = np.where(np.isfinite(commanded), commanded, 0.0)
-        self._p_lag = np.where(np.isfinite(self._p_lag), self._p_lag, 0.0)
-        self._last_t = t_s
-        if self._window is None:
-            self._window = _Window([], [], [], [])
-        window = self._window
-        window.t.append(t_s)
-        window.r.append(measured - self.neutral_m)
-        window.p.append(self._p_lag.copy())
-        window.valid.append(np.isfinite(measured))
-        if t_s - window.t[0] < self.settings.window_s - 1e-9:
-            return []
-        self._window = None
-        return self._evaluate(window)
-
-    def _evaluate(self, window: _Window) -> list[tuple[str, ChannelHealth]]:
-        s = self.settings
-        t = np.asarray(window.t)
-        r_all = np.asarray(window.r)
-        p_all = np.asarray(window.p)
-        valid_all = np.asarray(window.valid)
-        n = len(t)
-        if n < 4:
-            return []
-        dt = (t[-1] - t[0]) / (n - 1)
-        lag = max(1, int(round(NOISE_LAG_S / dt))) if dt > 0 else 1
-        tc = t - t.mean()
-        spread_t = float(np.sum(tc ** 2))
-        raised = []
-        for j, name in enumerate(self.channel_names):
-            if self.flags[j].fault or not valid_all[:, j].all() or spread_t <= 0.0:
-                continue
-            r = r_all[:, j]
-            p = p_all[:, j]
-            area = self.area_m2[j]
-            slope = float(np.sum(tc * (r - r.mean())) / spread_t)
-            r_mean = float(r.mean())
-            p_mean = float(p.mean())
-            shown_n = self.c_ns_per_m * slope + self.k_n_per_m * r_mean
-            commanded_n = area * p_mean
-            residual_n = shown_n - commanded_n
-            # sd of the residual from the sensor noise alone (samples correlated over `lag`)
-            sd_slope = s.sensor_noise_m * math.sqrt(lag / spread_t)
-            sd_mean = s.sensor_noise_m * math.sqrt(lag / n)
-            sd_noise_n = math.hypot(self.c_ns_per_m * sd_slope, self.k_n_per_m * sd_mean)
-            bound_n = (s.model_force_uncertainty
-                       * (self.c_ns_per_m * abs(slope) + self.k_n_per_m * abs(r_mean)
-                          + area * abs(p_mean))
-                       + s.unmodelled_force_n + s.threshold_sigma * sd_noise_n)
-            second = r[2 * lag:] - 2.0 * r[lag:-lag] + r[:-2 * lag]
-            noise_m = float(np.sqrt(np.mean(second ** 2) / 6.0)) if len(second) else 0.0
-            independent = max(1.0, n / lag)
-            asked_move_m = abs(area * (p[-1] - p[0])) / self.k_n_per_m
-            frozen_band = float(np.spacing(np.float32(abs(r_mean) + self.neutral_m))) * 4.0
-            previous = self._previous[j]
-            self._previous[j] = (shown_n, commanded_n)
-            fault, detail = '', ''
-            beyond = abs(residual_n) > bound_n
-            if (float(r.max() - r.min()) <= frozen_band
-                    and (beyond or asked_move_m > s.threshold_sigma * s.sensor_noise_m)):
-                fault = 'stuck_sensor'
-                detail = (f'reading frozen at {(r_mean + self.neutral_m) * 1e3:.2f} mm while '
-                          f'the commands give {commanded_n:.2f} N')
-            elif noise_m > s.sensor_noise_m * (1.0 + s.threshold_sigma
-                                               / math.sqrt(2.0 * independent)):
-                fault = 'noise_burst'
-                detail = (f'noise sd {noise_m * 1e3:.4f} mm, healthy <= '
-                          f'{s.sensor_noise_m * 1e3:.4f} mm')
-            elif beyond:
-                still = abs(slope) * s.window_s <= s.threshold_sigma * s.sensor_noise_m
-                fault = self._classify(shown_n, commanded_n, bound_n, sd_noise_n, previous,
-                                       still=still)
-                detail = (f'bellows shows {shown_n:.2f} N, commands give {commanded_n:.2f} N '
-                          f'(model explains +/- {bound_n:.2f} N) at '
-                          f'{(r_mean + self.neutral_m) * 1e3:.2f} mm')
-            last_fault, streak = self._streak[j]
-            streak = streak + 1 if fault and fault == last_fault else (1 if fault else 0)
-            self._streak[j] = (fault, streak)
-            if fault and streak >= s.confirm_windows:
-                verdict = ChannelHealth(fault, float(t[-1]), detail)
-                self.flags[j] = verdict
-                self.events.append((float(t[-1]), name, fault))
-                raised.append((name, verdict))
+        commanded = (np.asarray(pressure_cmd_pa, dtype=float)
+                     + np.asarray(vacuum_cmd_pa, dtype=float))
+        commanded = np.where(np.isfinite(commanded), commanded, 0.0)
+        stamps = (np.broadcast_to(t[:, None], measured.shape) if sample_times_s is None
+                  else np.asarray(sample_times_s, dtype=float))
+        p_lag = np.empty_like(commanded)
+        fresh = np.empty(measured.shape, dtype=bool)
+        last_sample = self._last_sample
+        for k in range(len(t)):
+            if self._last_t is None:
+                self._p_lag = commanded[k].copy()
+            elif t[k] > self._last_t:
+                # the chamber pressure lags the command (exact first-order step, measured dt)
+                decay = np.exp(-(t[k] - self._last_t) / self.lag_s)
+                self._p_lag = commanded[k] + (self._p_lag - commanded[k]) * decay
+            self._last_t = float(t[k])
+            p_lag[k] = self._p_lag
+            stamp = stamps[k]
+            # a sample counts once (a late tick re-reads the one it had)
+            fresh[k] = np.isfinite(measured[k]) & np.isfinite(stamp) & ~(stamp <= last_sample)
+            last_sample = np.where(fresh[k], stamp, last_sample)
+        self._last_sample = last_sample
+        if self._last_eval_t is None:
+            self._last_eval_t = float(t[0])
+        raised: list[tuple[str, ChannelHealth]] = []
+        start = 0
+        while start < len(t):
+            due = self._last_eval_t + HOP_S - 1e-9
+            # the first tick at or past the next evaluation time
+            stop = int(np.searchsorted(t[start:], due, side='left')) + start
+            if stop >= len(t):
+                self._chunks.append((t[start:], stamps[start:], measured[start:],
+                                     p_lag[start:], fresh[start:]))
+                break
+            self._chunks.append((t[start:stop + 1], stamps[start:stop + 1],
+                                 measured[start:stop + 1], p_lag[start:stop + 1],
+                                 fresh[start:stop + 1]))
+            self._last_eval_t = float(t[stop])
+            raised += self._evaluate_window(float(t[stop]))
+            start = stop + 1
         return raised
 
+    def _evaluate_window(self, t_now: float) -> list[tuple[str, ChannelHealth]]:
+        chunks = [np.concatenate(part) for part in zip(*self._chunks)]
+        t, stamps, measured, p_lag, fresh = chunks
+        keep = t > t_now - self.settings.window_s - 1e-9
+        t, stamps, measured, p_lag, fresh = (t[keep], stamps[keep], measured[keep],
+                                             p_lag[keep], fresh[keep])
+        self._chunks = [(t, stamps, measured, p_lag, fresh)]
+        if len(t) < 4:
+            return []
+        return self._evaluate(t_now, t, stamps, measured - self.neutral_m, p_lag, fresh)
 
-    def _classify(self, shown_n: float, commanded_n: float, bound_n: float, sd_noise_n: float,
-                  previous: tuple[float, float] | None, *, still: bool) -> str:
+    def _spring_n(self, r: np.ndarray) -> np.ndarray:
+        """The rig's static spring force at r from neutral (stiffening above neutral)."""
+        d = np.maximum(r, 0.0)
+        return self.k_n_per_m * (r + self.stiffening * d ** 3 / (3.0 * self.span_m ** 2))
+
+    def _area_m2(self, r: np.ndarray) -> np.ndarray:
+        return self.area_m2 * (1.0 - self.area_slope * np.clip(r, 0.0, self.span_m)
+                               / self.span_m)
+
+    def _evaluate(self, t_now: float, t: np.ndarray, stamps: np.ndarray, r: np.ndarray,
+                  p: np.ndarray, fresh: np.ndarray) -> list[tuple[str, ChannelHealth]]:
         s = self.settings
-        if abs(commanded_n) <= s.unmodelled_force_n:
-            return 'runaway'  # force shown with (almost) nothing commanded
-        direction = math.copysign(1.0, commanded_n)
-        if (commanded_n - shown_n) * direction <= 0.0:
-            return 'runaway'  # more than commanded, the way it was commanded
-        if shown_n * direction < -bound_n:
-            return 'runaway'  # pushed hard the other way (a regulator passing its supply)
-        unchanged = (previous is not None
-                     and abs(shown_n - previous[0]) <= s.threshold_sigma * sd_noise_n
-                     and abs(commanded_n - previous[1]) > bound_n)
-        delivered = shown_n / commanded_n
-        if (still or unchanged or delivered < s.no_response_fraction
-                or abs(shown_n) <= s.unmodelled_force_n + s.threshold_sigma * sd_noise_n):
-            return 'no_response'
-        return 'leak'
+        z = s.threshold_sigma
+        weight = fresh.astype(float)
+        samples = weight.sum(axis=0)
+        evaluable = (samples >= 8) & ~self.flagged
+        with np.errstate(invalid='ignore', divide='ignore'):
+            s_f = np.where(fresh, stamps, 0.0)
+            r_f = np.where(fresh, r, 0.0)
+            s_mean = s_f.sum(axis=0) / samples
+            r_mean = r_f.sum(axis=0) / samples
+            sc = np.where(fresh, stamps - s_mean, 0.0)
+            spread = (sc ** 2).sum(axis=0)
+            slope = (sc * (r_f - r_mean)).sum(axis=0) / spread
+            tc = t - t.mean()
+            p_mean = p.mean(axis=0)
+            p_slope = (tc[:, None] * (p - p_mean)).sum(axis=0) / float(np.sum(tc ** 2))
+            duration = np.where(fresh, stamps, -np.inf).max(axis=0) - np.where(
+                fresh, stamps, np.inf).min(axis=0)
+        evaluable &= spread > 0.0
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else HOP_S
+        lag = max(1, int(round(NOISE_LAG_S / dt))) if dt > 0 else 1
+        window_noise = high_pass_noise_sd(stamps, r, fresh, lag)
+        self.window_noise_m = window_noise
+        tracked = self.noise.sd_m
+        tracked_or_window = np.where(np.isfinite(tracked), tracked, window_noise)
+        # the danger checks never assume less noise than is there now (a burst widens them)
+        noise = np.fmax(np.fmax(tracked_or_window, window_noise), self.assumed_noise_m)
+        noise = np.where(np.isfinite(noise), noise, s.unmeasured_noise_m)
+        noise = np.maximum(noise, self.quantization_m / math.sqrt(12.0))
+        with np.errstate(invalid='ignore', divide='ignore'):
+            # the noise's correlation: the filtered signal moves together over ~NOISE_LAG_S
+            sd_slope = noise * np.sqrt(lag / spread)
+            sd_mean = noise * np.sqrt(lag / samples)
+        spring = self._spring_n(r_mean)
+        area = self._area_m2(r_mean)
+        shown = self.c_ns_per_m * slope + spring
+        commanded = area * p_mean
+        residual = shown - commanded
+        sd_force = np.hypot(self.c_ns_per_m * sd_slope,
+                            self.k_n_per_m * (1.0 + self.stiffening) * sd_mean)
+        bound = (s.model_force_uncertainty * (self.c_ns_per_m * np.abs(slope) + np.abs(spring))
+                 + s.area_uncertainty * area * np.abs(p_mean)
+                 + area * s.lag_uncertainty_s * np.abs(p_slope)
+                 + s.unmodelled_force_n + z * sd_force)
+        r_range = (np.where(fresh, r, -np.inf).max(axis=0)
+                   - np.where(fresh, r, np.inf).min(axis=0))
+        frozen_band = np.spacing(np.float32(np.abs(r_mean) + self.neutral_m)).astype(float) * 4.0
+        # the bellows' static reply to the window's change of commanded pressure (m)
+        asked_move = self.area_m2 * (p.max(axis=0) - p.min(axis=0)) / self.k_n_per_m
+        beyond = np.abs(residual) > bound
+        visible = np.maximum(z * noise, 3.0 * self.quantization_m)
+        found = {name: np.zeros(len(self.channel_names), dtype=bool) for name in FAULTS}
+        found['stuck_sensor'] = (evaluable & (r_range <= frozen_band)
+                                 & (beyond | (asked_move > visible)))
+        candidates = evaluable & beyond & ~found['stuck_sensor']
+        direction = np.where(commanded >= 0.0, 1.0, -1.0)
+        nothing_commanded = np.abs(commanded) <= s.unmodelled_force_n
+        excess = nothing_commanded | ((commanded - shown) * direction <= 0.0) | (
+            shown * direction < -bound)
+        push = np.sign(residual)
+        toward_limit = (push * slope > z * sd_slope) | (
+            np.abs(r_mean) >= 0.9 * np.where(push > 0, self.limit_m, self.neutral_m))
+        found['runaway'] = candidates & excess & toward_limit
+        short = candidates & ~excess
+        with np.errstate(invalid='ignore', divide='ignore'):
+            delivered = shown / commanded
+        still = np.abs(slope) * duration <= z * noise
+        no_force = np.abs(shown) <= s.unmodelled_force_n + z * sd_force
+        # standing still counts only while the commands ask for a visible move (a leaking
+        # bellows at its equilibrium stands still too, and it does respond)
+        dead = (still & (asked_move > visible)) | (delivered < s.no_response_fraction) | no_force
+        found['no_response'] = short & dead
+        found['leak'] = short & ~dead
+        found['noise_burst'] = (evaluable & self.noise.acquired & np.isfinite(window_noise)
+                                & (window_noise > NOISE_BURST_RATIO * tracked))
+        # the tracker takes windows with no finding only (a fault must not teach it)
+        quiet = evaluable & ~beyond & ~found['noise_burst'] & ~found['stuck_sensor']
+        self.noise.update(window_noise, quiet, HOP_S)
+        return self._confirm(t_now, found, {
+            'residual': residual, 'bound': bound, 'shown': shown, 'commanded': commanded,
+            'r_mean': r_mean, 'window_noise': window_noise, 'tracked': tracked,
+            'evaluable': evaluable})
+
+    def _confirm(self, t_now: float, found: dict[str, np.ndarray],
+                 figures: dict[str, np.ndarray]) -> list[tuple[str, ChannelHealth]]:
+        streaks = self._streaks
+        # no response and leak are one finding seen two ways: they confirm together
+        response = found['no_response'] | found['leak']
+        for name in FAULTS:
+            now = response if name in ('no_response', 'leak') else found[name]
+            streaks.held_s[name] = np.where(now, streaks.held_s[name] + HOP_S, 0.0)
+        raised = []
+        for j, name in enumerate(self.channel_names):
+            if self.flags[j].fault:
+                continue
+            for fault in DANGERS:
+                if not found[fault][j] or streaks.held_s[fault][j] < CONFIRM_S[fault] - 1e-9:
+                    continue
+                verdict = ChannelHealth(fault, t_now, self._detail(fault, j, figures))
+                self.flags[j] = verdict
+                self.events.append((t_now, name, fault))
+                raised.append((name, verdict))
+                break
+            if self.flags[j].fault:
+                continue
+            notice = self.notices[j]
+            if found['noise_burst'][j]:
+                streaks.notice_quiet_s[j] = 0.0
+                if (not notice.fault
+                        and streaks.held_s['noise_burst'][j] >= CONFIRM_S['noise_burst'] - 1e-9):
+                    verdict = ChannelHealth('noise_burst', t_now,
+                                            self._detail('noise_burst', j, figures))
+                    self.notices[j] = verdict
+                    self.events.append((t_now, name, 'noise_burst'))
+                    raised.append((name, verdict))
+            elif notice.fault and figures['evaluable'][j]:
+                streaks.notice_quiet_s[j] += HOP_S
+                if streaks.notice_quiet_s[j] >= NOTICE_CLEAR_S - 1e-9:
+                    self.notices[j] = ChannelHealth()
+        return raised
+
+    def _detail(self, fault: str, j: int, figures: dict[str, np.ndarray]) -> str:
+        at_mm = (figures['r_mean'][j] + self.neutral_m) * 1e3
+        if fault == 'stuck_sensor':
+            return (f'reading frozen at {at_mm:.2f} mm while the commands give '
+                    f'{figures["commanded"][j]:.2f} N')
+        if fault == 'noise_burst':
+            return (f'noise sd {figures["window_noise"][j] * 1e3:.4f} mm, measured healthy '
+                    f'{figures["tracked"][j] * 1e3:.4f} mm')
+        return (f'bellows shows {figures["shown"][j]:.2f} N, commands give '
+                f'{figures["commanded"][j]:.2f} N (model explains +/- '
+                f'{figures["bound"][j]:.2f} N) at {at_mm:.2f} mm')
+
+    def findings(self) -> list[ChannelHealth]:
+        """Per channel: its latched danger, else its current notice, else ok."""
+        return [flag if flag.fault else notice for flag, notice in zip(self.flags, self.notices)]
 
 
 class MonitoredController:
@@ -301,12 +560,12 @@ class MonitoredController:
         commands = self.monitor.gate(self.controller.update(
             t_s, dt_s, measured_position_m, reference, sample_times_s=sample_times_s))
         self.monitor.observe(t_s, measured_position_m, commands.pressure_cmd_pa,
-                             commands.vacuum_cmd_pa)
+                             commands.vacuum_cmd_pa, sample_times_s=sample_times_s)
         return commands
 
 
 def first_flags(events: Sequence[tuple[float, str, str]]) -> dict[str, tuple[float, str]]:
-    """channel -> (time, fault) of its first flag."""
+    """channel -> (time, finding) of its first flag."""
     first: dict[str, tuple[float, str]] = {}
     for t_s, name, fault in events:
         first.setdefault(name, (t_s, fault))

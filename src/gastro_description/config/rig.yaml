@@ -233,26 +233,33 @@
       # The controller's health monitor (gastro_control/health.py): what the model and the
       # sensor may explain, so a residual beyond it is a fault and not the plant's normal spread.
       health:
-        # noise of the published (10 Hz low-passed) displacement of a healthy sensor, as the
-        # monitor measures it: rms of the second difference at 10 ms / sqrt(6). Clean simulated
-        # runs (2 counts + 0.15 % read noise) give 0.3-3.7 um over 2-10 mm; this leaves room for
-        # the far end, where a count is worth most. Measure your rig's with the bellows still.
-        sensor_noise_m: 6.0e-6
+        # The sensor noise is measured, never assumed (docs/health.md): on line by the monitor,
+        # and per channel by `identify` (channels.<ch>.identified.noise_sd_m, quantization_m).
+        # Until a channel has a measured figure the checks assume at least this much (the top
+        # of the envelope the checks are designed for, 0.005-0.1 mm sd): wide and safe.
+        unmeasured_noise_m: 1.0e-4
         # sd of one unfiltered calibrated reading at the far end (~2800 counts: 2 counts +
         # 0.15 % of read noise at 4.1 um per count), for the sensors node's jump check
         raw_noise_m: 2.0e-5
-        # bound on the relative error of each force the model writes (spring k r, damper c r',
-        # pressure A p): stiffening toward the stop (+60 % at 18 mm, half of it at mid-course),
-        # the viscoelastic branch (25 %), the effective area (-7 % and -10 % toward the stop).
-        model_force_uncertainty: 0.45
-        # force the model leaves out whatever the state (N per bellows): friction (~0.06 N),
-        # the neighbours through the frame and the conduit (~60 N/m x 1 mm each).
-        unmodelled_force_n: 0.3
+        # bound on the relative error of the spring and damper forces the model writes (k r with
+        # the bellows statics' stiffening, c r'): stiffness and damping +-30 % of Table 3 (the
+        # envelope, docs/health.md), food up to 80 ml (+28 % stiffness), the viscoelastic branch.
+        model_force_uncertainty: 0.6
+        # bound on the relative error of the pressure force A p: the effective area (-7 % in the
+        # simulated truth, -10 % toward the stop, which the statics already carry), the
+        # regulators' linearity (+-1 % F.S. = 5 kPa) and hysteresis
+        area_uncertainty: 0.15
+        # force the model leaves out whatever the state (N per bellows): the fluctuation at rest
+        # of the paper's Fig. 8 (~0.5 N sd, correlated over ~1 s: 2.4 sd), the regulators'
+        # linearity bow (+-5 kPa = 0.4 N), friction (~0.06 N), the neighbours through the frame
+        # and the conduit (~60 N/m x 1 mm each).
+        unmodelled_force_n: 1.2
         # regulator lag + dead time + fill of a linked pair: the command reaches the bellows
         # through about this first-order lag (ITV00x0 ~50 ms, dead time ~15 ms, fill 25-50 ms).
         pressure_time_constant_s: 0.1
-        window_s: 0.5                    # one residual and noise estimate per window
-        confirm_windows: 2               # a flag needs this many failing windows in a row
+        # how far the real lag may be from it (the envelope: lag 0.05-0.15 s, dead time 0-30 ms)
+        lag_uncertainty_s: 0.08
+        window_s: 0.5                    # each check looks at the last window_s, every 0.25 s
         threshold_sigma: 5.0             # noise statistics: flag beyond this many sd
         # a channel showing less than this fraction of the commanded force is not responding
         # (a regulator or line failure); a leak that loses more looks the same at the bellows

@@ -302,13 +302,15 @@ class Limits:
 class HealthLimits:
     """What the controllers' model and a healthy sensor may explain (health monitor bounds)."""
 
-    sensor_noise_m: float
+    #: noise sd the health checks assume at least while the rig file has no measured figure
+    unmeasured_noise_m: float
     raw_noise_m: float
     model_force_uncertainty: float
+    area_uncertainty: float
     unmodelled_force_n: float
     pressure_time_constant_s: float
+    lag_uncertainty_s: float
     window_s: float
-    confirm_windows: int
     threshold_sigma: float
     no_response_fraction: float
     stuck_sweeps: int
@@ -857,18 +859,21 @@ def _read_limits(
 
 def _read_health(reader: _Reader) -> HealthLimits:
     health = HealthLimits(
-        sensor_noise_m=reader.float('sensor_noise_m', positive=True),
+        unmeasured_noise_m=reader.float('unmeasured_noise_m', positive=True),
         raw_noise_m=reader.float('raw_noise_m', positive=True),
         model_force_uncertainty=reader.float('model_force_uncertainty', positive=True),
+        area_uncertainty=reader.float('area_uncertainty', positive=True),
         unmodelled_force_n=reader.float('unmodelled_force_n'),
         pressure_time_constant_s=reader.float('pressure_time_constant_s', positive=True),
+        lag_uncertainty_s=reader.float('lag_uncertainty_s'),
         window_s=reader.float('window_s', positive=True),
-        confirm_windows=reader.int('confirm_windows', low=1, high=1000),
         threshold_sigma=reader.float('threshold_sigma', positive=True),
         no_response_fraction=reader.float('no_response_fraction', positive=True),
         stuck_sweeps=reader.int('stuck_sweeps', low=2, high=100000),
     )
     if health.unmodelled_force_n < 0.0:
         raise reader.error('unmodelled_force_n', f'must be >= 0, got {health.unmodelled_force_n}')
+    if health.lag_uncertainty_s < 0.0:
+        raise reader.error('lag_uncertainty_s', f'must be >= 0, got {health.lag_uncertainty_s}')
     reader.done()
     return health

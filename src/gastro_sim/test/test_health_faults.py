@@ -2,9 +2,10 @@
 
 Each fault starts at FAULT_AT_S on channel ma1 of the simulated rig (a truth plant that differs
 from the controllers' model: stiffening, creep, friction, pneumatic lag; see gastro_sim's
-README) and must be flagged, with its own name, within the stated time
-(``confirm_windows + 4`` windows of the rig's health section, 3.0 s: see FLAG_WITHIN_S). A
-clean 60 s run of each wave raises no flag at all. Every latency is printed so a regression shows.
+README) and must be flagged, with its own name, within the detection time the checks state
+(docs/health.md: stuck sensor 2 s, no response or leak 3 s, runaway 1 s; a noise burst, a
+notice, 2 s). A clean 60 s run of each wave raises no flag at all. Every latency is printed so a
+regression shows.
 """
 
 from __future__ import annotations
@@ -30,10 +31,9 @@ RIG = load_rig()
 SIM = load_sim_config()
 FAULT_AT_S = 20.0
 CHANNEL = 'ma1'
-# one window to fill after the fault, confirm_windows to confirm, and three of slack: the
-# pneumatics' lag, and the actuation's motion check (which the simulator runs) venting and
-# latching the channel underneath, which changes what the bellows does mid-detection
-FLAG_WITHIN_S = (RIG.health.confirm_windows + 4) * RIG.health.window_s
+# the stated detection times (docs/health.md), counted from the fault's onset
+FLAG_WITHIN_S = {'stuck_sensor': 2.0, 'no_response': 3.0, 'leak': 3.0, 'runaway': 1.0,
+                 'noise_burst': 2.0}
 
 CASES = {
     'stuck sensor': (Faults(stuck=frozenset({CHANNEL})), 'stuck_sensor'),
@@ -48,8 +48,10 @@ CASES = {
     'regulator passes supply': (Faults(regulator_failure=frozenset({CHANNEL}),
                                        regulator_failure_mode='supply'),
                                 ('runaway', 'no_response')),
-    # a 50 ms leak loses ~70 % of a linked pair's pressure at the bellows (fill 50 ms)
-    'leak': (Faults(leak=frozenset({CHANNEL}), leak_time_constant_s=0.05), 'leak'),
+    # a 50 ms leak loses ~70 % of a linked pair's pressure at the bellows (fill 50 ms); while
+    # the commanded pressure still rises and the bellows stands still, that is no response
+    'leak': (Faults(leak=frozenset({CHANNEL}), leak_time_constant_s=0.05),
+             ('leak', 'no_response')),
 }
 
 
@@ -68,18 +70,19 @@ def _run(controller: str, *, faults=(), duration_s: float, reaction: str = 'repo
 def test_each_fault_is_flagged_by_name_in_time(case: str, controller: str) -> None:
     faults, expected = CASES[case]
     monitor, _ = _run(controller, faults=[(FAULT_AT_S, faults)],
-                      duration_s=FAULT_AT_S + FLAG_WITHIN_S + 1.0)
+                      duration_s=FAULT_AT_S + max(FLAG_WITHIN_S.values()) + 1.0)
     first = first_flags(monitor.events)
     print(f'\n{case} ({controller}): flags {monitor.events}; expected {expected} on {CHANNEL}')
     assert set(first) == {CHANNEL}, f'flags on other channels: {monitor.events}'
     t_flag, fault = first[CHANNEL]
     latency = t_flag - FAULT_AT_S
+    finding = monitor.findings()[2]
     print(f'FIGURE health flag latency, {case} ({controller}): {latency:.3f} s '
-          f'(stated bound {FLAG_WITHIN_S:.1f} s); {monitor.flags[2].text}')
+          f'(stated bound {FLAG_WITHIN_S[fault]:.1f} s); {finding.text}')
     allowed = expected if isinstance(expected, tuple) else (expected,)
     assert fault in allowed
-    assert 0.0 < latency <= FLAG_WITHIN_S
-    assert monitor.flags[2].text.startswith(FAULT_TEXT[fault])
+    assert 0.0 < latency <= FLAG_WITHIN_S[fault]
+    assert finding.text.startswith(FAULT_TEXT[fault])
 
 
 @pytest.mark.parametrize('controller,wave', [('fh_sdre', 'sinusoid'), ('pd', 'sawtooth')])
@@ -92,7 +95,7 @@ def test_a_clean_60_s_run_raises_no_flag(controller: str, wave: str) -> None:
 
 def test_hold_zeroes_the_flagged_channel_and_stop_zeroes_all() -> None:
     faults = [(FAULT_AT_S, CASES['regulator vents'][0])]
-    duration = FAULT_AT_S + FLAG_WITHIN_S + 1.0
+    duration = FAULT_AT_S + FLAG_WITHIN_S['no_response'] + 1.0
     for reaction in ('report', 'hold', 'stop'):
         monitor, result = _run('pd', faults=faults, duration_s=duration, reaction=reaction)
         t_flag = first_flags(monitor.events)[CHANNEL][0]

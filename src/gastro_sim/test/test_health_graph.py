@@ -26,7 +26,8 @@ from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 
 RIG = load_rig()
 DURATION_S = 6.0
-FLAG_WITHIN_S = (RIG.health.confirm_windows + 4) * RIG.health.window_s
+# the stated detection time of no response (docs/health.md)
+FLAG_WITHIN_S = 3.0
 
 
 def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None:
