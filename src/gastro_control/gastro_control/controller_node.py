@@ -33,6 +33,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import FluidPressure, JointState, Range
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from gastro_control.config import (
@@ -42,7 +43,7 @@ from gastro_control.config import (
     option_descriptions,
 )
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
-from gastro_control.health import FAULT_TEXT, REACTIONS, HealthMonitor
+from gastro_control.health import FAULT_TEXT, REACTIONS, ChannelHealth, HealthMonitor
 from gastro_control.readings import ReadingDoor, ReadingLimits
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_description.diagnostics import (
@@ -107,8 +108,13 @@ class ControllerNode(Node):
         self.channel_names = self.rig.channel_names
         self._read_parameters()
         self.controller = Controller(self.rig, self._config, active=self._active_at_start)
-        # health monitor (gastro_control.health): flags latch; setting health_reaction clears them
+        # health monitor (gastro_control.health): dangers latch until ~/reset_health (or a new
+        # health_reaction) clears them; notices are reported while they last
         self.health = HealthMonitor(self.rig, reaction=self._reaction_at_start)
+        if self.health.calibration_note:
+            self.get_logger().warning(self.health.calibration_note)
+        self._reported_findings: tuple[ChannelHealth, ...] = ()
+        self.create_service(Trigger, '~/reset_health', self._on_reset_health)
         # every displacement is checked before it is used (refused ones never become state)
         self.door = ReadingDoor(self.channel_names, ReadingLimits.from_rig(self.rig))
         self._reset_inputs()
@@ -268,16 +274,45 @@ class ControllerNode(Node):
     # -- inputs -------------------------------------------------------------------------------
     def _report_health(self) -> None:
         held = self.health.held()
+        findings = tuple(self.health.findings())
+        self._reported_findings = findings
+        noise_mm = self.health.noise_sd_m * 1e3
         for index, name in enumerate(self.channel_names):
-            verdict = self.health.flags[index]
-            level = Level.ERROR if verdict.fault else Level.OK
-            # stable: the fault's name; its figures at detection are the detail
+            verdict = findings[index]
+            if verdict.danger:
+                level = Level.ERROR
+            elif verdict.fault:
+                level = Level.WARN
+            else:
+                level = Level.OK
+            # stable: the finding's name, and whether it holds the channel; the figures at
+            # detection are the detail, what to do about it is to_clear
             text = (FAULT_TEXT[verdict.fault] if verdict.fault else 'ok') + (
                 ' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
+            to_clear = verdict.clear_text
+            if verdict.danger:
+                to_clear += (' (service ~/reset_health of this node, or "reset health" in the '
+                             'console)')
             self.diagnostics.set(controller_health(name), level, text, [
-                ('fault', verdict.fault or 'none'), ('reaction', self.health.reaction),
-                ('since_s', f'{verdict.since_s:.9f}'), (DETAIL_KEY, verdict.detail)],
+                ('fault', verdict.fault or 'none'),
+                ('kind', 'danger' if verdict.danger else ('notice' if verdict.fault else 'none')),
+                ('reaction', self.health.reaction),
+                ('since_s', f'{verdict.since_s:.9f}'), (DETAIL_KEY, verdict.detail),
+                ('to_clear', to_clear),
+                ('noise_sd_mm', f'{noise_mm[index]:.4f}'),
+                ('noise_source', 'rig file (identify)' if self.health.noise_measured[index]
+                 else 'measured on line (the rig file has none)')],
                 condition=Condition.HEALTH if verdict.fault else None)
+
+    def _on_reset_health(self, _request: Trigger.Request,
+                         response: Trigger.Response) -> Trigger.Response:
+        cleared = self.health.reset()
+        self._report_health()
+        response.success = True
+        response.message = (f'cleared {", ".join(cleared)}' if cleared
+                            else 'no channel was held')
+        self.get_logger().info(f'health reset: {response.message}')
+        return response
 
     def _now_s(self) -> float:
         return ns_to_s(self.get_clock().now().nanoseconds)
@@ -399,9 +434,13 @@ class ControllerNode(Node):
         self._last_tick_s = t_s
         commands = self.health.gate(self.controller.update(t_s, dt, measured, reference,
                                                            sample_times_s=sample_times))
-        for name, verdict in self.health.observe(t_s, measured, commands.pressure_cmd_pa,
-                                                 commands.vacuum_cmd_pa):
-            self.get_logger().error(f'{name}: {verdict.text} ({self.health.reaction})')
+        raised = self.health.observe(t_s, measured, commands.pressure_cmd_pa,
+                                     commands.vacuum_cmd_pa, sample_times_s=sample_times)
+        for name, verdict in raised:
+            log = self.get_logger().error if verdict.danger else self.get_logger().warning
+            log(f'{name}: {verdict.text} ({self.health.reaction if verdict.danger else "notice"}'
+                f'; {verdict.clear_text})')
+        if raised or tuple(self.health.findings()) != self._reported_findings:
             self._report_health()
         self._publish(tick_stamp_ns, commands, measured, live)
         self._report_channels(t_s, reasons, exhausted & live, ages_s)
