@@ -114,8 +114,13 @@ ACQUIRE_S = 2.0
 NOISE_BURST_RATIO = 4.0
 #: the tracker's log step per window (up by 0.9 of it, down by 0.1: the 90th percentile)
 TRACKER_STEP = 0.04
+#: the fraction of a window's steps that are exact repeats beyond which the reading is taken as
+#: quantized (white noise in float32 repeats with probability ~1e-7 a step)
+QUANTIZED_REPEATS = 0.2
 #: the median absolute deviation of a normal variable times this is its sd
 _MAD_TO_SD = 1.4826
+#: ticks per closed-form run of the pressure lag (the decay's product stays far from underflow)
+_LAG_RUN = 64
 
 
 class HealthSettingsError(ValueError):
@@ -164,12 +169,16 @@ def high_pass_noise_sd(t_s: np.ndarray, r: np.ndarray, fresh: np.ndarray,
         w_plus = 1.0 - w_minus
         residual = (r[lag:-lag] - w_minus * r[:-2 * lag] - w_plus * r[2 * lag:]) / np.sqrt(
             1.0 + w_minus ** 2 + w_plus ** 2)
-    residual = np.where(ok, np.abs(residual), np.nan)
-    enough = ok.sum(axis=0) >= 8
-    out = np.full(r.shape[1], np.nan)
-    if enough.any():
-        out[enough] = _MAD_TO_SD * np.nanmedian(residual[:, enough], axis=0)
-    return out
+    return _MAD_TO_SD * _column_medians(np.abs(residual), ok, least=8)
+
+
+def _column_medians(values: np.ndarray, use: np.ndarray, *, least: int) -> np.ndarray:
+    """Per column, the median of the used values (NaN with fewer than ``least``)."""
+    count = use.sum(axis=0)
+    ordered = np.sort(np.where(use, values, np.inf), axis=0)
+    low = np.take_along_axis(ordered, np.maximum((count - 1) // 2, 0)[None, :], axis=0)[0]
+    high = np.take_along_axis(ordered, np.maximum(count // 2, 0)[None, :], axis=0)[0]
+    return np.where(count >= least, 0.5 * (low + high), np.nan)
 
 
 class NoiseTracker:
@@ -263,7 +272,7 @@ class HealthMonitor:
         self._p_lag = np.zeros(count)
         self._last_t: float | None = None
         self._last_eval_t: float | None = None
-        self._last_sample = np.full(count, np.nan)
+        self._last_sample = np.full(count, -np.inf)
         self._chunks: list[tuple[np.ndarray, ...]] = []
         self._streaks = self._new_streaks()
         self.flags: list[ChannelHealth] = [ChannelHealth()] * count
@@ -329,13 +338,33 @@ class HealthMonitor:
                 vacuum_cmd_pa: np.ndarray, *,
                 sample_times_s: np.ndarray | None = None) -> list[tuple[str, ChannelHealth]]:
         """Take one tick: the measurement (sampled at ``sample_times_s``, default ``t_s``) and
-        the commands sent at ``t_s``. Returns the findings raised by this tick."""
-        count = len(self.channel_names)
-        return self.observe_block(
-            np.array([t_s], dtype=float), np.reshape(measured_m, (1, count)),
-            np.reshape(pressure_cmd_pa, (1, count)), np.reshape(vacuum_cmd_pa, (1, count)),
-            sample_times_s=None if sample_times_s is None
-            else np.reshape(sample_times_s, (1, count)))
+        the commands sent at ``t_s``. Returns the findings raised by this tick.
+
+        The same steps as :meth:`observe_block` for one tick, without its array set-up (this
+        runs at the control rate in the controller node)."""
+        t_s = float(t_s)
+        measured = np.asarray(measured_m, dtype=float)
+        commanded = np.asarray(pressure_cmd_pa, dtype=float) + vacuum_cmd_pa
+        commanded = np.where(np.isfinite(commanded), commanded, 0.0)
+        stamps = (np.full(measured.shape, t_s) if sample_times_s is None
+                  else np.asarray(sample_times_s, dtype=float))
+        if self._last_t is None:
+            self._p_lag = commanded.copy()
+        elif t_s > self._last_t:
+            decay = np.exp(-(t_s - self._last_t) / self.lag_s)
+            self._p_lag = commanded + (self._p_lag - commanded) * decay
+        self._last_t = t_s
+        finite = np.isfinite(measured) & np.isfinite(stamps)
+        fresh = finite & (stamps > self._last_sample)
+        self._last_sample = np.where(fresh, stamps, self._last_sample)
+        self._chunks.append((np.array([t_s]), stamps[None, :], measured[None, :],
+                             self._p_lag[None, :], fresh[None, :]))
+        if self._last_eval_t is None:
+            self._last_eval_t = t_s
+        if t_s < self._last_eval_t + HOP_S - 1e-9:
+            return []
+        self._last_eval_t = t_s
+        return self._evaluate_window(t_s)
 
     def observe_block(self, t_s: np.ndarray, measured_m: np.ndarray, pressure_cmd_pa: np.ndarray,
                       vacuum_cmd_pa: np.ndarray, *, sample_times_s: np.ndarray | None = None
@@ -349,23 +378,23 @@ class HealthMonitor:
         commanded = np.where(np.isfinite(commanded), commanded, 0.0)
         stamps = (np.broadcast_to(t[:, None], measured.shape) if sample_times_s is None
                   else np.asarray(sample_times_s, dtype=float))
-        p_lag = np.empty_like(commanded)
-        fresh = np.empty(measured.shape, dtype=bool)
-        last_sample = self._last_sample
-        for k in range(len(t)):
-            if self._last_t is None:
-                self._p_lag = commanded[k].copy()
-            elif t[k] > self._last_t:
-                # the chamber pressure lags the command (exact first-order step, measured dt)
-                decay = np.exp(-(t[k] - self._last_t) / self.lag_s)
-                self._p_lag = commanded[k] + (self._p_lag - commanded[k]) * decay
-            self._last_t = float(t[k])
-            p_lag[k] = self._p_lag
-            stamp = stamps[k]
-            # a sample counts once (a late tick re-reads the one it had)
-            fresh[k] = np.isfinite(measured[k]) & np.isfinite(stamp) & ~(stamp <= last_sample)
-            last_sample = np.where(fresh[k], stamp, last_sample)
-        self._last_sample = last_sample
+        if len(t) == 0:
+            return []
+        if self._last_t is None:
+            self._p_lag = commanded[0].copy()
+            self._last_t = float(t[0])
+        # the chamber pressure lags the command: exact first-order steps over the measured dt
+        previous_t = np.concatenate(([self._last_t], t[:-1]))
+        decay = np.exp(-np.maximum(t - previous_t, 0.0)[:, None] / self.lag_s)
+        p_lag = self._lagged(commanded, decay)
+        self._last_t = float(t[-1])
+        # a sample counts once (a late tick re-reads the one it had): fresh while its stamp is
+        # later than every stamp before it
+        finite = np.isfinite(measured) & np.isfinite(stamps)
+        latest = np.maximum.accumulate(np.vstack((self._last_sample[None, :], np.where(
+            finite, stamps, -np.inf))), axis=0)
+        fresh = finite & (stamps > latest[:-1])
+        self._last_sample = latest[-1]
         if self._last_eval_t is None:
             self._last_eval_t = float(t[0])
         raised: list[tuple[str, ChannelHealth]] = []
@@ -386,6 +415,24 @@ class HealthMonitor:
             start = stop + 1
         return raised
 
+    def _lagged(self, commanded: np.ndarray, decay: np.ndarray) -> np.ndarray:
+        """``p_k = d_k p_k-1 + (1 - d_k) c_k`` for every tick, in runs of :data:`_LAG_RUN`
+        (closed form with cumulative products: the recursion's numbers to rounding)."""
+        out = np.empty_like(commanded)
+        previous = self._p_lag
+        # a run's product of decays stays above e^-100 (no underflow, whatever the lag and dt)
+        steepest = float(-np.log(np.maximum(decay.min(initial=1.0), 1e-300)))
+        run = max(1, min(_LAG_RUN, int(100.0 / max(steepest, 1e-12))))
+        for start in range(0, len(commanded), run):
+            d = decay[start:start + run]
+            c = commanded[start:start + run]
+            product = np.cumprod(d, axis=0)
+            lagged = product * (previous + np.cumsum((1.0 - d) * c / product, axis=0))
+            out[start:start + run] = lagged
+            previous = lagged[-1]
+        self._p_lag = previous.copy()
+        return out
+
     def _evaluate_window(self, t_now: float) -> list[tuple[str, ChannelHealth]]:
         chunks = [np.concatenate(part) for part in zip(*self._chunks)]
         t, stamps, measured, p_lag, fresh = chunks
@@ -396,6 +443,24 @@ class HealthMonitor:
         if len(t) < 4:
             return []
         return self._evaluate(t_now, t, stamps, measured - self.neutral_m, p_lag, fresh)
+
+    def _learn_quantization(self, r: np.ndarray, fresh: np.ndarray) -> None:
+        """A quantized reading repeats exactly (a float reading with noise never does): where
+        at least :data:`QUANTIZED_REPEATS` of a window's steps are exact repeats, its smallest
+        step is the quantization (kept as the largest seen; the rig file's, when it gives one,
+        is the least). The noise floor is never below quantization / sqrt(12)."""
+        pairs = fresh[1:] & fresh[:-1]
+        step = np.abs(np.diff(r, axis=0))
+        repeats = (pairs & (step == 0.0)).sum(axis=0)
+        moved = pairs & (step > 0.0)
+        quantized = (repeats >= QUANTIZED_REPEATS * np.maximum(pairs.sum(axis=0), 1)) & (
+            moved.sum(axis=0) >= 3)
+        if quantized.any():
+            smallest = np.where(moved, step, np.inf).min(axis=0)
+            learned = np.where(quantized, smallest, 0.0)
+            self.quantization_m = np.maximum(self.quantization_m, learned)
+            self.noise.floor_m = np.maximum(self.noise.floor_m,
+                                            self.quantization_m / math.sqrt(12.0))
 
     def _spring_n(self, r: np.ndarray) -> np.ndarray:
         """The rig's static spring force at r from neutral (stiffening above neutral)."""
@@ -413,7 +478,7 @@ class HealthMonitor:
         weight = fresh.astype(float)
         samples = weight.sum(axis=0)
         evaluable = (samples >= 8) & ~self.flagged
-        with np.errstate(invalid='ignore', divide='ignore'):
+        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             s_f = np.where(fresh, stamps, 0.0)
             r_f = np.where(fresh, r, 0.0)
             s_mean = s_f.sum(axis=0) / samples
@@ -429,6 +494,7 @@ class HealthMonitor:
         evaluable &= spread > 0.0
         dt = float(np.median(np.diff(t))) if len(t) > 1 else HOP_S
         lag = max(1, int(round(NOISE_LAG_S / dt))) if dt > 0 else 1
+        self._learn_quantization(r, fresh)
         window_noise = high_pass_noise_sd(stamps, r, fresh, lag)
         self.window_noise_m = window_noise
         tracked = self.noise.sd_m
@@ -437,7 +503,7 @@ class HealthMonitor:
         noise = np.fmax(np.fmax(tracked_or_window, window_noise), self.assumed_noise_m)
         noise = np.where(np.isfinite(noise), noise, s.unmeasured_noise_m)
         noise = np.maximum(noise, self.quantization_m / math.sqrt(12.0))
-        with np.errstate(invalid='ignore', divide='ignore'):
+        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             # the noise's correlation: the filtered signal moves together over ~NOISE_LAG_S
             sd_slope = noise * np.sqrt(lag / spread)
             sd_mean = noise * np.sqrt(lag / samples)

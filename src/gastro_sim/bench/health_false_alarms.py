@@ -1,0 +1,300 @@
+#!/usr/bin/env python3
+"""The health checks' false alarms per channel-day over the envelope, beside the detection time
+of each injected fault (``make bench`` runs it; issue 24, docs/health.md).
+
+    python src/gastro_sim/bench/health_false_alarms.py [--hours 24] [--members 16]
+                                                       [--fault-regions centre,A,P]
+
+The envelope (docs/health.md, issue 24): sensor noise 0.005-0.1 mm sd, quantization up to
+0.02 mm, dead time 0-30 ms, pneumatic lag 0.05-0.15 s, stiffness and damping +-30 % of Table 3,
+coupling between neighbouring rings (the plant's 60 N/m and 40 N s/m in every region), food
+0-80 ml, controller ticks up to 20 ms late. Each region is the rig-like plant
+(config/rig_like.yaml: every rig-like effect on) with the factors set to one corner of a 16-run
+two-level fractional design over the eight factors (resolution IV: every main effect clear of
+every two-factor interaction), or to the centre; half the corners publish the sensor unfiltered
+(the independent plants of the issue), half through the sensors node's 10 Hz low-pass.
+
+Each region runs ``--members`` closed loops (FH-SDRE and PD, a seed each) in one ensemble
+(gastro_sim.ensemble_batch), so that the regions together make ``--hours`` simulated hours;
+the health monitor (gastro_control.health, reaction ``report``: it changes no command, so the
+run is the same as the monitor in the loop) then scans each run as the controller node would
+see it: the readings quantized to the region's step, and the ticks late by up to the region's
+lateness (half the ticks late by a uniform 0..max; a late tick reads the latest sample before
+it, so samples repeat and spacing varies). Quantization and lateness act on the monitor's view
+only: the controller ran on time on the unquantized stream (stated, not hidden). A danger
+raised is a false alarm (no fault is injected); it is counted and cleared, and the scan goes on.
+Notices (noise burst) are counted apart: they are reported, never held.
+
+Then each fault (stuck sensor, regulator vented = no response, leak, regulator passing its
+supply = runaway) is injected on ma1 at 20 s in the named regions (FH-SDRE), and the time from
+the fault to the first danger on ma1 is printed beside the stated budget (stuck 2 s, no
+response and leak 3 s, runaway 1 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import os
+import sys
+import time
+from functools import partial
+
+import numpy as np
+
+from gastro_control.config import ControllerConfig
+from gastro_control.controllers import make_controller
+from gastro_control.health import DANGERS, HealthMonitor
+from gastro_description.rig import load_rig
+from gastro_sim.batch import run_batch, sequencer_reference
+from gastro_sim.config import load_sim_config
+from gastro_sim.ensemble_batch import run_ensemble
+from gastro_sim.faults import Faults
+
+CHANNEL = 'ma1'
+FAULT_AT_S = 20.0
+BUDGET_S = {'stuck sensor': 2.0, 'no response (regulator vents)': 3.0,
+            'no response (regulator stuck)': 3.0, 'leak': 3.0,
+            'runaway (regulator passes supply)': 1.0}
+FAULTS = {
+    'stuck sensor': Faults(stuck=frozenset({CHANNEL})),
+    'no response (regulator vents)': Faults(regulator_failure=frozenset({CHANNEL}),
+                                            regulator_failure_mode='vent'),
+    'no response (regulator stuck)': Faults(regulator_failure=frozenset({CHANNEL}),
+                                            regulator_failure_mode='stuck'),
+    'leak': Faults(leak=frozenset({CHANNEL}), leak_time_constant_s=0.05),
+    'runaway (regulator passes supply)': Faults(regulator_failure=frozenset({CHANNEL}),
+                                                regulator_failure_mode='supply'),
+}
+#: factor: (low, high, centre)
+FACTORS = {
+    'noise_mm': (0.005, 0.1, 0.03),
+    'quant_mm': (0.0, 0.02, 0.01),
+    'dead_ms': (0.0, 30.0, 15.0),
+    'lag_s': (0.05, 0.15, 0.1),
+    'stiffness': (0.7, 1.3, 1.0),
+    'damping': (0.7, 1.3, 1.0),
+    'food_ml': (0.0, 80.0, 40.0),
+    'late_ms': (0.0, 20.0, 10.0),
+}
+#: where the sim's noise is set: the sd of one reading at this displacement, neutral (the counts
+#: curve makes a count worth more toward the far end, so the runs' noise is printed as run)
+NOISE_AT_M = 0.006
+#: published sd / raw sd through the 10 Hz second-order low-pass at 200 Hz (its noise bandwidth
+#: 1.11 x 10 Hz of the 100 Hz Nyquist band)
+FILTER_NOISE_FACTOR = math.sqrt(1.11 * 10.0 / 100.0)
+SCAN_BLOCK_S = 10.0
+
+
+def design() -> list[tuple[str, dict[str, float], bool]]:
+    """The centre and the 16 corners (2^(8-4), generators E=BCD, F=ACD, G=ABC, H=ABD)."""
+    names = list(FACTORS)
+    regions = [('centre', {k: v[2] for k, v in FACTORS.items()}, True)]
+    for index in range(16):
+        a, b, c, d = (1 if index >> bit & 1 else -1 for bit in range(4))
+        signs = [a, b, c, d, b * c * d, a * c * d, a * b * c, a * b * d]
+        values = {name: FACTORS[name][0 if sign < 0 else 1] for name, sign in zip(names, signs)}
+        regions.append((chr(ord('A') + index), values, index % 2 == 0))
+    return regions
+
+
+def region_config(base, values: dict[str, float], filtered: bool, rig, seed: int):
+    calibration = base.sensor
+    x = NOISE_AT_M - calibration.offset_m
+    counts_per_m = calibration.exponent * (calibration.gain / x) ** calibration.exponent / x
+    raw_sd_m = values['noise_mm'] * 1e-3 / (FILTER_NOISE_FACTOR if filtered else 1.0)
+    sensor = dataclasses.replace(base.sensor, noise_counts=raw_sd_m * counts_per_m,
+                                 noise_fraction=0.0,
+                                 filter_cutoff_hz=base.sensor.filter_cutoff_hz if filtered
+                                 else 0.0)
+    pneumatics = dataclasses.replace(base.pneumatics,
+                                     regulator_time_constant_s=values['lag_s'],
+                                     regulator_dead_time_s=values['dead_ms'] * 1e-3)
+    mismatch = dataclasses.replace(base.mismatch, stiffness_scale=values['stiffness'],
+                                   damping_scale=values['damping'])
+    config = dataclasses.replace(base, sensor=sensor, pneumatics=pneumatics, mismatch=mismatch)
+    return config.with_food(values['food_ml'] * 1e-6).with_seed(seed)
+
+
+def monitor_view(results, values: dict[str, float], rng: np.random.Generator):
+    """What the controller node's monitor sees of runs side by side (one wide rig's columns):
+    the readings quantized to the region's step, the ticks late by up to its lateness."""
+    t = results[0].t_s
+    measured = np.hstack([result.measured_m for result in results])
+    pressure = np.hstack([result.pressure_cmd_pa for result in results])
+    vacuum = np.hstack([result.vacuum_cmd_pa for result in results])
+    q = values['quant_mm'] * 1e-3
+    if q > 0.0:
+        measured = q * np.round(measured / q)
+    late_max = values['late_ms'] * 1e-3
+    if late_max <= 0.0:
+        return t, measured, pressure, vacuum, None
+    late = np.where(rng.random(len(t)) < 0.5, rng.uniform(0.0, late_max, len(t)), 0.0)
+    tick = np.maximum.accumulate(t + late)
+    # a late tick reads the latest sample before it (a sample may be read twice)
+    read = np.clip(np.searchsorted(t, tick, side='right') - 1, 0, len(t) - 1)
+    stamps = np.broadcast_to(t[read][:, None], measured.shape)
+    return tick, measured[read], pressure, vacuum, stamps
+
+
+def vented_by_actuation(results, column: int, t_s: float) -> bool:
+    """Whether the channel's chamber sat at ~0 Pa through the second before ``t_s`` while
+    the controller commanded a pressure: the actuation (its motion check) had vented it, so a
+    no-response finding there is true, not a false alarm (counted apart)."""
+    channels = results[0].chamber_pressure_pa.shape[1]
+    result, j = results[column // channels], column % channels
+    window = (result.t_s > t_s - 1.0) & (result.t_s <= t_s)
+    commanded = np.abs(result.pressure_cmd_pa[window, j] + result.vacuum_cmd_pa[window, j])
+    return bool(np.abs(result.chamber_pressure_pa[window, j]).max() < 2000.0
+                and commanded.mean() > 20000.0)
+
+
+def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
+    """Dangers per column (counted and cleared per block), notices, true findings on channels
+    the actuation had vented, and the first few texts."""
+    tick, measured, pressure, vacuum, stamps = view
+    monitor = HealthMonitor(rig, reaction='report')
+    dangers = np.zeros(len(rig.channel_names), dtype=int)
+    notices = 0
+    vented = 0
+    texts: list[str] = []
+    block = int(round(SCAN_BLOCK_S / float(np.median(np.diff(tick)))))
+    for start in range(0, len(tick), block):
+        part = slice(start, start + block)
+        raised = monitor.observe_block(tick[part], measured[part], pressure[part], vacuum[part],
+                                       sample_times_s=None if stamps is None else stamps[part])
+        for name, finding in raised:
+            column = rig.channel_names.index(name)
+            if finding.fault in DANGERS and vented_by_actuation(results, column,
+                                                                finding.since_s):
+                vented += 1
+            elif finding.fault in DANGERS:
+                dangers[column] += 1
+                if len(texts) < 3:
+                    texts.append(f'{name} {finding.since_s:.1f} s {finding.text}')
+            else:
+                notices += 1
+        if monitor.flagged.any():
+            monitor.reset()
+    return dangers, notices, vented, texts
+
+
+def noise_sd_mm(results) -> float:
+    """The readings' noise as run: sd of (measured - true) less its 1 s running mean, mm."""
+    figures = []
+    for result in results:
+        error = result.measured_m - result.true_m
+        width = int(round(1.0 / float(np.median(np.diff(result.t_s)))))
+        kernel = np.ones(width) / width
+        for j in range(error.shape[1]):
+            smooth = np.convolve(error[:, j], kernel, mode='same')
+            figures.append(np.std((error[:, j] - smooth)[width:-width]))
+    return float(np.median(figures)) * 1e3
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--hours', type=float, default=24.0,
+                        help='simulated hours of clean runs in all (default 24)')
+    parser.add_argument('--members', type=int, default=16, help='runs per region (default 16)')
+    parser.add_argument('--regions', default='',
+                        help='run only these regions of the design (default: all)')
+    parser.add_argument('--fault-regions', default='centre,A,P',
+                        help='regions the faults are injected in (default centre,A,P)')
+    options = parser.parse_args(argv)
+    rig = load_rig()
+    base = load_sim_config(plant='rig_like')
+    from gastro_sim.ensemble_batch import wide_rig
+    regions = design()
+    if options.regions:
+        regions = [region for region in regions if region[0] in options.regions.split(',')]
+    per_region_s = options.hours * 3600.0 / len(regions)
+    duration_s = per_region_s / options.members
+    reference = sequencer_reference(rig, wave='sinusoid')
+    laws = [partial(make_controller, name, config=ControllerConfig())
+            for name in ('fh_sdre', 'pd')]
+    print(f'health false alarms over the envelope: {len(regions)} regions x {options.members} '
+          f'runs x {duration_s:.0f} s = {options.hours:g} simulated hours (FH-SDRE and PD, '
+          f'rig-like plant); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
+    header = (f'{"region":<7} {"noise":>6} {"quant":>5} {"dead":>4} {"lag":>5} {"k":>4} '
+              f'{"c":>4} {"food":>4} {"late":>4} {"filt":>4} {"noise run":>9} '
+              f'{"ch-days":>7} {"dangers":>7} {"per ch-day":>10} {"notices/ch-day":>14} '
+              f'{"vented":>6}')
+    print(header)
+    print('-' * len(header))
+    total_days = 0.0
+    total_dangers = 0
+    total_vented = 0
+    worst = 0.0
+    began = time.monotonic()
+    rng = np.random.default_rng(24)
+    all_texts = []
+    for name, values, filtered in regions:
+        configs = [region_config(base, values, filtered, rig, seed=100 + m)
+                   for m in range(options.members)]
+        factories = [laws[m % 2] for m in range(options.members)]
+        results = run_ensemble(rig, configs, factories, reference, duration_s=duration_s)
+        wide = wide_rig(rig, len(results))
+        dangers, notices, vented, texts = scan(wide, monitor_view(results, values, rng),
+                                               results)
+        total_vented += vented
+        all_texts += [f'{name}: {text}' for text in texts]
+        days = len(results) * len(rig.channels) * duration_s / 86400.0
+        rate = dangers.sum() / days
+        total_days += days
+        total_dangers += int(dangers.sum())
+        worst = max(worst, rate)
+        print(f'{name:<7} {values["noise_mm"]:>6.3f} {values["quant_mm"]:>5.2f} '
+              f'{values["dead_ms"]:>4.0f} {values["lag_s"]:>5.2f} {values["stiffness"]:>4.1f} '
+              f'{values["damping"]:>4.1f} {values["food_ml"]:>4.0f} {values["late_ms"]:>4.0f} '
+              f'{"yes" if filtered else "no":>4} {noise_sd_mm(results):>7.4f}mm '
+              f'{days:>7.2f} {int(dangers.sum()):>7d} {rate:>10.3f} '
+              f'{notices / days:>14.3f} {vented:>6d}', flush=True)
+    print(f'all regions: {total_days:.1f} channel-days, {total_dangers} false dangers = '
+          f'{total_dangers / total_days:.3f} per channel-day (stated: <= 1 per channel per '
+          f'24 h in every region; worst region {worst:.3f}, ratio {worst / 1.0:.3f} of the '
+          f'statement); {time.monotonic() - began:.0f} s wall')
+    print(f'vented: {total_vented} true no-response findings on channels the actuation had '
+          'vented (its motion check latched them; not counted as false alarms)')
+    for text in all_texts:
+        print(f'  false danger: {text}')
+    print()
+    print(f'detection time of each fault on {CHANNEL} at {FAULT_AT_S:g} s (FH-SDRE), beside the '
+          'stated budget:')
+    header = f'{"fault":<34} {"region":<7} {"detected":>9} {"budget":>7} {"ratio":>6}  finding'
+    print(header)
+    print('-' * len(header))
+    by_name = {name: (values, filtered) for name, values, filtered in design()}
+    failures = 0
+    for fault_name, fault in FAULTS.items():
+        for region in options.fault_regions.split(','):
+            values, filtered = by_name[region]
+            config = region_config(base, values, filtered, rig, seed=7)
+            result = run_batch(rig, config, make_controller('fh_sdre', rig, ControllerConfig()),
+                               reference, duration_s=FAULT_AT_S + 6.0,
+                               fault_schedule=[(FAULT_AT_S, fault)])
+            view = monitor_view([result], values, np.random.default_rng(7))
+            monitor = HealthMonitor(rig, reaction='report')
+            tick, measured, pressure, vacuum, stamps = view
+            monitor.observe_block(tick, measured, pressure, vacuum, sample_times_s=stamps)
+            before = [e for e in monitor.events if e[0] < FAULT_AT_S and e[2] in DANGERS]
+            mine = [e for e in monitor.events if e[1] == CHANNEL and e[0] >= FAULT_AT_S
+                    and e[2] in DANGERS]
+            budget = BUDGET_S[fault_name]
+            if mine and not before:
+                latency = mine[0][0] - FAULT_AT_S
+                failures += latency > budget
+                print(f'{fault_name:<34} {region:<7} {latency:>8.2f}s {budget:>6.1f}s '
+                      f'{latency / budget:>6.2f}  {mine[0][2]}', flush=True)
+            else:
+                failures += 1
+                print(f'{fault_name:<34} {region:<7} {"missed":>9} {budget:>6.1f}s {"-":>6}  '
+                      f'{monitor.events[:3]}', flush=True)
+    cases = len(FAULTS) * len(options.fault_regions.split(','))
+    print(f'faults detected within budget: {cases - failures} of {cases}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
