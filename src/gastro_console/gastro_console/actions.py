@@ -77,6 +77,8 @@ ALLOW_LIST: tuple[Action, ...] = (
     ServiceCall('wave_stop', 'stop wave', 'sequencer', 'stop', TRIGGER),
     ServiceCall('wave_restart', 'restart wave', 'sequencer', 'restart', TRIGGER),
     ParameterSet('controller', 'controller', 'controller', 'controller', CONTROLLER_CHOICES),
+    # clears the health monitor's latched dangers (held channels resume): docs/health.md
+    ServiceCall('health_reset', 'reset health', 'controller', 'reset_health', TRIGGER),
     ServiceCall('record_start', 'start recording', 'recorder', 'record', SET_BOOL, True),
     ServiceCall('record_stop', 'stop recording', 'recorder', 'record', SET_BOOL, False),
     ServiceCall('record_acknowledge', 'acknowledge', 'recorder', 'acknowledge', TRIGGER),

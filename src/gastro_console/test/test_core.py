@@ -141,8 +141,8 @@ def test_a_recorder_gone_silent_is_an_alarm_until_heard_again():
 
 def test_allow_list_maps_each_action_to_one_call_and_never_sets_actuation():
     assert {a.action_id for a in ALLOW_LIST} == {
-        'wave_start', 'wave_stop', 'wave_restart', 'controller', 'record_start', 'record_stop',
-        'record_acknowledge', 'estop', 'estop_release'}
+        'wave_start', 'wave_stop', 'wave_restart', 'controller', 'health_reset', 'record_start',
+        'record_stop', 'record_acknowledge', 'estop', 'estop_release'}
     for action in ALLOW_LIST:
         if isinstance(action, ParameterSet):
             assert action.node != 'actuation'

@@ -285,14 +285,15 @@ class ControllerNode(Node):
                 level = Level.WARN
             else:
                 level = Level.OK
-            # stable: the finding's name, and whether it holds the channel; the figures at
-            # detection are the detail, what to do about it is to_clear
-            text = (FAULT_TEXT[verdict.fault] if verdict.fault else 'ok') + (
-                ' (channel held at 0 Pa / 0 Pa)' if held[index] else '')
+            # stable: the finding's name, whether it holds the channel and what to do about it
+            # (the console shows this text); the figures at detection are the detail
             to_clear = verdict.clear_text
             if verdict.danger:
                 to_clear += (' (service ~/reset_health of this node, or "reset health" in the '
                              'console)')
+            text = (FAULT_TEXT[verdict.fault] if verdict.fault else 'ok') + (
+                ' (channel held at 0 Pa / 0 Pa)' if held[index] else '') + (
+                f': {verdict.clear_text}' if verdict.fault else '')
             self.diagnostics.set(controller_health(name), level, text, [
                 ('fault', verdict.fault or 'none'),
                 ('kind', 'danger' if verdict.danger else ('notice' if verdict.fault else 'none')),

@@ -5,7 +5,9 @@ The graph: the installed ``sim`` (lockstep, ``faults.regulator_failure:=ma1`` ve
 start), ``controller`` (trigger:=measurements, default reaction ``hold``) and ``sequencer``
 executables over DDS. The flag must come within the rig's stated bound after the wave starts
 moving the channel, name the fault (``no response to pressure``, key ``fault`` =
-``no_response``), leave the six healthy channels alone, and ma1's commands must be 0 Pa after.
+``no_response``) and say how to clear it, leave the six healthy channels alone, and ma1's
+commands must be 0 Pa after. The controller's ``~/reset_health`` (std_srvs/Trigger, the
+console's "reset health") then clears the hold: ma1's status returns to ok.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure
+from std_srvs.srv import Trigger
 
 from gastro_description.rig import load_rig
 from gastro_ros.qos import COMMAND_QOS
@@ -45,6 +48,8 @@ def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None
                             '-p', 'use_sim_time:=true', '-p', 'wave_established:=true',
                             env=env, log_path=tmp_path / 'seq.log')
     flags: dict[str, tuple[str, dict[str, str]]] = {}
+    ma1_levels: list[int] = []
+    reset: list[Trigger.Response] = []
     commands: list[tuple[float, float]] = []
     old_env = dict(os.environ)
     os.environ.update(env)
@@ -58,6 +63,8 @@ def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None
                 if status.name.endswith(' health') and status.level[0] == 2:
                     flags.setdefault(status.name, (status.message,
                                                    {kv.key: kv.value for kv in status.values}))
+                if status.name == 'controller: ma1 health':
+                    ma1_levels.append(status.level[0])
 
         def on_pressure(msg: FluidPressure) -> None:
             stamp = msg.header.stamp
@@ -81,6 +88,15 @@ def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None
             for _ in range(50):
                 executor.spin_once(timeout_sec=0.01)
             assert not sim.running(), sim.output()[-2000:]
+            client = node.create_client(Trigger, 'controller/reset_health')
+            assert client.wait_for_service(timeout_sec=30.0)
+            before_reset = len(ma1_levels)
+            future = client.call_async(Trigger.Request())
+            assert wait_for(future.done, timeout_s=30.0,
+                            spin=lambda t: executor.spin_once(timeout_sec=t))
+            reset.append(future.result())
+            assert wait_for(lambda: 0 in ma1_levels[before_reset:], timeout_s=30.0,
+                            spin=lambda t: executor.spin_once(timeout_sec=t))
             ctl_log = controller.output()
         executor.shutdown()
         node.destroy_node()
@@ -93,6 +109,8 @@ def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None
     assert message.startswith('no response to pressure'), message
     assert values['fault'] == 'no_response' and values['reaction'] == 'hold'
     assert 'held at 0 Pa' in message
+    assert 'then reset health' in message, message
+    assert 'reset_health' in values['to_clear'] and values['kind'] == 'danger'
     print(f'\nFIGURE graph: ma1 flagged at sim t = {float(values["since_s"]):.3f} s '
           f'(fault from the start; stated bound {FLAG_WITHIN_S:.1f} s after the wave moves it): '
           f'{message}')
@@ -101,3 +119,5 @@ def test_a_vented_regulator_is_flagged_on_diagnostics_and_held(tmp_path) -> None
     assert after and max(after) == 0.0
     assert max(pressure for stamp_s, pressure in commands if stamp_s <= since_s) > 0.0
     assert 'ma1: no response to pressure' in ctl_log
+    assert reset[0].success and reset[0].message == 'cleared ma1', reset[0]
+    assert ma1_levels[before_reset:][-1] == 0, ma1_levels

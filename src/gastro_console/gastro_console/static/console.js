@@ -3,8 +3,8 @@
 (function () {
   const COLORS = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#8c564b', '#17becf'];
   const GROUP_OF = {estop: 'estop', estop_release: 'estop', wave_start: 'wave', wave_stop: 'wave',
-    wave_restart: 'wave', controller: 'controller', record_start: 'record', record_stop: 'record',
-    record_acknowledge: 'record'};
+    wave_restart: 'wave', controller: 'controller', health_reset: 'controller',
+    record_start: 'record', record_stop: 'record', record_acknowledge: 'record'};
   const state = {layout: null, t: [], lines: {}, plots: [], frames: 0, rows: 0, dirty: false,
     windowS: 60, lastT: null};
   window.gastroConsole = state;  // read by the browser test
