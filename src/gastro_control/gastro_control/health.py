@@ -281,6 +281,15 @@ class HealthMonitor:
         self.events: list[tuple[float, str, str]] = []
         #: the last window's noise figure per channel (m), for /diagnostics
         self.window_noise_m = np.full(count, np.nan)
+        #: the largest |force residual| / bound seen per channel (how close to a finding)
+        self.residual_peak = np.zeros(count)
+        # the fraction of a static reply the slowest, stiffest plausible bellows makes within
+        # one window: stiffness and damping off by model_force_uncertainty, the area by
+        # area_uncertainty (the stuck-sensor check asks for a move it must show)
+        u = s.model_force_uncertainty
+        slowest_s = self.c_ns_per_m * (1.0 + u) / (self.k_n_per_m * max(1.0 - u, 0.05))
+        self._slowest_reply = ((1.0 - u) / (1.0 + u) * (1.0 - s.area_uncertainty)
+                               * (1.0 - np.exp(-s.window_s / slowest_s)))
 
     def _new_streaks(self) -> _Streaks:
         count = len(self.channel_names)
@@ -523,8 +532,12 @@ class HealthMonitor:
         frozen_band = np.spacing(np.float32(np.abs(r_mean) + self.neutral_m)).astype(float) * 4.0
         # the bellows' static reply to the window's change of commanded pressure (m)
         asked_move = self.area_m2 * (p.max(axis=0) - p.min(axis=0)) / self.k_n_per_m
+        ratio = np.where(evaluable, np.abs(residual) / bound, 0.0)
+        self.residual_peak = np.fmax(self.residual_peak, ratio)
         beyond = np.abs(residual) > bound
-        visible = np.maximum(z * noise, 3.0 * self.quantization_m)
+        # a move the reading must show: beyond the noise, and (a quantized reading) two steps
+        # made by the slowest, stiffest plausible bellows within the window
+        visible = np.maximum(z * noise, 2.0 * self.quantization_m / self._slowest_reply)
         found = {name: np.zeros(len(self.channel_names), dtype=bool) for name in FAULTS}
         found['stuck_sensor'] = (evaluable & (r_range <= frozen_band)
                                  & (beyond | (asked_move > visible)))

@@ -8,11 +8,18 @@ of each injected fault (``make bench`` runs it; issue 24, docs/health.md).
 The envelope (docs/health.md, issue 24): sensor noise 0.005-0.1 mm sd, quantization up to
 0.02 mm, dead time 0-30 ms, pneumatic lag 0.05-0.15 s, stiffness and damping +-30 % of Table 3,
 coupling between neighbouring rings (the plant's 60 N/m and 40 N s/m in every region), food
-0-80 ml, controller ticks up to 20 ms late. Each region is the rig-like plant
-(config/rig_like.yaml: every rig-like effect on) with the factors set to one corner of a 16-run
-two-level fractional design over the eight factors (resolution IV: every main effect clear of
-every two-factor interaction), or to the centre; half the corners publish the sensor unfiltered
-(the independent plants of the issue), half through the sensors node's 10 Hz low-pass.
+0-80 ml, controller ticks up to 20 ms late. Each region is the simulated plant (config/sim.yaml:
+the truth differs from the controllers' model by stiffening, viscoelasticity, friction, the
+effective area, a 5 % spread per bellows; the rig-like effects are off, so the runs are
+compiled; the rig-like plant is the batch runs' of docs/health.md) with the factors at one
+corner of a 16-run two-level fractional design over the eight factors (resolution IV: every
+main effect clear of every two-factor interaction), or at the centre; half the corners publish
+the sensor unfiltered (the independent plants of the issue), half through the sensors node's
+10 Hz low-pass.
+
+A channel the actuation has vented (its motion check latched it: the chamber sits at 0 Pa while
+the controller commands a pressure) really does not respond: a no-response finding there is
+true, and is counted apart ("vented"), not as a false alarm.
 
 Each region runs ``--members`` closed loops (FH-SDRE and PD, a seed each) in one ensemble
 (gastro_sim.ensemble_batch), so that the regions together make ``--hours`` simulated hours;
@@ -159,6 +166,7 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
     notices = 0
     vented = 0
     texts: list[str] = []
+    scan.peak = 0.0
     block = int(round(SCAN_BLOCK_S / float(np.median(np.diff(tick)))))
     for start in range(0, len(tick), block):
         part = slice(start, start + block)
@@ -177,6 +185,7 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
                 notices += 1
         if monitor.flagged.any():
             monitor.reset()
+    scan.peak = float(monitor.residual_peak.max())
     return dangers, notices, vented, texts
 
 
@@ -204,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
                         help='regions the faults are injected in (default centre,A,P)')
     options = parser.parse_args(argv)
     rig = load_rig()
-    base = load_sim_config(plant='rig_like')
+    base = load_sim_config()
     from gastro_sim.ensemble_batch import wide_rig
     regions = design()
     if options.regions:
@@ -215,12 +224,12 @@ def main(argv: list[str] | None = None) -> int:
     laws = [partial(make_controller, name, config=ControllerConfig())
             for name in ('fh_sdre', 'pd')]
     print(f'health false alarms over the envelope: {len(regions)} regions x {options.members} '
-          f'runs x {duration_s:.0f} s = {options.hours:g} simulated hours (FH-SDRE and PD, '
-          f'rig-like plant); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
+          f'runs x {duration_s:.0f} s = {options.hours:g} simulated hours (FH-SDRE and PD); '
+          f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
     header = (f'{"region":<7} {"noise":>6} {"quant":>5} {"dead":>4} {"lag":>5} {"k":>4} '
               f'{"c":>4} {"food":>4} {"late":>4} {"filt":>4} {"noise run":>9} '
               f'{"ch-days":>7} {"dangers":>7} {"per ch-day":>10} {"notices/ch-day":>14} '
-              f'{"vented":>6}')
+              f'{"vented":>6} {"peak d/bound":>12}')
     print(header)
     print('-' * len(header))
     total_days = 0.0
@@ -250,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
               f'{values["damping"]:>4.1f} {values["food_ml"]:>4.0f} {values["late_ms"]:>4.0f} '
               f'{"yes" if filtered else "no":>4} {noise_sd_mm(results):>7.4f}mm '
               f'{days:>7.2f} {int(dangers.sum()):>7d} {rate:>10.3f} '
-              f'{notices / days:>14.3f} {vented:>6d}', flush=True)
+              f'{notices / days:>14.3f} {vented:>6d} {scan.peak:>12.2f}', flush=True)
     print(f'all regions: {total_days:.1f} channel-days, {total_dangers} false dangers = '
           f'{total_dangers / total_days:.3f} per channel-day (stated: <= 1 per channel per '
           f'24 h in every region; worst region {worst:.3f}, ratio {worst / 1.0:.3f} of the '
@@ -278,10 +287,16 @@ def main(argv: list[str] | None = None) -> int:
             monitor = HealthMonitor(rig, reaction='report')
             tick, measured, pressure, vacuum, stamps = view
             monitor.observe_block(tick, measured, pressure, vacuum, sample_times_s=stamps)
-            before = [e for e in monitor.events if e[0] < FAULT_AT_S and e[2] in DANGERS]
+            before = [e for e in monitor.events if e[0] < FAULT_AT_S and e[2] in DANGERS
+                      and not vented_by_actuation([result], rig.channel_names.index(e[1]),
+                                                  e[0])]
             mine = [e for e in monitor.events if e[1] == CHANNEL and e[0] >= FAULT_AT_S
                     and e[2] in DANGERS]
             budget = BUDGET_S[fault_name]
+            if vented_by_actuation([result], rig.channel_names.index(CHANNEL), FAULT_AT_S):
+                print(f'{fault_name:<34} {region:<7} {"-":>9} {budget:>6.1f}s {"-":>6}  '
+                      f'{CHANNEL} already vented by the actuation before the fault', flush=True)
+                continue
             if mine and not before:
                 latency = mine[0][0] - FAULT_AT_S
                 failures += latency > budget
