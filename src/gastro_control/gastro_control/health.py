@@ -236,10 +236,11 @@ class HealthMonitor:
         count = len(self.channel_names)
         self.neutral_m = rig.course.neutral_m
         self.span_m = rig.course.max_m - rig.course.neutral_m
-        self.stiffening = rig.bellows.stiffening
         self.area_slope = rig.bellows.area_slope
         self.limit_m = rig.limits.displacement_interlock_m - rig.course.neutral_m
         identified = [channel.identified for channel in rig.channels]
+        self.stiffening = np.array([m.stiffening if m is not None else rig.bellows.stiffening
+                                    for m in identified])
         self.k_n_per_m = np.array([m.k_t_n_per_m if m is not None else rig.rispa.k_t_n_per_m
                                    for m in identified])
         self.c_ns_per_m = np.array([m.c_t_ns_per_m if m is not None else rig.rispa.c_t_ns_per_m
