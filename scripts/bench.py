@@ -19,6 +19,9 @@ ratios, not the absolute times). Figures:
   publisher and by the recorder itself, and its loss-free rate - gastro_bags
 * sensor sweep time vs bus time and sample period - gastro_sensors; actuation tick cost -
   gastro_actuation; reference tick cost - gastro_sequencer
+* the health checks' false alarms per channel-day over 24 simulated hours of the envelope
+  beside each fault's detection time, and 10 minutes of the realtime graph under CPU load -
+  gastro_control (docs/health.md)
 """
 
 from __future__ import annotations
@@ -68,6 +71,14 @@ BENCHES = [
      [sys.executable, 'src/gastro_actuation/bench/bench_safety_kernel.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
+    ('Health checks: false alarms per channel-day over the envelope (24 simulated hours) beside '
+     'the detection time of each injected fault (gastro_control, docs/health.md)',
+     [sys.executable, 'src/gastro_sim/bench/health_false_alarms.py', '--hours', '24']),
+    ('Health checks: 10 minutes of the realtime simulated graph beside two busy processes, no '
+     'false alarm (gastro_control)',
+     ['env', 'GASTRO_HEALTH_LOAD_S=600', f'GASTRO_TEST_DOMAINS={GRAPH_DOMAINS[0]}-'
+      f'{GRAPH_DOMAINS[1]}', sys.executable, '-m', 'pytest', '-q', '-s', '-p',
+      'no:cacheprovider', 'src/gastro_control/test/test_health_realtime_load.py']),
 ]
 
 

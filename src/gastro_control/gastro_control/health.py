@@ -39,6 +39,8 @@ leak            danger    short of the commanded force beyond the bound, but res
 runaway         danger    more force than commanded beyond the bound, moving the way it
                           pushes (a regulator passing its supply, a line stuck open)
 noise_burst     notice    noise level > :data:`NOISE_BURST_RATIO` x the tracked noise
+command_chatter notice    the commands switch lines :data:`CHATTER_FLIPS` times in a window
+                          (a law amplifying noise): the force checks cannot judge it
 =============== ========= ===============================================================
 
 The reaction is one of :data:`REACTIONS`: ``report`` (flag only), ``hold`` (hold the channels
@@ -78,7 +80,7 @@ __all__ = [
 ]
 
 DANGERS = ('stuck_sensor', 'no_response', 'leak', 'runaway')
-NOTICES = ('noise_burst',)
+NOTICES = ('noise_burst', 'command_chatter')
 FAULTS = DANGERS + NOTICES
 #: the stable text each finding's /diagnostics message starts with
 FAULT_TEXT = {
@@ -87,6 +89,7 @@ FAULT_TEXT = {
     'no_response': 'no response to pressure',
     'leak': 'leak',
     'runaway': 'runaway',
+    'command_chatter': 'commands chatter between the lines',
 }
 #: what the operator does about a held channel (the /diagnostics text and the console say it)
 CLEAR_TEXT = {
@@ -95,6 +98,8 @@ CLEAR_TEXT = {
     'leak': 'check the line and the bellows for a leak, then reset health',
     'runaway': 'check the regulator (it may pass its supply) and the line, then reset health',
     'noise_burst': 'reported only; the monitor adapts (check the sensor if it persists)',
+    'command_chatter': ('reported only: the law amplifies the sensor noise; lower its gains or '
+                        'filter the readings more (measure the noise with identify, tune)'),
 }
 REACTIONS = ('report', 'hold', 'stop')
 #: the monitor evaluates the last ``window_s`` of data this often
@@ -102,7 +107,10 @@ HOP_S = 0.25
 #: how long each finding must hold, hop after hop, before it is raised (the detection-time
 #: budgets: stuck sensor 2 s, no response or leak 3 s, runaway 1 s, each including the window)
 CONFIRM_S = {'stuck_sensor': 0.75, 'no_response': 1.0, 'leak': 1.0, 'runaway': 0.5,
-             'noise_burst': 0.5}
+             'noise_burst': 1.0, 'command_chatter': 2.0}
+#: line switches within one window that make it chatter (a healthy law switches lines at the
+#: wave's turning points: twice in 20 s)
+CHATTER_FLIPS = 4
 #: a notice clears after this long without it
 NOTICE_CLEAR_S = 2.0
 #: lag of the noise statistic's high-pass residual: beyond most of the 10 Hz filter's memory,
@@ -111,7 +119,7 @@ NOISE_LAG_S = 0.02
 #: start-up: the noise is acquired (largest window figure) over this long before it is tracked
 ACQUIRE_S = 2.0
 #: a window's noise beyond this many times the tracked figure is a noise burst (notice)
-NOISE_BURST_RATIO = 4.0
+NOISE_BURST_RATIO = 6.0
 #: the tracker's log step per window (up by 0.9 of it, down by 0.1: the 90th percentile)
 TRACKER_STEP = 0.04
 #: the fraction of a window's steps that are exact repeats beyond which the reading is taken as
@@ -170,6 +178,16 @@ def high_pass_noise_sd(t_s: np.ndarray, r: np.ndarray, fresh: np.ndarray,
         residual = (r[lag:-lag] - w_minus * r[:-2 * lag] - w_plus * r[2 * lag:]) / np.sqrt(
             1.0 + w_minus ** 2 + w_plus ** 2)
     return _MAD_TO_SD * _column_medians(np.abs(residual), ok, least=8)
+
+
+def _line_flips(commanded: np.ndarray) -> np.ndarray:
+    """Per column, how often the commands switch between the pressure (> 0) and the vacuum
+    (< 0) line (a 0 between them does not count as a switch)."""
+    sign = np.sign(commanded)
+    rows = np.arange(len(sign))[:, None]
+    last = np.maximum.accumulate(np.where(sign != 0.0, rows, 0), axis=0)
+    held = np.take_along_axis(sign, last, axis=0)
+    return ((held[1:] * held[:-1]) < 0.0).sum(axis=0)
 
 
 def _column_medians(values: np.ndarray, use: np.ndarray, *, least: int) -> np.ndarray:
@@ -368,7 +386,7 @@ class HealthMonitor:
         fresh = finite & (stamps > self._last_sample)
         self._last_sample = np.where(fresh, stamps, self._last_sample)
         self._chunks.append((np.array([t_s]), stamps[None, :], measured[None, :],
-                             self._p_lag[None, :], fresh[None, :]))
+                             self._p_lag[None, :], fresh[None, :], commanded[None, :]))
         if self._last_eval_t is None:
             self._last_eval_t = t_s
         if t_s < self._last_eval_t + HOP_S - 1e-9:
@@ -415,11 +433,11 @@ class HealthMonitor:
             stop = int(np.searchsorted(t[start:], due, side='left')) + start
             if stop >= len(t):
                 self._chunks.append((t[start:], stamps[start:], measured[start:],
-                                     p_lag[start:], fresh[start:]))
+                                     p_lag[start:], fresh[start:], commanded[start:]))
                 break
             self._chunks.append((t[start:stop + 1], stamps[start:stop + 1],
                                  measured[start:stop + 1], p_lag[start:stop + 1],
-                                 fresh[start:stop + 1]))
+                                 fresh[start:stop + 1], commanded[start:stop + 1]))
             self._last_eval_t = float(t[stop])
             raised += self._evaluate_window(float(t[stop]))
             start = stop + 1
@@ -445,14 +463,13 @@ class HealthMonitor:
 
     def _evaluate_window(self, t_now: float) -> list[tuple[str, ChannelHealth]]:
         chunks = [np.concatenate(part) for part in zip(*self._chunks)]
-        t, stamps, measured, p_lag, fresh = chunks
-        keep = t > t_now - self.settings.window_s - 1e-9
-        t, stamps, measured, p_lag, fresh = (t[keep], stamps[keep], measured[keep],
-                                             p_lag[keep], fresh[keep])
-        self._chunks = [(t, stamps, measured, p_lag, fresh)]
+        keep = chunks[0] > t_now - self.settings.window_s - 1e-9
+        t, stamps, measured, p_lag, fresh, commanded = (part[keep] for part in chunks)
+        self._chunks = [(t, stamps, measured, p_lag, fresh, commanded)]
         if len(t) < 4:
             return []
-        return self._evaluate(t_now, t, stamps, measured - self.neutral_m, p_lag, fresh)
+        return self._evaluate(t_now, t, stamps, measured - self.neutral_m, p_lag, fresh,
+                              _line_flips(commanded))
 
     def _learn_quantization(self, r: np.ndarray, fresh: np.ndarray) -> None:
         """A quantized reading repeats exactly (a float reading with noise never does): where
@@ -482,7 +499,8 @@ class HealthMonitor:
                                / self.span_m)
 
     def _evaluate(self, t_now: float, t: np.ndarray, stamps: np.ndarray, r: np.ndarray,
-                  p: np.ndarray, fresh: np.ndarray) -> list[tuple[str, ChannelHealth]]:
+                  p: np.ndarray, fresh: np.ndarray,
+                  flips: np.ndarray) -> list[tuple[str, ChannelHealth]]:
         s = self.settings
         z = s.threshold_sigma
         weight = fresh.astype(float)
@@ -542,7 +560,12 @@ class HealthMonitor:
         found = {name: np.zeros(len(self.channel_names), dtype=bool) for name in FAULTS}
         found['stuck_sensor'] = (evaluable & (r_range <= frozen_band)
                                  & (beyond | (asked_move > visible)))
-        candidates = evaluable & beyond & ~found['stuck_sensor']
+        # commands that jump between the pressure and the vacuum line tick after tick (a law
+        # amplifying sensor noise) never reach the chamber as the lag model has them: the
+        # force checks cannot judge such a window (reported as a notice, never a danger)
+        chatter = flips >= CHATTER_FLIPS
+        found['command_chatter'] = evaluable & chatter
+        candidates = evaluable & beyond & ~found['stuck_sensor'] & ~chatter
         direction = np.where(commanded >= 0.0, 1.0, -1.0)
         nothing_commanded = np.abs(commanded) <= s.unmodelled_force_n
         excess = nothing_commanded | ((commanded - shown) * direction <= 0.0) | (
@@ -569,7 +592,7 @@ class HealthMonitor:
         return self._confirm(t_now, found, {
             'residual': residual, 'bound': bound, 'shown': shown, 'commanded': commanded,
             'r_mean': r_mean, 'window_noise': window_noise, 'tracked': tracked,
-            'evaluable': evaluable})
+            'evaluable': evaluable, 'flips': flips})
 
     def _confirm(self, t_now: float, found: dict[str, np.ndarray],
                  figures: dict[str, np.ndarray]) -> list[tuple[str, ChannelHealth]]:
@@ -594,14 +617,16 @@ class HealthMonitor:
             if self.flags[j].fault:
                 continue
             notice = self.notices[j]
-            if found['noise_burst'][j]:
+            present = [fault for fault in NOTICES if found[fault][j]]
+            if present:
                 streaks.notice_quiet_s[j] = 0.0
-                if (not notice.fault
-                        and streaks.held_s['noise_burst'][j] >= CONFIRM_S['noise_burst'] - 1e-9):
-                    verdict = ChannelHealth('noise_burst', t_now,
-                                            self._detail('noise_burst', j, figures))
+                confirmed = [fault for fault in present
+                             if streaks.held_s[fault][j] >= CONFIRM_S[fault] - 1e-9]
+                if confirmed and notice.fault != confirmed[0]:
+                    verdict = ChannelHealth(confirmed[0], t_now,
+                                            self._detail(confirmed[0], j, figures))
                     self.notices[j] = verdict
-                    self.events.append((t_now, name, 'noise_burst'))
+                    self.events.append((t_now, name, confirmed[0]))
                     raised.append((name, verdict))
             elif notice.fault and figures['evaluable'][j]:
                 streaks.notice_quiet_s[j] += HOP_S
@@ -617,6 +642,10 @@ class HealthMonitor:
         if fault == 'noise_burst':
             return (f'noise sd {figures["window_noise"][j] * 1e3:.4f} mm, measured healthy '
                     f'{figures["tracked"][j] * 1e3:.4f} mm')
+        if fault == 'command_chatter':
+            return (f'{int(figures["flips"][j])} line switches in {self.settings.window_s:g} s '
+                    f'at noise sd {figures["window_noise"][j] * 1e3:.4f} mm; the force checks '
+                    'wait for steady commands')
         return (f'bellows shows {figures["shown"][j]:.2f} N, commands give '
                 f'{figures["commanded"][j]:.2f} N (model explains +/- '
                 f'{figures["bound"][j]:.2f} N) at {at_mm:.2f} mm')

@@ -5,8 +5,10 @@
   figures are used (the floor never below quantization / sqrt(12));
 * the measured noise matches the noise put in (an independent figure: numpy's sd of the noise
   itself), with ticks regular, late, or reading the same sample twice;
-* a quantized, noisy plant in a corner of the envelope raises nothing for three simulated
-  minutes (the compiled batch, then the monitor over the run as the node would see it);
+* a quantized, noisy plant in a corner of the envelope raises no danger for three simulated
+  minutes (the compiled batch, then the monitor over the run as the node would see it); the
+  law's commands chatter between the lines there (0.1 mm of unfiltered noise), which is
+  reported as a notice;
 * a noise burst on a channel is reported (a notice) and the channel is not held.
 """
 
@@ -19,7 +21,7 @@ import numpy as np
 
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
-from gastro_control.health import HealthMonitor, MonitoredController
+from gastro_control.health import DANGERS, HealthMonitor, MonitoredController
 from gastro_description.rig import IdentifiedModel, load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
@@ -125,12 +127,15 @@ def test_a_quantized_noisy_plant_in_an_envelope_corner_raises_nothing_for_minute
                                                    len(RIG.channel_names), axis=1))
     error = result.measured_m - result.true_m
     true_sd = np.std(np.diff(error, axis=0), axis=0) / math.sqrt(2.0)
-    print(f'\nFIGURE envelope corner, 180 s: findings {monitor.events}; noise measured '
+    dangers = [event for event in monitor.events if event[2] in DANGERS]
+    notices = sorted({fault for _, _, fault in monitor.events} - set(DANGERS))
+    print(f'\nFIGURE envelope corner, 180 s: dangers {dangers}; notices {notices}; noise measured '
           f'{np.round(monitor.noise_sd_m * 1e3, 4)} mm, run (diff/sqrt 2) '
           f'{np.round(true_sd * 1e3, 4)} mm, quantization learned '
           f'{np.round(monitor.quantization_m * 1e3, 4)} mm; peak |d|/bound '
           f'{monitor.residual_peak.max():.2f}')
-    assert monitor.events == []
+    assert dangers == []
+    assert notices in ([], ['command_chatter'])
     assert np.all(monitor.quantization_m >= step * 0.999)
     assert np.all(monitor.noise_sd_m > 0.5 * true_sd)
 

@@ -5,8 +5,9 @@ The graph: the installed ``sim`` (realtime: a wall-clock timer, like the rig), `
 beside it on this 2-core machine, so ticks come late and measurements are read twice (issue 24:
 the monitor then held every channel as "noise burst" within 2-5 s). No fault is injected: every
 channel's health status must stay ok for the whole run, and the channels must have been
-controlled (commands above 0 Pa) so a silent monitor cannot pass. A run of DURATION_S; the
-10-minute run is the benchmark's (scripts/bench_health.py).
+controlled (commands above 0 Pa) so a silent monitor cannot pass, and the controller must have
+logged its one calibration WARN (the default rig file has no measured noise). A run of
+DURATION_S; the 10-minute run is the benchmark's (scripts/bench.py).
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ from gastro_testing.processes import NodeProcess, isolated_ros_env, wait_for
 pytestmark = pytest.mark.ros
 
 RIG = load_rig()
-DURATION_S = 60.0
+#: GASTRO_HEALTH_LOAD_S: the benchmark runs it for 600 s (scripts/bench.py)
+DURATION_S = float(os.environ.get('GASTRO_HEALTH_LOAD_S', '60'))
 BUSY_PROCESSES = 2
 
 
@@ -96,3 +98,5 @@ def test_the_realtime_graph_under_cpu_load_raises_no_health_finding(tmp_path) ->
     assert len(health_seen) == len(RIG.channel_names), (health_seen, ctl_log[-2000:])
     assert driven == set(RIG.channel_names), (driven, ctl_log[-2000:])
     assert findings == {}, (findings, ctl_log[-3000:])
+    # a rig file without measured noise: one WARN at start saying how to calibrate
+    assert ctl_log.count('no measured sensor noise') == 1, ctl_log[-3000:]
