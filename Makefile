@@ -1,5 +1,6 @@
 # gastro: two commands from a fresh clone.
 #   make test   set up .venv (pinned), colcon build, run every package's tests
+#   make test-fast   the pure cores' tests only (no graph, no browser): under a minute
 #   make demo   set up, build, run the paper's experiments on the simulated rig
 # Everything runs with bash so scripts/env.sh (venv + colcon overlay) can be sourced.
 SHELL := /bin/bash
@@ -10,7 +11,7 @@ BUILD_STAMP := install/.gastro-built
 ENV := source scripts/env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: all venv build test demo bench identify-demo clean distclean
+.PHONY: all venv build test test-fast demo bench identify-demo clean distclean
 
 all: test
 
@@ -34,6 +35,9 @@ build: $(VENV_STAMP)
 
 test: build
 	$(ENV) scripts/run_tests.sh $(PYTEST_ARGS)
+
+test-fast: build
+	$(ENV) scripts/run_tests.sh --fast $(PYTEST_ARGS)
 
 demo: build
 	$(ENV) scripts/demo.sh $(if $(FULL),--full,) $(if $(PROFILES),--profiles $(PROFILES),)

@@ -1,8 +1,18 @@
 #!/usr/bin/env bash
 # Run every package's tests in one pytest session, isolated from any other ROS 2 traffic on
 # this machine: a random ROS_DOMAIN_ID for this run and localhost-only discovery.
+# Every failure counts: there is no rerun (docs/testing.md says how each flaky test was fixed).
+#   scripts/run_tests.sh [--fast] [PYTEST ARGS...]
+# --fast: only the pure cores' test files (gastro_testing.selection: no rclpy, no processes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+selected=()
+if [ "${1:-}" = "--fast" ]; then
+  shift
+  mapfile -t selected < <(python -m gastro_testing.selection)
+  echo "tests: --fast, the pure cores' test files less their slowest tests" \
+    "(gastro_testing.selection)"
+fi
 export ROS_DOMAIN_ID="${GASTRO_TEST_DOMAIN_ID:-$(( (RANDOM % 100) + 1 ))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
@@ -10,28 +20,25 @@ export MPLBACKEND=Agg
 # Lint first (configured in ruff.toml, pinned in requirements.txt): a second, not a test run.
 ruff check --quiet .
 echo "lint: ruff clean"
+# Tests in parallel (pytest-xdist, pinned in requirements.txt), one worker per core unless
+# GASTRO_TEST_WORKERS says otherwise (1: one process); each worker's graph tests take domains
+# of their own (gastro_testing.processes.test_domains).
+workers="${GASTRO_TEST_WORKERS:-$(nproc)}"
+parallel=()
+how="one process"
+if [ "$workers" -gt 1 ]; then
+  if python -c 'import xdist' 2>/dev/null; then
+    parallel=(-n "$workers" --dist loadfile)
+    how="$workers workers"
+  else
+    echo "tests: pytest-xdist missing, running in one process (make venv installs it)"
+  fi
+fi
 echo "tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID, graph tests on domains ${GASTRO_TEST_DOMAINS:-1-101}," \
-  "discovery LOCALHOST"
+  "discovery LOCALHOST, $how"
 # What killed earlier runs left (gastro_testing.netns, gastro_testing.shm): network namespaces
 # of dead test processes with whatever runs inside them, stray two-host probes, and Fast DDS
 # shared-memory files that no live process holds or maps (other sessions' are left alone).
 python -m gastro_testing.netns
 python -m gastro_testing.shm
-# Graph tests (real nodes over DDS, a browser, network namespaces) still fail now and then on a
-# loaded 2-core machine. A run with at most 5 failures runs just those tests once more, on their
-# own, and says so; the second run decides. More failures than that are a regression: no rerun.
-log=$(mktemp)
-trap 'rm -f "$log"' EXIT
-set +e
-python -m pytest "$@" 2>&1 | tee "$log"
-status=${PIPESTATUS[0]}
-set -e
-if [ "$status" -eq 1 ]; then
-  mapfile -t failed < <(sed -n 's/^\(FAILED\|ERROR\) \([^ ]*\).*/\2/p' "$log" | sort -u)
-  if [ "${#failed[@]}" -ge 1 ] && [ "${#failed[@]}" -le 5 ]; then
-    echo "tests: ${#failed[@]} failed; running them once more on their own: ${failed[*]}"
-    python -m pytest "${failed[@]}"
-    exit $?
-  fi
-fi
-exit "$status"
+exec python -m pytest "${parallel[@]}" "${selected[@]}" "$@"

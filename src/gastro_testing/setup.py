@@ -26,6 +26,10 @@ setup(
         'gastro_actuation.buses': [
             'fake = gastro_testing.rig_buses:open_fake_actuation_bus',
         ],
+        # a stopped test run leaves no process behind (gastro_testing.pytest_plugin)
+        'pytest11': [
+            'gastro_testing = gastro_testing.pytest_plugin',
+        ],
         'console_scripts': [
         ],
     },

@@ -161,13 +161,19 @@ def test_reference_bag_played_and_recorded_again_gives_the_same_figures(tmp_path
     for segment, value in original.segment_rmse_mm.items():
         assert replayed.segment_rmse_mm[segment] == pytest.approx(value, rel=1e-12)
     assert replayed.window_s == pytest.approx(original.window_s)
-    # sim-time bag: the player published /clock, within the bag's time span
-    assert len(after['/clock']) > 100
+    # sim-time bag: the player published /clock, within the bag's time span, to its end. Not
+    # a count: /clock is best effort at 100 Hz and a recorder starved of CPU keeps only some.
     typestore = jazzy_typestore()
-    clocks = [typestore.deserialize_cdr(raw, 'rosgraph_msgs/msg/Clock').clock
-              for raw in after['/clock']]
-    first = typestore.deserialize_cdr(before['/clock'][0], 'rosgraph_msgs/msg/Clock').clock
-    assert clocks[0].sec >= first.sec - 1
+
+    def seconds(raw: bytes) -> float:
+        clock = typestore.deserialize_cdr(raw, 'rosgraph_msgs/msg/Clock').clock
+        return clock.sec + clock.nanosec * 1e-9
+    clocks = [seconds(raw) for raw in after.get('/clock', ())]
+    assert len(clocks) >= 2, 'the player published no /clock'
+    assert all(b > a for a, b in zip(clocks, clocks[1:])), 'the played /clock went back'
+    first, last = seconds(before['/clock'][0]), seconds(before['/clock'][-1])
+    assert first - 1.0 <= clocks[0] and clocks[-1] <= last + 1.0
+    assert clocks[-1] >= last - 1.0, f'/clock stopped at {clocks[-1]}, the bag ends at {last}'
 
 
 def test_refuses_commands_onto_an_actuation_node_that_may_drive_hardware(tmp_path):

@@ -302,12 +302,25 @@ def test_sim_time_nothing_stamped_before_the_first_clock(env, graph, tmp_path):
           's), none dropped, no log_time 0')
 
 
+def _closed_splits(bag: Path) -> list[str]:
+    try:
+        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return []  # not written yet (or being replaced: the rename is atomic, the read is not)
+    return list(info['relative_file_paths'])
+
+
 def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
+    # What a SIGKILL may lose is the split being written, and only that: every closed split is
+    # on disk, listed, and whole. Not a time bound: a recorder starved of CPU rotates late and
+    # receives late, so how many seconds its open split held says nothing about the writer.
     bag = tmp_path / 'bag'
     process = recorder(env, bag, 'split_duration_s:=1.0').start()
     try:
-        assert graph.wait_recorder(process)
-        graph.spin(2.5)
+        assert graph.wait_recorder(process), process.output()
+        assert wait_for(lambda: len(_closed_splits(bag)) >= 2, timeout_s=60.0,
+                        spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
+            process.output()
         os.killpg(process.process.pid, signal.SIGKILL)
         killed_at = time.monotonic()
         process.process.wait(timeout=10)
@@ -316,15 +329,24 @@ def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     assert process.process.returncode == -signal.SIGKILL
     topics, values, _ = read_bag(bag)
     assert_contiguous(values, bag)
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    listed = info['relative_file_paths']
+    assert len(listed) >= 2
+    assert sorted(listed) == sorted(path.name for path in bag.glob('*.mcap'))
+    counted = {t['topic_metadata']['name']: t['message_count']
+               for t in info['topics_with_message_count']}
+    assert counted[DISPLACEMENT] == len(values)  # every message of a closed split is there
+    staging = bag / '.recording'
+    open_splits = list(staging.iterdir()) if staging.exists() else []
+    assert len(open_splits) <= 1, open_splits  # the one split being written, no other
+    for name in listed:
+        with open(bag / name, 'rb') as stream:
+            assert make_reader(stream).get_summary() is not None
     last = int(values[-1])
     published_before_kill = sum(1 for t in graph.published_at if t <= killed_at)
-    lost_s = killed_at - graph.published_at[last]
-    print(f'\nFIGURE recorder SIGKILL: {len(values)} displacement messages kept, '
-          f'{published_before_kill - last - 1} lost = {lost_s:.2f} s before the kill '
-          f'(split 1.0 s)')
-    assert lost_s < 1.0 + 2.0  # the open split plus a generous allowance for a loaded machine
-    with open(sorted(bag.glob('*.mcap'))[0], 'rb') as stream:
-        assert make_reader(stream).get_summary() is not None
+    print(f'\nFIGURE recorder SIGKILL: {len(values)} displacement messages kept in '
+          f'{len(listed)} closed splits, {published_before_kill - last - 1} lost = '
+          f'{killed_at - graph.published_at[last]:.2f} s before the kill (split 1.0 s)')
 
 
 def test_sigterm_closes_a_sqlite3_bag(env, graph, tmp_path):

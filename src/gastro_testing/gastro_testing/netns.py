@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 from gastro_testing.processes import teardown_uninterrupted
+from gastro_testing.reaper import RUN_TOKEN
 
 __all__ = [
     'NAMESPACE_PREFIX',
@@ -103,6 +104,19 @@ def _cmdline(pid: int) -> str:
         return ''
 
 
+def _is_test_process(pid: int) -> bool:
+    """A pytest run, or one of its pytest-xdist workers (a ``python -c ...`` that pytest started
+    after the plugin put the run's token, :data:`gastro_testing.reaper.RUN_TOKEN`, in its
+    environment)."""
+    if 'pytest' in _cmdline(pid):
+        return True
+    try:
+        environ = Path(f'/proc/{pid}/environ').read_bytes().split(b'\0')
+    except OSError:
+        return False
+    return any(variable.startswith(RUN_TOKEN.encode() + b'=') for variable in environ)
+
+
 def _stray_probes() -> list[int]:
     """``board_listener`` probes whose test process is gone (their parent is not a pytest)."""
     strays = []
@@ -116,7 +130,7 @@ def _stray_probes() -> list[int]:
                 and argv[1].endswith(f'/{PROBE_SCRIPT}')):
             continue
         parent = _parent(pid)
-        if parent <= 1 or 'pytest' not in _cmdline(parent):
+        if parent <= 1 or not _is_test_process(parent):
             strays.append(pid)
     return strays
 

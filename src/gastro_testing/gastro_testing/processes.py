@@ -5,6 +5,13 @@ each a ROS_DOMAIN_ID of its own (in turn from a random start, in the run's range
 ``GASTRO_TEST_DOMAINS``, 1..101 by default) and localhost-only discovery. :class:`NodeProcess`
 starts an installed executable the way a user does (``ros2 run``) in its own process group and
 always reaps it.
+
+No test run leaves a process behind, however it is stopped: every group started here is listed
+(:func:`track_group`; a test that starts a group some other way, the browser's chromedriver,
+lists it too) and ended when the run ends (:func:`end_live_groups`, from the pytest plugin
+``gastro_testing.pytest_plugin``, which also turns SIGTERM and SIGHUP into the KeyboardInterrupt
+that runs every teardown), and a reaper process (:mod:`gastro_testing.reaper`) ends whatever is
+still listed if the run itself is killed outright.
 """
 
 from __future__ import annotations
@@ -23,12 +30,19 @@ __all__ = [
     'TEST_DOMAINS',
     'NodeProcess',
     'default_signals',
+    'end_live_groups',
     'isolated_ros_env',
+    'live_groups',
     'run_to_completion',
     'sigterm_interrupts',
+    'start_reaper',
+    'stop_reaper',
     'teardown_uninterrupted',
     'test_domains',
+    'track_group',
+    'untrack_group',
     'wait_for',
+    'worker_domain',
 ]
 
 _HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -88,30 +102,144 @@ def sigterm_interrupts() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+_live_lock = threading.Lock()
+_live: set[int] = set()
+_reaper: subprocess.Popen[str] | None = None
+
+
+def _tell_reaper(line: str) -> None:
+    if _reaper is not None and _reaper.stdin is not None:
+        with contextlib.suppress(BrokenPipeError, ValueError, OSError):
+            _reaper.stdin.write(line + '\n')
+            _reaper.stdin.flush()
+
+
+def track_group(pgid: int) -> None:
+    """List process group ``pgid`` (a child started with ``start_new_session``) as this run's."""
+    with _live_lock:
+        _live.add(pgid)
+        _tell_reaper(f'+{pgid}')
+
+
+def untrack_group(pgid: int) -> None:
+    """The group is ended (its leader reaped): no longer this run's to end."""
+    with _live_lock:
+        _live.discard(pgid)
+        _tell_reaper(f'-{pgid}')
+
+
+def live_groups() -> list[int]:
+    """The process groups this run started and has not ended yet."""
+    with _live_lock:
+        return sorted(_live)
+
+
+def end_live_groups(*, grace_s: float = 5.0) -> list[int]:
+    """End every group still listed (SIGTERM, then SIGKILL after ``grace_s``); returns them."""
+    from gastro_testing.reaper import end_groups
+    groups = live_groups()
+    end_groups(groups, grace_s=grace_s)
+    for pgid in groups:
+        untrack_group(pgid)
+    return groups
+
+
+def start_reaper(*, grace_s: float = 5.0, token: str = '') -> None:
+    """Start the reaper that ends the listed groups if this process dies without doing so.
+
+    With ``token`` it also ends every process whose environment carries it
+    (:data:`gastro_testing.reaper.RUN_TOKEN`): what the run started, however deep. In a session
+    of its own (a Ctrl-C to the run's terminal does not reach it) and without the token itself;
+    it reads the list from a pipe and acts when the pipe closes, which the kernel does however
+    we die.
+    """
+    global _reaper
+    if _reaper is not None and _reaper.poll() is None:
+        return
+    import sys
+
+    from gastro_testing.reaper import RUN_TOKEN
+    env = {key: value for key, value in os.environ.items() if key != RUN_TOKEN}
+    command = [sys.executable, '-m', 'gastro_testing.reaper', str(grace_s)]
+    _reaper = subprocess.Popen(
+        command + ([token] if token else []), stdin=subprocess.PIPE, env=env,
+        stdout=subprocess.DEVNULL, text=True, start_new_session=True, close_fds=True)
+    for pgid in live_groups():
+        _tell_reaper(f'+{pgid}')
+
+
+def stop_reaper(*, timeout_s: float = 30.0) -> None:
+    """Close the reaper's pipe (it ends what is still listed, nothing once we ended it) and wait."""
+    global _reaper
+    reaper, _reaper = _reaper, None
+    if reaper is None:
+        return
+    if reaper.stdin is not None:
+        with contextlib.suppress(OSError):
+            reaper.stdin.close()
+    try:
+        reaper.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        reaper.kill()
+        reaper.wait()
+
+
 #: the domains tests draw from unless ``GASTRO_TEST_DOMAINS`` says otherwise
 TEST_DOMAINS = (1, 101)
 _next_domain: dict[tuple[int, int], int] = {}
 
 
 def test_domains(environ: Mapping[str, str] | None = None) -> tuple[int, int]:
-    """The test run's domain range: ``GASTRO_TEST_DOMAINS`` (``LO-HI`` or one id), else 1..101.
+    """The domain range of this test process: the run's, or an xdist worker's slice of it.
 
-    Several sessions running the suite on one machine each give their own range, so a graph
-    test of one never hears a node of another (two random draws from 1..101 meet often enough:
-    a suite has ~100 graph tests).
+    The run's range is ``GASTRO_TEST_DOMAINS`` (``LO-HI`` or one id), else 1..101. Several
+    sessions running the suite on one machine each give their own range, so a graph test of one
+    never hears a node of another (two random draws from 1..101 meet often enough: a suite has
+    ~100 graph tests). Under pytest-xdist (``PYTEST_XDIST_WORKER=gwN`` of
+    ``PYTEST_XDIST_WORKER_COUNT``) each worker takes a disjoint slice, so two graph tests running
+    at once never share a domain.
     """
-    text = (os.environ if environ is None else environ).get('GASTRO_TEST_DOMAINS', '').strip()
+    env = os.environ if environ is None else environ
+    text = env.get('GASTRO_TEST_DOMAINS', '').strip()
     if not text:
-        return TEST_DOMAINS
-    low, _, high = text.partition('-')
-    try:
-        domains = (int(low), int(high or low))
-    except ValueError:
-        raise ValueError(f'GASTRO_TEST_DOMAINS={text!r}: expected LO-HI or one domain id, '
-                         'e.g. 22-29') from None
-    if not 0 <= domains[0] <= domains[1] <= 232:
-        raise ValueError(f'GASTRO_TEST_DOMAINS={text!r}: domain ids are 0..232, LO <= HI')
-    return domains
+        domains = TEST_DOMAINS
+    else:
+        low, _, high = text.partition('-')
+        try:
+            domains = (int(low), int(high or low))
+        except ValueError:
+            raise ValueError(f'GASTRO_TEST_DOMAINS={text!r}: expected LO-HI or one domain id, '
+                             'e.g. 22-29') from None
+        if not 0 <= domains[0] <= domains[1] <= 232:
+            raise ValueError(f'GASTRO_TEST_DOMAINS={text!r}: domain ids are 0..232, LO <= HI')
+    slice_ = _worker_slice(domains, env)
+    return domains if slice_ is None else (slice_[0], slice_[1] - 1)
+
+
+def _worker_slice(domains: tuple[int, int], env: Mapping[str, str]) -> tuple[int, int] | None:
+    worker = env.get('PYTEST_XDIST_WORKER', '')
+    if not worker.startswith('gw'):
+        return None
+    index, count = int(worker[2:]), int(env.get('PYTEST_XDIST_WORKER_COUNT', '1'))
+    size = (domains[1] - domains[0] + 1) // count
+    if size < 2:
+        raise ValueError(f'test domains {domains[0]}-{domains[1]}: {count} xdist workers need '
+                         f'at least {2 * count} domains, two each')
+    low = domains[0] + index * size
+    return (low, low + size - 1)
+
+
+def worker_domain(environ: Mapping[str, str] | None = None) -> int | None:
+    """An xdist worker's own ROS_DOMAIN_ID (for the nodes its tests create in-process), or None.
+
+    The last id of the worker's slice; :func:`test_domains` leaves it out, so no graph test of
+    any worker draws it.
+    """
+    env = os.environ if environ is None else environ
+    run = dict(env)
+    run.pop('PYTEST_XDIST_WORKER', None)
+    slice_ = _worker_slice(test_domains(run), env)
+    return None if slice_ is None else slice_[1]
 
 
 def isolated_ros_env(base: Mapping[str, str] | None = None, *,
@@ -155,6 +283,20 @@ def wait_for(predicate: Callable[[], bool], *, timeout_s: float,
     return predicate()
 
 
+def _exited_unreaped(pid: int, timeout_s: float) -> bool:
+    """Wait up to ``timeout_s`` for child ``pid`` to exit, leaving it unreaped (a zombie)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            if os.waitid(os.P_PID, pid, os.WEXITED | os.WNOWAIT | os.WNOHANG) is not None:
+                return True
+        except ChildProcessError:  # reaped already (by poll())
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.01)
+
+
 class NodeProcess:
     """``ros2 run PKG EXE [args]`` as a child process in its own process group."""
 
@@ -175,6 +317,7 @@ class NodeProcess:
         self.process = subprocess.Popen(
             self.command, env=self._env, stdout=out, stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL, start_new_session=True, preexec_fn=default_signals)
+        track_group(self.process.pid)
         return self
 
     def running(self) -> bool:
@@ -184,15 +327,20 @@ class NodeProcess:
         """Send ``sig`` to the group, wait, then SIGKILL whatever is left; returns the exit code."""
         if self.process is None:
             return None
-        if self.process.poll() is None:
-            try:
-                os.killpg(self.process.pid, sig)
-                self.process.wait(timeout=timeout_s)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.process.pid, signal.SIGKILL)
-                self.process.wait(timeout=timeout_s)
-            except ProcessLookupError:
-                pass
+        pid = self.process.pid
+        if self.process.returncode is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(pid, sig)
+            if not _exited_unreaped(pid, timeout_s):
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(pid, signal.SIGKILL)
+                _exited_unreaped(pid, timeout_s)
+            # the leader is a zombie, so its group id cannot be reused yet: whatever it left in
+            # its group (it should leave nothing) goes before it is reaped
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(pid, signal.SIGKILL)
+            self.process.wait(timeout=timeout_s)
+        untrack_group(pid)
         if self._log_file is not None:
             self._log_file.close()
             self._log_file = None
@@ -223,6 +371,7 @@ def run_to_completion(command: Sequence[str], *, env: Mapping[str, str] | None =
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                stdin=subprocess.DEVNULL, text=True, start_new_session=True,
                                preexec_fn=default_signals)
+    track_group(process.pid)
     try:
         stdout, stderr = process.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
@@ -238,4 +387,11 @@ def run_to_completion(command: Sequence[str], *, env: Mapping[str, str] | None =
                 os.killpg(process.pid, signal.SIGKILL)
             process.communicate()
         raise
+    finally:
+        if process.poll() is None:  # interrupted (Ctrl-C, SIGTERM): the group goes with the test
+            with teardown_uninterrupted():
+                from gastro_testing.reaper import end_groups
+                end_groups([process.pid], grace_s=5.0, first_signal=signal.SIGINT)
+                process.wait()
+        untrack_group(process.pid)
     return subprocess.CompletedProcess(process.args, process.returncode, stdout, stderr)
