@@ -5,6 +5,7 @@ refuses for some types, so the sequence types are checked against rclpy's own de
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Vector3, Wrench, WrenchStamped
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Header
@@ -17,6 +18,7 @@ from gastro_ros.cdr import (
     decode_joint_state,
     decode_range,
     decode_trajectory,
+    decode_wrench_force_x,
 )
 
 STORE = jazzy_typestore()
@@ -45,6 +47,19 @@ def test_fluid_pressure_from_rclpy_bytes(frame):
     message = FluidPressure(header=_header(frame), fluid_pressure=-41234.5, variance=2.0)
     stamp, value = decode_fluid_pressure(serialize_message(message))
     assert (stamp, value) == (pytest.approx(12.345678901, abs=1e-9), -41234.5)
+
+
+@pytest.mark.parametrize('frame', FRAMES)
+def test_contact_force_from_rclpy_bytes(frame):
+    message = WrenchStamped(header=_header(frame), wrench=Wrench(
+        force=Vector3(x=1.625, y=-2.0, z=3.0), torque=Vector3(x=4.0, y=5.0, z=6.0)))
+    raw = serialize_message(message)
+    expected = STORE.deserialize_cdr(raw, 'geometry_msgs/msg/WrenchStamped')
+    stamp, value = decode_wrench_force_x(raw)
+    assert (stamp, value) == (pytest.approx(12.345678901, abs=1e-9), expected.wrench.force.x)
+    assert value == 1.625
+    with pytest.raises(CdrError, match='truncated'):
+        decode_wrench_force_x(raw[:len(raw) - 48 - 4])
 
 
 @pytest.mark.parametrize('frame', FRAMES[:4])

@@ -17,6 +17,7 @@ import threading
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -39,9 +40,20 @@ from gastro_console.actions import (
 from gastro_console.alarms import DiagnosticSample
 from gastro_console.view import ClientCursor, ConsoleModel, RigView
 from gastro_description.rig import Rig
-from gastro_ros.cdr import CdrError, decode_fluid_pressure, decode_range, decode_trajectory
+from gastro_ros.cdr import (
+    CdrError,
+    decode_fluid_pressure,
+    decode_range,
+    decode_trajectory,
+    decode_wrench_force_x,
+)
 from gastro_ros.rclpy_private import take_messages
-from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
+from gastro_ros.topics import (
+    contact_force_topic,
+    displacement_topic,
+    pressure_cmd_topic,
+    vacuum_cmd_topic,
+)
 
 __all__ = ['ConsoleBridge', 'PolledGroup', 'rig_view']
 
@@ -97,6 +109,8 @@ class ConsoleBridge:
                        lambda data, ch=channel: self._on_command(ch, data, True))
             self._poll(FluidPressure, vacuum_cmd_topic(channel),
                        lambda data, ch=channel: self._on_command(ch, data, False))
+            self._poll(WrenchStamped, contact_force_topic(channel),
+                       lambda data, ch=channel: self._on_contact_force(ch, data))
         self._poll(JointTrajectory, 'reference', self._on_reference)
         node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
                                  DIAGNOSTICS_QOS)
@@ -137,6 +151,10 @@ class ConsoleBridge:
     def _on_displacement(self, channel: str, data: bytes) -> None:
         t_s, range_m = decode_range(data)
         self.model.on_displacement(channel, t_s, range_m, self.model.now_s or t_s)
+
+    def _on_contact_force(self, channel: str, data: bytes) -> None:
+        t_s, force_n = decode_wrench_force_x(data)
+        self.model.on_contact_force(channel, t_s, force_n)
 
     def _on_command(self, channel: str, data: bytes, pressure: bool) -> None:
         _, value = decode_fluid_pressure(data)

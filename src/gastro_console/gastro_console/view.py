@@ -1,8 +1,9 @@
 """What the console shows, as plain data (pure: no rclpy, every time passed in).
 
 :class:`ConsoleModel` takes the contract's signals (displacements, the reference's current point,
-pressure / vacuum commands, diagnostics) and keeps per channel a decimated reference line and a
-measured line for the last ``window_s`` seconds, the latest commands against the rig limits, the
+pressure / vacuum commands, contact forces, diagnostics) and keeps per channel a decimated
+reference line, a measured line (m) and a contact-force line (N) for the last ``window_s``
+seconds, the latest commands against the rig limits, the
 graph's status (controller, wave, recording, e-stop) and the alarms. :meth:`ConsoleModel.frame`
 gives a client what it has not seen yet, so a slow client takes fewer, larger frames and never
 makes the model wait.
@@ -50,7 +51,7 @@ class ConsoleModel:
                  stale_after_s: float = 0.5) -> None:
         self.rig = rig
         names = tuple(f'{channel}/{kind}' for channel in rig.channel_names
-                      for kind in ('reference', 'measured'))
+                      for kind in ('reference', 'measured', 'contact'))
         self.table = DisplayTable(names, window_s=window_s, display_hz=display_hz)
         #: latest (sample time, value) per line, sampled into the table on each display tick
         self.latest: dict[str, tuple[float, float]] = {}
@@ -94,6 +95,11 @@ class ConsoleModel:
         self.samples_in += 1
         self.last_heard_s[channel] = received_s
         self.latest[f'{channel}/measured'] = (t_s, displacement_m)
+
+    def on_contact_force(self, channel: str, t_s: float, force_n: float) -> None:
+        """A channel's contact force (N), measured or estimated: its own line."""
+        if channel in self.last_heard_s and math.isfinite(force_n):
+            self.latest[f'{channel}/contact'] = (t_s, force_n)
 
     def on_reference(self, t_s: float, joint_names: list[str], positions_m: list[float]) -> None:
         for channel, position in zip(joint_names, positions_m):

@@ -188,3 +188,19 @@ def test_console_model_samples_reference_and_measured_together():
     summary = model.summary()
     assert summary['controller']['active'] == 'pd'
     assert summary['recording'] == {'state': 'paused', 'bag': '/b', 'messages': ''}
+
+
+def test_contact_force_has_its_own_line_in_newtons():
+    model = ConsoleModel(RIG, window_s=5.0, display_hz=10.0)
+    cursor = ClientCursor()
+    for k in range(50):
+        t = 10.0 + k * 0.01
+        model.on_time(t, sim_time=False)
+        model.on_displacement('ma1', t, 0.007, t)
+        model.on_contact_force('ma1', t, 1.25)
+        model.on_contact_force('ma2', t, float('nan'))          # refused: never drawn
+        model.display_tick(t)
+    frame = model.frame(cursor)
+    assert set(frame['lines']['ma1/contact']) == {1.25}
+    assert frame['lines']['ma2/contact'] == (None,) * len(frame['t'])
+    assert frame['lines']['pa1/contact'] == (None,) * len(frame['t'])   # no topic: a gap

@@ -28,8 +28,8 @@ from gastro_ros.stamps import ns_to_sec_nanosec, sec_nanosec_to_s
 
 __all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
            'decode_range', 'decode_range_ns', 'decode_range_reading_ns', 'decode_trajectory',
-           'decode_uint16', 'encode_clock', 'encode_fluid_pressure', 'encode_joint_state',
-           'encode_range', 'header_stamp_ns']
+           'decode_uint16', 'decode_wrench_force_x', 'encode_clock', 'encode_fluid_pressure',
+           'encode_joint_state', 'encode_range', 'header_stamp_ns']
 
 
 class CdrError(ValueError):
@@ -174,6 +174,17 @@ def decode_fluid_pressure_ns(data: bytes | memoryview) -> tuple[int, float]:
     """sensor_msgs/FluidPressure -> (header stamp ns, fluid_pressure Pa)."""
     sec, nanosec, value = _fluid_pressure(data)
     return sec * 1_000_000_000 + nanosec, value
+
+
+def decode_wrench_force_x(data: bytes | memoryview) -> tuple[float, float]:
+    """geometry_msgs/WrenchStamped -> (header stamp s, wrench.force.x N): a channel's contact
+    force (its first float64 after the header, as FluidPressure's)."""
+    endian, sec, nanosec, position = _header(data)
+    position += -(position - 4) % 8  # float64 alignment
+    try:
+        return sec_nanosec_to_s(sec, nanosec), _DOUBLE[endian].unpack_from(data, position)[0]
+    except struct.error:
+        raise CdrError('geometry_msgs/WrenchStamped truncated') from None
 
 
 def decode_joint_state(data: bytes | memoryview

@@ -44,6 +44,26 @@
       [[]].concat(keys.map(() => [])), box);
       return {plot: plot, keys: keys};
     });
+    // every channel's contact force (measured or estimated), where the graph publishes it
+    const box = document.createElement('div');
+    box.className = 'plot';
+    box.id = 'contact-plot';
+    const title = document.createElement('div');
+    title.className = 'plot-title';
+    title.textContent = 'contact force (N), where <ch>/contact_force is published';
+    box.appendChild(title);
+    section.appendChild(box);
+    const series = [{label: 't (s)'}];
+    const keys = [];
+    layout.channels.forEach((ch, index) => {
+      series.push({label: ch, stroke: COLORS[index % COLORS.length], width: 2});
+      keys.push(`${ch}/contact`);
+    });
+    const contact = new uPlot({width: Math.max(400, section.clientWidth - 20), height: 150,
+      series: series, scales: {x: {time: false}, y: {auto: true}},
+      axes: [{label: 't (s)'}, {label: 'N', space: 12}], legend: {show: true}},
+    [[]].concat(keys.map(() => [])), box);
+    state.plots.push({plot: contact, keys: keys});
   }
 
   function buildBars(layout) {
@@ -185,7 +205,9 @@
       state.t.push(...frame.t);
       for (const [name, values] of Object.entries(frame.lines)) {
         if (!state.lines[name]) state.lines[name] = [];
-        state.lines[name].push(...values.map((v) => (v === null ? null : v * 1e3)));
+        // displacements in m are shown in mm; contact forces stay in N
+        const scale = name.endsWith('/contact') ? 1 : 1e3;
+        state.lines[name].push(...values.map((v) => (v === null ? null : v * scale)));
       }
       const last = state.t[state.t.length - 1];
       let drop = 0;
