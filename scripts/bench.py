@@ -22,6 +22,8 @@ ratios, not the absolute times). Figures:
 * the health checks' false alarms per channel-day over 24 simulated hours of the envelope
   beside each fault's detection time, and 10 minutes of the realtime graph under CPU load -
   gastro_control (docs/health.md)
+* solenoid toggles per second and tracking RMSE without and with the line hysteresis, 0.1 mm
+  of sensor noise (goal: at most 1 toggle per second per solenoid) - gastro_actuation
 """
 
 from __future__ import annotations
@@ -69,6 +71,9 @@ BENCHES = [
      [sys.executable, 'src/gastro_actuation/bench/bench_actuation.py']),
     ('Safety core per simulated step, 1 and 64 rigs (gastro_actuation)',
      [sys.executable, 'src/gastro_actuation/bench/bench_safety_kernel.py']),
+    ('Solenoid chatter: toggles and tracking without and with the line hysteresis, noisy '
+     'sensor (gastro_actuation)',
+     [sys.executable, 'src/gastro_actuation/bench/bench_chatter.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
     ('Health checks: false alarms per channel-day over the envelope (24 simulated hours) beside '

@@ -88,6 +88,10 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   'a displacement older than this cuts pressure (s)', '> 0'),
     ParameterSpec('require_displacement', True,
                   'cut pressure when no fresh displacement (disable only without air)'),
+    ParameterSpec('line_hysteresis', False,
+                  "line hysteresis against solenoid chatter from a noisy sensor (the rig's: "
+                  'at most 1 switch per second; costs a sawtooth tracking, docs/safety.md)',
+                  read_only=True),
 )
 
 
@@ -109,6 +113,7 @@ class ActuationNode(Node):
         self.rig = declare_rig(self)
         values = declare_parameters(self, PARAMETERS)
         self._rate_hz = float(values['rate_hz'])
+        self._line_hysteresis = values['line_hysteresis'] is True
         try:
             self.core = SafetyCore(self.rig.channel_names,
                                    self._config({name: values[name] for name in _TUNABLE}))
@@ -206,7 +211,8 @@ class ActuationNode(Node):
         return SafetyConfig.from_rig(
             self.rig, interlock_hysteresis_m=values['interlock_hysteresis_m'],
             displacement_timeout_s=values['displacement_timeout_s'],
-            command_timeout_s=timeout, require_displacement=values['require_displacement'])
+            command_timeout_s=timeout, require_displacement=values['require_displacement'],
+            line_hysteresis=self._line_hysteresis)
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         values = {name: getattr(self.core.config, name) for name in _TUNABLE}
@@ -509,7 +515,9 @@ class ActuationNode(Node):
         config = self.core.config
         values = [(name, f'{getattr(config, name):g}') for name in (
             'pressure_max_pa', 'vacuum_min_pa', 'command_timeout_s', 'displacement_interlock_m',
-            'interlock_hysteresis_m', 'displacement_timeout_s', 'solenoid_switch_time_s')]
+            'interlock_hysteresis_m', 'displacement_timeout_s', 'solenoid_switch_time_s',
+            'solenoid_min_dwell_s', 'line_decision_time_s', 'pressure_switch_min_pa',
+            'vacuum_switch_min_pa')]
         values += [('safe_line', config.safe_line.value),
                    ('require_displacement', config.require_displacement),
                    ('motion_check', config.motion_check is not None),

@@ -27,7 +27,18 @@ the simulator (:class:`gastro_sim.ensemble.SimulatorEnsemble`) N, the same code.
   solenoid commanded to the new line; after ``solenoid_switch_time_s`` -> SETTLED(to). A demand
   that changes its mind while switching restarts the wait. So the old regulator is zeroed, the
   solenoid switched, its switching time waited, and only then the new regulator set; never both.
-  A zero demand keeps the current line (no chatter).
+  A zero demand keeps the current line. **Line hysteresis** against chatter (a noisy sensor
+  makes a controller's demand flip sign tens of times a second): the line is chosen on the net
+  demand averaged over ``line_decision_time_s`` (a first-order filter; the first demand after
+  rest is taken as it is), it leaves its line only for an average the other line's regulator
+  can produce (``pressure_switch_min_pa`` / ``vacuum_switch_min_pa``, the regulators' lower
+  ends) and only once it has held the line ``solenoid_min_dwell_s``; until then the channel
+  gives the held line's part of the demand (the other part is dropped). From the rig: the dwell
+  is the valve's switching time over ``gastro_description.rig.MAX_SWITCHING_SHARE`` and the
+  average runs over that dwell (docs/safety.md). Going safe never waits and does not start a
+  dwell, nor does the first switch from rest. Off unless configured
+  (``SafetyConfig.from_rig(line_hysteresis=True)``, the actuation node's ``line_hysteresis``):
+  it costs the sawtooth's tracking (docs/safety.md).
 * **Motion check** (:mod:`gastro_actuation.motion_check`, independent of the controller): a
   channel whose bellows does not move the way the pressure (or vacuum) applied to it must move
   it, or whose reading stays bit-identical while its commands change, is vented (regulators 0,
@@ -109,6 +120,14 @@ class SafetyConfig:
     require_displacement: bool = True
     #: the motion check's expectations (None: no motion check)
     motion_check: MotionCheckConfig | None = None
+    #: line hysteresis: the solenoid leaves its line only after holding it this long
+    #: (rig: Pneumatics.solenoid_min_dwell_s, derived from the switching time) ...
+    solenoid_min_dwell_s: float = 0.0
+    #: ... and only for an average demand the other line's regulator can produce (its lower end)
+    pressure_switch_min_pa: float = 0.0
+    vacuum_switch_min_pa: float = 0.0
+    #: ... averaged over this long (s, a first-order filter; 0: the demand of the tick)
+    line_decision_time_s: float = 0.0
 
     def __post_init__(self) -> None:
         checks = [
@@ -121,10 +140,18 @@ class SafetyConfig:
              'must be >= 0 and below the interlock limit'),
             ('displacement_timeout_s', self.displacement_timeout_s > 0.0, 'must be > 0'),
             ('solenoid_switch_time_s', self.solenoid_switch_time_s >= 0.0, 'must be >= 0'),
+            ('solenoid_min_dwell_s', self.solenoid_min_dwell_s >= 0.0, 'must be >= 0'),
+            ('line_decision_time_s', self.line_decision_time_s >= 0.0, 'must be >= 0'),
+            ('pressure_switch_min_pa',
+             0.0 <= self.pressure_switch_min_pa <= self.pressure_max_pa,
+             'must be in [0, pressure_max_pa]'),
+            ('vacuum_switch_min_pa', self.vacuum_min_pa <= self.vacuum_switch_min_pa <= 0.0,
+             'must be in [vacuum_min_pa, 0]'),
         ]
         for name in ('pressure_max_pa', 'vacuum_min_pa', 'command_timeout_s',
                      'displacement_interlock_m', 'interlock_hysteresis_m',
-                     'displacement_timeout_s', 'solenoid_switch_time_s'):
+                     'displacement_timeout_s', 'solenoid_switch_time_s', 'solenoid_min_dwell_s',
+                     'pressure_switch_min_pa', 'vacuum_switch_min_pa', 'line_decision_time_s'):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                     not math.isfinite(value):
@@ -140,9 +167,17 @@ class SafetyConfig:
     @classmethod
     def from_rig(cls, rig, *, interlock_hysteresis_m: float = 0.0005,
                  displacement_timeout_s: float = 0.2, command_timeout_s: float | None = None,
-                 require_displacement: bool = True, motion_check: bool = True) -> SafetyConfig:
-        """Limits from the rig description; the safe line is the solenoid's de-energized line."""
+                 require_displacement: bool = True, motion_check: bool = True,
+                 line_hysteresis: bool = False) -> SafetyConfig:
+        """Limits from the rig description; the safe line is the solenoid's de-energized line.
+
+        ``line_hysteresis``: the rig's line hysteresis (dwell from the valve's switching time,
+        decision over that dwell, the regulators' lower ends); off, every demand switches at
+        once. Off by default: on, it ends a noisy sensor's chatter and keeps the sinusoid's
+        tracking, but costs the paper's sawtooth ~40 % of RMSE (docs/safety.md).
+        """
         energized = Line(rig.pneumatics.solenoid_energized_line)
+        pneumatics = rig.pneumatics
         return cls(
             pressure_max_pa=rig.limits.pressure_max_pa,
             vacuum_min_pa=rig.limits.vacuum_min_pa,
@@ -155,6 +190,11 @@ class SafetyConfig:
             safe_line=energized.other,
             require_displacement=require_displacement,
             motion_check=MotionCheckConfig.from_rig(rig) if motion_check else None,
+            solenoid_min_dwell_s=pneumatics.solenoid_min_dwell_s if line_hysteresis else 0.0,
+            pressure_switch_min_pa=(pneumatics.pressure_regulator_min_pa if line_hysteresis
+                                    else 0.0),
+            vacuum_switch_min_pa=pneumatics.vacuum_regulator_min_pa if line_hysteresis else 0.0,
+            line_decision_time_s=pneumatics.solenoid_min_dwell_s if line_hysteresis else 0.0,
         )
 
 
@@ -287,7 +327,8 @@ class SafetyCore:
         if (config.motion_check is None) != (self.config.motion_check is None):
             raise SafetyConfigError('the motion check cannot be switched on or off while running')
         self.config = config
-        self._params = _K.config_vector(config)
+        # in place: a compiled caller holding the vector (the simulator's fused step) sees it
+        self._params[:] = _K.config_vector(config)
 
     @property
     def channel_names(self) -> tuple[str, ...]:
@@ -405,8 +446,10 @@ class SafetyCore:
             self.clock_resets += 1
             self._clear_demand(np.ones(self._shape, dtype=bool))
             f[_K.F_DISPLACEMENT_T] = math.nan
-            since = f[_K.F_SWITCH_SINCE]
-            f[_K.F_SWITCH_SINCE] = np.where(np.isnan(since), since, t_s)
+            for row in (_K.F_SWITCH_SINCE, _K.F_LINE_SINCE):
+                since = f[row]
+                f[row] = np.where(np.isnan(since), since, t_s)
+            f[_K.F_DECISION_T] = math.nan
         self._last_t = t_s
 
     def kernel_arguments(self) -> tuple:

@@ -55,8 +55,9 @@ TIME_EPS_S = 1e-9
 (F_DEMAND_P, F_DEMAND_V, F_LAST_COMMAND_T, F_DISPLACEMENT_M, F_DISPLACEMENT_T, F_SWITCH_SINCE,
  F_P_VALUE, F_P_STAMP, F_V_VALUE, F_V_STAMP, F_TICK_STAMP, F_REFUSED_STAMP,
  F_B_P_VALUE, F_B_P_STAMP, F_B_V_VALUE, F_B_V_STAMP, F_B_DEMAND_P, F_B_DEMAND_V,
- F_B_LAST_COMMAND_T, F_OUT_P, F_OUT_V, F_APPLIED) = range(22)
-FLOAT_ROWS = 22
+ F_B_LAST_COMMAND_T, F_OUT_P, F_OUT_V, F_APPLIED, F_LINE_SINCE, F_DECISION,
+ F_DECISION_T) = range(25)
+FLOAT_ROWS = 25
 # int rows
 (I_LINE_IS_PRESSURE, I_WATCHDOG_TRIPPED, I_INTERLOCKED, I_WATCHDOG_TRIPS, I_INTERLOCK_TRIPS,
  I_CLAMPS, I_REFUSALS, I_LAST_REFUSAL, I_LINE_SWITCHES, I_MODE, I_INHIBIT, I_SWITCHING,
@@ -64,7 +65,8 @@ FLOAT_ROWS = 22
 INT_ROWS = 14
 # config vector
 (P_PRESSURE_MAX, P_VACUUM_MIN, P_COMMAND_TIMEOUT, P_INTERLOCK, P_HYSTERESIS,
- P_DISPLACEMENT_TIMEOUT, P_SWITCH_TIME, P_SAFE_IS_PRESSURE, P_REQUIRE_DISPLACEMENT) = range(9)
+ P_DISPLACEMENT_TIMEOUT, P_SWITCH_TIME, P_SAFE_IS_PRESSURE, P_REQUIRE_DISPLACEMENT,
+ P_MIN_DWELL, P_PRESSURE_SWITCH_MIN, P_VACUUM_SWITCH_MIN, P_DECISION_TIME) = range(13)
 
 # verdicts of one command message
 V_ACCEPTED, V_CLAMPED, V_REFUSED, V_SUPERSEDED, V_REFUSED_ESTOP, V_REFUSED_STAMP = range(6)
@@ -86,7 +88,9 @@ def config_vector(config) -> np.ndarray:
         config.displacement_interlock_m, config.interlock_hysteresis_m,
         config.displacement_timeout_s, config.solenoid_switch_time_s,
         1.0 if config.safe_line.value == 'pressure' else 0.0,
-        1.0 if config.require_displacement else 0.0])
+        1.0 if config.require_displacement else 0.0,
+        config.solenoid_min_dwell_s, config.pressure_switch_min_pa, config.vacuum_switch_min_pa,
+        config.line_decision_time_s])
 
 
 def new_state(members: int, channels: int, safe_is_pressure: bool
@@ -304,23 +308,57 @@ def tick_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
             pressure = f[F_DEMAND_P, m, c]
             vacuum = f[F_DEMAND_V, m, c]
             line = i[I_LINE_IS_PRESSURE, m, c]
-            if (mode == M_EMERGENCY_STOP or mode == M_IDLE or mode == M_WATCHDOG
-                    or mode == M_MOTION_LATCH):
+            going_safe = (mode == M_EMERGENCY_STOP or mode == M_IDLE or mode == M_WATCHDOG
+                          or mode == M_MOTION_LATCH)
+            if going_safe:
                 pressure = 0.0
                 vacuum = 0.0
                 target = safe_line
+                f[F_DECISION, m, c] = 0.0
+                f[F_DECISION_T, m, c] = math.nan
             else:
                 if mode == M_INTERLOCK or mode == M_PRESSURE_INHIBITED:
                     pressure = 0.0
-                if pressure > 0.0:
-                    target = 1
-                elif vacuum < 0.0:
-                    target = 0
+                # The line follows the demand averaged over the decision time (a first-order
+                # filter of the net demand; the first demand after rest is taken as it is),
+                # with hysteresis: it leaves a line only for an average the other line's
+                # regulator can produce, and only once it has held the line the minimum dwell.
+                # Until then the channel stays on its line at that line's demand. Going safe
+                # (the branch above) never waits.
+                decided_t = f[F_DECISION_T, m, c]
+                demand = pressure + vacuum
+                if math.isnan(decided_t):
+                    decision = demand
                 else:
-                    target = line
+                    gain = 1.0
+                    if params[P_DECISION_TIME] > 0.0:
+                        gain = min(1.0, (t_s - decided_t) / params[P_DECISION_TIME])
+                    decision = f[F_DECISION, m, c] + gain * (demand - f[F_DECISION, m, c])
+                f[F_DECISION, m, c] = decision
+                f[F_DECISION_T, m, c] = t_s
+                want = line
+                if line == 0 and pressure > 0.0 and decision >= params[P_PRESSURE_SWITCH_MIN]:
+                    want = 1
+                elif line == 1 and vacuum < 0.0 and decision <= params[P_VACUUM_SWITCH_MIN]:
+                    want = 0
+                target = line
+                if want != line:
+                    since_line = f[F_LINE_SINCE, m, c]
+                    if (math.isnan(since_line)
+                            or t_s - since_line + eps >= params[P_MIN_DWELL]):
+                        target = want
             if target != line:
                 i[I_LINE_IS_PRESSURE, m, c] = target
                 f[F_SWITCH_SINCE, m, c] = t_s
+                # Going safe starts no dwell (NaN); the first switch from rest (from a line
+                # held since going safe) neither (-inf: the next switch may come at once and
+                # starts it), so a controller's start-up transient is not held a dwell.
+                if going_safe:
+                    f[F_LINE_SINCE, m, c] = math.nan
+                elif math.isnan(f[F_LINE_SINCE, m, c]):
+                    f[F_LINE_SINCE, m, c] = -math.inf
+                else:
+                    f[F_LINE_SINCE, m, c] = t_s
                 i[I_LINE_SWITCHES, m, c] += 1
             switching = False
             since = f[F_SWITCH_SINCE, m, c]
@@ -498,10 +536,27 @@ def tick_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
     vacuum = np.where(safe, 0.0, f[F_DEMAND_V])
     line = i[I_LINE_IS_PRESSURE]
     safe_line = 1 if params[P_SAFE_IS_PRESSURE] != 0.0 else 0
-    target = np.where(safe, safe_line,
-                      np.where(pressure > 0.0, 1, np.where(vacuum < 0.0, 0, line)))
+    since_line = f[F_LINE_SINCE]
+    dwelt = np.isnan(since_line) | (t_s - since_line + eps >= params[P_MIN_DWELL])
+    decided_t = f[F_DECISION_T]
+    demand = pressure + vacuum
+    if params[P_DECISION_TIME] > 0.0:
+        gain = np.minimum(1.0, (t_s - decided_t) / params[P_DECISION_TIME])
+    else:
+        gain = np.ones_like(demand)
+    previous = f[F_DECISION]
+    decision = np.where(np.isnan(decided_t), demand, previous + gain * (demand - previous))
+    f[F_DECISION] = np.where(safe, 0.0, decision)
+    f[F_DECISION_T] = np.where(safe, math.nan, t_s)
+    want = np.where((line == 0) & (pressure > 0.0) & (decision >= params[P_PRESSURE_SWITCH_MIN]),
+                    1, np.where((line == 1) & (vacuum < 0.0)
+                                & (decision <= params[P_VACUUM_SWITCH_MIN]), 0, line))
+    go = (want != line) & dwelt
+    target = np.where(safe, safe_line, np.where(go, want, line))
     change = target != line
     i[I_LINE_IS_PRESSURE] = target
+    f[F_LINE_SINCE] = np.where(change, np.where(safe, math.nan, np.where(
+        np.isnan(since_line), -math.inf, t_s)), since_line)
     since = np.where(change, t_s, f[F_SWITCH_SINCE])
     i[I_LINE_SWITCHES] += change
     settling = ~np.isnan(since)

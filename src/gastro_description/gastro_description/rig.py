@@ -37,6 +37,7 @@ __all__ = [
     'IdentifiedModel',
     'MEASURED_KEYS',
     'Limits',
+    'MAX_SWITCHING_SHARE',
     'MIN_STIFFNESS_MARGIN',
     'Mcp4728Config',
     'MotionCheckLimits',
@@ -247,6 +248,14 @@ class Hardware:
     mcp4728: Mcp4728Config = Mcp4728Config((0x61, 0x62, 0x63, 0x64), 'internal', 2)
 
 
+#: the largest share of the time a channel may spend switching lines (both regulators zero,
+#: no force) when it switches as often as the minimum dwell allows: with a 20 ms valve the
+#: dwell is 1 s, i.e. at most one toggle per second (issue 25: a wave at 0.05 Hz needs a few a
+#: minute; a noisy sensor made 57 a second). It also bounds the valve's wear: at most 3.6k
+#: cycles an hour, against 57 a second (200k an hour) without it.
+MAX_SWITCHING_SHARE = 0.02
+
+
 @dataclass(frozen=True)
 class Pneumatics:
     """Regulator signal scaling and solenoid behaviour."""
@@ -256,6 +265,16 @@ class Pneumatics:
     vacuum_full_scale_pa: float
     solenoid_switch_time_s: float
     solenoid_energized_line: str
+    #: the regulators' lower ends (ITV0030 0.001 MPa, ITV0090 -1.3 kPa): a smaller demand is
+    #: not produced (the regulator vents), so it never justifies switching a line
+    pressure_regulator_min_pa: float = 1000.0
+    vacuum_regulator_min_pa: float = -1300.0
+
+    @property
+    def solenoid_min_dwell_s(self) -> float:
+        """How long a line is held before the solenoid may leave it again: the switching time
+        over :data:`MAX_SWITCHING_SHARE` (each switch costs one switching time without force)."""
+        return self.solenoid_switch_time_s / MAX_SWITCHING_SHARE
 
 
 @dataclass(frozen=True)
@@ -762,6 +781,8 @@ def _read_pneumatics(reader: _Reader, source: str) -> Pneumatics:
         vacuum_full_scale_pa=reader.float('vacuum_full_scale_pa'),
         solenoid_switch_time_s=reader.float('solenoid_switch_time_s', positive=True),
         solenoid_energized_line=reader.str('solenoid_energized_line', choices=SOLENOID_LINES),
+        pressure_regulator_min_pa=reader.float('pressure_regulator_min_pa', low=0.0),
+        vacuum_regulator_min_pa=reader.float('vacuum_regulator_min_pa', high=0.0),
     )
     if pneumatics.vacuum_full_scale_pa >= 0.0:
         raise reader.error('vacuum_full_scale_pa', 'must be < 0 (gauge vacuum)')
