@@ -66,7 +66,8 @@ def edited(tmp_path: Path, key: str, value) -> Path:
     ('hardware.vcnl4040.led_current_a', 200, 'did you mean mA (0.2 A)?'),
     ('hardware.vcnl4040.field_of_view_rad', 30, 'did you mean deg (0.523599 rad)?'),
     ('hardware.pwm_frequency_hz', 1, 'did you mean kHz (1000 Hz)?'),
-    ('health.sensor_noise_m', 6, 'did you mean um (6e-06 m)?'),
+    ('health.unmeasured_noise_m', 100, 'did you mean um (0.0001 m)?'),
+    ('health.lag_uncertainty_s', 80, 'did you mean ms (0.08 s)?'),
     ('health.raw_noise_m', 0.02, 'did you mean mm (2e-05 m)?'),
     ('lumen_volume_m3', 335.5, 'did you mean ml (0.0003355 m^3)?'),
 ])
