@@ -17,6 +17,7 @@
     mode: "all"
     trigger: "timer"
     rate_hz: 200.0
+    settle_s: 10.0                   # hands off the rig: identify measures the noise floor here
 /**/recorder:
   ros__parameters:
     storage: "mcap"

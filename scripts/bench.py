@@ -61,6 +61,12 @@ BENCHES = [
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
     ('Sweep of 64 runs, process pool and dask LocalCluster (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/sweep_rate.py', '--runs', '64', '--seconds', '10']),
+    ('identify on plants drawn from the envelope: the truth inside the stated 95 % intervals '
+     '(gastro_sim)',
+     [sys.executable, 'src/gastro_sim/bench/identify_envelope.py', '--seeds', '6']),
+    ('identify -> tune -> predict -> run on the rig-like plant: predicted against measured '
+     'RMSE per segment (gastro_sim)',
+     [sys.executable, 'src/gastro_sim/bench/tune_predict.py']),
     ('Analysis throughput (gastro_bags)',
      [sys.executable, 'src/gastro_bags/bench/bench_analysis.py']),
     ('Recorder loss under load (gastro_bags)',

@@ -17,7 +17,8 @@ pressure and displacement can tell apart; the force scale is not observable with
 measurement, so the rig file's effective area fixes it (k = A_rig / K, c = T k). The RiSPA's
 mass is left out: with Table 3's 1 g against c_t = 1 N.s/mm its pole sits near -1e6 1/s, far
 beyond anything a 200 Hz record can show. Discretization is exact for the linear parts under a
-zero-order hold of the command between samples (what the rig's regulators receive); the dead
+zero-order hold of the command between samples (what the rig's regulators receive), and the
+bellows is driven by the pressure's mean over each step (it moves during the step); the dead
 time interpolates the command linearly between samples; the stiffening term is solved by a
 contraction (fixed-point) iteration over the whole record, each pass one linear filter.
 """
@@ -38,6 +39,7 @@ __all__ = [
     'SensorFilter',
     'delayed',
     'simulate_channel',
+    'step_mean',
 ]
 
 #: the fitted vector's entries, in order, with their units (gain in mm/kPa so all are ~1)
@@ -112,6 +114,12 @@ def _sensor_sos(order: int, cutoff_hz: float, dt_s: float) -> tuple[np.ndarray, 
     return sos, signal.sosfilt_zi(sos)
 
 
+def step_mean(samples: np.ndarray) -> np.ndarray:
+    """Each step's mean of a signal moving linearly between its samples (the last held)."""
+    following = np.concatenate([samples[1:], samples[-1:]])
+    return 0.5 * (samples + following)
+
+
 def _steady_filter(b: np.ndarray, a: np.ndarray, x: np.ndarray) -> np.ndarray:
     """lfilter started in the steady state of x[0] (a record that begins at rest)."""
     zi = signal.lfilter_zi(b, a) * x[0]
@@ -141,7 +149,11 @@ def simulate_channel(params: ChannelModelParameters, command_pa: np.ndarray,
         keep = math.exp(-grid.dt_s / big_t)
         b_mech = np.array([0.0, 1.0 - keep])
         a_mech = np.array([1.0, -keep])
-    drive = gain_m_per_pa * pressure
+    # The bellows sees the pressure as it moves during the step, not held at its value at the
+    # step's start: its mean over the step (the two ends' average). Held, the cascade of the
+    # two discretized stages would lag the continuous one by half a step, and the fit would
+    # hand the dead time that half step less.
+    drive = gain_m_per_pa * step_mean(pressure)
     # the filter's unit steady state, scaled by each pass's first sample (one pass per iteration)
     unit_zi = signal.lfilter_zi(b_mech, a_mech)
     d = signal.lfilter(b_mech, a_mech, drive, zi=unit_zi * drive[0])[0]

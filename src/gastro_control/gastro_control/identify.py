@@ -14,11 +14,22 @@ support it. Definitions printed with the results:
   fit; the model is simulated over the whole run (so the held-out part starts from the right
   state) and scored there.
 * **NRMSE** = RMSE(measured - predicted) / std(measured), over the held-out part.
-* **Confidence intervals** (95 %): +-1.96 sigma from the sandwich covariance
+* **Confidence intervals** (95 %): the larger of +-1.96 sigma from the sandwich covariance
   (J^T J)^-1 J^T Omega J (J^T J)^-1 with Omega the residuals' autocovariance (Newey-West,
-  Bartlett weights, bandwidth = the lag where the residuals' autocorrelation falls below 0.05):
-  the residuals of a filtered sensor are not white, and the plain s^2 (J^T J)^-1 would be
-  several times too narrow.
+  Bartlett weights, bandwidth = the lag where the residuals' autocorrelation falls below 0.05)
+  and the 2.5 / 97.5 % points of a moving-block bootstrap of the linearised fit (400
+  replicates, circular blocks of twice that bandwidth): the residuals of a filtered sensor, a
+  dead time and a lag are not white, and the plain s^2 (J^T J)^-1 would be several times too
+  narrow. The dead time stays in the covariance at its bound 0 (its column a central
+  difference over one sample); a second pneumatic lag is kept only when its interval excludes
+  0, else the path is refitted as a dead time and one lag (the two would trade).
+* **Sensor chain**: the low-pass the readings went through is modelled as the run recorded it
+  (the recorder's run info ``sensor_chain``), else estimated from the noise at rest, else the
+  sensors node's defaults named as an assumption; ``--sensor-filter-hz`` states it
+  (:func:`choose_sensor_chain`). It is printed, and written in the rig file's header.
+* **Measured figures** (:mod:`gastro_control.sensor_figures`): per channel the noise sd at rest
+  and while excited, the quantization step and the tick jitter; written as the identified
+  section's ``noise_sd_m`` (the rest figure), ``quantization_m``, ``tick_jitter_s``.
 * **Optional terms** (stiffening; a viscoelastic branch): kept when the fit with them lowers the
   fit's sum of squares by more than 2 % against the linear model and each term's interval
   excludes 0; a term that fails is dropped (written as 0) and the rest refitted.
@@ -304,6 +315,17 @@ def _recorded_sensor_chain(bag: Path) -> tuple[SensorFilter, str] | None:
         custom = info.get('custom_data') if isinstance(info, dict) else None
         if isinstance(custom, dict) and isinstance(custom.get('gastro.run_info'), str):
             texts.append(custom['gastro.run_info'])
+    if not texts:
+        # a bare storage file: the run info's messages (the last is the complete one)
+        try:
+            from rosbags.highlevel import AnyReader
+
+            with AnyReader([bag]) as reader:
+                wanted = [c for c in reader.connections if c.topic.endswith('/run_info')]
+                for connection, _t, raw in reader.messages(connections=wanted):
+                    texts.insert(0, reader.deserialize(raw, connection.msgtype).data)
+        except Exception:  # noqa: BLE001 no run info is what this says, not an error
+            texts = []
     for text in texts:
         try:
             data = json.loads(text)
@@ -809,8 +831,8 @@ def format_report(rig: Rig, identification: Identification) -> str:
                      f'{pm("lag_product_s2", 1e6, 0):>12} {pm("vacuum_gain", 1.0, 3):>11} '
                      f'{stiff:>13} {visco:>22} {fit.heldout_nrmse:>6.3f}'
                      + ('  POOR' if fit.poor else ''))
-    lines.append(f'+- = 95 % interval (Newey-West sandwich covariance); k_t, c_t against each '
-                 f'channel\'s effective area; held out: last '
+    lines.append(f'+- = 95 % interval (the larger of Newey-West and a block bootstrap); k_t, '
+                 f'c_t against each channel\'s effective area; held out: last '
                  f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')
     lines.append(f'{"channel":<7} {"noise rest um":>15} {"noise excited um":>17} '
                  f'{"quantization um":>16} {"tick jitter ms":>15}')

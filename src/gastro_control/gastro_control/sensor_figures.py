@@ -17,7 +17,8 @@ figure for them:
 * **tick jitter**: the sd of the delay from a measurement's stamp to the recorder's receipt of
   the command answering it (the command carries the measurement's stamp).
 * **sensor filter**: when the run does not say which low-pass the readings went through, the
-  Butterworth whose autocorrelation best matches the noise at rest (less a fitted line),
+  Butterworth whose autocorrelation best matches that of the first difference of the readings
+  at rest (which leaves a bellows' slow motion at rest far below the noise),
   over lags 1 .. :data:`FILTER_LAGS`: none, or a cutoff of :data:`FILTER_CUTOFFS_HZ` of order 1, 2
   or 4. It needs noise at rest above the quantization; without it, nothing is estimated.
 """
@@ -140,6 +141,8 @@ def _filter_autocorrelation(order: int, cutoff_hz: float, dt_s: float) -> np.nda
     if cutoff_hz > 0.0:
         sos = signal.butter(order, cutoff_hz, btype='lowpass', fs=1.0 / dt_s, output='sos')
         response = signal.sosfilt(sos, response)
+    # the readings' first difference, as the measured noise is taken
+    response = np.diff(response, prepend=0.0)
     energy = float(np.dot(response, response))
     return np.array([float(np.dot(response[k:], response[:-k])) / energy
                      for k in range(1, FILTER_LAGS + 1)])
@@ -158,10 +161,12 @@ def estimate_sensor_filter(rest_segments_m: list[np.ndarray], dt_s: float, *,
         values = np.asarray(segment, dtype=float)
         if values.size < MIN_REST_SAMPLES:
             continue
-        # at rest the readings are the noise about a constant: a line's residual (a high-pass
-        # would shape the short record's autocorrelation at the lags that tell filters apart)
-        residual = signal.detrend(values)
-        if not float(np.std(residual)) > max(quantization_m, 0.0):
+        # The first difference: what is left of a bellows that still moves a little at rest
+        # (a slow fluctuation, a drift) is then far below the noise, and its autocorrelation
+        # is exact for a short record (a causal two-tap filter; a forward-and-back high-pass
+        # would shape the lags that tell filters apart).
+        residual = np.diff(values)
+        if not float(np.std(values - np.mean(values))) > max(quantization_m, 0.0):
             continue
         measured.append(_autocorrelation(residual, FILTER_LAGS))
     if not measured:

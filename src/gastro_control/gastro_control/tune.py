@@ -315,13 +315,16 @@ class IdentifiedPlants:
         frac = delay - whole
         delayed = ((1.0 - frac) * np.take_along_axis(self.history, whole[None], 0)[0]
                    + frac * np.take_along_axis(self.history, whole[None] + 1, 0)[0])
-        pressure_out = self.lag_state[..., 0]
-        drive = self.gain * pressure_out - self.stiff * np.maximum(self.d, 0.0) ** 3
+        # the lag first: the bellows is driven by the pressure's mean over the step
+        # (gastro_control.channel_model.simulate_channel's rule)
+        pressure_start = self.lag_state[..., 0]
+        self.lag_state = (np.einsum('ncij,ncj->nci', self.ad, self.lag_state)
+                          + self.bd * delayed[..., None])
+        pressure_mean = 0.5 * (pressure_start + self.lag_state[..., 0])
+        drive = self.gain * pressure_mean - self.stiff * np.maximum(self.d, 0.0) ** 3
         self.mech_state = (np.einsum('ncij,ncj->nci', self.am, self.mech_state)
                            + self.bm * drive[..., None])
         self.d = self.mech_state[..., 0]
-        self.lag_state = (np.einsum('ncij,ncj->nci', self.ad, self.lag_state)
-                          + self.bd * delayed[..., None])
         self.position_m = self.neutral + self.offset + self.d
         measured = self.publish(self.position_m)
         if not np.all(np.isfinite(measured)):

@@ -152,3 +152,37 @@ def test_intervals_cover_the_truth_over_seeds():
             assert widths[key] < max(abs(true_value), 0.03), (seed, key, widths[key])
     # 12 intervals at 95 %: at most one miss
     assert sum(inside) >= len(inside) - 1, inside
+
+
+def test_the_sensor_chain_comes_from_the_run_when_it_says(tmp_path):
+    import json
+
+    import yaml
+
+    from gastro_control.channel_model import SensorFilter
+    from gastro_control.identify import choose_sensor_chain, read_sensor_chain
+
+    def bag(name: str, chain: dict) -> str:
+        directory = tmp_path / name
+        directory.mkdir()
+        info = {'controller': 'pd', 'sensor_chain': chain}
+        (directory / 'metadata.yaml').write_text(yaml.safe_dump({'rosbag2_bagfile_information': {
+            'custom_data': {'gastro.run_info': json.dumps(info)}}}), encoding='utf-8')
+        return str(directory)
+
+    recorded = bag('recorded', {'filter_cutoff_hz': 0.0, 'filter_order': 2, 'rate_hz': 100.0,
+                                'node': '/gastro/sensors', 'source': 'sensors node parameters'})
+    chain = read_sensor_chain([recorded])
+    assert chain is not None and chain[0] == SensorFilter(0.0, 2)
+    assert 'recorded in the run' in chain[1] and '100 Hz' in chain[1]
+    unknown = bag('unknown', {'source': 'not recorded', 'reason': 'no sensors node'})
+    assert read_sensor_chain([unknown]) is None
+    assert read_sensor_chain([recorded, unknown]) is None
+    # nothing recorded and nothing at rest to estimate from: the assumption is named
+    from gastro_control.identify import ChannelRecord
+    moving = {'ma1': [ChannelRecord('ma1', 0.005, np.ones(500), np.full(500, 0.006))]}
+    assumed = choose_sensor_chain(moving)
+    assert assumed.basis == 'assumed' and 'ASSUMED' in assumed.describe()
+    stated = choose_sensor_chain(moving, stated=SensorFilter(20.0, 4), recorded=chain)
+    assert stated.basis == 'stated' and stated.sensor == SensorFilter(20.0, 4)
+    assert choose_sensor_chain(moving, recorded=chain).basis == 'recorded'

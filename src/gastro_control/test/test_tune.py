@@ -91,11 +91,13 @@ def reference_loop(rig, controller_name, config, duration_s, dt=0.005):
             whole = int(np.floor(n))
             frac = n - whole
             delayed = (1 - frac) * p['history'][whole] + frac * p['history'][whole + 1]
-            pressure = p['x'][0]
+            before = p['x'][0]
+            p['x'] = p['lag'][0] @ p['x'] + p['lag'][1] * delayed
+            # the bellows sees the pressure's mean over the step
+            pressure = 0.5 * (before + p['x'][0])
             d = p['z'][0]
             drive = p['gain'] * pressure - m.stiffening / (3 * span ** 2) * max(d, 0.0) ** 3
             p['z'] = p['mech'][0] @ p['z'] + p['mech'][1] * drive
-            p['x'] = p['lag'][0] @ p['x'] + p['lag'][1] * delayed
             y, zis[j] = signal.sosfilt(sos, [rig.course.neutral_m + m.offset_m + p['z'][0]],
                                        zi=zis[j])
             measured[j] = y[0]

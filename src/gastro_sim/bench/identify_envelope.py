@@ -7,7 +7,8 @@ dead time 0-30 ms, lag 0.05-0.15 s, sensor noise 0.005-0.1 mm, quantization up t
 odd seeds through the sensors node's 10 Hz order-2 low-pass, even seeds unfiltered), excites it
 with the exciter core (SHORT_PLAN), and runs ``identify`` as the CLI does: the sensor chain
 estimated from the noise at rest (the run does not record it). It prints, per channel, each
-true value, the estimate and its interval, and the share of true stiffness, damping, lag and dead
+true value (in the form the fit chose: a dead time and one lag, or with a second lag),
+the estimate and its interval, and the share of true stiffness, damping, lag and dead
 time inside their stated 95 % interval (the issue's bar: at least 90 %), and how far the
 measured noise sd and quantization step are from the truth.
 """
@@ -52,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
         for fit in identification.fits:
             values, widths = fit.rig_values(rig.channel(fit.channel).effective_area_m2)
             measured, _ = fit.measured_values()
-            truth = run.truth[fit.channel]
+            truth = run.truth_for(fit.channel, second_lag=fit.params.lag_product_s2 > 1e-6)
             cells = []
             row = {'seed': seed, 'channel': fit.channel, 'filter_hz': plant.sensor_filter_hz,
                    'chain': f'{chain.sensor.cutoff_hz:g}/{chain.sensor.order}'}

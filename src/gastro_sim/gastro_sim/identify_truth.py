@@ -34,6 +34,7 @@ __all__ = [
     'TruthRun',
     'draw_plant',
     'excite',
+    'excite_simulator',
     'identifiable_rig',
     'pneumatic_dead_time_s',
     'sim_config',
@@ -101,6 +102,16 @@ class TruthRun:
     records: dict[str, list[ChannelRecord]]
     truth: dict[str, dict[str, float]]     # channel -> key (rig-file form) -> true value
 
+    def truth_for(self, channel: str, *, second_lag: bool) -> dict[str, float]:
+        """The truth in the form the fit chose (with a second lag or without)."""
+        truth = dict(self.truth[channel])
+        if second_lag:
+            truth['dead_time_s'] = truth['two_lag_dead_time_s']
+            truth['lag_s'] = truth['two_lag_lag_s']
+        else:
+            truth['lag_product_s2'] = 0.0
+        return truth
+
 
 def excite(plant: EnvelopePlant, *, plan: ExcitationPlan = SHORT_PLAN,
            rig: Rig | None = None) -> TruthRun:
@@ -144,6 +155,7 @@ def excite(plant: EnvelopePlant, *, plan: ExcitationPlan = SHORT_PLAN,
     dead = pneumatic_dead_time_s(rig, config)
     truth = {name: _truth(rig, sim, config, name) for name in rig.channel_names}
     for j, name in enumerate(rig.channel_names):
+        # the one-lag form's dead time; the two-lag form's is the regulator's (see _truth)
         truth[name]['dead_time_s'] = float(dead[j])
     for j, name in enumerate(rig.channel_names):
         # the published noise: what the readings differ by from the noise-free chain's
@@ -196,9 +208,34 @@ def _truth(rig: Rig, sim: Simulator, config: SimConfig, name: str) -> dict[str, 
     return {
         'k_t_n_per_m': float(scale * k_total),
         'c_t_ns_per_m': float(scale * p.damping_ns_per_m[i]),
-        'dead_time_s': float(pneumatics.regulator_dead_time_s),
-        # the one lag (the regulator's; the short fill counts in the dead time, see
-        # pneumatic_dead_time_s)
+        # in the form identify chose: a dead time and one lag (the regulator's; the short fill
+        # counts in the dead time, see pneumatic_dead_time_s; filled in by excite) ...
         'lag_s': float(pneumatics.regulator_time_constant_s),
+        # ... or, when it kept a second lag, the regulator's dead time, the two lags' sum and
+        # product
+        'two_lag_dead_time_s': float(pneumatics.regulator_dead_time_s),
+        'two_lag_lag_s': float(pneumatics.regulator_time_constant_s + fill),
         'lag_product_s2': float(pneumatics.regulator_time_constant_s * fill),
     }
+
+
+def excite_simulator(rig: Rig, config: SimConfig, *, plan: ExcitationPlan = SHORT_PLAN
+                     ) -> dict[str, list[ChannelRecord]]:
+    """The exciter core on the simulator as it is (its own sensor chain: the readings the
+    lockstep graph would publish, float32): the records ``identify`` reads; no truth."""
+    exciter = Exciter(rig, plan)
+    sim = Simulator(rig, config)
+    dt = config.step_s
+    steps = int(round(plan.duration_s(len(rig.channels)) / dt))
+    command = np.zeros((steps, len(rig.channels)))
+    measured = np.zeros_like(command)
+    for k in range(steps):
+        y, _available = sim.wire_positions()
+        out = exciter.update(sim.t_s, dt, y)
+        command[k] = out.pressure_cmd_pa + out.vacuum_cmd_pa
+        measured[k] = y
+        sim.command(sim.t_s, out.pressure_cmd_pa, out.vacuum_cmd_pa)
+        sim.advance(sim.t_s, dt)
+    return {name: [ChannelRecord(name, dt, command[:, j], measured[:, j],
+                                 source=f'simulator seed {config.seed}')]
+            for j, name in enumerate(rig.channel_names)}
