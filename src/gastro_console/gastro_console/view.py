@@ -65,6 +65,9 @@ class ConsoleModel:
         self.now_s: float | None = None
         self.sim_time = False
         self.samples_in = 0
+        #: when the run began: the first row of the display table (a new run on sim time, its
+        #: clock going back, begins again); the page shows time since then
+        self.run_start_s: float | None = None
 
     # -- inputs (the ROS shell calls these) ---------------------------------------------------
     def on_time(self, now_s: float, *, sim_time: bool) -> None:
@@ -72,6 +75,7 @@ class ConsoleModel:
             self.alarms.reset_times()
             self.last_heard_s = {ch: None for ch in self.rig.channel_names}
             self.recorder_heard_s = None
+            self.run_start_s = None
         self.now_s = now_s
         self.sim_time = sim_time
         self.alarms.check_stale(now_s, self.last_heard_s)
@@ -86,7 +90,10 @@ class ConsoleModel:
             row.append(sample[1] if fresh else float('nan'))
         if all(math.isnan(value) for value in row):
             return False  # nothing heard at all: no graph, nothing to draw
-        return self.table.add(now_s, row)
+        kept = self.table.add(now_s, row)
+        if kept and self.run_start_s is None:
+            self.run_start_s = now_s
+        return kept
 
     def on_displacement(self, channel: str, t_s: float, displacement_m: float,
                         received_s: float) -> None:
@@ -127,7 +134,8 @@ class ConsoleModel:
         recorder = self.status.get(Status.RECORDER, {})
         estop = self.status.get(Status.ACTUATION_EMERGENCY_STOP, {})
         return {
-            'time': {'now_s': self.now_s, 'source': 'sim time' if self.sim_time else 'wall time'},
+            'time': {'now_s': self.now_s, 'run_start_s': self.run_start_s,
+                     'source': 'sim time' if self.sim_time else 'wall time'},
             'controller': {'active': controller.get('controller', ''),
                            'state': controller.get('message', ''),
                            'trigger': controller.get('trigger', '')},

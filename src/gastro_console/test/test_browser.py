@@ -40,6 +40,23 @@ CHROMEDRIVER = Path('/usr/bin/chromedriver')
 ROOT = Path(__file__).resolve().parents[3]
 
 
+#: per plot, each x tick's (label, left px, right px) as drawn: its text in the axis font,
+#: centred on the tick (uPlot's x axis)
+TICK_LABELS = '''
+  const ctx = document.createElement('canvas').getContext('2d');
+  return window.gastroConsole.plots.map(({plot}) => {
+    const axis = plot.axes[0];
+    ctx.font = axis.font[0];
+    return axis._splits.map((value, i) => {
+      const label = String(axis._values[i]);
+      const x = plot.valToPos(value, 'x');
+      const half = ctx.measureText(label).width / 2;
+      return [label, x - half, x + half];
+    }).filter(([label, left, right]) => right >= 0 && left <= plot.bbox.width / devicePixelRatio);
+  });
+'''
+
+
 def _browser_or_skip() -> None:
     missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
     if missing:
@@ -225,6 +242,21 @@ def test_console_in_a_real_browser(tmp_path):
         assert wait_for(lambda: js('window.gastroConsole.lastT') > first_t + 1.0,
                         timeout_s=60.0), logs()
         assert 'sim time' in text('time')
+        # time since the run began, the clock time in its tooltip, x ticks that never overlap
+        # (measured in the page: each label's width in the axis font at its tick's position)
+        assert re.fullmatch(r'\d+:\d\d\.\d since start \(sim time\)', text('time')), text('time')
+        assert re.search(r'^clock time \d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d+ UTC \(sim time\)',
+                         driver.find_element(By.ID, 'time').get_attribute('title'))
+        assert js('window.gastroConsole.lastT') < 3600.0   # since the start, not the epoch
+        ticks = driver.execute_script(TICK_LABELS)
+        assert ticks and all(len(plot) >= 2 for plot in ticks), ticks
+        for plot in ticks:
+            assert all(re.fullmatch(r'\d+:\d\d', label) for label, _, _ in plot), plot
+            for (_, _, right), (_, left, _) in zip(plot, plot[1:]):
+                assert right < left, f'x tick labels overlap: {plot}'
+        # the favicon the page links to is served
+        assert js("fetch(document.querySelector('link[rel=icon]').href)"
+                  ".then(r => r.ok && r.headers.get('content-type').startsWith('image/'))")
 
         # every control enabled once its node is seen (the recorder is not in this graph)
         assert wait_for(lambda: driver.find_element(By.ID, 'action-estop').is_enabled() and

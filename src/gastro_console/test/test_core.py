@@ -204,3 +204,22 @@ def test_contact_force_has_its_own_line_in_newtons():
     assert set(frame['lines']['ma1/contact']) == {1.25}
     assert frame['lines']['ma2/contact'] == (None,) * len(frame['t'])
     assert frame['lines']['pa1/contact'] == (None,) * len(frame['t'])   # no topic: a gap
+
+
+def test_the_run_begins_at_the_first_row_and_again_when_time_goes_back():
+    model = ConsoleModel(RIG, window_s=5.0, display_hz=10.0)
+    model.on_time(99.0, sim_time=True)
+    model.display_tick(99.0)                         # nothing heard yet: no row, no run
+    assert model.summary()['time']['run_start_s'] is None
+    for k in range(30):
+        t = 100.0 + k * 0.1
+        model.on_time(t, sim_time=True)
+        model.on_displacement('pa1', t, 0.006, t)
+        model.display_tick(t)
+    assert model.summary()['time'] == {'now_s': pytest.approx(102.9), 'run_start_s': 100.0,
+                                       'source': 'sim time'}
+    model.on_time(3.0, sim_time=True)                # a new sim run
+    assert model.summary()['time']['run_start_s'] is None
+    model.on_displacement('pa1', 3.0, 0.006, 3.0)
+    model.display_tick(3.0)
+    assert model.summary()['time']['run_start_s'] == 3.0

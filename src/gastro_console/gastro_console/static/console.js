@@ -6,11 +6,20 @@
     wave_restart: 'wave', controller: 'controller', health_reset: 'controller',
     record_start: 'record', record_stop: 'record', record_acknowledge: 'record'};
   const state = {layout: null, t: [], lines: {}, plots: [], frames: 0, rows: 0, dirty: false,
-    windowS: 60, lastT: null};
+    windowS: 60, lastT: null, t0: null};
   window.gastroConsole = state;  // read by the browser test
 
+  // x tick steps (s): whole seconds and minutes, so every tick label is exact in m:ss
+  const TICK_STEPS_S = [1, 2, 5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600, 7200, 14400];
   const $ = (id) => document.getElementById(id);
   const text = (id, value) => { const el = $(id); if (el) el.textContent = value; };
+
+  // every plot's x: time since the run began, in m:ss
+  function timeSeries() { return {label: 'since start', value: (u, v) => (v === null ? '-' : fmtElapsed(v))}; }
+  function timeAxis() {
+    return {label: 'time since the run began (m:ss)', space: tickSpace, incrs: TICK_STEPS_S,
+      values: (u, splits) => splits.map((v) => fmtElapsed(v))};
+  }
 
   function buildPlots(layout) {
     const section = $('plots');
@@ -29,7 +38,7 @@
       title.textContent = segment.name;
       box.appendChild(title);
       section.appendChild(box);
-      const series = [{label: 't (s)'}];
+      const series = [timeSeries()];
       const keys = [];
       segment.channels.forEach((ch) => {
         const color = COLORS[layout.channels.indexOf(ch) % COLORS.length];
@@ -40,7 +49,8 @@
       const width = Math.max(400, section.clientWidth - 20);
       const plot = new uPlot({width: width, height: 150, series: series,
         scales: {x: {time: false}, y: {range: [0, layout.displacement_max_m * 1e3]}},
-        axes: [{label: 't (s)'}, {label: 'mm', space: 12, splits: () => [0, 6, 12, 18]}], legend: {show: true}},
+        axes: [timeAxis(), {label: 'mm', space: 12, splits: () => [0, 6, 12, 18]}],
+        legend: {show: true}},
       [[]].concat(keys.map(() => [])), box);
       return {plot: plot, keys: keys};
     });
@@ -53,7 +63,7 @@
     title.textContent = 'contact force (N), where <ch>/contact_force is published';
     box.appendChild(title);
     section.appendChild(box);
-    const series = [{label: 't (s)'}];
+    const series = [timeSeries()];
     const keys = [];
     layout.channels.forEach((ch, index) => {
       series.push({label: ch, stroke: COLORS[index % COLORS.length], width: 2});
@@ -61,7 +71,7 @@
     });
     const contact = new uPlot({width: Math.max(400, section.clientWidth - 20), height: 150,
       series: series, scales: {x: {time: false}, y: {auto: true}},
-      axes: [{label: 't (s)'}, {label: 'N', space: 12}], legend: {show: true}},
+      axes: [timeAxis(), {label: 'N', space: 12}], legend: {show: true}},
     [[]].concat(keys.map(() => [])), box);
     state.plots.push({plot: contact, keys: keys});
   }
@@ -155,10 +165,39 @@
     }
   }
 
-  function fmtTime(t) { return t === null || t === undefined ? '-' : `${t.toFixed(2)} s`; }
+  const known = (t) => t !== null && t !== undefined;
+  // time since the run began: m:ss (h:mm:ss past an hour), tenths below a minute's span
+  function fmtElapsed(seconds, tenths) {
+    const sign = seconds < 0 ? '-' : '';
+    let rest = Math.abs(seconds);
+    const h = Math.floor(rest / 3600); rest -= 3600 * h;
+    const m = Math.floor(rest / 60); rest -= 60 * m;
+    const sec = tenths ? rest.toFixed(1).padStart(4, '0') : String(Math.floor(rest + 1e-6)).padStart(2, '0');
+    return h ? `${sign}${h}:${String(m).padStart(2, '0')}:${sec}` : `${sign}${m}:${sec}`;
+  }
+  // the clock time (sim or wall) as a date, for the tooltips
+  function fmtClock(t) { return known(t) ? new Date(t * 1000).toISOString().replace('T', ' ').replace('Z', ' UTC') : '-'; }
+  function fmtTime(t) {
+    if (!known(t)) return '-';
+    return known(state.t0) ? `+${fmtElapsed(t - state.t0, true)}` : fmtClock(t);
+  }
+  // x ticks never overlap: uPlot keeps ticks at least this far apart, the widest label plus a gap
+  let measure = null;
+  function tickSpace(u, axis, min, max) {
+    measure = measure || document.createElement('canvas').getContext('2d');
+    measure.font = u.axes[axis].font ? u.axes[axis].font[0] : '12px sans-serif';
+    const widest = Math.max(...[min, max, (min + max) / 2].map((v) => measure.measureText(fmtElapsed(v)).width));
+    return Math.ceil(widest) + 24;
+  }
 
   function applySummary(s) {
-    text('time', `${fmtTime(s.time.now_s)} (${s.time.source})`);
+    const time = $('time');
+    if (known(s.time.now_s) && known(s.time.run_start_s)) {
+      time.textContent = `${fmtElapsed(s.time.now_s - s.time.run_start_s, true)} since start (${s.time.source})`;
+    } else {
+      time.textContent = `no run yet (${s.time.source})`;
+    }
+    time.title = `clock time ${fmtClock(s.time.now_s)} (${s.time.source}); the run began at ${fmtClock(s.time.run_start_s)}`;
     text('controller-state', s.controller.active ?
       `${s.controller.active} (${s.controller.trigger})` : (s.controller.state || 'no controller heard'));
     text('wave-state', s.wave.state ? `${s.wave.state} (${s.wave.preset} ${s.wave.wave})` : 'no sequencer heard');
@@ -200,7 +239,9 @@
 
   function applyFrame(frame) {
     state.frames += 1;
-    if (frame.reset) { state.t = []; state.lines = {}; }
+    const t0 = frame.summary.time.run_start_s;
+    if (frame.reset || (known(t0) && t0 !== state.t0)) { state.t = []; state.lines = {}; }
+    if (known(t0)) state.t0 = t0;
     if (frame.t.length) {
       state.t.push(...frame.t);
       for (const [name, values] of Object.entries(frame.lines)) {
@@ -217,7 +258,7 @@
         for (const name of Object.keys(state.lines)) state.lines[name].splice(0, drop);
       }
       state.rows = state.t.length;
-      state.lastT = last;
+      state.lastT = last - state.t0;  // since the run began
       state.dirty = true;
     }
     applySummary(frame.summary);
@@ -228,7 +269,8 @@
     if (state.dirty) {
       state.dirty = false;
       for (const entry of state.plots) {
-        entry.plot.setData([state.t].concat(entry.keys.map((k) => state.lines[k] || [])));
+        const since = state.t.map((t) => t - state.t0);
+        entry.plot.setData([since].concat(entry.keys.map((k) => state.lines[k] || [])));
       }
     }
     window.requestAnimationFrame(draw);
