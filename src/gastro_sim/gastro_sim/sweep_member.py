@@ -88,7 +88,12 @@ def apply_plant(sim: SimConfig, plant: dict[str, Any]) -> SimConfig:
     document = asdict(sim)
     source = document.pop('source')
     plant_name = document.pop('plant')         # nominal | rig_like: a name, not a parameter
+    # the contact presets stay as the file gave them; only the sample in the lumen is a setting
+    document.pop('contact')
+    sample = plant.get('contact.sample')
     for dotted, value in plant.items():
+        if dotted == 'contact.sample':
+            continue
         target = document
         *sections, leaf = dotted.split('.')
         for section in sections:
@@ -97,7 +102,9 @@ def apply_plant(sim: SimConfig, plant: dict[str, Any]) -> SimConfig:
             raise PlantSettingError(f'plant.{dotted}: no such simulator parameter')
         target[leaf] = value
     try:
-        return replace(parse_sim_config({'sim': document}, source=source), plant=plant_name)
+        parsed = replace(parse_sim_config({'sim': document}, source=source), plant=plant_name,
+                         contact=sim.contact)
+        return parsed if sample is None else parsed.with_contact(sample)
     except SimConfigError as exc:
         if exc.key in plant:  # name it as the sweep does
             raise PlantSettingError(f'plant.{exc.key}: {exc.problem} (the check of {source})'

@@ -68,6 +68,8 @@ _TOP_VARIABLES = {'controller': 'choice', 'wave': 'choice', 'preset': 'choice',
 _GROUPS = ('gains', 'plant', 'reference')
 # Set at the top level instead (a second way to set them would only make conflicts).
 _PLANT_EXCLUDED = ('seed', 'food.volume_m3', 'source', 'plant')
+#: the contact presets are the sim file's, not sweep variables (``plant.contact.sample`` is)
+_PLANT_EXCLUDED_PREFIX = 'contact.samples.'
 _REFERENCE_EXCLUDED = ('preset', 'wave')
 _SPEC_KEYS = ('name', 'duration_s', 'skip_s', 'rig_file', 'sim_file', 'plant', 'main_figure',
               'plot_against', 'base', 'grid', 'runs')
@@ -168,7 +170,7 @@ def _variable_kinds(sim: SimConfig) -> dict[str, str]:
     for item in fields(controller):
         kinds[f'gains.{item.name}'] = _kind_of(getattr(controller, item.name))
     for key, value in _flatten(asdict(sim)).items():
-        if key not in _PLANT_EXCLUDED:
+        if key not in _PLANT_EXCLUDED and not key.startswith(_PLANT_EXCLUDED_PREFIX):
             kinds[f'plant.{key}'] = _kind_of(value)
     settings = SequencerSettings()
     for item in fields(settings):
@@ -389,7 +391,8 @@ def _defaults(sim: SimConfig) -> dict[str, Any]:
     controller = ControllerConfig()
     values = {f'gains.{item.name}': getattr(controller, item.name) for item in fields(controller)}
     values.update({f'plant.{key}': value for key, value in _flatten(asdict(sim)).items()
-                   if key not in _PLANT_EXCLUDED})
+                   if key not in _PLANT_EXCLUDED
+                   and not key.startswith(_PLANT_EXCLUDED_PREFIX)})
     return values
 
 

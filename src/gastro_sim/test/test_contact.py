@@ -237,3 +237,17 @@ def test_a_sample_in_the_simulated_lumen_pushes_back_and_the_estimate_sees_it() 
     assert gel[hold, 3].mean() > 0.5 * gel[hold, 2].mean()
     # pa1, under the same pressure with nothing to squeeze, never reads as contact
     assert not gel[gel[:, 0] > 5.0, 5].any()
+
+
+def test_a_sweep_sets_the_sample_in_the_lumen_and_names_a_wrong_one() -> None:
+    from gastro_sim.sweep_member import PlantSettingError, apply_plant
+    from gastro_sim.sweep_spec import variable_names
+
+    base = load_sim_config()
+    assert 'plant.contact.sample' in variable_names(base)
+    assert not any(name.startswith('plant.contact.samples') for name in variable_names(base))
+    chosen = apply_plant(base, {'contact.sample': 'balloon', 'mismatch.mass_scale': 1.1})
+    assert chosen.contact.selected().name == 'balloon'
+    assert chosen.mismatch.mass_scale == 1.1 and chosen.contact.samples == base.contact.samples
+    with pytest.raises(PlantSettingError, match='plant.contact.sample: must be one of none'):
+        apply_plant(base, {'contact.sample': 'jelly'})
