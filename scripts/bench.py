@@ -5,13 +5,17 @@ Each benchmark prints its figures beside their references (as ratios); this coll
 one run on one machine, with the machine's load beside them (the machines are shared: read the
 ratios, not the absolute times). Figures:
 
+* footprint: each node's RSS and CPU in the realtime graph at 200 Hz beside the budget, and the
+  rig's nodes on the fake buses - scripts/bench_footprint.py
 * closed loop through the real graph on wall time at 100, 200 and 500 Hz: measurement-to-command
-  latency p50/p99/max and missed ticks (goal: 200 Hz with p99 under 2 ms) - scripts/bench_latency.py
+  latency p50/p99/max and missed ticks (goal: 200 Hz with p99 under 2 ms), the nodes as
+  processes, in one process, and a plain rclpy echo node as reference - scripts/bench_latency.py
 * controller cost per tick for all seven channels, and a naive DRE reference - gastro_control
 * CPU per batch step of the controller core (each law, 7 and 448 channels) and of the
   sequencer's sample, beside the 50 us budget of a whole step at 100x real time -
   gastro_control/bench/tick_rate.py
-* the simulator's real-time factor: batch (in-process) and graph lockstep (4 processes over DDS)
+* the simulator's real-time factor: batch (in-process); graph lockstep (the make demo runs) as
+  processes and in one process, beside the 5x goal - scripts/bench_lockstep.py
 * a 64-run sweep (10 s simulated each) on the local process pool and on a dask LocalCluster:
   simulated seconds per wall second beside real time - gastro_sim/bench/sweep_rate.py
 * analysis throughput on a 10-minute 200 Hz bag beside rosbags' raw read - gastro_bags
@@ -33,24 +37,31 @@ import datetime
 import json
 import os
 import platform
-import re
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import yaml
-
-from gastro_testing.processes import isolated_ros_env
+from gastro_testing.processes import isolated_ros_env, test_domains
 
 ROOT = Path(__file__).resolve().parent.parent
-GRAPH_DOMAINS = (102, 215)  # tests use 1..101
+GRAPH_DOMAINS = (102, 215)  # tests use 1..101; GASTRO_TEST_DOMAINS (a session's range) wins
 
 BENCHES = [
-    ('Closed loop through the graph (latency, missed ticks)',
+    ('Footprint: RSS and CPU of each node in real time at 200 Hz, beside the budget '
+     '(sim + sequencer + controller + recorder <= 450 MB, 1 core), and of the rig nodes on the '
+     'fake buses',
+     [sys.executable, 'scripts/bench_footprint.py', '--console', '--json',
+      '{tmp}/footprint.json']),
+    ('Closed loop through the graph (latency, missed ticks), processes / one process / the '
+     'plain echo node',
      [sys.executable, 'scripts/bench_latency.py', '--duration', '10',
       '--json', '{tmp}/latency.json']),
+    ('Lockstep real-time factor through the graph (the make demo runs), processes / one '
+     'process, beside the 5x goal',
+     [sys.executable, 'scripts/bench_lockstep.py', '--seconds', '10', '--json',
+      '{tmp}/lockstep.json']),
     ('Controller cost per tick (gastro_control)',
      [sys.executable, 'src/gastro_control/bench/bench_controllers.py']),
     ('Controller core and reference sample per batch step, 7 and 448 channels, beside the '
@@ -93,43 +104,13 @@ BENCHES = [
 ]
 
 
-def lockstep_real_time_factor(work: Path, env: dict[str, str], *, simulated_s: float,
-                              step_s: float, record: bool) -> str:
-    """Run the lockstep graph for ``simulated_s`` and read the sim's own start/end log lines."""
-    tag = f'{1 / step_s:g}hz_{"rec" if record else "norec"}'
-    overlay = {'/**/sim': {'ros__parameters': {
-        'max_duration_s': simulated_s, 'step_s': step_s,
-        'min_displacement_subscribers': 2 if record else 1}}}
-    if record:
-        overlay['/**/recorder'] = {'ros__parameters': {'output': str(work / f'bag_{tag}')}}
-    params = work / f'lockstep_{tag}.yaml'
-    params.write_text(yaml.safe_dump(overlay))
-    nodes = ['gastro_sim:sim', 'gastro_sequencer:sequencer', 'gastro_control:controller']
-    if record:
-        nodes.append('gastro_bags:recorder')
-    logs = work / f'logs_{tag}'
-    subprocess.run([str(ROOT / 'scripts' / 'launch.sh'), '--params',
-                    str(ROOT / 'config' / 'sim_graph.yaml'), '--params', str(params),
-                    '--until', 'sim', '--log-dir', str(logs), '--', *nodes],
-                   env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=False,
-                   timeout=900)
-    text = (logs / 'sim.log').read_text()
-    stamps = re.findall(r'\[(\d+\.\d+)\] \[[^\]]*sim\]: (lockstep run starts|run complete)', text)
-    if len(stamps) != 2:
-        return f'lockstep {tag}: no complete run (see {logs})'
-    wall_s = float(stamps[1][0]) - float(stamps[0][0])
-    steps = round(simulated_s / step_s)
-    return (f'graph lockstep, {1 / step_s:g} Hz, {"with" if record else "without"} recorder: '
-            f'{simulated_s:g} s simulated in {wall_s:.1f} s wall = {simulated_s / wall_s:.2f}x '
-            f'real time (reference 1.0x); {wall_s / steps * 1e3:.2f} ms per step')
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--out', type=Path, default=ROOT / 'bench')
     options = parser.parse_args(argv)
     options.out.mkdir(parents=True, exist_ok=True)
-    env = isolated_ros_env(domains=GRAPH_DOMAINS)
+    env = isolated_ros_env(domains=test_domains() if os.environ.get('GASTRO_TEST_DOMAINS')
+                           else GRAPH_DOMAINS)
     started = datetime.datetime.now(datetime.timezone.utc)
     sections: list[dict] = []
     with tempfile.TemporaryDirectory(prefix='gastro-bench-') as tmp:
@@ -146,19 +127,9 @@ def main(argv: list[str] | None = None) -> int:
                              'exit': result.returncode,
                              'seconds': round(time.monotonic() - begin, 1),
                              'load_before': round(load_before, 2), 'output': output})
-            if title.startswith('Closed loop') and Path(tmp, 'latency.json').exists():
-                sections[-1]['figures'] = json.loads(Path(tmp, 'latency.json').read_text())
-        lines = []
-        print('bench: Simulator real-time factor, graph lockstep ...', flush=True)
-        for step_s, record in ((0.005, False), (0.005, True), (0.01, True)):
-            line = lockstep_real_time_factor(Path(tmp), env, simulated_s=10.0, step_s=step_s,
-                                             record=record)
-            print(line, flush=True)
-            lines.append(line)
-        sections.append({'title': 'Simulator real-time factor, graph lockstep (gastro_sim)',
-                         'command': 'scripts/launch.sh ... sim_graph (10 s simulated)',
-                         'exit': 0, 'seconds': None, 'load_before': None,
-                         'output': '\n'.join(lines)})
+            for part in command:
+                if part.startswith(tmp) and part.endswith('.json') and Path(part).exists():
+                    sections[-1]['figures'] = json.loads(Path(part).read_text())
 
     machine = (f'{platform.node()}: {os.cpu_count()} cores, {platform.machine()}, '
                f'Python {platform.python_version()}')

@@ -17,7 +17,14 @@ which covers the measurement leaving the sim, sim -> controller transport, the c
 and controller -> probe transport (the same one hop the rig's actuation node sees).
 A measurement set that no command answers is a missed tick.
 
-Prints one line per rate and writes JSON (``--json``).
+Three graphs per rate, in the same run (``--variants``): ``processes`` (each node its own
+process, scripts/launch.sh), ``one process`` (``ros2 run gastro_sim graph``: the same node
+classes composed in one process, gastro_sim.graph_node), and the reference ``echo``: the sim
+with a plain rclpy node in place of the controller, default executor, one callback per
+displacement that publishes that channel's two commands stamped with it (no control law, no
+checks): the floor of a Python node's message path on this machine, at this load.
+
+Prints one line per rate and graph and writes JSON (``--json``).
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -41,13 +49,48 @@ from gastro_ros.bursts import wait_for_messages
 from gastro_ros.cdr import header_stamp_ns
 from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS
 from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
-from gastro_testing.processes import default_signals, isolated_ros_env
+from gastro_testing.processes import default_signals, isolated_ros_env, test_domains
 
 ROOT = Path(__file__).resolve().parent.parent
 GOAL_P99_MS = 2.0
+LABELS = {'processes': 'processes', 'one': 'one process (graph)',
+          'echo': 'reference: plain echo node'}
 
 
-def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) -> dict:
+def graph_domains() -> tuple[int, int]:
+    """``GASTRO_TEST_DOMAINS`` when set (a session's own range), else the benchmarks' 102..215."""
+    return test_domains() if os.environ.get('GASTRO_TEST_DOMAINS') else (102, 215)
+
+
+VARIANTS = ('processes', 'one', 'echo')
+
+
+def echo_node() -> int:
+    """The reference: a plain rclpy node answering each displacement with its two commands."""
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init()
+    node = rclpy.create_node('controller', namespace='/gastro')
+    for channel in load_rig().channel_names:
+        pressure = node.create_publisher(FluidPressure, pressure_cmd_topic(channel), COMMAND_QOS)
+        vacuum = node.create_publisher(FluidPressure, vacuum_cmd_topic(channel), COMMAND_QOS)
+
+        def answer(message: Range, pressure=pressure, vacuum=vacuum) -> None:
+            command = FluidPressure()
+            command.header.stamp = message.header.stamp
+            pressure.publish(command)
+            vacuum.publish(command)
+        node.create_subscription(Range, displacement_topic(channel), answer, SENSOR_QOS)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    rclpy.try_shutdown()
+    return 0
+
+
+def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path, *,
+            variant: str = 'processes') -> dict:
     """Run the graph at one rate and return its latency figures."""
     overlay = {
         '/**': {'ros__parameters': {'use_sim_time': False}},
@@ -56,14 +99,29 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) 
                                                'rate_hz': rate_hz}},
         '/**/sequencer': {'ros__parameters': {'preset': 'paper'}},
     }
-    params = work / f'bench_{rate_hz:g}.yaml'
+    params = work / f'bench_{rate_hz:g}_{variant}.yaml'
     params.write_text(yaml.safe_dump(overlay))
+    logs = work / f'logs_{rate_hz:g}_{variant}'
+    logs.mkdir(parents=True, exist_ok=True)
+    if variant == 'one':
+        command = ['ros2', 'run', 'gastro_sim', 'graph', '--nodes', 'sim,sequencer,controller',
+                   '--ros-args', '-r', '__ns:=/gastro', '--params-file', str(params)]
+    else:
+        nodes = ['gastro_sim:sim', 'gastro_sequencer:sequencer']
+        if variant == 'processes':
+            nodes.append('gastro_control:controller')
+        else:
+            del overlay['/**/controller']
+            params.write_text(yaml.safe_dump(overlay))
+        command = [str(ROOT / 'scripts' / 'launch.sh'), '--params', str(params), '--log-dir',
+                   str(logs), '--', *nodes]
     graph = subprocess.Popen(
-        [str(ROOT / 'scripts' / 'launch.sh'), '--params', str(params), '--log-dir',
-         str(work / f'logs_{rate_hz:g}'), '--', 'gastro_sim:sim', 'gastro_sequencer:sequencer',
-         'gastro_control:controller'],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True,
-        preexec_fn=default_signals)
+        command, env=env, stdout=open(logs / 'graph.log', 'wb'), stderr=subprocess.STDOUT,
+        start_new_session=True, preexec_fn=default_signals)
+    echo = (subprocess.Popen([sys.executable, __file__, '--echo-node'], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
+                             start_new_session=True, preexec_fn=default_signals)
+            if variant == 'echo' else None)
     rig = load_rig()
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -119,14 +177,23 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) 
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=context)
-        graph.send_signal(signal.SIGTERM)
-        try:
-            graph.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(graph.pid, signal.SIGKILL)
-            graph.wait()
-        # the nodes run in their own process groups: make sure none outlives this rate
-        subprocess.run(['pkill', '-KILL', '-f', str(params)], check=False)
+        for process in (graph, echo):
+            if process is None:
+                continue
+            process.send_signal(signal.SIGINT if process is echo else signal.SIGTERM)
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+        # the nodes run in their own process groups: make sure none outlives this graph (by
+        # the ids launch.sh printed, and only while that id still runs this graph's command)
+        for pid in map(int, re.findall(r', pid (\d+),', (logs / 'graph.log').read_text())):
+            try:
+                if str(params) in Path(f'/proc/{pid}/cmdline').read_text(errors='replace'):
+                    os.killpg(pid, signal.SIGKILL)
+            except (OSError, ProcessLookupError):
+                pass
     # the last few sets may still be in flight when the window closes
     tail_ns = int(3e9 / rate_hz)
     last = max(stamp for _, stamp in measured_stamps)
@@ -135,6 +202,7 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path) 
     latencies_ms = np.array(list(answered.values())) * 1e3
     sets = len({stamp for _, stamp in expected})
     return {
+        'variant': variant, 'load': round(os.getloadavg()[0], 1),
         'rate_hz': rate_hz, 'duration_s': duration_s, 'measurement_sets': sets,
         'commands': int(latencies_ms.size), 'missed_ticks': missed,
         'missed_fraction': missed / max(len(expected), 1),
@@ -154,22 +222,32 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--rates', type=float, nargs='+', default=[100.0, 200.0, 500.0])
     parser.add_argument('--duration', type=float, default=15.0, metavar='S')
     parser.add_argument('--json', type=Path, default=None)
+    parser.add_argument('--variants', default=','.join(VARIANTS),
+                        help=f'which graphs, of {",".join(VARIANTS)} (default all)')
+    parser.add_argument('--echo-node', action='store_true', help=argparse.SUPPRESS)
     options = parser.parse_args(argv)
+    if options.echo_node:
+        return echo_node()
+    variants = [name.strip() for name in options.variants.split(',') if name.strip()]
     results = []
     with tempfile.TemporaryDirectory(prefix='gastro-bench-') as tmp:
         for rate in options.rates:
-            # a domain of its own per rate: nothing of the previous graph can be heard; the
-            # probe (this process) joins it too
-            env = isolated_ros_env(domains=(102, 215))
-            os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID',
-                                                   'ROS_AUTOMATIC_DISCOVERY_RANGE')})
-            figures = measure(rate, options.duration, env, Path(tmp))
-            results.append(figures)
-            print(f'closed loop {rate:5.0f} Hz: latency p50 {figures["latency_p50_ms"]:.2f} ms, '
-                  f'p99 {figures["latency_p99_ms"]:.2f} ms (goal {GOAL_P99_MS:g} ms: ratio '
-                  f'{figures["latency_p99_ms"] / GOAL_P99_MS:.2f}), max '
-                  f'{figures["latency_max_ms"]:.2f} ms, missed ticks {figures["missed_ticks"]}'
-                  f'/{figures["measurement_sets"] * 7} channel-sets', flush=True)
+            for variant in variants:
+                # a domain of its own per graph: nothing of the previous one can be heard; the
+                # probe (this process) joins it too
+                env = isolated_ros_env(domains=graph_domains())
+                os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID',
+                                                       'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+                figures = measure(rate, options.duration, env, Path(tmp), variant=variant)
+                results.append(figures)
+                print(f'closed loop {rate:5.0f} Hz, {LABELS[variant]:<26}: latency p50 '
+                      f'{figures["latency_p50_ms"]:.2f} ms, p99 {figures["latency_p99_ms"]:.2f} '
+                      f'ms (goal {GOAL_P99_MS:g} ms: ratio '
+                      f'{figures["latency_p99_ms"] / GOAL_P99_MS:.2f}), max '
+                      f'{figures["latency_max_ms"]:.2f} ms, missed '
+                      f'{figures["missed_fraction"] * 100:.2f} % ({figures["missed_ticks"]}'
+                      f'/{figures["measurement_sets"] * 7} channel-sets, goal < 0.1 %); load '
+                      f'{figures["load"]}', flush=True)
     if options.json:
         options.json.write_text(json.dumps(results, indent=2))
     return 0

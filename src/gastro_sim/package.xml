@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>gastro_actuation</exec_depend>
+  <exec_depend>gastro_bags</exec_depend>
   <exec_depend>gastro_control</exec_depend>
   <exec_depend>gastro_description</exec_depend>
   <exec_depend>gastro_ros</exec_depend>
@@ -30,6 +31,7 @@
   <test_depend>gastro_testing</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>std_msgs</test_depend>
+  <test_depend>python3-rosbags</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

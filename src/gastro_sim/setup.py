@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim = gastro_ros.node_main:sim',
+            'graph = gastro_ros.node_main:graph',
             'batch = gastro_sim.batch:main',
             'sweep = gastro_sim.sweep_cli:main',
             'fit_paper = gastro_sim.fit_paper:main',

@@ -32,6 +32,7 @@ NODE_MODULES = {
     'sensors': 'gastro_sensors.node',
     'sequencer': 'gastro_sequencer.sequencer_node',
     'sim': 'gastro_sim.sim_node',
+    'graph': 'gastro_sim.graph_node',
 }
 
 
@@ -87,3 +88,7 @@ def sequencer() -> int:
 
 def sim() -> int:
     return run_node_main('sim')
+
+
+def graph() -> int:
+    return run_node_main('graph')

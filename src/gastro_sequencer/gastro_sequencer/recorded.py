@@ -37,7 +37,6 @@ from enum import Enum
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from gastro_description.rig import Rig
 from gastro_sequencer.waves import TrajectoryArrays
@@ -89,6 +88,10 @@ class RecordedTrajectory:
     source: str = '<memory>'
 
     def __post_init__(self) -> None:
+        # imported here: scipy.interpolate is ~40 MB and seconds of start-up that a sequencer
+        # playing a wave never uses (issue 28: each node loads only what it runs)
+        from scipy.interpolate import CubicSpline
+
         object.__setattr__(self, 'end', EndMode(self.end))
         positions = self.positions_m.reshape(len(self.times_s), -1)
         boundary = 'periodic' if self.end is EndMode.LOOP else 'clamped'

@@ -30,7 +30,8 @@ Conventions (what every consumer can rely on):
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+import sys
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
@@ -45,9 +46,9 @@ __all__ = [
     'WaveError',
     'WaveShape',
     'WaveSpec',
-    'compiled',
     'lags_from_segments',
     'lags_from_speed',
+    'sample_kernel',
     'travelling_wave_loops',
     'waveform',
 ]
@@ -302,14 +303,10 @@ class TravellingWave:
 
     def sample(self, elapsed_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position, velocity, acceleration) of every channel at one ``elapsed_s``: row 0 of
-        :meth:`evaluate`, by :func:`travelling_wave_loops` compiled (the same numbers; the
-        sequencer's per-tick sample), else by :meth:`evaluate`."""
-        if _KERNEL is None:
-            values = self.evaluate(np.array([elapsed_s]))
-            return values.position_m[0], values.velocity_m_s[0], values.acceleration_m_s2[0]
-        lags = self.lags_s
-        out = np.empty((3, lags.shape[0]))
-        _KERNEL(self._kernel_constants, float(elapsed_s), lags, out)
+        :meth:`evaluate`, the same numbers, by :func:`travelling_wave_loops` (the sequencer's
+        per-tick sample; see :func:`sample_kernel` for which form runs)."""
+        out = np.empty((3, self.lags_s.shape[0]))
+        sample_kernel()(self._kernel_constants, float(elapsed_s), self.lags_s, out)
         return out[0], out[1], out[2]
 
     def describe(self) -> str:
@@ -325,12 +322,13 @@ class TravellingWave:
 
 def travelling_wave_loops(constants: np.ndarray, elapsed_s: float, lags_s: np.ndarray,
                           out: np.ndarray) -> None:
-    """:meth:`TravellingWave.evaluate` at one instant, channel by channel (for the compiler).
+    """:meth:`TravellingWave.evaluate` at one instant, channel by channel.
 
     The same expressions in the same order as :func:`waveform` (sin and cos are the C
-    library's in both); ``constants``: sinusoid (1/0), established (1/0), offset (m),
-    amplitude (m), frequency (Hz), period (s), sawtooth edge (s), ramp slope (m/s); ``out``
-    rows: position, velocity, acceleration.
+    library's in both), so the same numbers, plain or compiled (:func:`sample_kernel`);
+    ``constants``: sinusoid (1/0),
+    established (1/0), offset (m), amplitude (m), frequency (Hz), period (s), sawtooth edge
+    (s), ramp slope (m/s); ``out`` rows: position, velocity, acceleration.
     """
     sinusoid, established = constants[0] != 0.0, constants[1] != 0.0
     offset_m, amplitude_m, frequency_hz = constants[2], constants[3], constants[4]
@@ -372,21 +370,25 @@ def travelling_wave_loops(constants: np.ndarray, elapsed_s: float, lags_s: np.nd
             out[2, j] = 0.0
 
 
-def _compile():
-    numba = load_numba()
-    if numba is None:
-        return None
-    # loaded from numba's cache at import
-    kernel = numpy_rounding_jit(numba)(travelling_wave_loops)
-    # TravellingWave's constants and lags are read-only (a frozen value): that array type
-    frozen = numba.types.Array(numba.types.float64, 1, 'C', readonly=True)
-    kernel.compile((frozen, numba.types.float64, frozen, numba.types.float64[:, ::1]))
-    return kernel
+#: the form of travelling_wave_loops that sample() runs, decided at the first sample
+_KERNEL: Callable[..., None] | None = None
 
 
-_KERNEL = _compile()
-
-
-def compiled() -> bool:
-    """Whether :meth:`TravellingWave.sample` runs the compiled kernel."""
-    return _KERNEL is not None
+def sample_kernel() -> Callable[..., None]:
+    """The compiled :func:`travelling_wave_loops` where this process already loaded numba (it
+    steps compiled cores: the batch runners, the sim; from numba's cache), else the plain
+    Python loops (the sequencer node: ~10 us a sample at 50 Hz, where loading numba and LLVM
+    for it cost ~145 MB and seconds of start-up, issue 28). The same numbers either way (the
+    tests check both); decided once, at the first sample."""
+    global _KERNEL
+    if _KERNEL is None:
+        numba = load_numba() if 'numba' in sys.modules else None
+        if numba is None:
+            _KERNEL = travelling_wave_loops
+        else:
+            kernel = numpy_rounding_jit(numba)(travelling_wave_loops)
+            # TravellingWave's constants and lags are read-only (a frozen value): that type
+            frozen = numba.types.Array(numba.types.float64, 1, 'C', readonly=True)
+            kernel.compile((frozen, numba.types.float64, frozen, numba.types.float64[:, ::1]))
+            _KERNEL = kernel
+    return _KERNEL

@@ -3,21 +3,24 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
 from scipy import signal
 from scipy.integrate import cumulative_trapezoid
 
+from gastro_description.kernels import kernels_wanted
 from gastro_description.rig import load_rig
+from gastro_sequencer import waves
 from gastro_sequencer.waves import (
     TravellingWave,
     WaveError,
     WaveShape,
     WaveSpec,
-    compiled,
     lags_from_segments,
     lags_from_speed,
+    travelling_wave_loops,
     waveform,
 )
 
@@ -199,20 +202,65 @@ def test_established_wave_plays_every_channel_at_its_phase_from_phase_zero() -> 
     assert np.all(established.evaluate(np.array([-1.0])).position_m == 0.006)
 
 
-@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
-@pytest.mark.parametrize('established', [False, True])
-@pytest.mark.parametrize('shape, edge_s', [(WaveShape.SINUSOID, 0.0), (WaveShape.SAWTOOTH, 0.0),
-                                           (WaveShape.SAWTOOTH, 0.5), (WaveShape.SAWTOOTH, 2.0)])
-def test_the_compiled_sample_is_the_evaluated_row(shape, edge_s, established) -> None:
-    # Before phase zero, before each lag, on ramps and edges, many periods on: bit for bit.
+def _sample_cases():
+    for established in (False, True):
+        for shape, edge_s in ((WaveShape.SINUSOID, 0.0), (WaveShape.SAWTOOTH, 0.0),
+                              (WaveShape.SAWTOOTH, 0.5), (WaveShape.SAWTOOTH, 2.0)):
+            yield shape, edge_s, established
+
+
+def _times() -> np.ndarray:
+    # before phase zero, before each lag, on ramps and edges, many periods on
+    rng = np.random.default_rng(0)
+    return np.concatenate([rng.uniform(-30.0, 200.0, 2000), np.arange(0.0, 40.0, 0.005)])
+
+
+def _wave(shape, edge_s, established) -> TravellingWave:
     spec = WaveSpec(shape=shape, frequency_hz=0.05, amplitude_m=0.004, offset_m=0.006,
                     edge_s=edge_s)
-    wave = TravellingWave(spec, RIG.channel_names, np.linspace(0.0, 7.3, len(RIG.channels)),
+    return TravellingWave(spec, RIG.channel_names, np.linspace(0.0, 7.3, len(RIG.channels)),
                           established=established)
-    rng = np.random.default_rng(0)
-    for t in np.concatenate([rng.uniform(-30.0, 200.0, 2000), np.arange(0.0, 40.0, 0.005)]):
+
+
+@pytest.mark.parametrize('compiled', [False, True])
+@pytest.mark.parametrize('shape, edge_s, established', list(_sample_cases()))
+def test_the_sample_is_the_evaluated_row(shape, edge_s, established, compiled,
+                                         monkeypatch) -> None:
+    # sample, plain Python loops or compiled (where the process has numba), against evaluate
+    # (numpy, the reference): bit for bit
+    if compiled:
+        pytest.importorskip('numba')
+    else:
+        monkeypatch.delitem(sys.modules, 'numba', raising=False)
+    monkeypatch.setattr(waves, '_KERNEL', None)
+    assert (waves.sample_kernel() is travelling_wave_loops) is not compiled or \
+        not kernels_wanted()
+    wave = _wave(shape, edge_s, established)
+    for t in _times():
         position, velocity, acceleration = wave.sample(float(t))
         row = wave.evaluate(np.array([t]))
         np.testing.assert_array_equal(position, row.position_m[0])
         np.testing.assert_array_equal(velocity, row.velocity_m_s[0])
         np.testing.assert_array_equal(acceleration, row.acceleration_m_s2[0])
+
+
+@pytest.fixture(scope='module')
+def old_compiled_kernel():
+    """The loops compiled as the sequencer compiled them before issue 28 (once per module)."""
+    numba = pytest.importorskip('numba')
+    return numba.njit(cache=False, fastmath=False, error_model='numpy')(travelling_wave_loops)
+
+
+@pytest.mark.parametrize('shape, edge_s, established', list(_sample_cases()))
+def test_the_sample_is_the_old_compiled_kernels(shape, edge_s, established, old_compiled_kernel,
+                                                monkeypatch) -> None:
+    # Before issue 28 the sequencer sampled with these loops compiled by numba; the plain
+    # loops give those numbers bit for bit (the run's references did not change).
+    kernel = old_compiled_kernel
+    monkeypatch.setattr(waves, '_KERNEL', travelling_wave_loops)   # the plain loops
+    wave = _wave(shape, edge_s, established)
+    constants = wave._kernel_constants  # what the old sample passed the kernel
+    for t in _times()[::4]:
+        compiled = np.empty((3, len(RIG.channels)))
+        kernel(constants, float(t), wave.lags_s, compiled)
+        np.testing.assert_array_equal(np.stack(wave.sample(float(t))), compiled)

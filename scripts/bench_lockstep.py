@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""The lockstep graph's real-time factor (the ``make demo`` runs), beside the 5x goal.
+
+The graph of scripts/sim_graph.sh (sim in lockstep at 200 Hz, sequencer, controller ticking on
+measurements, with or without the recorder) simulates ``--seconds`` and the sim's own log lines
+(``lockstep run starts`` .. ``run complete``, its node clock on wall time) give the wall time of
+the run, start-up excluded. Two ways of running the same node classes, in the same run:
+
+* ``processes``: each node its own process (scripts/launch.sh), as before issue 28;
+* ``one process``: ``ros2 run gastro_sim graph`` (gastro_sim.graph_node), the nodes composed in
+  one process, each on its own executor thread, every topic still over DDS.
+
+Also the wall time from start to exit of each (what a ``make demo`` run costs, start-up
+included). Prints one line per run; ``--json`` writes the figures. The machine may be shared:
+the load average is printed beside each figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from gastro_testing.processes import isolated_ros_env, test_domains
+
+ROOT = Path(__file__).resolve().parent.parent
+GOAL_FACTOR = 5.0
+STAMPS = re.compile(r'\[(\d+\.\d+)\] \[[^\]]*sim\]: (lockstep run starts|run complete)')
+
+
+def graph_domains() -> tuple[int, int]:
+    return test_domains() if os.environ.get('GASTRO_TEST_DOMAINS') else (102, 215)
+
+
+def run(work: Path, *, composed: bool, record: bool, simulated_s: float, step_s: float
+        ) -> dict[str, object]:
+    """One lockstep run; its real-time factor from the sim's log lines."""
+    tag = f'{"one" if composed else "procs"}_{"rec" if record else "norec"}_{time.time_ns()}'
+    overlay = {'/**/sim': {'ros__parameters': {
+        'max_duration_s': simulated_s, 'step_s': step_s,
+        'min_displacement_subscribers': 2 if record else 1}}}
+    graph = yaml.safe_load((ROOT / 'config' / 'sim_graph.yaml').read_text())
+    if record:
+        overlay['/**/recorder'] = {'ros__parameters': {'output': str(work / f'bag_{tag}')}}
+    else:
+        del graph['/**/recorder']
+    params = [work / f'graph_{tag}.yaml', work / f'overlay_{tag}.yaml']
+    params[0].write_text(yaml.safe_dump(graph))
+    params[1].write_text(yaml.safe_dump(overlay))
+    logs = work / f'logs_{tag}'
+    logs.mkdir()
+    nodes = ['sim', 'sequencer', 'controller'] + (['recorder'] if record else [])
+    if composed:
+        command = ['ros2', 'run', 'gastro_sim', 'graph', '--nodes', ','.join(nodes),
+                   '--ros-args', '-r', '__ns:=/gastro']
+        for path in params:
+            command += ['--params-file', str(path)]
+        log = logs / 'launch.log'
+    else:
+        command = [str(ROOT / 'scripts' / 'launch.sh'), '--until', 'sim', '--log-dir', str(logs)]
+        for path in params:
+            command += ['--params', str(path)]
+        packages = {'sim': 'gastro_sim', 'sequencer': 'gastro_sequencer',
+                    'controller': 'gastro_control', 'recorder': 'gastro_bags'}
+        command += ['--', *(f'{packages[name]}:{name}' for name in nodes)]
+        log = logs / 'sim.log'
+    load = os.getloadavg()[0]
+    begin = time.monotonic()
+    env = isolated_ros_env(domains=graph_domains())
+    with open(logs / 'launch.log', 'wb') as out:
+        code = subprocess.run(command, env=env, stdout=out, stderr=subprocess.STDOUT,
+                              check=False, timeout=1800).returncode
+    total_s = time.monotonic() - begin
+    stamps = STAMPS.findall(log.read_text(errors='replace'))
+    figures: dict[str, object] = {
+        'how': 'one process' if composed else 'processes', 'recorder': record,
+        'simulated_s': simulated_s, 'step_s': step_s, 'exit': code, 'load': round(load, 1),
+        'total_wall_s': round(total_s, 1)}
+    if code != 0 or len(stamps) != 2:
+        figures['error'] = f'no complete run (exit {code}; see {logs})'
+        return figures
+    wall_s = float(stamps[1][0]) - float(stamps[0][0])
+    figures.update(run_wall_s=round(wall_s, 2), factor=simulated_s / wall_s,
+                   ms_per_step=wall_s / round(simulated_s / step_s) * 1e3)
+    return figures
+
+
+def line(figures: dict[str, object]) -> str:
+    what = (f'lockstep {1 / figures["step_s"]:g} Hz, {figures["how"]:<11}, '
+            f'{"with" if figures["recorder"] else "without"} recorder')
+    if 'error' in figures:
+        return f'{what}: {figures["error"]}'
+    return (f'{what}: {figures["simulated_s"]:g} s simulated in {figures["run_wall_s"]:.1f} s '
+            f'wall = {figures["factor"]:.2f}x real time (goal {GOAL_FACTOR:g}x: ratio '
+            f'{figures["factor"] / GOAL_FACTOR:.2f}); {figures["ms_per_step"]:.2f} ms per step; '
+            f'start to exit {figures["total_wall_s"]:.0f} s; load {figures["load"]}')
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--seconds', type=float, default=10.0, help='simulated per run')
+    parser.add_argument('--step', type=float, default=0.005, help='sim step (s)')
+    parser.add_argument('--only', choices=('processes', 'one'), default=None)
+    parser.add_argument('--json', type=Path, default=None)
+    options = parser.parse_args(argv)
+    results = []
+    with tempfile.TemporaryDirectory(prefix='gastro-lockstep-') as tmp:
+        for record in (False, True):
+            for composed in (False, True):
+                if options.only == ('one' if not composed else 'processes'):
+                    continue
+                figures = run(Path(tmp), composed=composed, record=record,
+                              simulated_s=options.seconds, step_s=options.step)
+                print(line(figures), flush=True)
+                results.append(figures)
+    if options.json:
+        options.json.write_text(json.dumps(results, indent=2))
+    return 0 if all('error' not in figures for figures in results) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

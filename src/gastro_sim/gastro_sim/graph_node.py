@@ -1,0 +1,180 @@
+"""``graph``: the simulated graph's nodes in one process, as a ROS 2 component container does.
+
+The very node classes that ``scripts/sim_graph.sh`` starts as four processes (``sim``,
+``sequencer``, ``controller``, ``recorder``), unchanged, built in one process on one rcl
+context. Every topic is still published and subscribed over DDS (Fast DDS hands a sample to a
+reader of the same process without the network or shared memory), so any other node (the
+console, Foxglove, a probe, the rig's actuation node) sees the topic contract as ever. What one
+process saves: one Python, numpy, numba and rclpy in memory instead of four; no process switch
+(on a loaded machine: no wait for the scheduler) between the sim's measurement and the
+controller's command; one start-up instead of four.
+
+Each node is spun by an executor of its own on a thread of its own. The sim (in lockstep) and
+the controller (ticking on measurements) wait for their next messages inside their callbacks
+(:class:`gastro_ros.bursts.BurstSubscriptions`, GIL released while waiting): under one executor
+each such wait would stall the other nodes for its whole linger.
+
+Command line, as a node's: ``ros2 run gastro_sim graph [--nodes LIST] --ros-args -r
+__ns:=/gastro --params-file FILE ...``. Sections address the nodes by their names
+(``/**/sim``, ...). A ``-r __node:=NAME`` (``scripts/launch.sh`` adds one) is dropped: the nodes
+keep their own names. The parameter files are checked whole at start, as
+``scripts/launch.sh`` checks a graph of processes (:mod:`gastro_ros.graph_parameters`): a value
+that no node here declares, or a section that reaches none, stops the process with exit 2, one
+line per problem naming file and line. The process ends when the sim ends its run
+(``max_duration_s``), on Ctrl-C / SIGTERM, or when a node fails; the recorder closes its bag.
+Exit code: 0, 2 for a start-up error, 1 when the recorder had to stop recording.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from gastro_ros.graph_parameters import DeclaredParameters, graph_problems, read_sections
+from gastro_ros.parameter_files import override_names, parameter_files, syntax_problems
+from gastro_ros.rclpy_private import RCLError
+from gastro_ros.spin import NodeStartupError, startup_error_line
+
+__all__ = ['NODES', 'main', 'without_node_remap']
+
+#: the nodes this process can hold, in the order they are built (the recorder first: it
+#: subscribes to the graph's topics before anything is published on them)
+NODES = ('recorder', 'sim', 'sequencer', 'controller')
+
+
+def without_node_remap(argv: Sequence[str]) -> list[str]:
+    """``argv`` without ``-r/--remap __node:=NAME`` (it would give every node one name)."""
+    out: list[str] = []
+    skip = False
+    for index, arg in enumerate(argv):
+        if skip:
+            skip = False
+            continue
+        following = argv[index + 1] if index + 1 < len(argv) else ''
+        if arg in ('-r', '--remap') and following.startswith(('__node:=', '__name:=')):
+            skip = True
+            continue
+        out.append(arg)
+    return out
+
+
+def _factories(failure: list[str]) -> dict[str, Callable[[], Node]]:
+    # imported here: a node class pulls in its package (the recorder: rosbags, mcap)
+    from gastro_bags.recorder_node import RecorderNode
+    from gastro_control.controller_node import ControllerNode
+    from gastro_sequencer.sequencer_node import SequencerNode
+    from gastro_sim.sim_node import SimNode
+    return {'recorder': lambda: RecorderNode(failure=failure), 'sim': SimNode,
+            'sequencer': SequencerNode, 'controller': ControllerNode}
+
+
+def _command_line_problems(argv: Sequence[str], nodes: Sequence[Node]) -> list[str]:
+    declared = [DeclaredParameters(node.get_fully_qualified_name(),
+                                   frozenset(node.list_parameters([], 0).names))
+                for node in nodes]
+    sections = [section for path in parameter_files(argv) for section in read_sections(path)]
+    problems = graph_problems(sections, declared)
+    every_name = frozenset().union(*(record.names for record in declared))
+    problems += [f'-p {name}: no node of this process declares it' for name in
+                 override_names(argv) if name not in every_name]
+    return problems
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """``ros2 run gastro_sim graph``."""
+    argv = without_node_remap(sys.argv if args is None else args)
+    own = rclpy.utilities.remove_ros_args(argv)[1:]
+    parser = argparse.ArgumentParser(prog='graph', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--nodes', default=','.join(NODES),
+                        help=f'which nodes, comma-separated (default {",".join(NODES)})')
+    options = parser.parse_args(own)
+    chosen = [name.strip() for name in options.nodes.split(',') if name.strip()]
+    unknown = sorted(set(chosen) - set(NODES))
+    if unknown or 'sim' not in chosen:
+        print(f'error: --nodes: {", ".join(unknown) or "sim missing"} (from {", ".join(NODES)};'
+              ' the sim ends the run)', file=sys.stderr)
+        return 2
+    problems = syntax_problems(argv)
+    if problems:
+        print(f'error: {"; ".join(problems)}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=argv)
+    except RCLError as exc:
+        print(f'error: cannot parse the ROS arguments ({exc})', file=sys.stderr)
+        return 2
+    failure: list[str] = []
+    nodes: list[Node] = []
+    code = 0
+    try:
+        factories = _factories(failure)
+        for name in NODES:
+            if name in chosen:
+                nodes.append(factories[name]())
+        problems = _command_line_problems(argv, nodes)
+        if problems:
+            raise NodeStartupError('; '.join(problems))
+        code = _spin_each(nodes)
+    except NodeStartupError as exc:
+        print(f'error: {startup_error_line(exc, argv)}', file=sys.stderr)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for node in nodes:
+            if hasattr(node, 'close_bag'):
+                node.close_bag()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if failure:
+        print(f'error: {failure[0]}', file=sys.stderr)
+        return 1
+    return code
+
+
+def _spin_each(nodes: Sequence[Node]) -> int:
+    """Spin every node on its own executor and thread until the context shuts down."""
+    errors: list[BaseException] = []
+
+    def spin(executor: SingleThreadedExecutor) -> None:
+        try:
+            executor.spin()
+        except ExternalShutdownException:
+            pass
+        except BaseException as exc:  # noqa: BLE001 - reported below, and the graph stops
+            if rclpy.ok():
+                errors.append(exc)
+                rclpy.try_shutdown()
+    executors = []
+    threads = []
+    for node in nodes:
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executors.append(executor)
+        threads.append(threading.Thread(target=spin, args=(executor,), name=node.get_name(),
+                                        daemon=True))
+    for thread in threads:
+        thread.start()
+    try:
+        while any(thread.is_alive() for thread in threads):
+            for thread in threads:
+                thread.join(timeout=0.2)   # short joins: the main thread takes Ctrl-C
+    finally:
+        rclpy.try_shutdown()
+        for thread in threads:
+            thread.join(timeout=10.0)
+        for executor in executors:
+            executor.shutdown(timeout_sec=1.0)
+    if errors:
+        raise errors[0]
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
