@@ -180,10 +180,11 @@ def high_pass_noise_sd(t_s: np.ndarray, r: np.ndarray, fresh: np.ndarray,
     return _MAD_TO_SD * _column_medians(np.abs(residual), ok, least=8)
 
 
-def _line_flips(commanded: np.ndarray) -> np.ndarray:
-    """Per column, how often the commands switch between the pressure (> 0) and the vacuum
-    (< 0) line (a 0 between them does not count as a switch)."""
-    sign = np.sign(commanded)
+def _line_flips(commanded: np.ndarray, least_pa: np.ndarray) -> np.ndarray:
+    """Per column, how often the commands switch between the pressure and the vacuum line
+    with at least ``least_pa`` on each side (a small command either way, e.g. around neutral,
+    does not count, nor a 0 between them)."""
+    sign = np.where(commanded > least_pa, 1.0, np.where(commanded < -least_pa, -1.0, 0.0))
     rows = np.arange(len(sign))[:, None]
     last = np.maximum.accumulate(np.where(sign != 0.0, rows, 0), axis=0)
     held = np.take_along_axis(sign, last, axis=0)
@@ -468,8 +469,10 @@ class HealthMonitor:
         self._chunks = [(t, stamps, measured, p_lag, fresh, commanded)]
         if len(t) < 4:
             return []
+        # a switch that matters: each side beyond the force the model leaves out
+        least_pa = self.settings.unmodelled_force_n / self.area_m2
         return self._evaluate(t_now, t, stamps, measured - self.neutral_m, p_lag, fresh,
-                              _line_flips(commanded))
+                              _line_flips(commanded, least_pa))
 
     def _learn_quantization(self, r: np.ndarray, fresh: np.ndarray) -> None:
         """A quantized reading repeats exactly (a float reading with noise never does): where
@@ -575,7 +578,7 @@ class HealthMonitor:
             np.abs(r_mean) >= 0.9 * np.where(push > 0, self.limit_m, self.neutral_m))
         found['runaway'] = candidates & excess & toward_limit
         short = candidates & ~excess
-        with np.errstate(invalid='ignore', divide='ignore'):
+        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             delivered = shown / commanded
         still = np.abs(slope) * duration <= z * noise
         no_force = np.abs(shown) <= s.unmodelled_force_n + z * sd_force
