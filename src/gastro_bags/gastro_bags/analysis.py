@@ -7,8 +7,13 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
   interpolation between its preview points (positions, velocities, accelerations;
   ``gastro_control.reference``). A measurement
   outside every message's preview is left out and counted (``uncovered_samples``).
-* **Window**: from the later of the first reference and the first measurement, plus the
-  transient skipped on request, to the last measurement.
+* **Window**: the run's, from the later of the first reference and the first measurement,
+  plus the transient skipped on request, to the last measurement (the wave period and speed,
+  which compare channels sample by sample, and the contact figures use it). Each channel's
+  tracking figures (RMSE, effort, occlusion) cover its own window, from where its wave is
+  established (:func:`gastro_control.metrics.channel_windows`: the later of the run's start and
+  the channel's wave onset, plus the transient) to the last measurement; a channel whose wave
+  never began (while another's did) has none, and NaN figures.
 * **RMSE** and **control norm**: :mod:`gastro_control.metrics` (its definitions are printed).
   The control force u is /control/state's effort; without that topic it is
   (pressure_cmd + vacuum_cmd) x the channel's effective area, paired by stamp.
@@ -49,7 +54,14 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gastro_bags.bagdata import BagData, DiagnosticRecord, ReferenceMessages, Series
-from gastro_control.metrics import control_norm, control_rms, rmse, segment_means
+from gastro_control.metrics import (
+    channel_windows,
+    control_norm,
+    control_rms,
+    rmse,
+    segment_means,
+    wave_onset_s,
+)
 from gastro_control.reference import quintic_hermite
 from gastro_description.diagnostics import (
     CONDITION_KEY,
@@ -112,6 +124,11 @@ class ChannelFigures:
     reference_period_s: float
     sensor_gap_s: float
     contact: ContactFigures | None = None
+    #: the channel's window (its wave established, gastro_control.metrics.channel_windows);
+    #: None: its wave never began in the run, and its figures are NaN
+    window_s: tuple[float, float] | None = None
+    #: when its reference left its hold (NaN: never)
+    wave_onset_s: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -413,7 +430,9 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                 resample_hz: float = 20.0, label: str | None = None,
                 contact_threshold_n: float = 0.5) -> RunAnalysis:
     """All figures of one run (see the module docstring for every definition)."""
-    present, t0, t1 = _analysis_window(data, rig.channel_names, transient_s)
+    present, start_s, t0, t1 = _analysis_window(data, rig.channel_names, transient_s)
+    onsets = {name: _wave_onset(data, name, start_s, t1) for name in present}
+    windows = channel_windows(onsets, start_s=start_s, end_s=t1, transient_s=transient_s)
     state = data.state
     use_state = state is not None and len(state) > 0 and all(name in state.names
                                                              for name in present)
@@ -423,7 +442,8 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
     for name in present:
         figures, grids, trace = _analyze_channel(data, rig, name, t0, t1, resample_hz,
                                                  use_state=use_state,
-                                                 contact_threshold_n=contact_threshold_n)
+                                                 contact_threshold_n=contact_threshold_n,
+                                                 onset_s=onsets[name], window=windows[name])
         channel_figures.append(figures)
         measured_grids.append(grids[0])
         reference_grids.append(grids[1])
@@ -467,23 +487,33 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                                           traces['ut'], traces['u']))
 
 
+def _wave_onset(data: BagData, name: str, start_s: float, end_s: float) -> float:
+    """When the channel's reference leaves its hold, at its measurements' stamps in the run."""
+    stamps = data.displacement[name].stamps_s
+    stamps = stamps[(stamps >= start_s) & (stamps <= end_s)]
+    return wave_onset_s(stamps, evaluate_reference(data.reference, stamps,
+                                                   data.reference.joint_names.index(name)))
+
+
 def _analysis_window(data: BagData, names: Sequence[str],
-                     transient_s: float) -> tuple[list[str], float, float]:
-    """(channels with measurements, window start, window end): after reference and first
-    measurement plus the transient, to the last measurement."""
+                     transient_s: float) -> tuple[list[str], float, float, float]:
+    """(channels with measurements, run start, window start, window end): the run starts at
+    the later of the first reference and the first measurement, the window the transient after
+    it, and both end at the last measurement."""
     if not math.isfinite(transient_s) or transient_s < 0:
         raise AnalysisError(f'transient must be >= 0 s, got {transient_s!r}')
     present = [name for name in names if len(data.displacement.get(name, ())) > 0]
     first_measurement = min(data.displacement[name].stamps_s[0] for name in present)
     last_measurement = max(data.displacement[name].stamps_s[-1] for name in present)
-    t0 = max(float(data.reference.stamps_s[0]), float(first_measurement)) + transient_s
+    start = max(float(data.reference.stamps_s[0]), float(first_measurement))
+    t0 = start + transient_s
     t1 = float(last_measurement)
     if t1 <= t0:
         raise AnalysisError(
             f'{data.path}: nothing left to analyse: the run spans '
             f'{last_measurement - first_measurement:.1f} s and the transient skips '
             f'{transient_s:.1f} s')
-    return present, t0, t1
+    return present, start, t0, t1
 
 
 def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: float, *,
@@ -502,9 +532,14 @@ def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: flo
 
 
 def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
-                     resample_hz: float, *, use_state: bool, contact_threshold_n: float = 0.5
+                     resample_hz: float, *, use_state: bool, contact_threshold_n: float = 0.5,
+                     onset_s: float = math.nan, window: tuple[float, float] | None = None
                      ) -> tuple[ChannelFigures, tuple[np.ndarray, np.ndarray], tuple]:
-    """One channel's figures, its (measured, reference) grids for the wave, its traces."""
+    """One channel's figures, its (measured, reference) grids for the wave, its traces.
+
+    The grids, the traces and the contact figures cover the run's window ``t0..t1``; the
+    tracking figures the channel's own ``window`` (None: its wave never began: NaN).
+    """
     channel = rig.channel(name)
     series = data.displacement[name]
     inside = (series.stamps_s >= t0) & (series.stamps_s <= t1)
@@ -516,8 +551,12 @@ def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
     if not np.any(covered):
         raise AnalysisError(f'{data.path}: channel {name}: no measurement lies inside '
                             'the reference preview in the window')
-    effort_stamps, effort = _channel_effort(data, name, channel.effective_area_m2, t0, t1,
+    mine = stamps >= (window[0] if window is not None else math.inf)
+    effort_stamps, effort = _channel_effort(data, name, channel.effective_area_m2,
+                                            window[0] if window is not None else t1, t1,
                                             use_state=use_state)
+    if window is None:
+        effort_stamps, effort = effort_stamps[:0], effort[:0]
     effort = effort[np.isfinite(effort)] if effort.size else effort
     has_effort = effort.size > 0
     max_age = rig.limits.measurement_max_age_s
@@ -528,16 +567,19 @@ def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
     _, reference_grid = _uniform(stamps, reference, t0, t1, resample_hz)
     rate = ((effort_stamps.size - 1) / (effort_stamps[-1] - effort_stamps[0])
             if effort_stamps.size > 1 and effort_stamps[-1] > effort_stamps[0] else math.nan)
+    tracked = covered & mine
+    peak = float(np.nanmax(measured[mine])) if mine.any() else None
     figures = ChannelFigures(
-        channel=name, segment=channel.segment, samples=int(covered.sum()),
-        uncovered_samples=int((~covered).sum()),
-        rmse_mm=rmse(measured[covered], reference[covered]) * 1e3,
+        channel=name, segment=channel.segment, samples=int(tracked.sum()),
+        uncovered_samples=int((mine & ~covered).sum()),
+        rmse_mm=rmse(measured[tracked], reference[tracked]) * 1e3 if tracked.any() else math.nan,
         control_norm=control_norm(effort) if has_effort else math.nan,
         control_rms_n=control_rms(effort) if has_effort else math.nan,
         control_samples=int(effort.size), control_rate_hz=float(rate),
-        peak_displacement_mm=float(np.nanmax(measured)) * 1e3,
-        peak_occlusion_pct=float((np.nanmax(measured) - rig.course.neutral_m) / radius * 100.0),
-        period_s=math.nan, reference_period_s=math.nan,
+        peak_displacement_mm=peak * 1e3 if peak is not None else math.nan,
+        peak_occlusion_pct=(float((peak - rig.course.neutral_m) / radius * 100.0)
+                            if peak is not None else math.nan),
+        period_s=math.nan, reference_period_s=math.nan, window_s=window, wave_onset_s=onset_s,
         sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None))),
         contact=_contact_figures(data.contact_force.get(name), t0, t1, gap_threshold,
                                  contact_threshold_n, stamps[covered], measured[covered],

@@ -12,7 +12,7 @@ import csv
 import io
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -24,6 +24,7 @@ from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
 __all__ = [
     'Group',
     'Table',
+    'channel_windows',
     'contact_table',
     'definitions',
     'food_table',
@@ -31,6 +32,7 @@ __all__ = [
     'health_table',
     'table4',
     'to_json',
+    'window_shortfall',
 ]
 
 SEGMENTS = ('pa', 'ma', 'ta')
@@ -207,6 +209,51 @@ def food_table(runs: Sequence[RunFigures]) -> Table | None:
     return Table('Effort against food volume (Fig. 10): mean ± std over repeats',
                  headers, tuple(rows))
 
+def window_shortfall(run: RunFigures) -> str:
+    """Why a run's window is shorter than its run (empty when it is whole).
+
+    The run's planned duration is its run info's ``duration_s`` (the demo writes it); the
+    measurements should span it. What is missing is told as where: before the first measurement
+    (the first reference, from which the run is counted, came earlier) or after the last.
+    """
+    extra = run.run_info.get('extra', {}) if isinstance(run.run_info, Mapping) else {}
+    try:
+        planned = float(extra.get('duration_s', ''))
+    except ValueError:
+        return ''
+    start = run.window_s[0] - run.transient_s
+    span = run.window_s[1] - start
+    short = planned - span
+    # the last sample lands up to one sample interval before the run's end: not a shortfall
+    timed = [c for c in run.channels if c.window_s is not None and c.samples > 1]
+    interval = ((timed[0].window_s[1] - timed[0].window_s[0]) / (timed[0].samples - 1)
+                if timed else 0.0)
+    if not math.isfinite(short) or short <= max(0.05, 1.5 * interval):
+        return ''
+    return (f'; the window is {short:.1f} s short of the {planned - run.transient_s:g} s planned: '
+            f'the bag\'s measurements span {span:.1f} s of the {planned:g} s run ({short:.1f} s '
+            'of the run are not in the bag: it stopped early, or its end never reached the '
+            'recorder)')
+
+
+def channel_windows(run: RunFigures) -> str:
+    """Which window each channel's figures cover (times from the run's window start)."""
+    t0 = run.window_s[0]
+    whole = [c.channel for c in run.channels if c.window_s is not None and
+             abs(c.window_s[0] - run.window_s[0]) < 1e-6]
+    parts = [f'{", ".join(whole)}: the whole window'] if whole else []
+    for c in run.channels:
+        if c.channel in whole:
+            continue
+        if c.window_s is None:
+            parts.append(f'{c.channel}: no wave in the run (no figures)')
+        else:
+            parts.append(f'{c.channel}: {c.window_s[1] - c.window_s[0]:.1f} s from '
+                         f'+{c.window_s[0] - t0:.1f} s (its wave began at '
+                         f'+{c.wave_onset_s - t0 + run.transient_s:.1f} s of the run)')
+    return 'channel windows: ' + '; '.join(parts)
+
+
 
 def contact_table(runs: Sequence[RunFigures]) -> Table | None:
     """Per run and channel with a contact_force topic: mean and peak force, time above the
@@ -236,7 +283,7 @@ def definitions(runs: Sequence[RunFigures]) -> list[str]:
         rate = f'{np.mean(rates):.1f} Hz' if rates else 'unknown rate'
         lines.append(f'{run.label}: {run.path}: window {run.duration_s:.1f} s after a '
                      f'{run.transient_s:g} s transient, u from {run.control_source}, '
-                     f'{rate}')
+                     f'{rate}; {channel_windows(run)}{window_shortfall(run)}')
     lines.append('peak occlusion = max (y - 6 mm neutral) / segment radius; wave speed from '
                  'adjacent-channel cross-correlation (see gastro_bags.analysis)')
     return lines

@@ -38,12 +38,28 @@ def bags(tmp_path_factory):
     return root
 
 
+def _stamps(run):
+    return run.start_s + np.arange(int(round(run.duration_s * run.rate_hz))) / run.rate_hz
+
+
+def _window_starts(run, transient_s=0.0):
+    """Each channel's window start, from the synthetic wave's own lags: the channel's wave
+    begins at its lag (the last sample at the hold is at or before it), plus the transient."""
+    t = _stamps(run)
+    starts = []
+    for lag in channel_lags(RIG, run).values():
+        onset = t[t <= run.start_s + lag + 1e-9].max() if lag > 0 else run.start_s
+        starts.append(max(onset, run.start_s) + transient_s)
+    return np.array(starts)
+
+
 def _expected_force(run, transient_s=0.0):
-    t = run.start_s + np.arange(int(round(run.duration_s * run.rate_hz))) / run.rate_hz
-    t = t[t >= run.start_s + transient_s]
+    t = _stamps(run)
     lags = np.array(list(channel_lags(RIG, run).values()))
-    return run.force_amplitude_n * np.sin(2 * math.pi * run.frequency_hz *
-                                          (t[:, None] - run.start_s - lags[None, :]))
+    force = run.force_amplitude_n * np.sin(2 * math.pi * run.frequency_hz *
+                                           (t[:, None] - run.start_s - lags[None, :]))
+    return [force[t >= start - 1e-9, j] for j, start in enumerate(_window_starts(run,
+                                                                                 transient_s))]
 
 
 def test_rmse_is_the_known_bias_and_segments_average_channels(bags):
@@ -51,7 +67,11 @@ def test_rmse_is_the_known_bias_and_segments_average_channels(bags):
     for channel, bias in zip(figures.channels, BIAS):
         assert channel.rmse_mm == pytest.approx(abs(bias) * 1e3, abs=1e-5)
         assert channel.uncovered_samples == 0
-        assert channel.samples == 1200
+    # each channel from where its wave began (the wave travels PA -> TA at 2 mm/s)
+    t = _stamps(RUN)
+    for channel, start in zip(figures.channels, _window_starts(RUN)):
+        assert channel.samples == np.count_nonzero(t >= start - 1e-9), channel
+        assert channel.window_s == pytest.approx((start, t[-1]))
     expected = {'pa': (1.0 + 0.5) / 2, 'ma': (0.0 + 2.0) / 2, 'ta': (1.0 + 1.0 + 1.5) / 3}
     assert figures.segment_rmse_mm == pytest.approx(expected, abs=1e-5)
     assert figures.mean_rmse_mm == pytest.approx(np.mean(list(expected.values())), abs=1e-5)
@@ -64,10 +84,13 @@ def test_control_norm_from_state_or_from_commands(bags, source):
                           transient_s=15.0).figures
     force = _expected_force(RUN if source == 'state' else COMMANDS_RUN, transient_s=15.0)
     for index, channel in enumerate(figures.channels):
+        if force[index].size == 0:   # its wave began too late in the run: no window
+            assert channel.window_s is None and math.isnan(channel.control_norm), channel
+            continue
         assert channel.control_norm == pytest.approx(
-            math.sqrt(np.sum(force[:, index] ** 2)), rel=1e-6)
+            math.sqrt(np.sum(force[index] ** 2)), rel=1e-6)
         assert channel.control_rms_n == pytest.approx(
-            math.sqrt(np.mean(force[:, index] ** 2)), rel=1e-6)
+            math.sqrt(np.mean(force[index] ** 2)), rel=1e-6)
         assert channel.control_rate_hz == pytest.approx(10.0, rel=1e-6)
     assert figures.control_source.startswith('control/state' if source == 'state'
                                              else 'pressure_cmd')
@@ -76,7 +99,9 @@ def test_control_norm_from_state_or_from_commands(bags, source):
 def test_transient_is_skipped(bags):
     data = load_bag(bags / 'state', channels=RIG.channel_names)
     figures = analyze_run(data, RIG, transient_s=30.0).figures
-    assert all(channel.samples == 900 for channel in figures.channels)
+    t = _stamps(RUN)
+    for channel, start in zip(figures.channels, _window_starts(RUN, transient_s=30.0)):
+        assert channel.samples == np.count_nonzero(t >= start - 1e-9), channel
     assert figures.window_s[0] == pytest.approx(RUN.start_s + 30.0)
     with pytest.raises(AnalysisError, match='nothing left'):
         analyze_run(data, RIG, transient_s=500.0)
@@ -175,3 +200,30 @@ def test_sqlite3_and_bare_storage_files_give_the_same_figures(bags, tmp_path):
     for other in figures[1:]:
         assert other.channels == figures[0].channels
     assert figures[0].run_info['controller'] == 'pd'
+
+
+def test_the_report_says_which_window_each_channel_had_and_why_a_window_is_short(tmp_path):
+    from gastro_bags.report import channel_windows, definitions, window_shortfall
+    run = SyntheticRun(**{**RUN.__dict__, 'duration_s': 40.0,
+                          'run_info': RunInfo(controller='pd', reference='sinusoid',
+                                              extra={'duration_s': '45'})})
+    write_synthetic_bag(tmp_path / 'bag', RIG, run)
+    figures = analyze_run(load_bag(tmp_path / 'bag', channels=RIG.channel_names), RIG,
+                          transient_s=5.0).figures
+    text = channel_windows(figures)
+    # pa1 from the start, later channels from their wave onset, the far ones never reached
+    assert text.startswith('channel windows: pa1')
+    never = [c.channel for c in figures.channels if c.window_s is None]
+    assert never and all(f'{name}: no wave in the run (no figures)' in text for name in never)
+    # the bag holds 40 s (its last sample at +39.9 s) of a run whose info says 45: the window
+    # is 5.1 s short of the 40 s planned after the transient, and says so
+    shortfall = window_shortfall(figures)
+    assert 'the window is 5.1 s short of the 40 s planned' in shortfall, shortfall
+    assert any(shortfall in line for line in definitions([figures]))
+
+    # a whole run: nothing said
+    whole = SyntheticRun(**{**run.__dict__, 'run_info': RunInfo(
+        controller='pd', reference='sinusoid', extra={'duration_s': '40'})})
+    write_synthetic_bag(tmp_path / 'whole', RIG, whole)
+    assert window_shortfall(analyze_run(load_bag(tmp_path / 'whole', channels=RIG.channel_names),
+                                        RIG, transient_s=5.0).figures) == ''

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from gastro_bags.run_info import RunInfo
 from gastro_description.rig import load_rig
-from gastro_testing.synthetic_bags import SyntheticRun, write_synthetic_bag
+from gastro_testing.synthetic_bags import SyntheticRun, channel_lags, write_synthetic_bag
 
 SRC = Path(__file__).resolve().parents[2]
 PURE_PACKAGES = ('gastro_description', 'gastro_ros', 'gastro_control', 'gastro_bags')
@@ -61,7 +61,17 @@ def test_gastro_analyze_runs_without_any_ros_package(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     run = json.loads(result.stdout)['runs'][0]
     assert run['controller'] == 'pd'
-    assert abs(run['mean_rmse_mm'] - 1.0) < 1e-3      # the synthetic 1 mm bias
+    # the synthetic 1 mm bias, on every channel the wave reached (at 2 mm/s it reaches the
+    # far ones after the run's 30 s: those have no window and no figures)
+    rig = load_rig()
+    lags = channel_lags(rig, SyntheticRun())
+    reached = {c['channel'] for c in run['channels'] if c['window_s'] is not None}
+    assert reached == {name for name, lag in lags.items() if lag + 5.0 < 30.0 - 0.2}, reached
+    for channel in run['channels']:
+        if channel['channel'] in reached:
+            assert abs(channel['rmse_mm'] - 1.0) < 1e-3, channel
+        else:
+            assert channel['rmse_mm'] is None, channel
     report = json.loads(result.stderr.strip().splitlines()[-1])
     assert report == {'exit': 0, 'ros': []}
     assert any((tmp_path / 'out').rglob('*.png'))

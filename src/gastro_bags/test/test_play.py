@@ -156,10 +156,13 @@ def test_reference_bag_played_and_recorded_again_gives_the_same_figures(tmp_path
     rig = load_rig()
     original = analyze_run(load_bag(REFERENCE_BAG, channels=rig.channel_names), rig).figures
     replayed = analyze_run(load_bag(again, channels=rig.channel_names), rig).figures
-    assert replayed.mean_rmse_mm == pytest.approx(original.mean_rmse_mm, rel=1e-12)
-    assert replayed.mean_control_norm == pytest.approx(original.mean_control_norm, rel=1e-12)
+    # (NaN where a segment's wave had not begun in the reference bag's short run: the same)
+    assert replayed.mean_rmse_mm == pytest.approx(original.mean_rmse_mm, rel=1e-12, nan_ok=True)
+    assert replayed.mean_control_norm == pytest.approx(original.mean_control_norm, rel=1e-12,
+                                                       nan_ok=True)
     for segment, value in original.segment_rmse_mm.items():
-        assert replayed.segment_rmse_mm[segment] == pytest.approx(value, rel=1e-12)
+        assert replayed.segment_rmse_mm[segment] == pytest.approx(value, rel=1e-12, nan_ok=True)
+    assert [c.window_s for c in replayed.channels] == [c.window_s for c in original.channels]
     assert replayed.window_s == pytest.approx(original.window_s)
     # sim-time bag: the player published /clock, within the bag's time span, to its end. Not
     # a count: /clock is best effort at 100 Hz and a recorder starved of CPU keeps only some.

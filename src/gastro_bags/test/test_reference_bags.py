@@ -102,10 +102,26 @@ def test_figures_recomputed_from_the_raw_messages(bag):
     t1 = max(series[-1][0] for series in map(sorted, displacement.values()))
     assert figures.window_s == pytest.approx((t0, t1), abs=1e-9)
     preview = _Preview(references)
+    start = t0 - TRANSIENT_S
     for channel in figures.channels:
+        # its wave's onset: where the raw preview (linear between its points) leaves the
+        # value it held at the run's start, to within the preview's spacing (50 ms)
+        held = [(stamp, preview.at(stamp, channel.channel))
+                for stamp, _ in sorted(displacement[channel.channel]) if start <= stamp <= t1]
+        held = [(stamp, r) for stamp, r in held if r is not None]
+        left = [stamp for stamp, r in held if abs(r - held[0][1]) > 1e-6]
+        if not left:
+            assert channel.window_s is None
+            continue
+        assert channel.wave_onset_s == pytest.approx(max(left[0], start), abs=0.06)
+        if channel.window_s is None:  # its wave began after the run's last transient
+            assert left[0] + TRANSIENT_S > t1 - 0.06
+            continue
+        w0, w1 = channel.window_s
+        assert w1 == t1 and w0 >= t0 - 1e-9
         errors = []
         for stamp, value in sorted(displacement[channel.channel]):
-            if not t0 <= stamp <= t1:
+            if not w0 <= stamp <= w1:
                 continue
             reference = preview.at(stamp, channel.channel)
             if reference is not None:
@@ -113,7 +129,7 @@ def test_figures_recomputed_from_the_raw_messages(bag):
         assert len(errors) == channel.samples
         assert channel.rmse_mm == pytest.approx(math.sqrt(np.mean(np.square(errors))) * 1e3,
                                                 abs=2e-3)
-        forces = [e[channel.channel] for s, e in efforts if t0 <= s <= t1]
+        forces = [e[channel.channel] for s, e in efforts if w0 <= s <= w1]
         assert channel.control_norm == pytest.approx(math.sqrt(sum(f * f for f in forces)),
                                                      rel=1e-9)
     assert run_info and run_info[0]['controller'] == figures.controller

@@ -39,6 +39,7 @@ import numpy as np
 from gastro_control.metrics import (
     CONTROL_NORM_DEFINITION,
     RMSE_DEFINITION,
+    WINDOW_DEFINITION,
 )
 from gastro_description.rig import Rig, RigDescriptionError, load_rig
 from gastro_description.signals import ReferenceSample
@@ -185,6 +186,16 @@ def _table(rows: list[tuple[str, Figures]], segments: Sequence[str]) -> str:
     return '\n'.join(lines)
 
 
+def _channel_windows(figures: Figures, rig: Rig) -> str:
+    """Which window each channel's figures cover (the wave travels PA -> TA)."""
+    parts = []
+    for name in rig.channel_names:
+        window = figures.channel_window_s.get(name)
+        parts.append(f'{name} {window[0]:g}..{window[1]:g} s' if window is not None
+                     else f'{name}: its wave never began (no figures)')
+    return f'channel windows ({WINDOW_DEFINITION}): ' + ', '.join(parts)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``batch``: run controllers on the simulated rig in-process and print their figures."""
     from gastro_control.config import ControllerConfig, ControllerConfigError
@@ -273,6 +284,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           f'simulated, figures over {figures.window_s[0]:g}..{figures.window_s[1]:g} s, '
           f'seed {config.seed}, food {config.food.volume_m3 * 1e6:g} ml')
     print(_table(rows, segments))
+    print(_channel_windows(figures, rig))
     print(f'RMSE in mm: {RMSE_DEFINITION}')
     print(f'norm: {CONTROL_NORM_DEFINITION}; here {figures.samples} ticks at '
           f'{figures.rate_hz:g} Hz')

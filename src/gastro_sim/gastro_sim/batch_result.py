@@ -16,7 +16,14 @@ from typing import Protocol
 
 import numpy as np
 
-from gastro_control.metrics import control_norm, control_rms, rmse, segment_means
+from gastro_control.metrics import (
+    channel_windows,
+    control_norm,
+    control_rms,
+    rmse,
+    segment_means,
+    wave_onset_s,
+)
 from gastro_description.signals import ChannelCommands, ReferenceSample
 from gastro_ros.stamps import ns_to_s, s_to_ns
 
@@ -48,6 +55,8 @@ class Figures:
     window_s: tuple[float, float]
     samples: int
     rate_hz: float
+    #: each channel's window (where its wave is established), None: its wave never began
+    channel_window_s: dict[str, tuple[float, float] | None] = field(default_factory=dict)
 
     @property
     def mean_rmse_mm(self) -> float:
@@ -75,24 +84,38 @@ class BatchResult:
     metadata: dict[str, str] = field(default_factory=dict)
 
     def figures(self, *, skip_s: float = 0.0) -> Figures:
-        """RMSE (measured vs reference, mm) and control norm after the first ``skip_s``."""
+        """RMSE (measured vs reference, mm) and control norm per channel over its window.
+
+        A channel's window starts ``skip_s`` after the later of the run's start and the onset of
+        its wave (:func:`gastro_control.metrics.channel_windows`): a wave started in PA reaches
+        TA tens of seconds later, and a channel still at its hold is not tracking a wave. A
+        channel whose wave never began (while another's did) has NaN figures and no window.
+        """
         start = self.t_s[0] + skip_s
         window = self.t_s >= start - 1e-9
         if not window.any():
             raise BatchError(f'skip_s={skip_s} leaves no sample of a {self.duration_s:g} s run')
         per_rmse, per_norm, per_rms = {}, {}, {}
+        windows = channel_windows(
+            {name: wave_onset_s(self.t_s, self.reference_m[:, j])
+             for j, name in enumerate(self.channel_names)},
+            start_s=float(self.t_s[0]), end_s=float(self.t_s[-1]), transient_s=skip_s)
         for j, name in enumerate(self.channel_names):
-            measured = self.measured_m[window, j]
+            if windows[name] is None:
+                per_rmse[name] = per_norm[name] = per_rms[name] = math.nan
+                continue
+            inside = self.t_s >= windows[name][0] - 1e-9
+            measured = self.measured_m[inside, j]
             ok = np.isfinite(measured)
-            per_rmse[name] = rmse(measured[ok] * 1e3, self.reference_m[window, j][ok] * 1e3)
-            per_norm[name] = control_norm(self.force_n[window, j])
-            per_rms[name] = control_rms(self.force_n[window, j])
+            per_rmse[name] = rmse(measured[ok] * 1e3, self.reference_m[inside, j][ok] * 1e3)
+            per_norm[name] = control_norm(self.force_n[inside, j])
+            per_rms[name] = control_rms(self.force_n[inside, j])
         segments = dict(zip(self.channel_names, self.channel_segments))
         dt = float(np.median(np.diff(self.t_s))) if len(self.t_s) > 1 else math.nan
         return Figures(per_rmse, per_norm, per_rms, segment_means(per_rmse, segments),
                        segment_means(per_norm, segments),
                        (float(self.t_s[window][0]), float(self.t_s[window][-1])),
-                       int(window.sum()), 1.0 / dt)
+                       int(window.sum()), 1.0 / dt, windows)
 
     @property
     def duration_s(self) -> float:

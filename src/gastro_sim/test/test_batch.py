@@ -54,8 +54,16 @@ def test_figures_use_the_shared_metric_definitions() -> None:
     window = result.t_s >= result.t_s[0] + 1.0 - 1e-9
     expected = rmse(result.measured_m[window, 0] * 1e3, result.reference_m[window, 0] * 1e3)
     assert figures.rmse_mm['pa1'] == pytest.approx(expected)
+    # ta3's wave begins at its segment's lag: its window starts there, 1 s later
+    ta3 = result.reference_m[:, 6]
+    began = result.t_s[np.flatnonzero(ta3 != ta3[0])[0] - 1]
+    assert began == pytest.approx(result.t_s[0] + LAGS[2], abs=2 * CONFIG.step_s)
+    ta3_window = result.t_s >= began + 1.0 - 1e-9
+    assert figures.channel_window_s['ta3'] == pytest.approx((began + 1.0, result.t_s[-1]))
     assert figures.control_norm['ta3'] == pytest.approx(
-        np.sqrt(np.sum(result.force_n[window, 6] ** 2)))
+        np.sqrt(np.sum(result.force_n[ta3_window, 6] ** 2)))
+    assert figures.channel_window_s['pa1'] == pytest.approx((result.t_s[0] + 1.0,
+                                                             result.t_s[-1]))
     assert figures.segment_rmse_mm['pa'] == pytest.approx(
         (figures.rmse_mm['pa1'] + figures.rmse_mm['pa2']) / 2)
     assert figures.samples == int(window.sum())
