@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """`make demo`: the paper's experiments through the real node graph on the simulated rig.
 
-Each run is the graph of scripts/sim_graph.sh (sim in lockstep, sequencer, controller, recorder)
-with a small overlay parameter file; it ends when the simulator has simulated its duration. Every
+Each run is the graph of scripts/sim_graph.sh (sim in lockstep, sequencer, controller, recorder,
+in one process) with a small overlay parameter file; it ends when the simulator has simulated its duration. Every
 run is recorded to ``bags/runs/<stamp>/<run>/`` and the set is analysed by replay with
 ``gastro_bags analyze``: a Table 4-style table with the paper's figures beside ours, CSV, JSON,
 Markdown and plots (Figs. 8-10).
@@ -220,6 +220,9 @@ def _run_all(runs: list[Run], options: argparse.Namespace, out_dir: Path,
         if result.returncode != 0 or not (bag_dir / 'metadata.yaml').exists():
             print(f' FAILED (exit {result.returncode}, see {run_dir / "launch.log"})')
             print(result.stdout[-2000:], file=sys.stderr)
+            graph_log = run_dir / 'logs' / 'graph.log'   # the nodes' output (one process)
+            if graph_log.exists():
+                print(graph_log.read_text(errors='replace')[-2000:], file=sys.stderr)
             return 1
         print(f' done in {wall_s:.0f} s wall ({options.duration / wall_s:.2f}x real time)',
               flush=True)
