@@ -2,10 +2,10 @@
 """`make demo`: the paper's experiments through the real node graph on the simulated rig.
 
 Each run is the graph of scripts/sim_graph.sh (sim in lockstep, sequencer, controller, recorder,
-in one process) with a small overlay parameter file; it ends when the simulator has simulated its duration. Every
-run is recorded to ``bags/runs/<stamp>/<run>/`` and the set is analysed by replay with
-``gastro_bags analyze``: a Table 4-style table with the paper's figures beside ours, CSV, JSON,
-Markdown and plots (Figs. 8-10).
+in one process) with a small overlay parameter file; it ends when the simulator has simulated
+its duration. Every run is recorded to ``bags/runs/<stamp>/<run>/`` and the set is analysed by
+replay with ``gastro_bags analyze``: a Table 4-style table with the paper's figures beside ours,
+CSV, JSON, Markdown and plots (Figs. 8-10).
 
 Default: the paper's sinusoid with the four controllers in the ``engineered`` profile beside the
 three closed-loop laws in the ``paper`` profile (the laws as printed, u in ``--u-unit``), one
