@@ -146,12 +146,13 @@ def monitor_view(results, values: dict[str, float], rng: np.random.Generator):
 
 
 def vented_by_actuation(results, column: int, t_s: float) -> bool:
-    """Whether the channel's chamber sat at ~0 Pa through the second before ``t_s`` while
-    the controller commanded a pressure: the actuation (its motion check) had vented it, so a
-    no-response finding there is true, not a false alarm (counted apart)."""
+    """Whether the channel's chamber sat at ~0 Pa through the half second before ``t_s`` (the
+    window the finding was made on) while the controller commanded a pressure: the actuation
+    (its motion check) had vented it, so a no-response finding there is true, not a false alarm
+    (counted apart)."""
     channels = results[0].chamber_pressure_pa.shape[1]
     result, j = results[column // channels], column % channels
-    window = (result.t_s > t_s - 1.0) & (result.t_s <= t_s)
+    window = (result.t_s > t_s - 0.5) & (result.t_s <= t_s)
     commanded = np.abs(result.pressure_cmd_pa[window, j] + result.vacuum_cmd_pa[window, j])
     return bool(np.abs(result.chamber_pressure_pa[window, j]).max() < 2000.0
                 and commanded.mean() > 20000.0)
@@ -276,8 +277,9 @@ def main(argv: list[str] | None = None) -> int:
     print('-' * len(header))
     by_name = {name: (values, filtered) for name, values, filtered in design()}
     failures = 0
+    fault_regions = [region for region in options.fault_regions.split(',') if region]
     for fault_name, fault in FAULTS.items():
-        for region in options.fault_regions.split(','):
+        for region in fault_regions:
             values, filtered = by_name[region]
             config = region_config(base, values, filtered, rig, seed=7)
             result = run_batch(rig, config, make_controller('fh_sdre', rig, ControllerConfig()),
@@ -306,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
                 failures += 1
                 print(f'{fault_name:<34} {region:<7} {"missed":>9} {budget:>6.1f}s {"-":>6}  '
                       f'{monitor.events[:3]}', flush=True)
-    cases = len(FAULTS) * len(options.fault_regions.split(','))
+    cases = len(FAULTS) * len(fault_regions)
     print(f'faults detected within budget: {cases - failures} of {cases}')
     return 0
 
