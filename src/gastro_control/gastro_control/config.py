@@ -21,6 +21,8 @@ __all__ = [
     'U_UNITS',
     'ControllerConfig',
     'ControllerConfigError',
+    'LawParameter',
+    'law_parameters',
     'option_choices',
     'option_descriptions',
 ]
@@ -55,6 +57,45 @@ _CHOICES = {
 def _option(default: Any, description: str) -> Any:
     """A config field with its parameter description (the node's declaration reads it)."""
     return field(default=default, metadata={'description': description})
+
+
+@dataclass(frozen=True)
+class LawParameter:
+    """A parameter a law module declares for itself (``PARAMETERS`` of its class): a number,
+    one per controller, set and read like every option of :class:`ControllerConfig` (the
+    controller node declares it as a parameter, ``with_changes`` takes it by name)."""
+
+    name: str
+    default: float
+    description: str
+    low: float = -math.inf
+    high: float = math.inf
+
+    def problem(self, value: object) -> str | None:
+        """Why ``value`` is refused, or None."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return f'must be a number, got {value!r}'
+        if not math.isfinite(value):
+            return f'must be finite, got {value!r}'
+        if not self.low <= value <= self.high:
+            return f'must be in {self.low:g} .. {self.high:g}, got {value!r}'
+        return None
+
+
+def law_parameters() -> dict[str, LawParameter]:
+    """Every registered law's own parameters by name, in registry order (a name two laws
+    declare must mean one thing: the same default, description and range)."""
+    from gastro_control.registry import LAWS, law_class
+
+    found: dict[str, LawParameter] = {}
+    for law in LAWS:
+        for spec in getattr(law_class(law), 'PARAMETERS', ()):
+            if found.setdefault(spec.name, spec) != spec:
+                raise ControllerConfigError(spec.name, f'declared differently by law {law!r}')
+            if spec.name in _FIELD_NAMES:
+                raise ControllerConfigError(spec.name, f'law {law!r} declares a parameter of '
+                                            'ControllerConfig itself')
+    return found
 
 
 class ControllerConfigError(ValueError):
@@ -134,9 +175,24 @@ class ControllerConfig:
         2e-4, 'measurement rule hysteresis around neutral (m)')
     bumpless_time_constant_s: float = _option(
         0.5, 'fade time constant of the switch offset (s)')
+    #: the laws' own parameters (:func:`law_parameters`), (name, value) in registry order, every
+    #: one present (the defaults filled in); set them by name with :meth:`with_changes`
+    law_values: tuple[tuple[str, float], ...] = field(default=(), metadata={'law_values': True})
 
     def __post_init__(self) -> None:
+        specs = law_parameters()
+        given = dict(self.law_values)
+        for name, value in given.items():
+            if name not in specs:
+                raise ControllerConfigError(name, 'no such controller option (no law of the '
+                                            'registry declares it)')
+            if (problem := specs[name].problem(value)) is not None:
+                raise ControllerConfigError(name, problem)
+        object.__setattr__(self, 'law_values', tuple(
+            (name, float(given.get(name, spec.default))) for name, spec in specs.items()))
         for item in fields(self):
+            if item.name == 'law_values':
+                continue
             value = getattr(self, item.name)
             choices = _CHOICES.get(item.name)
             if choices is not None:
@@ -177,26 +233,56 @@ class ControllerConfig:
         """Whether the model-based laws add the model's feedforward (engineered only)."""
         return self.profile == 'engineered'
 
+    def law_parameter(self, name: str) -> float:
+        """The value of a law's own parameter (:class:`LawParameter`)."""
+        values = dict(self.law_values)
+        if name not in values:
+            raise ControllerConfigError(name, 'no such law parameter')
+        return values[name]
+
+    def __getattr__(self, name: str) -> float:
+        # a law's parameter reads like a field (the node reads every option by name)
+        if name.startswith('__') or name == 'law_values':
+            raise AttributeError(name)
+        values = dict(self.law_values)
+        if name not in values:
+            raise AttributeError(f'{type(self).__name__!r} object has no attribute {name!r}')
+        return values[name]
+
     def _resolved(self, name: str) -> str:
         value = getattr(self, name)
         return _PROFILE_CHOICES[self.profile][name] if value == PROFILE_DEFAULT else value
 
     def with_changes(self, **changes: Any) -> ControllerConfig:
         """A validated copy with some fields changed (unknown names raise)."""
-        known = {item.name for item in fields(self)}
+        own = set(_FIELD_NAMES)
+        specs = law_parameters()
         for name in changes:
-            if name not in known:
+            if name not in own and name not in specs:
                 raise ControllerConfigError(name, 'no such controller option')
-        return replace(self, **changes)
+        law_changes = {name: value for name, value in changes.items() if name in specs}
+        fields_changed = {name: value for name, value in changes.items() if name in own}
+        if law_changes:
+            fields_changed['law_values'] = tuple({**dict(self.law_values),
+                                                  **law_changes}.items())
+        return replace(self, **fields_changed)
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
-        return tuple(item.name for item in fields(cls))
+        """Every option's name: the fields, then the laws' own parameters."""
+        return _FIELD_NAMES + tuple(law_parameters())
+
+
+#: ControllerConfig's own options (its fields but law_values)
+_FIELD_NAMES = tuple(item.name for item in fields(ControllerConfig) if item.name != 'law_values')
 
 
 def option_descriptions() -> dict[str, str]:
-    """Each option's one-line description, in field order."""
-    return {item.name: item.metadata['description'] for item in fields(ControllerConfig)}
+    """Each option's one-line description: the fields in order, then the laws' parameters."""
+    descriptions = {item.name: item.metadata['description'] for item in fields(ControllerConfig)
+                    if item.name != 'law_values'}
+    descriptions.update({name: spec.description for name, spec in law_parameters().items()})
+    return descriptions
 
 
 def option_choices(name: str) -> tuple[str, ...]:

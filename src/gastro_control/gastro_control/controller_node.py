@@ -26,7 +26,7 @@ reference is evaluated at each measurement's stamp from the preview points (quin
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -188,8 +188,8 @@ class ControllerNode(Node):
     # -- parameters ---------------------------------------------------------------------------
     def _read_config(self, values: dict[str, object]) -> ControllerConfig:
         try:
-            return ControllerConfig(**{item.name: values[item.name]
-                                       for item in fields(ControllerConfig)})
+            return ControllerConfig().with_changes(**{name: values[name]
+                                                      for name in ControllerConfig.field_names()})
         except ControllerConfigError as exc:
             # names the file and key (or -p) the value came from, as a type error does
             raise ParameterValueError(exc.field, exc.problem,

@@ -34,17 +34,20 @@ estimate).
 
 Two engines, one arithmetic. The tick above, on the parts' own objects, is the numpy path. The
 same tick as one loop over channels (:func:`controller_tick_loops`, compiled by numba when it is
-installed, pinned; ``GASTRO_NUMBA=0`` turns it off) runs instead whenever it can: every law has
-its branch there (the law hands it a gain table, ``kernel_table`` and ``kernel_index``; FH-SDRE's
-K(tau) the kernel computes itself from ``kernel_riccati``, and advances its horizon clock) and it
-updates the estimator's, the transfer's and the allocator's state in place. The tick of a
-hand-over and a tick given ``velocity_m_s`` take the numpy path. Both give the same numbers bit
-for bit (``test_composition.py``, ``test_fast_tick.py``). Why: on 7 channels the numpy tick is
-~60 small numpy calls, 50-100 us; the compiled one ~4.5 us (the kernel's arithmetic ~0.3 us; the
-rest is the call and the results, kept small: the configuration packed once by :meth:`_pack`,
-input lengths checked inside the kernel, results built without the dataclasses' ``__init__``),
-and the controller node and the simulator's batch runs (an ensemble's wide rig of members x
-channels too) run the same one.
+installed, pinned; ``GASTRO_NUMBA=0`` turns it off) runs instead whenever it can: one copy per
+law class, which calls the law's own ``step`` (and ``prepare``) compiled, the functions the numpy
+path calls in Python (:class:`gastro_control.laws.SteppedLaw`: the law's arithmetic is written
+once, in its module), and it updates the estimator's, the transfer's, the allocator's and the
+law's state in place. A law the compiled tick cannot run exactly runs its own update on the
+numpy path, and ``compiled=True`` refuses it by name (never another law's arithmetic, never
+open loop, in its place). The tick of a hand-over and a tick given ``velocity_m_s`` take the
+numpy path. Both give the same numbers bit for bit (``test_composition.py``,
+``test_fast_tick.py``). Why: on 7 channels the numpy tick is ~60 small numpy calls, 50-100 us;
+the compiled one ~4.5 us (the kernel's arithmetic ~0.3 us; the rest is the call and the
+results, kept small: the configuration packed once by :meth:`_pack`, input lengths checked
+inside the kernel, results built without the dataclasses' ``__init__``), and the controller
+node and the simulator's batch runs (an ensemble's wide rig of members x channels too) run the
+same one.
 """
 
 from __future__ import annotations
@@ -64,21 +67,23 @@ from gastro_control.allocation import (
 from gastro_control.config import ControllerConfig
 from gastro_control.estimation import ErrorRateEstimator
 from gastro_control.laws import (
-    FeedbackLinearizationLaw,
-    FhSdreLaw,
     Law,
     NominalPlant,
-    OpenLoopLaw,
-    PdLaw,
     ReferenceState,
+    SteppedLaw,
     TrackingState,
     build_laws,
 )
 from gastro_control.model import MM_PER_M, ChannelModel, build_channel_models
 from gastro_control.registry import LAW_NAMES, UnknownLawError, check_law_name
-from gastro_control.riccati import solution_2x2_entries
 from gastro_control.switching import BumplessTransfer
-from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
+from gastro_description.kernels import (
+    drop_stale_cache,
+    load_numba,
+    numpy_rounding_jit,
+    renamed,
+    with_globals,
+)
 from gastro_description.rig import Rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 
@@ -125,7 +130,7 @@ class Controller:
                  active: str = 'fh_sdre', compiled: bool | None = None) -> None:
         """``compiled``: the compiled tick (default: when numba is there) or always the numpy
         path (False; True without numba is an error)."""
-        if compiled and _KERNEL is None:
+        if compiled and _NUMBA is None:
             raise ControllerInputError('compiled=True, but the compiled controller tick is off '
                                        '(numba missing or GASTRO_NUMBA=0)')
         self._compiled_demanded = bool(compiled)
@@ -142,10 +147,11 @@ class Controller:
             measurement_deadband_m=self.config.measurement_deadband_m)
         self.transfer = BumplessTransfer(
             self._channels, time_constant_s=self.config.bumpless_time_constant_s)
+        #: whether update runs the compiled tick when the active law has one
+        self._kernel = _NUMBA is not None and (compiled is None or compiled)
         self._build_laws()
         self._velocity_m_s = np.full(self._channels, np.nan)
         self.last_allocation: Allocation | None = None
-        self._kernel = _KERNEL if compiled is None or compiled else None
         self._refuse_uncompiled(self._active)
 
     def _build_laws(self) -> None:
@@ -208,18 +214,14 @@ class Controller:
 
     def compiled_refusal(self, name: str | None = None) -> str | None:
         """Why law ``name`` (default: the active one) cannot run in the compiled tick, naming
-        the law; None when it can. A law has a branch there only if its class is exactly the
-        one that branch was written for: a subclass or an unregistered class computes its own
-        arithmetic, which the branch of another law (or open loop) would silently replace."""
+        the law; None when it can: the law is a :class:`SteppedLaw` whose ``update`` is
+        SteppedLaw's (a class with an update of its own computes arithmetic its ``step`` does
+        not, which the compiled tick would silently replace)."""
         name = self._active if name is None else _check_name(name)
-        if self._kernel is None:
+        if not self._kernel:
             return (f'controller {name!r}: the compiled controller tick is off (numba missing, '
                     'GASTRO_NUMBA=0 or compiled=False)')
-        law = self.laws[name]
-        if _BRANCH_OF.get(type(law)) is None:
-            return (f'controller {name!r} ({type(law).__name__}) has no branch in the compiled '
-                    'controller tick')
-        return None
+        return _law_refusal(name, self.laws[name])
 
     def _refuse_uncompiled(self, name: str) -> None:
         """compiled=True: a law the compiled tick cannot run is refused, before any tick."""
@@ -320,7 +322,11 @@ class Controller:
         params[_P_INPUT_GAIN] = plant.input_gain
         params[_P_AREA] = allocator.area_m2
         self._params = params
-        self._riccati_law = self.laws['fh_sdre']
+        #: each law's compiled tick (None: it runs its own update in numpy), got now (loaded
+        #: from numba's cache), not at a switch
+        self._ticks = {name: _tick_of(type(law)) if self._kernel
+                       and _law_refusal(name, law) is None else None
+                       for name, law in self.laws.items()}
 
     def update(self, t_s: float, dt_s: float, measured_position_m: np.ndarray,
                reference: ReferenceSample, *, sample_times_s: np.ndarray | None = None,
@@ -328,46 +334,45 @@ class Controller:
         """One control tick: commands for every channel (compiled when it can, see above)."""
         transfer = self.transfer
         law = self.laws[self._active]
-        # (a law whose class has no branch in the compiled tick runs its own update, in numpy)
-        code = _BRANCH_OF.get(type(law)) if self._kernel is not None else None
-        if (code is None or velocity_m_s is not None
-                or transfer.pending):
+        # (a law the compiled tick cannot run runs its own update, in numpy: never another's)
+        tick = self._ticks[self._active]
+        if tick is None or velocity_m_s is not None or transfer.pending:
             return self.update_numpy(t_s, dt_s, measured_position_m, reference,
                                      sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
         t = float(t_s)
-        riccati = self._riccati_law
-        if law is riccati and not riccati.kernel_computes_gain:
-            # the gains are computed here, before the tick: refuse bad inputs first (a
-            # refused tick changes nothing, the horizon clock included)
+        if not law.kernel_prepares:
+            # the law's table is filled here, before the tick: refuse bad inputs first (a
+            # refused tick changes nothing, the law's clock included)
             measured_position_m, reference, sample_times_s = self._checked(
                 measured_position_m, reference, sample_times_s, copy=False)
-            law.fill_gain_table(t)
+            law.fill_table(t)
         fade = transfer.fade(t)
         channels = self._channels
         out = np.empty((5, channels))
         flags = np.empty((2, channels), dtype=bool)
         estimator, allocator = self.estimator, self.allocator
         arguments = [
-            code, t, sample_times_s is not None, fade is not None,
-            0.0 if fade is None else fade, self._settings, self._params,
-            riccati.kernel_riccati, riccati._horizon, law.kernel_table, law.kernel_index,
+            t, sample_times_s is not None, fade is not None, 0.0 if fade is None else fade,
+            self._settings, self._params, law.kernel_vector, law.kernel_clock,
+            law.kernel_table, law.kernel_index, law.kernel_params, law.kernel_state,
             estimator._last_error, estimator._last_time, estimator._rate, transfer._offset_n,
             allocator._line, measured_position_m, reference.position_m, reference.velocity_m_s,
             reference.acceleration_m_s2,
             sample_times_s if sample_times_s is not None else measured_position_m, out, flags]
         try:
-            status = self._kernel(*arguments)
+            status = tick(*arguments)
         except TypeError:
             # not float64 / contiguous / writable, or not an array at all: checked (wrong
             # shapes raise ControllerInputError), converted and run again
             status = _REFUSED
         if status == _REFUSED:
-            arguments[16], checked_reference, times = self._checked(
+            arguments[_A_MEASURED], checked_reference, times = self._checked(
                 measured_position_m, reference, sample_times_s, copy=True)
-            arguments[17:21] = (checked_reference.position_m, checked_reference.velocity_m_s,
-                                checked_reference.acceleration_m_s2,
-                                times if times is not None else arguments[16])
-            status = self._kernel(*arguments)
+            arguments[_A_MEASURED + 1:_A_MEASURED + 5] = (
+                checked_reference.position_m, checked_reference.velocity_m_s,
+                checked_reference.acceleration_m_s2,
+                times if times is not None else arguments[_A_MEASURED])
+            status = tick(*arguments)
         if status != _DONE:
             self.kernel_failed(t, status)
         transfer.ticked(out[4])
@@ -381,19 +386,22 @@ class Controller:
     def kernel_arguments(self, t_s: float) -> tuple | None:
         """The compiled tick's configuration and state, for a compiled caller that ticks this
         core itself from ``t_s`` on (the simulator's batch runs, ``gastro_sim.run_kernel``):
-        :func:`controller_tick_loops`' ``law`` and its arguments ``settings`` to ``line``, in
-        order. None when :meth:`update` would not run that tick alone at ``t_s``: no compiled
-        tick, a law without one, FH-SDRE gains computed in Python, a hand-over pending, a
-        transfer offset still fading, or a subclass with an ``update`` of its own (a caller
-        ticking the kernel would bypass it). The caller ticks with ``has_times`` and without
-        an offset, then hands the last tick's results to :meth:`kernel_ticked`."""
+        the active law's compiled tick (:func:`compiled_tick`), then its arguments
+        ``settings`` to ``line``, in order. None when :meth:`update` would not run that tick
+        alone at ``t_s`` (:meth:`kernel_refusal` says why, naming the law): no compiled tick, a
+        law the compiled tick cannot run, a law table filled in Python (FH-SDRE on channels
+        of different models), a hand-over pending, a transfer offset still fading, or a
+        subclass with an ``update`` of its own (a caller ticking the kernel would bypass it).
+        The caller ticks with ``has_times`` and without an offset, then hands the last tick's
+        results to :meth:`kernel_ticked`."""
         if self.kernel_refusal(t_s) is not None:
             return None
-        transfer, law, riccati = self.transfer, self.laws[self._active], self._riccati_law
+        transfer, law = self.transfer, self.laws[self._active]
         estimator, allocator = self.estimator, self.allocator
-        return (_BRANCH_OF[type(law)], self._settings, self._params, riccati.kernel_riccati,
-                riccati._horizon, law.kernel_table, law.kernel_index, estimator._last_error,
-                estimator._last_time, estimator._rate, transfer._offset_n, allocator._line)
+        return (_tick_of(type(law)), self._settings, self._params, law.kernel_vector,
+                law.kernel_clock, law.kernel_table, law.kernel_index, law.kernel_params,
+                law.kernel_state, estimator._last_error, estimator._last_time, estimator._rate,
+                transfer._offset_n, allocator._line)
 
     def kernel_refusal(self, t_s: float) -> str | None:
         """Why :meth:`kernel_arguments` gives None at ``t_s`` (naming the law), or None."""
@@ -402,14 +410,14 @@ class Controller:
                     'compiled kernel would bypass it)')
         if (reason := self.compiled_refusal()) is not None:
             return reason
-        transfer, law, riccati = self.transfer, self.laws[self._active], self._riccati_law
+        transfer, law = self.transfer, self.laws[self._active]
         if transfer.pending:
             return f'controller {self._active!r}: a bumpless hand-over is pending'
         if transfer.fade(float(t_s)) is not None:
             return f'controller {self._active!r}: a bumpless transfer offset is still fading'
-        if law is riccati and not riccati.kernel_computes_gain:
-            return (f"controller {self._active!r}: the channels' models differ, so the FH-SDRE "
-                    'gains are computed in Python, not in the compiled tick')
+        if not law.kernel_prepares:
+            return (f"controller {self._active!r}: its table is filled in Python before each "
+                    "tick (FH-SDRE: the channels' models differ), not in the compiled tick")
         return None
 
     def kernel_ticked(self, out: np.ndarray, flags: np.ndarray) -> None:
@@ -423,8 +431,8 @@ class Controller:
     def kernel_failed(self, t_s: float, status: int) -> None:
         """Raise what :meth:`update` raises for a compiled tick at ``t_s`` that returned
         ``status`` (the Riccati solver's own error for a bad time to go)."""
-        if status == _BAD_TIME_TO_GO:
-            self.laws[self._active].kernel_gains(float(t_s))
+        if status == _PREPARE_REFUSED:
+            self.laws[self._active].kernel_gains(float(t_s))     # (the law's own error)
         reason = _STATUS_TEXT.get(status, 'an unknown status')
         raise RuntimeError(f'compiled controller tick of {self._active!r} failed at '
                            f't = {t_s!r} s: {reason} (status {status})')
@@ -477,19 +485,15 @@ def make_controller(name: str, rig: Rig, config: ControllerConfig | None = None,
 
 # -- the compiled tick ----------------------------------------------------------------------
 
-# the compiled tick's branches (its own codes, not positions in the registry)
-_FH_SDRE, _FL_LQR, _PD, _OPEN_LOOP = range(4)
-#: the branch of each law class the compiled tick was written for, by exact class
-_BRANCH_OF: dict[type, int] = {FhSdreLaw: _FH_SDRE, FeedbackLinearizationLaw: _FL_LQR,
-                               PdLaw: _PD, OpenLoopLaw: _OPEN_LOOP}
-
 # the compiled tick's status
-_DONE, _REFUSED, _BAD_TIME_TO_GO, _UNKNOWN_LAW = 0, 1, 2, 3
+_DONE, _REFUSED, _PREPARE_REFUSED = 0, 1, 2
 _STATUS_TEXT = {
     _REFUSED: 'an input or state array without one value per channel',
-    _BAD_TIME_TO_GO: "the FH-SDRE's time to go is not finite and >= 0",
-    _UNKNOWN_LAW: 'a law code with no branch in the compiled tick',
+    _PREPARE_REFUSED: "the law's prepare refused the tick (FH-SDRE: its time to go is not "
+                      'finite and >= 0)',
 }
+#: the position of ``measured`` in the compiled tick's arguments (the inputs follow it)
+_A_MEASURED = 17
 # settings (scalars of the configuration)
 (_S_NEUTRAL, _S_RATE_TIME_CONSTANT, _S_FORCE_DEADBAND, _S_MEASUREMENT_DEADBAND, _S_PRESSURE_MAX,
  _S_VACUUM_MIN, _S_FEEDFORWARD, _S_FORCE_RULE, _SETTINGS) = range(9)
@@ -497,9 +501,10 @@ _STATUS_TEXT = {
 _P_MASS, _P_K_T, _P_C_T, _P_INPUT_GAIN, _P_AREA, _PARAMS = range(6)
 
 
-def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: bool, fade: float,
-                          settings: np.ndarray, params: np.ndarray, riccati: np.ndarray,
-                          horizon: np.ndarray, gains: np.ndarray, gain_index: np.ndarray,
+def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: float,
+                          settings: np.ndarray, params: np.ndarray, vector: np.ndarray,
+                          clock: np.ndarray, gains: np.ndarray, gain_index: np.ndarray,
+                          law_params: np.ndarray, law_state: np.ndarray,
                           last_error: np.ndarray, last_time: np.ndarray,
                           rate_state: np.ndarray, offset_n: np.ndarray, line: np.ndarray,
                           measured: np.ndarray, ref_position_m: np.ndarray,
@@ -507,18 +512,19 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
                           sample_times_s: np.ndarray, out: np.ndarray, flags: np.ndarray) -> int:
     """:meth:`Controller.update_numpy` channel by channel, in place (for the compiler).
 
+    One law's tick: the law's ``prepare`` and ``step`` (:class:`gastro_control.laws.SteppedLaw`)
+    are the globals ``_law_prepare`` and ``_law_step``, compiled into a copy of this function
+    per law class (:func:`compiled_tick`); in Python they are SteppedLaw's (which raise).
+
     Returns 0 when done; 1 (and changes nothing) when an input does not have one value per
-    channel; 2 (and changes nothing) when the FH-SDRE's time to go is not finite and >= 0;
-    3 (and changes nothing) when ``law`` is not one of its branches (never another law's or
-    open loop's arithmetic in its place).
+    channel; the law's ``prepare`` status (and changes nothing) when it refuses the tick.
 
     ``settings`` and ``params`` (rows per channel) are the configuration, see
     :meth:`Controller._pack`. observe (units, validity, :class:`ErrorRateEstimator`; a channel's
-    sample time is ``sample_times_s`` when ``has_times``, else ``t_s``), the law ``law`` (its branch
-    code, :data:`_BRANCH_OF`; channel i's gains on e and e_dot are ``gains[gain_index[i]]``;
-    for FH-SDRE with ``riccati[0]`` set, the tick first advances the horizon clock ``horizon``
-    ([armed, end]) as :meth:`FhSdreLaw.time_to_go` does and writes K(tau) into ``gains[0]`` by
-    :meth:`FiniteHorizonRiccati.gain_row`'s formula, from the terms in ``riccati``),
+    sample time is ``sample_times_s`` when ``has_times``, else ``t_s``), the law (first its
+    ``prepare`` on ``vector``, ``clock`` and ``gains``, then its ``step`` per channel: channel
+    i's gains on e and e_dot are ``gains[gain_index[i]]``, its parameters and state the
+    columns i of ``law_params`` and ``law_state``),
     :class:`BumplessTransfer` without a pending hand-over (the offset faded by ``fade``) and
     :class:`ForceAllocator`, with the same expressions in the same order. Updates the
     estimator's, transfer's and allocator's state arrays; ``out`` rows: pressure, vacuum,
@@ -534,30 +540,12 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
             or rate_state.shape[0] != channels or offset_n.shape[0] != channels
             or line.shape[0] != channels or gain_index.shape[0] != channels
             or out.shape[0] < 5 or out.shape[1] != channels
-            or flags.shape[0] < 2 or flags.shape[1] != channels or gains.shape[1] != 2):
+            or flags.shape[0] < 2 or flags.shape[1] != channels or gains.shape[1] != 2
+            or law_params.shape[1] != channels or law_state.shape[1] != channels):
         return _REFUSED
-    if law != _FH_SDRE and law != _FL_LQR and law != _PD and law != _OPEN_LOOP:
-        return _UNKNOWN_LAW
-    if law == _FH_SDRE and riccati[0] != 0.0:
-        # FhSdreLaw.time_to_go
-        horizon_s, rearm_s = riccati[1], riccati[2]
-        armed, end = horizon[0] != 0.0, horizon[1]
-        if not armed or end - t_s < rearm_s:
-            end = t_s + horizon_s
-        tau = end - t_s
-        if tau < 0.0 or not math.isfinite(tau):
-            return _BAD_TIME_TO_GO
-        # FiniteHorizonRiccati.gain_row: the same solution_2x2_entries, compiled
-        r0, r1 = riccati[3], riccati[4]
-        p00, p01, p11 = _riccati_entries(
-            tau, riccati[5], riccati[6], riccati[7], riccati[8], riccati[9], riccati[10],
-            riccati[11], riccati[12], riccati[13], riccati[14], riccati[15], riccati[16],
-            riccati[18], riccati[19], riccati[20], riccati[22], riccati[23], riccati[24],
-            riccati[26])
-        horizon[0] = 1.0
-        horizon[1] = end
-        gains[0, 0] = r0 * p00 + r1 * p01
-        gains[0, 1] = r0 * p01 + r1 * p11
+    status = _law_prepare(t_s, vector, clock, gains)
+    if status != _DONE:
+        return status
     neutral_m = settings[_S_NEUTRAL]
     rate_time_constant_s = settings[_S_RATE_TIME_CONSTANT]
     force_deadband_n = settings[_S_FORCE_DEADBAND]
@@ -614,21 +602,9 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
             error_mm = rate = position_mm = velocity_mm_s = ref_mm = ref_vel = ref_acc = 0.0
         # -- the law
         row = gain_index[i]
-        e_part = gains[row, 0] * error_mm + gains[row, 1] * rate
-        ff = mass * ref_acc + c_t * ref_vel + k_t * ref_mm
-        if law == _FH_SDRE:
-            feedback_n = e_part * input_gain
-            demand = ff - feedback_n if feedforward else -feedback_n
-        elif law == _FL_LQR:
-            outer = -e_part
-            if feedforward:
-                demand = ff + mass * outer + k_t * error_mm + c_t * rate
-            else:
-                demand = mass * outer + k_t * position_mm + c_t * velocity_mm_s
-        elif law == _PD:
-            demand = -e_part * input_gain
-        else:                                   # _OPEN_LOOP (checked above: nothing else)
-            demand = ff
+        demand = _law_step(i, t_s, gains[row, 0], gains[row, 1], law_params, law_state,
+                           error_mm, rate, position_mm, velocity_mm_s, ref_mm, ref_vel, ref_acc,
+                           mass, k_t, c_t, input_gain, feedforward)
         if not valid:
             demand = 0.0
         # -- bumpless transfer (no hand-over pending)
@@ -684,8 +660,9 @@ def controller_tick_loops(law: int, t_s: float, has_times: bool, has_offset: boo
 _new = object.__new__
 
 
-#: what controller_tick_loops calls for FH-SDRE's gain (its compiled copy: the compiled one)
-_riccati_entries = solution_2x2_entries
+#: what controller_tick_loops calls for its law (its compiled copies: the law's, compiled)
+_law_prepare = SteppedLaw.prepare
+_law_step = SteppedLaw.step
 
 
 def _commands(t_s: float, force_n: np.ndarray, pressure_cmd_pa: np.ndarray,
@@ -713,33 +690,71 @@ def _allocation(pressure_cmd_pa: np.ndarray, vacuum_cmd_pa: np.ndarray,
     return allocation
 
 
-def _compile():
-    numba = load_numba()
-    if numba is None:
-        return None
+#: the compiled tick's one signature (only this one: other argument types raise TypeError,
+#: which Controller.update converts, instead of compiling another version)
+_SIGNATURE = ('i8(f8, b1, b1, f8, f8[::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], i8[::1], '
+              'f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8[::1], i8[::1], f8[::1], '
+              'f8[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], b1[:, ::1])')
+_NUMBA = load_numba()
+#: each law class's compiled tick, made on first use
+_TICKS: dict[type, object] = {}
+
+
+def _law_refusal(name: str, law: Law) -> str | None:
+    """Why the compiled tick cannot run law ``name`` exactly (naming it), or None."""
+    kind = type(law)
+    if not isinstance(law, SteppedLaw) or kind.step is SteppedLaw.step:
+        return (f'controller {name!r} ({kind.__name__}) has no step the compiled controller '
+                'tick can run (see gastro_control.laws.SteppedLaw)')
+    if kind.update is not SteppedLaw.update:
+        return (f'controller {name!r} ({kind.__name__}) has an update of its own, which its '
+                'step in the compiled controller tick would not compute')
+    return None
+
+
+def _tick_of(law_class: type):
+    """The compiled tick of ``law_class`` (a :class:`SteppedLaw`): a copy of
+    :func:`controller_tick_loops` that calls the class's ``prepare`` and ``step`` compiled,
+    under its own name (its own numba disk cache), loaded from that cache when its sources
+    did not change."""
+    tick = _TICKS.get(law_class)
+    if tick is not None:
+        return tick
+    import inspect
+    import sys
+
+    jit = numpy_rounding_jit(_NUMBA)
+    calls = {name: jit(function) for name, function in law_class.kernel_calls.items()}
+    prepare = jit(with_globals(law_class.prepare, **calls))
+    step = jit(with_globals(law_class.step, **calls))
+    key = f'{law_class.__module__}.{law_class.__qualname__}'.replace('.', '_')
     # nogil: run_ensemble's blocks tick their controllers in threads at once
-    jit = numpy_rounding_jit(numba)
-    kernel = numpy_rounding_jit(numba, nogil=True)(with_globals(
-        controller_tick_loops, _riccati_entries=jit(solution_2x2_entries)))
-    # loaded from numba's cache at import (compiled once per machine, in make build); only
-    # this signature: other argument types raise TypeError (Controller.update converts them)
-    # instead of compiling another version
-    kernel.compile('i8(i8, f8, b1, b1, f8, f8[::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], '
-                   'i8[::1], f8[::1], f8[::1], f8[::1], f8[::1], i8[::1], f8[::1], f8[::1], '
-                   'f8[::1], f8[::1], f8[::1], f8[:, ::1], b1[:, ::1])')
-    kernel.disable_compile()
-    return kernel
-
-
-_KERNEL = _compile()
+    tick = numpy_rounding_jit(_NUMBA, nogil=True)(renamed(with_globals(
+        controller_tick_loops, _law_prepare=prepare, _law_step=step),
+        f'controller_tick_loops__{key}'))
+    # numba's cache looks at this file only: the law's (and its calls') files count too
+    sources = {inspect.getsourcefile(function) for function in (
+        law_class.prepare, law_class.step, *law_class.kernel_calls.values())}
+    drop_stale_cache(tick, sources=sorted({*sources, sys.modules[__name__].__file__}))
+    tick.compile(_SIGNATURE)
+    tick.disable_compile()
+    _TICKS[law_class] = tick
+    return tick
 
 
 def compiled() -> bool:
     """Whether :class:`Controller` runs the compiled tick by default."""
-    return _KERNEL is not None
+    return _NUMBA is not None
 
 
-def compiled_tick():
-    """The compiled :func:`controller_tick_loops` (None when off), for a compiled caller that
-    ticks a core itself (the simulator's batch runs, ``gastro_sim.run_kernel``)."""
-    return _KERNEL
+def compiled_tick(law: str | type | None = None):
+    """The compiled tick of a law (a registry name or a :class:`SteppedLaw` class; default
+    ``pd``), None when the compiled tick is off, for a compiled caller that ticks a core itself
+    (the simulator's batch runs, ``gastro_sim.run_kernel``; :meth:`Controller.kernel_arguments`
+    hands the active law's)."""
+    if _NUMBA is None:
+        return None
+    from gastro_control.registry import law_class
+
+    law = 'pd' if law is None else law
+    return _tick_of(law_class(law) if isinstance(law, str) else law)

@@ -17,10 +17,11 @@ __all__ = ['LAWS', 'LAW_NAMES', 'UnknownLawError', 'check_law_name', 'law_class'
 
 #: name -> 'module:Class', in the order menus and tables list them (one line per law)
 LAWS: dict[str, str] = {
-    'fh_sdre': 'gastro_control.laws:FhSdreLaw',
-    'fl_lqr': 'gastro_control.laws:FeedbackLinearizationLaw',
-    'pd': 'gastro_control.laws:PdLaw',
-    'open_loop': 'gastro_control.laws:OpenLoopLaw',
+    'fh_sdre': 'gastro_control.law_fh_sdre:FhSdreLaw',
+    'fl_lqr': 'gastro_control.law_fl_lqr:FeedbackLinearizationLaw',
+    'pd': 'gastro_control.law_pd:PdLaw',
+    'open_loop': 'gastro_control.law_open_loop:OpenLoopLaw',
+    'pid': 'gastro_control.law_pid:PidLaw',
 }
 
 #: every law's name, in registry order (derived from LAWS at import)

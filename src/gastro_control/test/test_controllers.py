@@ -235,8 +235,12 @@ def test_ten_minutes_without_nan_or_blow_up(rig) -> None:
     hold_error_mm = AMPLITUDE_M * 1000.0 * OMEGA * dt / 2.0          # peak, open loop
     s = 1j * OMEGA
     pd = config.kp_n_per_mm + config.kd_ns_per_mm * s / (1.0 + config.velocity_filter_s * s)
-    pd_peak_mm = AMPLITUDE_M * 1000.0 * abs(1.0 / (1.0 + pd / (MASS * s * s + C_T * s + K_T)))
-    bounds = {'pd': 1.1 * pd_peak_mm + hold_error_mm}
+    plant = MASS * s * s + C_T * s + K_T
+    pd_peak_mm = AMPLITUDE_M * 1000.0 * abs(1.0 / (1.0 + pd / plant))
+    # pid: PD plus ki / s (the error's peak from the loop's frequency response, as for PD)
+    pid = pd + config.law_parameter('ki_n_per_mm_s') / s
+    pid_peak_mm = AMPLITUDE_M * 1000.0 * abs(1.0 / (1.0 + pid / plant))
+    bounds = {'pd': 1.1 * pd_peak_mm + hold_error_mm, 'pid': 1.1 * pid_peak_mm + hold_error_mm}
     for name in CONTROLLER_NAMES:
         controller = make_controller(name, rig, config)
         times, y, r, force, pressure, vacuum = run_closed_loop(
@@ -294,4 +298,4 @@ def test_inputs_are_checked(rig) -> None:
     with pytest.raises(ControllerInputError, match='one value per channel'):
         controller.update(0.0, 0.005, np.zeros(3), reference)
     with pytest.raises(UnknownControllerError, match='known: fh_sdre'):
-        make_controller('pid', rig)
+        make_controller('lqg', rig)

@@ -135,6 +135,9 @@ def state_of(controller: Controller) -> dict:
         'horizon': np.array([np.nan if law.horizon_end_s is None else law.horizon_end_s]),
         'gain': law.last_gain.copy(),
         'pending': np.array([controller.transfer.pending]),
+        # every law's own state (pid's integral and clock; none for the others)
+        **{f'state of {name}': other.kernel_state.copy()
+           for name, other in controller.laws.items()},
     }
 
 
@@ -244,14 +247,14 @@ def test_the_fast_tick_is_the_numpy_path_on_an_ensembles_wide_rig(rig, name) -> 
 def test_the_fast_tick_runs_compiled_when_it_can(rig) -> None:
     # the comparison above is of two engines whenever numba is there
     controller = Controller(rig)
-    assert (controller._kernel is not None) == compiled()
+    assert controller._kernel == compiled()
     if not compiled():
         with pytest.raises(ControllerInputError, match='compiled=True'):
             Controller(rig, compiled=True)
 
 
 @pytest.mark.skipif(not compiled(), reason='the compiled tick needs numba (installed by make)')
-@pytest.mark.parametrize('name', ['fh_sdre', 'pd', 'fl_lqr'])
+@pytest.mark.parametrize('name', CONTROLLER_NAMES)
 def test_a_caller_that_ticks_the_kernel_itself_leaves_what_update_leaves(rig, name) -> None:
     # the simulator's compiled runs: kernel_arguments, the tick run by the caller (here from
     # Python), kernel_ticked after the last one
@@ -264,7 +267,8 @@ def test_a_caller_that_ticks_the_kernel_itself_leaves_what_update_leaves(rig, na
     rng = np.random.default_rng(5)
     arguments = by_caller.kernel_arguments(0.0)
     assert arguments is not None
-    tick = compiled_tick()
+    tick = arguments[0]
+    assert tick is compiled_tick(name)              # the active law's own compiled tick
     out, flags = np.zeros((5, channels)), np.zeros((2, channels), dtype=bool)
     for k in range(400):
         inputs = tick_inputs(k, channels, rng)
@@ -273,7 +277,7 @@ def test_a_caller_that_ticks_the_kernel_itself_leaves_what_update_leaves(rig, na
                            dtype=float)
         reference = inputs['reference']
         commands = by_update.update(inputs['t'], DT, measured, reference, sample_times_s=times)
-        status = tick(arguments[0], inputs['t'], True, False, 0.0, *arguments[1:], measured,
+        status = tick(inputs['t'], True, False, 0.0, *arguments[1:], measured,
                       reference.position_m, reference.velocity_m_s,
                       reference.acceleration_m_s2, times, out, flags)
         assert status == 0

@@ -27,10 +27,11 @@ def test_the_parameter_file_holds_only_declared_values_of_the_right_type() -> No
                          node_fqn='/gastro/controller') == []
 
 
-def test_every_config_field_is_a_parameter_with_its_default() -> None:
-    from dataclasses import fields
-
-    from gastro_control.config import ControllerConfig
+def test_every_config_option_is_a_parameter_with_its_default() -> None:
+    from gastro_control.config import ControllerConfig, law_parameters
     specs = {spec.name: spec for spec in controller_node.PARAMETERS}
-    for item in fields(ControllerConfig):
-        assert specs[item.name].default == item.default
+    defaults = ControllerConfig()
+    for name in ControllerConfig.field_names():           # the fields and the laws' own
+        assert specs[name].default == getattr(defaults, name)
+    for name, spec in law_parameters().items():
+        assert specs[name].default == spec.default

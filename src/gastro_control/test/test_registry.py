@@ -3,6 +3,8 @@ by name: never another law's arithmetic, never open loop, in its place."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -17,7 +19,8 @@ from gastro_control.controllers import (
     compiled_tick,
     make_controller,
 )
-from gastro_control.laws import PdLaw, build_laws
+from gastro_control.law_pd import PdLaw
+from gastro_control.laws import build_laws
 from gastro_description.rig import load_rig
 from gastro_description.signals import ReferenceSample
 
@@ -52,11 +55,11 @@ def test_every_name_is_its_class_name_and_every_list_is_the_registry() -> None:
 
 
 def test_an_unknown_name_is_refused_naming_it_and_the_known() -> None:
-    with pytest.raises(UnknownControllerError, match=r"unknown controller 'pid' \(known: "
+    with pytest.raises(UnknownControllerError, match=r"unknown controller 'lqg' \(known: "
                        + ', '.join(registry.LAW_NAMES) + r'\)'):
-        registry.law_class('pid')
-    with pytest.raises(registry.UnknownLawError, match="'pid'"):
-        make_controller('pid', RIG)
+        registry.law_class('lqg')
+    with pytest.raises(registry.UnknownLawError, match="'lqg'"):
+        make_controller('lqg', RIG)
 
 
 def reference() -> ReferenceSample:
@@ -80,10 +83,26 @@ def test_a_law_without_its_own_branch_runs_its_own_arithmetic(doubled_pd) -> Non
     assert np.all(forces['pd'] != 0.0)
 
 
+class NoStepLaw:
+    """A law of the Law protocol alone (no step): it can run only its own update."""
+
+    name = 'no_step'
+
+    def __init__(self, plant, config) -> None:
+        self._pd = PdLaw(plant, config)
+
+    def update(self, t_s, dt_s, state, reference):
+        return 3.0 * self._pd.update(t_s, dt_s, state, reference)
+
+    def reset(self) -> None:
+        """No state."""
+
+
 @pytest.mark.skipif(not compiled(), reason='the compiled tick is off')
-def test_compiled_demanded_refuses_a_law_without_a_branch_by_name(doubled_pd) -> None:
-    with pytest.raises(ControllerInputError, match="'doubled_pd' \\(DoubledPdLaw\\) has no "
-                       'branch in the compiled'):
+def test_compiled_demanded_refuses_a_law_it_cannot_run_exactly_by_name(doubled_pd,
+                                                                      monkeypatch) -> None:
+    with pytest.raises(ControllerInputError, match="'doubled_pd' \\(DoubledPdLaw\\) has an "
+                       'update of its own'):
         Controller(RIG, active=doubled_pd, compiled=True)
     controller = Controller(RIG, active='pd', compiled=True)
     with pytest.raises(ControllerInputError, match="'doubled_pd'"):
@@ -92,27 +111,27 @@ def test_compiled_demanded_refuses_a_law_without_a_branch_by_name(doubled_pd) ->
     default = Controller(RIG, active=doubled_pd)
     assert default.kernel_arguments(0.0) is None
     assert "'doubled_pd'" in default.kernel_refusal(0.0)
+    monkeypatch.setitem(registry.LAWS, 'no_step', f'{__name__}:NoStepLaw')
+    with pytest.raises(ControllerInputError, match="'no_step' \\(NoStepLaw\\) has no step"):
+        Controller(RIG, active='no_step', compiled=True)
+    measured = np.full(CHANNELS, RIG.course.neutral_m + 0.002)
+    forces = []
+    for name in ('pd', 'no_step'):
+        controller = make_controller(name, RIG)
+        controller.update(0.0, 0.005, measured, reference())
+        forces.append(controller.transfer._last_output_n)      # the force before allocation
+    np.testing.assert_allclose(forces[1], 3.0 * forces[0])
 
 
 @pytest.mark.skipif(not compiled(), reason='the compiled tick is off')
-def test_the_kernel_refuses_a_code_it_has_no_branch_for_and_says_which_law() -> None:
-    """Status 3, nothing changed (no open loop in its place); the error names law and reason."""
+def test_each_law_has_its_own_compiled_tick_and_failures_name_the_law() -> None:
+    ticks = {name: compiled_tick(name) for name in registry.LAW_NAMES}
+    assert len({id(tick) for tick in ticks.values()}) == len(ticks)
     controller = make_controller('pd', RIG)
-    (_, *arguments) = controller.kernel_arguments(0.0)
-    state = [np.copy(array) for array in arguments]
-    measured = np.full(CHANNELS, RIG.course.neutral_m + 0.002)
-    ref = reference()
-    out = np.full((5, CHANNELS), -7.0)
-    flags = np.zeros((2, CHANNELS), dtype=bool)
-    status = compiled_tick()(99, 0.0, False, False, 0.0, *arguments, measured, ref.position_m,
-                             ref.velocity_m_s, ref.acceleration_m_s2, measured, out, flags)
-    assert status == 3
-    assert np.all(out == -7.0)
-    for before, after in zip(state, arguments):
-        np.testing.assert_array_equal(before, after)
+    assert controller.kernel_arguments(0.0)[0] is ticks['pd']
     with pytest.raises(RuntimeError, match=r"compiled controller tick of 'pd' failed at t = 0.0 "
-                       r's: a law code with no branch in the compiled tick \(status 3\)'):
-        controller.kernel_failed(0.0, status)
+                       r's: an input or state array without one value per channel \(status 1\)'):
+        controller.kernel_failed(0.0, 1)
 
 
 def test_build_laws_is_the_registry(doubled_pd) -> None:
@@ -120,3 +139,25 @@ def test_build_laws_is_the_registry(doubled_pd) -> None:
     laws = build_laws(controller.plant, ControllerConfig())
     assert tuple(laws) == (*registry.LAW_NAMES, doubled_pd)
     assert type(laws[doubled_pd]) is DoubledPdLaw
+
+
+DOCS = Path(__file__).resolve().parents[3] / 'docs' / 'adding-a-law.md'
+
+
+def test_the_docs_table_of_laws_is_the_registry() -> None:
+    text = DOCS.read_text(encoding='utf-8')
+    block = text.split('<!-- laws -->', 1)[1].split('<!-- /laws -->', 1)[0]
+    rows = [tuple(cell.strip().strip('`') for cell in line.strip().strip('|').split('|'))
+            for line in block.strip().splitlines()[2:]]
+    assert rows == [(name, *target.split(':')) for name, target in registry.LAWS.items()]
+
+
+def test_the_docs_worked_example_is_the_module_verbatim() -> None:
+    from gastro_control import law_pid
+
+    text = DOCS.read_text(encoding='utf-8')
+    excerpt = text.split('```python\nPARAMETERS = ', 1)[1].split('```', 1)[0]
+    source = Path(law_pid.__file__).read_text(encoding='utf-8')
+    assert 'PARAMETERS = ' + excerpt in source
+    assert 'def step(' in excerpt and "'pid'" in excerpt
+    assert "    'pid': 'gastro_control.law_pid:PidLaw',\n" in Path(registry.__file__).read_text()

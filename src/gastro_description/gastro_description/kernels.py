@@ -9,10 +9,12 @@ older ``GASTRO_SIM_NUMBA=0``) turns every kernel off at once.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from types import FunctionType, ModuleType
 
-__all__ = ['kernels_wanted', 'load_numba', 'numpy_rounding_jit', 'with_globals']
+__all__ = ['drop_stale_cache', 'kernels_wanted', 'load_numba', 'numpy_rounding_jit', 'renamed',
+           'with_globals']
 
 
 def kernels_wanted() -> bool:
@@ -59,3 +61,34 @@ def with_globals(function: Callable, **names: object) -> Callable:
     copy.__doc__ = function.__doc__
     copy.__kwdefaults__ = function.__kwdefaults__
     return copy
+
+
+def renamed(function: FunctionType, qualname: str) -> FunctionType:
+    """``function`` (a copy from :func:`with_globals`) under another qualified name: numba keys
+    a function's disk cache on its module and qualified name, so each copy that sees other
+    globals needs its own name, or one copy would load another's machine code."""
+    function.__qualname__ = qualname
+    return function
+
+
+def drop_stale_cache(dispatcher: object, *, sources: Sequence[Path | str]) -> bool:
+    """Empty ``dispatcher``'s on-disk cache when one of ``sources`` (the files of what it
+    compiles in) changed after the cache was written: numba would load the old machine code,
+    its cache checks only the file of the function itself. Call it before the dispatcher's
+    first compile or call. Returns whether it did."""
+    cache = getattr(dispatcher, '_cache', None)     # numba's per-function cache (no public name)
+    if cache is None or not hasattr(cache, 'cache_path'):
+        return False
+    function = dispatcher.py_func
+    # numba names the index <module>.<qualname>-<first line>.py<version>.nbi: older indexes of
+    # the same function (it started at another line) stay behind and do not count
+    name = (f'{function.__module__.rsplit(".", 1)[-1]}.{function.__qualname__}-'
+            f'{function.__code__.co_firstlineno}.')
+    written = [path.stat().st_mtime for path in Path(cache.cache_path).glob(name + '*nbi')]
+    if not written:
+        return False
+    newest = max((Path(source).resolve().stat().st_mtime for source in sources), default=0.0)
+    if newest <= min(written):
+        return False
+    cache.flush()
+    return True

@@ -149,25 +149,29 @@ def compiled_parts(label: str, run, steps: int) -> None:
     """Where ``run()``'s CPU goes: inside the compiled runs of steps, and the rest."""
     from gastro_sim import ensemble_batch
 
-    real = ensemble_batch._RUN
-    if real is None:
+    if not ensemble_batch.compiled_runs():
         print(f'{label}: no compiled runs (numba off)')
         return
     inside = [0.0]
+    real_run_of = ensemble_batch._run_of
 
-    def timed(*arguments):
-        start = time.process_time()
-        y = real(*arguments)
-        inside[0] += time.process_time() - start
-        return y
+    def timed_run_of(tick):
+        real = real_run_of(tick)
 
-    ensemble_batch._RUN = timed
+        def timed(*arguments):
+            start = time.process_time()
+            y = real(*arguments)
+            inside[0] += time.process_time() - start
+            return y
+        return timed
+
+    ensemble_batch._run_of = timed_run_of
     try:
         total = time.process_time()
         run()
         total = time.process_time() - total
     finally:
-        ensemble_batch._RUN = real
+        ensemble_batch._run_of = real_run_of
     print(f'where {label} goes (cpu, {steps} steps):')
     print(f'  {"compiled runs (controller tick, rig step, recording)":<70} '
           f'{inside[0] / steps * 1e6:8.1f} us')

@@ -34,6 +34,7 @@ import dataclasses
 import math
 import threading
 from collections.abc import Callable, Sequence
+from functools import partial
 
 import numpy as np
 
@@ -197,7 +198,7 @@ def _jobs(rig: Rig, configs: list[SimConfig], factories: list, reference_of: lis
     """
     members = len(configs)
     pairs: dict[tuple[int, int], list[int]] = {}
-    if _RUN is not None and compiled is not False and fused_possible(rig, configs):
+    if compiled_runs() and compiled is not False and fused_possible(rig, configs):
         for m in range(members):
             pairs.setdefault((id(factories[m]), id(reference_of[m])), []).append(m)
     if len(pairs) > 1:
@@ -311,7 +312,7 @@ def _compiled_plan(ensemble: SimulatorEnsemble, controller_groups, reference_gro
                    members: int) -> tuple[tuple | None, str]:
     """((core, its kernel arguments), '') when :func:`_run_compiled` can run this block, else
     (None, why not: the law named when the controller core is the reason)."""
-    if _RUN is None:
+    if not compiled_runs():
         return None, 'the compiled run loop is off (numba missing or GASTRO_NUMBA=0)'
     if not ensemble.fused:
         return None, 'it needs the fused rig step'
@@ -334,7 +335,8 @@ def _compiled_plan(ensemble: SimulatorEnsemble, controller_groups, reference_gro
 def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference, steps: int,
                   dt: float, t: np.ndarray, arrays: dict[str, np.ndarray]) -> None:
     """:func:`_run_stepwise` in compiled runs of :data:`_CHUNK_STEPS` steps (run_kernel)."""
-    core, controller_arguments = plan
+    core, (tick, *controller_arguments) = plan
+    run = _run_of(tick)
     members, channels = ensemble.members, len(ensemble.channel_names)
     size = members * channels
     out = np.zeros((5, size))
@@ -372,7 +374,7 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
         while start < count:
             ensemble.fused_make_room(reads, command=True)
             head, middle, tail = ensemble.fused_run_arguments()
-            y = _RUN(start, count, first, dt, substeps, reads, enabled, t_s, stamp_s, follow,
+            y = run(start, count, first, dt, substeps, reads, enabled, t_s, stamp_s, follow,
                      ref[0], ref[1], ref[2], controller, head, middle,
                      ensemble.fused_plant_state, tail, record, result)
             stopped, code = int(result[run_kernel.R_STOPPED_AT]), int(result[run_kernel.R_CODE])
@@ -413,31 +415,46 @@ def _reference_rows(sample: ReferenceSample, channels: int, rows: np.ndarray) ->
         rows[row] = values
 
 
-def _compile_run():
-    """:func:`gastro_sim.run_kernel.run_loops` over the controller tick and the fused rig step
-    (both compiled), or None."""
-    from gastro_control import controllers
-    from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
+#: the compiled run loop of each law's compiled controller tick, made on first use
+_RUNS: dict[object, object] = {}
 
-    tick, step = controllers.compiled_tick(), fused_step()
-    if tick is None or step is None:
-        return None
+
+def _run_of(tick):
+    """:func:`gastro_sim.run_kernel.run_loops` over the controller tick ``tick`` (one law's,
+    :func:`gastro_control.controllers.compiled_tick`) and the fused rig step, compiled under
+    its own name (its own disk cache), or loaded from that cache."""
+    run = _RUNS.get(tick)
+    if run is not None:
+        return run
+    from gastro_description.kernels import (
+        drop_stale_cache,
+        load_numba,
+        numpy_rounding_jit,
+        renamed,
+        with_globals,
+    )
+
+    name = tick.py_func.__qualname__.removeprefix('controller_tick_loops__')
     # nogil: run_ensemble's blocks run in threads at once
-    run = numpy_rounding_jit(load_numba(), nogil=True)(with_globals(
-        run_kernel.run_loops, _tick=tick, _step=step))
-    # its cache must go when any part it compiles in changed (numba looks at one file only)
-    parts = [*step_kernel.PARTS, 'gastro_control.controllers', 'gastro_control.riccati',
-             run_kernel.__name__]
-    step_kernel.drop_stale_cache(run, sources=step_kernel.part_sources(parts))
+    run = numpy_rounding_jit(load_numba(), nogil=True)(renamed(with_globals(
+        run_kernel.run_loops, _tick=tick, _step=fused_step()), f'run_loops__{name}'))
+    # its cache must go when any part it compiles in changed (numba looks at one file only):
+    # the rig step's parts, the controller tick's and the law's
+    import inspect
+    parts = [*step_kernel.PARTS, 'gastro_control.controllers', run_kernel.__name__]
+    law_files = {inspect.getsourcefile(function) for function in (
+        tick.py_func.__globals__['_law_prepare'].py_func,
+        tick.py_func.__globals__['_law_step'].py_func)}
+    drop_stale_cache(run, sources=[*step_kernel.part_sources(parts), *sorted(law_files)])
+    _RUNS[tick] = run
     return run
-
-
-_RUN = _compile_run()
 
 
 def compiled_runs() -> bool:
     """Whether run_ensemble can run compiled runs of steps (numba there and wanted)."""
-    return _RUN is not None
+    from gastro_control import controllers
+
+    return controllers.compiled() and fused_step() is not None
 
 
 def warm_up() -> bool:
@@ -462,7 +479,11 @@ def warm_up() -> bool:
     ensemble.advance(0.0, ensemble.configs[0].step_s)
     # and the compiled runs of steps of the batch runners (gastro_sim.run_kernel, ~4 s)
     hold, rest = np.full(channels, rig.course.neutral_m), np.zeros(channels)
-    run_ensemble(rig, [config], lambda wide: make_controller('pd', wide),
-                 lambda t_s: ReferenceSample(t_s, hold, rest, rest),
-                 duration_s=2 * config.step_s)
+    # (one compiled run loop per law: every law of the registry)
+    from gastro_control.registry import LAW_NAMES
+
+    for name in LAW_NAMES:
+        run_ensemble(rig, [config], partial(make_controller, name),
+                     lambda t_s: ReferenceSample(t_s, hold, rest, rest),
+                     duration_s=2 * config.step_s)
     return compiled()

@@ -53,7 +53,7 @@ R_STOPPED_AT, R_CODE, R_CONTROLLER_STATUS = range(3)
 _tick = _step = None
 #: the names :func:`run_loops` calls, and what each must be (compiled)
 KERNEL_NAMES = {
-    '_tick': 'gastro_control.controllers.controller_tick_loops',
+    '_tick': "gastro_control.controllers.controller_tick_loops (one law's, compiled_tick)",
     '_step': 'gastro_sim.step_kernel.step_loops (bound to its kernels)',
 }
 
@@ -65,16 +65,16 @@ def run_loops(start, stop, first_row, dt_s, substeps, normals_per_step, motion_e
     ``stamp_s``, ``follow`` and the reference rows (steps, channels): one reference for every
     member); recorded at rows ``first_row + k`` of ``record``. Returns the plant state after.
 
-    ``controller``: (law code, then controller_tick_loops' arguments from ``settings`` to
-    ``line``, its ``out`` and ``flags``, and scratch arrays for the sample times and the three
+    ``controller``: (controller_tick_loops' arguments from ``settings`` to ``line``, its
+    ``out`` and ``flags``, and scratch arrays for the sample times and the three
     reference rows laid out per member (members x channels)). ``rig_head``, ``rig_middle``,
     ``rig_tail``: step_loops' arguments around the commands and around the plant state.
     ``record``: the time (steps,) and the reference, measured, true, force, pressure, vacuum
     and chamber arrays (members, steps, channels). ``result``: see ``R_*``.
     """
-    (law, settings, params, riccati, horizon, gains, gain_index, last_error, last_time,
-     rate_state, offset_n, line_state, out, flags, times, wide_position, wide_velocity,
-     wide_acceleration) = controller
+    (settings, params, vector, clock, gains, gain_index, law_params, law_state, last_error,
+     last_time, rate_state, offset_n, line_state, out, flags, times, wide_position,
+     wide_velocity, wide_acceleration) = controller
     (constants, member_rows, safety_f, safety_i, safety_params, estop, verdicts) = rig_head
     (samples_seen, valid, new_sample, not_latched, motion_constants, motion_area, motion_span,
      motion_floats, motion_integers, motion_latched, motion_fault, motion_newly, ring_t,
@@ -106,10 +106,10 @@ def run_loops(start, stop, first_row, dt_s, substeps, normals_per_step, motion_e
                 wide_position[index] = ref_position[k, c]
                 wide_velocity[index] = ref_velocity[k, c]
                 wide_acceleration[index] = ref_acceleration[k, c]
-        tick = _tick(law, stamp, True, False, 0.0, settings, params, riccati, horizon, gains,
-                     gain_index, last_error, last_time, rate_state, offset_n, line_state,
-                     wire.reshape(size), wide_position, wide_velocity, wide_acceleration,
-                     times, out, flags)
+        tick = _tick(stamp, True, False, 0.0, settings, params, vector, clock, gains,
+                     gain_index, law_params, law_state, last_error, last_time, rate_state,
+                     offset_n, line_state, wire.reshape(size), wide_position, wide_velocity,
+                     wide_acceleration, times, out, flags)
         if tick != 0:
             result[R_CODE] = STOP_CONTROLLER
             result[R_CONTROLLER_STATUS] = tick

@@ -40,6 +40,7 @@ from gastro_actuation.safety_kernel import (
     P_DISPLACEMENT_TIMEOUT,
     TIME_EPS_S,
 )
+from gastro_description import kernels
 
 __all__ = [
     'C_DEAD_TIME',
@@ -294,23 +295,7 @@ def part_sources(modules: Sequence[str] = PARTS) -> list[Path]:
 
 def drop_stale_cache(dispatcher, *, sources: Sequence[Path] | None = None) -> bool:
     """Empty ``dispatcher``'s on-disk cache when a source it compiles in (default: the modules
-    of :data:`PARTS`) changed after the cache was written: numba would load the old machine
-    code, its cache checks only the file of the function itself. Returns whether it did."""
-    cache = getattr(dispatcher, '_cache', None)     # numba's per-function cache (no public name)
-    if cache is None or not hasattr(cache, 'cache_path'):
-        return False
-    function = dispatcher.py_func
-    # numba names the index <module>.<qualname>-<first line>.py<version>.nbi: older indexes of
-    # the same function (it started at another line) stay behind and do not count
-    name = (f'{function.__module__.rsplit(".", 1)[-1]}.{function.__qualname__}-'
-            f'{function.__code__.co_firstlineno}.')
-    written = [path.stat().st_mtime for path in Path(cache.cache_path).glob(name + '*nbi')]
-    if not written:
-        return False
-    if sources is None:
-        sources = part_sources()
-    newest = max((Path(source).resolve().stat().st_mtime for source in sources), default=0.0)
-    if newest <= min(written):
-        return False
-    cache.flush()
-    return True
+    of :data:`PARTS`) changed after the cache was written
+    (:func:`gastro_description.kernels.drop_stale_cache`). Returns whether it did."""
+    return kernels.drop_stale_cache(dispatcher, sources=part_sources() if sources is None
+                                    else sources)

@@ -16,10 +16,11 @@ point. Example (``config/sweep_example.yaml`` is a complete one)::
 
 Variables (what ``base``, ``grid`` and ``runs`` may set):
 
-* ``controller`` (fh_sdre, fl_lqr, pd, open_loop), ``wave`` (sinusoid, sawtooth, or empty for the
-  preset's), ``preset`` (the sequencer's presets), ``food_ml`` (balloon volume, ml), ``seed``;
-* ``gains.<field>``: any :class:`gastro_control.config.ControllerConfig` field
-  (``gains.kp_n_per_mm``, ``gains.q_weight``, ...);
+* ``controller`` (a law of the registry, ``gastro_control/registry.py``), ``wave`` (sinusoid,
+  sawtooth, or empty for the preset's), ``preset`` (the sequencer's presets), ``food_ml``
+  (balloon volume, ml), ``seed``;
+* ``gains.<field>``: any :class:`gastro_control.config.ControllerConfig` option, the laws'
+  own parameters included (``gains.kp_n_per_mm``, ``gains.q_weight``, ``gains.ki_n_per_mm_s``);
 * ``plant.<section>.<field>``: any field of the simulator's parameter file
   (``plant.mismatch.stiffness_scale``, ``plant.pneumatics.regulator_dead_time_s``, ...);
 * ``reference.<field>``: any sequencer wave setting (``reference.frequency_hz``, ...).
@@ -167,8 +168,8 @@ def _variable_kinds(sim: SimConfig) -> dict[str, str]:
 
     kinds = dict(_TOP_VARIABLES)
     controller = ControllerConfig()
-    for item in fields(controller):
-        kinds[f'gains.{item.name}'] = _kind_of(getattr(controller, item.name))
+    for name in ControllerConfig.field_names():      # (the laws' own parameters too)
+        kinds[f'gains.{name}'] = _kind_of(getattr(controller, name))
     for key, value in _flatten(asdict(sim)).items():
         if key not in _PLANT_EXCLUDED and not key.startswith(_PLANT_EXCLUDED_PREFIX):
             kinds[f'plant.{key}'] = _kind_of(value)
@@ -389,7 +390,8 @@ def _defaults(sim: SimConfig) -> dict[str, Any]:
     from gastro_control.config import ControllerConfig
 
     controller = ControllerConfig()
-    values = {f'gains.{item.name}': getattr(controller, item.name) for item in fields(controller)}
+    values = {f'gains.{name}': getattr(controller, name)
+              for name in ControllerConfig.field_names()}
     values.update({f'plant.{key}': value for key, value in _flatten(asdict(sim)).items()
                    if key not in _PLANT_EXCLUDED
                    and not key.startswith(_PLANT_EXCLUDED_PREFIX)})

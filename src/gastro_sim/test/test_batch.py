@@ -110,9 +110,9 @@ def test_cli_prints_the_table_and_refuses_bad_arguments(tmp_path) -> None:
     assert done.returncode == 0, done.stderr
     assert 'pd ' in done.stdout and 'RMSE' in done.stdout and 'control norm' in done.stdout
     assert (tmp_path / 'pd.csv').is_file()
-    bad = run_to_completion(['ros2', 'run', 'gastro_sim', 'batch', '--controller', 'pid',
+    bad = run_to_completion(['ros2', 'run', 'gastro_sim', 'batch', '--controller', 'lqg',
                              '--duration', '2', '--skip', '1'], timeout_s=60)
-    assert bad.returncode == 2 and "unknown 'pid'" in bad.stderr
+    assert bad.returncode == 2 and "unknown 'lqg'" in bad.stderr
     bad_file = run_to_completion(['ros2', 'run', 'gastro_sim', 'batch', '--sim-file',
                                   str(tmp_path / 'none.yaml')], timeout_s=60)
     assert bad_file.returncode == 2 and 'none.yaml' in bad_file.stderr

@@ -22,6 +22,7 @@ import re
 import time
 
 import numpy as np
+import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
@@ -54,7 +55,10 @@ def _stamp_ns(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
-def test_graph_lockstep_equals_batch(tmp_path) -> None:
+# pd, and pid: the worked example of docs/adding-a-law.md, added as one module and one registry
+# line, runs in the node graph as in the batch
+@pytest.mark.parametrize('law', ['pd', 'pid'])
+def test_graph_lockstep_equals_batch(tmp_path, law: str) -> None:
     env = isolated_ros_env()
     ns = ['-r', '__ns:=/gastro']
     sim = NodeProcess('gastro_sim', 'sim', '--ros-args', *ns, '-p', 'mode:=lockstep',
@@ -63,7 +67,8 @@ def test_graph_lockstep_equals_batch(tmp_path) -> None:
                       env=env, log_path=tmp_path / 'sim.log')
     controller = NodeProcess('gastro_control', 'controller', '--ros-args', *ns,
                              '-p', 'use_sim_time:=true', '-p', 'trigger:=measurements',
-                             '-p', 'controller:=pd', env=env, log_path=tmp_path / 'ctl.log')
+                             '-p', f'controller:={law}', env=env,
+                             log_path=tmp_path / 'ctl.log')
     sequencer = NodeProcess('gastro_sequencer', 'sequencer', '--ros-args', *ns,
                             '-p', 'use_sim_time:=true', '-p', f'segment_lags_s:={list(LAGS)}',
                             '-p', f'preview_points:={PREVIEW_POINTS}',
@@ -145,7 +150,7 @@ def test_graph_lockstep_equals_batch(tmp_path) -> None:
     assert min(truth) >= t_start_ns
     reference = sequencer_reference(rig, segment_lags_s=LAGS,
                                     phase_zero_s=phase_zero[-1])
-    result = run_batch(rig, config, Controller(rig, active='pd'), reference,
+    result = run_batch(rig, config, Controller(rig, active=law), reference,
                        duration_s=DURATION_S, t0_s=t_start_ns * 1e-9)
     batch_ns = np.round(result.t_s * 1e9).astype(np.int64)
     index = {int(ns): k for k, ns in enumerate(batch_ns)}

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from gastro_control.controllers import ControllerInputError, make_controller
+from gastro_control.registry import LAW_NAMES
 from gastro_description.rig import load_rig
 from gastro_description.signals import ReferenceSample
 from gastro_sim import ensemble_batch, run_kernel
@@ -58,21 +59,27 @@ def assert_same_runs(compiled, stepwise) -> None:
 
 
 class StopCodes:
-    """ensemble_batch._RUN, recording why each call returned."""
+    """Every compiled run loop ensemble_batch gets (``_run_of``), recording why each call
+    returned."""
 
-    def __init__(self, run) -> None:
-        self.run, self.codes = run, []
+    def __init__(self, monkeypatch) -> None:
+        self.codes: list[int] = []
+        real_run_of = ensemble_batch._run_of
 
-    def __call__(self, *arguments):
-        y = self.run(*arguments)
-        self.codes.append(int(arguments[-1][run_kernel.R_CODE]))
-        return y
+        def run_of(tick):
+            run = real_run_of(tick)
+
+            def recorded(*arguments):
+                y = run(*arguments)
+                self.codes.append(int(arguments[-1][run_kernel.R_CODE]))
+                return y
+            return recorded
+        monkeypatch.setattr(ensemble_batch, '_run_of', run_of)
 
 
-@pytest.mark.parametrize('law', ['fh_sdre', 'pd', 'fl_lqr'])
+@pytest.mark.parametrize('law', LAW_NAMES)
 def test_compiled_runs_record_what_the_step_loop_records(law: str, monkeypatch) -> None:
-    spy = StopCodes(ensemble_batch._RUN)
-    monkeypatch.setattr(ensemble_batch, '_RUN', spy)
+    spy = StopCodes(monkeypatch)
     factory = partial(make_controller, law)
     compiled = run_ensemble(RIG, members(), factory, REFERENCE, duration_s=3.0, compiled=True)
     assert spy.codes and spy.codes[-1] == run_kernel.STOP_DONE      # it did run compiled
@@ -119,8 +126,7 @@ def test_calls_that_stop_early_resume_where_the_loop_would_be(monkeypatch) -> No
         self._ring_pv = np.zeros((1, *self._ring_pv.shape[1:]))
 
     monkeypatch.setattr(SimulatorEnsemble, '__init__', small_queue)
-    spy = StopCodes(ensemble_batch._RUN)
-    monkeypatch.setattr(ensemble_batch, '_RUN', spy)
+    spy = StopCodes(monkeypatch)
     factory = partial(make_controller, 'pd')
     compiled = run_ensemble(RIG, members(2), factory, REFERENCE, duration_s=6.0, compiled=True)
     assert run_kernel.STOP_RING in spy.codes and run_kernel.STOP_NOISE in spy.codes
@@ -169,8 +175,7 @@ def test_a_state_gone_non_finite_raises_where_the_loop_raises(monkeypatch) -> No
 
 def test_members_of_several_laws_and_references_run_compiled_in_ensembles_of_their_own(
         monkeypatch) -> None:
-    spy = StopCodes(ensemble_batch._RUN)
-    monkeypatch.setattr(ensemble_batch, '_RUN', spy)
+    spy = StopCodes(monkeypatch)
     fh_sdre, pd = partial(make_controller, 'fh_sdre'), partial(make_controller, 'pd')
     sawtooth = sequencer_reference(RIG, wave='sawtooth')
     factories, references = [pd, fh_sdre, pd, pd], [REFERENCE, REFERENCE, sawtooth, REFERENCE]

@@ -120,6 +120,13 @@ def test_apply_plant_validates_with_the_parameter_files_checks() -> None:
     assert changed.mechanics == SIM.mechanics
     with pytest.raises(ValueError, match='plant.sensor.exponent'):
         apply_plant(SIM, {'sensor.exponent': 9.0})
+    # the contact samples stay the sim file's; a sweep picks the one in the lumen
+    assert changed.contact == SIM.contact
+    squeezed = apply_plant(SIM, {'contact.sample': 'balloon', 'substeps': 2})
+    assert squeezed.contact.sample == 'balloon' and squeezed.substeps == 2
+    assert squeezed.contact.samples == SIM.contact.samples
+    with pytest.raises(ValueError, match="plant.contact.sample: must be one of none, "):
+        apply_plant(SIM, {'contact.sample': 'jelly'})
 
 
 def test_ensembles_give_the_rows_of_members_run_alone(serial_table) -> None:
