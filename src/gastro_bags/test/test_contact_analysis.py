@@ -34,8 +34,15 @@ def test_contact_force_time_above_threshold_and_rmse_outside_contact(tmp_path) -
     assert contact.time_above_s == pytest.approx(15.0, abs=0.021)
     # (the reference is the controller's quintic interpolation of its preview: ~1e-7 mm off)
     assert contact.rmse_outside_contact_mm == pytest.approx(0.0, abs=1e-5)
-    # the whole window's RMSE carries the shortfall: 1 mm on 750 of the 2000 samples
-    assert by_name['ma1'].rmse_mm == pytest.approx(math.sqrt(750 / 2000), rel=1e-3)
+    # ma1's window (from its wave onset: the wave travels PA -> TA) carries the shortfall:
+    # 1 mm on every sample of the squeeze (10-25 s) inside it
+    w0, w1 = by_name['ma1'].window_s
+    stamps = [run.start_s + k / run.rate_hz for k in range(2000)]
+    inside = [t for t in stamps if w0 - 1e-9 <= t <= w1 + 1e-9]
+    squeezed = [t for t in inside if run.start_s + 10.0 - 1e-9 <= t < run.start_s + 25.0 - 1e-9]
+    assert by_name['ma1'].samples == len(inside)
+    assert by_name['ma1'].rmse_mm == pytest.approx(math.sqrt(len(squeezed) / len(inside)),
+                                                   rel=1e-3)
     assert by_name['pa1'].contact is None                      # no topic, no figures
 
 

@@ -83,23 +83,25 @@ class BatchResult:
     chamber_pressure_pa: np.ndarray
     metadata: dict[str, str] = field(default_factory=dict)
 
-    def figures(self, *, skip_s: float = 0.0) -> Figures:
+    def figures(self, *, skip_s: float = 0.0, established: bool = True) -> Figures:
         """RMSE (measured vs reference, mm) and control norm per channel over its window.
 
         A channel's window starts ``skip_s`` after the later of the run's start and the onset of
         its wave (:func:`gastro_control.metrics.channel_windows`): a wave started in PA reaches
         TA tens of seconds later, and a channel still at its hold is not tracking a wave. A
         channel whose wave never began (while another's did) has NaN figures and no window.
+        ``established=False``: every channel over the run's window after ``skip_s`` (a sweep
+        compares settings on one common window).
         """
         start = self.t_s[0] + skip_s
         window = self.t_s >= start - 1e-9
         if not window.any():
             raise BatchError(f'skip_s={skip_s} leaves no sample of a {self.duration_s:g} s run')
         per_rmse, per_norm, per_rms = {}, {}, {}
-        windows = channel_windows(
-            {name: wave_onset_s(self.t_s, self.reference_m[:, j])
-             for j, name in enumerate(self.channel_names)},
-            start_s=float(self.t_s[0]), end_s=float(self.t_s[-1]), transient_s=skip_s)
+        onsets = {name: (wave_onset_s(self.t_s, self.reference_m[:, j]) if established
+                         else math.nan) for j, name in enumerate(self.channel_names)}
+        windows = channel_windows(onsets, start_s=float(self.t_s[0]), end_s=float(self.t_s[-1]),
+                                  transient_s=skip_s)
         for j, name in enumerate(self.channel_names):
             if windows[name] is None:
                 per_rmse[name] = per_norm[name] = per_rms[name] = math.nan

@@ -159,7 +159,9 @@ def member_setup(member: RunSpec) -> MemberSetup:
 
 def score(member: RunSpec, setup: MemberSetup, result: Any) -> SweepRow:
     """The member's row from its finished run (a ``BatchResult``)."""
-    figures = result.figures(skip_s=member.skip_s)
+    # one common window for every member (not each channel's from its wave onset): a sweep
+    # compares settings, and a channel without a window would read as a diverged run
+    figures = result.figures(skip_s=member.skip_s, established=False)
     values = {'mean_rmse_mm': figures.mean_rmse_mm,
               'mean_control_norm': figures.mean_control_norm}
     for segment in figures.segment_rmse_mm:

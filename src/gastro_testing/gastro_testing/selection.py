@@ -56,8 +56,6 @@ SLOW = {
         'a simulated minute per wave',
     'src/gastro_sim/test/test_health_faults.py::test_each_fault_is_flagged_by_name_in_time':
         'one run per fault',
-    'src/gastro_sequencer/test/test_waves.py::test_the_compiled_sample_is_the_evaluated_row':
-        'the compiled wave against the evaluated one over long runs',
     'src/gastro_control/test/test_composition.py::'
     'test_the_compiled_tick_and_the_numpy_path_give_the_same_numbers':
         'the compiled tick against numpy over long runs',
