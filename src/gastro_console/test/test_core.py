@@ -196,14 +196,15 @@ def test_contact_force_has_its_own_line_in_newtons():
     for k in range(50):
         t = 10.0 + k * 0.01
         model.on_time(t, sim_time=False)
-        model.on_displacement('ma1', t, 0.007, t)
-        model.on_contact_force('ma1', t, 1.25)
-        model.on_contact_force('ma2', t, float('nan'))          # refused: never drawn
+        model.on_displacement('pa1', t, 0.007, t)
+        model.on_contact_force('pa1', t, 1.25)
+        model.on_contact_force('pa2', t, float('nan'))          # refused: never drawn
         model.display_tick(t)
     frame = model.frame(cursor)
-    assert set(frame['lines']['ma1/contact']) == {1.25}
-    assert frame['lines']['ma2/contact'] == (None,) * len(frame['t'])
-    assert frame['lines']['pa1/contact'] == (None,) * len(frame['t'])   # no topic: a gap
+    assert set(frame['lines']['pa1/contact']) == {1.25}
+    assert frame['lines']['pa2/contact'] == (None,) * len(frame['t'])
+    model.on_contact_force('ta9', 10.5, 3.0)                    # not a channel: ignored
+    assert 'ta9/contact' not in model.latest
 
 
 def test_the_run_begins_at_the_first_row_and_again_when_time_goes_back():
