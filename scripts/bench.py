@@ -90,7 +90,7 @@ BENCHES = [
      [sys.executable, 'src/gastro_actuation/bench/bench_safety_kernel.py']),
     ('Solenoid chatter: toggles and tracking without and with the line hysteresis, noisy '
      'sensor (gastro_actuation)',
-     [sys.executable, 'src/gastro_actuation/bench/bench_chatter.py']),
+     [sys.executable, 'src/gastro_sim/bench/bench_chatter.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
     ('Health checks: false alarms per channel-day over the envelope (24 simulated hours) beside '

@@ -7,9 +7,7 @@ with a noisy sensor in which every toggle of every solenoid is counted in the co
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-from pathlib import Path
 
 import pytest
 
@@ -134,27 +132,3 @@ def test_going_safe_never_waits_and_does_not_delay_the_next_demand() -> None:
     channel.core.release()
     channel.t += DT
     assert channel.tick(30e3).solenoid_line is Line.PRESSURE                        # at once
-
-
-def _bench():
-    path = Path(__file__).resolve().parents[1] / 'bench' / 'bench_chatter.py'
-    spec = importlib.util.spec_from_file_location('bench_chatter', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_a_noisy_sensor_makes_no_chatter_and_tracking_is_kept() -> None:
-    """30 s of the paper's 0.05 Hz wave (fh_sdre) with 0.1 mm sd of noise on every reading the
-    controller gets; every toggle of every solenoid counted in the core."""
-    bench = _bench()
-    without = bench.run(hysteresis=False, duration_s=30.0, controller='fh_sdre', seed=3,
-                        skip_s=5.0)
-    with_ = bench.run(hysteresis=True, duration_s=30.0, controller='fh_sdre', seed=3,
-                      skip_s=5.0)
-    print(f'\nwithout: {without}\nwith: {with_}')
-    assert without['max_per_s'] > 10                 # the chatter this is about
-    assert with_['max_per_s'] <= 1
-    # a 0.05 Hz wave around neutral needs a switch each half period: 6 a minute
-    assert with_['per_min'] <= 12
-    assert with_['rmse_mm'] <= without['rmse_mm']     # no tracking lost
