@@ -39,7 +39,8 @@ def test_schema_services_cover_the_allow_list_and_round_trip():
     assert set(services) == {
         '/gastro/sequencer/start', '/gastro/sequencer/stop', '/gastro/sequencer/restart',
         '/gastro/controller/set_controller', '/gastro/recorder/record',
-        '/gastro/recorder/acknowledge', '/gastro/actuation/emergency_stop'}
+        '/gastro/recorder/acknowledge', '/gastro/actuation/emergency_stop',
+        '/gastro/controller/reset_health'}
     estop = services['/gastro/actuation/emergency_stop']
     request_type = store_name('std_srvs/srv/SetBool_Request')
     for data, action in ((True, 'estop'), (False, 'estop_release')):

@@ -89,8 +89,11 @@ with open(log_path, 'wb') as log:
 CHROMIUM = Path('/usr/bin/chromium')
 BROWSER = ('src/gastro_console/test/test_browser.py', 'chromium,/lib/gastro_sim/sim,'
            '/lib/gastro_console/console')
+# the signal goes once the sim and the controller run: the sequencer starts last and the run
+# is short, so waiting for it too could send the signal into the test's own teardown (seen:
+# exit 0, no interrupt to report), which proves nothing about an interrupted run
 LOCKSTEP = ('src/gastro_sim/test/test_lockstep_graph.py',
-            '/lib/gastro_sim/sim,/lib/gastro_control/controller,/lib/gastro_sequencer/sequencer')
+            '/lib/gastro_sim/sim,/lib/gastro_control/controller')
 
 
 @pytest.mark.parametrize(('signum', 'graph'), [
