@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Run every package's tests in one pytest session, isolated from any other ROS 2 traffic on
 # this machine: a random ROS_DOMAIN_ID for this run and localhost-only discovery.
-# Every failure counts: there is no rerun (docs/testing.md says how each flaky test was fixed).
+# Every failure counts: a failing test is never run a second time (docs/testing.md says how
+# each flaky test was fixed).
 #   scripts/run_tests.sh [--fast] [PYTEST ARGS...]
 # --fast: only the pure cores' test files (gastro_testing.selection: no rclpy, no processes).
 set -euo pipefail

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import signal
 import sys
 import time
@@ -34,6 +33,7 @@ from pathlib import Path
 import yaml
 
 from gastro_description.yaml_files import nearest_name, read_yaml_file
+from gastro_ros.parameter_files import node_pattern_regex
 
 __all__ = [
     'DECLARED_DIR_ENV',
@@ -75,7 +75,7 @@ class FileSection:
     values: tuple[FileValue, ...]
 
     def reaches(self, node_fqn: str) -> bool:
-        return _pattern_regex(self.pattern).match(node_fqn) is not None
+        return node_pattern_regex(self.pattern).match(node_fqn) is not None
 
 
 @dataclass(frozen=True)
@@ -84,19 +84,6 @@ class DeclaredParameters:
 
     node_fqn: str
     names: frozenset[str]
-
-
-def _pattern_regex(pattern: str) -> re.Pattern[str]:
-    # rcl's node-name patterns: '/**' any namespaces (or none), '*' one token.
-    regex = ''
-    for part in re.split(r'(/\*\*|\*)', pattern):
-        if part == '/**':
-            regex += '(?:/[^/]+)*'
-        elif part == '*':
-            regex += '[^/]*'
-        else:
-            regex += re.escape(part)
-    return re.compile(regex + '$')
 
 
 def _flat_values(node: yaml.Node, prefix: str = '') -> Iterable[FileValue]:

@@ -18,8 +18,8 @@ from typing import Any
 
 from gastro_description.yaml_files import read_yaml_file, unknown_key_problem
 
-__all__ = ['ParameterFileError', 'file_values', 'override_names', 'parameter_files',
-           'parameter_problems', 'syntax_problems', 'value_source']
+__all__ = ['ParameterFileError', 'file_values', 'node_pattern_regex', 'override_names',
+           'parameter_files', 'parameter_problems', 'syntax_problems', 'value_source']
 
 
 class ParameterFileError(ValueError):
@@ -59,7 +59,8 @@ def syntax_problems(args: Sequence[str]) -> list[str]:
     return problems
 
 
-def _pattern_regex(pattern: str) -> re.Pattern[str]:
+def node_pattern_regex(pattern: str) -> re.Pattern[str]:
+    """A parameter-file section's node pattern as rcl matches it (relative = from the root)."""
     # rcl's node-name patterns: '/**' any namespaces (or none), '*' one token.
     text = pattern if pattern.startswith('/') else '/' + pattern
     regex = ''
@@ -96,7 +97,7 @@ def _sections_for(document: Any, node_fqn: str, *, shared: bool = False
         # '/**' alone (every node) carries shared values like use_sim_time: not checked.
         if pattern.rsplit('/', 1)[-1] != node_name and not shared:
             continue
-        if _pattern_regex(pattern).match(node_fqn):
+        if node_pattern_regex(pattern).match(node_fqn):
             parameters = section['ros__parameters']
             if isinstance(parameters, Mapping):
                 yield pattern, parameters
