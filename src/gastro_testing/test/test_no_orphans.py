@@ -89,11 +89,11 @@ with open(log_path, 'wb') as log:
 CHROMIUM = Path('/usr/bin/chromium')
 BROWSER = ('src/gastro_console/test/test_browser.py', 'chromium,/lib/gastro_sim/sim,'
            '/lib/gastro_console/console')
-# the signal goes once the sim and the controller run: the sequencer starts last and the run
-# is short, so waiting for it too could send the signal into the test's own teardown (seen:
-# exit 0, no interrupt to report), which proves nothing about an interrupted run
+# the signal goes once all three run. Known race (left open): the run is short, so a signal
+# can land in the test's teardown (exit 0); an earlier one, sent before the sequencer starts,
+# landed in the start of a process and was lost (a run that carried on to its end)
 LOCKSTEP = ('src/gastro_sim/test/test_lockstep_graph.py',
-            '/lib/gastro_sim/sim,/lib/gastro_control/controller')
+            '/lib/gastro_sim/sim,/lib/gastro_control/controller,/lib/gastro_sequencer/sequencer')
 
 
 @pytest.mark.parametrize(('signum', 'graph'), [
