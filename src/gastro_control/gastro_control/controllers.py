@@ -65,7 +65,7 @@ from gastro_control.allocation import (
     ForceAllocator,
 )
 from gastro_control.config import ControllerConfig
-from gastro_control.estimation import ErrorRateEstimator
+from gastro_control.estimation import ErrorRateEstimator, error_rate_channel
 from gastro_control.laws import (
     Law,
     NominalPlant,
@@ -570,30 +570,11 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
         valid = math.isfinite(error_mm + ref_vel + ref_acc)
         if not valid:
             error_mm = math.nan
-        # the rate estimator (ErrorRateEstimator.update)
+        # the rate estimator (ErrorRateEstimator.update's one source)
         when = sample_times_s[i] if has_times else t_s
-        estimator_valid = math.isfinite(error_mm) and math.isfinite(when)
-        started = estimator_valid and math.isfinite(last_error[i])
-        spacing = when - last_time[i] if started else 0.0
-        advancing = started and spacing > 0.0
-        if advancing:
-            if rate_time_constant_s > 0.0:
-                if spacing != keep_spacing:
-                    keep_factor = math.exp(-spacing / rate_time_constant_s)
-                    keep_spacing = spacing
-                keep = keep_factor
-            else:
-                keep = 0.0
-            difference = (error_mm - last_error[i]) / spacing
-            rate_state[i] = keep * rate_state[i] + (1.0 - keep) * difference
-        if not estimator_valid or not started:
-            rate_state[i] = 0.0
-        if estimator_valid and (advancing or not started):
-            last_error[i] = error_mm
-            last_time[i] = when
-        if not estimator_valid:
-            last_error[i] = math.nan
-            last_time[i] = math.nan
+        keep_spacing, keep_factor = error_rate_channel(
+            i, error_mm, when, rate_time_constant_s, last_error, last_time, rate_state,
+            keep_spacing, keep_factor)
         rate = rate_state[i]
         velocity_mm_s = ref_vel + rate
         velocity_estimate = velocity_mm_s / MM_PER_M
@@ -735,6 +716,7 @@ def _tick_of(law_class: type):
     # numba's cache looks at this file only: the law's (and its calls') files count too
     sources = {inspect.getsourcefile(function) for function in (
         law_class.prepare, law_class.step, *law_class.kernel_calls.values())}
+    sources.add(sys.modules['gastro_control.estimation'].__file__)
     drop_stale_cache(tick, sources=sorted({*sources, sys.modules[__name__].__file__}))
     tick.compile(_SIGNATURE)
     tick.disable_compile()

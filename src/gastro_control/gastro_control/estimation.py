@@ -25,6 +25,12 @@ and the velocity estimate is r_ref_dot + edot. Why this filter and the default t
 
 A channel whose measurement is missing (NaN) is re-initialized when it comes back (rate 0), so
 a gap never produces a spike. A sample time that did not advance keeps the estimate.
+
+One source: the arithmetic is :func:`error_rate_channel` (one channel, plain floats and arrays),
+which the controller core's compiled tick (:func:`gastro_control.controllers.controller_tick_loops`)
+calls per channel and :class:`ErrorRateEstimator` calls through :func:`error_rate_loops`;
+compiled by numba when it is there, else the same functions interpreted. ``test_estimation.py``
+checks it against closed forms and scipy's ``lfilter``.
 """
 
 from __future__ import annotations
@@ -33,21 +39,64 @@ import math
 
 import numpy as np
 
-__all__ = ['ErrorRateEstimator', 'decay_factors']
+from gastro_description.kernels import compiled_or_python
+
+__all__ = ['ErrorRateEstimator', 'error_rate_channel', 'error_rate_loops']
 
 
-def decay_factors(exponents: np.ndarray) -> np.ndarray:
-    """exp of each exponent, rounded as the C library (and the compiled controller tick) does.
+def _error_rate_channel(i: int, error: float, when_s: float, time_constant_s: float,
+                        last_error: np.ndarray, last_time: np.ndarray, rate: np.ndarray,
+                        keep_spacing_s: float, keep_factor: float) -> tuple[float, float]:
+    """Channel ``i``'s sample ``error`` (NaN = missing) taken at ``when_s``, in place on the
+    state arrays (last error, last sample time, rate: ``rate[i]`` is the new estimate).
 
-    numpy's own exp on arrays is vectorised and rounds differently in the last bit; the
-    controller core's compiled kernel (:mod:`gastro_control.controllers`) and this numpy path
-    must give the same numbers. Nearly always every channel has the same sample spacing: one
-    exponential then.
+    ``keep_spacing_s``/``keep_factor``: the last exp(-spacing / tau) computed and its spacing
+    (the channels nearly always share one spacing: one exponential a tick, not one a channel);
+    returns them updated, for the next channel.
     """
-    first = exponents[0]
-    if (exponents == first).all():
-        return np.full(exponents.shape, math.exp(first))
-    return np.array([math.exp(value) for value in exponents.tolist()])
+    valid = math.isfinite(error) and math.isfinite(when_s)
+    started = valid and math.isfinite(last_error[i])
+    spacing = when_s - last_time[i] if started else 0.0
+    advancing = started and spacing > 0.0
+    if advancing:
+        if time_constant_s > 0.0:
+            if spacing != keep_spacing_s:
+                keep_factor = math.exp(-spacing / time_constant_s)
+                keep_spacing_s = spacing
+            keep = keep_factor
+        else:
+            keep = 0.0
+        difference = (error - last_error[i]) / spacing
+        rate[i] = keep * rate[i] + (1.0 - keep) * difference
+    if not valid or not started:
+        rate[i] = 0.0
+    if valid and (advancing or not started):
+        last_error[i] = error
+        last_time[i] = when_s
+    if not valid:
+        last_error[i] = math.nan
+        last_time[i] = math.nan
+    return keep_spacing_s, keep_factor
+
+
+#: :func:`_error_rate_channel`, compiled when kernels are on (numba calls it from the controller
+#: tick), else the function itself
+error_rate_channel = compiled_or_python(_error_rate_channel)
+
+
+def _error_rate_loops(error: np.ndarray, when_s: np.ndarray, time_constant_s: float,
+                      last_error: np.ndarray, last_time: np.ndarray, rate: np.ndarray) -> None:
+    """:func:`error_rate_channel` for every channel, in place."""
+    keep_spacing_s = math.nan
+    keep_factor = 0.0
+    for i in range(error.shape[0]):
+        keep_spacing_s, keep_factor = error_rate_channel(
+            i, error[i], when_s[i], time_constant_s, last_error, last_time, rate,
+            keep_spacing_s, keep_factor)
+
+
+error_rate_loops = compiled_or_python(
+    _error_rate_loops, 'void(f8[::1], f8[::1], f8, f8[::1], f8[::1], f8[::1])')
 
 
 class ErrorRateEstimator:
@@ -82,26 +131,11 @@ class ErrorRateEstimator:
 
     def update(self, error: np.ndarray, sample_time_s: np.ndarray) -> np.ndarray:
         """Feed one error sample per channel (NaN = missing) taken at ``sample_time_s``."""
-        error = np.asarray(error, dtype=float)
-        times = np.asarray(sample_time_s, dtype=float)
-        valid = np.isfinite(error) & np.isfinite(times)
-        started = valid & np.isfinite(self._last_error)
-        dt = np.where(started, times - self._last_time, 0.0)
-        advancing = started & (dt > 0.0)
-        if np.any(advancing):
-            step = dt[advancing]
-            if self._time_constant_s > 0.0:
-                keep = decay_factors(-step / self._time_constant_s)
-            else:
-                keep = np.zeros_like(step)
-            difference = (error[advancing] - self._last_error[advancing]) / step
-            self._rate[advancing] = keep * self._rate[advancing] + (1.0 - keep) * difference
-        fresh = valid & ~started
-        self._rate[fresh] = 0.0
-        self._rate[~valid] = 0.0
-        update = valid & (advancing | fresh)
-        self._last_error[update] = error[update]
-        self._last_time[update] = times[update]
-        self._last_error[~valid] = np.nan
-        self._last_time[~valid] = np.nan
+        error = np.ascontiguousarray(error, dtype=float)
+        times = np.ascontiguousarray(sample_time_s, dtype=float)
+        if error.shape != (self._channels,) or times.shape != (self._channels,):
+            raise ValueError(f'error and sample_time_s need one value per channel '
+                             f'({self._channels}), got {error.shape} and {times.shape}')
+        error_rate_loops(error, times, self._time_constant_s, self._last_error,
+                         self._last_time, self._rate)
         return self._rate.copy()

@@ -13,8 +13,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import FunctionType, ModuleType
 
-__all__ = ['drop_stale_cache', 'kernels_wanted', 'load_numba', 'numpy_rounding_jit', 'renamed',
-           'with_globals']
+__all__ = ['compiled_or_python', 'drop_stale_cache', 'kernels_wanted', 'load_numba',
+           'numpy_rounding_jit', 'renamed', 'with_globals']
 
 
 def kernels_wanted() -> bool:
@@ -44,6 +44,19 @@ def numpy_rounding_jit(numba: ModuleType, *, nogil: bool = False) -> Callable:
     threads can step independent arrays at once).
     """
     return numba.njit(cache=True, fastmath=False, error_model='numpy', nogil=nogil)
+
+
+def compiled_or_python(function: Callable, *signatures: str, nogil: bool = False) -> Callable:
+    """``function`` compiled (:func:`numpy_rounding_jit`, ``signatures`` compiled or loaded from
+    the cache now) when kernels are on, else ``function`` itself: one source, run compiled or
+    interpreted, so no second copy of its arithmetic exists to keep equal."""
+    numba = load_numba()
+    if numba is None:
+        return function
+    kernel = numpy_rounding_jit(numba, nogil=nogil)(function)
+    for signature in signatures:
+        kernel.compile(signature)
+    return kernel
 
 
 def with_globals(function: Callable, **names: object) -> Callable:

@@ -6,10 +6,12 @@ and carries its state across samples. The first sample initialises the state to 
 state for that value, so a filter started on a bellows resting at 6 mm outputs 6 mm rather
 than ramping up from zero.
 
-Two engines, one arithmetic: :meth:`LowPassBank.update` runs :func:`lowpass_loops` (the
-sections channel by channel) compiled by numba when it is installed (pinned; ``GASTRO_NUMBA=0``
-turns it off), else the same expressions on arrays; the same numbers bit for bit
-(``test_filters.py``). The simulator filters every member's channels with it each step.
+One source: :meth:`LowPassBank.update` runs :func:`lowpass_loops` (the sections channel by
+channel), compiled by numba when it is installed (pinned; ``GASTRO_NUMBA=0`` turns it off), else
+the very same function interpreted: there is no second copy of the arithmetic to keep equal.
+``test_filters.py`` checks it against scipy (``lfilter``, the Butterworth definition). The
+simulator filters every member's channels with it each step (its fused step calls the
+compiled function directly).
 """
 
 from __future__ import annotations
@@ -57,11 +59,13 @@ class LowPassBank:
 
     def __init__(self, *, cutoff_hz: float, sample_rate_hz: float, order: int = 2,
                  shape: tuple[int, ...] = (), compiled: bool | None = None) -> None:
-        """``compiled``: the compiled kernel (default: when numba is there) or numpy (False)."""
+        """``compiled``: :func:`lowpass_loops` compiled (default: when numba is there) or
+        interpreted (False): the same function either way."""
         if compiled and _KERNEL is None:
             raise FilterDesignError('compiled=True, but the compiled filter is off (numba '
                                     'missing or GASTRO_NUMBA=0)')
-        self._kernel = _KERNEL if compiled is None or compiled else None
+        use_compiled = _KERNEL is not None and (compiled is None or compiled)
+        self._kernel = _KERNEL if use_compiled else lowpass_loops
         self.sos = _design(cutoff_hz, sample_rate_hz, order)
         self.cutoff_hz = float(cutoff_hz)
         self.sample_rate_hz = float(sample_rate_hz)
@@ -75,7 +79,7 @@ class LowPassBank:
     @property
     def compiled(self) -> bool:
         """Whether this bank runs the compiled kernel."""
-        return self._kernel is not None
+        return self._kernel is not lowpass_loops
 
     @property
     def zi_unit(self) -> np.ndarray:
@@ -108,39 +112,23 @@ class LowPassBank:
         x = np.asarray(samples, dtype=float)
         if x.shape != self.shape:
             raise FilterInputError(f'samples must have shape {self.shape}, got {x.shape}')
-        if self._kernel is not None:
-            out = np.empty(self.shape)
-            if not (self._state.flags.c_contiguous and self.primed.flags.c_contiguous
-                    and self.primed.flags.writeable):
-                self._state = np.ascontiguousarray(self._state)
-                self.primed = self.primed.copy()
-            sections = self.sos.shape[0]
-            self._kernel(self.sos, self._zi_unit, np.ascontiguousarray(x).reshape(-1),
-                         self._state.reshape(-1, sections, 2), self.primed.reshape(-1),
-                         out.reshape(-1))
-            return out
-        finite = np.isfinite(x)
-        fresh = finite & ~self.primed
-        if fresh.any():
-            start = self._zi_unit * x[..., None, None]
-            self._state = np.where(fresh[..., None, None], start, self._state)
-        self.primed = finite
-        signal_in = np.where(finite, x, 0.0)
-        for k, (b0, b1, b2, _a0, a1, a2) in enumerate(self.sos):
-            z = self._state[..., k, :]
-            y = b0 * signal_in + z[..., 0]
-            z0 = b1 * signal_in - a1 * y + z[..., 1]
-            z1 = b2 * signal_in - a2 * y
-            self._state[..., k, 0] = np.where(finite, z0, 0.0)
-            self._state[..., k, 1] = np.where(finite, z1, 0.0)
-            signal_in = y
-        return np.where(finite, signal_in, np.nan)
+        out = np.empty(self.shape)
+        if not (self._state.flags.c_contiguous and self.primed.flags.c_contiguous
+                and self.primed.flags.writeable):
+            self._state = np.ascontiguousarray(self._state)
+            self.primed = self.primed.copy()
+        sections = self.sos.shape[0]
+        self._kernel(self.sos, self._zi_unit, np.ascontiguousarray(x).reshape(-1),
+                     self._state.reshape(-1, sections, 2), self.primed.reshape(-1),
+                     out.reshape(-1))
+        return out
 
 
 def lowpass_loops(sos: np.ndarray, zi_unit: np.ndarray, samples: np.ndarray,
                   state: np.ndarray, primed: np.ndarray, out: np.ndarray) -> None:
-    """:meth:`LowPassBank.update` channel by channel, in place (for the compiler): the same
-    expressions in the same order. ``state`` (channels, sections, 2), the rest flat."""
+    """One sample per channel through the sections (transposed direct form II, as ``sosfilt``),
+    in place: ``state`` (channels, sections, 2), the rest flat. A channel not ``primed`` starts
+    at the steady state of its sample; a non-finite sample gives NaN and unprimes it."""
     sections = sos.shape[0]
     for i in range(samples.shape[0]):
         value = samples[i]

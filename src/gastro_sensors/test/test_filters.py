@@ -113,21 +113,38 @@ def test_calibration_on_arrays_is_the_scalar_curve() -> None:
         assert (np.isnan(got[index]) and np.isnan(expected)) or got[index] == expected
 
 
-@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
+ENGINES = [pytest.param(None, id='default'), pytest.param(False, id='interpreted')]
+
+
+@pytest.mark.parametrize('engine', ENGINES)
 @pytest.mark.parametrize('order', [1, 2, 4])
-def test_the_compiled_bank_and_the_numpy_bank_give_the_same_numbers(order) -> None:
-    # Members x channels, NaN gaps (a restart each), a reset: bit for bit, state included.
-    rng = np.random.default_rng(5)
-    shape = (4, 7)
-    fast, slow = (LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0, order=order, shape=shape,
-                              compiled=engine) for engine in (True, False))
-    for k in range(800):
-        samples = 0.006 + 1e-3 * rng.standard_normal(shape)
-        samples[rng.random(shape) < 0.02] = np.nan
-        if k == 400:
-            mask = rng.random(shape) < 0.5
-            fast.reset(mask)
-            slow.reset(mask)
-        np.testing.assert_array_equal(fast.update(samples), slow.update(samples))
-    np.testing.assert_array_equal(fast._state, slow._state)
-    np.testing.assert_array_equal(fast.primed, slow.primed)
+def test_a_gap_restarts_a_channel_as_lfilter_started_after_it(order, engine) -> None:
+    """Members x channels with NaN gaps: each channel's stretch between gaps is lfilter (the
+    transfer-function form, independent of the sections) started at that stretch's first
+    sample, a gap gives NaN; both the compiled and the interpreted run of the one kernel."""
+    rng = np.random.default_rng(order)
+    shape = (3, 4)
+    samples = 0.006 + 1e-3 * rng.standard_normal((600,) + shape)
+    samples[rng.random(samples.shape) < 0.01] = np.nan
+    bank = LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0, order=order, shape=shape,
+                       compiled=engine)
+    out = np.array([bank.update(row) for row in samples])
+    b, a = signal.butter(order, 10.0, fs=200.0)
+    for index in np.ndindex(shape):
+        record, got = samples[(slice(None),) + index], out[(slice(None),) + index]
+        assert np.array_equal(np.isnan(got), np.isnan(record))
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], np.isfinite(record), [0]])))
+        for start, stop in zip(edges[::2], edges[1::2]):
+            stretch = record[start:stop]
+            expected, _ = signal.lfilter(b, a, stretch, zi=signal.lfilter_zi(b, a) * stretch[0])
+            np.testing.assert_allclose(got[start:stop], expected, rtol=0, atol=1e-10)
+
+
+def test_interpreted_on_request_and_compiled_refused_without_numba() -> None:
+    bank = LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0, compiled=False)
+    assert not bank.compiled
+    if compiled():
+        assert LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0).compiled
+    else:
+        with pytest.raises(FilterDesignError, match='compiled=True'):
+            LowPassBank(cutoff_hz=10.0, sample_rate_hz=200.0, compiled=True)

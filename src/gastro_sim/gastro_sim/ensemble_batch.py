@@ -441,7 +441,8 @@ def _run_of(tick):
     # its cache must go when any part it compiles in changed (numba looks at one file only):
     # the rig step's parts, the controller tick's and the law's
     import inspect
-    parts = [*step_kernel.PARTS, 'gastro_control.controllers', run_kernel.__name__]
+    parts = [*step_kernel.PARTS, 'gastro_control.controllers', 'gastro_control.estimation',
+             run_kernel.__name__]
     law_files = {inspect.getsourcefile(function) for function in (
         tick.py_func.__globals__['_law_prepare'].py_func,
         tick.py_func.__globals__['_law_step'].py_func)}
