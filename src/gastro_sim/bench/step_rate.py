@@ -86,13 +86,9 @@ def plant_steps(rig, config, steps: int) -> None:
     cases = {
         'plant step, dense LU (reference)': lambda y: rosenbrock2_step(plant, y, u, dt,
                                                                         linear_part=linear),
-        'plant step, structured numpy': lambda y: fast_plant.ros2_step_members_numpy(
-            y[None, :], dt, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-            arrays.orifice_gain_per_s, arrays.channel_of_rispa, stacked)[0],
+        'plant step, structured': lambda y: fast_plant.ros2_step_members(
+            y[None, :], dt, arrays, stacked)[0],
     }
-    if fast_plant.compiled():
-        cases['plant step, structured compiled'] = lambda y: fast_plant.ros2_step_members(
-            y[None, :], dt, arrays, stacked)[0]
     per = {}
     for label, step in cases.items():
         y = plant.rest_state()

@@ -42,6 +42,7 @@ import scipy.linalg
 
 from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
+from gastro_sim.plant_kernel import member_constants, orifice_rate, plant_rhs
 
 __all__ = [
     'PlantInputs',
@@ -53,47 +54,22 @@ __all__ = [
     'rosenbrock2_step',
 ]
 
-#: Standard reference atmosphere (ISO 8778, ANR): converts gauge to absolute pressure.
-ATMOSPHERE_PA = 101325.0
 #: ISO 6358 reference pressure of the sonic conductance's ANR volume (100 kPa).
 ANR_PRESSURE_PA = 100000.0
-#: Above this pressure ratio the orifice flow is taken laminar (linear in the difference):
-#: the subsonic law's slope is infinite at ratio 1, which no stiff integrator can take.
-ORIFICE_LAMINAR_RATIO = 0.999
 
 
-def orifice_flow(line_pa, chamber_pa, gain_per_s, critical_ratio: float,
-                 laminar_ratio: float = ORIFICE_LAMINAR_RATIO,
-                 atmosphere_pa: float = ATMOSPHERE_PA):
-    """ISO 6358 flow into the chamber as a pressure rate (Pa/s), and its two slopes.
-
-    dp_c/dt = sign * gain * P_up * phi(P_down / P_up) (absolute pressures; gain = p_ANR C / V,
-    isothermal chamber); phi = 1 choked (ratio <= b), sqrt(1 - ((r - b) / (1 - b))^2) subsonic,
-    phi(r_lam) (1 - r) / (1 - r_lam) laminar. Returns (rate, d rate / d line, d rate / d chamber).
-    """
-    p_line = np.asarray(line_pa, dtype=float) + atmosphere_pa
-    p_chamber = np.asarray(chamber_pa, dtype=float) + atmosphere_pa
-    into = p_line >= p_chamber
-    up = np.where(into, p_line, p_chamber)
-    ratio = np.where(into, p_chamber, p_line) / up
-    b = critical_ratio
-    phi_lam = math.sqrt(1.0 - ((laminar_ratio - b) / (1.0 - b)) ** 2)
-    q = (ratio - b) / (1.0 - b)
-    root = np.sqrt(np.maximum(1.0 - q * q, 1e-300))
-    phi = np.where(ratio <= b, 1.0,
-                   np.where(ratio <= laminar_ratio, root,
-                            phi_lam * (1.0 - ratio) / (1.0 - laminar_ratio)))
-    slope = np.where(ratio <= b, 0.0,
-                     np.where(ratio <= laminar_ratio, -q / ((1.0 - b) * root),
-                              -phi_lam / (1.0 - laminar_ratio)))
-    gain = np.asarray(gain_per_s, dtype=float)
-    flow = gain * up * phi
-    d_up = gain * (phi - ratio * slope)
-    d_down = gain * slope
-    rate = np.where(into, flow, -flow)
-    d_line = np.where(into, d_up, -d_down)
-    d_chamber = np.where(into, d_down, -d_up)
-    return rate, d_line, d_chamber
+def orifice_flow(line_pa, chamber_pa, gain_per_s, critical_ratio: float):
+    """ISO 6358 flow into the chamber as a pressure rate (Pa/s), and its two slopes, element
+    by element on arrays (:func:`gastro_sim.plant_kernel.orifice_rate`, the one source).
+    Returns (rate, d rate / d line, d rate / d chamber)."""
+    line, chamber, gain = np.broadcast_arrays(np.asarray(line_pa, dtype=float),
+                                              np.asarray(chamber_pa, dtype=float),
+                                              np.asarray(gain_per_s, dtype=float))
+    out = np.empty((3,) + line.shape)
+    for index in np.ndindex(line.shape):
+        out[(slice(None),) + index] = orifice_rate(float(line[index]), float(chamber[index]),
+                                                   float(gain[index]), float(critical_ratio))
+    return out[0], out[1], out[2]
 
 #: ROS2's gamma: 1 + 1/sqrt(2) makes the method L-stable.
 ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
@@ -274,6 +250,14 @@ class TruthPlant:
         self._pp, self._pv, self._pc = (lay.block(b)
                                         for b in ('p_pressure', 'p_vacuum', 'p_chamber'))
         self._rows = np.arange(lay.rispas)
+        # the one right-hand side's constants, as the ensemble's arrays (one member)
+        rispa, scalar = member_constants(params)
+        self._kernel_constants = (
+            np.ascontiguousarray(rispa[:, None, :]), np.ascontiguousarray(scalar[:, None, None]),
+            np.ascontiguousarray(np.asarray(params.fill_rate_per_s, dtype=float)[None, :]),
+            np.ascontiguousarray(np.asarray(params.orifice_gain_per_s, dtype=float)[None, :]),
+            np.ascontiguousarray(params.channel_of_rispa, dtype=np.int64))
+        self._scratch = np.empty(lay.rispas)
 
     def rest_state(self) -> np.ndarray:
         """Every RiSPA at neutral, no pressure anywhere, no stored viscoelastic/friction force."""
@@ -333,46 +317,16 @@ class TruthPlant:
         return p.food_weight0 * (p.food_reference_radius_m / free_radius) ** 2
 
     def rhs(self, y: np.ndarray, inputs: PlantInputs) -> np.ndarray:
-        """dy/dt (the same forces as :meth:`forces`, summed in one pass for speed)."""
-        p = self.params
-        x, v, s, h = y[self._x], y[self._v], y[self._s], y[self._h]
-        span = p.max_m - p.neutral_m
-        d = x - p.neutral_m
-        d_plus = np.maximum(d, 0.0)
-        penetration = np.maximum(x - p.max_m, 0.0) + np.minimum(x - p.min_m, 0.0)
-        smooth = np.sqrt(d * d + p.food_smoothing_m ** 2)
-        total = (p.area0_m2 * (1.0 - p.area_slope * d / span) * y[self._pc][p.channel_of_rispa]
-                 - (p.stiffness_n_per_m + p.conduit_stiffness_n_per_m) * d
-                 - p.stiffness_n_per_m * p.stiffening * d_plus ** 3 / (3.0 * span ** 2)
-                 - p.viscoelastic_stiffness_n_per_m * (x - s)
-                 - h
-                 - p.damping_ns_per_m * v
-                 - p.stop_stiffness_n_per_m * penetration
-                 - p.stop_damping_ns_per_m * v * (penetration != 0.0)
-                 - p.coupling_laplacian @ (p.coupling_stiffness_n_per_m * x
-                                           + p.coupling_damping_ns_per_m * v)
-                 - self._food_weight(d) * (p.food_stiffness_n_per_m * 0.5 * (d + smooth)
-                                           + p.food_damping_ns_per_m * v)
-                 - self._closure(d)[0]
-                 + p.rest_force_n)
-        dy = np.empty_like(y)
-        dy[self._x] = v
-        dy[self._v] = total / p.mass_kg
-        dy[self._s] = (x - s) / p.viscoelastic_time_constant_s
-        if p.friction_force_n > 0.0:
-            speed = self._smooth_speed(v)
-            dy[self._h] = p.friction_stiffness_n_per_m * (v - speed * h / p.friction_force_n)
-        else:
-            dy[self._h] = 0.0
-        pp, pv, pc = y[self._pp], y[self._pv], y[self._pc]
-        dy[self._pp] = inputs.pressure_rate_per_s * (inputs.pressure_setpoint_pa - pp)
-        dy[self._pv] = inputs.vacuum_rate_per_s * (inputs.vacuum_setpoint_pa - pv)
-        line = np.where(inputs.line_is_pressure, pp, pv)
-        fill = p.fill_rate_per_s * (line - pc)
-        if p.orifice:
-            flow = orifice_flow(line, pc, p.orifice_gain_per_s, p.orifice_critical_ratio)[0]
-            fill = np.where(p.orifice_gain_per_s > 0.0, flow, fill)
-        dy[self._pc] = fill - inputs.leak_rate_per_s * pc
+        """dy/dt: :func:`gastro_sim.plant_kernel.plant_rhs`, the right-hand side the simulator's
+        compiled step runs (the same forces as :meth:`forces`, summed in one pass)."""
+        rispa, scalar, fill, orifice, channel_of = self._kernel_constants
+        packed = np.ascontiguousarray(np.stack([
+            inputs.pressure_setpoint_pa, inputs.vacuum_setpoint_pa, inputs.pressure_rate_per_s,
+            inputs.vacuum_rate_per_s, np.asarray(inputs.line_is_pressure, dtype=float),
+            inputs.leak_rate_per_s]).astype(float)[:, None, :])
+        dy = np.empty(self.layout.size)
+        plant_rhs(0, np.ascontiguousarray(y, dtype=float), rispa, scalar, fill, orifice,
+                  channel_of, packed, self._scratch, dy)
         return dy
 
     def _smooth_speed(self, v: np.ndarray) -> np.ndarray:

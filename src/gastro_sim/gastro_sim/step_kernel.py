@@ -283,7 +283,7 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
 #: the modules whose kernels the fused step compiles in (numba's cache of a function looks only
 #: at its own file's stamp: a change in these must not leave a stale fused step behind)
 PARTS = ('gastro_actuation.safety_kernel', 'gastro_actuation.motion_check',
-         'gastro_sim.fast_plant', 'gastro_sim.ensemble', 'gastro_sensors.filters',
+         'gastro_sim.fast_plant', 'gastro_sim.plant_kernel', 'gastro_sim.ensemble', 'gastro_sensors.filters',
          'gastro_description.bellows', __name__)
 
 

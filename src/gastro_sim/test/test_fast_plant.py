@@ -2,8 +2,7 @@
 
 * the same step as gastro_sim.plant.rosenbrock2_step (dense 69x69 LU) from states that touch
   every term (stops, friction, food, leaks, both lines), and over a trajectory;
-* its three engines (numpy arrays, element loops, the compiled loops when numba is there) give
-  the same numbers, bit for bit;
+* run compiled and interpreted (the one source, ``ros2_step_members_loops``), against it;
 * a member stepped inside an ensemble gets the numbers it gets alone;
 * parameters it cannot take are refused with a clear error.
 (The Radau comparison of both steps is in test_plant.py.)
@@ -55,28 +54,29 @@ def stacked(cases: list[PlantInputs]) -> np.ndarray:
         for u in cases], axis=1))
 
 
-ENGINES = {
-    'numpy': fast_plant.ros2_step_members_numpy,
-    'loops': fast_plant.ros2_step_members_loops,
-}
+def interpreted_step(y, h, arrays, u):
+    """The one source run by Python (what runs without numba)."""
+    step = getattr(fast_plant.ros2_step_members_loops, 'py_func',
+                   fast_plant.ros2_step_members_loops)
+    return step(y, h, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
+                arrays.orifice_gain_per_s, arrays.channel_of_rispa, u)
 
 
-def run_engine(engine, y, h, arrays, u):
-    return engine(y, h, arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-                  arrays.orifice_gain_per_s, arrays.channel_of_rispa, u)
+ENGINES = {'selected': fast_plant.ros2_step_members, 'interpreted': interpreted_step}
 
 
+@pytest.mark.parametrize('engine', ENGINES)
 @pytest.mark.parametrize('h_s', [0.005, 0.0005])
-def test_structured_step_is_the_dense_step(h_s: float) -> None:
+def test_structured_step_is_the_dense_step(h_s: float, engine: str) -> None:
     rng = np.random.default_rng(11)
+    step = ENGINES[engine]
     for seed, food in ((1, 0.0), (2, 80.0), (3, 40.0)):
         plant = plant_of(seed, food)
         for _ in range(5):
             y, u = random_case(plant, rng)
             dense = rosenbrock2_step(plant, y, u, h_s)
             arrays = PlantArrays.stack([plant.params])
-            fast = fast_plant.ros2_step_members(y[None, :].copy(), h_s, arrays,
-                                                stacked([u]))[0]
+            fast = step(y[None, :].copy(), h_s, arrays, stacked([u]))[0]
             # relative to the step's own increment, block by block (metres vs pascals)
             for block in ('x', 'v', 's', 'h', 'p_pressure', 'p_vacuum', 'p_chamber'):
                 rows = plant.layout.block(block)
@@ -101,18 +101,14 @@ def test_structured_trajectory_stays_on_the_dense_one() -> None:
     assert np.ptp(y_dense[x]) > 5e-3                               # and it did move
 
 
-def test_engines_give_the_same_numbers_and_members_do_not_mix() -> None:
+def test_members_do_not_mix() -> None:
     rng = np.random.default_rng(5)
     plants = [plant_of(seed, food) for seed, food in ((1, 0.0), (2, 80.0), (9, 20.0))]
     cases = [random_case(plant, rng) for plant in plants]
     y = np.ascontiguousarray(np.stack([case[0] for case in cases]))
     u = stacked([case[1] for case in cases])
     arrays = PlantArrays.stack([plant.params for plant in plants])
-    results = {name: run_engine(engine, y.copy(), 0.005, arrays, u)
-               for name, engine in ENGINES.items()}
-    results['selected'] = fast_plant.ros2_step_members(y.copy(), 0.005, arrays, u)
-    for name, result in results.items():
-        assert np.array_equal(result, results['numpy']), name
+    results = {'selected': fast_plant.ros2_step_members(y.copy(), 0.005, arrays, u)}
     # each member alone
     for m, plant in enumerate(plants):
         alone = fast_plant.ros2_step_members(y[m:m + 1].copy(), 0.005,
@@ -125,7 +121,7 @@ def test_the_compiled_engine_is_used_when_numba_is_installed() -> None:
     try:
         import numba  # noqa: F401
     except ImportError:
-        pytest.skip('numba not installed: the numpy engine runs (checked above)')
+        pytest.skip('numba not installed: the interpreted step runs (checked above)')
     assert fast_plant.compiled() == kernels_wanted()
 
 

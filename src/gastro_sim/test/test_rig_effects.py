@@ -182,7 +182,7 @@ def stacked(u: PlantInputs) -> np.ndarray:
         u.vacuum_rate_per_s, u.line_is_pressure.astype(float), u.leak_rate_per_s])[:, None, :])
 
 
-def test_structured_step_with_effects_is_the_dense_step_and_engines_agree() -> None:
+def test_structured_step_with_effects_is_the_dense_step() -> None:
     rng = np.random.default_rng(8)
     for seed in (1, 2):
         plant = rig_like_plant(seed, food_ml=40.0)
@@ -190,15 +190,8 @@ def test_structured_step_with_effects_is_the_dense_step_and_engines_agree() -> N
         for _ in range(4):
             y, u = effect_state(plant, rng)
             dense = rosenbrock2_step(plant, y, u, 0.005)
-            results = [engine(y[None, :].copy(), 0.005, arrays.rispa, arrays.scalar,
-                              arrays.fill_rate_per_s, arrays.orifice_gain_per_s,
-                              arrays.channel_of_rispa, stacked(u))
-                       for engine in (fast_plant.ros2_step_members_numpy,
-                                      fast_plant.ros2_step_members_loops)]
-            results.append(fast_plant.ros2_step_members(y[None, :].copy(), 0.005, arrays,
-                                                        stacked(u)))
-            assert np.array_equal(results[0], results[1])
-            assert np.array_equal(results[0], results[2])
+            results = [fast_plant.ros2_step_members(y[None, :].copy(), 0.005, arrays,
+                                                    stacked(u))]
             for block in ('x', 'v', 's', 'h', 'p_pressure', 'p_vacuum', 'p_chamber'):
                 rows = plant.layout.block(block)
                 scale = np.abs(dense[rows] - y[rows]).max() + 1e-300

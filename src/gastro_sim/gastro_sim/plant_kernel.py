@@ -1,0 +1,189 @@
+"""The truth plant's right-hand side, written once on plain arrays (pure; numba-compiled).
+
+:func:`plant_rhs` is dy/dt of one rig (see :mod:`gastro_sim.plant` for the physics, the state
+and the forces); :func:`orifice_rate` is the ISO 6358 chamber filling and its slopes. Both are
+compiled by numba when it is there (``GASTRO_NUMBA=0`` turns it off) and run interpreted
+otherwise: the same source. The simulator's structured ROS2 step
+(:func:`gastro_sim.fast_plant.ros2_step_members_loops`) calls them inside its compiled loop, and
+:class:`gastro_sim.plant.TruthPlant` (the dense reference step, the tests against scipy's Radau,
+the finite-difference check of the Jacobian) calls them from Python: one plant, not two.
+
+The constants of a rig are two arrays (:func:`member_constants`): per RiSPA (rows ``R_*``) and
+per rig (``S_*``); :class:`gastro_sim.fast_plant.PlantArrays` stacks them across members.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gastro_description.kernels import compiled_or_python
+
+__all__ = [
+    'ATMOSPHERE_PA',
+    'ORIFICE_LAMINAR_RATIO',
+    'PlantStructureError',
+    'RISPA_ROWS',
+    'SCALARS',
+    'member_constants',
+    'orifice_rate',
+    'plant_rhs',
+]
+
+#: Standard reference atmosphere (ISO 8778, ANR): converts gauge to absolute pressure.
+ATMOSPHERE_PA = 101325.0
+#: Above this pressure ratio the orifice flow is taken laminar (linear in the difference):
+#: the subsonic law's slope is infinite at ratio 1, which no stiff integrator can take.
+ORIFICE_LAMINAR_RATIO = 0.999
+
+# Rows of the per-RiSPA constants and entries of the per-rig ones.
+(R_MASS, R_STIFF, R_CONDUIT, R_VE, R_DAMP, R_AREA, R_LSUB, R_LDIAG, R_LSUP, R_RADIUS, R_FOOD,
+ R_REST, R_GAP, RISPA_ROWS) = range(14)
+(S_KCP, S_CCP, S_RREF, S_KF, S_CF, S_EPSF, S_SIGMA, S_FC, S_EPSV, S_KSTOP, S_CSTOP, S_TAU,
+ S_STIFFENING, S_SLOPE, S_MIN, S_NEUTRAL, S_MAX, S_KCL, S_EPSCL, S_B, SCALARS) = range(21)
+
+
+class PlantStructureError(ValueError):
+    """Plant parameters the structured step cannot take (not a chain, members differ in shape)."""
+
+
+def member_constants(p) -> tuple[np.ndarray, np.ndarray]:
+    """One rig's :class:`~gastro_sim.plant.PlantParameters` ``p`` as (per-RiSPA rows
+    (RISPA_ROWS, rispas), per-rig values (SCALARS,)). The coupling must be a chain (a
+    tridiagonal Laplacian): :class:`PlantStructureError` otherwise."""
+    lap = np.asarray(p.coupling_laplacian, dtype=float)
+    sub = np.concatenate([[0.0], np.diag(lap, -1)])
+    sup = np.concatenate([np.diag(lap, 1), [0.0]])
+    if not np.array_equal(lap, np.diag(np.diag(lap)) + np.diag(sub[1:], -1)
+                          + np.diag(sup[:-1], 1)):
+        raise PlantStructureError('the coupling Laplacian is not tridiagonal (a chain)')
+    if p.friction_force_n <= 0.0 and p.friction_stiffness_n_per_m != 0.0:
+        raise PlantStructureError('friction stiffness without friction')
+    rows = np.stack([
+        p.mass_kg, p.stiffness_n_per_m, p.conduit_stiffness_n_per_m,
+        p.viscoelastic_stiffness_n_per_m, p.damping_ns_per_m, p.area0_m2,
+        sub, np.diag(lap).copy(), sup, p.lumen_radius_m, p.food_weight0,
+        p.rest_force_n, p.closure_gap_m]).astype(float)
+    scalars = np.array([
+        p.coupling_stiffness_n_per_m, p.coupling_damping_ns_per_m,
+        p.food_reference_radius_m, p.food_stiffness_n_per_m, p.food_damping_ns_per_m,
+        p.food_smoothing_m, p.friction_stiffness_n_per_m,
+        # Without friction sigma is 0 as well, so any positive F_c gives h' = 0 exactly.
+        p.friction_force_n if p.friction_force_n > 0.0 else 1.0,
+        p.velocity_smoothing_m_per_s, p.stop_stiffness_n_per_m,
+        p.stop_damping_ns_per_m, p.viscoelastic_time_constant_s, p.stiffening,
+        p.area_slope, p.min_m, p.neutral_m, p.max_m, p.closure_stiffness_n_per_m,
+        p.closure_smoothing_m, p.orifice_critical_ratio], dtype=float)
+    return rows, scalars
+
+
+def _orifice_rate(line_pa: float, chamber_pa: float, gain_per_s: float,
+                  critical_ratio: float) -> tuple[float, float, float]:
+    """ISO 6358 flow into the chamber as a pressure rate (Pa/s), and its two slopes.
+
+    dp_c/dt = sign * gain * P_up * phi(P_down / P_up) (absolute pressures; gain = p_ANR C / V,
+    isothermal chamber); phi = 1 choked (ratio <= b), sqrt(1 - ((r - b) / (1 - b))^2) subsonic,
+    phi(r_lam) (1 - r) / (1 - r_lam) laminar. Returns (rate, d rate / d line, d rate / d chamber).
+    """
+    b = critical_ratio
+    lam = ORIFICE_LAMINAR_RATIO
+    p_line = line_pa + ATMOSPHERE_PA
+    p_chamber = chamber_pa + ATMOSPHERE_PA
+    into = p_line >= p_chamber
+    up = p_line if into else p_chamber
+    ratio = (p_chamber if into else p_line) / up
+    if ratio <= b:
+        phi, slope = 1.0, 0.0
+    elif ratio > lam:
+        ql = (lam - b) / (1.0 - b)
+        phi_lam = math.sqrt(1.0 - ql * ql)
+        phi, slope = phi_lam * (1.0 - ratio) / (1.0 - lam), -phi_lam / (1.0 - lam)
+    else:
+        q = (ratio - b) / (1.0 - b)
+        root = math.sqrt(max(1.0 - q * q, 1e-300))
+        phi, slope = root, -q / ((1.0 - b) * root)
+    flow = gain_per_s * up * phi
+    d_up = gain_per_s * (phi - ratio * slope)
+    d_down = gain_per_s * slope
+    if into:
+        return flow, d_up, d_down
+    return -flow, -d_down, -d_up
+
+
+orifice_rate = compiled_or_python(_orifice_rate)
+
+
+def _plant_rhs(m: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
+               fill: np.ndarray, orifice: np.ndarray, channel_of: np.ndarray,
+               inputs: np.ndarray, z: np.ndarray, f: np.ndarray) -> None:
+    """dy/dt of member ``m`` at ``state`` (its 4n + 3c state vector) into ``f``.
+
+    ``rispa`` (RISPA_ROWS, members, n), ``scalar`` (SCALARS, members, 1), ``fill`` and
+    ``orifice`` (members, c), ``channel_of`` (n,), ``inputs`` (6, members, c): pressure
+    set-point, vacuum set-point, pressure rate, vacuum rate, line (1.0 pressure, 0.0 vacuum),
+    leak rate. ``z`` (n,): scratch.
+    """
+    n = rispa.shape[2]
+    c = fill.shape[1]
+    k_cp, c_cp, r_ref = scalar[S_KCP, m, 0], scalar[S_CCP, m, 0], scalar[S_RREF, m, 0]
+    k_f, c_f, eps_f = scalar[S_KF, m, 0], scalar[S_CF, m, 0], scalar[S_EPSF, m, 0]
+    sigma, f_c, eps_v = scalar[S_SIGMA, m, 0], scalar[S_FC, m, 0], scalar[S_EPSV, m, 0]
+    k_stop, c_stop, tau = scalar[S_KSTOP, m, 0], scalar[S_CSTOP, m, 0], scalar[S_TAU, m, 0]
+    stiffening, slope = scalar[S_STIFFENING, m, 0], scalar[S_SLOPE, m, 0]
+    x_min, neutral, x_max = scalar[S_MIN, m, 0], scalar[S_NEUTRAL, m, 0], scalar[S_MAX, m, 0]
+    k_cl, eps_cl, crit = scalar[S_KCL, m, 0], scalar[S_EPSCL, m, 0], scalar[S_B, m, 0]
+    span = x_max - neutral
+    for i in range(n):
+        z[i] = k_cp * state[i] + c_cp * state[n + i]
+    for i in range(n):
+        mass, k_t, k_conduit = rispa[R_MASS, m, i], rispa[R_STIFF, m, i], rispa[R_CONDUIT, m, i]
+        k_ve, c_t, area0 = rispa[R_VE, m, i], rispa[R_DAMP, m, i], rispa[R_AREA, m, i]
+        l_sub, l_diag, l_sup = rispa[R_LSUB, m, i], rispa[R_LDIAG, m, i], rispa[R_LSUP, m, i]
+        radius, food_w0 = rispa[R_RADIUS, m, i], rispa[R_FOOD, m, i]
+        rest_force, closure_gap = rispa[R_REST, m, i], rispa[R_GAP, m, i]
+        xs = state[i]
+        vs = state[n + i]
+        ss = state[2 * n + i]
+        hs = state[3 * n + i]
+        ds_ = xs - neutral
+        dps = max(ds_, 0.0)
+        penetration = max(xs - x_max, 0.0) + min(xs - x_min, 0.0)
+        smooth_s = math.sqrt(ds_ * ds_ + eps_f * eps_f)
+        coupling = l_diag * z[i]
+        if i > 0:
+            coupling += l_sub * z[i - 1]
+        if i < n - 1:
+            coupling += l_sup * z[i + 1]
+        ratio_s = r_ref / (radius - ds_)
+        gap_s = ds_ - closure_gap
+        total = (area0 * (1.0 - slope * ds_ / span) * state[4 * n + 2 * c + channel_of[i]]
+                 - (k_t + k_conduit) * ds_
+                 - k_t * stiffening * (dps * dps * dps) / (3.0 * (span * span))
+                 - k_ve * (xs - ss)
+                 - hs
+                 - c_t * vs
+                 - k_stop * penetration
+                 - c_stop * vs * (1.0 if penetration != 0.0 else 0.0)
+                 - coupling
+                 - food_w0 * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s) + c_f * vs)
+                 - k_cl * 0.5 * (gap_s + math.sqrt(gap_s * gap_s + eps_cl * eps_cl))
+                 + rest_force)
+        f[i] = vs
+        f[n + i] = total / mass
+        f[2 * n + i] = (xs - ss) / tau
+        f[3 * n + i] = sigma * (vs - (math.sqrt(vs * vs + eps_v * eps_v) - eps_v) * hs / f_c)
+    for j in range(c):
+        pp = state[4 * n + j]
+        pv = state[4 * n + c + j]
+        pc = state[4 * n + 2 * c + j]
+        f[4 * n + j] = inputs[2, m, j] * (inputs[0, m, j] - pp)
+        f[4 * n + c + j] = inputs[3, m, j] * (inputs[1, m, j] - pv)
+        line_s = pp if inputs[4, m, j] != 0.0 else pv
+        flow_s = fill[m, j] * (line_s - pc)
+        if orifice[m, j] > 0.0:
+            flow_s = orifice_rate(line_s, pc, orifice[m, j], crit)[0]
+        f[4 * n + 2 * c + j] = flow_s - inputs[5, m, j] * pc
+
+
+plant_rhs = compiled_or_python(_plant_rhs)
