@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from gastro_control.config import ControllerConfig
-from gastro_control.laws import NominalPlant, SteppedLaw
+from gastro_control.laws import NominalPlant, SteppedLaw, Tunable
 from gastro_control.riccati import FiniteHorizonRiccati, solution_2x2_entries
 
 __all__ = ['BAD_TIME_TO_GO', 'FhSdreLaw']
@@ -32,6 +32,9 @@ class FhSdreLaw(SteppedLaw):
     """Finite-horizon SDRE (Eqs. 4-6), P by the stable STM method, re-armed horizon."""
 
     name = 'fh_sdre'
+    #: Q = S = q I (R = I) and the error-rate filter
+    TUNABLE = (Tunable('q_weight', decades=2.0, tied=('s_weight',)),
+               Tunable('velocity_filter_s', decades=2.0, low=0.05, high=5.0))
     kernel_calls = {'_riccati_entries': solution_2x2_entries}
 
     def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from gastro_control.config import ControllerConfig
-from gastro_control.laws import NominalPlant, SteppedLaw
+from gastro_control.laws import NominalPlant, SteppedLaw, Tunable
 from gastro_control.riccati import lqr_gain
 
 __all__ = ['FeedbackLinearizationLaw']
@@ -24,6 +24,9 @@ class FeedbackLinearizationLaw(SteppedLaw):
     """Feedback linearization (Eq. 7) with LQR (Eqs. 9-11) on the double integrator."""
 
     name = 'fl_lqr'
+    #: Q = q I (S tied, as FH-SDRE's; R = I) and the error-rate filter
+    TUNABLE = (Tunable('q_weight', decades=2.0, tied=('s_weight',)),
+               Tunable('velocity_filter_s', decades=2.0, low=0.05, high=5.0))
 
     def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
         super().__init__(plant, config)

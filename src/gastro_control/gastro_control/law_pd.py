@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from gastro_control.config import ControllerConfig
-from gastro_control.laws import NominalPlant, SteppedLaw
+from gastro_control.laws import NominalPlant, SteppedLaw, Tunable
 
 __all__ = ['PdLaw']
 
@@ -17,6 +17,7 @@ class PdLaw(SteppedLaw):
     """The paper's model-free PD: u = -kp e - kd e_dot (in u_unit)."""
 
     name = 'pd'
+    TUNABLE = (Tunable('kp_n_per_mm'), Tunable('kd_ns_per_mm'))
 
     def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:
         super().__init__(plant, config)

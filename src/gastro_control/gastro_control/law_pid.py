@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from gastro_control.config import ControllerConfig, LawParameter
-from gastro_control.laws import NominalPlant, SteppedLaw
+from gastro_control.laws import NominalPlant, SteppedLaw, Tunable
 
 __all__ = ['PARAMETERS', 'PidLaw']
 
@@ -29,6 +29,8 @@ class PidLaw(SteppedLaw):
     """u = -kp e - kd e_dot - ki integral(e dt) (in u_unit)."""
 
     name = 'pid'
+    TUNABLE = (Tunable('kp_n_per_mm'), Tunable('kd_ns_per_mm'),
+               Tunable('ki_n_per_mm_s'))
     PARAMETERS = PARAMETERS
 
     def __init__(self, plant: NominalPlant, config: ControllerConfig) -> None:

@@ -43,6 +43,7 @@ __all__ = [
     'ReferenceState',
     'SteppedLaw',
     'TrackingState',
+    'Tunable',
     'build_laws',
 ]
 
@@ -113,6 +114,20 @@ class NominalPlant:
                 + self.k_t * reference.position_mm)
 
 
+@dataclass(frozen=True)
+class Tunable:
+    """A gain ``tune`` searches for a law: ``name`` is a :class:`ControllerConfig` field or one
+    of the law's own parameters; the grid is geometric, ``decades`` either side of the current
+    value on the coarse pass, clipped to ``low``..``high``; ``tied``: options set to the same
+    value (FH-SDRE's terminal weight S follows Q)."""
+
+    name: str
+    decades: float = 1.0
+    low: float = 0.0
+    high: float = float('inf')
+    tied: tuple[str, ...] = ()
+
+
 class SteppedLaw:
     """A law written once: its per-channel arithmetic :meth:`step`, run by both engines.
 
@@ -124,6 +139,7 @@ class SteppedLaw:
       row of each channel), ``kernel_params`` and ``kernel_state`` (the law's own parameters
       and state, rows of one value per channel; (0, channels) when it has none; the state is
       changed in place, :meth:`reset` clears it);
+    * optionally ``TUNABLE``: the gains ``tune`` may search (:class:`Tunable`);
     * ``step`` (a ``staticmethod`` on plain floats, numba-compilable): the force (N) of
       channel ``i`` from its gains, parameters, state and observation (below). The controller's
       compiled tick calls it compiled, once per channel; :meth:`update` (the numpy path) calls
@@ -142,6 +158,8 @@ class SteppedLaw:
     """
 
     name = ''
+    #: what ``tune`` searches for this law (:class:`Tunable`; none: tune refuses the law)
+    TUNABLE: tuple[Tunable, ...] = ()
     #: compiled functions ``prepare`` and ``step`` call, by the global name they use
     kernel_calls: dict[str, object] = {}
     #: whether the compiled tick's ``prepare`` does all :meth:`fill_table` does (else the

@@ -24,15 +24,18 @@ candidate counts only if on **every** plant the loop stays stable and within the
 ringing (RMS of the measured displacement above ``ringing_hz`` = 1 Hz, 4th-order Butterworth
 high-pass run forward and back, max over channels) stays below ``--ringing-limit-mm``, no
 command saturates on more than 1 % of the ticks, nothing reaches the interlock, and the error
-stays below 3 mm. Gains searched (``--points`` per gain, a coarse grid then a finer one):
-FH-SDRE and FL-LQR ``q_weight`` (Q = S = q I, R = I) and the error-rate filter
-``velocity_filter_s``; PD ``kp_n_per_mm`` and ``kd_ns_per_mm``.
+stays below 3 mm. Gains searched (``--points`` per gain, a coarse grid then a finer one): what
+the law's class declares (``TUNABLE``, :class:`gastro_control.laws.Tunable`): any law of the
+registry that declares some can be tuned (FH-SDRE and FL-LQR ``q_weight`` (Q = S = q I, R = I)
+and the error-rate filter ``velocity_filter_s``; PD ``kp_n_per_mm`` and ``kd_ns_per_mm``; PID
+those and ``ki_n_per_mm_s``); one that declares none is refused by name.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import math
 import sys
 from collections.abc import Sequence
@@ -47,6 +50,7 @@ from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
 from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
 from gastro_control.model import MM_PER_M
+from gastro_control.registry import LAW_NAMES, check_law_name, law_class
 from gastro_description.rig import (
     MEASURED_KEYS,
     IdentifiedModel,
@@ -60,15 +64,14 @@ __all__ = [
     'EnsemblePlants',
     'LoopFigures',
     'TuneError',
-    'TUNED_CONTROLLERS',
     'main',
     'reference_arrays',
     'run_ensemble',
     'sample_plants',
+    'tunable_laws',
     'tune_controller',
 ]
 
-TUNED_CONTROLLERS = ('fh_sdre', 'fl_lqr', 'pd')
 RINGING_HZ = 1.0
 RINGING_DEFINITION = (f'ringing = RMS of the displacement above {RINGING_HZ:g} Hz (4th-order '
                       'Butterworth high-pass, forward and back) over the window, mm (tune: the '
@@ -77,6 +80,36 @@ RINGING_DEFINITION = (f'ringing = RMS of the displacement above {RINGING_HZ:g} H
 
 class TuneError(ValueError):
     """A rig file without identified channels, or options that cannot be tuned."""
+
+
+def tunable_laws() -> tuple[str, ...]:
+    """The registry's laws that declare gains to tune (``TUNABLE``), in registry order."""
+    return tuple(name for name in LAW_NAMES if getattr(law_class(name), 'TUNABLE', ()))
+
+
+def _tunables(controller: str) -> tuple:
+    """Law ``controller``'s :class:`~gastro_control.laws.Tunable` gains; TuneError naming it
+    when it is not in the registry or declares none."""
+    try:
+        check_law_name(controller)
+    except ValueError as exc:
+        raise TuneError(str(exc)) from None
+    tunables = tuple(getattr(law_class(controller), 'TUNABLE', ()))
+    if not tunables:
+        raise TuneError(f'controller {controller!r} declares no gains to tune (TUNABLE of '
+                        f'{law_class(controller).__name__}); tunable: '
+                        f'{", ".join(tunable_laws())}')
+    return tunables
+
+
+def _tuned_names(controller: str) -> list[str]:
+    """The options tune sets for ``controller``: its tunable gains and what is tied to them."""
+    names: list[str] = []
+    for tunable in _tunables(controller):
+        for name in (tunable.name, *tunable.tied):
+            if name not in names:
+                names.append(name)
+    return names
 
 
 @dataclass(frozen=True)
@@ -343,9 +376,10 @@ def run_ensemble(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
     the node's) ticking on :class:`IdentifiedPlants` (``noise``: with the measured noise,
     quantization and tick jitter; without them, the model alone).
     """
-    if controller not in TUNED_CONTROLLERS:
-        raise TuneError(f'controller must be one of {", ".join(TUNED_CONTROLLERS)}, '
-                        f'got {controller!r}')
+    try:
+        check_law_name(controller)
+    except ValueError as exc:
+        raise TuneError(str(exc)) from None
     steps = int(round(duration_s / dt_s))
     t = np.arange(steps) * dt_s
     sequencer = _sequencer(rig)
@@ -453,26 +487,23 @@ def _score(rig: Rig, figures: LoopFigures, n_cfg: int, n_plant: int, lam: float,
     return objective, feasible
 
 
-def _candidates(controller: str, base: ControllerConfig, centre: tuple[float, float] | None,
-                width_decades: float, points: int) -> list[ControllerConfig]:
-    if controller == 'pd':
-        names = ('kp_n_per_mm', 'kd_ns_per_mm')
-        default = (base.kp_n_per_mm, base.kd_ns_per_mm)
-    else:
-        names = ('q_weight', 'velocity_filter_s')
-        default = (base.q_weight, base.velocity_filter_s)
-    centre = centre or default
-    spans = [np.geomspace(c * 10 ** -width_decades, c * 10 ** width_decades, points)
-             for c in centre]
-    if controller != 'pd':
-        spans[1] = np.clip(spans[1], 0.05, 5.0)
+def _candidates(controller: str, base: ControllerConfig, centre: tuple[float, ...] | None,
+                coarse: bool, points: int) -> list[ControllerConfig]:
+    """The grid over the law's tunable gains: geometric, each gain's ``decades`` either side of
+    ``centre`` (default: ``base``'s values) on the coarse pass, 0.4 decades on the fine one."""
+    tunables = _tunables(controller)
+    centre = centre or tuple(float(getattr(base, t.name)) for t in tunables)
+    spans = [np.clip(np.geomspace(c * 10 ** -(t.decades if coarse else 0.4),
+                                  c * 10 ** (t.decades if coarse else 0.4), points),
+                     t.low, t.high)
+             for t, c in zip(tunables, centre)]
     configs = []
-    for a in spans[0]:
-        for b in spans[1]:
-            changes = {names[0]: float(a), names[1]: float(b)}
-            if controller != 'pd':
-                changes['s_weight'] = float(a)
-            configs.append(base.with_changes(**changes))
+    for values in itertools.product(*spans):
+        changes = {}
+        for tunable, value in zip(tunables, values):
+            for name in (tunable.name, *tunable.tied):
+                changes[name] = float(value)
+        configs.append(base.with_changes(**changes))
     return configs
 
 
@@ -495,8 +526,9 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
     best_config, best_value = None, math.inf
     total = feasible_total = 0
     centre = None
-    for width in (2.0 if controller != 'pd' else 1.0, 0.4):
-        configs = _candidates(controller, base, centre, width, points)
+    tunables = _tunables(controller)
+    for coarse in (True, False):
+        configs = _candidates(controller, base, centre, coarse, points)
         figures = run_ensemble(rig, controller, configs, plants, **loop)
         objective, feasible = _score(rig, figures, len(configs), n_plant, lam, ringing_limit_mm)
         total += len(configs)
@@ -506,8 +538,7 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
                 best_config, best_value = config, float(value)
         if best_config is None:
             break
-        centre = ((best_config.kp_n_per_mm, best_config.kd_ns_per_mm) if controller == 'pd'
-                  else (best_config.q_weight, best_config.velocity_filter_s))
+        centre = tuple(float(getattr(best_config, t.name)) for t in tunables)
     if best_config is None:
         raise TuneError(f'{controller}: no candidate keeps every sampled plant stable and within '
                         'the limits (widen the grid or relax --ringing-limit-mm)')
@@ -541,9 +572,7 @@ def _sensor_filter(rig: Rig, cutoff_hz: float | None,
 def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
     lines = [f'{result.controller}: {result.feasible_candidates} of {result.candidates} '
              'candidates stable and within limits on every plant']
-    names = ([('kp_n_per_mm', 'kp'), ('kd_ns_per_mm', 'kd')] if result.controller == 'pd'
-             else [('q_weight', 'q (= s)'), ('r_weight', 'r'),
-                   ('velocity_filter_s', 'rate filter s')])
+    names = [(name, name) for name in _tuned_names(result.controller)]
     header = f'{"":<7}' + ''.join(f' {label:>14}' for _, label in names) + \
         f' {"objective":>10}' + ''.join(
             f' {s.name.upper() + " RMSE":>9} {s.name.upper() + " norm":>9}'
@@ -571,8 +600,7 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
 def write_parameter_file(result: TuneResult, rig: Rig, out: str | Path) -> Path:
     """A controller parameter file (ROS 2 form) with the tuned gains and the rig file."""
     config = result.after
-    names = (('kp_n_per_mm', 'kd_ns_per_mm') if result.controller == 'pd'
-             else ('q_weight', 's_weight', 'r_weight', 'velocity_filter_s'))
+    names = _tuned_names(result.controller)
     params = {'controller': result.controller, 'rig_file': str(Path(rig.source).resolve())}
     params.update({name: float(f'{getattr(config, name):.6g}') for name in names})
     document = {'/**/controller': {'ros__parameters': params}}
@@ -588,7 +616,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='tune', description=main.__doc__)
     parser.add_argument('--rig-file', required=True, help='identified rig file (from identify)')
     parser.add_argument('--controller', default='fh_sdre',
-                        help=f'{" | ".join(TUNED_CONTROLLERS)} | all (default fh_sdre)')
+                        help=f'{" | ".join(tunable_laws())} | all (default fh_sdre)')
     parser.add_argument('--out', required=True,
                         help='controller parameter file to write (with all: <stem>_<ctrl>.yaml)')
     parser.add_argument('--plants', type=int, default=4, help='ensemble size (default 4)')
@@ -605,10 +633,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--duration', type=float, default=50.0)
     parser.add_argument('--skip', type=float, default=10.0)
     args = parser.parse_args(argv)
-    names = list(TUNED_CONTROLLERS) if args.controller == 'all' else [args.controller]
+    names = list(tunable_laws()) if args.controller == 'all' else [args.controller]
     try:
-        if any(name not in TUNED_CONTROLLERS for name in names):
-            raise TuneError(f'--controller: must be one of {", ".join(TUNED_CONTROLLERS)} or all')
+        for name in names:
+            _tunables(name)                  # refused by name before any run
         if args.plants < 1 or args.duration <= args.skip + 5.0:
             raise TuneError('--plants must be >= 1 and --duration exceed --skip by 5 s')
         rig = load_rig(args.rig_file)

@@ -159,3 +159,35 @@ def test_the_prediction_includes_the_measured_noise():
     readings = loud.measured_m[:, 0, :].astype(float)
     assert np.allclose(readings / 1e-5, np.round(readings / 1e-5), atol=1e-2)
     assert 3e-5 < np.std(np.diff(readings[:, 0])) / np.sqrt(2.0) < 8e-5
+
+
+def test_any_registry_law_with_tunable_gains_is_tuned_pid_included(tmp_path):
+    """The worked example of docs/adding-a-law.md, ``pid``, tuned through the registry: its
+    class's TUNABLE gains (kp, kd and its own ki) span the grid, every run is the pid core
+    (ki = 0 gives PD's numbers, ki > 0 does not: no law runs as another), and the parameter
+    file names it and its ki. A law that declares no gains is refused by name."""
+    from gastro_control.tune import tunable_laws
+
+    assert {'fh_sdre', 'fl_lqr', 'pd', 'pid'} <= set(tunable_laws())
+    assert 'open_loop' not in tunable_laws()
+    rig = identified_rig()
+    plants = sample_plants(rig, 1)
+    base = ControllerConfig()
+    loop = dict(duration_s=8.0, skip_s=2.0, keep_traces=True)
+    pd = run_ensemble(rig, 'pd', [base], plants, **loop)
+    no_integral = run_ensemble(rig, 'pid', [base.with_changes(ki_n_per_mm_s=0.0)], plants,
+                               **loop)
+    integral = run_ensemble(rig, 'pid', [base.with_changes(ki_n_per_mm_s=2.0)], plants, **loop)
+    assert np.array_equal(no_integral.measured_m, pd.measured_m)
+    assert not np.array_equal(integral.measured_m, pd.measured_m)
+
+    result = tune_controller(rig, 'pid', plants=plants, duration_s=8.0, skip_s=2.0, points=3)
+    assert result.candidates == 2 * 3 ** 3            # coarse and fine, over kp x kd x ki
+    assert result.feasible_candidates >= 1
+    assert result.objective_after <= result.objective_before + 1e-12  # base is on the grid
+    text = write_parameter_file(result, rig, tmp_path / 'pid.yaml').read_text()
+    assert 'controller: pid' in text and 'ki_n_per_mm_s' in text
+    with pytest.raises(TuneError, match="'open_loop' declares no gains"):
+        tune_controller(rig, 'open_loop', plants=plants, duration_s=8.0, skip_s=2.0)
+    with pytest.raises(TuneError, match="unknown controller 'nonesuch'"):
+        tune_controller(rig, 'nonesuch', plants=plants, duration_s=8.0, skip_s=2.0)

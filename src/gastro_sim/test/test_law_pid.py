@@ -1,6 +1,7 @@
 """The worked example of docs/adding-a-law.md, the ``pid`` law (one module and one registry
 line), runs in a compiled batch, in the per-step loop and in a sweep with the same numbers, and
-does what an integral is for. (The node graph: test_lockstep_graph.py runs it too.)"""
+does what an integral is for. (The node graph: test_lockstep_graph.py runs it too; tune:
+gastro_control's test_tune.py.)"""
 
 from __future__ import annotations
 
