@@ -1,4 +1,25 @@
-"""Start-up and spinning: the body of every gastro node's ``main()``."""
+"""Start-up and spinning: the body of every gastro node's ``main()``, and the executor choice.
+
+The executor: rclpy's ``SingleThreadedExecutor`` rebuilds its wait set over every entity of
+its nodes at each spin (measured: about half of a gastro node's CPU at 200 Hz). The C++
+``rclpy.experimental.EventsExecutor`` (rclpy >= 7.1.4) is told by the middleware which entity is
+ready and keeps its timers in C++: no rebuild. :func:`make_executor` picks it where it runs
+every callback right, and the ``SingleThreadedExecutor`` otherwise:
+
+* the events executor ignores callback groups: a subscription in a group that never runs it
+  (:class:`gastro_ros.polled.PolledGroup`: its node takes the samples itself, the recorder,
+  actuation, the console) would have its samples taken and handed to its callback, so a node
+  holding one gets the ``SingleThreadedExecutor``;
+* the import fails (rclpy < 7.1.4, e.g. an older apt-installed Jazzy);
+* ``GASTRO_EXECUTOR=single`` in the environment (``events`` asks for the events executor; unset
+  or ``auto``: the events executor where it is right).
+
+Its ``spin()`` without a timeout never gives the GIL back in the PyPI rclpy 7.1.6 (measured:
+one timer callback, then 100 % of a core and no other thread runs), so :func:`spin_executor`
+spins it in slices of :data:`EVENTS_SPIN_SLICE_S`, as its ``spin_until_future_complete`` with a
+timeout, which serves timers (wall and sim time), subscriptions, services and guard conditions
+and raises ``ExternalShutdownException`` at shutdown as the other executor's ``spin`` does.
+"""
 
 from __future__ import annotations
 
@@ -9,16 +30,28 @@ from typing import TypeVar
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.context import Context
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.task import Future
 
 from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, load_rig
 from gastro_ros.graph_parameters import DECLARED_DIR_ENV, write_declared
 from gastro_ros.parameter_files import parameter_problems, syntax_problems, value_source
 from gastro_ros.rclpy_private import RCLError
 
-__all__ = ['NodeStartupError', 'check_command_line', 'declare_rig', 'spin_node',
+__all__ = ['EVENTS_SPIN_SLICE_S', 'EXECUTOR_CHOICES', 'EXECUTOR_ENV', 'ExecutorChoiceError',
+           'NodeStartupError', 'check_command_line', 'declare_rig', 'executor_choice',
+           'make_executor', 'never_run_entities', 'spin_executor', 'spin_node',
            'startup_error_line']
+
+#: environment variable that picks the executor of every gastro node (see the module docstring)
+EXECUTOR_ENV = 'GASTRO_EXECUTOR'
+#: its values: ``auto`` (the events executor where it runs every callback right), ``events``
+#: (the same, said on purpose), ``single`` (rclpy's SingleThreadedExecutor everywhere)
+EXECUTOR_CHOICES = ('auto', 'events', 'single')
+#: wall time of one slice of an events executor's spin (s): how often it checks the context
+EVENTS_SPIN_SLICE_S = 0.5
 
 NodeT = TypeVar('NodeT', bound=Node)
 
@@ -44,6 +77,86 @@ def startup_error_line(exc: Exception, argv: Sequence[str], node_fqn: str = '') 
         return f'parameter {name}: {problem}' if name else str(exc)
     where, key = source
     return f'{where}: {key}: {problem}' if key else f'{where}: {problem}'
+
+
+class ExecutorChoiceError(ValueError):
+    """``GASTRO_EXECUTOR`` holds a value that is not one of :data:`EXECUTOR_CHOICES`."""
+
+
+def executor_choice(environ: dict[str, str] | None = None) -> str:
+    """The executor asked for in ``GASTRO_EXECUTOR`` (``auto`` when unset or empty)."""
+    value = (os.environ if environ is None else environ).get(EXECUTOR_ENV, '').strip().lower()
+    value = value or 'auto'
+    if value not in EXECUTOR_CHOICES:
+        raise ExecutorChoiceError(f'{EXECUTOR_ENV}={value!r}: expected one of '
+                                  f'{", ".join(EXECUTOR_CHOICES)}')
+    return value
+
+
+def never_run_entities(node: Node) -> list[str]:
+    """The subscriptions and timers of ``node`` whose callback group refuses to run them.
+
+    Asked before the node spins (nothing runs yet, so a mutually exclusive group says yes): a
+    refusal then means a group that never runs its entities, a polled group.
+    """
+    refused = [f'subscription {entity.topic_name}' for entity in node.subscriptions
+               if not entity.callback_group.can_execute(entity)]
+    refused += ['timer' for entity in node.timers
+                if not entity.callback_group.can_execute(entity)]
+    return refused
+
+
+def _events_executor_class() -> tuple[Callable[..., object] | None, str]:
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError as exc:
+        return None, f'rclpy.experimental.EventsExecutor cannot be imported ({exc})'
+    return EventsExecutor, ''
+
+
+def make_executor(nodes: Sequence[Node], *, context: Context | None = None,
+                  choice: str | None = None) -> tuple[Executor, str]:
+    """An executor for ``nodes`` (added to it), and one line saying which and why.
+
+    ``choice`` is one of :data:`EXECUTOR_CHOICES` (None: :func:`executor_choice`).
+    """
+    choice = executor_choice() if choice is None else choice
+    if choice not in EXECUTOR_CHOICES:
+        raise ExecutorChoiceError(f'executor {choice!r}: expected one of '
+                                  f'{", ".join(EXECUTOR_CHOICES)}')
+    reason = f'{EXECUTOR_ENV}=single'
+    events = None
+    if choice != 'single':
+        refused = [f'{node.get_name()}: {what}' for node in nodes
+                   for what in never_run_entities(node)]
+        if refused:
+            reason = (f'polled entities, which the events executor would run ({refused[0]}'
+                      f'{f" and {len(refused) - 1} more" if len(refused) > 1 else ""})')
+        else:
+            events, reason = _events_executor_class()
+    if events is not None:
+        executor = events(context=context)
+        line = 'executor: events (rclpy.experimental.EventsExecutor)'
+    else:
+        executor = SingleThreadedExecutor(context=context)
+        line = f'executor: single-threaded (rclpy SingleThreadedExecutor: {reason})'
+    for node in nodes:
+        executor.add_node(node)
+    return executor, line
+
+
+def spin_executor(executor: Executor, context: Context | None = None) -> None:
+    """Spin ``executor`` until its context shuts down (raises ``ExternalShutdownException``
+    then, as ``Executor.spin`` does)."""
+    if isinstance(executor, Executor):
+        executor.spin()
+        return
+    context = context or rclpy.get_default_context()
+    never = Future()
+    while True:
+        if not context.ok():
+            raise ExternalShutdownException()
+        executor.spin_until_future_complete(never, timeout_sec=EVENTS_SPIN_SLICE_S)
 
 
 def declare_rig(node: Node) -> Rig:
@@ -92,11 +205,14 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
         print(f'error: cannot parse the ROS arguments ({detail})', file=sys.stderr)
         return 2
     node = None
+    executor = None
     try:
         node = node_factory()
         check_command_line(node, argv)
-        rclpy.spin(node)
-    except (NodeStartupError, InvalidParameterTypeException,
+        executor, line = make_executor([node], context=node.context)
+        node.get_logger().info(line)
+        spin_executor(executor, node.context)
+    except (NodeStartupError, ExecutorChoiceError, InvalidParameterTypeException,
             InvalidParameterValueException) as exc:
         # A refused start value (gastro_ros.parameters' ParameterValueError, or rclpy's own
         # from a bare declare_parameter): the file and key it came from, or the -p.
@@ -115,6 +231,11 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
         if node is not None:
             if on_shutdown is not None:
                 on_shutdown(node)
+            if executor is not None:
+                # the events executor holds the node's entities: let go before they are
+                # destroyed
+                executor.remove_node(node)
+                executor.shutdown(timeout_sec=1.0)
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

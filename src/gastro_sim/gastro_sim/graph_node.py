@@ -9,7 +9,10 @@ process saves: one Python, numpy, numba and rclpy in memory instead of four; no 
 (on a loaded machine: no wait for the scheduler) between the sim's measurement and the
 controller's command; one start-up instead of four.
 
-Each node is spun by an executor of its own on a thread of its own. The sim (in lockstep) and
+Each node is spun by an executor of its own on a thread of its own, the events executor where
+it runs every callback right (:func:`gastro_ros.spin.make_executor`: not for the recorder,
+whose polled subscriptions it would run; ``GASTRO_EXECUTOR=single`` for rclpy's
+SingleThreadedExecutor everywhere), each named in the log. The sim (in lockstep) and
 the controller (ticking on measurements) wait for their next messages inside their callbacks
 (:class:`gastro_ros.bursts.BurstSubscriptions`, GIL released while waiting): under one executor
 each such wait would stall the other nodes for its whole linger.
@@ -33,13 +36,19 @@ import threading
 from collections.abc import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 
 from gastro_ros.graph_parameters import DeclaredParameters, graph_problems, read_sections
 from gastro_ros.parameter_files import override_names, parameter_files, syntax_problems
 from gastro_ros.rclpy_private import RCLError
-from gastro_ros.spin import NodeStartupError, startup_error_line
+from gastro_ros.spin import (
+    ExecutorChoiceError,
+    NodeStartupError,
+    make_executor,
+    spin_executor,
+    startup_error_line,
+)
 
 __all__ = ['NODES', 'main', 'without_node_remap']
 
@@ -121,7 +130,7 @@ def main(args: Sequence[str] | None = None) -> int:
         if problems:
             raise NodeStartupError('; '.join(problems))
         code = _spin_each(nodes)
-    except NodeStartupError as exc:
+    except (NodeStartupError, ExecutorChoiceError) as exc:
         print(f'error: {startup_error_line(exc, argv)}', file=sys.stderr)
         code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -142,9 +151,9 @@ def _spin_each(nodes: Sequence[Node]) -> int:
     """Spin every node on its own executor and thread until the context shuts down."""
     errors: list[BaseException] = []
 
-    def spin(executor: SingleThreadedExecutor) -> None:
+    def spin(executor: Executor, node: Node) -> None:
         try:
-            executor.spin()
+            spin_executor(executor, node.context)
         except ExternalShutdownException:
             pass
         except BaseException as exc:  # noqa: BLE001 - reported below, and the graph stops
@@ -154,11 +163,11 @@ def _spin_each(nodes: Sequence[Node]) -> int:
     executors = []
     threads = []
     for node in nodes:
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        executor, line = make_executor([node], context=node.context)
+        node.get_logger().info(line)
         executors.append(executor)
-        threads.append(threading.Thread(target=spin, args=(executor,), name=node.get_name(),
-                                        daemon=True))
+        threads.append(threading.Thread(target=spin, args=(executor, node),
+                                        name=node.get_name(), daemon=True))
     for thread in threads:
         thread.start()
     try:
@@ -169,8 +178,10 @@ def _spin_each(nodes: Sequence[Node]) -> int:
         rclpy.try_shutdown()
         for thread in threads:
             thread.join(timeout=10.0)
-        for executor in executors:
+        for executor, node in zip(executors, nodes):
             executor.shutdown(timeout_sec=1.0)
+            # the events executor holds the node's entities: let go before they are destroyed
+            executor.remove_node(node)
     if errors:
         raise errors[0]
     return 0
