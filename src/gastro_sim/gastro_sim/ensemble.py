@@ -808,28 +808,13 @@ class SimulatorEnsemble:
             # sensor drift: a displacement-equivalent offset growing from the start
             x0 = x0 + self._drift * (t_start - self._t0)
             x1 = x1 + self._drift * (t_end - self._t0)
-        if _CONVERT is not None and self._inverse_sqrt_rows is not None:
-            self._convert_compiled(t_start, t_end, x0, x1)
-            return
-        span = t_end - t_start
-        stuck = self._masks['stuck']
-        while True:
-            if self._next_conversion_min_s > t_end + TIME_TOLERANCE_S:
-                return
-            due = self._next_conversion <= t_end + TIME_TOLERANCE_S
-            when = np.where(due, self._next_conversion, t_end)
-            x = x0 + (x1 - x0) * (when - t_start) / span
-            counts = self._read(x)
-            self._counts = np.where(due & ~stuck, counts, self._counts)
-            self._sample_time = np.where(due, when, self._sample_time)
-            self._next_conversion = np.where(due, self._next_conversion + self._period_s,
-                                             self._next_conversion)
-            self._next_conversion_min_s = float(self._next_conversion.min())
-            self._last_measured = self._calibration(self._counts)
+        self._convert_kernel(t_start, t_end, x0, x1)
 
-    def _convert_compiled(self, t_start: float, t_end: float, x0: np.ndarray,
-                          x1: np.ndarray) -> None:
-        """:meth:`_convert` as one compiled call (the same arithmetic, element by element)."""
+    def _convert_kernel(self, t_start: float, t_end: float, x0: np.ndarray,
+                        x1: np.ndarray) -> None:
+        """The conversions through :func:`convert_loops` (compiled when numba is there, else
+        interpreted: one source); the calibration inside it when every channel's curve is
+        inverse_sqrt, else gastro_description's counts_to_displacement_m afterwards."""
         channels = x0.shape[1]
         # at most span / period + 1 conversions per channel: draw that many normals ahead
         reads = int((t_end - t_start) / self._period_s) + 2
@@ -839,17 +824,20 @@ class SimulatorEnsemble:
         sample_time = np.ascontiguousarray(self._sample_time)
         next_conversion = np.ascontiguousarray(self._next_conversion)
         measured = np.empty_like(counts)
-        cal_offset, cal_gain, cal_ambient = self._inverse_sqrt_rows
-        used = _CONVERT(t_start, t_end, TIME_TOLERANCE_S, self._period_s,
-                        np.ascontiguousarray(x0), np.ascontiguousarray(x1), next_conversion,
-                        sample_time, counts, self._sensor_rows, self._masks['extra_noise'],
-                        self._masks['stuck'], cal_offset, cal_gain, cal_ambient,
-                        self._noise, self._noise_used, measured)
+        calibrate = self._inverse_sqrt_rows is not None
+        cal_offset, cal_gain, cal_ambient = (self._inverse_sqrt_rows if calibrate
+                                             else (np.zeros(channels),) * 3)
+        convert = _CONVERT if _CONVERT is not None else convert_loops
+        used = convert(t_start, t_end, TIME_TOLERANCE_S, self._period_s,
+                       np.ascontiguousarray(x0), np.ascontiguousarray(x1), next_conversion,
+                       sample_time, counts, self._sensor_rows, self._masks['extra_noise'],
+                       self._masks['stuck'], cal_offset, cal_gain, cal_ambient,
+                       self._noise, self._noise_used, calibrate, measured)
         self._noise_used = used
         self._counts, self._sample_time = counts, sample_time
         self._next_conversion = next_conversion
         self._next_conversion_min_s = float(next_conversion.min())
-        self._last_measured = measured
+        self._last_measured = measured if calibrate else self._calibration(counts)
 
     # -- outputs ----------------------------------------------------------------------------
 
@@ -902,14 +890,15 @@ def convert_loops(t_start: float, t_end: float, tolerance_s: float, period_s: fl
                   sample_time: np.ndarray, counts: np.ndarray, sensor: np.ndarray,
                   extra_noise: np.ndarray, stuck: np.ndarray, cal_offset: np.ndarray,
                   cal_gain: np.ndarray, cal_ambient: np.ndarray, normals: np.ndarray,
-                  used: int, measured: np.ndarray) -> int:
-    """The sensor conversions of one integration step, element by element (for the compiler).
+                  used: int, calibrate: bool, measured: np.ndarray) -> int:
+    """The sensor conversions of one integration step, element by element: the one source of
+    what the ensemble and the fused step convert (``_read``'s arithmetic, and the
+    ``inverse_sqrt`` calibration when ``calibrate``).
 
-    What :meth:`SimulatorEnsemble._convert` does with arrays (``_read`` and the
-    ``inverse_sqrt`` calibration included), in the same order: updates ``next_conversion``,
-    ``sample_time`` and ``counts`` in place, writes the calibrated ``measured`` and returns how
-    many normals of ``normals`` (members, ...) are used up. ``sensor`` rows: offset, gain,
-    exponent, ambient, noise, noise fraction, counts max (each per member).
+    Updates ``next_conversion``, ``sample_time`` and ``counts`` in place, writes the calibrated
+    ``measured`` (when ``calibrate``) and returns how many normals of ``normals``
+    (members, ...) are used up. ``sensor`` rows: offset, gain, exponent, ambient, noise, noise
+    fraction, counts max (each per member).
     """
     members, channels = x0.shape
     span = t_end - t_start
@@ -937,6 +926,8 @@ def convert_loops(t_start: float, t_end: float, tolerance_s: float, period_s: fl
             if due[j]:
                 sample_time[j] = when[j]
                 next_conversion[j] = next_conversion[j] + period_s
+    if not calibrate:
+        return used
     for m in range(members):
         for j in range(channels):
             signal = counts[m, j] - cal_ambient[j]
@@ -956,7 +947,7 @@ def _compile_convert():
     # loaded at import, as the plant step (gastro_sim.fast_plant)
     convert.compile('i8(f8, f8, f8, f8, f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], '
                     'f8[:, ::1], f8[::1], b1[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], i8, '
-                    'f8[:, ::1])')
+                    'b1, f8[:, ::1])')
     return convert
 
 

@@ -253,7 +253,7 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
             used = _convert(t_start, t_end, tolerance, constants[C_PERIOD], x0, x1,
                            next_conversion, sample_time, counts, sensor_rows, extra_noise,
                            stuck, calibration[0], calibration[1], calibration[2], normals,
-                           used, last_measured)
+                           used, True, last_measured)
             earliest = math.inf
             for c in range(channels):
                 earliest = min(earliest, next_conversion[c])
@@ -283,7 +283,8 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
 #: the modules whose kernels the fused step compiles in (numba's cache of a function looks only
 #: at its own file's stamp: a change in these must not leave a stale fused step behind)
 PARTS = ('gastro_actuation.safety_kernel', 'gastro_actuation.motion_check',
-         'gastro_sim.fast_plant', 'gastro_sim.plant_kernel', 'gastro_sim.ensemble', 'gastro_sensors.filters',
+         'gastro_sim.fast_plant', 'gastro_sim.plant_kernel', 'gastro_sim.ensemble',
+         'gastro_sensors.filters',
          'gastro_description.bellows', __name__)
 
 

@@ -132,27 +132,75 @@ def test_wide_rig_repeats_the_channels() -> None:
     assert [c.rispas for c in wide.channels[C:2 * C]] == [c.rispas for c in RIG.channels]
 
 
-def test_compiled_sensor_conversion_gives_the_numpy_numbers(monkeypatch) -> None:
-    from gastro_sim import ensemble as engine
-    if engine._CONVERT is None:
-        pytest.skip('numba off or not installed: only the numpy conversion runs')
-    faults = Faults(stuck=frozenset({'ma1'}), noise_burst=frozenset({'pa2'}))
+@pytest.mark.parametrize('engine', ['default', 'interpreted'])
+@pytest.mark.parametrize('calibrate', [True, False])
+def test_the_conversion_kernel_is_the_sensor_model(engine, calibrate) -> None:
+    """convert_loops (the one source of the ensemble's and the fused step's conversions,
+    compiled and interpreted) against gastro_sim.sensor.SensorModel: each due channel's counts
+    from its normal, a stuck channel's counts kept (its normal used all the same), the sample
+    times and the next conversions moved on, and the inverse_sqrt calibration when asked."""
+    from gastro_sim import ensemble as engine_module
+    from gastro_sim.sensor import SensorModel
 
-    def run() -> tuple[np.ndarray, np.ndarray]:
-        ensemble = SimulatorEnsemble(RIG, members()[:3], faults=faults)
-        rows = []
-        for k in range(300):
-            pressure = np.full((3, C), 4e4 * (1.0 + np.sin(0.02 * k)))
-            ensemble.command(ensemble.t_s, pressure, np.zeros((3, C)))
-            ensemble.advance(ensemble.t_s, CONFIG.step_s if k % 7 else 0.0123)
-            m = ensemble.measure()
-            rows.append(np.concatenate([m.position_m, m.counts, m.sample_time_s], axis=1))
-        return np.array(rows), ensemble.state_vectors
-    compiled_rows, compiled_state = run()
-    monkeypatch.setattr(engine, '_CONVERT', None)
-    numpy_rows, numpy_state = run()
-    np.testing.assert_array_equal(compiled_rows, numpy_rows)
-    np.testing.assert_array_equal(compiled_state, numpy_state)
+    convert = engine_module.convert_loops
+    if engine == 'interpreted':
+        convert = getattr(convert, 'py_func', convert)
+    elif engine_module._CONVERT is not None:
+        convert = engine_module._CONVERT
+    configs = members()[:2]
+    rng = np.random.default_rng(9)
+    x0 = rng.uniform(1e-3, 17e-3, (2, C))
+    x1 = rng.uniform(1e-3, 17e-3, (2, C))
+    normals = np.ascontiguousarray(rng.standard_normal((2, 4 * C)))
+    period = 0.002
+    t_start, t_end = 1.0, 1.005
+    next_conversion = t_start + period * (0.5 + np.arange(C) / C)   # some convert twice
+    expected_next = next_conversion.copy()
+    sample_time = np.zeros(C)
+    counts = np.full((2, C), 7.0)
+    stuck = np.zeros(C, dtype=bool)
+    stuck[2] = True
+    sensor_rows = np.ascontiguousarray(np.array([
+        [getattr(config.sensor, name) for config in configs]
+        for name in ('offset_m', 'gain', 'exponent', 'ambient_counts', 'noise_counts',
+                     'noise_fraction', 'counts_max')]))
+    calibrations = tuple(channel.calibration for channel in RIG.channels)
+    cal = [np.array(column, dtype=float) for column in zip(*(c.coefficients for c in calibrations))]
+    measured = np.full((2, C), -1.0)
+    used = convert(t_start, t_end, 1e-9, period, x0, x1, next_conversion, sample_time, counts,
+                   sensor_rows, np.zeros(C), stuck, cal[0], cal[1], cal[2], normals, 0,
+                   calibrate, measured)
+    # by hand: conversion passes while any channel is due, C normals a pass
+    expected_counts = np.full((2, C), 7.0)
+    expected_time = np.zeros(C)
+    passes = 0
+    while expected_next.min() <= t_end + 1e-9:
+        due = expected_next <= t_end + 1e-9
+        when = np.where(due, expected_next, t_end)
+        x = x0 + (x1 - x0) * (when - t_start) / (t_end - t_start)
+        for m, config in enumerate(configs):
+            model = SensorModel(config.sensor, calibrations)
+
+            class Replay:                  # hands SensorModel.read this pass's normals
+                def standard_normal(self, shape, row=normals[m, passes * C:(passes + 1) * C]):
+                    return row.reshape(shape)
+            read = model.read(x[m], Replay(), np.zeros(C))
+            expected_counts[m] = np.where(due & ~stuck, read, expected_counts[m])
+        expected_time = np.where(due, when, expected_time)
+        expected_next = np.where(due, expected_next + period, expected_next)
+        passes += 1
+    assert passes >= 2 and used == passes * C
+    np.testing.assert_array_equal(counts, expected_counts)
+    assert np.all(counts[:, 2] == 7.0)
+    np.testing.assert_array_equal(sample_time, expected_time)
+    np.testing.assert_array_equal(next_conversion, expected_next)
+    if calibrate:
+        for m, config in enumerate(configs):
+            model = SensorModel(config.sensor, calibrations)
+            np.testing.assert_allclose(measured[m], model.to_displacement_m(counts[m]),
+                                       rtol=0.0, atol=1e-15)
+    else:
+        assert np.all(measured == -1.0)
 
 
 def test_sensor_and_calibration_are_the_sensor_models() -> None:
