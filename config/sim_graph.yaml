@@ -22,3 +22,4 @@
 /**/recorder:
   ros__parameters:
     storage: "mcap"
+    poll_period_s: 0.1               # wall s between takes (10000 queued per topic: ample)

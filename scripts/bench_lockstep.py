@@ -8,11 +8,10 @@ the run, start-up excluded. Two ways of running the same node classes, in the sa
 
 * ``processes``: each node its own process (scripts/launch.sh), as before issue 28;
 * ``one process``: ``ros2 run gastro_sim graph`` (gastro_sim.graph_node), the nodes composed in
-  one process, each on its own executor thread, every topic still over DDS.
-
-The one-process graph runs under each executor (``GASTRO_EXECUTOR``, see gastro_ros.spin):
-``events`` (rclpy's C++ EventsExecutor where it is right, the default) and ``single`` (rclpy's
-SingleThreadedExecutor everywhere).
+  one process, every topic still over DDS: ``one`` (the default: sim, sequencer and controller
+  on one events executor and thread, the recorder on its own), ``one-per-node`` (an events
+  executor and a thread per node) and ``one-single`` (rclpy's SingleThreadedExecutor, a thread
+  per node, as before issue 28 item 1).
 
 Beside the wall time, the graph's CPU over the run (user + system of its processes, read from
 /proc when the sim logs the start and the end): on a shared machine a lockstep step also waits
@@ -45,10 +44,13 @@ from gastro_testing.processes import default_signals, isolated_ros_env, test_dom
 ROOT = Path(__file__).resolve().parent.parent
 GOAL_FACTOR = 5.0
 STAMPS = re.compile(r'\[(\d+\.\d+)\] \[[^\]]*sim\]: (lockstep run starts|run complete)')
-#: the graphs measured: name -> (the nodes in one process, GASTRO_EXECUTOR)
-VARIANTS = {'processes': (False, 'auto'), 'one': (True, 'auto'), 'one-single': (True, 'single')}
-LABELS = {'processes': 'processes', 'one': 'one process, events executor',
-          'one-single': 'one process, single-threaded executor'}
+#: the graphs measured: name -> (the nodes in one process, GASTRO_EXECUTOR, graph arguments)
+VARIANTS = {'processes': (False, 'auto', ()), 'one': (True, 'auto', ()),
+            'one-per-node': (True, 'auto', ('--executor-threads', 'per-node')),
+            'one-single': (True, 'single', ())}
+LABELS = {'processes': 'processes', 'one': 'one process, one events executor',
+          'one-per-node': 'one process, an events executor per node',
+          'one-single': 'one process, single-threaded executors'}
 
 
 def graph_domains() -> tuple[int, int]:
@@ -70,7 +72,7 @@ def tree_cpu_s(process: psutil.Process) -> float:
 def run(work: Path, *, variant: str, record: bool, simulated_s: float, step_s: float
         ) -> dict[str, object]:
     """One lockstep run; its real-time factor from the sim's log lines."""
-    composed, executor = VARIANTS[variant]
+    composed, executor, graph_arguments = VARIANTS[variant]
     tag = f'{variant}_{"rec" if record else "norec"}_{time.time_ns()}'
     overlay = {'/**/sim': {'ros__parameters': {
         'max_duration_s': simulated_s, 'step_s': step_s,
@@ -88,7 +90,7 @@ def run(work: Path, *, variant: str, record: bool, simulated_s: float, step_s: f
     nodes = ['sim', 'sequencer', 'controller'] + (['recorder'] if record else [])
     if composed:
         command = ['ros2', 'run', 'gastro_sim', 'graph', '--nodes', ','.join(nodes),
-                   '--ros-args', '-r', '__ns:=/gastro']
+                   *graph_arguments, '--ros-args', '-r', '__ns:=/gastro']
         for path in params:
             command += ['--params-file', str(path)]
         log = logs / 'launch.log'

@@ -13,7 +13,26 @@ from rclpy.subscription import Subscription
 from gastro_ros.qos import subscription_events
 from gastro_ros.rclpy_private import take_message, wait_for_subscriptions
 
-__all__ = ['BurstSubscriptions', 'wait_for_messages']
+__all__ = ['BurstSubscriptions', 'lingering_allowed', 'set_lingering_allowed',
+           'wait_for_messages']
+
+#: whether a group may linger (see :class:`BurstSubscriptions`); one switch for the process
+_lingering = [True]
+
+
+def set_lingering_allowed(allowed: bool) -> None:
+    """Allow or forbid every group of this process to linger for more messages.
+
+    Forbidden where the nodes that exchange the bursts share one executor thread (the
+    one-process graph): a linger in one node's callback would wait for messages that only that
+    same thread, busy lingering, could produce.
+    """
+    _lingering[0] = bool(allowed)
+
+
+def lingering_allowed() -> bool:
+    """See :func:`set_lingering_allowed` (allowed unless forbidden)."""
+    return _lingering[0]
 
 
 class BurstSubscriptions:
@@ -74,7 +93,7 @@ class BurstSubscriptions:
                 taken += taken_now
                 if taken_now:
                     continue
-                if self._awaiting is None or not self._awaiting():
+                if (self._awaiting is None or not _lingering[0] or not self._awaiting()):
                     break
                 remaining_ns = deadline_ns - time.monotonic_ns()
                 if remaining_ns <= 0 or not self._wait(remaining_ns):

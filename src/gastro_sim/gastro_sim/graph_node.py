@@ -9,18 +9,20 @@ process saves: one Python, numpy, numba and rclpy in memory instead of four; no 
 (on a loaded machine: no wait for the scheduler) between the sim's measurement and the
 controller's command; one start-up instead of four.
 
-Each node is spun by an executor of its own on a thread of its own, the events executor where
-it runs every callback right (:func:`gastro_ros.spin.make_executor`: not for the recorder,
-whose polled subscriptions it would run; ``GASTRO_EXECUTOR=single`` for rclpy's
-SingleThreadedExecutor everywhere), each named in the log. The sim (in lockstep) and
-the controller (ticking on measurements) wait for their next messages inside their callbacks
-(:class:`gastro_ros.bursts.BurstSubscriptions`, GIL released while waiting): under one executor
-each such wait would stall the other nodes for its whole linger.
+Executors (:func:`executor_groups`, ``--executor-threads``): the sim, the sequencer and the
+controller share one rclpy EventsExecutor on one thread (:func:`gastro_ros.spin.make_executor`),
+so a lockstep step goes sim -> controller -> sim without waking another thread; the recorder,
+whose polled subscriptions the events executor would run, has a SingleThreadedExecutor and a
+thread of its own. The burst groups (:class:`gastro_ros.bursts.BurstSubscriptions`) do not
+linger then: the peer's messages come from the same thread. ``--executor-threads per-node``, or
+``GASTRO_EXECUTOR=single`` (rclpy's SingleThreadedExecutor everywhere), gives each node an
+executor and a thread of its own, the sim and the controller lingering for their next messages
+inside their callbacks (GIL released while waiting). The log names each executor.
 
-Command line, as a node's: ``ros2 run gastro_sim graph [--nodes LIST] --ros-args -r
-__ns:=/gastro --params-file FILE ...``. Sections address the nodes by their names
-(``/**/sim``, ...). A ``-r __node:=NAME`` (``scripts/launch.sh`` adds one) is dropped: the nodes
-keep their own names. The parameter files are checked whole at start, as
+Command line, as a node's: ``ros2 run gastro_sim graph [--nodes LIST] [--executor-threads
+shared|per-node] --ros-args -r __ns:=/gastro --params-file FILE ...``. Sections address the
+nodes by their names (``/**/sim``, ...). A ``-r __node:=NAME`` (``scripts/launch.sh`` adds one)
+is dropped: the nodes keep their own names. The parameter files are checked whole at start, as
 ``scripts/launch.sh`` checks a graph of processes (:mod:`gastro_ros.graph_parameters`): a value
 that no node here declares, or a section that reaches none, stops the process with exit 2, one
 line per problem naming file and line. The process ends when the sim ends its run
@@ -39,18 +41,21 @@ import rclpy
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 
+from gastro_ros.bursts import set_lingering_allowed
 from gastro_ros.graph_parameters import DeclaredParameters, graph_problems, read_sections
 from gastro_ros.parameter_files import override_names, parameter_files, syntax_problems
 from gastro_ros.rclpy_private import RCLError
 from gastro_ros.spin import (
     ExecutorChoiceError,
     NodeStartupError,
+    executor_choice,
     make_executor,
+    never_run_entities,
     spin_executor,
     startup_error_line,
 )
 
-__all__ = ['NODES', 'main', 'without_node_remap']
+__all__ = ['NODES', 'executor_groups', 'main', 'without_node_remap']
 
 #: the nodes this process can hold, in the order they are built (the recorder first: it
 #: subscribes to the graph's topics before anything is published on them)
@@ -102,6 +107,9 @@ def main(args: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='graph', description=__doc__.split('\n\n')[0])
     parser.add_argument('--nodes', default=','.join(NODES),
                         help=f'which nodes, comma-separated (default {",".join(NODES)})')
+    parser.add_argument('--executor-threads', choices=('shared', 'per-node'), default='shared',
+                        help='shared (default): the nodes the events executor can run share '
+                        'one executor and thread; per-node: an executor and a thread each')
     options = parser.parse_args(own)
     chosen = [name.strip() for name in options.nodes.split(',') if name.strip()]
     unknown = sorted(set(chosen) - set(NODES))
@@ -129,7 +137,7 @@ def main(args: Sequence[str] | None = None) -> int:
         problems = _command_line_problems(argv, nodes)
         if problems:
             raise NodeStartupError('; '.join(problems))
-        code = _spin_each(nodes)
+        code = _spin_each(nodes, shared=options.executor_threads == 'shared')
     except (NodeStartupError, ExecutorChoiceError) as exc:
         print(f'error: {startup_error_line(exc, argv)}', file=sys.stderr)
         code = 2
@@ -147,8 +155,29 @@ def main(args: Sequence[str] | None = None) -> int:
     return code
 
 
-def _spin_each(nodes: Sequence[Node]) -> int:
-    """Spin every node on its own executor and thread until the context shuts down."""
+def executor_groups(nodes: Sequence[Node], *, shared: bool) -> list[list[Node]]:
+    """Which nodes share an executor: with ``shared``, every node the events executor can run
+    (no polled entity, :func:`gastro_ros.spin.never_run_entities`) on one, each other node on
+    one of its own; without, one per node."""
+    if not shared:
+        return [[node] for node in nodes]
+    runnable = [node for node in nodes if not never_run_entities(node)]
+    groups = [runnable] if runnable else []
+    return groups + [[node] for node in nodes if node not in runnable]
+
+
+def _spin_each(nodes: Sequence[Node], *, shared: bool = True) -> int:
+    """Spin the nodes, an executor and a thread per group (:func:`executor_groups`), until the
+    context shuts down.
+
+    Sharing needs the events executor (``GASTRO_EXECUTOR`` not ``single``): under it a message
+    published in a callback is delivered by the middleware in the publishing call and queued
+    for the same executor, so the lockstep loop (sim -> controller -> sim) runs on one thread
+    with no hand-over between threads (each waits for the scheduler and the GIL: most of a
+    step's wall time on a loaded machine, measured). The burst groups' lingering is forbidden
+    then (:func:`gastro_ros.bursts.set_lingering_allowed`): a node waiting inside its callback
+    for its peer's messages would wait for itself.
+    """
     errors: list[BaseException] = []
 
     def spin(executor: Executor, node: Node) -> None:
@@ -160,14 +189,22 @@ def _spin_each(nodes: Sequence[Node]) -> int:
             if rclpy.ok():
                 errors.append(exc)
                 rclpy.try_shutdown()
-    executors = []
+    shared = shared and executor_choice() != 'single'
+    executors: list[tuple[Executor, list[Node]]] = []
     threads = []
-    for node in nodes:
-        executor, line = make_executor([node], context=node.context)
-        node.get_logger().info(line)
-        executors.append(executor)
-        threads.append(threading.Thread(target=spin, args=(executor, node),
-                                        name=node.get_name(), daemon=True))
+    for group in executor_groups(nodes, shared=shared):
+        executor, line = make_executor(group, context=group[0].context)
+        names = ', '.join(node.get_name() for node in group)
+        if len(group) > 1:
+            if isinstance(executor, Executor):
+                # not the events executor after all (its import failed): one thread per node
+                executor.shutdown()
+                return _spin_each(nodes, shared=False)
+            set_lingering_allowed(False)
+        group[0].get_logger().info(f'{line}, thread of {names}')
+        executors.append((executor, group))
+        threads.append(threading.Thread(target=spin, args=(executor, group[0]),
+                                        name=names, daemon=True))
     for thread in threads:
         thread.start()
     try:
@@ -178,10 +215,11 @@ def _spin_each(nodes: Sequence[Node]) -> int:
         rclpy.try_shutdown()
         for thread in threads:
             thread.join(timeout=10.0)
-        for executor, node in zip(executors, nodes):
+        for executor, group in executors:
             executor.shutdown(timeout_sec=1.0)
-            # the events executor holds the node's entities: let go before they are destroyed
-            executor.remove_node(node)
+            # the events executor holds the nodes' entities: let go before they are destroyed
+            for node in group:
+                executor.remove_node(node)
     if errors:
         raise errors[0]
     return 0

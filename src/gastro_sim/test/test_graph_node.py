@@ -6,29 +6,40 @@ sequencer's core started at the phase zero it reported, and the controller core 
 test_lockstep_graph does for the four processes): the same trajectories to 1e-9 m / 1e-6 N, so
 the nodes in one process close the same loop over DDS. The per-channel topics of the contract are
 all in the bag. A parameter file with a section that reaches no node stops it with exit 2,
-naming the file and line.
+naming the file and line. The sim, sequencer and controller share one events executor (the
+log says so) where rclpy has it; the recorder, which polls, has its own.
 """
 
 from __future__ import annotations
 
+import os
 import re
 
 import numpy as np
+import rclpy
 import yaml
 from rosbags.highlevel import AnyReader
+from sensor_msgs.msg import JointState
 
 from gastro_bags.typesupport import jazzy_typestore
 from gastro_control.controllers import Controller
 from gastro_description.rig import load_rig
+from gastro_ros.polled import PolledGroup
+from gastro_ros.spin import executor_choice
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
-from gastro_sim.graph_node import without_node_remap
+from gastro_sim.graph_node import executor_groups, without_node_remap
 from gastro_testing.processes import isolated_ros_env, run_to_completion
 
 DURATION_S = 3.0
 SEED = 11
 LAGS = (0.0, 0.3, 0.6)
 START_DELAY_S = 0.8   # every channel's wave has begun (see test_lockstep_graph)
+try:
+    from rclpy.experimental import EventsExecutor  # noqa: F401 (only whether it imports)
+    SHARED = executor_choice(os.environ) != 'single'
+except ImportError:
+    SHARED = False
 
 
 def _stamp_ns(message) -> int:
@@ -68,6 +79,10 @@ def test_composed_lockstep_run_equals_batch_and_records_the_contract(tmp_path) -
     output = result.stdout + result.stderr
     assert result.returncode == 0, output[-3000:]
     assert 'run complete' in output and ' 0 timeouts' in output, output[-3000:]
+    if SHARED:
+        assert ('executor: events (rclpy.experimental.EventsExecutor), thread of sim, '
+                'sequencer, controller') in output, output[-3000:]
+        assert re.search(r'\[gastro\.recorder\]: executor: single-threaded .*polled', output)
 
     truth: dict[int, np.ndarray] = {}
     control: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -115,6 +130,23 @@ def test_composed_lockstep_run_equals_batch_and_records_the_contract(tmp_path) -
                for k, (position, _) in matched_control) < 1e-9
     assert max(np.max(np.abs(batch.force_n[k] - effort))
                for k, (_, effort) in matched_control) < 1e-6
+
+
+def test_nodes_the_events_executor_can_run_share_one_and_a_polled_node_has_its_own() -> None:
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        first, second, polled = (rclpy.create_node(name, context=context)
+                                 for name in ('first', 'second', 'polled'))
+        polled.create_subscription(JointState, 'taken', lambda message: None, 10,
+                                   callback_group=PolledGroup())
+        assert executor_groups([first, polled, second], shared=True) == [[first, second],
+                                                                          [polled]]
+        assert executor_groups([first, polled, second], shared=False) == [[first], [polled],
+                                                                           [second]]
+        assert executor_groups([polled], shared=True) == [[polled]]
+    finally:
+        rclpy.try_shutdown(context=context)
 
 
 def test_a_section_that_reaches_no_node_stops_it(tmp_path) -> None:
