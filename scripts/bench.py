@@ -88,8 +88,8 @@ BENCHES = [
      [sys.executable, 'src/gastro_actuation/bench/bench_actuation.py']),
     ('Safety core per simulated step, 1 and 64 rigs (gastro_actuation)',
      [sys.executable, 'src/gastro_actuation/bench/bench_safety_kernel.py']),
-    ('Solenoid chatter: toggles and tracking without and with the line hysteresis, noisy '
-     'sensor (gastro_actuation)',
+    ('Solenoid chatter: toggles and tracking per law, before and after the line by the '
+     "reference's force (gastro_sim)",
      [sys.executable, 'src/gastro_sim/bench/bench_chatter.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),

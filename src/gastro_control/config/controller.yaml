@@ -24,7 +24,8 @@
     sdre_rearm_s: 0.05               # re-arm a full horizon when the time to go falls below this
     velocity_filter_s: 1.0           # error-rate filter (s); keep control step / this <= ~0.2
     fl_input_weight: "profile"       # profile | force (R on M v) | acceleration (R on v, Eq. 10)
-    switching_rule: "profile"        # profile | force (sign of u) | measurement (Fig. 5c: vs 6 mm)
+    switching_rule: "profile"        # profile | feedforward (the reference's force) | force
+                                     # (sign of u) | measurement (Fig. 5c: vs 6 mm)
     force_deadband_n: 0.02           # force rule hysteresis (N)
     measurement_deadband_m: 0.0002   # measurement rule hysteresis (m)
     bumpless_time_constant_s: 0.5    # fade of the offset after a switch or a retune

@@ -28,14 +28,16 @@ __all__ = [
 ]
 
 #: ``engineered``: the laws in tracking form with the model's feedforward, FL's R on the force,
-#: lines by the force's sign; ``paper``: the laws as printed (Eqs. 5, 7, 10, PD), lines by the
-#: measurement against 6 mm (Fig. 5c). See the package README for every difference.
+#: lines by the force the reference needs; ``paper``: the laws as printed (Eqs. 5, 7, 10, PD),
+#: lines by the measurement against 6 mm (Fig. 5c). See the package README for every difference.
 PROFILES = ('engineered', 'paper')
 #: the value of an option that takes what the profile says
 PROFILE_DEFAULT = 'profile'
-#: how a channel picks its pneumatic line: by the sign of the force, or (the paper) by the
-#: measured displacement against the 6 mm neutral.
-SWITCHING_RULES = ('force', 'measurement')
+#: how a channel picks its pneumatic line: by the force the reference needs (the model's
+#: feedforward: smooth, known ahead, free of sensor noise), by the sign of the force asked, or
+#: (the paper) by the measured displacement against the 6 mm neutral
+#: (:mod:`gastro_control.allocation`; every rule holds a line the rig's minimum dwell).
+SWITCHING_RULES = ('feedforward', 'force', 'measurement')
 #: what FL's R weighs: the force the outer loop asks (M v, N) or v itself (mm/s^2).
 FL_INPUT_WEIGHTS = ('force', 'acceleration')
 #: the unit of the laws' input u (the paper never states it): N per bellows, or kPa of chamber
@@ -43,7 +45,7 @@ FL_INPUT_WEIGHTS = ('force', 'acceleration')
 U_UNITS = ('newton', 'kilopascal')
 #: each profile's choices for the options left at ``'profile'``
 _PROFILE_CHOICES = {
-    'engineered': {'switching_rule': 'force', 'fl_input_weight': 'force'},
+    'engineered': {'switching_rule': 'feedforward', 'fl_input_weight': 'force'},
     'paper': {'switching_rule': 'measurement', 'fl_input_weight': 'acceleration'},
 }
 _CHOICES = {
@@ -142,10 +144,12 @@ class ControllerConfig:
     filtered difference with time constant ``velocity_filter_s`` (see
     :class:`gastro_control.estimation.ErrorRateEstimator` for why a filter, and this value).
 
-    Pneumatics: ``switching_rule`` picks the line, with hysteresis ``force_deadband_n`` (force
-    rule) or ``measurement_deadband_m`` (measurement rule) around the switching point so the
-    solenoid does not chatter. ``bumpless_time_constant_s``: after a controller switch or a gain
-    change the outgoing command's difference fades with this time constant.
+    Pneumatics: ``switching_rule`` picks the line, with hysteresis around the switching point
+    (feedforward rule: the regulators' lower ends, from the rig; ``force_deadband_n`` for the
+    force rule and for a channel on no line yet; ``measurement_deadband_m`` for the measurement
+    rule) and the rig's minimum dwell, so the solenoid does not chatter.
+    ``bumpless_time_constant_s``: after a controller switch or a gain change the outgoing
+    command's difference fades with this time constant.
     """
 
     profile: str = _option(
@@ -169,7 +173,8 @@ class ControllerConfig:
     fl_input_weight: str = _option(
         PROFILE_DEFAULT, 'what FL R weighs: profile, force (M v) or acceleration (v, Eq. 10)')
     switching_rule: str = _option(
-        PROFILE_DEFAULT, 'pneumatic line: profile, force (its sign) or measurement (vs 6 mm)')
+        PROFILE_DEFAULT, 'pneumatic line: profile, feedforward (the reference\'s force), force '
+        '(its sign) or measurement (vs 6 mm)')
     force_deadband_n: float = _option(0.02, 'force rule hysteresis (N)')
     measurement_deadband_m: float = _option(
         2e-4, 'measurement rule hysteresis around neutral (m)')

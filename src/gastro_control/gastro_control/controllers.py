@@ -22,7 +22,8 @@ One tick (:meth:`Controller.update`):
    force per bellows (N); only the active law runs;
 3. *transfer*: :class:`~gastro_control.switching.BumplessTransfer` bridges a switch or retune;
 4. *allocate*: the one :class:`~gastro_control.allocation.ForceAllocator` turns the force into
-   pressure / vacuum commands (line rule, clamps).
+   pressure / vacuum commands (line rule on the reference's force, hysteresis, the rig's
+   minimum dwell, clamps).
 
 ``measured_position_m``: the sensed displacement per channel (m, 0..0.018, rig channel order);
 NaN marks a missing or stale channel: its outputs are zero and ``valid`` False, the others go
@@ -58,11 +59,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from gastro_control.allocation import (
-    LINE_NONE,
-    LINE_PRESSURE,
-    LINE_VACUUM,
     Allocation,
     ForceAllocator,
+    allocate_channel,
+    reference_force_n,
 )
 from gastro_control.config import ControllerConfig
 from gastro_control.estimation import ErrorRateEstimator, error_rate_channel
@@ -127,9 +127,12 @@ class Controller:
     """The control core: the active law among all four, one estimator, one allocator."""
 
     def __init__(self, rig: Rig, config: ControllerConfig | None = None, *,
-                 active: str = 'fh_sdre', compiled: bool | None = None) -> None:
+                 active: str = 'fh_sdre', compiled: bool | None = None,
+                 line_min_dwell_s: float | None = None) -> None:
         """``compiled``: the compiled tick (default: when numba is there) or always the numpy
-        path (False; True without numba is an error)."""
+        path (False; True without numba is an error). ``line_min_dwell_s``: how long a channel
+        holds a pneumatic line at least (default the rig's ``pneumatics.solenoid_min_dwell_s``;
+        0 only to measure what the dwell buys)."""
         if compiled and _NUMBA is None:
             raise ControllerInputError('compiled=True, but the compiled controller tick is off '
                                        '(numba missing or GASTRO_NUMBA=0)')
@@ -144,7 +147,8 @@ class Controller:
             self._channels, time_constant_s=self.config.velocity_filter_s)
         self.allocator = ForceAllocator(
             rig, rule=self.config.line_rule, force_deadband_n=self.config.force_deadband_n,
-            measurement_deadband_m=self.config.measurement_deadband_m)
+            measurement_deadband_m=self.config.measurement_deadband_m,
+            min_dwell_s=line_min_dwell_s)
         self.transfer = BumplessTransfer(
             self._channels, time_constant_s=self.config.bumpless_time_constant_s)
         #: whether update runs the compiled tick when the active law has one
@@ -305,15 +309,12 @@ class Controller:
         """The compiled tick's per-configuration arrays, made once (at start and at each
         reconfigure), so that a tick hands the kernel a few arrays, not thirty arguments."""
         allocator, plant = self.allocator, self.plant
-        settings = np.empty(_SETTINGS)
+        settings = np.empty(_S_ALLOCATION + len(allocator.settings))
         settings[_S_NEUTRAL] = self._neutral_m
         settings[_S_RATE_TIME_CONSTANT] = self.estimator.time_constant_s
-        settings[_S_FORCE_DEADBAND] = allocator.force_deadband_n
-        settings[_S_MEASUREMENT_DEADBAND] = allocator.measurement_deadband_m
-        settings[_S_PRESSURE_MAX] = allocator.pressure_max_pa
-        settings[_S_VACUUM_MIN] = allocator.vacuum_min_pa
         settings[_S_FEEDFORWARD] = 1.0 if self.config.feedforward else 0.0
-        settings[_S_FORCE_RULE] = 1.0 if allocator.rule == 'force' else 0.0
+        # the allocator's own settings, as allocate_channel reads them
+        settings[_S_ALLOCATION:] = allocator.settings
         self._settings = settings
         params = np.empty((_PARAMS, self._channels))
         params[_P_MASS] = plant.mass
@@ -356,8 +357,8 @@ class Controller:
             self._settings, self._params, law.kernel_vector, law.kernel_clock,
             law.kernel_table, law.kernel_index, law.kernel_params, law.kernel_state,
             estimator._last_error, estimator._last_time, estimator._rate, transfer._offset_n,
-            allocator._line, measured_position_m, reference.position_m, reference.velocity_m_s,
-            reference.acceleration_m_s2,
+            allocator._line, allocator._line_since_s, measured_position_m, reference.position_m,
+            reference.velocity_m_s, reference.acceleration_m_s2,
             sample_times_s if sample_times_s is not None else measured_position_m, out, flags]
         try:
             status = tick(*arguments)
@@ -387,8 +388,8 @@ class Controller:
         """The compiled tick's configuration and state, for a compiled caller that ticks this
         core itself from ``t_s`` on (the simulator's batch runs, ``gastro_sim.run_kernel``):
         the active law's compiled tick (:func:`compiled_tick`), then its arguments
-        ``settings`` to ``line``, in order. None when :meth:`update` would not run that tick
-        alone at ``t_s`` (:meth:`kernel_refusal` says why, naming the law): no compiled tick, a
+        ``settings`` to ``line_since_s``, in order. None when :meth:`update` would not run that
+        tick alone at ``t_s`` (:meth:`kernel_refusal` says why, naming the law): no compiled tick, a
         law the compiled tick cannot run, a law table filled in Python (FH-SDRE on channels
         of different models), a hand-over pending, a transfer offset still fading, or a
         subclass with an ``update`` of its own (a caller ticking the kernel would bypass it).
@@ -401,7 +402,7 @@ class Controller:
         return (_tick_of(type(law)), self._settings, self._params, law.kernel_vector,
                 law.kernel_clock, law.kernel_table, law.kernel_index, law.kernel_params,
                 law.kernel_state, estimator._last_error, estimator._last_time, estimator._rate,
-                transfer._offset_n, allocator._line)
+                transfer._offset_n, allocator._line, allocator._line_since_s)
 
     def kernel_refusal(self, t_s: float) -> str | None:
         """Why :meth:`kernel_arguments` gives None at ``t_s`` (naming the law), or None."""
@@ -465,11 +466,16 @@ class Controller:
                      reference: ReferenceSample, *, sample_times_s: np.ndarray | None = None,
                      velocity_m_s: np.ndarray | None = None) -> ChannelCommands:
         """:meth:`update` on the parts' objects, in numpy (the fallback; the same numbers)."""
-        demand, valid = self.compute_demand(
-            t_s, dt_s, measured_position_m, reference, sample_times_s=sample_times_s,
-            velocity_m_s=velocity_m_s)
+        observation = self.observe(t_s, measured_position_m, reference,
+                                   sample_times_s=sample_times_s, velocity_m_s=velocity_m_s)
+        demand, valid = self.demand(t_s, dt_s, observation), observation.valid
         force = self.transfer.apply(float(t_s), demand, valid)
-        allocation = self.allocator.allocate(force, measured_position_m, valid)
+        plant, ref = self.plant, observation.reference
+        feedforward_n = reference_force_n.py_func(
+            plant.mass, plant.k_t, plant.c_t, ref.position_mm, ref.velocity_mm_s,
+            ref.acceleration_mm_s2)
+        allocation = self.allocator.allocate(float(t_s), force, measured_position_m, valid,
+                                             feedforward_n=feedforward_n)
         self.last_allocation = allocation
         return ChannelCommands(t_s=float(t_s), force_n=allocation.applied_force_n,
                                pressure_cmd_pa=allocation.pressure_cmd_pa,
@@ -493,10 +499,9 @@ _STATUS_TEXT = {
                       'finite and >= 0)',
 }
 #: the position of ``measured`` in the compiled tick's arguments (the inputs follow it)
-_A_MEASURED = 17
-# settings (scalars of the configuration)
-(_S_NEUTRAL, _S_RATE_TIME_CONSTANT, _S_FORCE_DEADBAND, _S_MEASUREMENT_DEADBAND, _S_PRESSURE_MAX,
- _S_VACUUM_MIN, _S_FEEDFORWARD, _S_FORCE_RULE, _SETTINGS) = range(9)
+_A_MEASURED = 18
+# settings (scalars of the configuration; from _S_ALLOCATION on the allocator's settings)
+(_S_NEUTRAL, _S_RATE_TIME_CONSTANT, _S_FEEDFORWARD, _S_ALLOCATION) = range(4)
 # rows of params (per channel)
 _P_MASS, _P_K_T, _P_C_T, _P_INPUT_GAIN, _P_AREA, _PARAMS = range(6)
 
@@ -507,8 +512,9 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
                           law_params: np.ndarray, law_state: np.ndarray,
                           last_error: np.ndarray, last_time: np.ndarray,
                           rate_state: np.ndarray, offset_n: np.ndarray, line: np.ndarray,
-                          measured: np.ndarray, ref_position_m: np.ndarray,
-                          ref_velocity_m_s: np.ndarray, ref_acceleration_m_s2: np.ndarray,
+                          line_since_s: np.ndarray, measured: np.ndarray,
+                          ref_position_m: np.ndarray, ref_velocity_m_s: np.ndarray,
+                          ref_acceleration_m_s2: np.ndarray,
                           sample_times_s: np.ndarray, out: np.ndarray, flags: np.ndarray) -> int:
     """:meth:`Controller.update_numpy` channel by channel, in place (for the compiler).
 
@@ -526,7 +532,8 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
     i's gains on e and e_dot are ``gains[gain_index[i]]``, its parameters and state the
     columns i of ``law_params`` and ``law_state``),
     :class:`BumplessTransfer` without a pending hand-over (the offset faded by ``fade``) and
-    :class:`ForceAllocator`, with the same expressions in the same order. Updates the
+    the allocator's own :func:`~gastro_control.allocation.allocate_channel` on the reference's
+    force (:func:`~gastro_control.allocation.reference_force_n`). Updates the
     estimator's, transfer's and allocator's state arrays; ``out`` rows: pressure, vacuum,
     applied force, velocity estimate (m/s), the transfer's output force; ``flags`` rows: valid,
     saturated.
@@ -538,7 +545,8 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
             or (has_times and sample_times_s.shape[0] != channels)
             or last_error.shape[0] != channels or last_time.shape[0] != channels
             or rate_state.shape[0] != channels or offset_n.shape[0] != channels
-            or line.shape[0] != channels or gain_index.shape[0] != channels
+            or line.shape[0] != channels or line_since_s.shape[0] != channels
+            or gain_index.shape[0] != channels
             or out.shape[0] < 5 or out.shape[1] != channels
             or flags.shape[0] < 2 or flags.shape[1] != channels or gains.shape[1] != 2
             or law_params.shape[1] != channels or law_state.shape[1] != channels):
@@ -548,12 +556,8 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
         return status
     neutral_m = settings[_S_NEUTRAL]
     rate_time_constant_s = settings[_S_RATE_TIME_CONSTANT]
-    force_deadband_n = settings[_S_FORCE_DEADBAND]
-    measurement_deadband_m = settings[_S_MEASUREMENT_DEADBAND]
-    pressure_max_pa = settings[_S_PRESSURE_MAX]
-    vacuum_min_pa = settings[_S_VACUUM_MIN]
     feedforward = settings[_S_FEEDFORWARD] != 0.0
-    force_rule = settings[_S_FORCE_RULE] != 0.0
+    allocation_settings = settings[_S_ALLOCATION:]
     # the channels nearly always share one sample spacing: one exponential per tick, not one
     # per channel (an ensemble's wide rig has hundreds)
     keep_spacing = math.nan
@@ -594,37 +598,12 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
         else:
             force = 0.0
             offset_n[i] = 0.0
-        # -- allocation
-        allocation_valid = valid and math.isfinite(force)
-        chosen = line[i]
-        if force_rule:
-            if force > force_deadband_n:
-                chosen = LINE_PRESSURE
-            if force < -force_deadband_n:
-                chosen = LINE_VACUUM
-        else:
-            above = measured[i] > neutral_m + measurement_deadband_m
-            below = measured[i] < neutral_m - measurement_deadband_m
-            if above:
-                chosen = LINE_PRESSURE
-            if below:
-                chosen = LINE_VACUUM
-            if not above and not below and chosen == LINE_NONE:
-                if force > force_deadband_n:
-                    chosen = LINE_PRESSURE
-                if force < -force_deadband_n:
-                    chosen = LINE_VACUUM
-        if not allocation_valid:
-            chosen = LINE_NONE
-        line[i] = chosen
-        demand_pa = (force if allocation_valid else 0.0) / area_m2
-        pressure = min(max(demand_pa, 0.0), pressure_max_pa) if chosen == LINE_PRESSURE else 0.0
-        vacuum = min(max(demand_pa, vacuum_min_pa), 0.0) if chosen == LINE_VACUUM else 0.0
-        saturated = allocation_valid and (
-            demand_pa > pressure_max_pa and chosen == LINE_PRESSURE
-            or demand_pa < vacuum_min_pa and chosen == LINE_VACUUM)
-        out[0, i] = pressure + 0.0
-        out[1, i] = vacuum + 0.0
+        # -- allocation (the allocator's own arithmetic)
+        line[i], line_since_s[i], pressure, vacuum, saturated = allocate_channel(
+            t_s, allocation_settings, area_m2, line[i], line_since_s[i], force,
+            reference_force_n(mass, k_t, c_t, ref_mm, ref_vel, ref_acc), measured[i], valid)
+        out[0, i] = pressure
+        out[1, i] = vacuum
         out[2, i] = (pressure + vacuum) * area_m2
         out[3, i] = velocity_estimate
         out[4, i] = force
@@ -675,7 +654,7 @@ def _allocation(pressure_cmd_pa: np.ndarray, vacuum_cmd_pa: np.ndarray,
 #: which Controller.update converts, instead of compiling another version)
 _SIGNATURE = ('i8(f8, b1, b1, f8, f8[::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], i8[::1], '
               'f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[::1], f8[::1], i8[::1], f8[::1], '
-              'f8[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], b1[:, ::1])')
+              'f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], b1[:, ::1])')
 _NUMBA = load_numba()
 #: each law class's compiled tick, made on first use
 _TICKS: dict[type, object] = {}
@@ -715,7 +694,8 @@ def _tick_of(law_class: type):
         f'controller_tick_loops__{key}'))
     # numba's cache looks at this file only: the law's (and its calls') files count too
     sources = {inspect.getsourcefile(function) for function in (
-        law_class.prepare, law_class.step, *law_class.kernel_calls.values())}
+        law_class.prepare, law_class.step, *law_class.kernel_calls.values(),
+        allocate_channel.py_func)}
     sources.add(sys.modules['gastro_control.estimation'].__file__)
     drop_stale_cache(tick, sources=sorted({*sources, sys.modules[__name__].__file__}))
     tick.compile(_SIGNATURE)

@@ -65,7 +65,8 @@ def test_update_is_the_documented_composition(rig, name, profile) -> None:
     allocator = ForceAllocator(rig, rule=config.line_rule,
                                force_deadband_n=config.force_deadband_n,
                                measurement_deadband_m=config.measurement_deadband_m)
-    law = build_laws(NominalPlant.from_rig(rig, u_unit=config.u_unit), config)[name]
+    plant = NominalPlant.from_rig(rig, u_unit=config.u_unit)
+    law = build_laws(plant, config)[name]
     neutral = rig.course.neutral_m
     for k in range(600):
         t = k * DT
@@ -80,7 +81,9 @@ def test_update_is_the_documented_composition(rig, name, profile) -> None:
         reference = ReferenceState(ref_mm, ref.velocity_m_s * 1000.0,
                                    ref.acceleration_m_s2 * 1000.0)
         force = law.update(t, DT, state, reference) + 0.0   # no switch: no transfer offset
-        expected = allocator.allocate(force, measured, np.ones(channels, dtype=bool))
+        # the line by the reference's force: the nominal plant's own feedforward formula
+        expected = allocator.allocate(t, force, measured, np.ones(channels, dtype=bool),
+                                      feedforward_n=plant.feedforward_n(reference))
         np.testing.assert_array_equal(out.pressure_cmd_pa, expected.pressure_cmd_pa)
         np.testing.assert_array_equal(out.vacuum_cmd_pa, expected.vacuum_cmd_pa)
         np.testing.assert_array_equal(out.force_n, expected.applied_force_n)
@@ -127,7 +130,9 @@ def test_switch_keeps_lines_and_rate_and_rearms_the_incoming_horizon(rig) -> Non
 
 def test_reconfigure_changes_profile_and_keeps_the_warm_state(rig) -> None:
     channels = len(rig.channels)
-    controller = Controller(rig, ControllerConfig(), active='pd')
+    # (the force rule before and after: a change of rule moves lines, which is no bump of
+    # the transfer's)
+    controller = Controller(rig, ControllerConfig(switching_rule='force'), active='pd')
     assert controller.allocator.rule == 'force'
     forces = []
     for k in range(300):

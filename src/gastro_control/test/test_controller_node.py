@@ -289,9 +289,13 @@ def test_readings_stamped_in_the_future_do_not_poison_the_channel(env, tmp_path)
     good ones: refused while they last (pa1 zeroed), and from the good readings on pa1 is
     answered like ma2, which saw the same readings throughout (issue 25: ~12 s of commands
     down to -80 kPa after such a burst)."""
+    # (the line by the force's sign: a channel back from refused readings takes its line at
+    # once, one that held its line holds it the rig's minimum dwell, so under the default rule
+    # the two may differ for up to 1 s where the reference's force crosses zero: a property
+    # of the lines, not of the timing tested here)
     process = start_controller(env, tmp_path, '-p', 'rate_hz:=100.0', '-p',
                                'measurement_max_age_s:=0.5',  # a loaded test machine
-                               '-p', 'health_reaction:=report')
+                               '-p', 'health_reaction:=report', '-p', 'switching_rule:=force')
     harness = Harness(env)
     clock = harness.node.get_clock()
     omega = 2.0 * math.pi * 0.05

@@ -124,7 +124,10 @@ OPEN_LOOP_RMSE_MM = AMPLITUDE_M * 1000.0 * OMEGA * DT / (2.0 * math.sqrt(2.0))
 
 
 def test_open_loop_rmse_is_the_hold_delay(rig) -> None:
-    controller = make_controller('open_loop', rig)
+    # (the line by the force's sign, as the derivation assumes: the default line rule holds
+    # the line until the reference's force passes the other regulator's lower end, and this
+    # ideal plant, unlike the rig, would take the force inside that band: +12 % here)
+    controller = make_controller('open_loop', rig, ControllerConfig(switching_rule='force'))
     times, y, r, *_ = run_closed_loop(rig, controller, duration_s=60.0, dt_s=DT)
     errors = window_rmse_mm(times, y, r, 20.0)
     np.testing.assert_allclose(errors, OPEN_LOOP_RMSE_MM, rtol=0.10)
@@ -176,11 +179,14 @@ def test_pd_rmse_matches_its_frequency_response(rig) -> None:
 def test_literal_fl_holds_an_error_the_force_weighted_one_removes(rig) -> None:
     # R on v literally: the outer loop's force is M v ~ 1e-5 N/mm, nothing pulls an error back;
     # it wanders with the hold errors instead of decaying.
+    # (the line by the force's sign: the laws' own forces reach this ideal plant, whatever the
+    # reference's force says of the line)
     results = {}
+    rule = {'velocity_filter_s': TAU_F, 'switching_rule': 'force'}
     for name, config in (
-            ('literal', ControllerConfig(fl_input_weight='acceleration', velocity_filter_s=TAU_F)),
-            ('force', ControllerConfig(velocity_filter_s=TAU_F)),
-            ('sdre', ControllerConfig(velocity_filter_s=TAU_F))):
+            ('literal', ControllerConfig(fl_input_weight='acceleration', **rule)),
+            ('force', ControllerConfig(**rule)),
+            ('sdre', ControllerConfig(**rule))):
         controller = make_controller('fh_sdre' if name == 'sdre' else 'fl_lqr', rig, config)
         times, y, r, *_ = run_closed_loop(rig, controller, duration_s=10.0, dt_s=DT,
                                           initial_offset_mm=1.0)

@@ -177,26 +177,32 @@ def test_fig_5c_line_rule_with_its_deadband(rig) -> None:
         out = controller.update(t, 0.005, np.full(channels, measured_m), reference)
         return out, controller.allocator.line
 
+    # (ticks further apart than the rig's minimum dwell, 1 s, unless the dwell is the point)
+    dwell = rig.pneumatics.solenoid_min_dwell_s
+    assert controller.allocator.min_dwell_s == dwell == pytest.approx(1.0)
     # above 6 mm + band: the pressure line, even while the law asks to pull (commands 0 Pa)
     out, line = tick(0.0, NEUTRAL_M + 2 * band, NEUTRAL_M - 0.002)
     assert np.all(line == LINE_PRESSURE)
     assert np.all(out.pressure_cmd_pa == 0.0) and np.all(out.vacuum_cmd_pa == 0.0)
     # inside the deadband the line holds
-    out, line = tick(0.005, NEUTRAL_M - 0.5 * band, NEUTRAL_M - 0.002)
+    out, line = tick(0.5, NEUTRAL_M - 0.5 * band, NEUTRAL_M - 0.002)
     assert np.all(line == LINE_PRESSURE)
-    # below 6 mm - band: the vacuum line, pulling toward a lower reference
-    out, line = tick(0.010, NEUTRAL_M - 2 * band, NEUTRAL_M - 0.002)
+    # below 6 mm - band, but the pressure line is held for less than the dwell: it stays
+    out, line = tick(0.995 * dwell, NEUTRAL_M - 2 * band, NEUTRAL_M - 0.002)
+    assert np.all(line == LINE_PRESSURE) and np.all(out.vacuum_cmd_pa == 0.0)
+    # once held the dwell: the vacuum line, pulling toward a lower reference
+    out, line = tick(dwell, NEUTRAL_M - 2 * band, NEUTRAL_M - 0.002)
     assert np.all(line == LINE_VACUUM) and np.all(out.vacuum_cmd_pa < 0.0)
     # and it holds inside the band on the way back up
-    out, line = tick(0.015, NEUTRAL_M + 0.5 * band, NEUTRAL_M + 0.002)
+    out, line = tick(dwell + 1.5, NEUTRAL_M + 0.5 * band, NEUTRAL_M + 0.002)
     assert np.all(line == LINE_VACUUM) and np.all(out.pressure_cmd_pa == 0.0)
-    out, line = tick(0.020, NEUTRAL_M + 2 * band, NEUTRAL_M + 0.002)
+    out, line = tick(dwell + 2.0, NEUTRAL_M + 2 * band, NEUTRAL_M + 0.002)
     assert np.all(line == LINE_PRESSURE) and np.all(out.pressure_cmd_pa > 0.0)
 
 
 def test_one_parameter_selects_the_profile(rig) -> None:
     engineered, literal = ControllerConfig(), ControllerConfig(profile='paper')
     assert (engineered.line_rule, engineered.fl_weighting, engineered.feedforward) == (
-        'force', 'force', True)
+        'feedforward', 'force', True)
     assert (literal.line_rule, literal.fl_weighting, literal.feedforward) == (
         'measurement', 'acceleration', False)

@@ -189,14 +189,15 @@
         output_full_scale_v: 10.0        # op-amp output at 100 % PWM duty
         pressure_full_scale_pa: 500000.0 # ITV0030: 0-10 V -> 0-0.5 MPa
         vacuum_full_scale_pa: -100000.0  # ITV0090: 0-10 V -> 0 to -100 kPa
-        # 3/2-way valve response. The safety core's line hysteresis (off unless asked for:
-        # actuation line_hysteresis) derives from it: a line is held at least 50x this (1 s:
-        # each switch costs this time without force, at most 2 % of the time, rig.py
-        # MAX_SWITCHING_SHARE) and chosen on the demand averaged over that dwell
-        # (docs/safety.md, "No solenoid chatter")
+        # 3/2-way valve response. The minimum dwell on a line derives from it: a line is held
+        # at least 50x this (1 s: each switch costs this time without force, at most 2 % of the
+        # time, rig.py MAX_SWITCHING_SHARE), by the controller's allocation (always) and by the
+        # safety core's line hysteresis (the net, off unless asked for: actuation
+        # line_hysteresis; docs/safety.md, "No solenoid chatter")
         solenoid_switch_time_s: 0.02
-        # the regulators' lower ends: a smaller average demand is not produced (the regulator
-        # vents), so with the hysteresis it switches no line
+        # the regulators' lower ends: a smaller demand is not produced (the regulator vents),
+        # so it switches no line (the controller's band around the reference's force, the
+        # safety core's hysteresis)
         pressure_regulator_min_pa: 1000.0    # ITV0030: 0.001 MPa
         vacuum_regulator_min_pa: -1300.0     # ITV0090: about -1.3 kPa
         solenoid_energized_line: "pressure"   # de-energized = vacuum line = safe line

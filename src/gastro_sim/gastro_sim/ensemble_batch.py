@@ -442,7 +442,7 @@ def _run_of(tick):
     # the rig step's parts, the controller tick's and the law's
     import inspect
     parts = [*step_kernel.PARTS, 'gastro_control.controllers', 'gastro_control.estimation',
-             run_kernel.__name__]
+             'gastro_control.allocation', run_kernel.__name__]
     law_files = {inspect.getsourcefile(function) for function in (
         tick.py_func.__globals__['_law_prepare'].py_func,
         tick.py_func.__globals__['_law_step'].py_func)}

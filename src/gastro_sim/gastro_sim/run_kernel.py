@@ -65,7 +65,7 @@ def run_loops(start, stop, first_row, dt_s, substeps, normals_per_step, motion_e
     ``stamp_s``, ``follow`` and the reference rows (steps, channels): one reference for every
     member); recorded at rows ``first_row + k`` of ``record``. Returns the plant state after.
 
-    ``controller``: (controller_tick_loops' arguments from ``settings`` to ``line``, its
+    ``controller``: (controller_tick_loops' arguments from ``settings`` to ``line_since_s``, its
     ``out`` and ``flags``, and scratch arrays for the sample times and the three
     reference rows laid out per member (members x channels)). ``rig_head``, ``rig_middle``,
     ``rig_tail``: step_loops' arguments around the commands and around the plant state.
@@ -73,7 +73,7 @@ def run_loops(start, stop, first_row, dt_s, substeps, normals_per_step, motion_e
     and chamber arrays (members, steps, channels). ``result``: see ``R_*``.
     """
     (settings, params, vector, clock, gains, gain_index, law_params, law_state, last_error,
-     last_time, rate_state, offset_n, line_state, out, flags, times, wide_position,
+     last_time, rate_state, offset_n, line_state, line_since_s, out, flags, times, wide_position,
      wide_velocity, wide_acceleration) = controller
     (constants, member_rows, safety_f, safety_i, safety_params, estop, verdicts) = rig_head
     (samples_seen, valid, new_sample, not_latched, motion_constants, motion_area, motion_span,
@@ -108,8 +108,8 @@ def run_loops(start, stop, first_row, dt_s, substeps, normals_per_step, motion_e
                 wide_acceleration[index] = ref_acceleration[k, c]
         tick = _tick(stamp, True, False, 0.0, settings, params, vector, clock, gains,
                      gain_index, law_params, law_state, last_error, last_time, rate_state,
-                     offset_n, line_state, wire.reshape(size), wide_position, wide_velocity,
-                     wide_acceleration, times, out, flags)
+                     offset_n, line_state, line_since_s, wire.reshape(size), wide_position,
+                     wide_velocity, wide_acceleration, times, out, flags)
         if tick != 0:
             result[R_CODE] = STOP_CONTROLLER
             result[R_CONTROLLER_STATUS] = tick

@@ -46,10 +46,12 @@ def test_pd_uses_the_least_effort(model_based: str) -> None:
 
 def test_sawtooth_keeps_the_ordering_fh_sdre_against_pd() -> None:
     # Paper: sawtooth RMSE FH-SDRE 0.79 < PD 1.92 mm, "the tendency consistent" with the
-    # sinusoid. Here the margin is small (~5-7 %): every law loses most of its error at the
-    # sawtooth's jump, which ~0.1 s of pneumatics cannot follow.
+    # sinusoid. Here the margin is small (~3-5 %): every law loses most of its error at the
+    # sawtooth's jump, which ~0.1 s of pneumatics cannot follow. (Measured 2026-12-22: FH-SDRE
+    # 1.282, PD 1.318 mm, 0.973; PD gained 1.2 % when the line came to follow the reference's
+    # force, from 1.333 mm, FH-SDRE 1.280.)
     model_based, pd = figures('fh_sdre', 'sawtooth'), figures('pd', 'sawtooth')
-    assert model_based.mean_rmse_mm < 0.97 * pd.mean_rmse_mm
+    assert model_based.mean_rmse_mm < 0.985 * pd.mean_rmse_mm
     assert pd.mean_control_norm < 0.9 * model_based.mean_control_norm
 
 
