@@ -3,7 +3,9 @@
 A watcher process (a child subreaper: ``prctl(PR_SET_CHILD_SUBREAPER)``, so every process that
 loses its parent below it is re-parented to it, whatever session or group it moved to and
 whatever environment it has) starts ``pytest`` on a real graph test, waits until the graph's
-nodes run, sends the signal to pytest alone (as a runner or the OOM killer does; a terminal's
+nodes run (and, for the lockstep graph, until the inner test says so: ``held_graph.py``
+holds its graph running until a signal, so the signal lands mid-run), sends the signal to pytest
+alone (as a runner or the OOM killer does; a terminal's
 Ctrl-C would reach the whole group, which is easier), and then lists what still runs below it
 until nothing does or 90 s pass. The check is independent of how the plugin finds the run's
 processes: the kernel's parent links, not the reaper's list or token.
@@ -11,6 +13,7 @@ processes: the kernel's parent links, not the reaper's list or token.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import signal
@@ -24,6 +27,16 @@ from gastro_testing.processes import isolated_ros_env
 
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parents[3]
+HELD_GRAPH = Path(__file__).with_name('held_graph.py')
+
+
+def _held_marker() -> str:
+    """held_graph.MARKER (a file pytest does not collect, loaded by path)."""
+    spec = importlib.util.spec_from_file_location('held_graph', HELD_GRAPH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.MARKER
+
 
 WATCHER = r'''
 import ctypes, json, os, signal, subprocess, sys, time
@@ -32,6 +45,7 @@ PR_SET_CHILD_SUBREAPER = 36
 if ctypes.CDLL(None, use_errno=True).prctl(PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) != 0:
     sys.exit('prctl(PR_SET_CHILD_SUBREAPER) failed')
 signum, log_path, ready = int(sys.argv[1]), sys.argv[2], sys.argv[3].split(',')
+marker = sys.argv[4].encode()  # a line the inner test prints once its graph runs ('': none)
 me = os.getpid()
 
 
@@ -59,11 +73,12 @@ def descendants():
 
 with open(log_path, 'wb') as log:
     run = subprocess.Popen([sys.executable, '-m', 'pytest', '-q', '-s', '-p', 'no:cacheprovider',
-                            *sys.argv[4:]], stdout=log, stderr=subprocess.STDOUT)
+                            *sys.argv[5:]], stdout=log, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + 240.0
     while run.poll() is None and time.monotonic() < deadline:
         commands = [command for _, command in descendants()]
-        if all(any(pattern in command for command in commands) for pattern in ready):
+        if (all(any(pattern in command for command in commands) for pattern in ready)
+                and marker in open(log_path, 'rb').read()):
             break
         time.sleep(0.1)
     was_ready = run.poll() is None and time.monotonic() < deadline
@@ -87,13 +102,15 @@ with open(log_path, 'wb') as log:
 '''
 
 CHROMIUM = Path('/usr/bin/chromium')
+# (inner test file, what must run before the signal, the line the inner test prints first)
 BROWSER = ('src/gastro_console/test/test_browser.py', 'chromium,/lib/gastro_sim/sim,'
-           '/lib/gastro_console/console')
-# the signal goes once all three run. Known race (left open): the run is short, so a signal
-# can land in the test's teardown (exit 0); an earlier one, sent before the sequencer starts,
-# landed in the start of a process and was lost (a run that carried on to its end)
-LOCKSTEP = ('src/gastro_sim/test/test_lockstep_graph.py',
-            '/lib/gastro_sim/sim,/lib/gastro_control/controller,/lib/gastro_sequencer/sequencer')
+           '/lib/gastro_console/console', '')
+# A graph held running until the signal (held_graph.py), which it awaits by its printed line:
+# a short graph test (the lockstep comparison ran 4 s) let the signal land in its teardown
+# (exit 0) or, sent as the sequencer started, in a process start where it was lost.
+LOCKSTEP = (str(HELD_GRAPH.relative_to(ROOT)),
+            '/lib/gastro_sim/sim,/lib/gastro_control/controller,/lib/gastro_sequencer/sequencer',
+            _held_marker())
 
 
 @pytest.mark.parametrize(('signum', 'graph'), [
@@ -105,7 +122,7 @@ LOCKSTEP = ('src/gastro_sim/test/test_lockstep_graph.py',
 ], ids=['SIGKILL-browser', 'SIGTERM-browser', 'SIGINT-lockstep', 'SIGHUP-lockstep',
         'SIGKILL-lockstep'])
 def test_a_stopped_run_leaves_no_process(tmp_path, signum, graph) -> None:
-    test_file, ready = graph
+    test_file, ready, marker = graph
     if 'chromium' in ready and not CHROMIUM.exists():
         if os.environ.get('CI') == 'true':
             pytest.fail(f'{CHROMIUM} missing; with CI=true the browser test must run')
@@ -116,7 +133,8 @@ def test_a_stopped_run_leaves_no_process(tmp_path, signum, graph) -> None:
     env['GASTRO_TEST_DOMAINS'] = env['ROS_DOMAIN_ID']
     log = tmp_path / 'pytest.log'
     watcher = subprocess.run(
-        [sys.executable, '-c', WATCHER, str(int(signum)), str(log), ready, str(ROOT / test_file)],
+        [sys.executable, '-c', WATCHER, str(int(signum)), str(log), ready, marker,
+         str(ROOT / test_file)],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=420, start_new_session=True)
     assert watcher.returncode == 0, watcher.stderr
     report = json.loads(watcher.stdout.strip().splitlines()[-1])
