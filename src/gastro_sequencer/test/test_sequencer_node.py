@@ -67,14 +67,30 @@ class Probe:
                         and all(client.service_is_ready() for client in self.clients.values())
                         and self.parameters.service_is_ready(),
                         timeout_s=20.0, spin=self.spin), 'sequencer did not come up'
+        # an empty request changes nothing: it may be repeated (see call)
+        assert self.call(self.parameters, SetParameters.Request(), repeatable=True).results == []
 
-    def call(self, client, request):
-        future = client.call_async(request)
-        assert wait_for(future.done, timeout_s=10.0, spin=self.spin), 'no service reply'
-        return future.result()
+    def call(self, client, request, *, repeatable: bool = False):
+        """The service's reply to ``request``.
 
-    def trigger(self, name: str) -> Trigger.Response:
-        return self.call(self.clients[name], Trigger.Request())
+        service_is_ready() sees only this side's matches: the server may serve the first request
+        before its reply writer has matched this client's reply reader, and then drops the
+        reply (Fast DDS's rmw waits only briefly for that match; a loaded machine takes longer:
+        one call in a suite run got no reply in 10 s although service_is_ready() held). So the
+        first call on each client is one whose repeat changes nothing more than it did
+        (``repeatable``), sent again while unanswered, as a real client retries a lost call.
+        Once a reply came the path stays matched, and every later call is made once.
+        """
+        deadline = time.monotonic() + 30.0
+        while True:
+            future = client.call_async(request)
+            if wait_for(future.done, timeout_s=2.0 if repeatable else 10.0, spin=self.spin):
+                return future.result()
+            client.remove_pending_request(future)  # a late reply to it is dropped
+            assert repeatable and time.monotonic() < deadline, 'no service reply'
+
+    def trigger(self, name: str, *, repeatable: bool = False) -> Trigger.Response:
+        return self.call(self.clients[name], Trigger.Request(), repeatable=repeatable)
 
     def set_parameters(self, **values: object):
         request = SetParameters.Request()
@@ -137,6 +153,13 @@ def wall_clock_node(tmp_path_factory):
     probe = Probe(env)
     try:
         probe.wait_connected()
+        # each service's first reply (Probe.call), by calls whose repeat changes nothing more:
+        # restart leaves the wave running (however often sent), so start is refused; stop
+        # leaves it stopped, so start then succeeds
+        assert probe.trigger('restart', repeatable=True).success
+        assert not probe.trigger('start', repeatable=True).success
+        probe.trigger('stop', repeatable=True)
+        assert probe.trigger('start').success
         yield process, probe
     finally:
         probe.close()
@@ -253,8 +276,9 @@ def test_sim_time_stamps_follow_clock(tmp_path: Path) -> None:
     probe = Probe(env)
     try:
         probe.wait_connected()
-        # before /clock runs, there is no time to call phase zero
-        assert not probe.trigger('start').success
+        # before /clock runs, there is no time to call phase zero (refused, however often sent:
+        # the first call on the client may be repeated, see Probe.call)
+        assert not probe.trigger('start', repeatable=True).success
         clock = Clock()
         clock.clock = seconds_to_stamp(100.0)
         assert wait_for(lambda: probe.clock.get_subscription_count() > 0, timeout_s=20.0,
