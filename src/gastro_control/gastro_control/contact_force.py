@@ -20,7 +20,12 @@ so ``F`` is the pneumatic force less the bellows' own. Three things make that us
   noise through the estimator's own filters (their noise gain for white noise, an upper bound
   for the filtered readings the sensors node publishes), the identified model's 95 %
   intervals (k, c, the pneumatic timing) at the present operating point, and, for a channel
-  without an identified model, the envelope's +-30 % on k and c. ``in_contact`` is
+  without an identified model, the envelope's +-30 % on k and c. And the **force scale**:
+  pressure and displacement alone fix ``A / k`` and ``A / c``, never ``A`` (``identify``
+  writes ``k`` for the rig file's nominal area), so every force here is the true one times
+  ``A_nominal / A_true``; the pneumatic force's relative error is the rig file's
+  ``health.area_uncertainty`` (a 95 % bound, so 1.96 sigma), a term no identification
+  narrows; only a force reference (a force sensor, a weight on the ring) would. ``in_contact`` is
   ``F > z sd`` with ``z`` = 5: one-sided Gaussian false-alarm probability 2.9e-7 per
   independent estimate; with the low-pass's correlation (about ``1 / (2 bandwidth)`` = 0.25 s)
   that is ~0.1 false contact per channel per day of running on a model inside its intervals.
@@ -80,6 +85,7 @@ class ContactForceModel:
     lag_sd_s: float = 0.0               # the pneumatic timing's 1 sigma (lag and dead time)
     noise_sd_m: float = math.nan        # measured displacement noise (NaN: not measured)
     identified: bool = False
+    area_sd_ratio: float = 0.0          # 1 sigma relative error of A p (the force scale)
 
 
 def contact_force_models(rig: Rig, *, default_noise_sd_m: float = 1.0e-4
@@ -91,7 +97,8 @@ def contact_force_models(rig: Rig, *, default_noise_sd_m: float = 1.0e-4
     span = rig.course.max_m - rig.course.neutral_m
     for channel in rig.channels:
         common = dict(area_m2=channel.effective_area_m2, area_slope=rig.bellows.area_slope,
-                      neutral_m=rig.course.neutral_m, span_m=span)
+                      neutral_m=rig.course.neutral_m, span_m=span,
+                      area_sd_ratio=rig.health.area_uncertainty / 1.96)
         found = channel.identified
         if found is None:
             k, c = rig.rispa.k_t_n_per_m, rig.rispa.c_t_ns_per_m
@@ -176,6 +183,7 @@ class ContactForceEstimator:
         self._c_sd = field('damping_sd_ns_per_m')
         self._lag_sd = field('lag_sd_s')
         self._noise = field('noise_sd_m')
+        self._area_sd = field('area_sd_ratio')
         if sensor.cutoff_hz > 0.0:
             self._sos = signal.butter(sensor.order, sensor.cutoff_hz, fs=1.0 / self._dt,
                                       output='sos')
@@ -303,7 +311,8 @@ class ContactForceEstimator:
             + (self._c * self._noise * self._noise_gain_rate) ** 2
             + (self._k_sd * np.abs(d)) ** 2
             + (self._c_sd * np.abs(self._rate)) ** 2
-            + (self._area * self._lag_sd * np.abs(self._pressure_rate)) ** 2)
+            + (self._area * self._lag_sd * np.abs(self._pressure_rate)) ** 2
+            + (self._area_sd * pneumatic_seen) ** 2)
         force = np.where(valid, self._force, np.nan)
         return ContactForceEstimate(force_n=force, sd_n=np.where(valid, sd, np.nan),
                                     in_contact=valid & (self._force > CONTACT_Z * sd))

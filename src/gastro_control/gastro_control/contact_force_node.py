@@ -2,11 +2,20 @@
 
 Thin shell over :class:`gastro_control.contact_force.ContactForceEstimator`. Subscribes (relative,
 the graph runs in ``/gastro``) ``<ch>/displacement`` (sensor_msgs/Range), ``<ch>/pressure_cmd``
-and ``<ch>/vacuum_cmd`` (sensor_msgs/FluidPressure); publishes ``<ch>/contact_force``
-(geometry_msgs/WrenchStamped: ``wrench.force.x`` = the force the contents push the ring back
-with, outward, N; header.stamp = the measurement's stamp, frame_id = the channel) and
-``/diagnostics`` (per channel: the estimate, its standard deviation, whether it reads as
-contact; which channels run on Table 3 because the rig file has not identified them).
+and ``<ch>/vacuum_cmd`` (sensor_msgs/FluidPressure); publishes (geometry_msgs/WrenchStamped:
+``wrench.force.x`` = the force the contents push the ring back with, outward, N; header.stamp =
+the measurement's stamp, frame_id = the channel):
+
+* ``<ch>/contact_force/estimated`` for every channel;
+* ``<ch>/contact_force``, the channel's one contact force that consumers (admittance, console,
+  analysis) read, only for a channel the rig file gives no ``force_sensor``: where it gives one,
+  the sensors node publishes the measured force there, and this node refuses to be a second
+  publisher of it (one topic, one source; docs/contact.md). Should another node publish a
+  ``<ch>/contact_force`` this node publishes too, /diagnostics says so (ERROR);
+
+and ``/diagnostics`` (per channel: the estimate, its standard deviation, whether it reads as
+contact; which channels run on Table 3 because the rig file has not identified them; which are
+measured elsewhere).
 
 It ticks at ``rate_hz`` on the node clock (sim time aware) with the latest measurement and
 command of each channel; a channel whose measurement is older than the rig's
@@ -31,6 +40,7 @@ from gastro_ros.qos import COMMAND_QOS, SENSOR_QOS
 from gastro_ros.spin import declare_rig, spin_node
 from gastro_ros.stamps import ns_to_sec_nanosec, stamp_to_ns
 from gastro_ros.topics import (
+    contact_force_estimated_topic,
     contact_force_topic,
     displacement_topic,
     pressure_cmd_topic,
@@ -80,8 +90,19 @@ class ContactForceNode(Node):
         self._vacuum = np.zeros(count)
         self._last_tick_ns: int | None = None
         self.diagnostics = DiagnosticsReporter(self)
-        self._publishers = [self.create_publisher(WrenchStamped, contact_force_topic(name),
-                                                  SENSOR_QOS) for name in self.channel_names]
+        #: channels whose <ch>/contact_force the sensors node publishes from a force sensor
+        self.measured_channels = tuple(channel.name for channel in self.rig.channels
+                                       if channel.force_sensor is not None)
+        self._estimated_publishers = [
+            self.create_publisher(WrenchStamped, contact_force_estimated_topic(name), SENSOR_QOS)
+            for name in self.channel_names]
+        # the channel's contact force only where nothing measures it: never a second source
+        self._publishers = [
+            None if name in self.measured_channels
+            else self.create_publisher(WrenchStamped, contact_force_topic(name), SENSOR_QOS)
+            for name in self.channel_names]
+        self._duplicates: tuple[str, ...] = ()
+        self._last_graph_check_ns: int | None = None
         for index, name in enumerate(self.channel_names):
             self.create_subscription(Range, displacement_topic(name),
                                      lambda msg, i=index: self._on_displacement(i, msg),
@@ -100,6 +121,11 @@ class ContactForceNode(Node):
                    if sensor.cutoff_hz > 0 else 'sensor readings assumed unfiltered')
         self.get_logger().info(f'contact force for {count} channels at {values["rate_hz"]:g} Hz; '
                                f'{assumed}')
+        if self.measured_channels:
+            self.get_logger().info(
+                f'{", ".join(self.measured_channels)}: measured by a force sensor (rig file '
+                f'{self.rig.source}): its contact_force comes from the sensors node; the '
+                'estimate goes to <ch>/contact_force/estimated only')
         if nominal:
             self.get_logger().warning(
                 f'{", ".join(nominal)}: no identified model in the rig file, so the estimate '
@@ -109,6 +135,8 @@ class ContactForceNode(Node):
                              'waiting for measurements', [
                                  ('sensor_filter', assumed),
                                  ('table3_channels', ', '.join(nominal) or 'none'),
+                                 ('measured_channels',
+                                  ', '.join(self.measured_channels) or 'none'),
                                  ('contact_z', CONTACT_Z)], condition=Condition.WAITING)
 
     def _on_displacement(self, index: int, msg: Range) -> None:
@@ -138,16 +166,44 @@ class ContactForceNode(Node):
                 int(self._stamp_ns[index]))
             msg.header.frame_id = name
             msg.wrench.force.x = float(estimate.force_n[index])
-            self._publishers[index].publish(msg)
+            self._estimated_publishers[index].publish(msg)
+            if self._publishers[index] is not None:
+                self._publishers[index].publish(msg)
+        self._check_duplicates(now_ns)
         wide = (f'estimating ({", ".join(self._nominal)} on Table 3: wide until identified)'
                 if self._nominal else 'estimating')
+        level = Level.WARN if self._nominal else Level.OK
+        if self._duplicates:
+            level = Level.ERROR
+            wide = (f'{", ".join(self._duplicates)}: another node publishes the contact force '
+                    'this node estimates (two sources for one channel): give the channel its '
+                    'force_sensor in the rig file, or stop the other publisher')
         self.diagnostics.set(
-            Status.CONTACT_FORCE, Level.WARN if self._nominal else Level.OK, wide, [
+            Status.CONTACT_FORCE, level, wide, [
                 (name, f'{force:.3f} +- {sd:.3f} N{" contact" if contact else ""}'
                  if np.isfinite(force) else 'stale')
                 for name, force, sd, contact in zip(self.channel_names, estimate.force_n,
-                                                    estimate.sd_n, estimate.in_contact)],
+                                                    estimate.sd_n, estimate.in_contact)]
+            + [('measured_channels', ', '.join(self.measured_channels) or 'none'),
+               ('table3_channels', ', '.join(self._nominal) or 'none')],
             condition=Condition.OK)
+
+
+    def _check_duplicates(self, now_ns: int) -> None:
+        """Once a second (node clock): channels whose <ch>/contact_force has a publisher
+        besides this node's (the graph, not the rig file, says so)."""
+        if self._last_graph_check_ns is not None and now_ns - self._last_graph_check_ns < 1e9:
+            return
+        self._last_graph_check_ns = now_ns
+        duplicates = tuple(name for name, publisher in zip(self.channel_names, self._publishers)
+                           if publisher is not None
+                           and self.count_publishers(contact_force_topic(name)) > 1)
+        if duplicates and duplicates != self._duplicates:
+            self.get_logger().error(
+                f'{", ".join(duplicates)}: another node publishes <ch>/contact_force beside '
+                'this estimate; give the channel its force_sensor in the rig file (the '
+                'estimate then stays on <ch>/contact_force/estimated) or stop the other one')
+        self._duplicates = duplicates
 
 
 def main(args: list[str] | None = None) -> int:
