@@ -10,7 +10,8 @@ estimate m/s, effort = commanded force N) and ``/diagnostics``.
 Parameters: :data:`PARAMETERS`, the node's own (``controller`` switchable at run time and
 bumpless, ``trigger``: ``timer`` ticks at ``rate_hz`` on the node clock with the latest
 measurements, ``measurements`` ticks as soon as every live channel has a measurement with one new
-stamp, for the lockstep simulator) and every field of
+stamp, for the lockstep simulator; until the first reference arrives, that tick waits for it as
+it waits for a measurement) and every field of
 :class:`gastro_control.config.ControllerConfig` under its own name, declared from the field. A
 bad value at start stops the node with one line naming the file and key (or ``-p``) it came
 from; at run time it is refused with the reason and the running state is kept.
@@ -156,6 +157,9 @@ class ControllerNode(Node):
         self._first_stamp_ns: int | None = None
         self._last_tick_s: float | None = None
         self._last_lockstep_ns: int | None = None
+        # a lockstep step whose measurements are all here, waiting for the first reference
+        self._step_awaiting_reference_ns: int | None = None
+        self._reference_heard = False
         self._preview: ReferencePreview | None = None
         self._channel_status: list[tuple[int, str, str]] = [(-1, '', '')] * count
         self._channel_values_t: float | None = None
@@ -347,6 +351,7 @@ class ControllerNode(Node):
             self._try_lockstep_tick(stamp_ns)
 
     def _on_reference(self, msg: JointTrajectory) -> None:
+        self._reference_heard = True
         try:
             preview = ReferencePreview.from_points(
                 stamp_s=stamp_to_seconds(msg.header.stamp), joint_names=list(msg.joint_names),
@@ -359,11 +364,18 @@ class ControllerNode(Node):
             self.diagnostics.set(Status.CONTROLLER_REFERENCE, Level.WARN,
                                  'reference refused, keeping the previous one',
                                  [(DETAIL_KEY, str(exc))], condition=Condition.REFUSED)
+            self._release_step_awaiting_reference()
             return
         self._preview = preview
         self.diagnostics.set(Status.CONTROLLER_REFERENCE, Level.OK, 'reference received', [
             ('points', len(preview.times_s)),
             ('ahead_s', f'{preview.end_s - preview.times_s[0]:.3f}')])
+        self._release_step_awaiting_reference()
+
+    def _release_step_awaiting_reference(self) -> None:
+        waiting, self._step_awaiting_reference_ns = self._step_awaiting_reference_ns, None
+        if waiting is not None and self._trigger == 'measurements':
+            self._try_lockstep_tick(waiting)
 
     # -- ticks --------------------------------------------------------------------------------
     def _on_timer(self) -> None:
@@ -408,6 +420,19 @@ class ControllerNode(Node):
                 ages_s[index] = (stamp_ns - seen) * 1e-9
             else:
                 return
+        if not self._reference_heard:
+            # The simulator starts once it has a reference; this node can discover the sequencer
+            # later than the simulator did (seconds, under load). Ticking now would begin the
+            # run with zeroed commands, so the step waits for the first reference (reliable, and
+            # the sequencer sends its latest to each new subscriber) as it waits for a
+            # measurement. One that is heard and refused releases it: the step then runs zeroed,
+            # saying why. Without any reference the simulator's step timeout moves the run on.
+            if self._step_awaiting_reference_ns is None:
+                self.diagnostics.set(Status.CONTROLLER_REFERENCE, Level.WARN,
+                                     'waiting for the first reference (a lockstep step waits '
+                                     'for it)', [], condition=Condition.WAITING)
+            self._step_awaiting_reference_ns = stamp_ns
+            return
         self._last_lockstep_ns = stamp_ns
         self._tick(stamp_ns * 1e-9, reasons, stamp_ns, ages_s=ages_s)
 

@@ -242,6 +242,36 @@ def test_lockstep_answers_every_measurement_with_its_stamp(env, tmp_path) -> Non
         process.stop()
 
 
+def test_lockstep_step_waits_for_the_first_reference(env, tmp_path) -> None:
+    """A lockstep step whose measurements came before any reference is answered once the
+    reference arrives, with commands from that reference (the simulator starts on a reference
+    of its own, and this node can discover the sequencer seconds later under load): never with
+    the zeroed commands of a channel that has no reference."""
+    process = start_controller(env, tmp_path, '-p', 'trigger:=measurements')
+    harness = Harness(env)
+    try:
+        assert wait_for(harness.connected, timeout_s=20.0, spin=harness.spin), process.output()
+        for channel in CHANNELS:
+            harness.publish_displacement(channel, 100.0, 0.0055)
+        assert wait_for(lambda: (harness.diagnostic('controller: reference') is not None and
+                                 harness.diagnostic('controller: reference').message.startswith(
+                                     'waiting for the first reference')),
+                        timeout_s=10.0, spin=harness.spin), process.output()
+        harness.spin_for(0.2)
+        assert harness.commands_at(100.0) == {}, 'answered before any reference'
+        harness.send_reference(100.0)
+        assert wait_for(lambda: len(harness.commands_at(100.0)) == 2 * len(CHANNELS),
+                        timeout_s=10.0, spin=harness.spin), process.output()
+        answer = harness.commands_at(100.0)
+        # 0.5 mm below a reference of 6 mm that rises: every channel pushes
+        for channel in CHANNELS:
+            assert answer[(channel, 'pressure_cmd')] > 0.0, (channel, answer)
+        assert harness.diagnostic('controller: reference').message == 'reference received'
+    finally:
+        harness.close()
+        process.stop()
+
+
 def test_a_reading_no_bellows_can_have_is_refused_and_its_channel_zeroed(env, tmp_path) -> None:
     """-1 m (the Range says 0 .. 0.018 m, the course too) is refused at the door: pa1 answers
     0 Pa / 0 Pa for it, /diagnostics says why, and the next good reading is used at once."""

@@ -6,6 +6,10 @@ the message onto the core. Time is the node's clock (``use_sim_time`` aware).
 Topic ``reference`` (relative; ``/gastro/reference`` in the gastro namespace): header.stamp =
 now, joint_names = rig channels in order, ``preview_points`` points at time_from_start
 ``k * preview_dt_s`` (point 0 = now) with positions (m), velocities (m/s), accelerations (m/s^2).
+A subscriber that matches after a message was published gets the latest one at once (as a
+transient-local topic would give it, but open to volatile subscribers, which the contract
+allows): on sim time the next tick may be far off in wall time, since only the simulator moves
+the clock, and a lockstep controller waits for its first reference.
 Services ``~/start``, ``~/stop``, ``~/restart`` (std_srvs/Trigger); the reply's message says the
 phase-zero time. With ``autostart`` the wave starts at the first timer tick (on sim time that is
 the first tick after /clock runs, not the meaningless time 0 before it). If the clock jumps
@@ -21,6 +25,7 @@ from collections.abc import Sequence
 
 from builtin_interfaces.msg import Duration as DurationMsg
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.event_handler import PublisherEventCallbacks, QoSPublisherMatchedInfo
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -101,7 +106,10 @@ class SequencerNode(Node):
         self._pending_autostart = bool(self.get_parameter('autostart').value)
         self._last_tick: Time | None = None
 
-        self._publisher = self.create_publisher(JointTrajectory, 'reference', REFERENCE_QOS)
+        self._last_message: JointTrajectory | None = None
+        self._publisher = self.create_publisher(
+            JointTrajectory, 'reference', REFERENCE_QOS,
+            event_callbacks=PublisherEventCallbacks(matched=self._on_subscriber_matched))
         self._diagnostics = DiagnosticsReporter(self)
         self.create_service(Trigger, '~/start', self._on_start)
         self.create_service(Trigger, '~/stop', self._on_stop)
@@ -247,7 +255,12 @@ class SequencerNode(Node):
             self._pending_autostart = False
             self._sequencer.start(ns_to_s(now.nanoseconds))
             self._report()
-        self._publisher.publish(self._message(now))
+        self._last_message = self._message(now)
+        self._publisher.publish(self._last_message)
+
+    def _on_subscriber_matched(self, info: QoSPublisherMatchedInfo) -> None:
+        if info.current_count_change > 0 and self._last_message is not None:
+            self._publisher.publish(self._last_message)
 
     def _message(self, now: Time) -> JointTrajectory:
         step_ns = s_to_ns(self._preview_dt_s)

@@ -16,8 +16,11 @@ Modes (parameter ``mode``):
 * ``lockstep``: the simulator owns time. It publishes /clock = t_k, then every displacement
   stamped t_k, then waits until every channel's pressure_cmd AND vacuum_cmd stamped t_k arrived
   (or ``lockstep_timeout_s`` of wall time passed: counted and reported on /diagnostics, the held
-  commands are used) and steps the plant to t_k+1. A wall-clock (steady) timer is the watchdog;
-  a node-clock timer would never fire on a clock that only this node moves. Before the first
+  commands are used) and steps the plant to t_k+1. The first step waits up to
+  ``lockstep_first_step_timeout_s`` instead: a controller that came up with the graph may still
+  be discovering the sequencer (seconds under load), and waits for its first reference. A
+  wall-clock (steady) timer is the watchdog; a node-clock timer would never fire on a clock that
+  only this node moves. Before the first
   measurement it runs a warm-up: /clock advances one step per ``warmup_period_s`` of wall time,
   the plant waits at rest, until the command publishers and displacement subscribers exist and
   (``start_after_reference``) a reference arrived plus ``start_delay_s`` of sim time.
@@ -97,6 +100,9 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('step_s', -1.0, "step (s); negative: the file's", read_only=True),
     ParameterSpec('lockstep_timeout_s', 1.0, 'lockstep: wall time to wait for the commands of a '
                   'step (s)', '0.001 .. 3600', low=1e-3, high=3600.0, read_only=True),
+    ParameterSpec('lockstep_first_step_timeout_s', 30.0, 'lockstep: wall time to wait for the '
+                  "commands of the run's first step (s; the graph may still be discovering "
+                  'itself)', '0.001 .. 3600', low=1e-3, high=3600.0, read_only=True),
     ParameterSpec('warmup_period_s', 0.005, 'lockstep warm-up: wall time between /clock steps '
                   'before the run starts (s)', '0.0001 .. 10', low=1e-4, high=10.0,
                   read_only=True),
@@ -135,6 +141,7 @@ class SimNode(Node):
         self._dt = self._config.step_s
         self._mode = str(values['mode'])
         self._timeout_s = float(values['lockstep_timeout_s'])
+        self._first_step_timeout_s = float(values['lockstep_first_step_timeout_s'])
         self._max_duration_s = float(values['max_duration_s'])
         self._min_subscribers = int(values['min_displacement_subscribers'])
         try:
@@ -396,7 +403,7 @@ class SimNode(Node):
             self._warmup_tick()
             return
         waited = self._steady_s() - self._wait_started
-        if waited > self._timeout_s:
+        if waited > (self._timeout_s if self._steps else self._first_step_timeout_s):
             self._timeouts += 1
             missing = [name for name, p, v in zip(self._names, self._have_pressure,
                                                   self._have_vacuum) if not (p and v)]

@@ -13,6 +13,11 @@ Hermite over 50 ms spacing), the batch evaluates the wave itself. On the smooth 
 differs by ~1e-12 m; near a kink (a wave starting from the hold) by far more, so the run starts
 after every channel's wave began. What remains could only grow if it flipped the rounding of a
 sensor count (~0.4 um) or of an ITV command step (122 Pa) and it does not in this run.
+
+The run begins when the simulator has a reference; under load the controller can discover the
+sequencer seconds later. Its first step then waits for the reference (the sequencer sends its
+latest to each new subscriber) and the simulator waits up to ``lockstep_first_step_timeout_s``
+for that step: before both, about 1 run in 4 began with zeroed commands and differed by 0.1-2 mm.
 """
 
 from __future__ import annotations
