@@ -10,12 +10,16 @@ ratios, not the absolute times). Figures:
 * closed loop through the real graph on wall time at 100, 200 and 500 Hz: measurement-to-command
   latency p50/p99/max and missed ticks (goal: 200 Hz with p99 under 2 ms), the nodes as
   processes, in one process, and a plain rclpy echo node as reference - scripts/bench_latency.py
+* a node's executor cost: CPU per 200 Hz tick of a 7-topic node under rclpy's
+  SingleThreadedExecutor and under its EventsExecutor (what gastro_ros.spin picks where it is
+  right) - scripts/bench_executor.py
 * controller cost per tick for all seven channels, and a naive DRE reference - gastro_control
 * CPU per batch step of the controller core (each law, 7 and 448 channels) and of the
   sequencer's sample, beside the 50 us budget of a whole step at 100x real time -
   gastro_control/bench/tick_rate.py
 * the simulator's real-time factor: batch (in-process); graph lockstep (the make demo runs) as
-  processes and in one process, beside the 5x goal - scripts/bench_lockstep.py
+  processes and in one process (one events executor, one per node, single-threaded), beside
+  the 5x goal, with the CPU per step - scripts/bench_lockstep.py
 * a 64-run sweep (10 s simulated each) on the local process pool and on a dask LocalCluster:
   simulated seconds per wall second beside real time - gastro_sim/bench/sweep_rate.py
 * analysis throughput on a 10-minute 200 Hz bag beside rosbags' raw read - gastro_bags
@@ -54,12 +58,16 @@ BENCHES = [
      'fake buses',
      [sys.executable, 'scripts/bench_footprint.py', '--console', '--json',
       '{tmp}/footprint.json']),
-    ('Closed loop through the graph (latency, missed ticks), processes / one process / the '
-     'plain echo node',
+    ('Closed loop through the graph (latency, missed ticks), processes / one process (one '
+     'executor, an executor per node) / the plain echo node',
      [sys.executable, 'scripts/bench_latency.py', '--duration', '10',
       '--json', '{tmp}/latency.json']),
+    ('A node\'s executor cost, SingleThreadedExecutor against EventsExecutor (gastro_ros.spin)',
+     [sys.executable, 'scripts/bench_executor.py', '--seconds', '10', '--json',
+      '{tmp}/executor.json']),
     ('Lockstep real-time factor through the graph (the make demo runs), processes / one '
-     'process, beside the 5x goal',
+     'process (one events executor, one per node, single-threaded executors), beside the 5x '
+     'goal, with the CPU per step',
      [sys.executable, 'scripts/bench_lockstep.py', '--seconds', '10', '--json',
       '{tmp}/lockstep.json']),
     ('Controller cost per tick (gastro_control)',

@@ -17,10 +17,11 @@ which covers the measurement leaving the sim, sim -> controller transport, the c
 and controller -> probe transport (the same one hop the rig's actuation node sees).
 A measurement set that no command answers is a missed tick.
 
-Three graphs per rate, in the same run (``--variants``): ``processes`` (each node its own
-process, scripts/launch.sh), ``one process`` (``ros2 run gastro_sim graph``: the same node
-classes composed in one process, gastro_sim.graph_node), and the reference ``echo``: the sim
-with a plain rclpy node in place of the controller, default executor, one callback per
+Four graphs per rate, in the same run (``--variants``): ``processes`` (each node its own
+process, scripts/launch.sh), ``one`` (``ros2 run gastro_sim graph``: the same node classes
+composed in one process, gastro_sim.graph_node, on one events executor and thread),
+``one-per-node`` (the same with an executor and a thread per node), and the reference ``echo``:
+the sim with a plain rclpy node in place of the controller, default executor, one callback per
 displacement that publishes that channel's two commands stamped with it (no control law, no
 checks): the floor of a Python node's message path on this machine, at this load.
 
@@ -54,6 +55,7 @@ from gastro_testing.processes import default_signals, isolated_ros_env, test_dom
 ROOT = Path(__file__).resolve().parent.parent
 GOAL_P99_MS = 2.0
 LABELS = {'processes': 'processes', 'one': 'one process (graph)',
+          'one-per-node': 'one process, executor per node',
           'echo': 'reference: plain echo node'}
 
 
@@ -62,7 +64,7 @@ def graph_domains() -> tuple[int, int]:
     return test_domains() if os.environ.get('GASTRO_TEST_DOMAINS') else (102, 215)
 
 
-VARIANTS = ('processes', 'one', 'echo')
+VARIANTS = ('processes', 'one', 'one-per-node', 'echo')
 
 
 def echo_node() -> int:
@@ -103,9 +105,10 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path, 
     params.write_text(yaml.safe_dump(overlay))
     logs = work / f'logs_{rate_hz:g}_{variant}'
     logs.mkdir(parents=True, exist_ok=True)
-    if variant == 'one':
+    if variant in ('one', 'one-per-node'):
+        threads = ['--executor-threads', 'per-node'] if variant == 'one-per-node' else []
         command = ['ros2', 'run', 'gastro_sim', 'graph', '--nodes', 'sim,sequencer,controller',
-                   '--ros-args', '-r', '__ns:=/gastro', '--params-file', str(params)]
+                   *threads, '--ros-args', '-r', '__ns:=/gastro', '--params-file', str(params)]
     else:
         nodes = ['gastro_sim:sim', 'gastro_sequencer:sequencer']
         if variant == 'processes':
