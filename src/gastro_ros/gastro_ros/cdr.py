@@ -29,7 +29,7 @@ from gastro_ros.stamps import ns_to_sec_nanosec, sec_nanosec_to_s
 __all__ = ['CdrError', 'decode_fluid_pressure', 'decode_fluid_pressure_ns', 'decode_joint_state',
            'decode_range', 'decode_range_ns', 'decode_range_reading_ns', 'decode_trajectory',
            'decode_uint16', 'decode_wrench_force_x', 'encode_clock', 'encode_fluid_pressure',
-           'encode_joint_state', 'encode_range', 'header_stamp_ns']
+           'encode_joint_state', 'encode_joint_trajectory', 'encode_range', 'header_stamp_ns']
 
 
 class CdrError(ValueError):
@@ -298,6 +298,33 @@ def encode_fluid_pressure(stamp_ns: int, frame_id: str, fluid_pressure: float,
     buffer = _header_bytes(stamp_ns, frame_id)
     buffer += _pad(buffer, 8)
     return buffer + struct.pack('<dd', fluid_pressure, variance)
+
+
+def encode_joint_trajectory(stamp_ns: int, frame_id: str, joint_names: Sequence[str],
+                            offsets_ns: Sequence[int], positions: np.ndarray,
+                            velocities: np.ndarray, accelerations: np.ndarray) -> bytes:
+    """trajectory_msgs/JointTrajectory: one point per offset (``time_from_start``), row k of
+    ``positions`` / ``velocities`` / ``accelerations`` (points, joints) its values, no effort.
+
+    What the sequencer publishes at 50 Hz (21 points): building the message classes cost ~1 ms
+    per message on a loaded machine, most of the sequencer's CPU."""
+    parts = bytearray(_header_bytes(stamp_ns, frame_id))
+    parts += _pad(parts, 4) + struct.pack('<I', len(joint_names))
+    for name in joint_names:
+        encoded = name.encode('utf-8') + b'\x00'
+        parts += _pad(parts, 4) + struct.pack('<I', len(encoded)) + encoded
+    rows = [np.ascontiguousarray(values, dtype='<f8') for values in
+            (positions, velocities, accelerations)]
+    parts += _pad(parts, 4) + struct.pack('<I', len(offsets_ns))
+    for index, offset_ns in enumerate(offsets_ns):
+        for values in rows:
+            row = values[index]
+            parts += _pad(parts, 4) + struct.pack('<I', row.size)
+            if row.size:
+                parts += _pad(parts, 8) + row.tobytes()
+        parts += _pad(parts, 4) + struct.pack('<I', 0)           # effort: empty
+        parts += struct.pack('<iI', *_split_ns(offset_ns))
+    return bytes(parts)
 
 
 def encode_joint_state(stamp_ns: int, frame_id: str, names: Sequence[str],

@@ -4,12 +4,14 @@ leaves alignment padding uninitialised, so those bytes are not compared)."""
 
 import math
 
+import numpy as np
 import pytest
-from builtin_interfaces.msg import Time
+from builtin_interfaces.msg import Duration, Time
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Header
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from gastro_ros.cdr import (
     CdrError,
@@ -21,6 +23,7 @@ from gastro_ros.cdr import (
     encode_clock,
     encode_fluid_pressure,
     encode_joint_state,
+    encode_joint_trajectory,
     encode_range,
     header_stamp_ns,
 )
@@ -85,6 +88,26 @@ def test_joint_state_is_rclpy_bytes(frame, names):
     ours = encode_joint_state(STAMP_NS, frame, names, position, velocity, effort)
     _same_bytes(ours, message)
     assert deserialize_message(ours, JointState) == message
+
+
+@pytest.mark.parametrize('frame', ['', 'abc', 'antrum_'])
+@pytest.mark.parametrize('names', [[], ['pa1'], ['pa1', 'pa2', 'ma1', 'ma2', 'ta1', 'ta2', 'ta3']])
+@pytest.mark.parametrize('points', [0, 1, 21])
+def test_joint_trajectory_is_rclpy_bytes(frame, names, points):
+    rng = np.random.default_rng(points + len(names))
+    values = [rng.normal(size=(points, len(names))) for _ in range(3)]
+    offsets_ns = [k * 50_000_000 + 7 * k for k in range(points)]
+    if points:
+        offsets_ns[-1] += 3_000_000_000          # a whole second in time_from_start too
+    message = JointTrajectory(header=_header(frame), joint_names=names)
+    for index, offset_ns in enumerate(offsets_ns):
+        message.points.append(JointTrajectoryPoint(
+            positions=values[0][index].tolist(), velocities=values[1][index].tolist(),
+            accelerations=values[2][index].tolist(),
+            time_from_start=Duration(sec=offset_ns // 10 ** 9, nanosec=offset_ns % 10 ** 9)))
+    ours = encode_joint_trajectory(STAMP_NS, frame, names, offsets_ns, *values)
+    _same_bytes(ours, message)
+    assert deserialize_message(ours, JointTrajectory) == message
 
 
 def test_clock_is_rclpy_bytes():

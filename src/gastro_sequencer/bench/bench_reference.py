@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Benchmark: the cost of one reference tick (evaluate the preview + build the message).
+"""Benchmark: the cost of one reference tick (evaluate the preview + serialize the message as
+the node publishes it, ``reference_bytes``).
 
 Run by hand: `source scripts/env.sh && python src/gastro_sequencer/bench/bench_reference.py`.
 Prints the mean time per tick beside the tick budget at the default 50 Hz (20 ms) as a ratio;
@@ -18,7 +19,7 @@ from rclpy.time import Time
 
 from gastro_description.rig import load_rig
 from gastro_sequencer.sequencer import Sequencer
-from gastro_sequencer.sequencer_node import reference_message
+from gastro_sequencer.sequencer_node import reference_bytes
 from gastro_sequencer.settings import SequencerSettings, build_source
 
 RATE_HZ = 50.0
@@ -35,8 +36,7 @@ def bench(label: str, sequencer: Sequencer) -> None:
         stamp_ns = now_ns + tick * 20_000_000
         started = time.perf_counter()
         values = sequencer.evaluate(np.array([(stamp_ns + o) * 1e-9 for o in offsets_ns]))
-        reference_message(Time(nanoseconds=stamp_ns), sequencer.channel_names, offsets_ns,
-                          values)
+        reference_bytes(Time(nanoseconds=stamp_ns), sequencer.channel_names, offsets_ns, values)
         durations.append(time.perf_counter() - started)
     mean_s = statistics.fmean(durations)
     budget_s = 1.0 / RATE_HZ

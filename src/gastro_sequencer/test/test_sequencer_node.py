@@ -353,3 +353,23 @@ def test_bad_parameter_at_start_is_one_line_naming_it() -> None:
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith('error: -p offset_m:=0.016: ')
     assert 'beyond the bellows course max 18 mm' in lines[0]
+
+
+def test_published_bytes_are_the_reference_message() -> None:
+    """What the node publishes (reference_bytes) reads back, through rclpy's deserializer, as
+    the message reference_message builds from the message classes."""
+    from rclpy.serialization import deserialize_message
+    from rclpy.time import Time
+
+    from gastro_sequencer.sequencer_node import reference_bytes, reference_message
+
+    sequencer = Sequencer(build_source(RIG, SequencerSettings()))
+    sequencer.restart(3.0)
+    now = Time(nanoseconds=7_250_000_001)
+    offsets_ns = [k * 50_000_000 for k in range(21)]
+    values = sequencer.evaluate(np.array([(now.nanoseconds + offset) * 1e-9
+                                          for offset in offsets_ns]))
+    assert np.ptp(values.position_m) > 0.0
+    published = deserialize_message(
+        reference_bytes(now, sequencer.channel_names, offsets_ns, values), JointTrajectory)
+    assert published == reference_message(now, sequencer.channel_names, offsets_ns, values)
