@@ -55,6 +55,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from gastro_control.model_bounds import ModelIntervals, PressureEnvelope, model_intervals
+from gastro_control.runaway import STEP_S as RUNAWAY_STEP_S
+from gastro_control.runaway import RunawayCheck
 from gastro_description.rig import Rig
 from gastro_description.signals import ChannelCommands, ReferenceSample
 
@@ -127,6 +130,9 @@ TRACKER_STEP = 0.04
 QUANTIZED_REPEATS = 0.2
 #: the median absolute deviation of a normal variable times this is its sd
 _MAD_TO_SD = 1.4826
+#: the order a channel's dangers are named in when several hold at once: a runaway first (the
+#: most specific: more force than the commands can give, a leak or a dead line gives less)
+_DANGER_ORDER = ('runaway', 'stuck_sensor', 'no_response', 'leak')
 #: ticks per closed-form run of the pressure lag (the decay's product stays far from underflow)
 _LAG_RUN = 64
 
@@ -268,6 +274,21 @@ class HealthMonitor:
                                else s.pressure_time_constant_s for m in identified])
         self.lag_s = np.maximum(self.lag_s, 1e-3)
         self.area_m2 = np.array([channel.effective_area_m2 for channel in rig.channels])
+        #: how well each channel's model is known (the identified 95 % intervals, else the
+        #: envelope): the force bound's u_k, u_c and lag error per channel
+        self.intervals: ModelIntervals = model_intervals(rig)
+        self.u_k, self.u_c = self.intervals.force_uncertainty(s.model_force_uncertainty)
+        self.lag_uncertainty_s = self.intervals.lag_uncertainty_s
+        self._envelope = PressureEnvelope(self.intervals.lag_max_s, self.intervals.delay_max_s,
+                                          low_pa=rig.limits.vacuum_min_pa,
+                                          high_pa=rig.limits.pressure_max_pa)
+        self.runaway = RunawayCheck(
+            k_n_per_m=self.k_n_per_m, c_ns_per_m=self.c_ns_per_m, stiffening=self.stiffening,
+            span_m=self.span_m, area_m2=self.area_m2, area_slope=self.area_slope,
+            intervals=self.intervals, u_k=self.u_k, u_c=self.u_c,
+            area_uncertainty=self.intervals.area_uncertainty,
+            unmodelled_force_n=s.unmodelled_force_n,
+            threshold_sigma=s.threshold_sigma)
         measured_noise = np.array([m.noise_sd_m if m is not None else math.nan
                                    for m in identified])
         quantization = np.array([m.quantization_m if m is not None else math.nan
@@ -292,6 +313,11 @@ class HealthMonitor:
         self._p_lag = np.zeros(count)
         self._last_t: float | None = None
         self._last_eval_t: float | None = None
+        self._last_runaway_t: float | None = None
+        #: the noise the danger checks took at the last hop, and its correlation (samples):
+        #: the runaway check between hops uses them
+        self._danger_noise: np.ndarray | None = None
+        self._noise_lag = 1
         self._last_sample = np.full(count, -np.inf)
         self._chunks: list[tuple[np.ndarray, ...]] = []
         self._streaks = self._new_streaks()
@@ -332,6 +358,8 @@ class HealthMonitor:
         self._streaks = self._new_streaks()
         self._chunks = []
         self._last_eval_t = None
+        self._last_runaway_t = None
+        self.runaway.reset()
         return cleared
 
     @property
@@ -383,17 +411,22 @@ class HealthMonitor:
             decay = np.exp(-(t_s - self._last_t) / self.lag_s)
             self._p_lag = commanded + (self._p_lag - commanded) * decay
         self._last_t = t_s
+        high, low = self._envelope.update(np.array([t_s]), commanded[None, :])
         finite = np.isfinite(measured) & np.isfinite(stamps)
         fresh = finite & (stamps > self._last_sample)
         self._last_sample = np.where(fresh, stamps, self._last_sample)
         self._chunks.append((np.array([t_s]), stamps[None, :], measured[None, :],
-                             self._p_lag[None, :], fresh[None, :], commanded[None, :]))
+                             self._p_lag[None, :], fresh[None, :], commanded[None, :],
+                             high, low))
         if self._last_eval_t is None:
-            self._last_eval_t = t_s
-        if t_s < self._last_eval_t + HOP_S - 1e-9:
-            return []
-        self._last_eval_t = t_s
-        return self._evaluate_window(t_s)
+            self._last_eval_t = self._last_runaway_t = t_s
+        if t_s >= self._last_eval_t + HOP_S - 1e-9:
+            self._last_eval_t = self._last_runaway_t = t_s
+            return self._evaluate_window(t_s)
+        if t_s >= self._last_runaway_t + RUNAWAY_STEP_S - 1e-9:
+            self._last_runaway_t = t_s
+            return self._runaway_step(t_s)
+        return []
 
     def observe_block(self, t_s: np.ndarray, measured_m: np.ndarray, pressure_cmd_pa: np.ndarray,
                       vacuum_cmd_pa: np.ndarray, *, sample_times_s: np.ndarray | None = None
@@ -416,6 +449,7 @@ class HealthMonitor:
         previous_t = np.concatenate(([self._last_t], t[:-1]))
         decay = np.exp(-np.maximum(t - previous_t, 0.0)[:, None] / self.lag_s)
         p_lag = self._lagged(commanded, decay)
+        high, low = self._envelope.update(t, commanded)
         self._last_t = float(t[-1])
         # a sample counts once (a late tick re-reads the one it had): fresh while its stamp is
         # later than every stamp before it
@@ -425,22 +459,30 @@ class HealthMonitor:
         fresh = finite & (stamps > latest[:-1])
         self._last_sample = latest[-1]
         if self._last_eval_t is None:
-            self._last_eval_t = float(t[0])
+            self._last_eval_t = self._last_runaway_t = float(t[0])
         raised: list[tuple[str, ChannelHealth]] = []
         start = 0
         while start < len(t):
-            due = self._last_eval_t + HOP_S - 1e-9
-            # the first tick at or past the next evaluation time
+            hop_due = self._last_eval_t + HOP_S - 1e-9
+            due = min(hop_due, self._last_runaway_t + RUNAWAY_STEP_S - 1e-9)
+            # the first tick at or past the next evaluation time (a hop, or the runaway's step)
             stop = int(np.searchsorted(t[start:], due, side='left')) + start
             if stop >= len(t):
                 self._chunks.append((t[start:], stamps[start:], measured[start:],
-                                     p_lag[start:], fresh[start:], commanded[start:]))
+                                     p_lag[start:], fresh[start:], commanded[start:],
+                                     high[start:], low[start:]))
                 break
             self._chunks.append((t[start:stop + 1], stamps[start:stop + 1],
                                  measured[start:stop + 1], p_lag[start:stop + 1],
-                                 fresh[start:stop + 1], commanded[start:stop + 1]))
-            self._last_eval_t = float(t[stop])
-            raised += self._evaluate_window(float(t[stop]))
+                                 fresh[start:stop + 1], commanded[start:stop + 1],
+                                 high[start:stop + 1], low[start:stop + 1]))
+            t_stop = float(t[stop])
+            self._last_runaway_t = t_stop
+            if t_stop >= hop_due:
+                self._last_eval_t = t_stop
+                raised += self._evaluate_window(t_stop)
+            else:
+                raised += self._runaway_step(t_stop)
             start = stop + 1
         return raised
 
@@ -462,17 +504,40 @@ class HealthMonitor:
         self._p_lag = previous.copy()
         return out
 
-    def _evaluate_window(self, t_now: float) -> list[tuple[str, ChannelHealth]]:
+    def _window(self, t_now: float) -> tuple[np.ndarray, ...]:
+        """The last ``window_s`` of ticks, as one chunk (older ones dropped)."""
         chunks = [np.concatenate(part) for part in zip(*self._chunks)]
         keep = chunks[0] > t_now - self.settings.window_s - 1e-9
-        t, stamps, measured, p_lag, fresh, commanded = (part[keep] for part in chunks)
-        self._chunks = [(t, stamps, measured, p_lag, fresh, commanded)]
+        window = tuple(part[keep] for part in chunks)
+        self._chunks = [window]
+        return window
+
+    def _runaway_step(self, t_now: float) -> list[tuple[str, ChannelHealth]]:
+        """Between hops: the runaway check alone, on the noise of the last hop."""
+        if self._danger_noise is None:
+            return []
+        t, stamps, measured, _, fresh, _, high, low = self._window(t_now)
+        if len(t) < 4:
+            return []
+        confirmed = self.runaway.evaluate(t_now, stamps, measured - self.neutral_m, fresh, t,
+                                          high, low, self._danger_noise, self._noise_lag,
+                                          ~self.flagged, HOP_S)
+        raised = []
+        for j in np.flatnonzero(confirmed):
+            verdict = ChannelHealth('runaway', t_now, self._runaway_detail(j))
+            self.flags[j] = verdict
+            self.events.append((t_now, self.channel_names[j], 'runaway'))
+            raised.append((self.channel_names[j], verdict))
+        return raised
+
+    def _evaluate_window(self, t_now: float) -> list[tuple[str, ChannelHealth]]:
+        t, stamps, measured, p_lag, fresh, commanded, high, low = self._window(t_now)
         if len(t) < 4:
             return []
         # a switch that matters: each side beyond the force the model leaves out
         least_pa = self.settings.unmodelled_force_n / self.area_m2
         return self._evaluate(t_now, t, stamps, measured - self.neutral_m, p_lag, fresh,
-                              _line_flips(commanded, least_pa))
+                              _line_flips(commanded, least_pa), (high, low))
 
     def _learn_quantization(self, r: np.ndarray, fresh: np.ndarray) -> None:
         """A quantized reading repeats exactly (a float reading with noise never does): where
@@ -502,8 +567,8 @@ class HealthMonitor:
                                / self.span_m)
 
     def _evaluate(self, t_now: float, t: np.ndarray, stamps: np.ndarray, r: np.ndarray,
-                  p: np.ndarray, fresh: np.ndarray,
-                  flips: np.ndarray) -> list[tuple[str, ChannelHealth]]:
+                  p: np.ndarray, fresh: np.ndarray, flips: np.ndarray,
+                  envelope: tuple[np.ndarray, np.ndarray]) -> list[tuple[str, ChannelHealth]]:
         s = self.settings
         z = s.threshold_sigma
         weight = fresh.astype(float)
@@ -534,6 +599,7 @@ class HealthMonitor:
         noise = np.fmax(np.fmax(tracked_or_window, window_noise), self.assumed_noise_m)
         noise = np.where(np.isfinite(noise), noise, s.unmeasured_noise_m)
         noise = np.maximum(noise, self.quantization_m / math.sqrt(12.0))
+        self._danger_noise, self._noise_lag = noise, lag
         with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             # the noise's correlation: the filtered signal moves together over ~NOISE_LAG_S
             sd_slope = noise * np.sqrt(lag / spread)
@@ -545,9 +611,9 @@ class HealthMonitor:
         residual = shown - commanded
         sd_force = np.hypot(self.c_ns_per_m * sd_slope,
                             self.k_n_per_m * (1.0 + self.stiffening) * sd_mean)
-        bound = (s.model_force_uncertainty * (self.c_ns_per_m * np.abs(slope) + np.abs(spring))
-                 + s.area_uncertainty * area * np.abs(p_mean)
-                 + area * s.lag_uncertainty_s * np.abs(p_slope)
+        bound = (self.u_c * self.c_ns_per_m * np.abs(slope) + self.u_k * np.abs(spring)
+                 + self.intervals.area_uncertainty * area * np.abs(p_mean)
+                 + area * self.lag_uncertainty_s * np.abs(p_slope)
                  + s.unmodelled_force_n + z * sd_force)
         r_range = (np.where(fresh, r, -np.inf).max(axis=0)
                    - np.where(fresh, r, np.inf).min(axis=0))
@@ -576,7 +642,11 @@ class HealthMonitor:
         push = np.sign(residual)
         toward_limit = (push * slope > z * sd_slope) | (
             np.abs(r_mean) >= 0.9 * np.where(push > 0, self.limit_m, self.neutral_m))
-        found['runaway'] = candidates & excess & toward_limit
+        # a runaway on short windows against the pressure's envelope (gastro_control.runaway):
+        # it sees the bangs of a law fighting a passing regulator, which this window averages
+        fast_runaway = self.runaway.evaluate(t_now, stamps, r, fresh, t, *envelope, noise, lag,
+                                             ~self.flagged, HOP_S)
+        found['runaway'] = (candidates & excess & toward_limit) | fast_runaway
         short = candidates & ~excess
         with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             delivered = shown / commanded
@@ -595,7 +665,7 @@ class HealthMonitor:
         return self._confirm(t_now, found, {
             'residual': residual, 'bound': bound, 'shown': shown, 'commanded': commanded,
             'r_mean': r_mean, 'window_noise': window_noise, 'tracked': tracked,
-            'evaluable': evaluable, 'flips': flips})
+            'evaluable': evaluable, 'flips': flips, 'fast_runaway': fast_runaway})
 
     def _confirm(self, t_now: float, found: dict[str, np.ndarray],
                  figures: dict[str, np.ndarray]) -> list[tuple[str, ChannelHealth]]:
@@ -605,11 +675,14 @@ class HealthMonitor:
         for name in FAULTS:
             now = response if name in ('no_response', 'leak') else found[name]
             streaks.held_s[name] = np.where(now, streaks.held_s[name] + HOP_S, 0.0)
+        # the short-window runaway check confirms on its own (two disjoint sub-windows)
+        streaks.held_s['runaway'] = np.where(figures['fast_runaway'], np.maximum(
+            streaks.held_s['runaway'], CONFIRM_S['runaway']), streaks.held_s['runaway'])
         raised = []
         for j, name in enumerate(self.channel_names):
             if self.flags[j].fault:
                 continue
-            for fault in DANGERS:
+            for fault in _DANGER_ORDER:
                 if not found[fault][j] or streaks.held_s[fault][j] < CONFIRM_S[fault] - 1e-9:
                     continue
                 verdict = ChannelHealth(fault, t_now, self._detail(fault, j, figures))
@@ -649,9 +722,19 @@ class HealthMonitor:
             return (f'{int(figures["flips"][j])} line switches in {self.settings.window_s:g} s '
                     f'at noise sd {figures["window_noise"][j] * 1e3:.4f} mm; the force checks '
                     'wait for steady commands')
+        if fault == 'runaway' and figures['fast_runaway'][j]:
+            return self._runaway_detail(j)
         return (f'bellows shows {figures["shown"][j]:.2f} N, commands give '
                 f'{figures["commanded"][j]:.2f} N (model explains +/- '
                 f'{figures["bound"][j]:.2f} N) at {at_mm:.2f} mm')
+
+    def _runaway_detail(self, j: int) -> str:
+        check = self.runaway
+        way = 'up' if check.direction[j] > 0 else 'down'
+        limit = 'most' if check.direction[j] > 0 else 'least'
+        return (f'bellows moving {way} needs {check.needed_n[j]:.2f} N, the commands can give '
+                f'{check.given_n[j]:.2f} N at {limit} (model intervals: '
+                f'{self.intervals.source[j]}) at {(check.at_m[j] + self.neutral_m) * 1e3:.2f} mm')
 
     def findings(self) -> list[ChannelHealth]:
         """Per channel: its latched danger, else its current notice, else ok."""

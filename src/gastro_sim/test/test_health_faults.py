@@ -6,9 +6,17 @@ README) and must be flagged, with its own name, within the detection time the ch
 (docs/health.md: stuck sensor 2 s, no response or leak 3 s, runaway 1 s; a noise burst, a
 notice, 2 s). A clean 60 s run of each wave raises no flag at all. Every latency is printed so a
 regression shows.
+
+The runaway's 1 s holds on a calibrated rig: the danger checks of a rig file without measured
+noise assume 0.1 mm (wide and safe) and name it within ~1.25 s. Its case runs on the rig file
+with each channel's noise as the monitor measured it on a clean run (``_calibrated_rig``: the
+noise is measured here, never taken from the simulator's settings; the model stays Table 3's).
 """
 
 from __future__ import annotations
+
+import dataclasses
+import functools
 
 import numpy as np
 import pytest
@@ -22,7 +30,7 @@ from gastro_control.health import (
     MonitoredController,
     first_flags,
 )
-from gastro_description.rig import load_rig
+from gastro_description.rig import IdentifiedModel, load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
 from gastro_sim.faults import Faults
@@ -42,12 +50,11 @@ CASES = {
                                regulator_failure_mode='stuck'), 'no_response'),
     'regulator vents': (Faults(regulator_failure=frozenset({CHANNEL}),
                                regulator_failure_mode='vent'), 'no_response'),
-    # runaway while the channel is on its pressure line; once the actuation's motion check
-    # latches it onto the safe (vacuum) line, the failed vacuum regulator passes its supply and
-    # pulls the bellows down against the commanded pressure: no response to pressure
+    # the law bangs between the lines against the passing pressure regulator, then the
+    # actuation's motion check latches the channel onto its (failed, passing) vacuum line,
+    # which pulls the bellows down against the commanded pressure: a runaway either way
     'regulator passes supply': (Faults(regulator_failure=frozenset({CHANNEL}),
-                                       regulator_failure_mode='supply'),
-                                ('runaway', 'no_response')),
+                                       regulator_failure_mode='supply'), 'runaway'),
     # a 50 ms leak loses ~70 % of a linked pair's pressure at the bellows (fill 50 ms); while
     # the commanded pressure still rises and the bellows stands still, that is no response
     'leak': (Faults(leak=frozenset({CHANNEL}), leak_time_constant_s=0.05),
@@ -55,22 +62,49 @@ CASES = {
 }
 
 
+#: the cases whose stated time holds on a calibrated rig only (see the module doc)
+CALIBRATED = {'regulator passes supply'}
+
+
 def _run(controller: str, *, faults=(), duration_s: float, reaction: str = 'report',
-         wave: str = 'sinusoid'):
-    monitor = HealthMonitor(RIG, reaction=reaction)
-    core = MonitoredController(make_controller(controller, RIG, ControllerConfig()), monitor)
-    reference = sequencer_reference(RIG, wave=wave, wave_established=True)
-    result = run_batch(RIG, SIM, core, reference, duration_s=duration_s,
+         wave: str = 'sinusoid', rig=RIG):
+    monitor = HealthMonitor(rig, reaction=reaction)
+    core = MonitoredController(make_controller(controller, rig, ControllerConfig()), monitor)
+    reference = sequencer_reference(rig, wave=wave, wave_established=True)
+    result = run_batch(rig, SIM, core, reference, duration_s=duration_s,
                        fault_schedule=list(faults))
     return monitor, result
 
 
+@functools.cache
+def _calibrated_rig():
+    """The rig file with each channel's noise as the monitor measured it over a clean 10 s run
+    (as identify would write it; the model stays Table 3's and the rig's statics)."""
+    monitor, _ = _run('fh_sdre', duration_s=10.0)
+    assert monitor.noise.acquired.all()
+    rispa = RIG.rispa
+
+    def measured(noise_m: float) -> IdentifiedModel:
+        return IdentifiedModel(
+            k_t_n_per_m=rispa.k_t_n_per_m, c_t_ns_per_m=rispa.c_t_ns_per_m,
+            stiffening=RIG.bellows.stiffening, vacuum_gain=1.0, dead_time_s=0.0,
+            lag_s=RIG.health.pressure_time_constant_s, lag_product_s2=0.0, offset_m=0.0,
+            viscoelastic_ratio=0.0, viscoelastic_time_constant_s=1.0,
+            noise_sd_m=float(noise_m), quantization_m=0.0)
+
+    return dataclasses.replace(RIG, channels=tuple(
+        dataclasses.replace(channel, identified=measured(noise))
+        for channel, noise in zip(RIG.channels, monitor.noise_sd_m)))
+
+
 @pytest.mark.parametrize('controller,case', [('fh_sdre', case) for case in CASES]
-                         + [('pd', 'regulator vents'), ('pd', 'leak')])
+                         + [('pd', 'regulator vents'), ('pd', 'leak'),
+                            ('pd', 'regulator passes supply')])
 def test_each_fault_is_flagged_by_name_in_time(case: str, controller: str) -> None:
     faults, expected = CASES[case]
+    rig = _calibrated_rig() if case in CALIBRATED else RIG
     monitor, _ = _run(controller, faults=[(FAULT_AT_S, faults)],
-                      duration_s=FAULT_AT_S + max(FLAG_WITHIN_S.values()) + 1.0)
+                      duration_s=FAULT_AT_S + max(FLAG_WITHIN_S.values()) + 1.0, rig=rig)
     first = first_flags(monitor.events)
     print(f'\n{case} ({controller}): flags {monitor.events}; expected {expected} on {CHANNEL}')
     assert set(first) == {CHANNEL}, f'flags on other channels: {monitor.events}'
