@@ -37,11 +37,13 @@ from gastro_description.rig import Rig
 __all__ = [
     'CI_FACTOR',
     'DELAY_ALLOWANCE_S',
+    'ENVELOPE_DEAD_TIME_S',
     'ENVELOPE_SPREAD',
     'IDENTIFIED_FLOOR',
     'LAG_FLOOR_S',
     'ModelIntervals',
     'PressureEnvelope',
+    'SENSOR_DELAY_S',
     'model_intervals',
 ]
 
@@ -55,10 +57,13 @@ CI_FACTOR = 2.0
 IDENTIFIED_FLOOR = 0.1
 #: the least lag spread an identified pneumatic path keeps (s)
 LAG_FLOOR_S = 0.02
-#: the longest delay from a command to the reading that shows its effect, beyond the lag: dead
-#: time up to 30 ms (the envelope), the sensors node's 10 Hz order-2 low-pass (group delay
-#: ~23 ms), a controller tick up to 20 ms late
-DELAY_ALLOWANCE_S = 0.075
+#: the envelope's longest pneumatic dead time (DESIGN.md section 9: 0-30 ms)
+ENVELOPE_DEAD_TIME_S = 0.030
+#: the delay from a reading's instant to the reading that shows it, beyond the pneumatics: the
+#: sensors node's 10 Hz order-2 low-pass (group delay ~23 ms), a tick up to 20 ms late
+SENSOR_DELAY_S = 0.045
+#: the longest delay from a command to the reading that shows its effect, beyond the lag
+DELAY_ALLOWANCE_S = ENVELOPE_DEAD_TIME_S + SENSOR_DELAY_S
 
 
 @dataclass(frozen=True)
@@ -99,7 +104,9 @@ def model_intervals(rig: Rig) -> ModelIntervals:
             lag = model.lag_s + model.dead_time_s if model is not None else (
                 s.pressure_time_constant_s)
             lag_unc.append(s.lag_uncertainty_s)
-            lag_max.append(lag + s.lag_uncertainty_s)
+            # the monitor's lag stands for lag + dead time; the envelope's delay carries the
+            # dead time, so its lag is the rest
+            lag_max.append(lag + s.lag_uncertainty_s - ENVELOPE_DEAD_TIME_S)
             sources.append('envelope (no identified intervals)' if model is not None
                            else 'envelope (not identified)')
             continue
@@ -116,7 +123,7 @@ def model_intervals(rig: Rig) -> ModelIntervals:
         second = model.lag_product_s2 / max(model.lag_s, 1e-3)
         lag_max.append(model.lag_s + second + spread_s)
         dead_high = model.dead_time_s + CI_FACTOR * half.get('dead_time_s', 0.0)
-        delay = max(delay, dead_high + DELAY_ALLOWANCE_S - 0.030)
+        delay = max(delay, dead_high + SENSOR_DELAY_S)
         sources.append('rig file ci95 (identify)')
     return ModelIntervals(
         stiffness_spread=np.array(stiffness), damping_spread=np.array(damping),
@@ -135,8 +142,9 @@ class PressureEnvelope:
     """The highest and the lowest chamber pressure each channel can have, from its commands.
 
     A first-order path ``tau p' = c(t - d) - p`` with ``tau <= lag_max_s`` and
-    ``d <= delay_s`` keeps ``p`` below ``high``: ``high`` jumps up to the largest command of
-    the last ``delay_s`` at once and decays toward it no faster than ``lag_max_s`` allows
+    ``d <= delay_s`` keeps ``p`` below ``high``: ``high`` jumps up to the largest command in
+    force over the last ``delay_s`` (and the step since the previous tick) at once and decays
+    toward it no faster than ``lag_max_s`` allows
     (at ``p = high > h``, ``p' <= (h - p) / tau <= (h - high) / lag_max``), and likewise above
     ``low``. It starts at the regulators' full range (the chamber's state is not known).
     """
@@ -165,12 +173,17 @@ class PressureEnvelope:
         at each); returns (high, low), each (n, channels), after each tick."""
         t = np.asarray(t_s, dtype=float)
         commanded = np.asarray(commanded_pa, dtype=float)
+        if len(t) == 0:
+            return np.empty_like(commanded), np.empty_like(commanded)
         times = np.concatenate((self._history_t, t))
         rows = np.vstack((self._history_c, commanded))
-        first = np.searchsorted(times, times[len(self._history_t):] - self.delay_s, side='left')
+        offset = len(self._history_t)
+        # over the step from the previous tick to this one, the chamber follows commands in
+        # force from ``delay_s`` before the previous tick on (a command holds until the next)
+        previous = np.concatenate(([self._t if self._t is not None else t[0]], t[:-1]))
+        first = np.maximum(np.searchsorted(times, previous - self.delay_s, side='right') - 1, 0)
         high_out = np.empty_like(commanded)
         low_out = np.empty_like(commanded)
-        offset = len(self._history_t)
         for k in range(len(t)):
             recent = rows[first[k]:offset + k + 1]
             top, bottom = recent.max(axis=0), recent.min(axis=0)
@@ -183,6 +196,7 @@ class PressureEnvelope:
                 self.low = np.minimum(self.low, bottom)
             self._t = float(t[k]) if self._t is None else max(self._t, float(t[k]))
             high_out[k], low_out[k] = self.high, self.low
-        keep = times > times[-1] - self.delay_s - 1e-12 if len(times) else np.zeros(0, bool)
-        self._history_t, self._history_c = times[keep], rows[keep]
+        # keep the command in force delay_s before the last tick, and every later one
+        start = max(int(np.searchsorted(times, times[-1] - self.delay_s, side='right')) - 1, 0)
+        self._history_t, self._history_c = times[start:], rows[start:]
         return high_out, low_out

@@ -148,8 +148,10 @@ class RunawayCheck:
         weight = np.where(ticks, np.maximum((0.5 * WINDOW_S) ** 2
                                             - (t - (end - 0.5 * WINDOW_S)) ** 2, 0.0), 0.0)
         weight = weight / max(float(weight.sum()), 1e-300)
-        high = weight @ np.where(ticks[:, None], high_pa, 0.0)
-        low = weight @ np.where(ticks[:, None], low_pa, 0.0)
+        # never less than a vented chamber gives (0 Pa), at every tick: a regulator or a line
+        # that loses its pressure faster than the lag allows is no response, not a runaway
+        high = weight @ np.where(ticks[:, None], np.maximum(high_pa, 0.0), 0.0)
+        low = weight @ np.where(ticks[:, None], np.minimum(low_pa, 0.0), 0.0)
         d = np.maximum(r_mean, 0.0)
         spring = self.k * (r_mean + self.stiffening * d ** 3 / (3.0 * self.span_m ** 2))
         area = self.area_m2 * (1.0 - self.area_slope * np.clip(r_mean, 0.0, self.span_m)
@@ -160,10 +162,8 @@ class RunawayCheck:
         force_high = (damper * np.where(slope > 0.0, self.c_high, self.c_low)
                       + spring * np.where(spring > 0.0, self.k_high, self.k_low))
         u_a = self.area_uncertainty
-        # never less than a vented chamber gives (0 Pa): a regulator or a line that loses its
-        # pressure faster than the lag allows is no response, not a runaway
-        push_high = area * (1.0 + u_a) * np.maximum(high, 0.0)
-        push_low = area * (1.0 + u_a) * np.minimum(low, 0.0)
+        push_high = area * (1.0 + u_a) * high
+        push_low = area * (1.0 + u_a) * low
         # each margin's sd from the noise, through the factors its own extreme took
         spring_sd = self.k * (1.0 + self.stiffening) * sd_mean
         sd_low = np.hypot(self.c * np.where(slope > 0.0, self.c_low, self.c_high) * sd_slope,
