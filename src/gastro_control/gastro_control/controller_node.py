@@ -37,6 +37,7 @@ from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from gastro_control.adaptation import GainAdaptation, scaled_config
 from gastro_control.config import (
     ControllerConfig,
     ControllerConfigError,
@@ -115,6 +116,8 @@ class ControllerNode(Node):
         if self.health.calibration_note:
             self.get_logger().warning(self.health.calibration_note)
         self._reported_findings: tuple[ChannelHealth, ...] = ()
+        # a model-mismatch or chatter notice lowers the laws' gains (gastro_control.adaptation)
+        self.adaptation = GainAdaptation()
         self.create_service(Trigger, '~/reset_health', self._on_reset_health)
         # every displacement is checked before it is used (refused ones never become state)
         self.door = ReadingDoor(self.channel_names, ReadingLimits.from_rig(self.rig))
@@ -242,7 +245,7 @@ class ControllerNode(Node):
     def _apply_changes(self, changes: _Changes) -> None:
         if changes.config != self._config:
             self._config = changes.config
-            self.controller.reconfigure(changes.config)
+            self.controller.reconfigure(scaled_config(changes.config, self.adaptation.scale))
             self.get_logger().info(f'controller options changed: {list(changes.option_names)}')
         if changes.controller is not None and changes.controller != self.controller.active:
             self.controller.switch(changes.controller)
@@ -306,7 +309,9 @@ class ControllerNode(Node):
                 ('to_clear', to_clear),
                 ('noise_sd_mm', f'{noise_mm[index]:.4f}'),
                 ('noise_source', 'rig file (identify)' if self.health.noise_measured[index]
-                 else 'measured on line (the rig file has none)')],
+                 else 'measured on line (the rig file has none)'),
+                ('gain_scale', f'{self.adaptation.scale:.3f}'),
+                ('adapted_because', self.adaptation.reason or 'none')],
                 condition=Condition.HEALTH if verdict.fault else None)
 
     def _on_reset_health(self, _request: Trigger.Request,
@@ -466,6 +471,12 @@ class ControllerNode(Node):
             log = self.get_logger().error if verdict.danger else self.get_logger().warning
             log(f'{name}: {verdict.text} ({self.health.reaction if verdict.danger else "notice"}'
                 f'; {verdict.clear_text})')
+        change = self.adaptation.update(t_s, raised)
+        if change is not None:
+            self.controller.reconfigure(scaled_config(self._config, change.scale))
+            self.get_logger().warning(f'health adaptation: gains scaled to {change.scale:.2f} '
+                                      f'({change.reason or "back to the configured gains"})')
+            self._report_health()
         if raised or tuple(self.health.findings()) != self._reported_findings:
             self._report_health()
         self._publish(tick_stamp_ns, commands, measured, live)

@@ -37,11 +37,20 @@ no_response     danger    short of the commanded force beyond the bound and the 
                           less than ``no_response_fraction`` of it, no force, or stands still
 leak            danger    short of the commanded force beyond the bound, but responding
 runaway         danger    more force than commanded beyond the bound, moving the way it
-                          pushes (a regulator passing its supply, a line stuck open)
+                          pushes (a regulator passing its supply, a line stuck open); or,
+                          on 0.2 s sub-windows every 0.05 s, a bellows moving toward a stop
+                          faster than any force the commands' pressure envelope allows
+                          (:mod:`gastro_control.runaway`; two disjoint sub-windows confirm)
 noise_burst     notice    noise level > :data:`NOISE_BURST_RATIO` x the tracked noise
 command_chatter notice    the commands switch lines :data:`CHATTER_FLIPS` times in a window
                           (a law amplifying noise): the force checks cannot judge it
+model_mismatch  notice    the force residual uses :data:`MISMATCH_RATIO` of its bound or more:
+                          the plant is far from the model (the laws' gains are lowered,
+                          :mod:`gastro_control.adaptation`)
 =============== ========= ===============================================================
+
+The bound's k, c, area and lag terms are per channel (:mod:`gastro_control.model_bounds`): the
+envelope's without identified intervals, narrower or wider with the rig file's ``ci95``.
 
 The reaction is one of :data:`REACTIONS`: ``report`` (flag only), ``hold`` (hold the channels
 with a danger, the default), ``stop`` (a danger on any channel holds every channel).
@@ -55,6 +64,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from gastro_control.adaptation import GainAdaptation, scaled_config
 from gastro_control.model_bounds import ModelIntervals, PressureEnvelope, model_intervals
 from gastro_control.runaway import STEP_S as RUNAWAY_STEP_S
 from gastro_control.runaway import RunawayCheck
@@ -69,6 +79,7 @@ __all__ = [
     'FAULTS',
     'FAULT_TEXT',
     'HOP_S',
+    'MISMATCH_RATIO',
     'NOISE_BURST_RATIO',
     'NOISE_LAG_S',
     'NOTICES',
@@ -83,7 +94,7 @@ __all__ = [
 ]
 
 DANGERS = ('stuck_sensor', 'no_response', 'leak', 'runaway')
-NOTICES = ('noise_burst', 'command_chatter')
+NOTICES = ('noise_burst', 'command_chatter', 'model_mismatch')
 FAULTS = DANGERS + NOTICES
 #: the stable text each finding's /diagnostics message starts with
 FAULT_TEXT = {
@@ -93,6 +104,7 @@ FAULT_TEXT = {
     'leak': 'leak',
     'runaway': 'runaway',
     'command_chatter': 'commands chatter between the lines',
+    'model_mismatch': 'model mismatch',
 }
 #: what the operator does about a held channel (the /diagnostics text and the console say it)
 CLEAR_TEXT = {
@@ -103,6 +115,8 @@ CLEAR_TEXT = {
     'noise_burst': 'reported only; the monitor adapts (check the sensor if it persists)',
     'command_chatter': ('reported only: the law amplifies the sensor noise; lower its gains or '
                         'filter the readings more (measure the noise with identify, tune)'),
+    'model_mismatch': ('reported only: the plant is far from the model (the laws\' gains are '
+                       'lowered while it lasts); identify the rig and tune'),
 }
 REACTIONS = ('report', 'hold', 'stop')
 #: the monitor evaluates the last ``window_s`` of data this often
@@ -110,7 +124,10 @@ HOP_S = 0.25
 #: how long each finding must hold, hop after hop, before it is raised (the detection-time
 #: budgets: stuck sensor 2 s, no response or leak 3 s, runaway 1 s, each including the window)
 CONFIRM_S = {'stuck_sensor': 0.75, 'no_response': 1.0, 'leak': 1.0, 'runaway': 0.5,
-             'noise_burst': 1.0, 'command_chatter': 2.0}
+             'noise_burst': 1.0, 'command_chatter': 2.0, 'model_mismatch': 3.0}
+#: a window whose force residual uses this much of what the model explains (|d| / bound) is a
+#: model mismatch (a notice: the plant is far from the model, inside what a healthy one can be)
+MISMATCH_RATIO = 0.75
 #: line switches within one window that make it chatter (a healthy law switches lines at the
 #: wave's turning points: twice in 20 s)
 CHATTER_FLIPS = 4
@@ -659,6 +676,8 @@ class HealthMonitor:
         found['leak'] = short & ~dead
         found['noise_burst'] = (evaluable & self.noise.acquired & np.isfinite(window_noise)
                                 & (window_noise > NOISE_BURST_RATIO * tracked))
+        found['model_mismatch'] = (evaluable & ~chatter & ~found['stuck_sensor']
+                                   & (ratio >= MISMATCH_RATIO))
         # the tracker takes windows with no finding only (a fault must not teach it)
         quiet = evaluable & ~beyond & ~found['noise_burst'] & ~found['stuck_sensor']
         self.noise.update(window_noise, quiet, HOP_S)
@@ -718,6 +737,9 @@ class HealthMonitor:
         if fault == 'noise_burst':
             return (f'noise sd {figures["window_noise"][j] * 1e3:.4f} mm, measured healthy '
                     f'{figures["tracked"][j] * 1e3:.4f} mm')
+        if fault == 'model_mismatch':
+            return (f'force residual {figures["residual"][j]:.2f} N, the model explains +/- '
+                    f'{figures["bound"][j]:.2f} N, for {CONFIRM_S[fault]:g} s, at {at_mm:.2f} mm')
         if fault == 'command_chatter':
             return (f'{int(figures["flips"][j])} line switches in {self.settings.window_s:g} s '
                     f'at noise sd {figures["window_noise"][j] * 1e3:.4f} mm; the force checks '
@@ -743,19 +765,28 @@ class HealthMonitor:
 
 class MonitoredController:
     """A controller core with the health monitor in the loop (the batch runner's view of what
-    the controller node does): the reaction gates the commands, the monitor sees what was sent."""
+    the controller node does): the reaction gates the commands, the monitor sees what was sent,
+    and (``adapt``, default) a model-mismatch or chatter notice lowers the laws' gains
+    (:mod:`gastro_control.adaptation`, through the core's ``reconfigure``)."""
 
-    def __init__(self, controller: object, monitor: HealthMonitor) -> None:
+    def __init__(self, controller: object, monitor: HealthMonitor, *,
+                 adapt: bool = True) -> None:
         self.controller = controller
         self.monitor = monitor
+        self.adaptation = GainAdaptation() if adapt else None
+        self._base_config = getattr(controller, 'config', None)
 
     def update(self, t_s: float, dt_s: float, measured_position_m: np.ndarray,
                reference: ReferenceSample, *,
                sample_times_s: np.ndarray | None = None) -> ChannelCommands:
         commands = self.monitor.gate(self.controller.update(
             t_s, dt_s, measured_position_m, reference, sample_times_s=sample_times_s))
-        self.monitor.observe(t_s, measured_position_m, commands.pressure_cmd_pa,
-                             commands.vacuum_cmd_pa, sample_times_s=sample_times_s)
+        raised = self.monitor.observe(t_s, measured_position_m, commands.pressure_cmd_pa,
+                                      commands.vacuum_cmd_pa, sample_times_s=sample_times_s)
+        if self.adaptation is not None and self._base_config is not None:
+            change = self.adaptation.update(t_s, raised)
+            if change is not None:
+                self.controller.reconfigure(scaled_config(self._base_config, change.scale))
         return commands
 
 

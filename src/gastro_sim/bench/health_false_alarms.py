@@ -4,6 +4,7 @@ of each injected fault (``make bench`` runs it; issue 24, docs/health.md).
 
     python src/gastro_sim/bench/health_false_alarms.py [--hours 24] [--members 16]
                                                        [--fault-regions centre,A,P]
+                                                       [--identified centre,A,P]
 
 The envelope (docs/health.md, issue 24): sensor noise 0.005-0.1 mm sd, quantization up to
 0.02 mm, dead time 0-30 ms, pneumatic lag 0.05-0.15 s, stiffness and damping +-30 % of Table 3,
@@ -36,6 +37,14 @@ Then each fault (stuck sensor, regulator vented = no response, leak, regulator p
 supply = runaway) is injected on ma1 at 20 s in the named regions (FH-SDRE), and the time from
 the fault to the first danger on ma1 is printed beside the stated budget (stuck 2 s, no
 response and leak 3 s, runaway 1 s).
+
+Calibrated, as a lab runs it (``--identified``): each named region's plant is excited with the
+exciter core and identified (gastro_sim.identify_truth.excite_simulator, gastro_control.identify,
+the sensor chain stated as a lab states it), the rig file identify writes is loaded as the
+controller node loads it (measured noise and quantization; k, c, lag, dead time and their 95 %
+intervals, which narrow the monitor's bounds: gastro_control.model_bounds), and the region is
+run again on it: ``--identified-hours`` of clean runs scanned for false alarms (the narrower
+bounds must keep the rate), and every fault with its detection time.
 """
 
 from __future__ import annotations
@@ -45,25 +54,37 @@ import dataclasses
 import math
 import os
 import sys
+import tempfile
 import time
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
+from gastro_control.channel_model import SensorFilter
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
 from gastro_control.health import DANGERS, HealthMonitor
+from gastro_control.identify import choose_sensor_chain, identify_records, write_rig_file
 from gastro_description.rig import load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
 from gastro_sim.ensemble_batch import run_ensemble
 from gastro_sim.faults import Faults
+from gastro_sim.identify_truth import excite_simulator
 
 CHANNEL = 'ma1'
 FAULT_AT_S = 20.0
 BUDGET_S = {'stuck sensor': 2.0, 'no response (regulator vents)': 3.0,
             'no response (regulator stuck)': 3.0, 'leak': 3.0,
             'runaway (regulator passes supply)': 1.0}
+#: the findings each fault may be named as (a stuck regulator holds the pressure it had, which
+#: pushes on against commands that ask for less: no response, or a runaway where it pushes on)
+NAMED = {'stuck sensor': ('stuck_sensor',),
+         'no response (regulator vents)': ('no_response',),
+         'no response (regulator stuck)': ('no_response', 'runaway'),
+         'leak': ('leak', 'no_response'),
+         'runaway (regulator passes supply)': ('runaway',)}
 FAULTS = {
     'stuck sensor': Faults(stuck=frozenset({CHANNEL})),
     'no response (regulator vents)': Faults(regulator_failure=frozenset({CHANNEL}),
@@ -92,6 +113,8 @@ NOISE_AT_M = 0.006
 #: 1.11 x 10 Hz of the 100 Hz Nyquist band)
 FILTER_NOISE_FACTOR = math.sqrt(1.11 * 10.0 / 100.0)
 SCAN_BLOCK_S = 10.0
+#: what a channel the actuation vented truly shows (a runaway there would be false)
+VENTED_FINDINGS = ('no_response', 'leak')
 
 
 def design() -> list[tuple[str, dict[str, float], bool]]:
@@ -163,6 +186,7 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
     the actuation had vented, and the first few texts."""
     tick, measured, pressure, vacuum, stamps = view
     monitor = HealthMonitor(rig, reaction='report')
+    scan.monitor = monitor
     dangers = np.zeros(len(rig.channel_names), dtype=int)
     notices = 0
     vented = 0
@@ -175,8 +199,8 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
                                        sample_times_s=None if stamps is None else stamps[part])
         for name, finding in raised:
             column = rig.channel_names.index(name)
-            if finding.fault in DANGERS and vented_by_actuation(results, column,
-                                                                finding.since_s):
+            if finding.fault in VENTED_FINDINGS and vented_by_actuation(results, column,
+                                                                        finding.since_s):
                 vented += 1
             elif finding.fault in DANGERS:
                 dangers[column] += 1
@@ -187,6 +211,7 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
         if monitor.flagged.any():
             monitor.reset()
     scan.peak = float(monitor.residual_peak.max())
+    scan.runaway_peak = float(monitor.runaway.peak.max())
     return dangers, notices, vented, texts
 
 
@@ -203,113 +228,185 @@ def noise_sd_mm(results) -> float:
     return float(np.median(figures)) * 1e3
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--hours', type=float, default=24.0,
-                        help='simulated hours of clean runs in all (default 24)')
-    parser.add_argument('--members', type=int, default=16, help='runs per region (default 16)')
-    parser.add_argument('--regions', default='',
-                        help='run only these regions of the design (default: all)')
-    parser.add_argument('--fault-regions', default='centre,A,P',
-                        help='regions the faults are injected in (default centre,A,P)')
-    options = parser.parse_args(argv)
-    rig = load_rig()
-    base = load_sim_config()
+def identified_rig(rig, config, directory: Path, region: str):
+    """Excite the region's plant, identify it as a lab does and load the rig file identify
+    writes (the sensor chain stated: the lab knows its sensors node's filter)."""
+    records = excite_simulator(rig, config)
+    chain = choose_sensor_chain(records, stated=SensorFilter(config.sensor.filter_cutoff_hz,
+                                                             config.sensor.filter_order))
+    identification = identify_records(rig, records, sensor_chain=chain)
+    return load_rig(write_rig_file(rig, identification, directory / f'identified_{region}.yaml'))
+
+
+CLEAN_HEADER = (f'{"region":<7} {"rig":<10} {"noise":>6} {"quant":>5} {"dead":>4} {"lag":>5} '
+                f'{"k":>4} {"c":>4} {"food":>4} {"late":>4} {"filt":>4} {"noise run":>9} '
+                f'{"ch-days":>7} {"dangers":>7} {"per ch-day":>10} {"notices/ch-day":>14} '
+                f'{"vented":>6} {"peak d/bound":>12} {"runaway peak":>12}')
+
+
+def clean_rows(rig_for, regions, base, duration_s: float, members: int, laws, reference, rng,
+               label: str) -> tuple[float, int, int, float, list[str]]:
+    """Scan each region's clean runs; print a row each. Returns channel-days, false dangers,
+    vented, the worst rate and the first texts."""
     from gastro_sim.ensemble_batch import wide_rig
-    regions = design()
-    if options.regions:
-        regions = [region for region in regions if region[0] in options.regions.split(',')]
-    per_region_s = options.hours * 3600.0 / len(regions)
-    duration_s = per_region_s / options.members
-    reference = sequencer_reference(rig, wave='sinusoid')
-    laws = [partial(make_controller, name, config=ControllerConfig())
-            for name in ('fh_sdre', 'pd')]
-    print(f'health false alarms over the envelope: {len(regions)} regions x {options.members} '
-          f'runs x {duration_s:.0f} s = {options.hours:g} simulated hours (FH-SDRE and PD); '
-          f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
-    header = (f'{"region":<7} {"noise":>6} {"quant":>5} {"dead":>4} {"lag":>5} {"k":>4} '
-              f'{"c":>4} {"food":>4} {"late":>4} {"filt":>4} {"noise run":>9} '
-              f'{"ch-days":>7} {"dangers":>7} {"per ch-day":>10} {"notices/ch-day":>14} '
-              f'{"vented":>6} {"peak d/bound":>12}')
-    print(header)
-    print('-' * len(header))
-    total_days = 0.0
-    total_dangers = 0
-    total_vented = 0
-    worst = 0.0
-    began = time.monotonic()
-    rng = np.random.default_rng(24)
+    total_days, total_dangers, total_vented, worst = 0.0, 0, 0, 0.0
     all_texts = []
     for name, values, filtered in regions:
+        rig = rig_for(name)
         configs = [region_config(base, values, filtered, rig, seed=100 + m)
-                   for m in range(options.members)]
-        factories = [laws[m % 2] for m in range(options.members)]
+                   for m in range(members)]
+        factories = [laws[m % 2] for m in range(members)]
         results = run_ensemble(rig, configs, factories, reference, duration_s=duration_s)
         wide = wide_rig(rig, len(results))
         dangers, notices, vented, texts = scan(wide, monitor_view(results, values, rng),
                                                results)
         total_vented += vented
-        all_texts += [f'{name}: {text}' for text in texts]
+        all_texts += [f'{name} ({label}): {text}' for text in texts]
         days = len(results) * len(rig.channels) * duration_s / 86400.0
         rate = dangers.sum() / days
         total_days += days
         total_dangers += int(dangers.sum())
         worst = max(worst, rate)
-        print(f'{name:<7} {values["noise_mm"]:>6.3f} {values["quant_mm"]:>5.2f} '
+        print(f'{name:<7} {label:<10} {values["noise_mm"]:>6.3f} {values["quant_mm"]:>5.2f} '
               f'{values["dead_ms"]:>4.0f} {values["lag_s"]:>5.2f} {values["stiffness"]:>4.1f} '
               f'{values["damping"]:>4.1f} {values["food_ml"]:>4.0f} {values["late_ms"]:>4.0f} '
               f'{"yes" if filtered else "no":>4} {noise_sd_mm(results):>7.4f}mm '
               f'{days:>7.2f} {int(dangers.sum()):>7d} {rate:>10.3f} '
-              f'{notices / days:>14.3f} {vented:>6d} {scan.peak:>12.2f}', flush=True)
-    print(f'all regions: {total_days:.1f} channel-days, {total_dangers} false dangers = '
-          f'{total_dangers / total_days:.3f} per channel-day (stated: <= 1 per channel per '
-          f'24 h in every region; worst region {worst:.3f}, ratio {worst / 1.0:.3f} of the '
-          f'statement); {time.monotonic() - began:.0f} s wall')
-    print(f'vented: {total_vented} true no-response findings on channels the actuation had '
-          'vented (its motion check latched them; not counted as false alarms)')
-    for text in all_texts:
-        print(f'  false danger: {text}')
+              f'{notices / days:>14.3f} {vented:>6d} {scan.peak:>12.2f} '
+              f'{scan.runaway_peak:>12.2f}', flush=True)
+    return total_days, total_dangers, total_vented, worst, all_texts
+
+
+FAULT_HEADER = (f'{"fault":<34} {"region":<7} {"rig":<10} {"detected":>9} {"budget":>7} '
+                f'{"ratio":>6}  finding')
+
+
+def fault_rows(rig, region: str, values, filtered: bool, base, reference,
+               label: str) -> tuple[int, int]:
+    """Inject each fault on CHANNEL at FAULT_AT_S in the region, on ``rig``; print a row each.
+    Returns (cases, within budget and named as the fault)."""
+    good = 0
+    for fault_name, fault in FAULTS.items():
+        config = region_config(base, values, filtered, rig, seed=7)
+        result = run_batch(rig, config, make_controller('fh_sdre', rig, ControllerConfig()),
+                           reference, duration_s=FAULT_AT_S + 6.0,
+                           fault_schedule=[(FAULT_AT_S, fault)])
+        view = monitor_view([result], values, np.random.default_rng(7))
+        monitor = HealthMonitor(rig, reaction='report')
+        tick, measured, pressure, vacuum, stamps = view
+        monitor.observe_block(tick, measured, pressure, vacuum, sample_times_s=stamps)
+        before = [e for e in monitor.events if e[0] < FAULT_AT_S and e[2] in DANGERS
+                  and not (e[2] in VENTED_FINDINGS and vented_by_actuation(
+                      [result], rig.channel_names.index(e[1]), e[0]))]
+        mine = [e for e in monitor.events if e[1] == CHANNEL and e[0] >= FAULT_AT_S
+                and e[2] in DANGERS]
+        budget = BUDGET_S[fault_name]
+        lead = f'{fault_name:<34} {region:<7} {label:<10}'
+        if vented_by_actuation([result], rig.channel_names.index(CHANNEL), FAULT_AT_S):
+            print(f'{lead} {"-":>9} {budget:>6.1f}s {"-":>6}  '
+                  f'{CHANNEL} already vented by the actuation before the fault', flush=True)
+            continue
+        if mine and not before:
+            latency = mine[0][0] - FAULT_AT_S
+            named = mine[0][2] in NAMED[fault_name]
+            good += latency <= budget and named
+            print(f'{lead} {latency:>8.2f}s {budget:>6.1f}s {latency / budget:>6.2f}  '
+                  f'{mine[0][2]}{"" if named else " (misnamed)"}', flush=True)
+        else:
+            print(f'{lead} {"missed":>9} {budget:>6.1f}s {"-":>6}  {monitor.events[:3]}',
+                  flush=True)
+    return len(FAULTS), good
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--hours', type=float, default=24.0,
+                        help='simulated hours of clean runs in all (default 24; 0: none)')
+    parser.add_argument('--members', type=int, default=16, help='runs per region (default 16)')
+    parser.add_argument('--regions', default='',
+                        help='run only these regions of the design (default: all)')
+    parser.add_argument('--fault-regions', default='centre,A,P',
+                        help='regions the faults are injected in (default centre,A,P)')
+    parser.add_argument('--identified', default='centre,A,P',
+                        help='regions identified and run again on the rig file identify wrote '
+                             '(default centre,A,P; empty: none)')
+    parser.add_argument('--identified-hours', type=float, default=0.5,
+                        help='simulated hours of clean runs per identified region (default 0.5)')
+    options = parser.parse_args(argv)
+    rig = load_rig()
+    base = load_sim_config()
+    regions = design()
+    by_name = {name: (values, filtered) for name, values, filtered in regions}
+    if options.regions:
+        regions = [region for region in regions if region[0] in options.regions.split(',')]
+    reference = sequencer_reference(rig, wave='sinusoid')
+    laws = [partial(make_controller, name, config=ControllerConfig())
+            for name in ('fh_sdre', 'pd')]
+    began = time.monotonic()
+    rng = np.random.default_rng(24)
+    if options.hours > 0:
+        duration_s = options.hours * 3600.0 / len(regions) / options.members
+        print(f'health false alarms over the envelope: {len(regions)} regions x '
+              f'{options.members} runs x {duration_s:.0f} s = {options.hours:g} simulated '
+              f'hours (FH-SDRE and PD) on the rig file as shipped (no measured noise, no '
+              f'intervals); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
+        print(CLEAN_HEADER)
+        print('-' * len(CLEAN_HEADER))
+        days, dangers, vented, worst, texts = clean_rows(
+            lambda _name: rig, regions, base, duration_s, options.members, laws, reference,
+            rng, 'shipped')
+        print(f'all regions: {days:.1f} channel-days, {dangers} false dangers = '
+              f'{dangers / days:.3f} per channel-day (stated: <= 1 per channel per 24 h in '
+              f'every region; worst region {worst:.3f}); {time.monotonic() - began:.0f} s wall')
+        print(f'vented: {vented} true no-response findings on channels the actuation had '
+              'vented (its motion check latched them; not counted as false alarms)')
+        for text in texts:
+            print(f'  false danger: {text}')
+        print()
+    identified = {}
+    names = [name for name in options.identified.split(',') if name]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            values, filtered = by_name[name]
+            start = time.monotonic()
+            config = region_config(base, values, filtered, rig, seed=3)
+            identified[name] = identified_rig(rig, config, Path(tmp), name)
+            model = identified[name].channel(CHANNEL).identified
+            print(f'identified region {name} ({time.monotonic() - start:.0f} s): {CHANNEL} '
+                  f'k {model.k_t_n_per_m:.0f} +- {model.half_width("k_t_n_per_m"):.1f} N/m, '
+                  f'c {model.c_t_ns_per_m:.0f} +- {model.half_width("c_t_ns_per_m"):.1f} N s/m, '
+                  f'lag {model.lag_s * 1e3:.0f} ms, dead {model.dead_time_s * 1e3:.0f} ms, '
+                  f'noise {model.noise_sd_m * 1e3:.4f} mm', flush=True)
+    if identified and options.identified_hours > 0:
+        chosen = [region for region in design() if region[0] in identified]
+        duration_s = options.identified_hours * 3600.0 / options.members
+        print(f'\nthe same on the rig file identify wrote for each region: {len(chosen)} '
+              f'regions x {options.members} runs x {duration_s:.0f} s')
+        print(CLEAN_HEADER)
+        print('-' * len(CLEAN_HEADER))
+        days, dangers, vented, worst, texts = clean_rows(
+            identified.__getitem__, chosen, base, duration_s, options.members, laws,
+            reference, rng, 'identified')
+        print(f'identified regions: {days:.2f} channel-days, {dangers} false dangers = '
+              f'{dangers / days:.3f} per channel-day; {vented} vented')
+        for text in texts:
+            print(f'  false danger: {text}')
     print()
     print(f'detection time of each fault on {CHANNEL} at {FAULT_AT_S:g} s (FH-SDRE), beside the '
-          'stated budget:')
-    header = f'{"fault":<34} {"region":<7} {"detected":>9} {"budget":>7} {"ratio":>6}  finding'
-    print(header)
-    print('-' * len(header))
-    by_name = {name: (values, filtered) for name, values, filtered in design()}
-    failures = 0
-    fault_regions = [region for region in options.fault_regions.split(',') if region]
-    for fault_name, fault in FAULTS.items():
-        for region in fault_regions:
-            values, filtered = by_name[region]
-            config = region_config(base, values, filtered, rig, seed=7)
-            result = run_batch(rig, config, make_controller('fh_sdre', rig, ControllerConfig()),
-                               reference, duration_s=FAULT_AT_S + 6.0,
-                               fault_schedule=[(FAULT_AT_S, fault)])
-            view = monitor_view([result], values, np.random.default_rng(7))
-            monitor = HealthMonitor(rig, reaction='report')
-            tick, measured, pressure, vacuum, stamps = view
-            monitor.observe_block(tick, measured, pressure, vacuum, sample_times_s=stamps)
-            before = [e for e in monitor.events if e[0] < FAULT_AT_S and e[2] in DANGERS
-                      and not vented_by_actuation([result], rig.channel_names.index(e[1]),
-                                                  e[0])]
-            mine = [e for e in monitor.events if e[1] == CHANNEL and e[0] >= FAULT_AT_S
-                    and e[2] in DANGERS]
-            budget = BUDGET_S[fault_name]
-            if vented_by_actuation([result], rig.channel_names.index(CHANNEL), FAULT_AT_S):
-                print(f'{fault_name:<34} {region:<7} {"-":>9} {budget:>6.1f}s {"-":>6}  '
-                      f'{CHANNEL} already vented by the actuation before the fault', flush=True)
+          'stated budget, on the rig file as shipped and on the one identify wrote:')
+    print(FAULT_HEADER)
+    print('-' * len(FAULT_HEADER))
+    cases = good = 0
+    for region in [region for region in options.fault_regions.split(',') if region]:
+        values, filtered = by_name[region]
+        for label, fault_rig in (('shipped', rig), ('identified', identified.get(region))):
+            if fault_rig is None:
                 continue
-            if mine and not before:
-                latency = mine[0][0] - FAULT_AT_S
-                failures += latency > budget
-                print(f'{fault_name:<34} {region:<7} {latency:>8.2f}s {budget:>6.1f}s '
-                      f'{latency / budget:>6.2f}  {mine[0][2]}', flush=True)
-            else:
-                failures += 1
-                print(f'{fault_name:<34} {region:<7} {"missed":>9} {budget:>6.1f}s {"-":>6}  '
-                      f'{monitor.events[:3]}', flush=True)
-    cases = len(FAULTS) * len(fault_regions)
-    print(f'faults detected within budget: {cases - failures} of {cases}')
+            n, g = fault_rows(fault_rig, region, values, filtered, base, reference, label)
+            cases += n
+            good += g
+    print(f'faults detected within budget and named as the fault: {good} of {cases}; '
+          f'{time.monotonic() - began:.0f} s wall')
     return 0
 
 
