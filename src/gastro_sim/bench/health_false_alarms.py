@@ -332,6 +332,8 @@ def main(argv: list[str] | None = None) -> int:
                              '(default centre,A,P; empty: none)')
     parser.add_argument('--identified-hours', type=float, default=0.5,
                         help='simulated hours of clean runs per identified region (default 0.5)')
+    parser.add_argument('--fault-rigs', default='shipped,identified',
+                        help='the rig files the faults run on (default shipped,identified)')
     options = parser.parse_args(argv)
     rig = load_rig()
     base = load_sim_config()
@@ -400,7 +402,7 @@ def main(argv: list[str] | None = None) -> int:
     for region in [region for region in options.fault_regions.split(',') if region]:
         values, filtered = by_name[region]
         for label, fault_rig in (('shipped', rig), ('identified', identified.get(region))):
-            if fault_rig is None:
+            if fault_rig is None or label not in options.fault_rigs.split(','):
                 continue
             n, g = fault_rows(fault_rig, region, values, filtered, base, reference, label)
             cases += n
