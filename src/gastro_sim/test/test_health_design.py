@@ -89,7 +89,9 @@ def test_the_measured_noise_is_the_noise_put_in_whatever_the_ticks() -> None:
         # the tracker follows the windows' 90th percentile: above the sd by the spread of the
         # window figures (wider when late ticks leave fewer fresh readings), never below it
         assert np.all(measured > 0.95 * reference_sd) and np.all(measured < 1.7 * reference_sd)
-        assert monitor.events == []
+        # the readings move 4 mm with no command at all: far from the model (the notice says
+        # so), and nothing else
+        assert {fault for _, _, fault in monitor.events} <= {'model_mismatch'}, monitor.events
 
 
 def test_a_quantized_noisy_plant_in_an_envelope_corner_raises_nothing_for_minutes() -> None:
