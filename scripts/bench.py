@@ -99,6 +99,9 @@ BENCHES = [
     ('Solenoid chatter: toggles and tracking per law, before and after the line by the '
      "reference's force (gastro_sim)",
      [sys.executable, 'src/gastro_sim/bench/bench_chatter.py']),
+    ('Motion check over the envelope: false vents at its corners beside the time to vent a '
+     'dead line or a stuck sensor (gastro_actuation, docs/safety.md)',
+     [sys.executable, 'src/gastro_sim/bench/motion_check_envelope.py']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
     ('Health checks: false alarms per channel-day over the envelope (24 simulated hours) beside '

@@ -5,8 +5,8 @@ Run by hand: ``python src/gastro_actuation/bench/bench_safety_kernel.py [--steps
 What :class:`gastro_sim.ensemble.SimulatorEnsemble` does with the rig's safety core at every
 5 ms step: both commands of every channel (``submit_commands``), the displacements actuation
 sees (``submit_displacements``) and the tick (``tick``: watchdog, interlock, line switching),
-for 1 rig and for 64, compiled (numba) and numpy; the motion check (its own module) measured
-apart. Each figure beside the single-run budget (50 us for the whole simulated step, issue 13)
+for 1 rig and for 64, compiled (numba) and interpreted (the same loops, as with
+``GASTRO_NUMBA=0``); the motion check (its own module, compiled) measured apart. Each figure beside the single-run budget (50 us for the whole simulated step, issue 13)
 as a ratio, and the ensemble's per member. CPU time (process_time): the machine is shared.
 No assertion: timings on a shared machine are noisy.
 """
@@ -50,8 +50,8 @@ def main() -> int:
     parser.add_argument('--steps', type=int, default=4000)
     args = parser.parse_args()
     rig = load_rig()
-    engines = [('compiled', True), ('numpy', False)] if safety_kernel.compiled() else \
-        [('numpy', False)]
+    engines = [('compiled', True), ('interpreted', False)] if safety_kernel.compiled() else \
+        [('interpreted', False)]
     load = os.getloadavg()[0]
     print(f'safety core per simulated step (CPU), budget {STEP_BUDGET_S * 1e6:.0f} us for the '
           f'whole step; load average {load:.1f} on {os.cpu_count()} cores')
@@ -67,7 +67,7 @@ def main() -> int:
                     _cost(core, 50)                  # warm
                     per_step = _cost(core, args.steps if members == 1 else args.steps // 8)
                     what = 'with the motion check' if motion else 'rules only'
-                    print(f'  {name:<8} {members:>2} member(s) {what:<22} '
+                    print(f'  {name:<11} {members:>2} member(s) {what:<22} '
                           f'{per_step * 1e6:8.1f} us/step  {per_step / members * 1e6:6.2f} '
                           f'us/member   {per_step / members / STEP_BUDGET_S:5.3f} of the '
                           f'{STEP_BUDGET_S * 1e6:.0f} us budget per member-step')

@@ -520,7 +520,9 @@ class ActuationNode(Node):
             'vacuum_switch_min_pa')]
         values += [('safe_line', config.safe_line.value),
                    ('require_displacement', config.require_displacement),
-                   ('motion_check', config.motion_check is not None),
+                   # the motion check's bounds and what they derive from (rig file)
+                   ('motion_check', config.motion_check.describe()
+                    if config.motion_check is not None else 'off'),
                    ('rig_file', self.rig.source)]
         self.diagnostics.set(
             Status.ACTUATION_SAFETY_LIMITS, Level.OK,

@@ -5,32 +5,51 @@ channel's sensor reports, and the rig file says how a bellows answers a held pre
 (:mod:`gastro_description.bellows`). Two rules, per channel; either vents the channel and latches
 it until :meth:`MotionCheck.release` (an operator's explicit call; never by itself):
 
-* **No motion under pressure (or vacuum).** From what was applied, two bounds on where the
-  bellows can be are run forward in time: ``lower_m`` rises toward the equilibrium of a bellows
-  ``stiffness_margin`` stiffer than k_t, scaled by ``expected_fraction``, no faster than the
-  slowest plausible bellows (time constant c_t (1 + margin) / (k_t (1 - margin)), slowed by the
-  same fraction), and drops at once when the pressure falls; ``upper_m`` mirrors it for vacuum.
-  A reading consistent with the physics stays between them; every valid reading pulls the bound
-  it passes up (or down) to itself, so the bounds describe what must have happened since the
-  last plausible reading. A reading more than ``tolerance_m`` below ``lower_m`` (above
-  ``upper_m``) means the pressure did not move the bellows as it must: a stuck or wrong sensor
-  (or a dead line). With a stuck sensor and the controller asking the pressure limit this
-  latches within a fraction of a second, long before the limit's own equilibrium is reached.
+* **No motion under pressure (or vacuum).** The command reaches the chamber through the
+  regulator's lag and dead time, so two envelopes of the chamber pressure are run from what was
+  applied: the least it can be (a rise followed no faster than the slowest plausible pneumatic
+  path, ``pressure_time_constant_s``, a fall at once) and the most (mirrored). From them two
+  bounds on where the bellows can be are run forward in time: ``lower_m`` rises toward the
+  equilibrium of the stiffest plausible bellows under the least pressure (less the force the
+  model leaves out, ``unmodelled_force_n``), scaled by ``expected_fraction``, no faster than the
+  slowest plausible bellows (``rise_time_constant_s``), and drops at once when that pressure
+  falls; ``upper_m`` mirrors it for vacuum. Away from a pressure's side a bound is the softest
+  plausible bellows' equilibrium under the most pressure (plus that force): the bellows is
+  overdamped, nothing overshoots it, so a regulator passing its supply is caught early. A
+  reading consistent with the physics stays between them; every valid reading pulls the bound
+  it passes to within ``ratchet_m`` of itself (the noise a reading may carry), so the bounds
+  describe what must have happened since the last plausible reading. A reading more than
+  ``tolerance_m`` below ``lower_m`` (above ``upper_m``) means the pressure did not move the
+  bellows as it must (a stuck or wrong sensor, a dead line) or moved it further than it can (a
+  regulator past its command).
 * **Identical readings.** A live VCNL4040 never repeats the identical value for long (read noise
   of a few counts); a reading that stayed bit-identical for ``stuck_time_s`` over at least two
   fresh samples while the applied command spanned the pressure that must move the bellows by
   ``tolerance_m`` is a stuck sensor.
 
+**Bounds from the rig, a stated false-alarm rate** (:meth:`MotionCheckConfig.from_rig`): the
+stiffness and damping range, the pneumatic delay and the sensor's noise are the rig file's
+identified and measured figures with their intervals (``channels.<ch>.identified``: k_t and c_t
++- twice the 95 % half-width, dead time + lag + their half-widths, the noise sd and the
+quantization step), the widest over the channels; a rig file without them gets the envelope
+every default must survive (DESIGN.md section 9: stiffness and damping
++-``unidentified_spread`` of Table 3, ``unidentified_delay_s``, the health section's
+``unmeasured_noise_m``: wide and safe). ``ratchet_m`` and the noise part of ``tolerance_m`` are
+z noise sd, z set so that at ``readings_per_s`` a reading z sd off (the one event that can make
+a false vent with the bounds above: a bound pulled past the truth by one reading, or a reading
+past its bound) happens ``false_vents_per_day`` per channel and day (Gaussian tails; at most);
+the delay part covers what a bound can move while the pneumatics are still dead; the rig's
+``tolerance_m`` adds what neither explains (calibration). ``bench/results.md`` ("Motion check
+over the envelope") measures it on the envelope's corners.
+
 State is arrays of shape ``(..., channels)``: all channels at once, and all members of an
 ensemble when a leading shape is given. Time is explicit (``t_s``, the node clock).
 
-Two engines, one arithmetic: the tick is a loop over elements (:func:`motion_check_loops`) that
-numba compiles when it is installed (pinned; ``GASTRO_NUMBA=0`` turns every compiled kernel off),
-and the same expressions on arrays (the numpy fallback, :meth:`MotionCheck.update` with
-``compiled=False``). They give the same numbers bit for bit (``test_motion_check.py``). Why: on
-7-element arrays the numpy tick is ~60 calls of ~1-5 us each (~300 us, two 12-step Newton
-solves of the bounds' targets); compiled it is a few microseconds, and it is the code the
-actuation node (through :mod:`gastro_actuation.safety`) and the simulator both run.
+One source: the tick is a loop over elements (:func:`motion_check_loops`) that numba compiles
+when it is installed (``GASTRO_NUMBA=0`` turns every compiled kernel off); without numba, or
+with ``compiled=False``, the very same function runs interpreted (``.py_func``). It is the code
+the actuation node (through :mod:`gastro_actuation.safety`) and the simulator's fused step both
+run.
 """
 
 from __future__ import annotations
@@ -38,6 +57,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
 
@@ -59,6 +79,7 @@ __all__ = [
 _MIN_IDENTICAL_SAMPLES = 2
 # MotionFault's values, as plain ints for the compiled kernel
 _NO_MOTION_UNDER_PRESSURE, _NO_MOTION_UNDER_VACUUM, _IDENTICAL_READINGS = 1, 2, 3
+_SECONDS_PER_DAY = 86400.0
 
 
 class MotionCheckError(ValueError):
@@ -76,80 +97,141 @@ class MotionFault(enum.IntEnum):
 
 @dataclass(frozen=True)
 class MotionCheckConfig:
-    """What the check expects of every channel's bellows (arrays per channel, SI)."""
+    """What the check expects of every channel's bellows (SI; see the module docstring)."""
 
     statics: BellowsStatics
     area_m2: tuple[float, ...]
-    stiffness_margin: float
+    #: the stiffest and the softest plausible bellows, as multiples of Table 3's k_t
+    stiff_scale: float
+    soft_scale: float
     expected_fraction: float
+    #: how far past a bound a reading must be to latch (noise, pneumatic delay, calibration)
     tolerance_m: float
     stuck_time_s: float
+    #: the bounds' time constant: the slowest plausible bellows' over expected_fraction
     rise_time_constant_s: float
+    #: a reading pulls its bound to within this of itself (the noise it may carry)
+    ratchet_m: float = 0.0
+    #: the slowest plausible path from command to chamber (lag + dead time; 0: at once)
+    pressure_time_constant_s: float = 0.0
+    #: the force the model leaves out, against the motion (N per bellows)
+    unmodelled_force_n: float = 0.0
+    #: what the bounds were derived from, for the reason texts and the start-up report
+    noise_sd_m: float = math.nan
+    false_vents_per_day: float = math.nan
+    basis: str = ''
 
     def __post_init__(self) -> None:
-        for name in ('stiffness_margin', 'expected_fraction', 'tolerance_m', 'stuck_time_s',
-                     'rise_time_constant_s'):
+        for name in ('stiff_scale', 'soft_scale', 'expected_fraction', 'tolerance_m',
+                     'stuck_time_s', 'rise_time_constant_s'):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
                 raise MotionCheckError(f'{name} must be a finite number > 0, got {value!r}')
-        if not self.stiffness_margin < 1.0 or not self.expected_fraction <= 1.0:
-            raise MotionCheckError('stiffness_margin must be < 1 and expected_fraction <= 1')
+        for name in ('ratchet_m', 'pressure_time_constant_s', 'unmodelled_force_n'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+                raise MotionCheckError(f'{name} must be a finite number >= 0, got {value!r}')
+        if not self.soft_scale <= self.stiff_scale:
+            raise MotionCheckError(f'soft_scale ({self.soft_scale}) must not exceed stiff_scale '
+                                   f'({self.stiff_scale})')
+        if not self.expected_fraction <= 1.0:
+            raise MotionCheckError('expected_fraction must be <= 1')
         if not self.area_m2 or any(not area > 0.0 for area in self.area_m2):
             raise MotionCheckError(f'area_m2 must be > 0 per channel, got {self.area_m2!r}')
 
     @classmethod
     def from_rig(cls, rig) -> MotionCheckConfig:
-        """Everything from the rig file: Table 3, the bellows model, the limits' margins."""
+        """Everything from the rig file (the module docstring says how)."""
         limits = rig.limits
-        margin = limits.stiffness_margin
         check = limits.motion_check
-        # The slowest plausible bellows: damping `margin` above c_t on a spring `margin` below.
-        slowest = (rig.rispa.c_t_ns_per_m * (1.0 + margin)
-                   / (rig.rispa.k_t_n_per_m * (1.0 - margin)))
-        return cls(statics=rig.bellows_statics(), area_m2=rig.effective_areas_m2,
-                   stiffness_margin=margin, expected_fraction=check.expected_fraction,
-                   tolerance_m=check.tolerance_m, stuck_time_s=check.stuck_time_s,
-                   rise_time_constant_s=slowest / check.expected_fraction)
+        rispa = rig.rispa
+        models = [channel.identified for channel in rig.channels]
+        if all(model is not None for model in models):
+            k_low = min((m.k_t_n_per_m - 2.0 * m.half_width('k_t_n_per_m')) for m in models)
+            k_high = max((m.k_t_n_per_m + 2.0 * m.half_width('k_t_n_per_m')) for m in models)
+            c_high = max((m.c_t_ns_per_m + 2.0 * m.half_width('c_t_ns_per_m')) for m in models)
+            delay_s = max(m.dead_time_s + m.half_width('dead_time_s') + m.lag_s
+                          + m.half_width('lag_s') for m in models)
+            soft, stiff = k_low / rispa.k_t_n_per_m, k_high / rispa.k_t_n_per_m
+            slowest = c_high / k_low
+            basis = 'identified k_t, c_t (+-2 x ci95), dead time + lag'
+            if not (soft > 0.0 and math.isfinite(stiff) and slowest > 0.0):
+                raise MotionCheckError(f'{rig.source}: the identified stiffness and damping '
+                                       'leave no plausible bellows (k_t - 2 ci95 <= 0)')
+        else:
+            spread = check.unidentified_spread
+            soft, stiff = 1.0 - spread, 1.0 + spread
+            slowest = (rispa.c_t_ns_per_m * (1.0 + spread)
+                       / (rispa.k_t_n_per_m * (1.0 - spread)))
+            delay_s = check.unidentified_delay_s
+            basis = (f'not identified: the envelope, stiffness and damping +-{spread:.0%}, '
+                     f'delay {delay_s * 1e3:.0f} ms')
+        noises = [m.noise_sd_m for m in models if m is not None]
+        if models and len(noises) == len(models) and all(math.isfinite(n) for n in noises):
+            steps = [m.quantization_m for m in models]
+            noise_sd = max(math.hypot(m.noise_sd_m, (m.quantization_m if math.isfinite(
+                m.quantization_m) else 0.0) / math.sqrt(12.0)) for m in models)
+            basis += ', measured noise' + (' and quantization' if any(
+                math.isfinite(q) and q > 0.0 for q in steps) else '')
+        else:
+            noise_sd = rig.health.unmeasured_noise_m
+            basis += ', noise not measured (health.unmeasured_noise_m)'
+        # a reading z sd off happens false_vents_per_day per channel and day (two such events
+        # can make a false vent: a bound pulled past the truth, a reading past its bound)
+        per_reading = check.false_vents_per_day / (2.0 * check.readings_per_s * _SECONDS_PER_DAY)
+        z = NormalDist().inv_cdf(1.0 - per_reading)
+        rise = slowest / check.expected_fraction
+        statics = rig.bellows_statics()
+        config = cls(statics=statics, area_m2=rig.effective_areas_m2, stiff_scale=stiff,
+                     soft_scale=soft, expected_fraction=check.expected_fraction,
+                     tolerance_m=1.0, stuck_time_s=check.stuck_time_s,
+                     rise_time_constant_s=rise, ratchet_m=z * noise_sd,
+                     pressure_time_constant_s=delay_s,
+                     unmodelled_force_n=rig.health.unmodelled_force_n, noise_sd_m=noise_sd,
+                     false_vents_per_day=check.false_vents_per_day, basis=basis)
+        # what a bound can move while the pneumatics are still dead: its largest excursion
+        # (from the lowest stop to the pressure limit's target) over the delay
+        area = min(rig.effective_areas_m2)
+        top = config.lower_target_m(limits.pressure_max_pa, area)
+        delay_m = (top - statics.min_m) * (1.0 - math.exp(-delay_s / rise))
+        return cls(**{**config.__dict__,
+                      'tolerance_m': z * noise_sd + delay_m + check.tolerance_m})
 
     @property
     def channels(self) -> int:
         return len(self.area_m2)
 
-    def bounds_targets_m(self, applied_pa: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Where the lower and upper bounds head under a held signed pressure (Pa, vacuum < 0).
+    def describe(self) -> str:
+        """One line: the bounds and what they were derived from."""
+        return (f'k x{self.soft_scale:.2f}..x{self.stiff_scale:.2f}, bounds time constant '
+                f'{self.rise_time_constant_s:.2f} s, pneumatics {self.pressure_time_constant_s:.3f}'
+                f' s, ratchet {self.ratchet_m * 1e3:.3f} mm, tolerance '
+                f'{self.tolerance_m * 1e3:.3f} mm (noise sd {self.noise_sd_m * 1e3:.3f} mm, '
+                f'{self.false_vents_per_day:g} false vents per channel-day at most); {self.basis}')
 
-        Toward the pressure's side: ``expected_fraction`` of a stiff bellows' equilibrium;
-        away from it: a soft bellows' equilibrium over that fraction (at most the stops).
-        """
-        statics = self.statics
-        area = np.asarray(self.area_m2)
-        fraction = self.expected_fraction
-        stiff = statics.displacement_from_neutral_m(applied_pa, area,
-                                                    stiffness_scale=1.0 + self.stiffness_margin)
-        soft = statics.displacement_from_neutral_m(applied_pa, area,
-                                                   stiffness_scale=1.0 - self.stiffness_margin)
-        low_d, high_d = statics.min_m - statics.neutral_m, statics.max_m - statics.neutral_m
-        lower = np.where(applied_pa >= 0.0, fraction * stiff, np.clip(soft / fraction, low_d,
-                                                                        high_d))
-        upper = np.where(applied_pa <= 0.0, fraction * stiff, np.clip(soft / fraction, low_d,
-                                                                        high_d))
-        return statics.neutral_m + lower, statics.neutral_m + upper
+    def lower_target_m(self, pressure_pa: float, area_m2: float) -> float:
+        """Where the lower bound heads under a held chamber pressure (one channel; the kernel's
+        own arithmetic, interpreted)."""
+        targets = getattr(_targets_m, 'py_func', _targets_m)
+        return targets(float(pressure_pa), float(pressure_pa), float(area_m2),
+                       self.kernel_constants())[0]
 
     def kernel_constants(self) -> np.ndarray:
-        """The scalars :func:`motion_check_loops` reads, in its order (stiff and soft k, ...)."""
+        """The scalars :func:`motion_check_loops` reads, in its order (see ``_C_*``)."""
         statics = self.statics
         return np.array([
-            statics.stiffness_n_per_m * (1.0 + self.stiffness_margin),
-            statics.stiffness_n_per_m * (1.0 - self.stiffness_margin),
+            statics.stiffness_n_per_m * self.stiff_scale,
+            statics.stiffness_n_per_m * self.soft_scale,
             statics.stiffening, statics.area_slope, statics.span_m, statics.min_m,
             statics.neutral_m, statics.max_m, self.expected_fraction, self.tolerance_m,
-            self.stuck_time_s])
+            self.stuck_time_s, self.ratchet_m, self.unmodelled_force_n,
+            self.rise_time_constant_s, self.pressure_time_constant_s])
 
     def stuck_span_pa(self) -> np.ndarray:
         """The command span that must move a bellows by tolerance_m (per channel, Pa)."""
         return self.statics.pressure_for_displacement_pa(
             self.tolerance_m / self.expected_fraction, np.asarray(self.area_m2),
-            stiffness_scale=1.0 + self.stiffness_margin)
+            stiffness_scale=self.stiff_scale)
 
 
 class MotionCheck:
@@ -157,8 +239,8 @@ class MotionCheck:
 
     def __init__(self, config: MotionCheckConfig, *, shape: tuple[int, ...] | None = None,
                  enabled: bool = True, compiled: bool | None = None) -> None:
-        """``compiled``: run the compiled kernel (default: when numba is there) or the numpy
-        fallback (False; True without numba is an error)."""
+        """``compiled``: run the compiled kernel (default: when numba is there) or the same
+        function interpreted (False; True without numba is an error)."""
         shape = (config.channels,) if shape is None else tuple(shape)
         if not shape or shape[-1] != config.channels:
             raise MotionCheckError(f'shape must end with the {config.channels} channels, '
@@ -169,11 +251,11 @@ class MotionCheck:
         self.config = config
         self.shape = shape
         self.enabled = enabled
-        self._kernel = _KERNEL if compiled is None or compiled else None
+        self._compiled = _KERNEL is not None and (compiled is None or compiled)
+        self._kernel = _KERNEL if self._compiled else _interpreted(motion_check_loops)
         self._constants = config.kernel_constants()
         self._area = np.ascontiguousarray(config.area_m2, dtype=float)
         self._span_per_channel = np.ascontiguousarray(config.stuck_span_pa(), dtype=float)
-        self._span_needed = np.broadcast_to(config.stuck_span_pa(), shape)
         statics = config.statics
         # The state lives in four blocks (the kernel's few arguments); every attribute below is
         # a view of its row (assigning to one copies into the block).
@@ -183,22 +265,14 @@ class MotionCheck:
         self._fault = np.zeros(shape, dtype=np.int8)
         self.lower_m = np.full(shape, statics.min_m)
         self.upper_m = np.full(shape, statics.max_m)
-        self._targets_for_pa = np.nan                # (NaN equals nothing: solve first)
-        self.latched = np.zeros(shape, dtype=bool)
-        self.fault = np.zeros(shape, dtype=np.int8)
-        self.trips = np.zeros(shape, dtype=np.int64)
-        #: what the channel looked like when it latched (for the reason text)
+        # (NaN equals nothing: the first call solves)
+        self._lower_for_pa = np.nan
+        self._upper_for_pa = np.nan
         self.latched_at_s = np.full(shape, math.nan)
-        self.latched_applied_pa = np.zeros(shape)
         self.latched_reading_m = np.full(shape, math.nan)
         self.latched_bound_m = np.full(shape, math.nan)
-        self.latched_held_s = np.zeros(shape)
         self._last_value = np.full(shape, math.nan)
         self._changed_at_s = np.full(shape, math.nan)
-        self._identical = np.zeros(shape, dtype=np.int64)
-        self._span_low = np.zeros(shape)
-        self._span_high = np.zeros(shape)
-        self._applied = np.zeros(shape)
         self._plausible_at_s = np.full(shape, math.nan)
         self._last_t: float | None = None
 
@@ -212,71 +286,32 @@ class MotionCheck:
         ``valid`` whether it is fresh and finite, ``new_sample`` whether it arrived since the
         previous call.
         """
-        config = self.config
         follow = self.advance_clock(t_s)
         shape = self.shape
-        if self._kernel is not None:
-            return self._update_compiled(float(t_s), follow, applied_pa, displacement_m, valid,
-                                         new_sample)
-        applied = np.broadcast_to(np.asarray(applied_pa, dtype=float), shape)
-        reading = np.broadcast_to(np.asarray(displacement_m, dtype=float), shape)
-        valid = np.broadcast_to(np.asarray(valid, dtype=bool), shape) & np.isfinite(reading)
-        new_sample = np.broadcast_to(np.asarray(new_sample, dtype=bool), shape) & valid
-        # The bounds move under what was applied over the elapsed interval.
-        lower_target, upper_target = config.bounds_targets_m(self._applied)
-        self.lower_m = np.where(lower_target < self.lower_m, lower_target,
-                                self.lower_m + (lower_target - self.lower_m) * follow)
-        self.upper_m = np.where(upper_target > self.upper_m, upper_target,
-                                self.upper_m + (upper_target - self.upper_m) * follow)
-        self._applied = applied.copy()
 
-        tolerance = config.tolerance_m
-        below = valid & (reading < self.lower_m - tolerance)
-        above = valid & (reading > self.upper_m + tolerance)
-        inside = valid & (reading >= self.lower_m) & (reading <= self.upper_m)
-        self._plausible_at_s = np.where(inside | np.isnan(self._plausible_at_s), t_s,
-                                        self._plausible_at_s)
-        # Identical readings while the commands span what must move the bellows.
-        same = new_sample & (reading == self._last_value)
-        fresh_change = new_sample & ~same
-        self._identical = np.where(same, self._identical + 1,
-                                   np.where(fresh_change, 0, self._identical))
-        self._changed_at_s = np.where(fresh_change | np.isnan(self._changed_at_s) & new_sample,
-                                      t_s, self._changed_at_s)
-        self._span_low = np.where(fresh_change, applied, np.minimum(self._span_low, applied))
-        self._span_high = np.where(fresh_change, applied, np.maximum(self._span_high, applied))
-        self._last_value = np.where(new_sample, reading, self._last_value)
-        stuck = (valid & (self._identical >= _MIN_IDENTICAL_SAMPLES)
-                 & (t_s - self._changed_at_s >= config.stuck_time_s - 1e-9)
-                 & (self._span_high - self._span_low >= self._span_needed))
+        def flat(values, dtype) -> np.ndarray:
+            if (type(values) is np.ndarray and values.dtype == dtype and values.shape == shape
+                    and values.flags.c_contiguous):
+                return values.reshape(-1)
+            array = np.asarray(values, dtype=dtype)
+            if array.shape != shape:
+                array = np.broadcast_to(array, shape)
+            return np.ascontiguousarray(array).reshape(-1)
 
-        fault = np.where(below, MotionFault.NO_MOTION_UNDER_PRESSURE,
-                         np.where(above, MotionFault.NO_MOTION_UNDER_VACUUM,
-                                  np.where(stuck, MotionFault.IDENTICAL_READINGS,
-                                           MotionFault.NONE))).astype(np.int8)
-        newly = (fault != 0) & ~self.latched & self.enabled
-        if newly.any():
-            self.latched = self.latched | newly
-            self.fault = np.where(newly, fault, self.fault)
-            self.trips = self.trips + newly
-            self.latched_at_s = np.where(newly, t_s, self.latched_at_s)
-            self.latched_applied_pa = np.where(newly, applied, self.latched_applied_pa)
-            self.latched_reading_m = np.where(newly, reading, self.latched_reading_m)
-            bound = np.where(fault == MotionFault.NO_MOTION_UNDER_VACUUM, self.upper_m,
-                             self.lower_m)
-            self.latched_bound_m = np.where(newly, bound, self.latched_bound_m)
-            held = np.where(fault == MotionFault.IDENTICAL_READINGS, t_s - self._changed_at_s,
-                            t_s - self._plausible_at_s)
-            self.latched_held_s = np.where(newly, held, self.latched_held_s)
-        # A plausible reading re-anchors the bounds: they describe what must happen from here.
-        self.lower_m = np.where(valid, np.maximum(self.lower_m, reading), self.lower_m)
-        self.upper_m = np.where(valid, np.minimum(self.upper_m, reading), self.upper_m)
+        newly = np.empty(shape, dtype=bool)
+        rows = self._floats.shape[0]
+        self._kernel(
+            float(t_s), follow, bool(self.enabled), self._constants, self._area,
+            self._span_per_channel, flat(applied_pa, np.float64),
+            flat(displacement_m, np.float64), flat(valid, np.bool_), flat(new_sample, np.bool_),
+            self._floats.reshape(rows, -1), self._integers.reshape(len(_INTEGER_STATE), -1),
+            self._latched.reshape(-1), self._fault.reshape(-1), newly.reshape(-1))
         return newly
 
     @property
     def compiled(self) -> bool:
-        """Whether this check runs the compiled kernel."""
-        return self._kernel is not None
+        """Whether this check runs the compiled kernel (else the same function interpreted)."""
+        return self._compiled
 
     def advance_clock(self, t_s: float) -> float:
         """Move the check's clock to ``t_s``; how far the bounds follow their targets over the
@@ -299,30 +334,6 @@ class MotionCheck:
                 self._floats.reshape(rows, -1),
                 self._integers.reshape(len(_INTEGER_STATE), -1), self._latched.reshape(-1),
                 self._fault.reshape(-1))
-
-    def _update_compiled(self, t_s: float, follow: float, applied_pa, displacement_m, valid,
-                         new_sample) -> np.ndarray:
-        """:meth:`update` by :func:`motion_check_loops`, on the state arrays in place."""
-        shape = self.shape
-
-        def flat(values, dtype) -> np.ndarray:
-            if (type(values) is np.ndarray and values.dtype == dtype and values.shape == shape
-                    and values.flags.c_contiguous):
-                return values.reshape(-1)
-            array = np.asarray(values, dtype=dtype)
-            if array.shape != shape:
-                array = np.broadcast_to(array, shape)
-            return np.ascontiguousarray(array).reshape(-1)
-
-        newly = np.empty(shape, dtype=bool)
-        rows = self._floats.shape[0]
-        self._kernel(
-            t_s, follow, bool(self.enabled), self._constants, self._area,
-            self._span_per_channel, flat(applied_pa, np.float64),
-            flat(displacement_m, np.float64), flat(valid, np.bool_), flat(new_sample, np.bool_),
-            self._floats.reshape(rows, -1), self._integers.reshape(len(_INTEGER_STATE), -1),
-            self._latched.reshape(-1), self._fault.reshape(-1), newly.reshape(-1))
-        return newly
 
     # ----------------------------------------------------------------------------- release
     def release(self, mask: np.ndarray | None = None) -> np.ndarray:
@@ -359,54 +370,77 @@ class MotionCheck:
         reading_mm = float(self.latched_reading_m[index]) * 1e3
         bound_mm = float(self.latched_bound_m[index]) * 1e3
         held = float(self.latched_held_s[index])
-        margin = self.config.stiffness_margin
         if fault is MotionFault.IDENTICAL_READINGS:
             return (f'stuck sensor: reading {reading_mm:.3f} mm identical for {held:.2f} s '
                     f'while the command changed (now {applied / 1e3:.1f} kPa)')
-        side = 'above' if fault is MotionFault.NO_MOTION_UNDER_VACUUM else 'below'
-        what = 'vacuum' if fault is MotionFault.NO_MOTION_UNDER_VACUUM else 'pressure'
-        return (f'no motion under {what}: {applied / 1e3:.1f} kPa, {held:.2f} s after the last '
-                f'plausible reading; reading '
-                f'{reading_mm:.2f} mm is {side} the {bound_mm:.2f} mm a bellows {margin:.0%} '
-                f'stiffer must have reached')
+        above = fault is MotionFault.NO_MOTION_UNDER_VACUUM
+        side = 'above' if above else 'below'
+        when = f'{applied / 1e3:.1f} kPa, {held:.2f} s after the last plausible reading'
+        if (applied > 0.0) == above and applied != 0.0:
+            # past the bound away from the pressure's side: more than any plausible bellows
+            what = 'pressure' if above else 'vacuum'
+            return (f'too much motion under {what}: {when}; reading {reading_mm:.2f} mm is '
+                    f'{side} the {bound_mm:.2f} mm the softest plausible bellows (k_t '
+                    f'x{self.config.soft_scale:.2f}) can reach (a regulator past its command?)')
+        what = 'vacuum' if above else 'pressure'
+        return (f'no motion under {what}: {when}; reading {reading_mm:.2f} mm is {side} the '
+                f'{bound_mm:.2f} mm the stiffest plausible bellows (k_t '
+                f'x{self.config.stiff_scale:.2f}) must have reached')
+
 
 
 # ----------------------------------------------------------------------------- the kernels
-def _displacements_m(pressure: float, area: float, k_first: float, k_second: float,
-                     stiffening: float, area_slope: float, span: float, low: float,
-                     high: float) -> tuple[float, float]:
-    """:meth:`BellowsStatics.displacement_from_neutral_m` for one element and two springs (same
-    arithmetic, each solve on its own). The two Newton solves run side by side: each step's
-    division waits on the one before it, so one solve leaves the divider idle most of the
-    time; two independent ones fill it (measured: the motion check's largest cost)."""
-    d_first = area * pressure / (k_first + area * area_slope * pressure / span)
-    d_second = area * pressure / (k_second + area * area_slope * pressure / span)
+# the constants' order (MotionCheckConfig.kernel_constants)
+(_C_K_STIFF, _C_K_SOFT, _C_STIFFENING, _C_SLOPE, _C_SPAN, _C_MIN, _C_NEUTRAL, _C_MAX,
+ _C_FRACTION, _C_TOLERANCE, _C_STUCK_TIME, _C_RATCHET, _C_UNMODELLED, _C_RISE,
+ _C_PRESSURE_TIME) = range(15)
+
+
+def _displacement_m(pressure: float, area: float, k: float, stiffening: float,
+                    area_slope: float, span: float, low: float, high: float) -> float:
+    """:meth:`BellowsStatics.displacement_from_neutral_m` for one element (the same
+    arithmetic): the linear part exactly, then Newton on the stiffening above neutral."""
+    linear = k + area * area_slope * pressure / span
+    d = area * pressure / linear
     if pressure > 0.0:
-        cubic_first = k_first * stiffening / (3.0 * span * span)
-        linear_first = k_first + area * area_slope * pressure / span
-        cubic_second = k_second * stiffening / (3.0 * span * span)
-        linear_second = k_second + area * area_slope * pressure / span
-        first_done = second_done = False
+        cubic = k * stiffening / (3.0 * span * span)
         for _ in range(NEWTON_STEPS):
-            if not first_done:
-                residual = (linear_first * d_first + cubic_first * (d_first * d_first * d_first)
-                            - area * pressure)
-                slope = linear_first + 3.0 * cubic_first * d_first * d_first
-                step = d_first - residual / slope
-                # a fixed point: the remaining steps would return it unchanged
-                first_done = step == d_first
-                d_first = step
-            if not second_done:
-                residual = (linear_second * d_second
-                            + cubic_second * (d_second * d_second * d_second)
-                            - area * pressure)
-                slope = linear_second + 3.0 * cubic_second * d_second * d_second
-                step = d_second - residual / slope
-                second_done = step == d_second
-                d_second = step
-            if first_done and second_done:
+            residual = linear * d + cubic * (d * d * d) - area * pressure
+            slope = linear + 3.0 * cubic * d * d
+            step = d - residual / slope
+            if step == d:            # a fixed point: the remaining steps would return it
                 break
-    return min(max(d_first, low), high), min(max(d_second, low), high)
+            d = step
+    return min(max(d, low), high)
+
+
+def _targets_m(lower_pa: float, upper_pa: float, area: float,
+               constants: np.ndarray) -> tuple[float, float]:
+    """Where the lower and upper bounds head under the least (``lower_pa``) and the most
+    (``upper_pa``) chamber pressure, the force the model leaves out counted against the bound
+    (less push for the lower, more for the upper): toward the pressure's side at least
+    ``expected_fraction`` of the stiffest bellows' equilibrium, away from it at most the softest
+    one's (the bellows is overdamped: nothing overshoots its equilibrium; the stops bound
+    both)."""
+    k_stiff, k_soft = constants[_C_K_STIFF], constants[_C_K_SOFT]
+    stiffening, slope, span = constants[_C_STIFFENING], constants[_C_SLOPE], constants[_C_SPAN]
+    neutral = constants[_C_NEUTRAL]
+    low_d, high_d = constants[_C_MIN] - neutral, constants[_C_MAX] - neutral
+    fraction = constants[_C_FRACTION]
+    adverse = constants[_C_UNMODELLED] / area
+    least = lower_pa - adverse
+    most = upper_pa + adverse
+    if least >= 0.0:
+        lower = fraction * _displacement_m(least, area, k_stiff, stiffening, slope, span,
+                                           low_d, high_d)
+    else:
+        lower = _displacement_m(least, area, k_soft, stiffening, slope, span, low_d, high_d)
+    if most <= 0.0:
+        upper = fraction * _displacement_m(most, area, k_stiff, stiffening, slope, span,
+                                           low_d, high_d)
+    else:
+        upper = _displacement_m(most, area, k_soft, stiffening, slope, span, low_d, high_d)
+    return neutral + lower, neutral + upper
 
 
 def _minimum(a: float, b: float) -> float:
@@ -424,39 +458,51 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
                        reading: np.ndarray, valid_in: np.ndarray, new_in: np.ndarray,
                        floats: np.ndarray, integers: np.ndarray, latched: np.ndarray,
                        fault_code: np.ndarray, newly: np.ndarray) -> None:
-    """:meth:`MotionCheck.update` element by element, in place (for the compiler).
+    """:meth:`MotionCheck.update` element by element, in place (compiled, or interpreted as
+    ``.py_func``: one source).
 
     Every array is flat (members x channels, channels last), the state blocks (rows of
     :data:`_FLOAT_STATE`, :data:`_INTEGER_STATE`) too; ``area_m2`` and ``span_needed_pa`` are
-    per channel. ``constants``: stiff k, soft k, stiffening, area slope,
-    span, min, neutral, max, expected fraction, tolerance, stuck time (see :data:`_CONSTANTS`).
-    The same expressions in the same order as the numpy path: the same numbers, bit for bit
-    (``test_motion_check.py``).
+    per channel. ``constants``: see ``_C_*`` (:meth:`MotionCheckConfig.kernel_constants`).
+    ``follow``: how far the bounds follow their targets over the elapsed time
+    (:meth:`MotionCheck.advance_clock`); the pressure envelopes follow by the same elapsed time
+    over their own time constant.
     """
-    k_stiff, k_soft, stiffening, slope = constants[0], constants[1], constants[2], constants[3]
-    span, min_m, neutral, max_m = constants[4], constants[5], constants[6], constants[7]
-    fraction, tolerance, stuck_time = constants[8], constants[9], constants[10]
-    low_d, high_d = min_m - neutral, max_m - neutral
+    tolerance, stuck_time = constants[_C_TOLERANCE], constants[_C_STUCK_TIME]
+    ratchet = constants[_C_RATCHET]
+    rise, pressure_time = constants[_C_RISE], constants[_C_PRESSURE_TIME]
+    # 1 - exp(-dt / pressure_time) from follow = 1 - exp(-dt / rise)
+    if pressure_time > 0.0:
+        pressure_follow = 1.0 - (1.0 - follow) ** (rise / pressure_time)
+    else:
+        pressure_follow = 1.0
     channels = area_m2.shape[0]
     lower, upper, previous_applied, plausible_at = floats[0], floats[1], floats[2], floats[3]
     last_value, changed_at, span_low, span_high = floats[4], floats[5], floats[6], floats[7]
     latched_at, latched_applied, latched_reading = floats[8], floats[9], floats[10]
     latched_bound, latched_held = floats[11], floats[12]
-    targets_for, lower_targets, upper_targets = floats[13], floats[14], floats[15]
+    pressure_low, pressure_high = floats[13], floats[14]
+    lower_for, upper_for, lower_targets, upper_targets = (floats[15], floats[16], floats[17],
+                                                          floats[18])
     identical, trips = integers[0], integers[1]
     for i in range(applied.shape[0]):
         area = area_m2[i % channels]
         before = previous_applied[i]
-        if before == targets_for[i]:
-            # the same held pressure as at the last solve (PWM steps): the same targets
+        # the chamber pressure's envelopes over the elapsed interval: a command reaches the
+        # chamber no faster than the slowest plausible pneumatics, and may fall at once
+        least = pressure_low[i]
+        least = before if before < least else least + (before - least) * pressure_follow
+        most = pressure_high[i]
+        most = before if before > most else most + (before - most) * pressure_follow
+        pressure_low[i] = least
+        pressure_high[i] = most
+        if least == lower_for[i] and most == upper_for[i]:
+            # the same pressures as at the last solve (a held command): the same targets
             lower_target, upper_target = lower_targets[i], upper_targets[i]
         else:
-            stiff, soft = _displacements_m(before, area, k_stiff, k_soft, stiffening, slope, span,
-                                           low_d, high_d)
-            away = min(max(soft / fraction, low_d), high_d)
-            lower_target = neutral + (fraction * stiff if before >= 0.0 else away)
-            upper_target = neutral + (fraction * stiff if before <= 0.0 else away)
-            targets_for[i] = before
+            lower_target, upper_target = _targets_m(least, most, area, constants)
+            lower_for[i] = least
+            upper_for[i] = most
             lower_targets[i] = lower_target
             upper_targets[i] = upper_target
         low = lower[i]
@@ -507,8 +553,10 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
             latched_held[i] = (t_s - changed_at[i] if fault == _IDENTICAL_READINGS
                                else t_s - plausible_at[i])
         if valid:
-            low = _maximum(low, value)
-            high = _minimum(high, value)
+            # a reading re-anchors the bound it passes (to within the noise it may carry):
+            # the bounds describe what must happen from here
+            low = _maximum(low, value - ratchet)
+            high = _minimum(high, value + ratchet)
         lower[i] = low
         upper[i] = high
 
@@ -517,8 +565,10 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
 _FLOAT_STATE = ('lower_m', 'upper_m', '_applied', '_plausible_at_s', '_last_value',
                 '_changed_at_s', '_span_low', '_span_high', 'latched_at_s', 'latched_applied_pa',
                 'latched_reading_m', 'latched_bound_m', 'latched_held_s',
-                # the kernel's memo: the pressure its bounds' targets were last solved for
-                '_targets_for_pa', '_lower_target_m', '_upper_target_m')
+                # the least and the most the chamber pressure can be (Pa)
+                'pressure_low_pa', 'pressure_high_pa',
+                # the kernel's memo: the pressures its bounds' targets were last solved for
+                '_lower_for_pa', '_upper_for_pa', '_lower_target_m', '_upper_target_m')
 _INTEGER_STATE = ('_identical', 'trips')
 
 
@@ -543,15 +593,21 @@ MotionCheck.fault = _row('_fault', None)
 del _block, _names, _index, _name
 
 
+def _interpreted(function):
+    """The interpreted form of a kernel (its ``.py_func`` once compiled)."""
+    return getattr(function, 'py_func', function)
+
+
 def _compile():
     numba = load_numba()
     if numba is None:
         return None
-    global _displacements_m, _minimum, _maximum
+    global _displacement_m, _targets_m, _minimum, _maximum
     # The helpers are compiled first: the kernel calls them as compiled functions.
     jit = numpy_rounding_jit(numba)
-    _displacements_m, _minimum, _maximum = (jit(f) for f in (_displacements_m, _minimum,
-                                                             _maximum))
+    _displacement_m, _minimum, _maximum = (jit(f) for f in (_displacement_m, _minimum,
+                                                            _maximum))
+    _targets_m = jit(_targets_m)
     kernel = jit(motion_check_loops)
     # loaded from numba's cache at import (compiled once per machine, in make build)
     kernel.compile('void(f8, f8, b1, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], b1[::1], '

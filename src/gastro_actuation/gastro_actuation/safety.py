@@ -526,7 +526,7 @@ class SafetyCore:
 
     # ------------------------------------------------------------------------- internals
     def _clear_demand(self, mask: np.ndarray) -> None:
-        safety_kernel._clear_demand_numpy(self._f, self._i, mask)
+        safety_kernel.clear_demand(self._f, self._i, mask)
 
     def _check_motion(self, t_s: float) -> np.ndarray:
         """Run the motion check on what was applied since the last tick; the latched mask."""

@@ -11,12 +11,10 @@ State is two arrays, ``floats`` (``F_*`` rows, each (members, channels)) and ``i
 (``I_*`` rows); "none" is NaN in a float row (a command part, a stamp, a time). The config is a
 float vector (:func:`config_vector`, ``P_*``).
 
-Two engines, one arithmetic, as :mod:`gastro_sim.fast_plant`: element loops
-(:func:`submit_half`, :func:`submit_pairs_loops`, :func:`submit_displacements_loops`,
-:func:`tick_loops`), which numba compiles when it is installed (pinned; ``GASTRO_NUMBA=0``
-turns it off), and numpy on whole arrays (``*_numpy``), the fallback. Only comparisons, selections
-and counts: the tests check both give the same state bit for bit. A message-by-message caller
-(the node) uses :func:`submit_half`, compiled or not.
+One source: element loops (:func:`submit_half`, :func:`submit_pairs_loops`,
+:func:`submit_displacements_loops`, :func:`tick_loops`), which numba compiles when it is
+installed (``GASTRO_NUMBA=0`` turns it off); without it the very same functions run
+interpreted. A message-by-message caller (the node) uses :func:`submit_half`, compiled or not.
 """
 
 from __future__ import annotations
@@ -30,21 +28,19 @@ from gastro_description.kernels import load_numba, numpy_rounding_jit, with_glob
 __all__ = [
     'FLOAT_ROWS',
     'INT_ROWS',
+    'clear_demand',
     'compiled',
     'compiled_kernels',
     'config_vector',
     'new_state',
     'submit_displacements',
     'submit_displacements_loops',
-    'submit_displacements_numpy',
     'submit_block',
     'submit_half',
     'submit_pairs',
     'submit_pairs_loops',
-    'submit_pairs_numpy',
     'tick',
     'tick_loops',
-    'tick_numpy',
 ]
 
 #: tolerance on time comparisons (sim steps accumulate float error)
@@ -390,185 +386,11 @@ def tick_loops(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
 _clear = _clear_demand
 
 
-# ------------------------------------------------------------------------------ numpy engine
-
-def _submit_half_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, is_pressure: bool,
-                       t_s: float, stamp_s: float, value: np.ndarray,
-                       estop: np.ndarray) -> np.ndarray:
-    """:func:`submit_half` on every (member, channel) at once (same stamp for all)."""
-    if stamp_s == 0.0:
-        stamp_s = t_s
-    own_v, own_s = (F_P_VALUE, F_P_STAMP) if is_pressure else (F_V_VALUE, F_V_STAMP)
-    other_v, other_s = (F_V_VALUE, F_V_STAMP) if is_pressure else (F_P_VALUE, F_P_STAMP)
-    verdict = np.full(value.shape, V_ACCEPTED, dtype=np.int64)
-    not_finite = ~np.isfinite(value)
-    wrong_sign = (value < 0.0) if is_pressure else (value > 0.0)
-    bad_value = not_finite | wrong_sign
-    reason = np.where(not_finite,
-                      R_PRESSURE_NOT_FINITE if is_pressure else R_VACUUM_NOT_FINITE,
-                      R_PRESSURE_NEGATIVE if is_pressure else R_VACUUM_POSITIVE)
-    pending = ~bad_value
-    stopped = pending & estop[:, None]
-    verdict[stopped] = V_REFUSED_ESTOP
-    pending &= ~stopped
-    other_exists = ~np.isnan(f[other_s])
-    superseded = pending & other_exists & (stamp_s < f[other_s])
-    verdict[superseded] = V_SUPERSEDED
-    pending &= ~superseded
-    stamp_refused = pending & (stamp_s == f[F_REFUSED_STAMP])
-    verdict[stamp_refused] = V_REFUSED_STAMP
-    pending &= ~stamp_refused
-    same_tick = other_exists & (stamp_s == f[other_s])
-    contradictory = pending & same_tick & (value != 0.0) & (f[other_v] != 0.0)
-    pending &= ~contradictory
-    refused = bad_value | contradictory
-    if refused.any():
-        reason = np.where(bad_value, reason, R_CONTRADICTORY_PRESSURE if is_pressure
-                          else R_CONTRADICTORY_VACUUM)
-        restore = refused & (f[F_TICK_STAMP] == stamp_s) & (i[I_BEFORE_VALID] == 1)
-        for row, saved in ((F_P_VALUE, F_B_P_VALUE), (F_P_STAMP, F_B_P_STAMP),
-                           (F_V_VALUE, F_B_V_VALUE), (F_V_STAMP, F_B_V_STAMP),
-                           (F_DEMAND_P, F_B_DEMAND_P), (F_DEMAND_V, F_B_DEMAND_V),
-                           (F_LAST_COMMAND_T, F_B_LAST_COMMAND_T)):
-            f[row] = np.where(restore, f[saved], f[row])
-        i[I_BEFORE_VALID] = np.where(restore, 0, i[I_BEFORE_VALID])
-        f[F_TICK_STAMP] = np.where(refused, math.nan, f[F_TICK_STAMP])
-        f[F_REFUSED_STAMP] = np.where(refused, stamp_s, f[F_REFUSED_STAMP])
-        i[I_REFUSALS] += refused
-        i[I_LAST_REFUSAL] = np.where(refused, reason, i[I_LAST_REFUSAL])
-        verdict[refused] = V_REFUSED
-    accepted = pending
-    if is_pressure:
-        clamped = accepted & (value > params[P_PRESSURE_MAX])
-        value = np.where(clamped, params[P_PRESSURE_MAX], value)
-    else:
-        clamped = accepted & (value < params[P_VACUUM_MIN])
-        value = np.where(clamped, params[P_VACUUM_MIN], value)
-    i[I_CLAMPS] += clamped
-    first = accepted & (f[F_TICK_STAMP] != stamp_s)
-    if first.any():
-        f[F_TICK_STAMP] = np.where(first, stamp_s, f[F_TICK_STAMP])
-        for saved, row in ((F_B_P_VALUE, F_P_VALUE), (F_B_P_STAMP, F_P_STAMP),
-                           (F_B_V_VALUE, F_V_VALUE), (F_B_V_STAMP, F_V_STAMP),
-                           (F_B_DEMAND_P, F_DEMAND_P), (F_B_DEMAND_V, F_DEMAND_V),
-                           (F_B_LAST_COMMAND_T, F_LAST_COMMAND_T)):
-            f[saved] = np.where(first, f[row], f[saved])
-        i[I_BEFORE_VALID] = np.where(first, 1, i[I_BEFORE_VALID])
-    other_value = np.where(same_tick, f[other_v], 0.0)
-    f[own_v] = np.where(accepted, value, f[own_v])
-    f[own_s] = np.where(accepted, stamp_s, f[own_s])
-    own_demand, other_demand = (F_DEMAND_P, F_DEMAND_V) if is_pressure else \
-        (F_DEMAND_V, F_DEMAND_P)
-    f[own_demand] = np.where(accepted, value, f[own_demand])
-    f[other_demand] = np.where(accepted, other_value, f[other_demand])
-    f[F_LAST_COMMAND_T] = np.where(accepted, t_s, f[F_LAST_COMMAND_T])
-    i[I_WATCHDOG_TRIPPED] = np.where(accepted, 0, i[I_WATCHDOG_TRIPPED])
-    verdict[clamped] = V_CLAMPED
-    return verdict
-
-
-def submit_pairs_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
-                       pressure: np.ndarray, vacuum: np.ndarray, estop: np.ndarray,
-                       verdicts: np.ndarray) -> None:
-    """:func:`submit_pairs_loops` with numpy on whole arrays (the fallback)."""
-    verdicts[0] = _submit_half_numpy(f, i, params, True, t_s, t_s, pressure, estop)
-    verdicts[1] = _submit_half_numpy(f, i, params, False, t_s, t_s, vacuum, estop)
-
-
-def submit_displacements_numpy(f: np.ndarray, i: np.ndarray, t_s: float,
-                               displacement: np.ndarray, arrived: np.ndarray) -> None:
-    """:func:`submit_displacements_loops` with numpy (the fallback)."""
-    f[F_DISPLACEMENT_M] = np.where(arrived, displacement, f[F_DISPLACEMENT_M])
-    f[F_DISPLACEMENT_T] = np.where(arrived, t_s, f[F_DISPLACEMENT_T])
-    i[I_SAMPLES] += arrived
-
-
-def _clear_demand_numpy(f: np.ndarray, i: np.ndarray, mask: np.ndarray) -> None:
-    for row in (F_P_STAMP, F_V_STAMP, F_LAST_COMMAND_T, F_TICK_STAMP):
-        f[row] = np.where(mask, math.nan, f[row])
-    for row in (F_DEMAND_P, F_DEMAND_V):
-        f[row] = np.where(mask, 0.0, f[row])
-    i[I_BEFORE_VALID] = np.where(mask, 0, i[I_BEFORE_VALID])
-
-
-def tick_numpy(f: np.ndarray, i: np.ndarray, params: np.ndarray, t_s: float,
-               estop: np.ndarray, latched: np.ndarray) -> None:
-    """:func:`tick_loops` with numpy on whole arrays (the fallback)."""
-    eps = TIME_EPS_S
-    require = params[P_REQUIRE_DISPLACEMENT] != 0.0
-    d = f[F_DISPLACEMENT_M]
-    d_t = f[F_DISPLACEMENT_T]
-    has = ~np.isnan(d_t)
-    stale = has & (t_s - d_t > params[P_DISPLACEMENT_TIMEOUT] + eps)
-    finite = np.isfinite(d)
-    inhibit = np.where(~has, H_NO_DISPLACEMENT if require else H_NONE,
-                       np.where(stale, H_STALE if require else H_NONE,
-                                np.where(~finite, H_INVALID, H_NONE)))
-    measured = has & finite
-    above = measured & (d > params[P_INTERLOCK])
-    below = measured & ~above & (d < params[P_INTERLOCK] - params[P_HYSTERESIS])
-    i[I_INTERLOCK_TRIPS] += above & (i[I_INTERLOCKED] == 0)
-    i[I_INTERLOCKED] = np.where(above, 1, np.where(below, 0, i[I_INTERLOCKED]))
-    interlocked = i[I_INTERLOCKED] == 1
-    inhibit = np.where(interlocked, H_INTERLOCK, inhibit)
-    last = f[F_LAST_COMMAND_T]
-    stopped = np.broadcast_to(estop[:, None], latched.shape)
-    no_command = np.isnan(last)
-    timed_out = ~no_command & (t_s - last > params[P_COMMAND_TIMEOUT] + eps)
-    mode = np.where(
-        stopped, M_EMERGENCY_STOP,
-        np.where(no_command, np.where(i[I_WATCHDOG_TRIPPED] == 1, M_WATCHDOG, M_IDLE),
-                 np.where(timed_out, M_WATCHDOG,
-                          np.where(inhibit != H_NONE,
-                                   np.where(interlocked, M_INTERLOCK, M_PRESSURE_INHIBITED),
-                                   M_ACTIVE))))
-    trip = ~stopped & timed_out
-    i[I_WATCHDOG_TRIPS] += trip
-    i[I_WATCHDOG_TRIPPED] = np.where(trip, 1, i[I_WATCHDOG_TRIPPED])
-    cleared = trip | latched
-    if cleared.any():
-        _clear_demand_numpy(f, i, cleared)
-    mode = np.where(latched & (mode != M_EMERGENCY_STOP), M_MOTION_LATCH, mode)
-    safe = (mode == M_EMERGENCY_STOP) | (mode == M_IDLE) | (mode == M_WATCHDOG) | \
-        (mode == M_MOTION_LATCH)
-    pressure = np.where(safe | (mode == M_INTERLOCK) | (mode == M_PRESSURE_INHIBITED), 0.0,
-                        f[F_DEMAND_P])
-    vacuum = np.where(safe, 0.0, f[F_DEMAND_V])
-    line = i[I_LINE_IS_PRESSURE]
-    safe_line = 1 if params[P_SAFE_IS_PRESSURE] != 0.0 else 0
-    since_line = f[F_LINE_SINCE]
-    dwelt = np.isnan(since_line) | (t_s - since_line + eps >= params[P_MIN_DWELL])
-    decided_t = f[F_DECISION_T]
-    demand = pressure + vacuum
-    if params[P_DECISION_TIME] > 0.0:
-        gain = np.minimum(1.0, (t_s - decided_t) / params[P_DECISION_TIME])
-    else:
-        gain = np.ones_like(demand)
-    previous = f[F_DECISION]
-    decision = np.where(np.isnan(decided_t), demand, previous + gain * (demand - previous))
-    f[F_DECISION] = np.where(safe, 0.0, decision)
-    f[F_DECISION_T] = np.where(safe, math.nan, t_s)
-    want = np.where((line == 0) & (pressure > 0.0) & (decision >= params[P_PRESSURE_SWITCH_MIN]),
-                    1, np.where((line == 1) & (vacuum < 0.0)
-                                & (decision <= params[P_VACUUM_SWITCH_MIN]), 0, line))
-    go = (want != line) & dwelt
-    target = np.where(safe, safe_line, np.where(go, want, line))
-    change = target != line
-    i[I_LINE_IS_PRESSURE] = target
-    f[F_LINE_SINCE] = np.where(change, np.where(safe, math.nan, np.where(
-        np.isnan(since_line), -math.inf, t_s)), since_line)
-    since = np.where(change, t_s, f[F_SWITCH_SINCE])
-    i[I_LINE_SWITCHES] += change
-    settling = ~np.isnan(since)
-    done = settling & (t_s - since + eps >= params[P_SWITCH_TIME])
-    f[F_SWITCH_SINCE] = np.where(done, math.nan, since)
-    switching = settling & ~done
-    f[F_OUT_P] = np.where(switching | (target == 0), 0.0, pressure)
-    f[F_OUT_V] = np.where(switching | (target == 1), 0.0, vacuum)
-    f[F_APPLIED] = np.where(target == 1, f[F_OUT_P], f[F_OUT_V])
-    i[I_SWITCHING] = switching
-    i[I_MODE] = np.where(switching & (mode == M_ACTIVE), M_SWITCHING, mode)
-    i[I_INHIBIT] = inhibit
+def clear_demand(f: np.ndarray, i: np.ndarray, mask: np.ndarray) -> None:
+    """Forget the demands of the (member, channel) elements in ``mask`` (what the tick's own
+    clearing does to one element, for the core's resets: e-stop, clock jumps, motion latch)."""
+    for m, c in zip(*np.nonzero(mask)):
+        _clear_demand(f, i, int(m), int(c))
 
 
 # ------------------------------------------------------------------------------ dispatch
@@ -599,7 +421,7 @@ _COMPILED = _compile()
 
 
 def compiled() -> bool:
-    """Whether the compiled rules are in use (else numpy, the same numbers)."""
+    """Whether the compiled rules are in use (else the same loops, interpreted)."""
     return _COMPILED is not None
 
 
@@ -620,24 +442,24 @@ def submit_half_fast(f, i, params, m, c, is_pressure, t_s, stamp_s, value, estop
 
 
 def submit_pairs(f, i, params, t_s, pressure, vacuum, estop, verdicts) -> None:
-    """Both commands of every (member, channel) at ``t_s`` (compiled, else numpy)."""
+    """Both commands of every (member, channel) at ``t_s`` (compiled when it can)."""
     if _COMPILED is None:
-        submit_pairs_numpy(f, i, params, t_s, pressure, vacuum, estop, verdicts)
+        submit_pairs_loops(f, i, params, t_s, pressure, vacuum, estop, verdicts)
     else:
         _COMPILED[1](f, i, params, t_s, pressure, vacuum, estop, verdicts)
 
 
 def submit_displacements(f, i, t_s, displacement, arrived) -> None:
-    """The displacements that arrived at ``t_s`` (compiled, else numpy)."""
+    """The displacements that arrived at ``t_s`` (compiled when it can)."""
     if _COMPILED is None:
-        submit_displacements_numpy(f, i, t_s, displacement, arrived)
+        submit_displacements_loops(f, i, t_s, displacement, arrived)
     else:
         _COMPILED[3](f, i, t_s, displacement, arrived)
 
 
 def tick(f, i, params, t_s, estop, latched) -> None:
-    """The tick of every (member, channel) at ``t_s`` (compiled, else numpy)."""
+    """The tick of every (member, channel) at ``t_s`` (compiled when it can)."""
     if _COMPILED is None:
-        tick_numpy(f, i, params, t_s, estop, latched)
+        tick_loops(f, i, params, t_s, estop, latched)
     else:
         _COMPILED[2](f, i, params, t_s, estop, latched)

@@ -1,10 +1,16 @@
-"""The motion check core, pure: a bellows integrated independently (scipy) against stuck sensors."""
+"""The motion check core, pure: bellows integrated independently (scipy) over the envelope,
+with its pneumatic delay and a noisy sensor, against dead lines and stuck sensors; the stated
+false-alarm rate against Gaussian tails (scipy.stats)."""
 
 from __future__ import annotations
+
+import dataclasses
+import math
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.stats import norm, poisson
 
 from gastro_actuation.motion_check import (
     MotionCheck,
@@ -14,7 +20,7 @@ from gastro_actuation.motion_check import (
     compiled,
 )
 from gastro_actuation.safety import Line, SafetyConfig, SafetyCore
-from gastro_description.rig import load_rig
+from gastro_description.rig import IdentifiedModel, load_rig
 
 RIG = load_rig()
 CONFIG = MotionCheckConfig.from_rig(RIG)
@@ -22,27 +28,54 @@ NEUTRAL = RIG.course.neutral_m
 N = len(RIG.channels)
 DT = 0.005
 PMAX = RIG.limits.pressure_max_pa
+VMIN = RIG.limits.vacuum_min_pa
+#: the envelope's noisiest sensor (DESIGN.md section 9), unfiltered
+NOISE_M = 1.0e-4
 
 
-def bellows_response(pressure_of_t, *, stiffness_scale: float, duration_s: float) -> np.ndarray:
-    """Displacement of a Table 3 bellows (k scaled, c_t, the rig's statics) sampled every DT."""
+def measured_rig(noise_sd_m: float):
+    """The rig with every channel identified at Table 3 (tight intervals) and its noise
+    measured: what `identify` writes for a quiet rig."""
+    rispa = RIG.rispa
+    model = IdentifiedModel(
+        k_t_n_per_m=rispa.k_t_n_per_m, c_t_ns_per_m=rispa.c_t_ns_per_m, stiffening=0.6,
+        vacuum_gain=1.0, dead_time_s=0.01, lag_s=0.05, lag_product_s2=0.0, offset_m=0.0,
+        viscoelastic_ratio=0.0, viscoelastic_time_constant_s=1.0,
+        ci95=(('k_t_n_per_m', 0.05 * rispa.k_t_n_per_m), ('c_t_ns_per_m',
+                                                           0.05 * rispa.c_t_ns_per_m),
+              ('dead_time_s', 0.005), ('lag_s', 0.01)),
+        noise_sd_m=noise_sd_m, quantization_m=0.0)
+    return dataclasses.replace(RIG, channels=tuple(
+        dataclasses.replace(channel, identified=model) for channel in RIG.channels))
+
+
+def bellows_response(command_pa: np.ndarray, *, stiffness_scale: float, damping_scale: float,
+                     dead_time_s: float, lag_s: float) -> np.ndarray:
+    """Displacement of a bellows (k and c scaled from Table 3, the rig's statics, the stop
+    below) whose chamber follows the command (held each DT) after ``dead_time_s`` through a
+    first-order lag ``lag_s``, sampled every DT."""
     statics = RIG.bellows_statics()
     area = RIG.channels[0].effective_area_m2
     k = RIG.rispa.k_t_n_per_m * stiffness_scale
+    c = RIG.rispa.c_t_ns_per_m * damping_scale
     span = statics.span_m
-
     low = RIG.course.min_m - NEUTRAL
+    steps = len(command_pa)
+
+    def command(t):
+        k_at = int((t - dead_time_s) / DT)
+        return 0.0 if k_at < 0 else command_pa[min(k_at, steps - 1)]
 
     def rhs(t, y):
-        d = y[0]
-        force = (area * (1 - statics.area_slope * d / span) * pressure_of_t(t)
+        d, chamber = y
+        force = (area * (1 - statics.area_slope * d / span) * chamber
                  - k * (d + statics.stiffening * max(d, 0.0) ** 3 / (3 * span ** 2)))
-        if d <= low and force < 0.0:
-            return [0.0]             # the collapsed bellows rests on its stop
-        return [force / RIG.rispa.c_t_ns_per_m]
-    times = np.arange(0.0, duration_s, DT)
-    solution = solve_ivp(rhs, (0.0, duration_s), [0.0], t_eval=times, max_step=0.05, rtol=1e-8)
-    return NEUTRAL + solution.y[0]
+        velocity = 0.0 if d <= low and force < 0.0 else force / c
+        return [velocity, (command(t) - chamber) / lag_s]
+    times = np.arange(steps) * DT
+    solution = solve_ivp(rhs, (0.0, times[-1] + DT), [0.0, 0.0], t_eval=times, max_step=DT,
+                         rtol=1e-7, atol=1e-10)
+    return NEUTRAL + np.maximum(solution.y[0], low)
 
 
 def run(readings: np.ndarray, applied: np.ndarray, check: MotionCheck) -> float | None:
@@ -54,43 +87,94 @@ def run(readings: np.ndarray, applied: np.ndarray, check: MotionCheck) -> float 
     return None
 
 
-@pytest.mark.parametrize('scale', [0.8, 1.0, 1.2])
-def test_a_real_bellows_in_the_margin_never_latches(scale) -> None:
-    # A hard profile: full vacuum, the limit, a sine, vent; the bellows is 20 % off either way.
-    def pressure(t):
-        if t < 3.0:
-            return RIG.limits.vacuum_min_pa
-        if t < 8.0:
-            return PMAX
-        if t < 20.0:
-            return 60e3 * np.sin(2 * np.pi * 0.1 * t)
-        return 0.0
-    readings = bellows_response(pressure, stiffness_scale=scale, duration_s=30.0)
-    noise = np.random.default_rng(1).normal(0.0, 5e-6, len(readings))
-    applied = np.array([pressure(k * DT) for k in range(len(readings))])
+def blocks(steps: int, rng: np.random.Generator, low: float, high: float) -> np.ndarray:
+    """Commands jumping between ``low`` and ``high`` in blocks of 5-400 ms: a law amplifying a
+    noisy sensor (its rate filter makes the jumps come in runs)."""
+    out = np.empty(steps)
+    k, level = 0, high
+    while k < steps:
+        length = int(rng.integers(1, 81))
+        out[k:k + length] = level
+        k += length
+        level = low if level == high else high
+    return out
+
+
+def hard_profile(steps: int, rng: np.random.Generator) -> np.ndarray:
+    """Full vacuum, the limit, a sine, commands chattering between 0 and the limit, between
+    the lines, vent."""
+    t = np.arange(steps) * DT
+    command = np.where(t < 3.0, VMIN, PMAX)
+    command = np.where((t >= 8.0) & (t < 20.0), 60e3 * np.sin(2 * np.pi * 0.1 * t), command)
+    chatter = (t >= 20.0) & (t < 30.0)
+    command = np.where(chatter, blocks(steps, rng, 0.0, PMAX), command)
+    both = (t >= 30.0) & (t < 36.0)
+    command = np.where(both, blocks(steps, rng, VMIN, PMAX), command)
+    return np.where(t >= 36.0, 0.0, command)
+
+
+def corner_run(stiffness: float, damping: float) -> tuple[np.ndarray, np.ndarray]:
+    """The hard profile's commands (steps, N) and the readings of a bellows at an envelope's
+    corner: 30 ms of dead time, the slowest lag (0.15 s), 0.1 mm sd of unfiltered noise."""
+    rng = np.random.default_rng(int(10 * stiffness + damping * 100))
+    steps = int(40.0 / DT)
+    command = hard_profile(steps, rng)
+    position = bellows_response(command, stiffness_scale=stiffness, damping_scale=damping,
+                                dead_time_s=0.03, lag_s=0.15)
+    readings = position[:, None] + rng.normal(0.0, NOISE_M, (steps, N))
+    return np.repeat(command[:, None], N, 1), readings
+
+
+@pytest.mark.parametrize('stiffness', [0.7, 1.3])
+@pytest.mark.parametrize('damping', [0.7, 1.3])
+def test_a_bellows_at_the_envelopes_corners_never_latches(stiffness, damping) -> None:
+    """The softest / stiffest, least / most damped bellows, 30 ms of dead time and the slowest
+    lag, 0.1 mm sd of unfiltered noise, a rig file without identification: no latch."""
+    command, readings = corner_run(stiffness, damping)
     check = MotionCheck(CONFIG)
-    latched = run(np.repeat((readings + noise)[:, None], N, 1), np.repeat(applied[:, None], N, 1),
-                  check)
-    assert latched is None, check.reason(0)
+    latched = run(readings, command, check)
+    assert latched is None, check.reason(int(np.argmax(check.latched)))
 
 
-def test_a_sensor_stuck_at_neutral_under_the_limit_latches_with_a_reason() -> None:
-    steps = int(5.0 / DT)
+def test_the_old_bounds_vented_a_corner() -> None:
+    """The same soft, lightly damped bellows under the margins as they were (main 3dbcf07: 20 %
+    stiffness, 1 mm, the commands taken as the chamber's pressure, readings pulling the bounds
+    to themselves): the false vent this is about (the chamber still pushes after the command
+    fell to 0 kPa, the upper bound says it must sag)."""
+    rispa = RIG.rispa
+    old = MotionCheckConfig(
+        statics=RIG.bellows_statics(), area_m2=RIG.effective_areas_m2, stiff_scale=1.2,
+        soft_scale=0.8, expected_fraction=0.5, tolerance_m=1e-3, stuck_time_s=0.5,
+        rise_time_constant_s=rispa.c_t_ns_per_m * 1.2 / (rispa.k_t_n_per_m * 0.8) / 0.5)
+    command, readings = corner_run(0.7, 0.7)
+    check = MotionCheck(old)
+    assert run(readings, command, check) is not None
+    reason = check.reason(int(np.argmax(check.latched)))
+    print(f'\nold margins: {reason}')
+    assert reason.startswith(('no motion under', 'too much motion under')), reason
+
+
+@pytest.mark.parametrize('rig, budget_s', [(RIG, 4.0), (measured_rig(5e-6), 1.5)])
+def test_a_dead_line_under_the_limit_latches_with_a_reason(rig, budget_s) -> None:
+    """Pressure commanded, none arrives (a dead line, or a sensor stuck near neutral that still
+    carries noise): the no-motion rule. With the noise not measured the check assumes the
+    envelope's 0.1 mm and waits longer; with a measured quiet sensor it latches faster."""
+    config = MotionCheckConfig.from_rig(rig)
+    steps = int(6.0 / DT)
     rng = np.random.default_rng(2)
-    # Stuck near neutral but not bit-identical (a reading that still carries noise): the
-    # no-motion rule, not the identical-readings one.
-    readings = NEUTRAL + rng.normal(0.0, 5e-6, (steps, N))
+    noise = NOISE_M if rig is RIG else 5e-6
+    readings = NEUTRAL + rng.normal(0.0, noise, (steps, N))
     applied = np.zeros((steps, N))
     applied[:, 0] = PMAX
-    check = MotionCheck(CONFIG)
+    check = MotionCheck(config)
     latched_at = run(readings, applied, check)
-    assert latched_at is not None and latched_at < 2.0
-    print(f'\nnoisy reading stuck at neutral under {PMAX / 1e3:.0f} kPa: latched after '
-          f'{latched_at:.2f} s')
+    print(f'\ndead line under {PMAX / 1e3:.0f} kPa ({config.describe()}): latched after '
+          f'{latched_at} s')
+    assert latched_at is not None and latched_at < budget_s
     assert check.latched.tolist() == [True] + [False] * (N - 1)
     assert check.fault[0] == MotionFault.NO_MOTION_UNDER_PRESSURE
     assert check.reason(0).startswith('no motion under pressure: 95.0 kPa')
-    assert 'a bellows 20% stiffer must have reached' in check.reason(0)
+    assert 'the stiffest plausible bellows (k_t x' in check.reason(0)
     # Latched: it stays latched whatever the readings do, until released.
     jumped = np.full(N, NEUTRAL)
     jumped[0] = NEUTRAL + 0.004
@@ -101,10 +185,10 @@ def test_a_sensor_stuck_at_neutral_under_the_limit_latches_with_a_reason() -> No
 
 
 def test_vacuum_that_does_not_retract_latches() -> None:
-    steps = int(5.0 / DT)
-    readings = NEUTRAL + np.random.default_rng(3).normal(0.0, 5e-6, (steps, N))
+    steps = int(6.0 / DT)
+    readings = NEUTRAL + np.random.default_rng(3).normal(0.0, NOISE_M, (steps, N))
     applied = np.zeros((steps, N))
-    applied[:, 3] = RIG.limits.vacuum_min_pa
+    applied[:, 3] = VMIN
     check = MotionCheck(CONFIG)
     assert run(readings, applied, check) is not None
     assert check.fault[3] == MotionFault.NO_MOTION_UNDER_VACUUM
@@ -115,16 +199,69 @@ def test_identical_readings_while_the_commands_change_latch() -> None:
     steps = int(2.0 / DT)
     readings = np.full((steps, N), NEUTRAL + 0.001)
     applied = np.zeros((steps, N))
-    # A small sine (cannot trip the no-motion rule from 7 mm) on ta3 only.
-    applied[:, 6] = 5e3 + 25e3 * np.sin(np.arange(steps) * DT * 2 * np.pi)
-    config = CONFIG
-    check = MotionCheck(config)
+    # A sine (cannot trip the no-motion rule from 7 mm within the time) on ta3 only.
+    applied[:, 6] = 10e3 + 30e3 * np.sin(np.arange(steps) * DT * 2 * np.pi)
+    check = MotionCheck(CONFIG)
     latched_at = run(readings, applied, check)
-    assert latched_at == pytest.approx(config.stuck_time_s, abs=2 * DT)
+    assert latched_at == pytest.approx(CONFIG.stuck_time_s, abs=2 * DT)
     print(f'\nidentical readings while the command changes: latched after {latched_at:.2f} s')
     assert check.fault[6] == MotionFault.IDENTICAL_READINGS and check.latched.sum() == 1
     assert check.reason(6).startswith('stuck sensor: reading 7.000 mm identical for 0.50 s')
     # Identical readings with a constant command are no evidence: nothing else latched.
+
+
+def test_the_false_alarm_rate_is_what_the_config_states() -> None:
+    """The noise part of the bounds against Gaussian tails, at a rate set high enough to count
+    (1000 false vents per channel-day): a bellows resting exactly on its lower bound's target
+    (the worst place: the bound reaches it), Gaussian noise of the stated sd, the tolerance
+    left at its noise part alone. Over 700 channel-minutes the latches are no more than the
+    stated rate allows (Poisson, 99.9 %) and not far fewer (the stated rate is what the bound
+    gives, not a loose promise)."""
+    rig = measured_rig(2e-5)
+    check_limits = dataclasses.replace(RIG.limits.motion_check, false_vents_per_day=1000.0)
+    rig = dataclasses.replace(rig, limits=dataclasses.replace(RIG.limits,
+                                                              motion_check=check_limits))
+    derived = MotionCheckConfig.from_rig(rig)
+    z = derived.ratchet_m / derived.noise_sd_m
+    per_reading = 1000.0 / (2.0 * check_limits.readings_per_s * 86400.0)
+    assert z == pytest.approx(norm.isf(per_reading), rel=1e-9)
+    config = dataclasses.replace(derived, tolerance_m=derived.ratchet_m)
+    members, steps = 20, int(300.0 / DT)
+    check = MotionCheck(config, shape=(members, N))
+    held = np.full((members, N), 40e3)
+    ones, no = np.ones((members, N), bool), np.zeros((members, N), bool)
+    for t in (0.0, 100.0, 200.0):             # the envelopes and the bounds settle
+        check.update(t, held, np.full((members, N), np.nan), no, no)
+    rest = check.lower_m.copy()
+    rng = np.random.default_rng(9)
+    latches = 0
+    for k in range(steps):
+        newly = check.update(200.0 + (k + 1) * DT, held, rest + rng.normal(
+            0.0, config.noise_sd_m, (members, N)), ones, ones)
+        if newly.any():
+            latches += int(newly.sum())
+            check.release(newly)
+    stated = 1000.0 * members * N * steps * DT / 86400.0
+    print(f'\n{latches} latches in {members * N * steps * DT / 60:.0f} channel-minutes '
+          f'(stated at most {stated:.1f}, z = {z:.2f})')
+    assert poisson.ppf(0.001, 0.25 * stated) <= latches <= poisson.ppf(0.999, stated)
+
+
+def test_bounds_derive_from_the_identified_model_and_the_measured_noise() -> None:
+    quiet = MotionCheckConfig.from_rig(measured_rig(5e-6))
+    assert quiet.soft_scale == pytest.approx(0.9) and quiet.stiff_scale == pytest.approx(1.1)
+    assert quiet.noise_sd_m == 5e-6 and quiet.pressure_time_constant_s == pytest.approx(0.075)
+    assert 'identified' in quiet.basis and 'measured noise' in quiet.basis
+    # unidentified: the envelope, wide and safe
+    assert (CONFIG.soft_scale, CONFIG.stiff_scale) == pytest.approx((0.7, 1.3))
+    assert CONFIG.noise_sd_m == RIG.health.unmeasured_noise_m
+    assert CONFIG.pressure_time_constant_s == RIG.limits.motion_check.unidentified_delay_s
+    assert 'not identified' in CONFIG.basis and 'noise not measured' in CONFIG.basis
+    assert quiet.tolerance_m < CONFIG.tolerance_m and quiet.ratchet_m < CONFIG.ratchet_m
+    # the slowest plausible bellows: damping up, stiffness down
+    rispa = RIG.rispa
+    assert CONFIG.rise_time_constant_s == pytest.approx(
+        rispa.c_t_ns_per_m * 1.3 / (rispa.k_t_n_per_m * 0.7) / 0.5)
 
 
 def test_an_ensemble_steps_like_its_members_alone() -> None:
@@ -146,57 +283,35 @@ def test_an_ensemble_steps_like_its_members_alone() -> None:
         np.testing.assert_array_equal(together.upper_m[m], check.upper_m)
 
 
-#: every state array of a MotionCheck (what "the same numbers" compares)
-STATE = ('lower_m', 'upper_m', 'latched', 'fault', 'trips', 'latched_at_s', 'latched_applied_pa',
-         'latched_reading_m', 'latched_bound_m', 'latched_held_s', '_applied', '_plausible_at_s',
-         '_last_value', '_changed_at_s', '_identical', '_span_low', '_span_high')
-
-
-@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
-def test_the_compiled_kernel_and_the_numpy_fallback_give_the_same_numbers() -> None:
-    # Random walks, NaN and invalid readings, a stuck channel, vented members, pressure and
-    # vacuum, a clock stepping back and a release: both engines, every state array bit-equal.
-    rng = np.random.default_rng(1)
-    steps, members = 3000, 6
-    readings = NEUTRAL + np.cumsum(rng.normal(0.0, 2e-4, (steps, members, N)), axis=0)
-    readings[:, 1, 2] = readings[0, 1, 2]
-    readings[rng.random((steps, members, N)) < 0.01] = np.nan
-    applied = rng.uniform(-40e3, 60e3, (steps, members, N))
-    applied[:, 2] = 0.0
-    valid = rng.random((steps, members, N)) > 0.02
-    new = rng.random((steps, members, N)) > 0.3
-    fast = MotionCheck(CONFIG, shape=(members, N), compiled=True)
-    slow = MotionCheck(CONFIG, shape=(members, N), compiled=False)
-    for k in range(steps):
-        t = 1.0 if k == 1500 else k * DT
-        if k == 2000:
-            np.testing.assert_array_equal(fast.release(), slow.release())
-        np.testing.assert_array_equal(fast.update(t, applied[k], readings[k], valid[k], new[k]),
-                                      slow.update(t, applied[k], readings[k], valid[k], new[k]))
-    assert set(np.unique(fast.fault)) >= {1, 2}
-    for name in STATE:
-        assert getattr(fast, name).dtype == getattr(slow, name).dtype, name
-        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
-    assert fast.reason((0, 0)) == slow.reason((0, 0))
-
-
 def test_the_bounds_targets_are_the_bellows_statics() -> None:
-    # The kernel solves the statics itself (scalar Newton): against the rig's model, vectorised.
-    if not compiled():
-        pytest.skip('numba not installed or GASTRO_NUMBA=0')
+    # The kernel solves the statics itself (scalar Newton): against the rig's model,
+    # vectorised. A pressure held long enough that both envelopes of the chamber pressure
+    # reach it; the force the model leaves out counts against the motion.
     pressures = np.linspace(-60e3, 80e3, 4 * N).reshape(4, N)
     check = MotionCheck(CONFIG, shape=(4, N))
-    check.update(0.0, pressures, np.full((4, N), np.nan), np.zeros((4, N), bool),
-                 np.zeros((4, N), bool))
-    check.update(10.0, pressures, np.full((4, N), np.nan), np.zeros((4, N), bool),
-                 np.zeros((4, N), bool))
-    lower, upper = CONFIG.bounds_targets_m(pressures)
-    follow = 1.0 - np.exp(-10.0 / CONFIG.rise_time_constant_s)
-    start_low, start_high = RIG.course.min_m, RIG.course.max_m
-    np.testing.assert_allclose(check.lower_m, np.where(
-        lower < start_low, lower, start_low + (lower - start_low) * follow), rtol=0, atol=1e-15)
-    np.testing.assert_allclose(check.upper_m, np.where(
-        upper > start_high, upper, start_high + (upper - start_high) * follow), rtol=0, atol=1e-15)
+    nothing, no = np.full((4, N), np.nan), np.zeros((4, N), bool)
+    for t in (0.0, 50.0, 100.0):
+        check.update(t, pressures, nothing, no, no)
+    np.testing.assert_array_equal(check.pressure_low_pa, pressures)
+    np.testing.assert_array_equal(check.pressure_high_pa, pressures)
+    statics, area = RIG.bellows_statics(), np.asarray(RIG.effective_areas_m2)
+    adverse = RIG.health.unmodelled_force_n / area
+    fraction = CONFIG.expected_fraction
+    low_d, high_d = statics.min_m - NEUTRAL, statics.max_m - NEUTRAL
+
+    def toward(p):
+        return fraction * statics.displacement_from_neutral_m(
+            p, area, stiffness_scale=CONFIG.stiff_scale)
+
+    def away(p):
+        return np.clip(statics.displacement_from_neutral_m(
+            p, area, stiffness_scale=CONFIG.soft_scale), low_d, high_d)
+    lower_p, upper_p = pressures - adverse, pressures + adverse
+    lower = NEUTRAL + np.where(lower_p >= 0.0, toward(lower_p), away(lower_p))
+    upper = NEUTRAL + np.where(upper_p <= 0.0, toward(upper_p), away(upper_p))
+    # after 100 s of a held pressure (17 bound time constants) the bounds sit on their targets
+    np.testing.assert_allclose(check.lower_m, lower, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(check.upper_m, upper, rtol=0, atol=1e-9)
 
 
 def test_compiled_without_the_kernel_is_refused(monkeypatch) -> None:
@@ -206,11 +321,26 @@ def test_compiled_without_the_kernel_is_refused(monkeypatch) -> None:
         MotionCheck(CONFIG, compiled=True)
 
 
+@pytest.mark.skipif(not compiled(), reason='numba not installed or GASTRO_NUMBA=0')
+def test_the_interpreted_kernel_is_the_same_function() -> None:
+    # one source: compiled=False runs motion_check_loops itself, interpreted
+    import gastro_actuation.motion_check as module
+    check = MotionCheck(CONFIG, compiled=False)
+    assert not check.compiled and check._kernel is module.compiled_kernel().py_func
+
+
+def test_bad_configs_are_refused_by_name() -> None:
+    with pytest.raises(MotionCheckError, match='soft_scale'):
+        dataclasses.replace(CONFIG, soft_scale=1.5, stiff_scale=1.2)
+    with pytest.raises(MotionCheckError, match='ratchet_m'):
+        dataclasses.replace(CONFIG, ratchet_m=math.nan)
+
+
 def test_the_safety_core_vents_a_latched_channel_until_released() -> None:
     core = SafetyCore(RIG.channel_names, SafetyConfig.from_rig(RIG))
     t = 0.0
     status = None
-    while t < 3.0:
+    while t < 6.0:
         for channel in RIG.channel_names:
             core.submit_displacement(channel, t, NEUTRAL + 1e-6 * np.sin(t * 1000))
         core.submit_pressure('pa1', t, t, PMAX)

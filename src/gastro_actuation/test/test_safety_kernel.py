@@ -1,12 +1,11 @@
-"""The safety core's array rules: element loops, numpy and compiled give the same state, bit for
-bit, and a member of many equals the same rig alone."""
+"""The safety core's array rules (one source, compiled or interpreted): a member of many equals
+the same rig alone, nothing received is safe."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pytest
 
 from gastro_actuation import safety_kernel as K
 from gastro_actuation.safety import SafetyConfig, SafetyCore
@@ -18,16 +17,6 @@ CONFIG = SafetyConfig.from_rig(RIG, motion_check=False)
 PARAMS = K.config_vector(CONFIG)
 MEMBERS = 3
 SHAPE = (MEMBERS, len(CHANNELS))
-
-
-def _python_engine():
-    return K.submit_half, K.submit_pairs_loops, K.tick_loops, K.submit_displacements_loops
-
-
-def _numpy_engine():
-    def half(f, i, params, m, c, is_pressure, t, stamp, value, estop):
-        raise AssertionError('numpy has no single-element path')
-    return half, K.submit_pairs_numpy, K.tick_numpy, K.submit_displacements_numpy
 
 
 def _inputs(seed: int):
@@ -63,50 +52,6 @@ def _inputs(seed: int):
     return steps
 
 
-def _run(engine, steps):
-    half, pairs, tick, displacements = engine
-    f, i = K.new_state(MEMBERS, len(CHANNELS), CONFIG.safe_line.value == 'pressure')
-    verdicts = np.zeros((2, *SHAPE), dtype=np.int64)
-    history = []
-    for t, pressure, vacuum, arrived, displacement, silent, old_half, estop, latched in steps:
-        displacements(f, i, t, displacement, arrived)
-        if not silent:
-            pairs(f, i, PARAMS, t, pressure, vacuum, estop, verdicts)
-            history.append(verdicts.copy())
-        if old_half:
-            # a pressure_cmd stamped before the last pair: superseded
-            if half is K.submit_half or getattr(half, 'py_func', None) is K.submit_half:
-                for m in range(MEMBERS):
-                    for c in range(len(CHANNELS)):
-                        half(f, i, PARAMS, m, c, True, t, t - 0.01, 1e4, bool(estop[m]))
-            else:
-                K._submit_half_numpy(f, i, PARAMS, True, t, t - 0.01, np.full(SHAPE, 1e4),
-                                     estop)
-        tick(f, i, PARAMS, t, estop, latched)
-        history.append(np.concatenate([f.reshape(-1), i.reshape(-1).astype(float)]))
-    return np.concatenate([h.reshape(-1).astype(float) for h in history]), f, i
-
-
-def test_loops_and_numpy_give_the_same_state_bit_for_bit() -> None:
-    steps = _inputs(0)
-    loops, f, i = _run(_python_engine(), steps)
-    numpy_run, _, _ = _run(_numpy_engine(), steps)
-    np.testing.assert_array_equal(loops, numpy_run)
-    # and the sequence did exercise the rules
-    for row in (K.I_WATCHDOG_TRIPS, K.I_INTERLOCK_TRIPS, K.I_CLAMPS, K.I_REFUSALS,
-                K.I_LINE_SWITCHES):
-        assert (i[row] > 0).mean() > 0.5, row
-
-
-def test_compiled_gives_the_loops_numbers() -> None:
-    if not K.compiled():
-        pytest.skip('numba off or not installed: the numpy rules run')
-    steps = _inputs(1)
-    loops, _, _ = _run(_python_engine(), steps)
-    compiled, _, _ = _run(K._COMPILED, steps)
-    np.testing.assert_array_equal(loops, compiled)
-
-
 def test_a_member_of_many_is_the_same_rig_alone() -> None:
     steps = _inputs(2)
     together = SafetyCore(CHANNELS, CONFIG, members=MEMBERS)
@@ -139,6 +84,10 @@ def test_a_member_of_many_is_the_same_rig_alone() -> None:
     for m, core in enumerate(alone):
         np.testing.assert_array_equal(together._f[:, m], core._f[:, 0])
         np.testing.assert_array_equal(together._i[:, m], core._i[:, 0])
+    # and the hostile sequence did exercise the rules
+    for row in (K.I_WATCHDOG_TRIPS, K.I_INTERLOCK_TRIPS, K.I_CLAMPS, K.I_REFUSALS,
+                K.I_LINE_SWITCHES):
+        assert (together._i[row] > 0).mean() > 0.5, row
 
 
 def test_nothing_received_is_safe_and_idle() -> None:

@@ -221,15 +221,24 @@
         pressure_max_pa: 95000.0
         stiffness_margin: 0.2            # bellows may be 20 % softer (spread, softening over
                                          # cycles) or 20 % stiffer than Table 3's k_t
-        # The actuation's motion check (gastro_actuation/motion_check.py): a held pressure must
-        # move the bellows at least expected_fraction of what it moves one stiffness_margin
-        # stiffer, as fast as the slowest plausible one (c_t (1 + margin) / (k_t (1 - margin))),
-        # within tolerance_m (sensor noise, filter and pneumatic delay); an identical reading for
+        # The actuation's motion check (gastro_actuation/motion_check.py, docs/safety.md): a held
+        # pressure must move the bellows at least expected_fraction of what it moves the
+        # stiffest plausible one, as fast as the slowest plausible one, past the sensor's noise,
+        # the pneumatic delay and tolerance_m (calibration); an identical reading for
         # stuck_time_s while the commands change is a stuck sensor. Latched until released.
+        # The plausible bellows, pneumatics and noise are the identified and measured ones
+        # (channels.<ch>.identified); until then the envelope (DESIGN.md section 9):
+        # stiffness and damping +-unidentified_spread, unidentified_delay_s of dead time, lag
+        # and the sensors' filter (30 + 150 + 30 ms), health.unmeasured_noise_m. The noise
+        # bounds are set for at most false_vents_per_day per channel at readings_per_s.
         motion_check:
           expected_fraction: 0.5
-          tolerance_m: 0.001
+          tolerance_m: 0.0001
           stuck_time_s: 0.5
+          false_vents_per_day: 0.01
+          readings_per_s: 200.0
+          unidentified_spread: 0.3
+          unidentified_delay_s: 0.21
         vacuum_min_pa: -80000.0          # ITV0090 usable range ends near -80 kPa
         displacement_interlock_m: 0.0175 # pressure cut above this (rupture at 0.018)
         command_timeout_s: 0.1           # actuation watchdog

@@ -289,15 +289,23 @@ class Bellows:
 class MotionCheckLimits:
     """The actuation's motion check (gastro_actuation.motion_check), in the rig's terms.
 
-    A held pressure must move a bellows at least ``expected_fraction`` of what it moves one
-    stiffer than nominal by ``Limits.stiffness_margin``, within what the slowest plausible bellows
-    needs, give or take ``tolerance_m``; a displacement repeating the identical value for
-    ``stuck_time_s`` while the commands change that much is a stuck sensor.
+    A held pressure must move a bellows at least ``expected_fraction`` of what it moves the
+    stiffest plausible one, within what the slowest plausible bellows needs, give or take the
+    sensor's noise, the pneumatic delay and ``tolerance_m`` (calibration); a displacement
+    repeating the identical value for ``stuck_time_s`` while the commands change that much is a
+    stuck sensor. The plausible bellows and pneumatics are the identified ones; without an
+    identification, the envelope: stiffness and damping +-``unidentified_spread`` of Table 3,
+    ``unidentified_delay_s`` of dead time and lag. The noise bounds are set for at most
+    ``false_vents_per_day`` per channel at ``readings_per_s``.
     """
 
     expected_fraction: float
     tolerance_m: float
     stuck_time_s: float
+    false_vents_per_day: float = 0.01
+    readings_per_s: float = 200.0
+    unidentified_spread: float = 0.3
+    unidentified_delay_s: float = 0.21
 
 
 @dataclass(frozen=True)
@@ -842,10 +850,17 @@ def _read_motion_check(reader: _Reader) -> MotionCheckLimits:
         expected_fraction=reader.float('expected_fraction', positive=True),
         tolerance_m=reader.float('tolerance_m', positive=True),
         stuck_time_s=reader.float('stuck_time_s', positive=True),
+        false_vents_per_day=reader.float('false_vents_per_day', positive=True),
+        readings_per_s=reader.float('readings_per_s', positive=True),
+        unidentified_spread=reader.float('unidentified_spread', positive=True),
+        unidentified_delay_s=reader.float('unidentified_delay_s', positive=True),
     )
     if check.expected_fraction > 1.0:
         raise reader.error('expected_fraction', f'must be in (0, 1], got '
                            f'{check.expected_fraction}')
+    if check.unidentified_spread >= 1.0:
+        raise reader.error('unidentified_spread', f'must be in (0, 1) (a fraction of k_t and '
+                           f'c_t), got {check.unidentified_spread}')
     reader.done()
     return check
 
