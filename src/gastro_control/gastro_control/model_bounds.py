@@ -11,8 +11,9 @@ from the rig file:
 * **With identified 95 % intervals** (``ci95``, written by ``identify``): the spread of k and
   c is :data:`CI_FACTOR` x the relative half-width, never below :data:`IDENTIFIED_FLOOR`
   (what drifts between identification and use: temperature, wear, the bellows seating), and
-  wider than the envelope where the interval is wider; the lag's spread likewise from the
-  half-widths of the lag and the dead time (floor :data:`LAG_FLOOR_S`). k and c are fitted
+  wider than the envelope where the interval is wider (a fit identify calls poor keeps
+  :data:`POOR_FIT_FLOOR` and narrows neither the area nor the lag); the lag's spread likewise
+  from the half-widths of the lag and the dead time (floor :data:`LAG_FLOOR_S`). k and c are fitted
   against the rig's effective area, so the area's own error is inside them: the pressure
   force keeps :data:`IDENTIFIED_FLOOR` (the regulators' linearity and hysteresis).
 
@@ -41,6 +42,7 @@ __all__ = [
     'ENVELOPE_SPREAD',
     'IDENTIFIED_FLOOR',
     'LAG_FLOOR_S',
+    'POOR_FIT_FLOOR',
     'ModelIntervals',
     'PressureEnvelope',
     'SENSOR_DELAY_S',
@@ -55,6 +57,10 @@ ENVELOPE_SPREAD = 0.3
 CI_FACTOR = 2.0
 #: the least relative spread an identified k or c keeps (drift between identification and use)
 IDENTIFIED_FLOOR = 0.1
+#: the least relative spread of a fit identify calls poor (held-out NRMSE above its bar): its k
+#: came out 15 % below the plant's with a +-0.7 % interval on the envelope's noisiest corner
+#: (bench/results.md, health benchmark, region P identified); such a fit narrows nothing else
+POOR_FIT_FLOOR = 0.2
 #: the least lag spread an identified pneumatic path keeps (s)
 LAG_FLOOR_S = 0.02
 #: the envelope's longest pneumatic dead time (DESIGN.md section 9: 0-30 ms)
@@ -110,14 +116,17 @@ def model_intervals(rig: Rig) -> ModelIntervals:
             sources.append('envelope (no identified intervals)' if model is not None
                            else 'envelope (not identified)')
             continue
-        stiffness.append(_spread(half['k_t_n_per_m'], model.k_t_n_per_m))
-        damping.append(_spread(half['c_t_ns_per_m'], model.c_t_ns_per_m))
+        good = model.quality == 'good'
+        floor = IDENTIFIED_FLOOR if good else POOR_FIT_FLOOR
+        stiffness.append(_spread(half['k_t_n_per_m'], model.k_t_n_per_m, floor))
+        damping.append(_spread(half['c_t_ns_per_m'], model.c_t_ns_per_m, floor))
         # identify fits k and c against the rig's effective area: the area's error (and the
-        # regulators' gain) is inside them; the regulators' linearity and hysteresis stay
-        area.append(min(s.area_uncertainty, IDENTIFIED_FLOOR))
+        # regulators' gain) is inside them, where the fit is good; the regulators' linearity
+        # and hysteresis stay
+        area.append(min(s.area_uncertainty, IDENTIFIED_FLOOR) if good else s.area_uncertainty)
         lag_half = half.get('lag_s', math.nan) + half.get('dead_time_s', 0.0)
-        spread_s = (max(LAG_FLOOR_S, CI_FACTOR * lag_half) if math.isfinite(lag_half)
-                    else s.lag_uncertainty_s)
+        spread_s = (max(LAG_FLOOR_S if good else s.lag_uncertainty_s, CI_FACTOR * lag_half)
+                    if math.isfinite(lag_half) else s.lag_uncertainty_s)
         lag_unc.append(spread_s)
         # a second lag (lag_product_s2) slows the tail by about its product over the lag
         second = model.lag_product_s2 / max(model.lag_s, 1e-3)
@@ -132,10 +141,10 @@ def model_intervals(rig: Rig) -> ModelIntervals:
         delay_max_s=float(delay), source=tuple(sources))
 
 
-def _spread(half_width: float, value: float) -> float:
+def _spread(half_width: float, value: float, floor: float) -> float:
     if not (math.isfinite(half_width) and math.isfinite(value) and value > 0.0):
         return ENVELOPE_SPREAD
-    return max(IDENTIFIED_FLOOR, CI_FACTOR * abs(half_width) / value)
+    return max(floor, CI_FACTOR * abs(half_width) / value)
 
 
 class PressureEnvelope:

@@ -24,6 +24,7 @@ from gastro_control.model_bounds import (
     CI_FACTOR,
     ENVELOPE_SPREAD,
     IDENTIFIED_FLOOR,
+    POOR_FIT_FLOOR,
     PressureEnvelope,
     model_intervals,
 )
@@ -33,19 +34,20 @@ from gastro_description.rig import IdentifiedModel, load_rig
 RIG = load_rig()
 
 
-def _identified(ci95: dict[str, float] | None) -> IdentifiedModel:
+def _identified(ci95: dict[str, float] | None, quality: str = 'good') -> IdentifiedModel:
     rispa = RIG.rispa
     return IdentifiedModel(
         k_t_n_per_m=rispa.k_t_n_per_m, c_t_ns_per_m=rispa.c_t_ns_per_m,
         stiffening=RIG.bellows.stiffening, vacuum_gain=1.0, dead_time_s=0.015, lag_s=0.085,
         lag_product_s2=0.0, offset_m=0.0, viscoelastic_ratio=0.0,
         viscoelastic_time_constant_s=1.0, ci95=tuple((ci95 or {}).items()),
-        noise_sd_m=1e-5, quantization_m=0.0)
+        noise_sd_m=1e-5, quantization_m=0.0, quality=quality)
 
 
-def _rig_with(ci95: dict[str, float] | None):
+def _rig_with(ci95: dict[str, float] | None, quality: str = 'good'):
     return dataclasses.replace(RIG, channels=tuple(
-        dataclasses.replace(channel, identified=_identified(ci95)) for channel in RIG.channels))
+        dataclasses.replace(channel, identified=_identified(ci95, quality))
+        for channel in RIG.channels))
 
 
 def test_without_intervals_the_bounds_are_the_envelopes() -> None:
@@ -79,6 +81,12 @@ def test_identified_intervals_narrow_or_widen_the_bounds() -> None:
     assert np.allclose(wide.lag_uncertainty_s, CI_FACTOR * 0.07)
     u_k, u_c = wide.force_uncertainty(u)
     assert np.all(u_k > u) and np.all(u_c > u)
+    # a fit identify calls poor narrows k and c to POOR_FIT_FLOOR only, and nothing else
+    poor = model_intervals(_rig_with({'k_t_n_per_m': 0.01 * k, 'c_t_ns_per_m': 0.03 * c,
+                                      'lag_s': 0.002, 'dead_time_s': 0.001}, quality='poor'))
+    assert np.allclose(poor.stiffness_spread, POOR_FIT_FLOOR)
+    assert np.allclose(poor.area_uncertainty, RIG.health.area_uncertainty)
+    assert np.allclose(poor.lag_uncertainty_s, RIG.health.lag_uncertainty_s)
     # the monitor's bound takes them: a window's bound is narrower on the sharp rig
     assert np.allclose(HealthMonitor(_rig_with({'k_t_n_per_m': 0.01 * k,
                                                 'c_t_ns_per_m': 0.03 * c})).u_k,
