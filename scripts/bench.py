@@ -20,6 +20,9 @@ ratios, not the absolute times). Figures:
 * the simulator's real-time factor: batch (in-process); graph lockstep (the make demo runs) as
   processes and in one process (one events executor, one per node, single-threaded), beside
   the 5x goal, with the CPU per step - scripts/bench_lockstep.py
+* the same batch run and ensemble of 64 beside the old code's, measured in the same run (a
+  checkout of the reference commit built beside this one, run alternately) -
+  scripts/bench_against.py
 * a 64-run sweep (10 s simulated each) on the local process pool and on a dask LocalCluster:
   simulated seconds per wall second beside real time - gastro_sim/bench/sweep_rate.py
 * analysis throughput on a 10-minute 200 Hz bag beside rosbags' raw read - gastro_bags
@@ -78,6 +81,10 @@ BENCHES = [
     ('Simulator: plant step, one run (all included) and its parts, ensemble of 64 and its '
      'parts, beside real time and the goals (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/step_rate.py', '--seconds', '10']),
+    ('Simulator beside the old code, measured in the same run: one batch run and the ensemble '
+     'of 64, this tree and a built checkout of the reference commit alternately (gastro_sim, '
+     'issue 26)',
+     [sys.executable, 'scripts/bench_against.py', '--rounds', '2']),
     ('Sweep of 64 runs, process pool and dask LocalCluster (gastro_sim)',
      [sys.executable, 'src/gastro_sim/bench/sweep_rate.py', '--runs', '64', '--seconds', '10']),
     ('identify on plants drawn from the envelope: the truth inside the stated 95 % intervals '

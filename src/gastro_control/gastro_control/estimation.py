@@ -81,7 +81,7 @@ def _error_rate_channel(i: int, error: float, when_s: float, time_constant_s: fl
 
 #: :func:`_error_rate_channel`, compiled when kernels are on (numba calls it from the controller
 #: tick), else the function itself
-error_rate_channel = compiled_or_python(_error_rate_channel)
+error_rate_channel = compiled_or_python(_error_rate_channel, inline=True)
 
 
 def _error_rate_loops(error: np.ndarray, when_s: np.ndarray, time_constant_s: float,

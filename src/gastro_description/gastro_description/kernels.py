@@ -46,14 +46,21 @@ def numpy_rounding_jit(numba: ModuleType, *, nogil: bool = False) -> Callable:
     return numba.njit(cache=True, fastmath=False, error_model='numpy', nogil=nogil)
 
 
-def compiled_or_python(function: Callable, *signatures: str, nogil: bool = False) -> Callable:
+def compiled_or_python(function: Callable, *signatures: str, nogil: bool = False,
+                       inline: bool = False) -> Callable:
     """``function`` compiled (:func:`numpy_rounding_jit`, ``signatures`` compiled or loaded from
     the cache now) when kernels are on, else ``function`` itself: one source, run compiled or
-    interpreted, so no second copy of its arithmetic exists to keep equal."""
+    interpreted, so no second copy of its arithmetic exists to keep equal. ``inline``: numba
+    inlines it into every compiled caller (a small per-element function called in a hot loop:
+    no call, and the caller's loop optimised across it); Python calls it as any other."""
     numba = load_numba()
     if numba is None:
         return function
-    kernel = numpy_rounding_jit(numba, nogil=nogil)(function)
+    if inline:
+        kernel = numba.njit(cache=True, fastmath=False, error_model='numpy', nogil=nogil,
+                            inline='always')(function)
+    else:
+        kernel = numpy_rounding_jit(numba, nogil=nogil)(function)
     for signature in signatures:
         kernel.compile(signature)
     return kernel

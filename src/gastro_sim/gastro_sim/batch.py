@@ -14,6 +14,8 @@ it, so the same seed gives the same trajectories:
 When it can (see :func:`run_batch`), that loop runs in compiled runs of steps
 (:mod:`gastro_sim.run_kernel`: the controller's compiled tick and the fused rig step called from
 one compiled loop, the reference sampled ahead); the numbers are the same, bit for bit.
+Stepped from Python it is the ensembles' own loop (:func:`gastro_sim.ensemble_batch.run_ensemble`'s,
+on this rig's one-member ensemble): the per-step loop is written once for both runners.
 
 API::
 
@@ -103,13 +105,17 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
     if compiled and plan is None:
         raise BatchError(f'compiled=True, but this run cannot be compiled: {refusal}')
     if plan is not None:
-        # _run_steps' loop in compiled runs of steps (gastro_sim.run_kernel; the same
+        # the per-step loop in compiled runs of steps (gastro_sim.run_kernel; the same
         # numbers), recording into these arrays as a one-member ensemble's (members, steps,
         # channels)
         ensemble_batch._run_compiled(sim.ensemble, plan, reference, steps, dt, t,
                                      {name: values[None] for name, values in arrays.items()})
     else:
-        _run_steps(sim, controller, reference, schedule, steps, dt, t, arrays)
+        # the ensembles' per-step loop, on this rig's one-member ensemble (one loop, not two)
+        ensemble_batch._run_stepwise(sim.ensemble, [(controller, slice(0, 1))],
+                                     [(reference, slice(0, 1))], steps, dt, t,
+                                     {name: values[None] for name, values in arrays.items()},
+                                     schedule=schedule)
     info = {'seed': str(sim_config.seed), 'step_s': repr(dt),
             'food_volume_m3': repr(sim_config.food.volume_m3), 'sim_file': sim_config.source}
     info.update(metadata or {})
@@ -119,42 +125,6 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         t_s=t, reference_m=arrays['reference'], measured_m=arrays['measured'],
         true_m=arrays['true'], force_n=arrays['force'], pressure_cmd_pa=arrays['pressure'],
         vacuum_cmd_pa=arrays['vacuum'], chamber_pressure_pa=arrays['chamber'], metadata=info)
-
-
-def _run_steps(sim: Simulator, controller: ControllerCore,
-               reference: Callable[[float], ReferenceSample],
-               schedule: list[tuple[float, Faults]], steps: int, dt: float, t: np.ndarray,
-               arrays: dict[str, np.ndarray]) -> None:
-    """run_batch's loop, step by step from Python (the module docstring's)."""
-    channels = len(sim.rig.channels)
-    previous_stamp_s: float | None = None
-    for k in range(steps):
-        t_k = sim.t_s
-        stamp_s = wire_time_s(t_k)
-        while schedule and schedule[0][0] <= t_k + 1e-9:
-            sim.set_faults(schedule.pop(0)[1])
-        # On the wire the displacement is sensor_msgs/Range.range, a float32.
-        measured, available = sim.wire_positions()
-        ref = reference(stamp_s)
-        tick_dt = 0.0 if previous_stamp_s is None else stamp_s - previous_stamp_s
-        previous_stamp_s = stamp_s
-        out = controller.update(stamp_s, tick_dt, measured, ref,
-                                sample_times_s=np.where(available, stamp_s, np.nan))
-        for what, values in (('force_n', out.force_n), ('pressure_cmd_pa', out.pressure_cmd_pa),
-                             ('vacuum_cmd_pa', out.vacuum_cmd_pa)):
-            if np.shape(values) != (channels,):
-                raise BatchError(f'controller returned {what} of shape {np.shape(values)}, '
-                                 f'expected ({channels},)')
-        sensed_true_m, chamber_pa = sim.true_positions()
-        t[k] = t_k
-        arrays['reference'][k] = ref.position_m
-        arrays['measured'][k] = measured
-        arrays['true'][k] = sensed_true_m
-        arrays['force'][k] = out.force_n
-        arrays['pressure'][k] = out.pressure_cmd_pa
-        arrays['vacuum'][k] = out.vacuum_cmd_pa
-        arrays['chamber'][k] = chamber_pa
-        sim.step(t_k, dt, out.pressure_cmd_pa, out.vacuum_cmd_pa)
 
 
 def sequencer_reference(rig: Rig, *, wave: str = '', preset: str = 'paper',

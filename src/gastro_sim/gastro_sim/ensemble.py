@@ -18,7 +18,13 @@ Each step is split into the pieces the rig has, as replaceable functions:
   regulators' range and supply) and the solenoids' switching time;
 * the measurement filter (gastro_sensors' ``LowPassBank``, one over members x channels)
   and calibration (gastro_description's ``counts_to_displacement_m``): the rig's code;
-* the plant (:func:`gastro_sim.fast_plant.ros2_step_members`) and the sensor model.
+* the plant (:func:`gastro_sim.fast_plant.ros2_step_members`) and the sensor model
+  (:func:`gastro_sim.sensor_conversion.convert_loops`).
+
+By role, in modules of their own: what an ensemble takes and gives
+(:mod:`gastro_sim.ensemble_types`, re-exported here), the sensors' conversions
+(:mod:`gastro_sim.sensor_conversion`), the fused step (:mod:`gastro_sim.ensemble_fused`,
+:class:`~gastro_sim.ensemble_fused.FusedStep`); here the state and the step piece by piece.
 
 Two engines run those pieces on the same state arrays: numpy, call by call (``fused=False``,
 the reference, and what runs without numba or with the rig-like effects on), and the fused step
@@ -41,8 +47,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
@@ -52,13 +56,27 @@ from gastro_actuation.safety import SafetyConfig, SafetyCore
 from gastro_description.calibration import counts_to_displacement_m
 from gastro_description.rig import Rig
 from gastro_sensors.filters import LowPassBank
-from gastro_sim import step_kernel
 from gastro_sim.config import SimConfig
 from gastro_sim.contact import ContactForcing
+from gastro_sim.ensemble_fused import FusedStep, fused_possible, fused_step
+from gastro_sim.ensemble_types import (
+    TIME_TOLERANCE_S,
+    CommandError,
+    EnsembleActuation,
+    EnsembleError,
+    EnsembleMeasurement,
+    EnsembleTruth,
+    RegulatorModel,
+    SimulationTimeError,
+    check_shared_schedule,
+    member_column,
+    regulator_setpoints,
+)
 from gastro_sim.fast_plant import ROW_REST_FORCE, ROW_STIFFNESS, PlantArrays, ros2_step_members
 from gastro_sim.faults import Faults
 from gastro_sim.plant import PlantParameters, TruthPlant, build_plant_parameters
 from gastro_sim.rig_effects import CommandPath, SlowMechanics, switch_transient
+from gastro_sim.sensor_conversion import compiled_convert, convert_loops
 
 __all__ = [
     'CommandError',
@@ -76,129 +94,12 @@ __all__ = [
     'regulator_setpoints',
 ]
 
-TIME_TOLERANCE_S = 1e-9
 # Normal draws fetched per member at once (the stream is the same as drawing 7 at a time).
 _NOISE_BLOCK_READS = 256
+#: the compiled conversion (None when the kernels are off: convert_loops runs interpreted)
+_CONVERT = compiled_convert()
 
-
-class EnsembleError(ValueError):
-    """Members that cannot share one ensemble (schedule differs), or inputs of the wrong shape."""
-
-
-class CommandError(ValueError):
-    """Commands of the wrong shape (what the safety core refuses is reported, not raised)."""
-
-
-class SimulationTimeError(RuntimeError):
-    """A call for a time other than the simulator's own (time must be explicit and consistent)."""
-
-
-@dataclass(frozen=True)
-class EnsembleMeasurement:
-    """What the sensors report at ``t_s``: arrays (members, channels)."""
-
-    t_s: float
-    position_m: np.ndarray
-    counts: np.ndarray
-    available: np.ndarray
-    sample_time_s: np.ndarray
-
-
-@dataclass(frozen=True)
-class EnsembleTruth:
-    """The plants' true state at ``t_s``: (members, rispas) and (members, channels)."""
-
-    t_s: float
-    position_m: np.ndarray
-    velocity_m_s: np.ndarray
-    chamber_pressure_pa: np.ndarray
-    pressure_regulator_pa: np.ndarray
-    vacuum_regulator_pa: np.ndarray
-    line_is_pressure: np.ndarray
-    sensed_position_m: np.ndarray
-    #: (members, rispas): the sample's push on each RiSPA over the last step (N, outward)
-    contact_force_n: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class EnsembleActuation:
-    """What actuation made of one set of commands: arrays (members, channels)."""
-
-    pressure_setpoint_pa: np.ndarray
-    vacuum_setpoint_pa: np.ndarray
-    clamped: np.ndarray
-    interlocked: np.ndarray
-    #: refused by the safety core (NaN, inf, wrong sign, contradictory): the previous stamp's
-    #: commands stay, as on the rig; the reason code in ``refusal`` (``safety_kernel.R_*``)
-    refused: np.ndarray
-    refusal: np.ndarray
-    #: the safety core's mode (``safety_kernel.MODE_NAMES``)
-    mode: np.ndarray
-    motion_latched: np.ndarray
-
-
-@dataclass(frozen=True)
-class RegulatorModel:
-    """The regulators' hardware, per member (arrays (members, 1)): PWM resolution, their lower
-    end (a smaller setpoint vents) and the supply. The rules before them are the safety core's."""
-
-    command_resolution_pa: np.ndarray
-    pressure_regulator_min_pa: np.ndarray
-    vacuum_regulator_min_pa: np.ndarray
-    pressure_supply_pa: np.ndarray
-    vacuum_supply_pa: np.ndarray
-
-    @cached_property
-    def rounding(self) -> str:
-        """PWM resolution applies to 'all' members, 'some' or 'none' (resolution 0 = off)."""
-        on = self.command_resolution_pa > 0.0
-        return 'all' if on.all() else 'some' if on.any() else 'none'
-
-
-def regulator_setpoints(model: RegulatorModel, pressure_pa: np.ndarray, vacuum_pa: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
-    """What the regulators are set to for the safety core's outputs (all members at once):
-    PWM resolution, the regulators' lower end (a smaller command vents) and the supply."""
-    pressure, vacuum = pressure_pa, vacuum_pa
-    resolution = model.command_resolution_pa
-    if model.rounding == 'all':
-        pressure = np.round(pressure / resolution) * resolution
-        vacuum = np.round(vacuum / resolution) * resolution
-    elif model.rounding == 'some':
-        on = resolution > 0.0
-        step = np.where(on, resolution, 1.0)
-        pressure = np.where(on, np.round(pressure / step) * step, pressure)
-        vacuum = np.where(on, np.round(vacuum / step) * step, vacuum)
-    setpoint = np.where(pressure < model.pressure_regulator_min_pa, 0.0,
-                        np.minimum(pressure, model.pressure_supply_pa))
-    setpoint_vac = np.where(vacuum > model.vacuum_regulator_min_pa, 0.0,
-                            np.maximum(vacuum, model.vacuum_supply_pa))
-    return setpoint, setpoint_vac
-
-
-def _column(configs: Sequence[SimConfig], getter) -> np.ndarray:
-    return np.array([[float(getter(config))] for config in configs])
-
-
-def check_shared_schedule(configs: Sequence[SimConfig]) -> None:
-    """Raise :class:`EnsembleError` naming the first member whose step or event schedule differs
-    from member 0's (what the members of one ensemble must share)."""
-    first = configs[0]
-    for index, config in enumerate(configs[1:], start=1):
-        for what, get in (('step_s', lambda c: c.step_s), ('substeps', lambda c: c.substeps),
-                          ('pneumatics.regulator_dead_time_s',
-                           lambda c: c.pneumatics.regulator_dead_time_s),
-                          ('effects.loop_delay_s', lambda c: c.effects.loop_delay_s),
-                          ('sensor.sample_period_s', lambda c: c.sensor.sample_period_s),
-                          ('sensor.filter_cutoff_hz', lambda c: c.sensor.filter_cutoff_hz),
-                          ('sensor.filter_order', lambda c: c.sensor.filter_order)):
-            if get(config) != get(first):
-                raise EnsembleError(
-                    f'member {index}: {what} = {get(config)!r} differs from member 0\'s '
-                    f'{get(first)!r} (members share the step and event schedule)')
-
-
-class SimulatorEnsemble:
+class SimulatorEnsemble(FusedStep):
     """N simulated rigs in lockstep (see the module docstring)."""
 
     def __init__(self, rig: Rig, configs: Sequence[SimConfig], *, faults: Faults | None = None,
@@ -246,24 +147,25 @@ class SimulatorEnsemble:
         self._init_effects(configs, [np.random.default_rng(s) for _, _, s in seeds], channels)
         self._switch_time_s = rig.pneumatics.solenoid_switch_time_s
         self.regulators = RegulatorModel(
-            command_resolution_pa=_column(configs, lambda c: c.pneumatics.command_resolution_pa),
-            pressure_regulator_min_pa=_column(
+            command_resolution_pa=member_column(
+                configs, lambda c: c.pneumatics.command_resolution_pa),
+            pressure_regulator_min_pa=member_column(
                 configs, lambda c: c.pneumatics.pressure_regulator_min_pa),
-            vacuum_regulator_min_pa=_column(
+            vacuum_regulator_min_pa=member_column(
                 configs, lambda c: c.pneumatics.vacuum_regulator_min_pa),
-            pressure_supply_pa=_column(configs, lambda c: c.pneumatics.pressure_supply_pa),
-            vacuum_supply_pa=_column(configs, lambda c: c.pneumatics.vacuum_supply_pa))
+            pressure_supply_pa=member_column(configs, lambda c: c.pneumatics.pressure_supply_pa),
+            vacuum_supply_pa=member_column(configs, lambda c: c.pneumatics.vacuum_supply_pa))
         self._regulator_rate = np.broadcast_to(
-            1.0 / _column(configs, lambda c: c.pneumatics.regulator_time_constant_s),
+            1.0 / member_column(configs, lambda c: c.pneumatics.regulator_time_constant_s),
             (members, channels)).copy()
         sensor = [config.sensor for config in configs]
-        self._sensor_offset = _column(sensor, lambda s: s.offset_m)
-        self._sensor_gain = _column(sensor, lambda s: s.gain)
-        self._sensor_exponent = _column(sensor, lambda s: s.exponent)
-        self._sensor_ambient = _column(sensor, lambda s: s.ambient_counts)
-        self._sensor_noise = _column(sensor, lambda s: s.noise_counts)
-        self._sensor_noise_fraction = _column(sensor, lambda s: s.noise_fraction)
-        self._sensor_counts_max = _column(sensor, lambda s: s.counts_max)
+        self._sensor_offset = member_column(sensor, lambda s: s.offset_m)
+        self._sensor_gain = member_column(sensor, lambda s: s.gain)
+        self._sensor_exponent = member_column(sensor, lambda s: s.exponent)
+        self._sensor_ambient = member_column(sensor, lambda s: s.ambient_counts)
+        self._sensor_noise = member_column(sensor, lambda s: s.noise_counts)
+        self._sensor_noise_fraction = member_column(sensor, lambda s: s.noise_fraction)
+        self._sensor_counts_max = member_column(sensor, lambda s: s.counts_max)
         self._sensor_rows = np.ascontiguousarray(np.concatenate([
             self._sensor_offset, self._sensor_gain, self._sensor_exponent, self._sensor_ambient,
             self._sensor_noise, self._sensor_noise_fraction, self._sensor_counts_max],
@@ -341,165 +243,10 @@ class SimulatorEnsemble:
         slow = SlowMechanics(configs, rngs, self._arrays.rispa[ROW_STIFFNESS],
                              self._arrays.rispa[ROW_REST_FORCE])
         self._slow = slow if slow.active else None
-        drift = _column(configs, lambda c: c.effects.sensor_drift_m_per_s)
+        drift = member_column(configs, lambda c: c.effects.sensor_drift_m_per_s)
         self._drift = drift if (drift != 0.0).any() else None
-        fraction = _column(configs, lambda c: c.effects.switch_transient_fraction)
+        fraction = member_column(configs, lambda c: c.effects.switch_transient_fraction)
         self._switch_fraction = fraction if (fraction > 0.0).any() else None
-
-    # -- the fused step -------------------------------------------------------------------------
-
-    def _init_fused(self, fused: bool | None, members: int, channels: int) -> None:
-        """Whether steps run as one compiled call (:mod:`gastro_sim.step_kernel`), and its
-        constant arguments and scratch arrays."""
-        motion = self.safety.motion_check
-        lowpass = self._lowpass
-        possible = (fused_possible(self.rig, self.configs)
-                    and (lowpass is None or lowpass.compiled)
-                    and (motion is None or motion.compiled))
-        if fused and not possible:
-            raise EnsembleError(
-                'fused=True, but the fused step cannot run here: it needs the compiled kernels '
-                '(numba installed, GASTRO_NUMBA not 0), every calibration inverse_sqrt and the '
-                'rig-like effects off and no contact sample')
-        self.fused = possible if fused is None else bool(fused)
-        if not self.fused:
-            return
-        shape = (members, channels)
-        regulators = self.regulators
-        self._fused_members = np.ascontiguousarray(np.concatenate([
-            regulators.command_resolution_pa, regulators.pressure_regulator_min_pa,
-            regulators.vacuum_regulator_min_pa, regulators.pressure_supply_pa,
-            regulators.vacuum_supply_pa], axis=1).T)
-        self._fused_calibration = np.ascontiguousarray(np.stack(self._inverse_sqrt_rows))
-        self._fused_scratch = tuple(np.zeros(shape, dtype=dtype) for dtype in (
-            bool, bool, bool, float, float))
-        self._fused_status = np.zeros(3, dtype=np.int64)
-        self._no_commands = np.zeros(shape)
-        self._fused_dt_s = math.nan
-        if motion is None:
-            self._fused_motion = (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 0)),
-                                  np.zeros((0, 0), dtype=np.int64), np.zeros(0, dtype=bool),
-                                  np.zeros(0, dtype=np.int8), np.zeros(0, dtype=bool))
-        else:
-            self._fused_motion = (*motion.kernel_arguments(),
-                                  np.zeros(members * channels, dtype=bool))
-        if lowpass is None:
-            self._fused_sos = np.zeros((0, 6))
-            self._fused_zi = np.zeros((0, 2))
-            # the filter's state arguments when there is none (the kernel does not touch them)
-            self._fused_no_filter = (np.zeros((0, 0, 2)), np.zeros(0, dtype=bool))
-        else:
-            self._fused_sos = np.ascontiguousarray(lowpass.sos)
-            self._fused_zi = np.ascontiguousarray(lowpass.zi_unit)
-        self._fused_faults()
-
-    def _fused_faults(self) -> None:
-        """The constants that depend on the faults (set again by :meth:`set_faults`)."""
-        masks = self._masks
-        self._fused_constants = np.array([
-            TIME_TOLERANCE_S, self._dead_time_s, self._switch_time_s, self._period_s,
-            float(step_kernel.FAILURE_MODES.index(self._faults.regulator_failure_mode)),
-            0.0 if self.safety.motion_check is None else 1.0,
-            0.0 if self._lowpass is None else 1.0])
-        self._fused_masks = tuple(np.ascontiguousarray(masks[name], dtype=dtype) for name, dtype
-                                  in (('available', bool), ('stuck', bool),
-                                      ('extra_noise', float), ('regulator_failure', bool),
-                                      ('leak_rate', float)))
-
-    def fused_plan(self, dt_s: float) -> tuple[int, int]:
-        """(substeps, normals a step may use at most per member) of a fused step of ``dt_s``."""
-        if dt_s != self._fused_dt_s:
-            self._fused_dt_s = dt_s
-            substeps = max(1, math.ceil(dt_s / self._h_nominal - 1e-9))
-            # at most this many normals per step: span / period + 2 conversions per substep
-            self._fused_reads = (substeps, len(self.channel_names) * substeps * (
-                int(dt_s / substeps / self._period_s) + 3))
-        return self._fused_reads
-
-    def fused_make_room(self, reads: int, *, command: bool) -> None:
-        """Before a fused call: room in the dead-time queue for one more command (when it
-        takes one), and ``reads`` normals fetched (every conversion of the step draws from the
-        normals fetched now; the stream is the same as fetched conversion by conversion)."""
-        if command and self._ring[1] == self._ring_t.shape[0]:
-            self._grow_ring()
-        if self._noise_used + reads > self._noise.shape[1]:
-            self._normal(reads)
-            self._noise_used -= reads
-
-    @property
-    def fused_plant_state(self) -> np.ndarray:
-        """The plant state array (members, state) :func:`gastro_sim.step_kernel.step_loops`
-        takes after the middle arguments of :meth:`fused_run_arguments` (not a copy: for a
-        compiled caller, which hands the array the step returns to :meth:`fused_done`)."""
-        return self._y
-
-    def fused_run_arguments(self) -> tuple[tuple, tuple, tuple]:
-        """:func:`gastro_sim.step_kernel.step_loops`' state arguments as :meth:`step` passes
-        them: those between ``motion_enabled`` and the commands, those between the commands and
-        the plant state, and those after it. For a compiled caller that steps the ensemble
-        itself (:mod:`gastro_sim.run_kernel`); valid until the next step from Python (the
-        dead-time queue and the normals may be replaced then)."""
-        f, i, params, estop, verdicts, samples_seen, _ = self.safety.kernel_arguments()
-        lowpass = self._lowpass
-        filter_state, primed = (self._fused_no_filter if lowpass is None
-                                else lowpass.kernel_state())
-        valid, new_sample, not_latched, x0, x1 = self._fused_scratch
-        available, stuck, extra_noise, failed, leak_rate = self._fused_masks
-        arrays = self._arrays
-        self._fused_status[step_kernel.S_NOISE_USED] = self._noise_used
-        return ((self._fused_constants, self._fused_members, f, i, params, estop, verdicts),
-                (samples_seen, valid, new_sample, not_latched, *self._fused_motion,
-                 self._ring_t, self._ring_pv, self._ring, self._setpoints, self._line,
-                 self._line_wanted, self._line_switch_at, self._schedule,
-                 self._regulator_rate, available, stuck, extra_noise, failed, leak_rate),
-                (arrays.rispa, arrays.scalar, arrays.fill_rate_per_s,
-                 arrays.orifice_gain_per_s, arrays.channel_of_rispa, self._inputs,
-                 self._sensed, self._next_conversion, self._sample_time, self._counts,
-                 self._sensor_rows, self._fused_calibration, self._noise, x0, x1,
-                 self._last_measured, self._fused_sos, self._fused_zi, filter_state, primed,
-                 self._published, self._wire, self._wire_available, self._fused_status))
-
-    def fused_done(self, y: np.ndarray, t_s: float, dt_s: float, substeps: int, *,
-                    actuated: bool = True) -> None:
-        """After fused steps up to the one at ``t_s``: the state, the normals used, the clock
-        (or the error of a state that became non-finite in that step)."""
-        status = self._fused_status
-        self._y = y
-        self._noise_used = int(status[step_kernel.S_NOISE_USED])
-        if actuated:
-            self._ticked_at_s = t_s
-        bad = int(status[step_kernel.S_BAD_MEMBER])
-        if bad >= 0:
-            # the clock stands where a step-by-step run stands when that step raises: at its
-            # start (a compiled caller's run of steps may have begun earlier)
-            self._t = t_s
-            t_start = t_s + int(status[step_kernel.S_BAD_SUBSTEP]) * (dt_s / substeps)
-            raise FloatingPointError(
-                f'the plant state became non-finite at t={t_start} s (member {bad})')
-        self._t = t_s + dt_s
-
-    def _fused_call(self, submit: bool, actuate: bool, t_s: float, dt_s: float,
-                    pressure: np.ndarray, vacuum: np.ndarray) -> None:
-        """``command`` (``dt_s`` 0) and/or ``advance`` (``dt_s`` > 0) as one compiled call."""
-        safety = self.safety
-        motion = safety.motion_check
-        follow, enabled = 0.0, False
-        substeps, reads = self.fused_plan(dt_s) if dt_s > 0.0 else (0, 0)
-        if actuate:
-            safety.advance_clock(t_s)
-            if motion is not None:
-                follow, enabled = motion.advance_clock(t_s), bool(motion.enabled)
-        self.fused_make_room(reads, command=actuate)
-        head, middle, tail = self.fused_run_arguments()
-        y = _STEP(submit, actuate, substeps > 0, float(t_s), float(dt_s), substeps, follow,
-                  enabled, *head, pressure, vacuum, *middle, self._y, *tail)
-        if substeps:
-            self.fused_done(y, t_s, dt_s, substeps, actuated=actuate)
-            return
-        self._y = y
-        self._noise_used = int(self._fused_status[step_kernel.S_NOISE_USED])
-        if actuate:
-            self._ticked_at_s = t_s
 
     # -- state shared by both engines ----------------------------------------------------------
 
@@ -883,115 +630,3 @@ class SimulatorEnsemble:
     def state_vectors(self) -> np.ndarray:
         """A copy of every member's ODE state (members, state)."""
         return self._y.copy()
-
-
-def convert_loops(t_start: float, t_end: float, tolerance_s: float, period_s: float,
-                  x0: np.ndarray, x1: np.ndarray, next_conversion: np.ndarray,
-                  sample_time: np.ndarray, counts: np.ndarray, sensor: np.ndarray,
-                  extra_noise: np.ndarray, stuck: np.ndarray, cal_offset: np.ndarray,
-                  cal_gain: np.ndarray, cal_ambient: np.ndarray, normals: np.ndarray,
-                  used: int, calibrate: bool, measured: np.ndarray) -> int:
-    """The sensor conversions of one integration step, element by element: the one source of
-    what the ensemble and the fused step convert (``_read``'s arithmetic, and the
-    ``inverse_sqrt`` calibration when ``calibrate``).
-
-    Updates ``next_conversion``, ``sample_time`` and ``counts`` in place, writes the calibrated
-    ``measured`` (when ``calibrate``) and returns how many normals of ``normals``
-    (members, ...) are used up. ``sensor`` rows: offset, gain, exponent, ambient, noise, noise
-    fraction, counts max (each per member).
-    """
-    members, channels = x0.shape
-    span = t_end - t_start
-    limit = t_end + tolerance_s
-    due = np.zeros(channels, dtype=np.bool_)
-    when = np.empty(channels)
-    while next_conversion.min() <= limit:
-        for j in range(channels):
-            due[j] = next_conversion[j] <= limit
-            when[j] = next_conversion[j] if due[j] else t_end
-        for m in range(members):
-            offset, gain, exponent = sensor[0, m], sensor[1, m], sensor[2, m]
-            ambient, noise, fraction, top = sensor[3, m], sensor[4, m], sensor[5, m], sensor[6, m]
-            for j in range(channels):
-                if not due[j] or stuck[j]:
-                    continue            # its normal is used up all the same (the stream)
-                x = x0[m, j] + (x1[m, j] - x0[m, j]) * (when[j] - t_start) / span
-                distance = max(x - offset, 1e-6)
-                ideal = ambient + (gain / distance) ** exponent
-                sd = noise + fraction * ideal + extra_noise[j]
-                noisy = ideal + sd * normals[m, used + j]
-                counts[m, j] = min(max(np.rint(noisy), 0.0), top)
-        used += channels
-        for j in range(channels):
-            if due[j]:
-                sample_time[j] = when[j]
-                next_conversion[j] = next_conversion[j] + period_s
-    if not calibrate:
-        return used
-    for m in range(members):
-        for j in range(channels):
-            signal = counts[m, j] - cal_ambient[j]
-            if signal > 0.0:
-                measured[m, j] = cal_offset[j] + cal_gain[j] / np.sqrt(signal)
-            else:
-                measured[m, j] = np.nan
-    return used
-
-
-def _compile_convert():
-    from gastro_sim.fast_plant import compiled
-    if not compiled():                   # numba off or not installed: the numpy path
-        return None
-    import numba
-    convert = numba.njit(cache=True, fastmath=False, error_model='numpy')(convert_loops)
-    # loaded at import, as the plant step (gastro_sim.fast_plant)
-    convert.compile('i8(f8, f8, f8, f8, f8[:, ::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], '
-                    'f8[:, ::1], f8[::1], b1[::1], f8[::1], f8[::1], f8[::1], f8[:, ::1], i8, '
-                    'b1, f8[:, ::1])')
-    return convert
-
-
-_CONVERT = _compile_convert()
-
-
-def _compile_step():
-    """The fused step over the compiled kernels (:mod:`gastro_sim.step_kernel`), or None."""
-    from gastro_actuation import motion_check
-    from gastro_sensors import filters
-    from gastro_sim import fast_plant
-
-    rules = safety_kernel.compiled_kernels()
-    parts = (motion_check.compiled_kernel(), fast_plant.compiled_step(), _CONVERT,
-             filters.compiled_kernel())
-    if rules is None or any(part is None for part in parts):
-        return None
-    from gastro_description.kernels import load_numba, numpy_rounding_jit, with_globals
-    submit_pairs, submit_displacements, tick = rules
-    motion, plant, convert, lowpass = parts
-    jit = numpy_rounding_jit(load_numba())
-    # nogil: run_ensemble's shards step in threads at once
-    step = numpy_rounding_jit(load_numba(), nogil=True)(with_globals(
-        step_kernel.step_loops, _submit_pairs=submit_pairs,
-        _submit_displacements=submit_displacements, _motion_check=motion, _tick=tick,
-        _plant_step=plant, _convert=convert, _lowpass=lowpass,
-        _apply_due_events=jit(step_kernel.apply_due_events_loops)))
-    step_kernel.drop_stale_cache(step)
-    return step
-
-
-_STEP = _compile_step()
-
-
-def fused_possible(rig: Rig, configs: Sequence[SimConfig]) -> bool:
-    """Whether an ensemble of ``configs`` on ``rig`` steps fused by default (the compiled
-    kernels there, every calibration ``inverse_sqrt``, the rig-like effects off, no contact
-    sample in the lumen)."""
-    return (_STEP is not None and not any(config.effects.active for config in configs)
-            and all(config.contact.selected() is None for config in configs)
-            and all(channel.calibration.model == 'inverse_sqrt' for channel in rig.channels))
-
-
-def fused_step():
-    """The compiled fused step (:func:`gastro_sim.step_kernel.step_loops` bound to its kernels;
-    None when off), for a compiled caller (:mod:`gastro_sim.run_kernel`)."""
-    return _STEP

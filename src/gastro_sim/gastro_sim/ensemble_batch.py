@@ -255,8 +255,12 @@ def _run_block(rig: Rig, sim_configs: list[SimConfig], factories: list[Controlle
 
 
 def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_groups,
-                  steps: int, dt: float, t: np.ndarray, arrays: dict[str, np.ndarray]) -> None:
-    """The run step by step from Python: what :func:`_run_compiled` does in compiled runs."""
+                  steps: int, dt: float, t: np.ndarray, arrays: dict[str, np.ndarray], *,
+                  schedule: list[tuple[float, Faults]] | None = None) -> None:
+    """The run step by step from Python: what :func:`_run_compiled` does in compiled runs, and
+    the one per-step loop of both runners (run_batch runs its rig's one-member ensemble here).
+    ``schedule``: (time, faults) pairs, sorted, applied (and popped) when the run reaches
+    each time."""
     members, channels = ensemble.members, len(ensemble.channel_names)
     ref_pos = np.empty((members, channels))
     ref_vel = np.empty((members, channels))
@@ -269,6 +273,8 @@ def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_grou
     for k in range(steps):
         t_k = ensemble.t_s
         stamp_s = wire_time_s(t_k)
+        while schedule and schedule[0][0] <= t_k + 1e-9:
+            ensemble.set_faults(schedule.pop(0)[1])
         # On the wire the displacement is sensor_msgs/Range.range, a float32.
         measured, available = ensemble.wire_positions()
         for reference, rows in reference_groups:

@@ -111,7 +111,7 @@ def _orifice_rate(line_pa: float, chamber_pa: float, gain_per_s: float,
     return -flow, -d_down, -d_up
 
 
-orifice_rate = compiled_or_python(_orifice_rate)
+orifice_rate = compiled_or_python(_orifice_rate, inline=True)
 
 
 def _plant_rhs(m: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
@@ -186,4 +186,4 @@ def _plant_rhs(m: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
         f[4 * n + 2 * c + j] = flow_s - inputs[5, m, j] * pc
 
 
-plant_rhs = compiled_or_python(_plant_rhs)
+plant_rhs = compiled_or_python(_plant_rhs, inline=True)

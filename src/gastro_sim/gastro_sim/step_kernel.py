@@ -5,7 +5,7 @@ same state arrays and in the same order, by calling the very kernels the rig and
 run one by one: gastro_actuation's safety rules (:mod:`~gastro_actuation.safety_kernel`) and
 motion check (:func:`~gastro_actuation.motion_check.motion_check_loops`), the plant step
 (:func:`~gastro_sim.fast_plant.ros2_step_members_loops`), the sensor conversions
-(:func:`~gastro_sim.ensemble.convert_loops`) and gastro_sensors' low-pass
+(:func:`~gastro_sim.sensor_conversion.convert_loops`) and gastro_sensors' low-pass
 (:func:`~gastro_sensors.filters.lowpass_loops`). Only the glue between them is written here:
 the regulators' set-points, the dead-time queue, the solenoids' switching, the plant's inputs,
 what the motion check is handed, and the next step's wire positions, each the element-by-element
@@ -115,7 +115,7 @@ KERNEL_NAMES = {
     '_motion_check': 'gastro_actuation.motion_check.motion_check_loops',
     '_tick': 'gastro_actuation.safety_kernel.tick_loops',
     '_plant_step': 'gastro_sim.fast_plant.ros2_step_members_loops',
-    '_convert': 'gastro_sim.ensemble.convert_loops',
+    '_convert': 'gastro_sim.sensor_conversion.convert_loops',
     '_lowpass': 'gastro_sensors.filters.lowpass_loops',
     '_apply_due_events': 'apply_due_events_loops (this module)',
 }
@@ -283,7 +283,7 @@ def step_loops(submit, actuate, advance, t_s, dt_s, substeps, follow, motion_ena
 #: the modules whose kernels the fused step compiles in (numba's cache of a function looks only
 #: at its own file's stamp: a change in these must not leave a stale fused step behind)
 PARTS = ('gastro_actuation.safety_kernel', 'gastro_actuation.motion_check',
-         'gastro_sim.fast_plant', 'gastro_sim.plant_kernel', 'gastro_sim.ensemble',
+         'gastro_sim.fast_plant', 'gastro_sim.plant_kernel', 'gastro_sim.sensor_conversion',
          'gastro_sensors.filters',
          'gastro_description.bellows', __name__)
 

@@ -34,7 +34,7 @@ C = len(NAMES)
 DT = CONFIG.step_s
 
 needs_kernels = pytest.mark.skipif(
-    ensemble_module._STEP is None,
+    ensemble_module.fused_step() is None,
     reason='the fused step needs numba (installed by make; GASTRO_NUMBA=0 turns it off)')
 
 
