@@ -6,8 +6,9 @@ What :class:`gastro_sim.ensemble.SimulatorEnsemble` does with the rig's safety c
 5 ms step: both commands of every channel (``submit_commands``), the displacements actuation
 sees (``submit_displacements``) and the tick (``tick``: watchdog, interlock, line switching),
 for 1 rig and for 64, compiled (numba) and interpreted (the same loops, as with
-``GASTRO_NUMBA=0``); the motion check (its own module, compiled) measured apart. Each figure beside the single-run budget (50 us for the whole simulated step, issue 13)
-as a ratio, and the ensemble's per member. CPU time (process_time): the machine is shared.
+``GASTRO_NUMBA=0``); the motion check (its own module, compiled) measured apart. Each figure
+beside the single-run budget (50 us for the whole simulated step, issue 13) as a ratio, and the
+ensemble's per member. CPU time (process_time): the machine is shared.
 No assertion: timings on a shared machine are noisy.
 """
 

@@ -80,6 +80,8 @@ _MIN_IDENTICAL_SAMPLES = 2
 # MotionFault's values, as plain ints for the compiled kernel
 _NO_MOTION_UNDER_PRESSURE, _NO_MOTION_UNDER_VACUUM, _IDENTICAL_READINGS = 1, 2, 3
 _SECONDS_PER_DAY = 86400.0
+#: how close a chamber-pressure envelope comes to a held command before it is taken as there
+_PRESSURE_SNAP_PA = 1.0
 
 
 class MotionCheckError(ValueError):
@@ -494,6 +496,12 @@ def motion_check_loops(t_s: float, follow: float, enabled: bool, constants: np.n
         least = before if before < least else least + (before - least) * pressure_follow
         most = pressure_high[i]
         most = before if before > most else most + (before - most) * pressure_follow
+        # within a pascal of a held command: there (far below any regulator's resolution), so
+        # a held command's targets are solved once, not at every step of the approach
+        if abs(before - least) <= _PRESSURE_SNAP_PA:
+            least = before
+        if abs(before - most) <= _PRESSURE_SNAP_PA:
+            most = before
         pressure_low[i] = least
         pressure_high[i] = most
         if least == lower_for[i] and most == upper_for[i]:
