@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from scipy import optimize
+from scipy import optimize, signal
 
 from gastro_control.channel_model import (
     PARAMETER_NAMES,
@@ -64,6 +64,14 @@ from gastro_control.channel_model import (
     ModelGrid,
     SensorFilter,
     simulate_channel,
+)
+from gastro_control.disturbance import (
+    DISTURBANCE_DEFINITION,
+    DisturbanceError,
+    DisturbanceFit,
+    displacement_sd_m,
+    estimate_disturbance,
+    whitening_filter,
 )
 from gastro_control.sensor_figures import (
     NoiseFigure,
@@ -157,6 +165,22 @@ class ChannelFit:
     noise_excited: NoiseFigure = NoiseFigure(math.nan, math.nan, 0)
     quantization_m: float = math.nan
     tick_jitter_s: float = math.nan
+    #: the force disturbance of the residual, in displacement (metres per 1 N/m: the force over
+    #: k_t; see disturbance_values); None: the residual was too short
+    disturbance: DisturbanceFit | None = None
+
+    def disturbance_values(self, area_m2: float) -> tuple[dict[str, float], dict[str, float]]:
+        """The rig file's DISTURBANCE_KEYS and their 95 % half-widths (none: empty)."""
+        if self.disturbance is None:
+            return {}, {}
+        values, widths = self.rig_values(area_m2)
+        k, dk = values['k_t_n_per_m'], widths['k_t_n_per_m']
+        fit = self.disturbance
+        sd = fit.disturbance.sd_n * k
+        relative = fit.sd_half_width_n / fit.disturbance.sd_n if fit.disturbance.sd_n > 0 else 0.0
+        return ({'disturbance_force_sd_n': sd, 'disturbance_time_s': fit.disturbance.time_s},
+                {'disturbance_force_sd_n': sd * math.hypot(relative, dk / k),
+                 'disturbance_time_s': fit.time_half_width_s})
 
     def measured_values(self) -> tuple[dict[str, float], dict[str, float]]:
         """The rig file's MEASURED_KEYS that this run measured, and their half-widths."""
@@ -393,6 +417,13 @@ def _bandwidth(residuals: np.ndarray, cap: int) -> int:
     return max(1, min(lag, cap))
 
 
+#: the displacement sd of the first pass's disturbance over the record's, above which the fit
+#: is weighted (a slow disturbance of that size moves the unweighted fit; the rig-like plant's
+#: is ~25-45 %)
+MATERIAL_DISTURBANCE = 0.05
+#: a second lag with complex poles below this damping ratio is refitted as one lag
+RESONANT_DAMPING = 0.8
+
 #: replicates of the moving-block bootstrap (the 2.5 / 97.5 % points of 400 are within about
 #: +-10 % of their limit)
 BOOTSTRAP_REPLICATES = 400
@@ -444,12 +475,23 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
     name = records[0].channel
     splits = [int(round(r.command_pa.size * (1.0 - options.holdout_fraction))) for r in records]
 
+    # per record, the filter that whitens its residual (set after the first pass; None: none)
+    whitening: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(records)
+
+    def weighted(error: np.ndarray, index: int) -> np.ndarray:
+        chosen = whitening[index]
+        if chosen is None:
+            return error
+        b, a = chosen
+        return signal.lfilter(b, a, error, zi=signal.lfilter_zi(b, a) * error[0])[0]
+
     def residual(theta: np.ndarray, free: np.ndarray, fixed: np.ndarray) -> np.ndarray:
         full = fixed.copy()
         full[free] = theta
         params = ChannelModelParameters.from_vector(full)
-        parts = [(simulate_channel(params, r.command_pa, grid)[:s] - r.measured_m[:s]) * 1e3
-                 for r, s in zip(records, splits)]
+        parts = [weighted((simulate_channel(params, r.command_pa, grid)[:s]
+                           - r.measured_m[:s]) * 1e3, i)
+                 for i, (r, s) in enumerate(zip(records, splits))]
         return np.concatenate(parts)
 
     x0 = _initial_guess(records, grid)
@@ -501,7 +543,33 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         widths[inner] = _sandwich_half_widths(jac[:, ~active], result.fun)
         return full, widths, float(np.sum(result.fun ** 2))
 
-    linear = solve((), x0)
+    # A first pass without weights, then the fit's residual says how much slow disturbance the
+    # record carries (gastro_control.disturbance): every fit after it weights the residual
+    # with the filter that whitens that disturbance and the noise (a prediction-error fit).
+    # Unweighted, a rig's slow random force dominates the sum of squares and the fast timing
+    # (dead time, lag) is fitted to it; weighted, each frequency counts by its signal over
+    # its disturbance.
+    first = solve((), x0)
+    first_params = ChannelModelParameters.from_vector(first[0])
+    for index, record in enumerate(records):
+        error = record.measured_m - simulate_channel(first_params, record.command_pa, grid)
+        try:
+            found = estimate_disturbance(error, grid.dt_s, k_n_per_m=1.0,
+                                         time_constant_s=first_params.time_constant_s,
+                                         sensor=grid.sensor)
+        except DisturbanceError:
+            continue
+        slow = displacement_sd_m(found.disturbance, k_n_per_m=1.0,
+                                 time_constant_s=first_params.time_constant_s)
+        if not slow > MATERIAL_DISTURBANCE * np.std(record.measured_m):
+            # a slow residual this small leaves the unweighted fit's sum of squares to the
+            # signal: weighting would only hand the fit to the high frequencies, where the
+            # model's small structural errors live (the sensor's white noise does not count)
+            continue
+        whitening[index] = whitening_filter(found, k_n_per_m=1.0,
+                                            time_constant_s=first_params.time_constant_s,
+                                            dt_s=grid.dt_s)
+    linear = solve((), first[0])
     # An optional term is kept when its fit lowers the sum of squares by > 2 % against the
     # linear model and its interval excludes 0; the terms that fail are dropped and the rest
     # refitted once.
@@ -523,7 +591,16 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
     # cannot tell from a little more dead time would leave both intervals as wide as the
     # trade between them. Without it the pneumatic path is a dead time and one lag, which a
     # step tells apart.
-    if not chosen[0][4] - chosen[1][4] > 0.0:
+    # A second lag whose poles come out complex beyond its interval (lag_product - its
+    # half-width > lag^2 / 4) is not the chain of first-order stages (regulator, tubing,
+    # chamber) the path is: it is refitted the same way. (A slow random force left the
+    # rig-like plant's fit a resonance near 2 Hz, damping ratio 0.5-0.7, that made the
+    # paper's gains ring in tune's prediction and not on the plant.)
+    # ... and clearly resonant: damping ratio below RESONANT_DAMPING (a near-critical pair, as
+    # a regulator and a chamber of similar time constants give, stays)
+    complex_poles = (chosen[0][4] - chosen[1][4] > 0.25 * chosen[0][3] ** 2
+                     and chosen[0][3] < 2.0 * RESONANT_DAMPING * math.sqrt(chosen[0][4]))
+    if not chosen[0][4] - chosen[1][4] > 0.0 or complex_poles:
         kept = tuple(term for term in _OPTIONAL if chosen[0][_OPTIONAL[term][0]] > 0.0)
         chosen = solve(kept, chosen[0], second_lag=False)
     full, widths, _ = chosen
@@ -550,6 +627,15 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         # no two distinct readings at rest: the noise is below the step; the whole run shows it
         quantization = quantization_step(np.concatenate(
             [r.readings_m if r.readings_m is not None else r.measured_m for r in records]))
+    # The force disturbance: the residual of the longest run, the fit's own bellows (k = 1 N/m
+    # here: the force in metres of displacement; rig_values' k_t turns it into newtons)
+    whole = int(np.argmax([r.measured_m.size for r in records]))
+    try:
+        disturbance = estimate_disturbance(
+            records[whole].measured_m - predicted[whole], grid.dt_s, k_n_per_m=1.0,
+            time_constant_s=params.time_constant_s, sensor=grid.sensor)
+    except DisturbanceError:
+        disturbance = None
     delays = [r.command_delays_s for r in records if r.command_delays_s is not None]
     jitter = tick_jitter_s(np.concatenate(delays)) if delays else math.nan
     reasons = []
@@ -565,7 +651,8 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
                       reasons=tuple(reasons), samples=int(sum(splits)), predicted_m=predicted,
                       records=tuple(records), fit_samples=tuple(splits),
                       noise_rest=noise_rest, noise_excited=noise_excited,
-                      quantization_m=quantization, tick_jitter_s=jitter)
+                      quantization_m=quantization, tick_jitter_s=jitter,
+                      disturbance=disturbance)
 
 
 @dataclass(frozen=True)
@@ -746,8 +833,11 @@ def write_rig_file(rig: Rig, identification: Identification, out: str | Path) ->
         section = {key: _clean(values[key]) for key in IDENTIFIED_KEYS}
         measured, measured_widths = fit.measured_values()
         section.update({key: _clean(value) for key, value in measured.items()})
+        disturbance, disturbance_widths = fit.disturbance_values(area)
+        section.update({key: _clean(value) for key, value in disturbance.items()})
         section['ci95'] = {key: _clean(widths[key]) for key in IDENTIFIED_KEYS}
         section['ci95'].update({key: _clean(value) for key, value in measured_widths.items()})
+        section['ci95'].update({key: _clean(value) for key, value in disturbance_widths.items()})
         section['heldout_nrmse'] = _clean(fit.heldout_nrmse)
         section['quality'] = 'poor' if fit.poor else 'good'
         rig_map['channels'][fit.channel]['identified'] = section
@@ -835,7 +925,8 @@ def format_report(rig: Rig, identification: Identification) -> str:
                  f'c_t against each channel\'s effective area; held out: last '
                  f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')
     lines.append(f'{"channel":<7} {"noise rest um":>15} {"noise excited um":>17} '
-                 f'{"quantization um":>16} {"tick jitter ms":>15}')
+                 f'{"quantization um":>16} {"tick jitter ms":>15} {"disturbance N":>15} '
+                 f'{"its time s":>13}')
     for fit in identification.fits:
         def um(figure: NoiseFigure) -> str:
             return (f'{figure.sd_m * 1e6:.2f}+-{figure.half_width_m * 1e6:.2f}'
@@ -844,12 +935,18 @@ def format_report(rig: Rig, identification: Identification) -> str:
                         else 'not measured')
         jitter = (f'{fit.tick_jitter_s * 1e3:.3f}' if math.isfinite(fit.tick_jitter_s)
                   else 'not measured')
+        disturbance, widths = fit.disturbance_values(rig.channel(fit.channel).effective_area_m2)
+        force = (f'{disturbance["disturbance_force_sd_n"]:.3f}+-'
+                 f'{widths["disturbance_force_sd_n"]:.3f}' if disturbance else 'not measured')
+        time_s = (f'{disturbance["disturbance_time_s"]:.2f}+-{widths["disturbance_time_s"]:.2f}'
+                  if disturbance else 'not measured')
         lines.append(f'{fit.channel:<7} {um(fit.noise_rest):>15} {um(fit.noise_excited):>17} '
-                     f'{quantization:>16} {jitter:>15}')
+                     f'{quantization:>16} {jitter:>15} {force:>15} {time_s:>13}')
     lines.append('noise = 1.4826 x MAD of the residual above 1 Hz (rest: the readings before the '
                  'first command; excited: readings minus the model); quantization = spacing of '
                  'the distinct readings at rest (0: none seen); tick jitter = sd of the delay '
-                 'from a measurement\'s stamp to the recorded command answering it')
+                 'from a measurement\'s stamp to the recorded command answering it; '
+                 + DISTURBANCE_DEFINITION)
     if identification.sensor_chain is not None:
         lines.append(identification.sensor_chain.describe())
     poor = [f for f in identification.fits if f.poor]

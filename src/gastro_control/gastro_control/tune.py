@@ -6,17 +6,19 @@
 Pure module (no rclpy). The plant of each channel is the rig file's identified model
 (:mod:`gastro_control.channel_model`: dead time, pneumatic lag, bellows compliance, time
 constant and stiffening, the vacuum line's gain) with what the identifying run measured of its
-sensor and timing (the ``identified`` sections' noise_sd_m, quantization_m, tick_jitter_s: noise,
-rounding to the step, a late tick's extra delay) behind the sensors' low-pass (from identify's
-header line in the rig file, or stated). The ensemble is the nominal plant plus ``--plants - 1``
-plants drawn from the identified 95 % intervals (normal, sigma = half-width / 1.96, one draw per
-channel and parameter, seeded). Every candidate gain set runs the paper's sinusoid (the
-sequencer's ``paper`` preset, wave established) on every plant, and each run is the real
-controller core, the node's (:func:`gastro_control.controllers.make_controller`), ticking on
-:class:`IdentifiedPlants`, with the actuation's interlock between them: no loop of tune's own.
-The before / after figures on the nominal plant are the prediction ``tune`` prints: what the
-tuned gains should give on the rig (``src/gastro_sim/bench/tune_predict.py`` checks it against a
-plant identify identified).
+sensor and timing (the ``identified`` sections' noise_sd_m, quantization_m, tick_jitter_s:
+noise, rounding to the step, a late tick's extra delay) behind the sensors' low-pass (from
+identify's header line in the rig file, or stated), and the force disturbance its residual
+showed (disturbance_force_sd_n, disturbance_time_s: :mod:`gastro_control.disturbance`; a rig
+file without them predicts without a disturbance, and ``tune`` says so). The ensemble is the
+nominal plant plus ``--plants - 1`` plants drawn from the identified 95 % intervals (normal,
+sigma = half-width / 1.96, one draw per channel and parameter, seeded). Every candidate gain set
+runs the paper's sinusoid (the sequencer's ``paper`` preset, wave established) on every plant,
+and each run is the real controller core, the node's
+(:func:`gastro_control.controllers.make_controller`), ticking on :class:`IdentifiedPlants`, with
+the actuation's interlock between them: no loop of tune's own. The before / after figures on the
+nominal plant are the prediction ``tune`` prints: what the tuned gains should give on the rig
+(``src/gastro_sim/bench/tune_predict.py`` checks it against a plant identify identified).
 
 Objective, minimised over a grid (then a finer grid around the best): the mean over the plants
 of (mean segment RMSE in mm + ``lambda`` x mean segment control norm). Robustness constraint: a
@@ -48,10 +50,12 @@ from scipy import signal
 
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
+from gastro_control.disturbance import DisturbanceSource
 from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
 from gastro_control.model import MM_PER_M
 from gastro_control.registry import LAW_NAMES, check_law_name, law_class
 from gastro_description.rig import (
+    DISTURBANCE_KEYS,
     MEASURED_KEYS,
     IdentifiedModel,
     Rig,
@@ -130,6 +134,10 @@ class EnsemblePlants:
     noise_sd_m: np.ndarray
     quantization_m: np.ndarray
     tick_jitter_s: np.ndarray
+    #: the force disturbance the identifying run's residual showed (sd 0 where the rig file
+    #: gives none: the prediction then omits disturbances, see omitted_disturbances)
+    disturbance_sd_n: np.ndarray
+    disturbance_time_s: np.ndarray
 
     @property
     def count(self) -> int:
@@ -202,7 +210,16 @@ def sample_plants(rig: Rig, count: int, *, seed: int = 0) -> EnsemblePlants:
                           viscoelastic_time_constant_s=draw('viscoelastic_time_constant_s', 0.1),
                           noise_sd_m=measured('noise_sd_m'),
                           quantization_m=measured('quantization_m'),
-                          tick_jitter_s=measured('tick_jitter_s'))
+                          tick_jitter_s=measured('tick_jitter_s'),
+                          disturbance_sd_n=measured('disturbance_force_sd_n'),
+                          disturbance_time_s=np.where(measured('disturbance_time_s') > 0.0,
+                                                      measured('disturbance_time_s'), 1.0))
+
+
+def omitted_disturbances(rig: Rig) -> list[str]:
+    """The channels whose rig file section gives no disturbance (the prediction omits it)."""
+    return [channel.name for channel, model in zip(rig.channels, _identified(rig))
+            if not all(model.measured(key) for key in DISTURBANCE_KEYS)]
 
 
 def unmeasured(rig: Rig) -> list[str]:
@@ -256,6 +273,9 @@ class IdentifiedPlants:
     sd; then the second-order pneumatic lag and the bellows (exact ZOH of the linear parts,
     the stiffening explicit), offset, the sensors' low-pass, normal noise of the measured sd,
     rounding to the measured quantization step, and the float32 of ``sensor_msgs/Range``.
+    When the rig file gives a channel's disturbance, its force (an Ornstein-Uhlenbeck process,
+    :class:`gastro_control.disturbance.DisturbanceSource`, its own random stream) drives the
+    bellows beside the pressure: force / k_t, k_t against the channel's effective area.
     """
 
     def __init__(self, rig: Rig, plants: EnsemblePlants, repeats: int, *, dt_s: float,
@@ -315,6 +335,13 @@ class IdentifiedPlants:
             self.filter_state = (signal.sosfilt_zi(self.sos)[None, None, :, :]
                                  * y0[:, :, None, None])
         self.rng = np.random.default_rng(seed)
+        area = np.array([channel.effective_area_m2 for channel in rig.channels])
+        #: metres of displacement per newton of force (1 / k_t)
+        self.compliance_m_per_n = self.gain / area
+        sd = per_plant(plants.disturbance_sd_n) if noise else zero
+        self.disturbance = (DisturbanceSource(sd, per_plant(plants.disturbance_time_s),
+                                              dt_s=dt_s, rng=np.random.default_rng([seed, 1]))
+                            if np.any(sd > 0.0) else None)
         #: the bellows' true position (before the sensor chain)
         self.position_m = y0.copy()
         self.measured = self.publish(y0)
@@ -355,6 +382,8 @@ class IdentifiedPlants:
                           + self.bd * delayed[..., None])
         pressure_mean = 0.5 * (pressure_start + self.lag_state[..., 0])
         drive = self.gain * pressure_mean - self.stiff * np.maximum(self.d, 0.0) ** 3
+        if self.disturbance is not None:
+            drive = drive + self.compliance_m_per_n * self.disturbance.step()
         self.mech_state = (np.einsum('ncij,ncj->nci', self.am, self.mech_state)
                            + self.bm * drive[..., None])
         self.d = self.mech_state[..., 0]
@@ -471,14 +500,49 @@ class TuneResult:
     feasible_before: bool
     candidates: int
     feasible_candidates: int
+    #: the prediction: per channel, the mean RMSE (mm) of ``before`` / ``after`` over
+    #: ``prediction_repeats`` runs on plant 0 (the identified values), each with its own draw
+    #: of noise, jitter and disturbance; and the runs' sd around it
+    predicted_before_mm: np.ndarray | None = None
+    predicted_after_mm: np.ndarray | None = None
+    predicted_before_sd_mm: np.ndarray | None = None
+    predicted_after_sd_mm: np.ndarray | None = None
+
+
+def disturbance_ringing_mm(rig: Rig, plants: EnsemblePlants) -> np.ndarray:
+    """(P, C): the ringing (RINGING_DEFINITION) the disturbance alone gives the bellows.
+
+    The force's displacement spectrum (gastro_control.disturbance) through the ringing's
+    high-pass, forward and back (|H|^4 of the 4th-order Butterworth), integrated over a
+    log-spaced grid to 100 Hz: what the bellows moves above 1 Hz with no loop at all.
+    """
+    from gastro_control.disturbance import ForceDisturbance, displacement_spectrum
+
+    area = np.array([channel.effective_area_m2 for channel in rig.channels])
+    f = np.geomspace(0.05, 100.0, 2000)
+    highpass4 = ((f / RINGING_HZ) ** 8 / (1.0 + (f / RINGING_HZ) ** 8)) ** 2
+    out = np.zeros(plants.gain_m_per_pa.shape)
+    for index in np.ndindex(*out.shape):
+        sd = float(plants.disturbance_sd_n[index])
+        if sd <= 0.0:
+            continue
+        spectrum = displacement_spectrum(
+            f, ForceDisturbance(sd, float(plants.disturbance_time_s[index])),
+            k_n_per_m=float(area[index[1]] / plants.gain_m_per_pa[index]),
+            time_constant_s=float(plants.time_constant_s[index]))
+        out[index] = math.sqrt(2.0 * float(np.trapezoid(spectrum * highpass4, f))) * MM_PER_M
+    return out
 
 
 def _score(rig: Rig, figures: LoopFigures, n_cfg: int, n_plant: int, lam: float,
-           ringing_limit_mm: float) -> tuple[np.ndarray, np.ndarray]:
+           ringing_limit_mm: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     _, mean_rmse = _segment_mean(rig, figures.rmse_mm)
     _, mean_norm = _segment_mean(rig, figures.control_norm)
     objective = (mean_rmse + lam * mean_norm).reshape(n_cfg, n_plant).mean(axis=1)
-    ok = ((figures.ringing_mm.max(axis=1) < ringing_limit_mm)
+    limit = np.asarray(ringing_limit_mm, dtype=float)
+    if limit.ndim == 2:
+        limit = np.tile(limit, (n_cfg, 1))
+    ok = (np.all(figures.ringing_mm < limit, axis=1)
           & (figures.saturated_fraction.max(axis=1) <= 0.01)
           & ~figures.interlocked.any(axis=1)
           & (figures.max_error_mm.max(axis=1) < 3.0)
@@ -511,14 +575,20 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
                     base: ControllerConfig = ControllerConfig(), lam: float = 5e-4,
                     ringing_limit_mm: float = 0.02, duration_s: float = 50.0,
                     skip_s: float = 10.0, points: int = 5, sensor_filter_hz: float = 10.0,
-                    sensor_filter_order: int = 2, seed: int = 0) -> TuneResult:
+                    sensor_filter_order: int = 2, seed: int = 0,
+                    prediction_repeats: int = 4) -> TuneResult:
     """Grid search (coarse, then fine around the best) under the robustness constraint.
 
     Every candidate runs the real controller core on the identified plants with their measured
-    noise, quantization and tick jitter (:func:`run_ensemble`); the figures of ``before`` and
-    ``after`` on plant 0 (the identified values) are the prediction ``tune`` prints.
+    noise, quantization, tick jitter and disturbance (:func:`run_ensemble`). The prediction
+    ``tune`` prints is the mean RMSE of ``before`` and ``after`` over ``prediction_repeats``
+    runs on plant 0 (the identified values), each with its own random draws: a disturbance of
+    a correlation time near 1 s moves one 40 s window's RMSE by several per cent.
     """
     n_plant = plants.count
+    # The bellows' own motion above 1 Hz under the disturbance is no ringing of the loop: the
+    # limit is on what the loop adds to it (in quadrature)
+    ringing_limit_mm = np.sqrt(ringing_limit_mm ** 2 + disturbance_ringing_mm(rig, plants) ** 2)
     loop = dict(duration_s=duration_s, skip_s=skip_s, sensor_filter_hz=sensor_filter_hz,
                 sensor_filter_order=sensor_filter_order, seed=seed)
     before = run_ensemble(rig, controller, [base], plants, **loop)
@@ -543,8 +613,15 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
         raise TuneError(f'{controller}: no candidate keeps every sampled plant stable and within '
                         'the limits (widen the grid or relax --ringing-limit-mm)')
     after = run_ensemble(rig, controller, [best_config], plants, **loop)
+    repeats = max(1, int(prediction_repeats))
+    prediction = run_ensemble(rig, controller, [base, best_config], plants.take([0] * repeats),
+                              **{**loop, 'seed': seed + 1}).rmse_mm
     return TuneResult(controller, base, best_config, before, after, float(objective_before[0]),
-                      best_value, bool(feasible_before[0]), total, feasible_total)
+                      best_value, bool(feasible_before[0]), total, feasible_total,
+                      predicted_before_mm=prediction[:repeats].mean(axis=0),
+                      predicted_after_mm=prediction[repeats:].mean(axis=0),
+                      predicted_before_sd_mm=prediction[:repeats].std(axis=0),
+                      predicted_after_sd_mm=prediction[repeats:].std(axis=0))
 
 
 def _sensor_filter(rig: Rig, cutoff_hz: float | None,
@@ -578,10 +655,13 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
             f' {s.name.upper() + " RMSE":>9} {s.name.upper() + " norm":>9}'
             f' {s.name.upper() + " ring":>9}' for s in rig.segments)
     lines.append(header)
-    for label, config, figures, value in (
-            ('before', result.before, result.before_figures, result.objective_before),
-            ('after', result.after, result.after_figures, result.objective_after)):
-        rmse, _ = _segment_mean(rig, figures.rmse_mm[:1])
+    for label, config, figures, value, predicted in (
+            ('before', result.before, result.before_figures, result.objective_before,
+             result.predicted_before_mm),
+            ('after', result.after, result.after_figures, result.objective_after,
+             result.predicted_after_mm)):
+        rmse, _ = _segment_mean(rig, figures.rmse_mm[:1] if predicted is None
+                                else predicted[None, :])
         norm, _ = _segment_mean(rig, figures.control_norm[:1])
         ring, _ = _segment_mean(rig, figures.ringing_mm[:1])
         lines.append(f'{label:<7}' + ''.join(f' {getattr(config, n):>14.4g}' for n, _ in names)
@@ -590,8 +670,10 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
                          for s in rig.segments))
     if not result.feasible_before:
         lines.append('before: NOT stable and within limits on every sampled plant')
-    lines.append(f'segment figures (the prediction) on the nominal identified plant with its '
-                 f'measured noise, quantization and jitter, the real controller core in the '
+    lines.append(f'segment figures (the prediction; RMSE: the mean of the prediction runs) on '
+                 f'the nominal identified plant with its '
+                 f'measured noise, quantization, jitter and disturbance (where the rig file '
+                 f'gives them), the real controller core in the '
                  f'loop; objective = mean over the '
                  f'plants of (mean segment RMSE mm + {lam:g} x mean segment control norm)')
     return '\n'.join(lines)
@@ -627,6 +709,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                              "the rig file's header, else the sensors node's 10 Hz (named)")
     parser.add_argument('--sensor-filter-order', type=int, default=None)
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--prediction-repeats', type=int, default=4,
+                        help='runs the predicted RMSE is the mean of (default 4)')
     parser.add_argument('--lambda', dest='lam', type=float, default=5e-4,
                         help='weight of the control norm (default 5e-4)')
     parser.add_argument('--ringing-limit-mm', type=float, default=0.02)
@@ -645,6 +729,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if poor:
             print(f'note: identify marked {", ".join(poor)} poor: their plants are the best fit, '
                   'not a good one')
+        no_disturbance = omitted_disturbances(rig)
+        if no_disturbance:
+            print('note: the prediction omits disturbances on '
+                  f'{", ".join(no_disturbance)} (the rig file gives no disturbance_force_sd_n / '
+                  'disturbance_time_s: run identify again to measure them); it counts the '
+                  'identified model, noise and timing only')
         missing = unmeasured(rig)
         if missing:
             print('note: not measured, so left out of the prediction (run identify on a run '
@@ -661,7 +751,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      ringing_limit_mm=args.ringing_limit_mm,
                                      duration_s=args.duration, skip_s=args.skip,
                                      points=args.points, sensor_filter_hz=sensor[0],
-                                     sensor_filter_order=sensor[1], seed=args.seed)
+                                     sensor_filter_order=sensor[1], seed=args.seed,
+                                     prediction_repeats=args.prediction_repeats)
             print(format_result(rig, result, args.lam))
             target = out if len(names) == 1 else out.with_name(f'{out.stem}_{name}{out.suffix}')
             print(f'wrote {write_parameter_file(result, rig, target)}')

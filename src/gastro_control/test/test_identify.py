@@ -77,9 +77,11 @@ def test_a_stiffer_rig_keeps_the_rig_files_limit(tmp_path):
 
 # --------------------------------------------------------------------------- measured figures
 def _synthetic_run(seed: int, *, noise_m: float, step_m: float, dead_s: float, lag_s: float,
-                   stiffness_scale: float, duration_s: float = 60.0):
+                   stiffness_scale: float, duration_s: float = 60.0,
+                   force_sd_n: float = 0.0, force_time_s: float = 1.0):
     """A record of the identified model itself (the truth known exactly): the exciter's plan,
-    normal noise and quantization on the unfiltered reading, as float32."""
+    normal noise and quantization on the unfiltered reading, as float32; with ``force_sd_n``,
+    an Ornstein-Uhlenbeck force (exact AR(1)) on the bellows (first order, T = 1.2 s) too."""
     from gastro_control.channel_model import ModelGrid, SensorFilter, simulate_channel
     from gastro_control.excitation import ExcitationPlan
     from gastro_control.identify import ChannelRecord
@@ -98,6 +100,14 @@ def _synthetic_run(seed: int, *, noise_m: float, step_m: float, dead_s: float, l
                      SensorFilter(0.0, 2))
     clean = simulate_channel(truth, command, grid)
     rng = np.random.default_rng(seed)
+    if force_sd_n > 0.0:
+        from scipy import signal
+        a = np.exp(-dt / force_time_s)
+        force = signal.lfilter([force_sd_n * np.sqrt(1.0 - a * a)], [1.0, -a],
+                               rng.standard_normal(clean.size),
+                               zi=[a * force_sd_n * rng.standard_normal()])[0]
+        keep = np.exp(-dt / 1.2)
+        clean = clean + signal.lfilter([0.0, 1.0 - keep], [1.0, -keep], force / k)
     noisy = clean + noise_m * rng.standard_normal(clean.size)
     if step_m > 0.0:
         noisy = np.round(noisy / step_m) * step_m
@@ -186,3 +196,27 @@ def test_the_sensor_chain_comes_from_the_run_when_it_says(tmp_path):
     stated = choose_sensor_chain(moving, stated=SensorFilter(20.0, 4), recorded=chain)
     assert stated.basis == 'stated' and stated.sensor == SensorFilter(20.0, 4)
     assert choose_sensor_chain(moving, recorded=chain).basis == 'recorded'
+
+
+def test_a_random_force_is_identified_and_written_with_the_model(tmp_path):
+    """A slow random force on the bellows: the whitened fit still finds the model and the dead
+    time inside their intervals, and the force's sd and time lie inside theirs."""
+    from gastro_control.channel_model import SensorFilter
+    from gastro_control.identify import SensorChain, identify_records
+
+    rig, records, _, true_k = _synthetic_run(21, noise_m=2e-5, step_m=0.0, dead_s=0.02,
+                                             lag_s=0.1, stiffness_scale=1.0, duration_s=90.0,
+                                             force_sd_n=0.4, force_time_s=0.8)
+    chain = SensorChain(SensorFilter(0.0, 2), 'stated', 'none')
+    identification = identify_records(rig, records, channels=['ma1'], sensor_chain=chain)
+    written = load_rig(write_rig_file(rig, identification, tmp_path / 'identified.yaml'))
+    model = written.channel('ma1').identified
+    truth = {'k_t_n_per_m': true_k, 'c_t_ns_per_m': 1.2 * true_k, 'dead_time_s': 0.02,
+             'lag_s': 0.1, 'disturbance_force_sd_n': 0.4, 'disturbance_time_s': 0.8}
+    for key, true_value in truth.items():
+        assert abs(getattr(model, key) - true_value) <= model.half_width(key), (
+            key, getattr(model, key), model.half_width(key), true_value)
+    # the stiffness, damping and the force's size are pinned (the timing, under a force whose
+    # motion is 15 % of the record's, is not: its intervals say so, +-50-75 ms here)
+    for key in ('k_t_n_per_m', 'c_t_ns_per_m', 'disturbance_force_sd_n'):
+        assert model.half_width(key) < 0.4 * truth[key], key

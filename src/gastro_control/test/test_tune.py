@@ -13,8 +13,10 @@ from scipy import signal
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import make_controller
 from gastro_control.tune import (
+    IdentifiedPlants,
     TuneError,
     main,
+    omitted_disturbances,
     reference_arrays,
     run_ensemble,
     sample_plants,
@@ -191,3 +193,49 @@ def test_any_registry_law_with_tunable_gains_is_tuned_pid_included(tmp_path):
         tune_controller(rig, 'open_loop', plants=plants, duration_s=8.0, skip_s=2.0)
     with pytest.raises(TuneError, match="unknown controller 'nonesuch'"):
         tune_controller(rig, 'nonesuch', plants=plants, duration_s=8.0, skip_s=2.0)
+
+
+def with_disturbance(rig, sd_n=0.5, time_s=0.8):
+    return dataclasses.replace(rig, channels=tuple(
+        dataclasses.replace(channel, identified=dataclasses.replace(
+            channel.identified, disturbance_force_sd_n=sd_n, disturbance_time_s=time_s))
+        for channel in rig.channels))
+
+
+def test_the_prediction_carries_the_identified_disturbance():
+    """Left alone (no command), the identified bellows moves as its force says: the
+    displacement's sd is sd / k sqrt(tau / (tau + T)) (closed form), its correlation at one
+    second that of the OU force through a first-order lag (closed form, not the module's)."""
+    from gastro_control.disturbance import ForceDisturbance, displacement_sd_m
+
+    plain = identified_rig()
+    # a linear bellows, no viscoelastic branch: the closed forms hold exactly
+    plain = dataclasses.replace(plain, channels=tuple(
+        dataclasses.replace(channel, identified=dataclasses.replace(
+            channel.identified, stiffening=0.0, viscoelastic_ratio=0.0))
+        for channel in plain.channels))
+    rig = with_disturbance(plain)
+    assert omitted_disturbances(plain) == list(plain.channel_names)
+    assert omitted_disturbances(rig) == []
+    dt = 0.005
+    plant = IdentifiedPlants(rig, sample_plants(rig, 1), 1, dt_s=dt, sensor_filter_hz=0.0,
+                             sensor_filter_order=2, noise=True, seed=3)
+    zero = np.zeros((1, len(rig.channels)))
+    trace = np.array([plant.step(zero, zero)[0] for _ in range(int(600.0 / dt))])
+    trace = trace[int(20.0 / dt):] - trace[int(20.0 / dt):].mean(axis=0)
+    for j, channel in enumerate(rig.channels):
+        model = channel.identified
+        big_t = model.c_t_ns_per_m / model.k_t_n_per_m
+        expected = displacement_sd_m(ForceDisturbance(0.5, 0.8), k_n_per_m=model.k_t_n_per_m,
+                                     time_constant_s=big_t)
+        assert np.std(trace[:, j]) == pytest.approx(expected, rel=0.12), channel.name
+        lag = int(1.0 / dt)
+        rho = (0.8 * np.exp(-1.0 / 0.8) - big_t * np.exp(-1.0 / big_t)) / (0.8 - big_t)
+        got = np.corrcoef(trace[:-lag, j], trace[lag:, j])[0, 1]
+        assert got == pytest.approx(rho, abs=0.08), channel.name
+    # without the noise switch the model alone (as without the keys)
+    quiet = run_ensemble(rig, 'pd', [ControllerConfig()], sample_plants(rig, 1), duration_s=12.0,
+                         skip_s=2.0, noise=False, keep_traces=True)
+    alone = run_ensemble(plain, 'pd', [ControllerConfig()], sample_plants(plain, 1),
+                         duration_s=12.0, skip_s=2.0, noise=False, keep_traces=True)
+    assert np.array_equal(quiet.measured_m, alone.measured_m)

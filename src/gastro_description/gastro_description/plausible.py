@@ -112,6 +112,11 @@ PLAUSIBLE_RANGES: Mapping[str, PlausibleRange] = {
     'channels.*.identified.noise_sd_m': _r(0.0, 1e-3, 'm', _M_SMALL, 'sensor noise < 1 mm sd'),
     'channels.*.identified.quantization_m': _r(0.0, 1e-3, 'm', _M_SMALL, 'a step < 1 mm'),
     'channels.*.identified.tick_jitter_s': _r(0.0, 0.5, 's', _S, 'loop jitter < 0.5 s'),
+    'channels.*.identified.disturbance_force_sd_n': _r(
+        0.0, 50.0, 'N', (('mN', 1e-3),), 'a random force on a bellows < 50 N sd (4x what holds '
+        'a Table 3 bellows 18 mm out)'),
+    'channels.*.identified.disturbance_time_s': _r(1e-3, 100.0, 's', _S,
+                                                   'a correlation time of 1 ms .. 100 s'),
     'channels.*.force_sensor.full_scale_v': _r(0.256, 6.144, 'V', (('mV', 1e-3),),
                                                "the ADS1115's ranges: 0.256 .. 6.144 V"),
     'channels.*.force_sensor.newtons_per_volt': _r(0.05, 500.0, 'N/V', (('N/mV', 1e3),),

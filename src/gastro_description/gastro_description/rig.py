@@ -33,6 +33,7 @@ __all__ = [
     'Course',
     'Hardware',
     'HealthLimits',
+    'DISTURBANCE_KEYS',
     'IDENTIFIED_KEYS',
     'IdentifiedModel',
     'MEASURED_KEYS',
@@ -144,6 +145,12 @@ IDENTIFIED_KEYS = ('k_t_n_per_m', 'c_t_ns_per_m', 'stiffening', 'vacuum_gain', '
 #: quantization_m: the step of the published displacement (0: none seen); tick_jitter_s: sd of
 #: the delay from a measurement's stamp to the command answering it, i.e. the loop's timing jitter.
 MEASURED_KEYS = ('noise_sd_m', 'quantization_m', 'tick_jitter_s')
+#: The force the fit's residual needs beside the sensor's noise (optional, like MEASURED_KEYS;
+#: gastro_control.disturbance): an Ornstein-Uhlenbeck force on the bellows, against the
+#: channel's effective area like k_t, of sd disturbance_force_sd_n and correlation time
+#: disturbance_time_s (a rig's rest fluctuation, its regulators' hysteresis, whatever the
+#: identified model leaves out). Absent: tune's prediction omits disturbances and says so.
+DISTURBANCE_KEYS = ('disturbance_force_sd_n', 'disturbance_time_s')
 
 
 @dataclass(frozen=True)
@@ -167,13 +174,16 @@ class IdentifiedModel:
     noise_sd_m: float = math.nan
     quantization_m: float = math.nan
     tick_jitter_s: float = math.nan
+    #: DISTURBANCE_KEYS: NaN when the file does not give them
+    disturbance_force_sd_n: float = math.nan
+    disturbance_time_s: float = math.nan
 
     def half_width(self, key: str) -> float:
         """The 95 % half-width of ``key`` (0 when the file gives none)."""
         return dict(self.ci95).get(key, 0.0)
 
     def measured(self, key: str) -> bool:
-        """Whether the file gives ``key`` (one of MEASURED_KEYS) as measured."""
+        """Whether the file gives ``key`` (of MEASURED_KEYS, DISTURBANCE_KEYS) as measured."""
         return math.isfinite(getattr(self, key))
 
 
@@ -697,15 +707,20 @@ def _read_identified(reader: _Reader) -> IdentifiedModel:
         if values[key] < 0.0:
             raise reader.error(key, f'must be >= 0, got {values[key]}')
     measured = {}
-    for key in MEASURED_KEYS:
+    for key in MEASURED_KEYS + DISTURBANCE_KEYS:
         if reader.has(key):
             measured[key] = reader.float(key)
             if measured[key] < 0.0:
                 raise reader.error(key, f'must be >= 0, got {measured[key]}')
+    if reader.has('disturbance_time_s') != reader.has('disturbance_force_sd_n'):
+        raise reader.error('disturbance_time_s', 'disturbance_force_sd_n and '
+                           'disturbance_time_s go together (one without the other says nothing)')
+    if measured.get('disturbance_time_s', 1.0) <= 0.0:
+        raise reader.error('disturbance_time_s', 'must be > 0')
     ci95: list[tuple[str, float]] = []
     if reader.has('ci95'):
         ci = reader.section('ci95')
-        for key in IDENTIFIED_KEYS + MEASURED_KEYS:
+        for key in IDENTIFIED_KEYS + MEASURED_KEYS + DISTURBANCE_KEYS:
             if ci.has(key):
                 width = ci.float(key)
                 if width < 0.0:

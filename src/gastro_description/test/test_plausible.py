@@ -25,6 +25,7 @@ IDENTIFIED = {'k_t_n_per_m': 640.0, 'c_t_ns_per_m': 980.0, 'stiffening': 0.1,
               'vacuum_gain': 1.0, 'dead_time_s': 0.02, 'lag_s': 0.1, 'lag_product_s2': 0.001,
               'offset_m': 0.0002, 'viscoelastic_ratio': 0.2, 'viscoelastic_time_constant_s': 1.0,
               'noise_sd_m': 4.0e-5, 'quantization_m': 1.0e-5, 'tick_jitter_s': 0.002,
+              'disturbance_force_sd_n': 0.4, 'disturbance_time_s': 0.8,
               'ci95': {'k_t_n_per_m': 12.0}, 'heldout_nrmse': 0.05}
 
 

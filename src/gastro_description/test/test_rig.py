@@ -190,3 +190,28 @@ def test_identified_measured_noise_and_timing_are_optional(document) -> None:
     section['pa1']['identified']['noise_sd_m'] = -1.0e-5
     with pytest.raises(RigDescriptionError, match=r'pa1\.identified\.noise_sd_m: must be >= 0'):
         parse_rig(document)
+
+
+def test_an_identified_disturbance_is_optional_and_comes_whole(document) -> None:
+    """disturbance_force_sd_n / disturbance_time_s: read when given, NaN when not, never one."""
+    section = document['/**']['ros__parameters']['rig']['channels']
+    section['pa1']['identified'] = dict(IDENTIFIED, disturbance_force_sd_n=0.4,
+                                        disturbance_time_s=0.9,
+                                        ci95={'disturbance_force_sd_n': 0.05})
+    section['pa2']['identified'] = dict(IDENTIFIED)
+    rig = parse_rig(document)
+    given = rig.channel('pa1').identified
+    assert (given.disturbance_force_sd_n, given.disturbance_time_s) == (0.4, 0.9)
+    assert given.measured('disturbance_force_sd_n') and given.half_width(
+        'disturbance_force_sd_n') == 0.05
+    assert not rig.channel('pa2').identified.measured('disturbance_force_sd_n')
+    del section['pa1']['identified']['disturbance_time_s']
+    with pytest.raises(RigDescriptionError, match='go together'):
+        parse_rig(document)
+    section['pa1']['identified']['disturbance_time_s'] = 0.0
+    with pytest.raises(RigDescriptionError, match=r'disturbance_time_s: must be > 0'):
+        parse_rig(document)
+    # 400 (mN written as N) is a unit slip: refused by name
+    section['pa1']['identified'].update(disturbance_force_sd_n=400.0, disturbance_time_s=0.9)
+    with pytest.raises(RigDescriptionError, match='disturbance_force_sd_n'):
+        parse_rig(document)

@@ -9,7 +9,8 @@ runs them: the exciter core excites it (gastro_sim.identify_truth.SHORT_PLAN, th
 the lockstep graph publishes them); ``identify`` fits every channel (the sensor chain stated,
 as a lab that knows its sensors node's filter states it) and writes the rig file; ``tune`` tunes the
 controller on it and prints its prediction (RMSE per segment on the identified plant, with the
-measured noise, quantization and jitter, the real controller core in the loop); then the
+measured noise, quantization, jitter and the force disturbance identify learned from the fit's
+residual, the real controller core in the loop, the mean of ``--repeats`` runs); then the
 controller core runs on the true plant (gastro_sim.batch.run_batch, the rig file loaded as
 the node loads it) with the paper's and with the tuned gains. Printed per segment: predicted
 against measured RMSE, and the ratio (the issue's bar: within 25 %).
@@ -37,7 +38,12 @@ from gastro_control.identify import (
     write_rig_file,
 )
 from gastro_control.metrics import RMSE_DEFINITION
-from gastro_control.tune import _segment_mean, sample_plants, tune_controller
+from gastro_control.tune import (
+    _segment_mean,
+    omitted_disturbances,
+    sample_plants,
+    tune_controller,
+)
 from gastro_description.rig import load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
@@ -53,6 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--skip', type=float, default=10.0)
     parser.add_argument('--plants', type=int, default=4)
     parser.add_argument('--points', type=int, default=5)
+    parser.add_argument('--repeats', type=int, default=4, help="tune's prediction runs")
     args = parser.parse_args(argv)
     begin = time.monotonic()
     rig = load_rig()
@@ -77,12 +84,17 @@ def main(argv: list[str] | None = None) -> int:
         result = tune_controller(identified, args.controller, plants=plants,
                                  duration_s=args.duration, skip_s=args.skip,
                                  points=args.points, sensor_filter_hz=sensor.cutoff_hz,
-                                 sensor_filter_order=sensor.order)
-        predicted = {}
-        for label, figures in (('paper', result.before_figures),
-                               ('tuned', result.after_figures)):
-            per_segment, _ = _segment_mean(identified, figures.rmse_mm[:1])
+                                 sensor_filter_order=sensor.order,
+                                 prediction_repeats=args.repeats)
+        predicted, spread = {}, {}
+        for label, mean, sd in (
+                ('paper', result.predicted_before_mm, result.predicted_before_sd_mm),
+                ('tuned', result.predicted_after_mm, result.predicted_after_sd_mm)):
+            per_segment, _ = _segment_mean(identified, mean[None, :])
             predicted[label] = {name: float(value[0]) for name, value in per_segment.items()}
+            per_segment, _ = _segment_mean(identified, sd[None, :])
+            spread[label] = {name: float(value[0]) for name, value in per_segment.items()}
+        omitted = omitted_disturbances(identified)
         measured = {}
         for label, gains in (('paper', result.before), ('tuned', result.after)):
             core = make_controller(args.controller, identified, gains)
@@ -92,18 +104,23 @@ def main(argv: list[str] | None = None) -> int:
     print(f'{args.controller}: tuned q/s {result.after.q_weight:.4g}, rate filter '
           f'{result.after.velocity_filter_s:.4g} s (paper: {ControllerConfig().q_weight:g}, '
           f'{ControllerConfig().velocity_filter_s:g} s)')
-    print(f'{"gains":<6} {"segment":<8} {"predicted mm":>13} {"measured mm":>12} '
-          f'{"pred/meas":>10}')
+    if omitted:
+        print(f'the prediction omits disturbances on {", ".join(omitted)} (none identified)')
+    print(f'{"gains":<6} {"segment":<8} {"predicted mm":>13} {"(runs sd)":>10} '
+          f'{"measured mm":>12} {"pred/meas":>10}')
     ratios = []
     for label in ('paper', 'tuned'):
         for segment in rig.segments:
             p, m = predicted[label][segment.name], measured[label][segment.name]
             ratios.append(p / m)
-            print(f'{label:<6} {segment.name.upper():<8} {p:>13.4f} {m:>12.4f} {p / m:>10.2f}')
+            print(f'{label:<6} {segment.name.upper():<8} {p:>13.4f} '
+                  f'{spread[label][segment.name]:>10.4f} {m:>12.4f} {p / m:>10.2f}')
     within = np.mean([abs(r - 1.0) <= 0.25 for r in ratios])
     print(f'{within:.0%} of the segments predicted within 25 % of the measured RMSE; '
           f'{RMSE_DEFINITION}; {args.duration:g} s of the paper sinusoid, first {args.skip:g} s '
-          f'left out; {time.monotonic() - begin:.0f} s')
+          f'left out; predicted = the mean of tune\'s {args.repeats} prediction runs on the '
+          f'identified plant (runs sd: their spread per channel, segment mean); measured: one run '
+          f'of the true plant; {time.monotonic() - begin:.0f} s')
     return 0
 
 

@@ -9,7 +9,10 @@ regulator's dead time (0-30 ms) and the pneumatic lag (0.05-0.15 s, the regulato
 chamber fill's time constants), and a sensor chain written here in metres, so that its truth is
 known exactly: the sensed RiSPA's true position plus normal noise (sd 0.005-0.1 mm), rounded to
 a quantization step (up to 0.02 mm), then the sensors node's Butterworth low-pass or none, as a
-float32 (what ``sensor_msgs/Range`` carries).
+float32 (what ``sensor_msgs/Range`` carries). With ``disturbance=True`` also a random force on
+every bellows (the rig-like plant's rest fluctuation, an Ornstein-Uhlenbeck force of sd
+0.05-0.5 N, the README's plausible range, correlation time 0.3-2 s): the truth ``identify``'s
+disturbance term is checked on.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from gastro_sim.config import SimConfig, load_sim_config
 from gastro_sim.simulator import Simulator
 
 __all__ = [
+    'DISTURBANCE_ENVELOPE',
     'ENVELOPE',
     'EnvelopePlant',
     'SHORT_PLAN',
@@ -44,6 +48,8 @@ __all__ = [
 ENVELOPE = {'noise_sd_m': (5e-6, 1e-4), 'quantization_m': (0.0, 2e-5),
             'dead_time_s': (0.0, 0.03), 'lag_s': (0.05, 0.15),
             'stiffness_scale': (0.7, 1.3), 'damping_scale': (0.7, 1.3)}
+#: with ``draw_plant(..., disturbance=True)``: the random force on every RiSPA (uniform)
+DISTURBANCE_ENVELOPE = {'disturbance_force_n': (0.05, 0.5), 'disturbance_time_s': (0.3, 2.0)}
 #: a shorter excitation than the default plan (the steps, a 40 s chirp, 12 s of PRBS), with
 #: 4 s at rest for the noise; levels on the PWM's 122 Pa grid (sim.yaml command_resolution_pa)
 SHORT_PLAN = ExcitationPlan(settle_s=4.0, step_hold_s=4.0, chirp_start_hz=0.02, chirp_s=40.0,
@@ -65,12 +71,20 @@ class EnvelopePlant:
     damping_scale: float
     sensor_filter_hz: float      # 0: none
     sensor_filter_order: int = 2
+    #: the rest fluctuation on every RiSPA (sim.effects; 0 N: none)
+    disturbance_force_n: float = 0.0
+    disturbance_time_s: float = 1.0
 
 
-def draw_plant(seed: int, *, sensor_filter_hz: float = 0.0) -> EnvelopePlant:
-    """One plant drawn uniformly from :data:`ENVELOPE` with ``seed``."""
+def draw_plant(seed: int, *, sensor_filter_hz: float = 0.0,
+               disturbance: bool = False) -> EnvelopePlant:
+    """One plant drawn uniformly from :data:`ENVELOPE` (and, with ``disturbance``,
+    :data:`DISTURBANCE_ENVELOPE`) with ``seed``."""
     rng = np.random.default_rng(seed + 1_000_003)
     values = {key: float(rng.uniform(*bounds)) for key, bounds in ENVELOPE.items()}
+    if disturbance:
+        values.update({key: float(rng.uniform(*bounds))
+                       for key, bounds in DISTURBANCE_ENVELOPE.items()})
     return EnvelopePlant(seed=seed, sensor_filter_hz=sensor_filter_hz, **values)
 
 
@@ -92,8 +106,11 @@ def sim_config(plant: EnvelopePlant) -> SimConfig:
         fill_time_constant_s=FILL_TIME_CONSTANT_S)
     mismatch = dataclasses.replace(config.mismatch, stiffness_scale=plant.stiffness_scale,
                                    damping_scale=plant.damping_scale, area_scale=1.0)
+    effects = dataclasses.replace(config.effects,
+                                  rest_fluctuation_force_n=plant.disturbance_force_n,
+                                  rest_fluctuation_time_s=plant.disturbance_time_s)
     return dataclasses.replace(config, mechanics=mechanics, pneumatics=pneumatics,
-                               mismatch=mismatch, seed=plant.seed)
+                               mismatch=mismatch, effects=effects, seed=plant.seed)
 
 
 @dataclass(frozen=True)
@@ -216,6 +233,9 @@ def _truth(rig: Rig, sim: Simulator, config: SimConfig, name: str) -> dict[str, 
         'two_lag_dead_time_s': float(pneumatics.regulator_dead_time_s),
         'two_lag_lag_s': float(pneumatics.regulator_time_constant_s + fill),
         'lag_product_s2': float(pneumatics.regulator_time_constant_s * fill),
+        # the rest fluctuation's force on the sensed RiSPA, against the channel's area as k_t
+        'disturbance_force_sd_n': float(scale * config.effects.rest_fluctuation_force_n),
+        'disturbance_time_s': float(config.effects.rest_fluctuation_time_s),
     }
 
 
