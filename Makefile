@@ -11,7 +11,7 @@ BUILD_STAMP := install/.gastro-built
 ENV := source scripts/env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: all venv build test test-fast demo bench identify-demo clean distclean
+.PHONY: all venv build test test-fast demo bench identify-demo contact-demo clean distclean
 
 all: test
 
@@ -44,6 +44,9 @@ demo: build
 
 identify-demo: build
 	$(ENV) scripts/identify_demo.sh
+
+contact-demo: build
+	$(ENV) scripts/contact_demo.sh $(CONTACT_DEMO_ARGS)
 
 bench: build
 	$(ENV) scripts/bench.sh

@@ -1,115 +1,93 @@
-"""Admittance around any law: the reference yields to the contact force (pure, no rclpy).
+"""Admittance: each channel's reference yields to its contact force (pure, no rclpy).
 
-Per channel, a virtual mass-damper-spring driven by the contact force beyond a threshold moves
-the reference outward by ``e``:
+Per channel, a virtual mass-damper-spring driven by the contact force ``F`` moves the reference
+outward by the yield ``e`` (m, ``0 <= e <= max_yield_m``)::
 
-    M e'' + B e' + K e = max(F - F_threshold, 0),      0 <= e <= max_yield_m
+    M e'' + B e' + K e = F - F_engage,        F_engage = engage_fraction x force_threshold_n
 
-and the law then tracks ``r - e`` (with ``r' - e'`` and ``r'' - e''`` as its feedforward). Below
-the threshold the excess is 0 and ``e`` relaxes back to 0 through K and B; the excess grows from
-0 when contact starts, so ``e`` starts with zero value and zero rate: entry and exit are
-bumpless. A missing force (NaN, a stale estimate) counts as no excess. The steady yield is
-``(F - F_threshold) / K``: K is how hard the ring may press past the threshold per metre it gives.
+and the law tracks ``r - e`` (with ``r' - e'`` and ``r'' - e''`` as its feedforward). What the
+settings mean (``rig.admittance``, :class:`gastro_description.rig.AdmittanceSettings`):
 
-Each step is the exact solution of the linear system over ``dt`` with the excess held (a 2x2
-matrix exponential, cached per step length), so the virtual dynamics do not depend on the tick
-rate, and a late tick integrates its real length.
+* **Yield before the threshold.** The drive starts at ``F_engage``, a share of the threshold,
+  so the ring gives way while the force is still under the threshold and the force settles
+  near ``F_engage + K e``; with a soft ``K`` it stays under the threshold for as long as the
+  yield can grow (a yield that starts only past the threshold lets the force cross it on every
+  squeeze and holds it there).
+* **Two dampers.** While the drive pushes the yield out (``F - F_engage > K e``) the damper is
+  ``damping_ns_per_m``: the force loop's speed, about (sample stiffness + K) / B rad/s, kept
+  below the ring's own tracking bandwidth so the loop does not ring. While the yield is given
+  back (the sample pushes less, or contact has ended) it is ``release_damping_ns_per_m``: the
+  yield returns at about ``(F_engage + K e) / B_release``, so tracking resumes within a
+  fraction of a second after contact instead of creeping back.
+* **Bumpless.** ``e`` starts at 0 with zero rate when the force first exceeds ``F_engage``
+  and ends at 0; the drive is signed, so a force under ``F_engage`` actively returns the yield
+  (the ring comes back until it touches with ``F_engage`` or is back on the reference); the
+  yield is held in ``[0, max_yield_m]`` (a ring never presses deeper than its reference). A
+  missing force (NaN: no estimate, a stale one) counts as no contact.
+
+Each tick is the exact solution of the linear system over ``dt`` with the force held
+(:func:`yield_step`: the closed-form 2x2 matrix exponential), so the virtual dynamics do not
+depend on the tick rate and a late tick integrates its real length. :func:`yield_step` is plain
+float arithmetic on scalars: the admittance laws (:mod:`gastro_control.law_admittance`) call it
+from their ``step``, compiled in the controller's tick and in Python on its numpy path.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-import numpy as np
-import scipy.linalg
-
-from gastro_description.signals import ReferenceSample
-
-__all__ = ['AdmittanceParameters', 'AdmittanceShaper']
+__all__ = ['yield_step']
 
 
-@dataclass(frozen=True)
-class AdmittanceParameters:
-    """The virtual dynamics (SI) and the force above which the reference yields."""
-
-    force_threshold_n: float = 0.5
-    stiffness_n_per_m: float = 1000.0        # 1 mm of yield per newton past the threshold
-    damping_ns_per_m: float = 200.0
-    mass_kg: float = 10.0                    # with the two above: critically damped, 10 rad/s
-    max_yield_m: float = 0.004               # never more than the paper's wave amplitude
-
-    def __post_init__(self) -> None:
-        for name in ('stiffness_n_per_m', 'damping_ns_per_m', 'mass_kg'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'admittance {name} must be finite and > 0, got {value!r}')
-        for name in ('force_threshold_n', 'max_yield_m'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f'admittance {name} must be finite and >= 0, got {value!r}')
-
-
-class AdmittanceShaper:
-    """Every channel's yield, fed the reference and the contact force once per tick."""
-
-    def __init__(self, channels: int, parameters: AdmittanceParameters = AdmittanceParameters()
-                 ) -> None:
-        self.parameters = parameters
-        self._channels = int(channels)
-        p = parameters
-        self._system = np.array([[0.0, 1.0],
-                                 [-p.stiffness_n_per_m / p.mass_kg,
-                                  -p.damping_ns_per_m / p.mass_kg]])
-        self._cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-        self.reset()
-
-    def reset(self) -> None:
-        self.yield_m = np.zeros(self._channels)
-        self.yield_rate_m_s = np.zeros(self._channels)
-        self.yield_acceleration_m_s2 = np.zeros(self._channels)
-
-    def _discrete(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        key = round(dt_s, 7)
-        found = self._cache.get(key)
-        if found is None:
-            # [[A, b], [0, 0]] exponentiated: the state map and the held input's response
-            block = np.zeros((3, 3))
-            block[:2, :2] = self._system
-            block[1, 2] = 1.0 / self.parameters.mass_kg
-            expm = scipy.linalg.expm(block * key)
-            found = (expm[:2, :2], expm[:2, 2])
-            if len(self._cache) < 256:
-                self._cache[key] = found
-        return found
-
-    def update(self, t_s: float, dt_s: float, reference: ReferenceSample,
-               contact_force_n: np.ndarray) -> ReferenceSample:
-        """The reference the law should track now (``t_s`` is for the caller's bookkeeping:
-        the shaper's state is advanced by ``dt_s`` alone)."""
-        if not (math.isfinite(dt_s) and dt_s >= 0.0):
-            raise ValueError(f'dt must be finite and >= 0, got {dt_s!r}')
-        force = np.asarray(contact_force_n, dtype=float)
-        if force.shape != (self._channels,):
-            raise ValueError(f'expected {self._channels} contact forces, got {force.shape}')
-        p = self.parameters
-        excess = np.where(np.isfinite(force), np.maximum(force - p.force_threshold_n, 0.0), 0.0)
-        if dt_s > 0.0:
-            state_map, input_map = self._discrete(dt_s)
-            state = np.vstack([self.yield_m, self.yield_rate_m_s])
-            state = state_map @ state + np.outer(input_map, excess)
-            position, rate = state
-            # the yield stays between none and max_yield_m: stopped at either end
-            at_end = (position <= 0.0) | (position >= p.max_yield_m)
-            self.yield_m = np.clip(position, 0.0, p.max_yield_m)
-            self.yield_rate_m_s = np.where(at_end, 0.0, rate)
-        self.yield_acceleration_m_s2 = np.where(
-            (self.yield_m <= 0.0) & (excess <= 0.0), 0.0,
-            (excess - p.damping_ns_per_m * self.yield_rate_m_s
-             - p.stiffness_n_per_m * self.yield_m) / p.mass_kg)
-        return ReferenceSample(
-            t_s=reference.t_s,
-            position_m=np.asarray(reference.position_m) - self.yield_m,
-            velocity_m_s=np.asarray(reference.velocity_m_s) - self.yield_rate_m_s,
-            acceleration_m_s2=np.asarray(reference.acceleration_m_s2)
-            - self.yield_acceleration_m_s2)
+def yield_step(dt_s: float, force_n: float, reference_velocity_m_s: float, yield_m: float,
+               rate_m_s: float, engage_n: float, stiffness: float, damping: float, mass: float,
+               max_yield_m: float) -> tuple[float, float, float]:
+    """The yield (m), its rate (m/s) and acceleration (m/s^2) ``dt_s`` later, the contact force
+    ``force_n`` (N; NaN or < 0: none) and the reference's velocity (m/s, inward positive) held
+    over the step (module docstring)."""
+    force = force_n if force_n > 0.0 else 0.0           # (NaN compares False: no force)
+    excess = force - engage_n
+    if yield_m <= 0.0 and rate_m_s <= 0.0 and excess <= 0.0:
+        return 0.0, 0.0, 0.0                            # resting on the reference
+    b = damping
+    # engaged, the damper moves with the reference: what it presses further in is absorbed
+    drive = excess + b * reference_velocity_m_s
+    position, rate = yield_m, rate_m_s
+    if dt_s > 0.0:
+        # exp(A dt) of A = [[0, 1], [-k, -c]] (k = K / M, c = B / M), closed form
+        k = stiffness / mass
+        c = b / mass
+        half = 0.5 * c
+        discriminant = half * half - k
+        if discriminant > 1e-12 * half * half:
+            # two real poles; the slow one from their product k (no cancellation)
+            fast = -half - math.sqrt(discriminant)
+            slow = k / fast
+            e_fast, e_slow = math.exp(fast * dt_s), math.exp(slow * dt_s)
+            span = slow - fast
+            p00 = (slow * e_fast - fast * e_slow) / span
+            p01 = (e_slow - e_fast) / span
+            p11 = (slow * e_slow - fast * e_fast) / span
+        elif discriminant < -1e-12 * half * half:
+            omega = math.sqrt(-discriminant)
+            decay = math.exp(-half * dt_s)
+            cosine, sine = math.cos(omega * dt_s), math.sin(omega * dt_s) / omega
+            p00 = decay * (cosine + half * sine)
+            p01 = decay * sine
+            p11 = decay * (cosine - half * sine)
+        else:
+            decay = math.exp(-half * dt_s)
+            p00 = decay * (1.0 + half * dt_s)
+            p01 = decay * dt_s
+            p11 = decay * (1.0 - half * dt_s)
+        p10 = -k * p01
+        # the held drive's response A^-1 (exp(A dt) - I) [0, 1 / M]
+        g0 = (1.0 - p11 - c * p01) / stiffness
+        g1 = p01 / mass
+        position = p00 * yield_m + p01 * rate_m_s + g0 * drive
+        rate = p10 * yield_m + p11 * rate_m_s + g1 * drive
+    if position <= 0.0:
+        return 0.0, 0.0, 0.0
+    if position >= max_yield_m:
+        return max_yield_m, 0.0, 0.0
+    return position, rate, (drive - b * rate - stiffness * position) / mass

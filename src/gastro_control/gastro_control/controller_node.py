@@ -1,11 +1,14 @@
 """The ``controller`` node: measurements + reference in, pressure / vacuum commands out.
 
 Thin shell over :class:`gastro_control.controllers.Controller`. Topics (relative, the graph
-runs in ``/gastro``): subscribes ``<ch>/displacement`` (sensor_msgs/Range, sensor QoS) for every
-channel and ``reference`` (trajectory_msgs/JointTrajectory); publishes ``<ch>/pressure_cmd`` and
-``<ch>/vacuum_cmd`` (sensor_msgs/FluidPressure, Pa; header.stamp = the stamp of the measurement the
-command answers), ``control/state`` (sensor_msgs/JointState: position = measured m, velocity =
-estimate m/s, effort = commanded force N) and ``/diagnostics``.
+runs in ``/gastro``): subscribes ``<ch>/displacement`` (sensor_msgs/Range, sensor QoS) and
+``<ch>/contact_force`` (geometry_msgs/WrenchStamped, ``wrench.force.x`` N outward, measured or
+estimated: what the admittance laws yield to; one older than ``measurement_max_age_s`` counts
+as none) for every channel and ``reference`` (trajectory_msgs/JointTrajectory); publishes
+``<ch>/pressure_cmd`` and ``<ch>/vacuum_cmd`` (sensor_msgs/FluidPressure, Pa; header.stamp = the
+stamp of the measurement the command answers), ``control/state`` (sensor_msgs/JointState:
+position = measured m, velocity = estimate m/s, effort = commanded force N) and
+``/diagnostics``.
 
 Parameters: :data:`PARAMETERS`, the node's own (``controller`` switchable at run time and
 bumpless, ``trigger``: ``timer`` ticks at ``rate_hz`` on the node clock with the latest
@@ -30,6 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -46,6 +50,7 @@ from gastro_control.config import (
 )
 from gastro_control.controllers import CONTROLLER_NAMES, Controller
 from gastro_control.health import FAULT_TEXT, REACTIONS, ChannelHealth, HealthMonitor
+from gastro_control.law_admittance import feed_contact_force
 from gastro_control.readings import ReadingDoor, ReadingLimits
 from gastro_control.reference import ReferenceError, ReferencePreview
 from gastro_description.diagnostics import (
@@ -71,7 +76,12 @@ from gastro_ros.parameters import ParameterSpec, ParameterValueError, declare_pa
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, stamp_to_seconds
-from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
+from gastro_ros.topics import (
+    contact_force_topic,
+    displacement_topic,
+    pressure_cmd_topic,
+    vacuum_cmd_topic,
+)
 
 __all__ = ['PARAMETERS', 'TRIGGERS', 'ControllerNode', 'main']
 
@@ -166,6 +176,9 @@ class ControllerNode(Node):
         self._preview: ReferencePreview | None = None
         self._channel_status: list[tuple[int, str, str]] = [(-1, '', '')] * count
         self._channel_values_t: float | None = None
+        # the latest contact force per channel (N) and its stamp (s), for the admittance laws
+        self._contact_force_n = np.full(count, np.nan)
+        self._contact_stamps_s = np.full(count, np.nan)
 
     def _create_publishers(self) -> None:
         """Per channel pressure_cmd and vacuum_cmd, and control/state."""
@@ -191,6 +204,10 @@ class ControllerNode(Node):
                 lambda data, index=index: self._on_displacement(index, data), SENSOR_QOS,
                 channel_index=index, raw=True)
         self.create_subscription(JointTrajectory, 'reference', self._on_reference, REFERENCE_QOS)
+        for index, name in enumerate(self.channel_names):
+            self.create_subscription(
+                WrenchStamped, contact_force_topic(name),
+                lambda msg, index=index: self._on_contact_force(index, msg), SENSOR_QOS)
 
     # -- parameters ---------------------------------------------------------------------------
     def _read_config(self, values: dict[str, object]) -> ControllerConfig:
@@ -355,6 +372,12 @@ class ControllerNode(Node):
         if self._trigger == 'measurements':
             self._try_lockstep_tick(stamp_ns)
 
+    def _on_contact_force(self, index: int, msg: WrenchStamped) -> None:
+        force = float(msg.wrench.force.x)
+        # a NaN (an estimate that has none) is kept as none known
+        self._contact_force_n[index] = force if np.isfinite(force) else np.nan
+        self._contact_stamps_s[index] = stamp_to_seconds(msg.header.stamp)
+
     def _on_reference(self, msg: JointTrajectory) -> None:
         self._reference_heard = True
         try:
@@ -463,6 +486,8 @@ class ControllerNode(Node):
         measured = np.where(live, measured, np.nan)
         dt = 0.0 if self._last_tick_s is None else max(0.0, t_s - self._last_tick_s)
         self._last_tick_s = t_s
+        fresh = t_s - self._contact_stamps_s <= self._max_age_s
+        feed_contact_force(self.controller, np.where(fresh, self._contact_force_n, np.nan))
         commands = self.health.gate(self.controller.update(t_s, dt, measured, reference,
                                                            sample_times_s=sample_times))
         raised = self.health.observe(t_s, measured, commands.pressure_cmd_pa,

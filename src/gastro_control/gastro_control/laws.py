@@ -35,7 +35,7 @@ import numpy as np
 from gastro_control.config import ControllerConfig
 from gastro_control.model import ChannelModel, RadialBlock, build_channel_models
 from gastro_control.registry import LAWS, law_class
-from gastro_description.rig import Rig
+from gastro_description.rig import AdmittanceSettings, Rig
 
 __all__ = [
     'Law',
@@ -91,6 +91,8 @@ class NominalPlant:
     c_t: np.ndarray
     #: N on the bellows per unit of u (1 for newton, A * 1e3 for kilopascal)
     input_gain: np.ndarray
+    #: the rig file's admittance section (the admittance laws read it; None: none there)
+    admittance: AdmittanceSettings | None = None
 
     @classmethod
     def from_rig(cls, rig: Rig, *, u_unit: str,
@@ -106,7 +108,8 @@ class NominalPlant:
             raise ValueError(f'u_unit must be newton or kilopascal, got {u_unit!r}')
         return cls(blocks=blocks, mass=np.array([block.mass for block in blocks]),
                    k_t=np.array([block.k_t for block in blocks]),
-                   c_t=np.array([block.c_t for block in blocks]), input_gain=gain)
+                   c_t=np.array([block.c_t for block in blocks]), input_gain=gain,
+                   admittance=rig.admittance)
 
     def feedforward_n(self, reference: ReferenceState) -> np.ndarray:
         """Force that makes the nominal bellows follow the reference exactly."""

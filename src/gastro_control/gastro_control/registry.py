@@ -22,6 +22,9 @@ LAWS: dict[str, str] = {
     'pd': 'gastro_control.law_pd:PdLaw',
     'open_loop': 'gastro_control.law_open_loop:OpenLoopLaw',
     'pid': 'gastro_control.law_pid:PidLaw',
+    'admittance_fh_sdre': 'gastro_control.law_admittance:AdmittanceFhSdreLaw',
+    'admittance_fl_lqr': 'gastro_control.law_admittance:AdmittanceFlLqrLaw',
+    'admittance_pd': 'gastro_control.law_admittance:AdmittancePdLaw',
 }
 
 #: every law's name, in registry order (derived from LAWS at import)

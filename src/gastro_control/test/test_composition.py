@@ -206,7 +206,8 @@ def test_the_compiled_tick_and_the_numpy_path_give_the_same_numbers(rig, name, p
             times[2] = t - DT
         if k == 700:
             for controller in (fast, slow):
-                controller.switch('pd' if name != 'pd' else 'fh_sdre')
+                # (to a law that saturates here: PD under the paper's gains does not)
+                controller.switch('pd' if not name.endswith('pd') else 'fh_sdre')
         if k == 1100:
             for controller in (fast, slow):
                 controller.reconfigure(ControllerConfig(profile=profile, u_unit=u_unit,

@@ -9,6 +9,7 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -465,3 +466,42 @@ def test_an_inconsistent_gain_in_a_file_names_the_file_and_key(env, tmp_path) ->
     lines = [line for line in process.output().splitlines() if line.strip()]
     assert lines[-1] == (f'error: {params}: /**/controller.ros__parameters.sdre_rearm_s: must '
                          'be shorter than sdre_horizon_s (20.0), got 30.0')
+
+
+def test_a_channel_fed_a_contact_force_asks_less_than_its_twin(env, tmp_path) -> None:
+    # admittance_pd: every channel sees the same displacement and reference; ma1 alone is
+    # told it presses on something with 2 N (ta1 with a force too old to count): ma1's
+    # reference yields, so it asks less pressure than pa1, and ta1 asks what pa1 asks
+    # (health report only: a bellows that never moves under pressure is a no-response fault)
+    process = start_controller(env, tmp_path, '-p', 'trigger:=measurements',
+                               '-p', 'controller:=admittance_pd', '-p', 'health_reaction:=report')
+    harness = Harness(env)
+    forces = {ch: harness.node.create_publisher(WrenchStamped, f'{ch}/contact_force',
+                                                SENSOR_QOS) for ch in ('ma1', 'ta1')}
+    try:
+        assert wait_for(lambda: harness.connected() and all(
+            p.get_subscription_count() > 0 for p in forces.values()),
+            timeout_s=20.0, spin=harness.spin), process.output()
+        harness.send_reference(100.0)
+        for k in range(200):
+            stamp = 100.0 + 0.005 * k
+            for channel, age in (('ma1', 0.0), ('ta1', 5.0)):
+                msg = WrenchStamped()
+                msg.header.stamp = seconds_to_stamp(stamp - age)
+                msg.header.frame_id = channel
+                msg.wrench.force.x = 2.0
+                forces[channel].publish(msg)
+            harness.spin(0.0)
+            for channel in CHANNELS:
+                harness.publish_displacement(channel, stamp, 0.0061)
+            assert wait_for(lambda: len(harness.commands_at(stamp)) == 2 * len(CHANNELS),
+                            timeout_s=5.0, spin=harness.spin), (k, process.output())
+        answer = harness.commands_at(100.0 + 0.005 * 199)
+        pa1, ma1, ta1 = (answer[(ch, 'pressure_cmd')] for ch in ('pa1', 'ma1', 'ta1'))
+        assert pa1 > 0.0, answer
+        # 1 s of a 1.75 N excess through B = 1000 N.s/m: ~1.5 mm of yield, x kp 5 N/mm
+        assert ma1 < pa1 - 1000.0, (pa1, ma1)
+        assert ta1 == pa1
+    finally:
+        harness.close()
+        process.stop()

@@ -286,3 +286,22 @@
         # sensors node: a healthy sensor's raw counts never repeat this many sweeps in a row
         # (2 counts of read noise: P(repeat) < 0.3 per sweep)
         stuck_sweeps: 40
+
+      # The admittance laws (admittance_<law>, gastro_control/admittance.py, docs/contact.md):
+      # how a ring yields to what it squeezes. A DESIGN CHOICE of the lab (how hard the rig may
+      # press on a sample, how it gives way), not a measured constant. Per channel the reference
+      # yields by e >= 0 (outward): M e'' + B (e' - r') + K e = F - F_engage, F the channel's
+      # contact force (<ch>/contact_force), F_engage = engage_fraction x force_threshold_n, and
+      # r' the reference's inward velocity (counted while the ring is engaged): the yield starts
+      # before the force reaches the threshold, and what the reference presses further into a
+      # sample is absorbed instead of becoming force. Design rules: B / sample stiffness (a
+      # gelatin or a balloon, 0.5-2 N/mm) well above the ring's tracking time constant
+      # (~0.2 s) so the force loop does not ring; M / B ~0.1 s smooths entry and exit; K small
+      # (a force past F_engage of K x e holds a yield e).
+      admittance:
+        force_threshold_n: 0.5           # the contact force a ring should stay under
+        engage_fraction: 0.5             # yield from 0.25 N on
+        stiffness_n_per_m: 50.0          # 0.05 N per mm of yield
+        damping_ns_per_m: 1000.0         # force loop ~1-2 rad/s on a 1-2 N/mm sample
+        mass_kg: 100.0                   # M / B = 0.1 s
+        max_yield_m: 0.004               # at most the paper's wave amplitude

@@ -178,6 +178,18 @@ PLAUSIBLE_RANGES: Mapping[str, PlausibleRange] = {
     'health.window_s': _r(0.01, 60.0, 's', _S, 'a few sweeps .. a minute'),
     'health.threshold_sigma': _r(1.0, 20.0, '', (), 'a threshold in standard deviations'),
     'health.no_response_fraction': _r(0.0, 1.0, '', (), 'a fraction'),
+    # the admittance laws' virtual dynamics: a design choice, ranged on what a ring can do
+    # (a bellows pushes a few N; its course is 18 mm; its own k_t is 650 N/m, c_t 1000 N.s/m)
+    'admittance.force_threshold_n': _r(0.01, 50.0, 'N', (('mN', 1e-3),),
+                                       'a RiSPA pushes at most ~10 N: 10 mN .. 50 N'),
+    'admittance.engage_fraction': _r(0.0, 1.0, '', (), 'a share of the threshold'),
+    'admittance.stiffness_n_per_m': _r(1.0, 1e5, 'N/m', (('N/mm', 1e3),),
+                                       '1 N/m .. 100 N/mm of yield (k_t = 650 N/m)'),
+    'admittance.damping_ns_per_m': _r(20.0, 2e5, 'N.s/m', (('N.s/mm', 1e3),),
+                                      '20 N.s/m .. 200 N.s/mm (c_t = 1000 N.s/m)'),
+    'admittance.mass_kg': _r(0.5, 2e4, 'kg', (('g', 1e-3),),
+                             'a virtual mass: 0.5 kg .. 20 t (M / B sets the smoothing)'),
+    'admittance.max_yield_m': _r(1e-4, 0.018, 'm', _M, '0.1 mm .. the 18 mm course'),
 }
 
 

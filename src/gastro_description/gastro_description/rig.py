@@ -27,6 +27,7 @@ from gastro_description.registers import ads1115
 from gastro_description.yaml_files import MappingReader, read_yaml_file
 
 __all__ = [
+    'AdmittanceSettings',
     'Bellows',
     'Channel',
     'ForceSensor',
@@ -354,6 +355,32 @@ class HealthLimits:
 
 
 @dataclass(frozen=True)
+class AdmittanceSettings:
+    """The admittance laws' virtual dynamics and force threshold (``gastro_control.admittance``).
+
+    A design choice of the lab (how hard a ring may press on a sample, how it yields), not a
+    measured constant: the rig file is where a lab sets it once for every node and tool."""
+
+    #: the contact force a ring should stay under (N); the analysis' "time above" counts it
+    force_threshold_n: float
+    #: the yield starts at this share of the threshold, before the force reaches it
+    engage_fraction: float
+    #: the virtual spring that pulls the yield back (N/m)
+    stiffness_n_per_m: float
+    #: the virtual damper (N.s/m), moving with the reference while engaged: the force loop's
+    #: speed
+    damping_ns_per_m: float
+    #: the virtual mass (kg)
+    mass_kg: float
+    #: the most the reference yields (m)
+    max_yield_m: float
+
+    @property
+    def engage_force_n(self) -> float:
+        return self.force_threshold_n * self.engage_fraction
+
+
+@dataclass(frozen=True)
 class Rig:
     """The whole rig."""
 
@@ -369,6 +396,9 @@ class Rig:
     limits: Limits
     bellows: Bellows
     health: HealthLimits
+    #: the admittance laws' settings (required in a rig file; None only for a rig built in
+    #: code, on which the admittance laws refuse to be built, naming the section)
+    admittance: AdmittanceSettings | None = None
     source: str = field(default='<memory>', compare=False)
 
     def bellows_statics(self) -> BellowsStatics:
@@ -483,6 +513,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
     bellows = _read_bellows(reader.section('bellows'))
     limits = _read_limits(reader.section('limits'), course, pneumatics, source)
     health = _read_health(reader.section('health'))
+    admittance = _read_admittance(reader.section('admittance'))
     rig = Rig(
         name=reader.str('name'),
         lumen_volume_m3=reader.float('lumen_volume_m3', positive=True),
@@ -496,6 +527,7 @@ def parse_rig(document: Any, *, source: str = '<memory>') -> Rig:
         limits=limits,
         bellows=bellows,
         health=health,
+        admittance=admittance,
         source=source,
     )
     reader.done()
@@ -928,3 +960,19 @@ def _read_health(reader: _Reader) -> HealthLimits:
         raise reader.error('lag_uncertainty_s', f'must be >= 0, got {health.lag_uncertainty_s}')
     reader.done()
     return health
+
+
+def _read_admittance(reader: _Reader) -> AdmittanceSettings:
+    settings = AdmittanceSettings(
+        force_threshold_n=reader.float('force_threshold_n', positive=True),
+        engage_fraction=reader.float('engage_fraction', positive=True),
+        stiffness_n_per_m=reader.float('stiffness_n_per_m', positive=True),
+        damping_ns_per_m=reader.float('damping_ns_per_m', positive=True),
+        mass_kg=reader.float('mass_kg', positive=True),
+        max_yield_m=reader.float('max_yield_m', positive=True),
+    )
+    reader.done()
+    if settings.engage_fraction > 1.0:
+        raise reader.error('engage_fraction', 'must be in (0, 1]: the yield starts at or '
+                           f'below the threshold, got {settings.engage_fraction}')
+    return settings

@@ -94,6 +94,8 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
     t = np.empty(steps)
     arrays = {name: np.empty(shape) for name in (
         'reference', 'measured', 'true', 'force', 'pressure', 'vacuum', 'chamber')}
+    #: the contact sample's true push per channel (stays 0 without a sample)
+    contact = np.zeros(shape)
     schedule = sorted(fault_schedule, key=lambda item: item[0])
     if schedule:
         plan, refusal = None, 'a fault schedule runs step by step'
@@ -112,9 +114,12 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
                                      {name: values[None] for name, values in arrays.items()})
     else:
         # the ensembles' per-step loop, on this rig's one-member ensemble (one loop, not two)
+        recorded = {name: values[None] for name, values in arrays.items()}
+        if sim_config.contact.sample != 'none':
+            # the sample's true push on each channel's sensed RiSPA (the fused step has none)
+            recorded['contact'] = contact[None]
         ensemble_batch._run_stepwise(sim.ensemble, [(controller, slice(0, 1))],
-                                     [(reference, slice(0, 1))], steps, dt, t,
-                                     {name: values[None] for name, values in arrays.items()},
+                                     [(reference, slice(0, 1))], steps, dt, t, recorded,
                                      schedule=schedule)
     info = {'seed': str(sim_config.seed), 'step_s': repr(dt),
             'food_volume_m3': repr(sim_config.food.volume_m3), 'sim_file': sim_config.source}
@@ -124,7 +129,8 @@ def run_batch(rig: Rig, sim_config: SimConfig, controller: ControllerCore,
         channel_segments=tuple(c.segment for c in rig.channels),
         t_s=t, reference_m=arrays['reference'], measured_m=arrays['measured'],
         true_m=arrays['true'], force_n=arrays['force'], pressure_cmd_pa=arrays['pressure'],
-        vacuum_cmd_pa=arrays['vacuum'], chamber_pressure_pa=arrays['chamber'], metadata=info)
+        vacuum_cmd_pa=arrays['vacuum'], chamber_pressure_pa=arrays['chamber'], metadata=info,
+        contact_force_n=contact)
 
 
 def sequencer_reference(rig: Rig, *, wave: str = '', preset: str = 'paper',
@@ -170,6 +176,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """``batch``: run controllers on the simulated rig in-process and print their figures."""
     from gastro_control.config import ControllerConfig, ControllerConfigError
     from gastro_control.controllers import CONTROLLER_NAMES, make_controller
+    from gastro_control.law_admittance import AdmittanceLaw, estimate_fed
 
     parser = argparse.ArgumentParser(prog='batch', description=main.__doc__)
     parser.add_argument('--controller', default='all',
@@ -180,6 +187,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="the laws' input unit: newton (default) | kilopascal")
     parser.add_argument('--wave', default='sinusoid', help='sinusoid | sawtooth (default sinusoid)')
     parser.add_argument('--preset', default='paper', help='sequencer preset (default paper)')
+    parser.add_argument('--wave-established', action='store_true',
+                        help='every channel runs the wave from the start (the sequencer\'s '
+                             'wave_established; a sample in MA or TA is reached at once)')
     parser.add_argument('--duration', type=float, default=40.0, help='simulated seconds')
     parser.add_argument('--skip', type=float, default=10.0,
                         help='seconds left out of the figures at the start (default 10)')
@@ -221,7 +231,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'error: --{exc.field.replace("_", "-")}: {exc.problem}', file=sys.stderr)
         return 2
     try:
-        reference = sequencer_reference(rig, wave=args.wave, preset=args.preset)
+        reference = sequencer_reference(rig, wave=args.wave, preset=args.preset,
+                                        wave_established=args.wave_established)
     except ValueError as exc:
         print(f'error: --wave/--preset: {exc}', file=sys.stderr)
         return 2
@@ -229,8 +240,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print('error: --duration must exceed --skip', file=sys.stderr)
         return 2
     rows = []
+    contact_rows = []
     for name in names:
         controller = make_controller(name, rig, controller_config)
+        if isinstance(controller.active_law, AdmittanceLaw):
+            # what the contact_force node gives it in a graph: the estimate, fed each tick
+            controller = estimate_fed(controller, step_s=config.step_s,
+                                      sensor_filter_cutoff_hz=config.sensor.filter_cutoff_hz,
+                                      sensor_filter_order=config.sensor.filter_order)
         if args.health:
             from gastro_control.health import HealthMonitor, MonitoredController
             controller = MonitoredController(controller,
@@ -239,6 +256,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                            metadata={'controller': name, 'wave': args.wave,
                                      'profile': args.profile, 'u_unit': args.u_unit})
         rows.append((name, result.figures(skip_s=args.skip)))
+        if config.contact.sample != 'none':
+            contact_rows.append((name, result.contact_figures(
+                threshold_n=rig.admittance.force_threshold_n, skip_s=args.skip)))
         if args.health:
             events = controller.monitor.events
             print(f'{name}: health flags ({args.health}): '
@@ -258,7 +278,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f'RMSE in mm: {RMSE_DEFINITION}')
     print(f'norm: {CONTROL_NORM_DEFINITION}; here {figures.samples} ticks at '
           f'{figures.rate_hz:g} Hz')
+    if contact_rows:
+        print(_contact_table(contact_rows, config.contact.sample,
+                             rig.admittance.force_threshold_n))
     return 0
+
+
+def _contact_table(rows: list[tuple[str, dict[str, tuple[float, float, float]]]], sample: str,
+                   threshold_n: float) -> str:
+    """The contact figures per controller, averaged over the channels the sample touches."""
+    lines = [f'contact ({sample}; the simulator\'s true force on each channel\'s sensed RiSPA, '
+             f'over the channels it touches): mean force (N, time average), time above '
+             f'{threshold_n:g} N (rig admittance.force_threshold_n; s per channel), RMSE outside '
+             'contact (mm; where the force is 0, against the unshaped reference)',
+             f'{"controller":<20} {"channels":<12} {"mean F (N)":>10} {"above (s)":>9} '
+             f'{"RMSE out (mm)":>13}']
+    for name, per_channel in rows:
+        if not per_channel:
+            lines.append(f'{name:<20} (no channel touched the sample)')
+            continue
+        mean = np.mean(list(per_channel.values()), axis=0)
+        lines.append(f'{name:<20} {",".join(per_channel):<12} {mean[0]:>10.3f} {mean[1]:>9.2f} '
+                     f'{mean[2]:>13.3f}')
+    return '\n'.join(lines)
 
 
 if __name__ == '__main__':

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -82,6 +83,34 @@ class BatchResult:
     vacuum_cmd_pa: np.ndarray
     chamber_pressure_pa: np.ndarray
     metadata: dict[str, str] = field(default_factory=dict)
+    #: per step and channel: the contact sample's push on the channel's sensed RiSPA (N,
+    #: outward; the simulator's truth, 0 without a sample; None: not recorded)
+    contact_force_n: np.ndarray | None = None
+
+    def contact_figures(self, *, threshold_n: float, skip_s: float = 0.0,
+                        contact_level_n: float = 0.0, channels: Sequence[str] | None = None
+                        ) -> dict[str, tuple[float, float, float]]:
+        """Per channel the sample touches (or each of ``channels``), over the window after
+        ``skip_s``: (mean contact
+        force (N, time average), time above ``threshold_n`` (s), tracking RMSE outside
+        contact (mm: the samples whose force is at or below ``contact_level_n``, against the
+        unshaped reference)), from :attr:`contact_force_n`."""
+        if self.contact_force_n is None:
+            raise BatchError('this run recorded no contact force')
+        inside = self.t_s >= self.t_s[0] + skip_s - 1e-9
+        dt = float(np.median(np.diff(self.t_s))) if len(self.t_s) > 1 else math.nan
+        found = {}
+        for j, name in enumerate(self.channel_names):
+            force = np.maximum(self.contact_force_n[inside, j], 0.0)
+            if (name not in channels) if channels is not None else \
+                    not (force > contact_level_n).any():
+                continue
+            outside = force <= contact_level_n
+            error = (self.measured_m[inside, j] - self.reference_m[inside, j])[outside]
+            found[name] = (float(np.mean(force)), float(np.sum(force > threshold_n) * dt),
+                           float(np.sqrt(np.mean(error ** 2)) * 1e3) if error.size
+                           else math.nan)
+        return found
 
     def figures(self, *, skip_s: float = 0.0, established: bool = True) -> Figures:
         """RMSE (measured vs reference, mm) and control norm per channel over its window.

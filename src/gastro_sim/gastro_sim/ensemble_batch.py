@@ -270,6 +270,12 @@ def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_grou
     vacuum = np.empty((members, channels))
     sample_rows = np.empty((3, channels))
     previous_stamp_s: float | None = None
+    # arrays['contact'] (when there): each channel's sample push on its sensed RiSPA, and what
+    # a core with a force sensor (``sense_contact_force``) reads before its tick
+    contact = arrays.get('contact')
+    if contact is not None:
+        sensed = np.array([channel.sensed_rispa - 1 for channel in ensemble.rig.channels])
+        true_contact = np.zeros((members, channels))
     for k in range(steps):
         t_k = ensemble.t_s
         stamp_s = wire_time_s(t_k)
@@ -288,6 +294,9 @@ def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_grou
         for core, rows in controller_groups:
             group_ref = ReferenceSample(stamp_s, ref_pos[rows].reshape(-1),
                                         ref_vel[rows].reshape(-1), ref_acc[rows].reshape(-1))
+            sense = getattr(core, 'sense_contact_force', None) if contact is not None else None
+            if sense is not None:
+                sense(true_contact[rows].reshape(-1))
             out = core.update(stamp_s, tick_dt, measured[rows].reshape(-1), group_ref,
                               sample_times_s=sample_times[rows].reshape(-1))
             width = _count(rows) * channels
@@ -308,6 +317,9 @@ def _run_stepwise(ensemble: SimulatorEnsemble, controller_groups, reference_grou
         arrays['vacuum'][:, k] = vacuum
         arrays['chamber'][:, k] = chamber
         ensemble.step(t_k, dt, pressure, vacuum)
+        if contact is not None:
+            true_contact = ensemble.true_state().contact_force_n[:, sensed]
+            contact[:, k] = true_contact
 
 
 #: steps per compiled call: the reference and the clocks are made ahead for this many

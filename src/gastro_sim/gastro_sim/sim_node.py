@@ -206,6 +206,11 @@ class SimNode(Node):
                                                   event_callbacks=publisher_events(index))
                             for index, name in enumerate(self._names)]
         self._true_pub = self.create_publisher(JointState, 'sim/true_state', STATE_QOS)
+        # a sample in the lumen: its true push on each channel's sensed RiSPA (effort, N), the
+        # simulator's truth the contact figures are measured with (the controller is fed
+        # <ch>/contact_force, measured or estimated, never this)
+        self._contact_pub = (self.create_publisher(JointState, 'sim/contact_force', STATE_QOS)
+                             if self._config.contact.sample != 'none' else None)
         self._range_templates = [self._range_template(name) for name in self._names]
         # 14 commands arrive per step: take them as one burst (see BurstSubscriptions), and in
         # lockstep wait for the rest of the step's commands right there.
@@ -518,6 +523,11 @@ class SimNode(Node):
         self._true_pub.publish(encode_joint_state(
             stamp_ns, '', list(self._names) + [f'rispa{i + 1}' for i in others],
             truth.position_m[order], truth.velocity_m_s[order], truth.pneumatic_force_n[order]))
+        if self._contact_pub is not None:
+            force = truth.contact_force_n[sensed]
+            self._contact_pub.publish(encode_joint_state(
+                stamp_ns, '', list(self._names), np.zeros(len(sensed)), np.zeros(len(sensed)),
+                force))
 
     def _report(self, faults: Faults | None = None) -> None:
         faults = faults or (self._sim.faults if self._sim is not None else self._initial_faults)

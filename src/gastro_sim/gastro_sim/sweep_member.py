@@ -124,7 +124,14 @@ class MemberSetup:
 
     def controller(self, rig: Any) -> Any:
         from gastro_control.controllers import make_controller
-        return make_controller(self.controller_name, rig, self.controller_config)
+        from gastro_control.law_admittance import AdmittanceLaw, estimate_fed
+        core = make_controller(self.controller_name, rig, self.controller_config)
+        if isinstance(core.active_law, AdmittanceLaw):
+            # fed the contact-force estimate each tick, as the contact_force node feeds it
+            core = estimate_fed(core, step_s=self.config.step_s,
+                                sensor_filter_cutoff_hz=self.config.sensor.filter_cutoff_hz,
+                                sensor_filter_order=self.config.sensor.filter_order)
+        return core
 
     def reference(self, rig: Any) -> Any:
         from gastro_sim.batch import sequencer_reference

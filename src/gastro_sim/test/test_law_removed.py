@@ -71,8 +71,8 @@ def test_removing_the_registry_line_makes_pid_unknown_everywhere() -> None:
     seen = json.loads(result.stdout.strip().splitlines()[-1])
     assert seen['names'] == [name for name in gastro_control.registry.LAW_NAMES
                              if name != 'pid']
-    assert seen['make_controller'].startswith("UnknownLawError: unknown controller 'pid' "
-                                              '(known: fh_sdre, fl_lqr, pd, open_loop)')
+    known = ', '.join(name for name in gastro_control.registry.LAW_NAMES if name != 'pid')
+    assert seen['make_controller'] == f"UnknownLawError: unknown controller 'pid' (known: {known})"
     assert seen['config'] == ('ControllerConfigError: ki_n_per_mm_s: no such controller '
                               'option')
     assert 'pid' not in seen['node_choices'] and 'pd' in seen['node_choices']
