@@ -23,13 +23,15 @@ ruff check --quiet .
 echo "lint: ruff clean"
 # Tests in parallel (pytest-xdist, pinned in requirements.txt), one worker per core unless
 # GASTRO_TEST_WORKERS says otherwise (1: one process); each worker's graph tests take domains
-# of their own (gastro_testing.processes.test_domains).
+# of their own (gastro_testing.processes.test_domains). Whole files go to the workers in the
+# order the plugin collects them, the longest first (gastro_testing.schedule), not re-sorted
+# by their number of tests.
 workers="${GASTRO_TEST_WORKERS:-$(nproc)}"
 parallel=()
 how="one process"
 if [ "$workers" -gt 1 ]; then
   if python -c 'import xdist' 2>/dev/null; then
-    parallel=(-n "$workers" --dist loadfile)
+    parallel=(-n "$workers" --dist loadfile --no-loadscope-reorder)
     how="$workers workers"
   else
     echo "tests: pytest-xdist missing, running in one process (make venv installs it)"

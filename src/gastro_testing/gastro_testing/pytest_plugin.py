@@ -5,6 +5,8 @@
   and the nodes a graph test started (each in a process group of its own) would run on.
 - When the run ends (normally or interrupted) every process group still listed by
   :mod:`gastro_testing.processes` is ended: SIGTERM, then SIGKILL after 5 s.
+- The longest test files are collected first (:mod:`gastro_testing.schedule`), so that under
+  pytest-xdist no long file starts last.
 - Under pytest-xdist each worker has domains of its own (:func:`processes.test_domains`,
   :func:`processes.worker_domain`).
 - A reaper process (:mod:`gastro_testing.reaper`) does the same if the run is killed outright,
@@ -22,10 +24,10 @@ import signal
 import threading
 import uuid
 
-from gastro_testing import processes
+from gastro_testing import processes, schedule
 from gastro_testing.reaper import RUN_TOKEN
 
-__all__ = ['pytest_configure', 'pytest_unconfigure']
+__all__ = ['pytest_collection_modifyitems', 'pytest_configure', 'pytest_unconfigure']
 
 _INTERRUPTING = (signal.SIGTERM, signal.SIGHUP)
 _previous: dict[int, object] = {}
@@ -49,6 +51,18 @@ def pytest_configure(config) -> None:
         token = f'{os.getpid()}-{uuid.uuid4().hex[:12]}'
         os.environ[RUN_TOKEN] = token
         processes.start_reaper(token=token)
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """The longest files first (schedule.LONGEST_FIRST), each file's tests together, in order."""
+    root = config.rootpath
+    paths = []
+    for item in items:
+        try:
+            paths.append(item.path.relative_to(root).as_posix())
+        except ValueError:  # a test outside the repository keeps its place among the rest
+            paths.append(str(item.path))
+    items[:] = [items[index] for index in schedule.longest_first(paths)]
 
 
 def pytest_unconfigure(config) -> None:
