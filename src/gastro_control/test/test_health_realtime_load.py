@@ -7,7 +7,8 @@ the monitor then held every channel as "noise burst" within 2-5 s). No fault is 
 channel's health status must stay ok for the whole run, and the channels must have been
 controlled (commands above 0 Pa) so a silent monitor cannot pass, and the controller must have
 logged its one calibration WARN (the default rig file has no measured noise). A run of
-DURATION_S; the 10-minute run is the benchmark's (scripts/bench.py).
+DURATION_S: 20 s, four times the 2-5 s in which the monitor of issue 24 held every channel (it
+was 60 s; minutes-long drifts are the 10-minute run's, the benchmark's: scripts/bench.py).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ pytestmark = pytest.mark.ros
 
 RIG = load_rig()
 #: GASTRO_HEALTH_LOAD_S: the benchmark runs it for 600 s (scripts/bench.py)
-DURATION_S = float(os.environ.get('GASTRO_HEALTH_LOAD_S', '60'))
+DURATION_S = float(os.environ.get('GASTRO_HEALTH_LOAD_S', '20'))
 BUSY_PROCESSES = 2
 
 
