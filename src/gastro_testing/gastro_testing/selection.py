@@ -67,6 +67,22 @@ SLOW = {
     'src/gastro_control/test/test_riccati.py::'
     'test_stm_riccati_matches_backward_integration_of_eq6_over_the_horizon':
         'integrates the Riccati equation over the horizon',
+    # measured 2026-12-22 (make test-fast, --durations): the longest pure tests left
+    'src/gastro_control/test/test_tune.py::'
+    'test_tuning_removes_the_ringing_and_improves_the_objective':
+        'tunes fh_sdre over a grid on three plants',
+    'src/gastro_control/test/test_tune.py::'
+    'test_any_registry_law_with_tunable_gains_is_tuned_pid_included':
+        'tunes pid over a grid',
+    'src/gastro_sim/test/test_fidelity.py::test_model_based_laws_track_better_than_pd':
+        'closed-loop runs of every law on the rig-like plant',
+    'src/gastro_sim/test/test_ensemble.py::test_each_member_equals_its_run_alone':
+        'every ensemble member run again alone',
+    'src/gastro_sim/test/test_contact.py::'
+    'test_a_sample_in_the_simulated_lumen_pushes_back_and_the_estimate_sees_it':
+        'a closed-loop run with a sample in the lumen',
+    'src/gastro_control/test/test_identify.py::test_intervals_cover_the_truth_over_seeds':
+        'identifies plants over many seeds',
 }
 
 
