@@ -83,6 +83,15 @@ SLOW = {
         'a closed-loop run with a sample in the lumen',
     'src/gastro_control/test/test_identify.py::test_intervals_cover_the_truth_over_seeds':
         'identifies plants over many seeds',
+    'src/gastro_control/test/test_tune.py::test_identified_plant_matches_a_plain_loop':
+        'a closed-loop run per law against a plain loop',
+    'src/gastro_bags/test/test_contact_analysis.py::'
+    'test_contact_force_time_above_threshold_and_rmse_outside_contact':
+        'simulates and analyses a run with contact',
+    'src/gastro_sim/test/test_fit_paper.py::test_shipped_parameters_reproduce_the_shipped_residuals':
+        'reruns the shipped fit',
+    'src/gastro_sim/test/test_sweep.py::test_pool_and_local_cluster_give_the_serial_table':
+        'starts a process pool and a dask cluster',
 }
 
 
