@@ -147,6 +147,8 @@ TRACKER_STEP = 0.04
 QUANTIZED_REPEATS = 0.2
 #: the median absolute deviation of a normal variable times this is its sd
 _MAD_TO_SD = 1.4826
+#: how long a measured reading age (a loaded computer) widens the pressure envelope's delay
+DELAY_MEMORY_S = 10.0
 #: the order a channel's dangers are named in when several hold at once: a runaway first (the
 #: most specific: more force than the commands can give, a leak or a dead line gives less)
 _DANGER_ORDER = ('runaway', 'stuck_sensor', 'no_response', 'leak')
@@ -335,6 +337,8 @@ class HealthMonitor:
         #: the runaway check between hops uses them
         self._danger_noise: np.ndarray | None = None
         self._noise_lag = 1
+        self._delay_peak = 0.0
+        self._delay_t: float | None = None
         self._last_sample = np.full(count, -np.inf)
         self._chunks: list[tuple[np.ndarray, ...]] = []
         self._streaks = self._new_streaks()
@@ -428,7 +432,9 @@ class HealthMonitor:
             decay = np.exp(-(t_s - self._last_t) / self.lag_s)
             self._p_lag = commanded + (self._p_lag - commanded) * decay
         self._last_t = t_s
-        high, low = self._envelope.update(np.array([t_s]), commanded[None, :])
+        high, low = self._envelope.update(np.array([t_s]), commanded[None, :],
+                                          extra_delay_s=self._transport_delay(
+                                              np.array([t_s]), stamps[None, :]))
         finite = np.isfinite(measured) & np.isfinite(stamps)
         fresh = finite & (stamps > self._last_sample)
         self._last_sample = np.where(fresh, stamps, self._last_sample)
@@ -466,7 +472,8 @@ class HealthMonitor:
         previous_t = np.concatenate(([self._last_t], t[:-1]))
         decay = np.exp(-np.maximum(t - previous_t, 0.0)[:, None] / self.lag_s)
         p_lag = self._lagged(commanded, decay)
-        high, low = self._envelope.update(t, commanded)
+        high, low = self._envelope.update(t, commanded,
+                                          extra_delay_s=self._transport_delay(t, stamps))
         self._last_t = float(t[-1])
         # a sample counts once (a late tick re-reads the one it had): fresh while its stamp is
         # later than every stamp before it
@@ -502,6 +509,25 @@ class HealthMonitor:
                 raised += self._runaway_step(t_stop)
             start = stop + 1
         return raised
+
+    def _transport_delay(self, t: np.ndarray, stamps: np.ndarray) -> np.ndarray:
+        """Per tick, the largest age of a reading (tick time - its stamp) seen over the last
+        ~:data:`DELAY_MEMORY_S` (a decaying peak): a loaded computer delays the commands on
+        their way to the regulators about as much as the readings on theirs, and the pressure
+        envelope must allow it (the readings' age is measured, the commands' is not)."""
+        with np.errstate(invalid='ignore'):
+            age = np.nanmax(np.where(np.isfinite(stamps), t[:, None] - stamps, np.nan), axis=1)
+        age = np.where(np.isfinite(age), np.clip(age, 0.0, 1.0), 0.0)
+        out = np.empty(len(t))
+        peak, last = self._delay_peak, self._delay_t
+        for k in range(len(t)):
+            if last is not None and t[k] > last:
+                peak *= math.exp(-(t[k] - last) / DELAY_MEMORY_S)
+            peak = max(peak, float(age[k]))
+            last = float(t[k]) if last is None else max(last, float(t[k]))
+            out[k] = peak
+        self._delay_peak, self._delay_t = peak, last
+        return out
 
     def _lagged(self, commanded: np.ndarray, decay: np.ndarray) -> np.ndarray:
         """``p_k = d_k p_k-1 + (1 - d_k) c_k`` for every tick, in runs of :data:`_LAG_RUN`

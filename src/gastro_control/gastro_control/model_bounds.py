@@ -177,20 +177,25 @@ class PressureEnvelope:
         self._history_t = np.empty(0)
         self._history_c = np.empty((0, len(self.lag_max_s)))
 
-    def update(self, t_s: np.ndarray, commanded_pa: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def update(self, t_s: np.ndarray, commanded_pa: np.ndarray, *,
+               extra_delay_s: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Take n ticks (``t_s`` (n,), ``commanded_pa`` (n, channels), the signed command sent
-        at each); returns (high, low), each (n, channels), after each tick."""
+        at each); returns (high, low), each (n, channels), after each tick. ``extra_delay_s``
+        (n,): transport delay measured at each tick beyond ``delay_s`` (a loaded computer)."""
         t = np.asarray(t_s, dtype=float)
         commanded = np.asarray(commanded_pa, dtype=float)
         if len(t) == 0:
             return np.empty_like(commanded), np.empty_like(commanded)
+        extra = (np.zeros(len(t)) if extra_delay_s is None
+                 else np.maximum(np.asarray(extra_delay_s, dtype=float), 0.0))
         times = np.concatenate((self._history_t, t))
         rows = np.vstack((self._history_c, commanded))
         offset = len(self._history_t)
         # over the step from the previous tick to this one, the chamber follows commands in
         # force from ``delay_s`` before the previous tick on (a command holds until the next)
         previous = np.concatenate(([self._t if self._t is not None else t[0]], t[:-1]))
-        first = np.maximum(np.searchsorted(times, previous - self.delay_s, side='right') - 1, 0)
+        delay = self.delay_s + extra
+        first = np.maximum(np.searchsorted(times, previous - delay, side='right') - 1, 0)
         high_out = np.empty_like(commanded)
         low_out = np.empty_like(commanded)
         for k in range(len(t)):
@@ -205,7 +210,9 @@ class PressureEnvelope:
                 self.low = np.minimum(self.low, bottom)
             self._t = float(t[k]) if self._t is None else max(self._t, float(t[k]))
             high_out[k], low_out[k] = self.high, self.low
-        # keep the command in force delay_s before the last tick, and every later one
-        start = max(int(np.searchsorted(times, times[-1] - self.delay_s, side='right')) - 1, 0)
+        # keep the command in force delay_s (and up to 1 s of measured delay) before the last
+        # tick, and every later one
+        start = max(int(np.searchsorted(times, times[-1] - self.delay_s - 1.0, side='right'))
+                    - 1, 0)
         self._history_t, self._history_c = times[start:], rows[start:]
         return high_out, low_out
