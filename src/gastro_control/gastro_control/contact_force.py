@@ -174,6 +174,9 @@ class ContactForceEstimator:
         self._span = field('span_m')
         self._vacuum_gain = field('vacuum_gain')
         self._dead_time = field('dead_time_s')
+        self._no_dead_time = bool((self._dead_time <= 0.0).all())
+        self._gain_dt = math.nan
+        self._gains = (np.ones(len(models)), np.ones(len(models)))
         self._ve_ratio = field('viscoelastic_ratio')
         self._ve_time = field('viscoelastic_time_constant_s')
         stages = [_stage_time_constants(m.lag_s, m.lag_product_s2) for m in models]
@@ -264,16 +267,20 @@ class ContactForceEstimator:
             raise ValueError(f'time must be finite and dt >= 0, got t={t!r}, dt={dt!r}')
         effective = np.where(command >= 0.0, command, self._vacuum_gain * command)
         effective = np.where(np.isfinite(effective), effective, 0.0)
-        for j in range(self._count):
-            self._history[j].append((t, effective[j]))
-        held = self._held_command(t)
+        if self._no_dead_time:
+            held = effective              # the regulator holds the command issued now
+        else:
+            for j in range(self._count):
+                self._history[j].append((t, effective[j]))
+            held = self._held_command(t)
         # the pneumatic lag over this tick's real length: the first stage exact under the held
         # command, the second fed the first's new value (an error of order dt / tau)
         previous_pressure = self._pressure2.copy()
-        self._pressure1 = self._pressure1 + _stage_gain(self._stage1, dt) * (
-            held - self._pressure1)
-        self._pressure2 = self._pressure2 + _stage_gain(self._stage2, dt) * (
-            self._pressure1 - self._pressure2)
+        if dt != self._gain_dt:           # most ticks share one length: reuse its gains
+            self._gain_dt = dt
+            self._gains = (_stage_gain(self._stage1, dt), _stage_gain(self._stage2, dt))
+        self._pressure1 = self._pressure1 + self._gains[0] * (held - self._pressure1)
+        self._pressure2 = self._pressure2 + self._gains[1] * (self._pressure1 - self._pressure2)
         if dt > 0.0:
             self._pressure_rate = (self._pressure2 - previous_pressure) / dt
 

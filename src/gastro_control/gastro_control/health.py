@@ -47,6 +47,8 @@ command_chatter notice    the commands switch lines :data:`CHATTER_FLIPS` times 
 model_mismatch  notice    the force residual uses :data:`MISMATCH_RATIO` of its bound or more:
                           the plant is far from the model (the laws' gains are lowered,
                           :mod:`gastro_control.adaptation`)
+contact         notice    a short finding (no response, leak) that a ring pressing on the
+                          contents explains (:mod:`gastro_control.contact_gate`)
 =============== ========= ===============================================================
 
 The bound's k, c, area and lag terms are per channel (:mod:`gastro_control.model_bounds`): the
@@ -65,6 +67,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from gastro_control.adaptation import GainAdaptation, scaled_config
+from gastro_control.contact_gate import ContactGate
 from gastro_control.model_bounds import ModelIntervals, PressureEnvelope, model_intervals
 from gastro_control.runaway import STEP_S as RUNAWAY_STEP_S
 from gastro_control.runaway import RunawayCheck
@@ -94,7 +97,7 @@ __all__ = [
 ]
 
 DANGERS = ('stuck_sensor', 'no_response', 'leak', 'runaway')
-NOTICES = ('noise_burst', 'command_chatter', 'model_mismatch')
+NOTICES = ('noise_burst', 'command_chatter', 'model_mismatch', 'contact')
 FAULTS = DANGERS + NOTICES
 #: the stable text each finding's /diagnostics message starts with
 FAULT_TEXT = {
@@ -105,6 +108,7 @@ FAULT_TEXT = {
     'runaway': 'runaway',
     'command_chatter': 'commands chatter between the lines',
     'model_mismatch': 'model mismatch',
+    'contact': 'contact',
 }
 #: what the operator does about a held channel (the /diagnostics text and the console say it)
 CLEAR_TEXT = {
@@ -117,6 +121,7 @@ CLEAR_TEXT = {
                         'filter the readings more (measure the noise with identify, tune)'),
     'model_mismatch': ('reported only: the plant is far from the model (the laws\' gains are '
                        'lowered while it lasts); identify the rig and tune'),
+    'contact': 'reported only: the ring presses on the contents (docs/contact.md)',
 }
 REACTIONS = ('report', 'hold', 'stop')
 #: the monitor evaluates the last ``window_s`` of data this often
@@ -124,7 +129,8 @@ HOP_S = 0.25
 #: how long each finding must hold, hop after hop, before it is raised (the detection-time
 #: budgets: stuck sensor 2 s, no response or leak 3 s, runaway 1 s, each including the window)
 CONFIRM_S = {'stuck_sensor': 0.75, 'no_response': 1.0, 'leak': 1.0, 'runaway': 0.5,
-             'noise_burst': 1.0, 'command_chatter': 2.0, 'model_mismatch': 3.0}
+             'noise_burst': 1.0, 'command_chatter': 2.0, 'model_mismatch': 3.0,
+             'contact': 0.5}
 #: a window whose force residual uses this much of what the model explains (|d| / bound) is a
 #: model mismatch (a notice: the plant is far from the model, inside what a healthy one can be)
 MISMATCH_RATIO = 0.75
@@ -273,10 +279,13 @@ class _Streaks:
 class HealthMonitor:
     """Per-channel fault detection from measurements and the commands sent (see module doc)."""
 
-    def __init__(self, rig: Rig, *, reaction: str = 'hold') -> None:
+    def __init__(self, rig: Rig, *, reaction: str = 'hold', contact_gate: bool = True) -> None:
         self.set_reaction(reaction)
         self.channel_names = rig.channel_names
         s = self.settings = rig.health
+        #: tells a ring pressing on the contents from no response or a leak (None: off)
+        self.contact = ContactGate(rig, window_s=s.window_s) if contact_gate else None
+        self._contact_judgement = None
         count = len(self.channel_names)
         self.neutral_m = rig.course.neutral_m
         self.span_m = rig.course.max_m - rig.course.neutral_m
@@ -432,6 +441,8 @@ class HealthMonitor:
             decay = np.exp(-(t_s - self._last_t) / self.lag_s)
             self._p_lag = commanded + (self._p_lag - commanded) * decay
         self._last_t = t_s
+        if self.contact is not None:
+            self.contact.observe(t_s, commanded, measured)
         high, low = self._envelope.update(np.array([t_s]), commanded[None, :],
                                           extra_delay_s=self._transport_delay(
                                               np.array([t_s]), stamps[None, :]))
@@ -475,6 +486,9 @@ class HealthMonitor:
         high, low = self._envelope.update(t, commanded,
                                           extra_delay_s=self._transport_delay(t, stamps))
         self._last_t = float(t[-1])
+        if self.contact is not None:
+            for row in range(len(t)):
+                self.contact.observe(float(t[row]), commanded[row], measured[row])
         # a sample counts once (a late tick re-reads the one it had): fresh while its stamp is
         # later than every stamp before it
         finite = np.isfinite(measured) & np.isfinite(stamps)
@@ -698,12 +712,20 @@ class HealthMonitor:
         # standing still counts only while the commands ask for a visible move (a leaking
         # bellows at its equilibrium stands still too, and it does respond)
         dead = (still & (asked_move > visible)) | (delivered < s.no_response_fraction) | no_force
+        if self.contact is not None:
+            # a ring pressing on the contents is short of its force too: contact, not a fault
+            self._contact_judgement = self.contact.judge(
+                short=short, evaluable=evaluable & ~chatter, shortfall_n=-residual,
+                bound_n=bound, commanded_n=commanded, depth_m=r_mean, noise_n=z * sd_force,
+                depth_noise_m=z * sd_mean)
+            found['contact'] = self._contact_judgement.explained
+            short = short & ~found['contact']
         found['no_response'] = short & dead
         found['leak'] = short & ~dead
         found['noise_burst'] = (evaluable & self.noise.acquired & np.isfinite(window_noise)
                                 & (window_noise > NOISE_BURST_RATIO * tracked))
         found['model_mismatch'] = (evaluable & ~chatter & ~found['stuck_sensor']
-                                   & (ratio >= MISMATCH_RATIO))
+                                   & ~found['contact'] & (ratio >= MISMATCH_RATIO))
         # the tracker takes windows with no finding only (a fault must not teach it)
         quiet = evaluable & ~beyond & ~found['noise_burst'] & ~found['stuck_sensor']
         self.noise.update(window_noise, quiet, HOP_S)
@@ -766,6 +788,8 @@ class HealthMonitor:
         if fault == 'model_mismatch':
             return (f'force residual {figures["residual"][j]:.2f} N, the model explains +/- '
                     f'{figures["bound"][j]:.2f} N, for {CONFIRM_S[fault]:g} s, at {at_mm:.2f} mm')
+        if fault == 'contact':
+            return ContactGate.describe(self._contact_judgement, j)
         if fault == 'command_chatter':
             return (f'{int(figures["flips"][j])} line switches in {self.settings.window_s:g} s '
                     f'at noise sd {figures["window_noise"][j] * 1e3:.4f} mm; the force checks '
