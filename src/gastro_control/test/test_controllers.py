@@ -254,7 +254,9 @@ def test_ten_minutes_without_nan_or_blow_up(rig) -> None:
         assert np.all(np.isfinite(y)) and np.all(np.isfinite(force)), name
         late = times > 60.0
         worst = np.max(np.abs(y[late] - r[late])) * 1000.0
-        assert worst < bounds.get(name, 1.5 * hold_error_mm), (name, worst)
+        # an admittance law with no contact force computes what its inner law computes
+        bound = bounds.get(name.removeprefix('admittance_'), 1.5 * hold_error_mm)
+        assert worst < bound, (name, worst)
         assert np.all(pressure <= rig.limits.pressure_max_pa) and np.all(pressure >= 0.0)
         assert np.all(vacuum >= rig.limits.vacuum_min_pa) and np.all(vacuum <= 0.0)
         # and the error is periodic, not creeping: last period like the one 8 minutes earlier
