@@ -52,6 +52,7 @@ class Graph:
         self.published = 0
         self.published_at: list[float] = []
         self.references = 0
+        self.big_references = 0
         self.big_after = big_reference_after_s
         self.started = time.monotonic()
         self.timer = self.node.create_timer(0.005, self._tick)
@@ -68,6 +69,7 @@ class Graph:
             points = 1
             if self.big_after is not None and time.monotonic() - self.started > self.big_after:
                 points = 400  # ~70 kB per message: MB/s into the bag
+                self.big_references += 1
             trajectory = JointTrajectory(joint_names=['pa1'] * 7)
             trajectory.header.stamp = message.header.stamp
             trajectory.points = [JointTrajectoryPoint(positions=[0.006] * 7,
@@ -99,6 +101,20 @@ class Graph:
                         f'recording {REFERENCE} ' in process.output(),
                         timeout_s=timeout_s, spin=lambda t: self.executor.spin_once(
                             timeout_sec=t))
+
+    def fill_until(self, predicate, *, big_references: int = 400,
+                   timeout_s: float = 600.0) -> bool:
+        """Spin until ``predicate()``, or until ``big_references`` more big references (~70 kB
+        each: 400 are ~28 MB, ~19x the 1.5 MB limit) were sent without it: bounded by data, not
+        by wall time, since on a loaded machine this node's 5 ms timer runs late
+        (``timeout_s`` only stops a run that sends nothing at all)."""
+        limit = self.big_references + big_references
+        deadline = time.monotonic() + timeout_s
+        while not predicate():
+            if self.big_references > limit or time.monotonic() > deadline:
+                return False
+            self.spin(0.05)
+        return True
 
     def close(self):
         self.executor.shutdown()
@@ -169,7 +185,12 @@ def test_records_namespace_diagnostics_with_matched_qos_and_run_info(env, graph,
                        log=tmp_path / 'recorder.log').start()
     try:
         assert graph.wait_recorder(process), process.output()
+        # 2.2 s (two 1 s splits) and 440 displacements (2.2 s at 200 Hz): on a loaded machine
+        # the fake's timer runs late, so the count is waited for, not assumed from the time
+        first = graph.published
         graph.spin(2.2)
+        assert wait_for(lambda: graph.published - first >= 440, timeout_s=120.0,
+                        spin=lambda t: graph.spin(t))
     finally:
         code = process.stop(signal.SIGINT)
     assert code == 0, process.output()
@@ -448,8 +469,8 @@ def test_disk_full_without_restart_stops_cleanly_keeping_closed_splits(env, tmp_
         process.start()
         assert fake.wait_recorder(process)
         fake.started = time.monotonic()  # big messages from 3 s after the recorder is there
-        assert wait_for(lambda: not process.running(), timeout_s=40.0,
-                        spin=lambda t: fake.spin(t)), 'the recorder did not stop'
+        assert fake.fill_until(lambda: not process.running()), \
+            f'the recorder did not stop after {fake.big_references} big references'
     finally:
         code = process.stop(signal.SIGINT)
         fake.close()
@@ -531,9 +552,9 @@ def test_disk_full_records_again_into_a_new_bag(env, tmp_path):
         process.start()
         assert fake.wait_recorder(process)
         fake.started = time.monotonic()
-        assert wait_for(lambda: any(name == Status.RECORDER and level == 2 for
-                                    name, level, _, _ in statuses), timeout_s=40.0,
-                        spin=lambda t: fake.spin(t)), process.output()[-2000:]
+        assert fake.fill_until(lambda: any(name == Status.RECORDER and level == 2 for
+                                           name, level, _, _ in statuses)), \
+            process.output()[-2000:]
         fake.big_after = None  # the disk has room again (small messages only)
         assert wait_for(lambda: 'recording again to' in process.output(), timeout_s=40.0,
                         spin=lambda t: fake.spin(t)), process.output()[-2000:]
