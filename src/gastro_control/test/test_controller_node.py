@@ -252,12 +252,18 @@ def test_lockstep_step_waits_for_the_first_reference(env, tmp_path) -> None:
     harness = Harness(env)
     try:
         assert wait_for(harness.connected, timeout_s=20.0, spin=harness.spin), process.output()
-        for channel in CHANNELS:
-            harness.publish_displacement(channel, 100.0, 0.0055)
-        assert wait_for(lambda: (harness.diagnostic('controller: reference') is not None and
-                                 harness.diagnostic('controller: reference').message.startswith(
-                                     'waiting for the first reference')),
-                        timeout_s=10.0, spin=harness.spin), process.output()
+        def waiting() -> bool:
+            status = harness.diagnostic('controller: reference')
+            return status is not None and status.message.startswith(
+                'waiting for the first reference')
+        # best effort: the first samples can reach the controller's readers before they matched
+        # this writer, so the step's readings are sent again (the same stamp) until it waits
+        deadline = time.monotonic() + 30.0
+        while not waiting() and time.monotonic() < deadline:
+            for channel in CHANNELS:
+                harness.publish_displacement(channel, 100.0, 0.0055)
+            wait_for(waiting, timeout_s=0.5, spin=harness.spin)
+        assert waiting(), process.output()
         harness.spin_for(0.2)
         assert harness.commands_at(100.0) == {}, 'answered before any reference'
         harness.send_reference(100.0)

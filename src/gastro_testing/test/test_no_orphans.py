@@ -72,8 +72,12 @@ def descendants():
 
 
 with open(log_path, 'wb') as log:
+    # An xdist worker ignores SIGINT (Ctrl-C is its controller's), and an ignored signal stays
+    # ignored across exec: Python then installs no KeyboardInterrupt handler, and the run a
+    # terminal's Ctrl-C would stop ignored it. The run gets SIGINT's default back, as from a shell.
     run = subprocess.Popen([sys.executable, '-m', 'pytest', '-q', '-s', '-p', 'no:cacheprovider',
-                            *sys.argv[5:]], stdout=log, stderr=subprocess.STDOUT)
+                            *sys.argv[5:]], stdout=log, stderr=subprocess.STDOUT,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 240.0
     while run.poll() is None and time.monotonic() < deadline:
         commands = [command for _, command in descendants()]
