@@ -42,6 +42,7 @@ from gastro_ros.rclpy_private import RCLError
 
 __all__ = ['EVENTS_SPIN_SLICE_S', 'EXECUTOR_CHOICES', 'EXECUTOR_ENV', 'ExecutorChoiceError',
            'NodeStartupError', 'check_command_line', 'declare_rig', 'executor_choice',
+           'init_or_exit',
            'make_executor', 'never_run_entities', 'spin_executor', 'spin_node',
            'startup_error_line']
 
@@ -182,6 +183,28 @@ def check_command_line(node: Node, argv: Sequence[str]) -> None:
         write_declared(directory, node.get_fully_qualified_name(), declared)
 
 
+def init_or_exit(argv: Sequence[str]) -> int | None:
+    """``rclpy.init(args=argv)`` after checking the parameter files' syntax; None once it is
+    initialised, else the exit code (2) after one ``error:`` line on stderr, never a traceback.
+
+    Refused: a parameter file that is not YAML (file, line, column: checked before rcl reads it,
+    which would raise an RCLError naming neither), and ROS arguments rcl cannot parse (its
+    message's first line). The start-up of :func:`spin_node` and of a process holding several
+    nodes (``gastro_sim graph``).
+    """
+    problems = syntax_problems(argv)
+    if problems:
+        print(f'error: {"; ".join(problems)}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=list(argv))
+    except RCLError as exc:
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f'error: cannot parse the ROS arguments ({detail})', file=sys.stderr)
+        return 2
+    return None
+
+
 def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = None,
               *, on_shutdown: Callable[[NodeT], None] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C / shutdown, clean up; the body of every main().
@@ -194,16 +217,9 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
     ``on_shutdown`` runs before the node is destroyed (actuation puts outputs safe there).
     """
     argv = list(sys.argv if args is None else args)
-    problems = syntax_problems(argv)
-    if problems:
-        print(f'error: {"; ".join(problems)}', file=sys.stderr)
-        return 2
-    try:
-        rclpy.init(args=args)
-    except RCLError as exc:
-        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f'error: cannot parse the ROS arguments ({detail})', file=sys.stderr)
-        return 2
+    refused = init_or_exit(argv)
+    if refused is not None:
+        return refused
     node = None
     executor = None
     try:

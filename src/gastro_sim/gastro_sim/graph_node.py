@@ -43,19 +43,19 @@ from rclpy.node import Node
 
 from gastro_ros.bursts import set_lingering_allowed
 from gastro_ros.graph_parameters import DeclaredParameters, graph_problems, read_sections
-from gastro_ros.parameter_files import override_names, parameter_files, syntax_problems
-from gastro_ros.rclpy_private import RCLError
+from gastro_ros.parameter_files import override_names, parameter_files
 from gastro_ros.spin import (
     ExecutorChoiceError,
     NodeStartupError,
     executor_choice,
+    init_or_exit,
     make_executor,
     never_run_entities,
     spin_executor,
     startup_error_line,
 )
 
-__all__ = ['NODES', 'executor_groups', 'main', 'without_node_remap']
+__all__ = ['NODES', 'executor_groups', 'main', 'without_node_remap', 'without_ros_arguments']
 
 #: the nodes this process can hold, in the order they are built (the recorder first: it
 #: subscribes to the graph's topics before anything is published on them)
@@ -75,6 +75,22 @@ def without_node_remap(argv: Sequence[str]) -> list[str]:
             skip = True
             continue
         out.append(arg)
+    return out
+
+
+def without_ros_arguments(argv: Sequence[str]) -> list[str]:
+    """``argv`` without its ``--ros-args ... [--]`` blocks, split as rcl splits them but not
+    parsed: rclpy's ``remove_ros_args`` parses them and raises a traceback on a parameter file
+    that is not YAML, before :func:`gastro_ros.spin.init_or_exit` could say it in one line."""
+    out: list[str] = []
+    inside = False
+    for arg in argv:
+        if inside:
+            inside = arg != '--'
+        elif arg == '--ros-args':
+            inside = True
+        else:
+            out.append(arg)
     return out
 
 
@@ -103,7 +119,7 @@ def _command_line_problems(argv: Sequence[str], nodes: Sequence[Node]) -> list[s
 def main(args: Sequence[str] | None = None) -> int:
     """``ros2 run gastro_sim graph``."""
     argv = without_node_remap(sys.argv if args is None else args)
-    own = rclpy.utilities.remove_ros_args(argv)[1:]
+    own = without_ros_arguments(argv)[1:]
     parser = argparse.ArgumentParser(prog='graph', description=__doc__.split('\n\n')[0])
     parser.add_argument('--nodes', default=','.join(NODES),
                         help=f'which nodes, comma-separated (default {",".join(NODES)})')
@@ -117,15 +133,9 @@ def main(args: Sequence[str] | None = None) -> int:
         print(f'error: --nodes: {", ".join(unknown) or "sim missing"} (from {", ".join(NODES)};'
               ' the sim ends the run)', file=sys.stderr)
         return 2
-    problems = syntax_problems(argv)
-    if problems:
-        print(f'error: {"; ".join(problems)}', file=sys.stderr)
-        return 2
-    try:
-        rclpy.init(args=argv)
-    except RCLError as exc:
-        print(f'error: cannot parse the ROS arguments ({exc})', file=sys.stderr)
-        return 2
+    refused = init_or_exit(argv)
+    if refused is not None:
+        return refused
     failure: list[str] = []
     nodes: list[Node] = []
     code = 0

@@ -28,7 +28,7 @@ from gastro_ros.polled import PolledGroup
 from gastro_ros.spin import executor_choice
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
-from gastro_sim.graph_node import executor_groups, without_node_remap
+from gastro_sim.graph_node import executor_groups, without_node_remap, without_ros_arguments
 from gastro_testing.processes import isolated_ros_env, run_to_completion
 
 DURATION_S = 3.0
@@ -68,6 +68,15 @@ def test_the_node_remap_is_dropped_and_nothing_else() -> None:
             '__node:=graph', '--remap', '__name:=x', '-p', 'seed:=3']
     assert without_node_remap(argv) == ['graph', '--nodes', 'sim', '--ros-args', '-r',
                                         '__ns:=/gastro', '-p', 'seed:=3']
+
+
+def test_own_arguments_are_those_outside_the_ros_argument_blocks() -> None:
+    argv = ['graph', '--nodes', 'sim', '--ros-args', '-p', 'a:=1', '--', '--executor-threads',
+            'per-node', '--ros-args', '--params-file', 'x.yaml']
+    assert without_ros_arguments(argv) == ['graph', '--nodes', 'sim', '--executor-threads',
+                                           'per-node']
+    # the same split as rclpy's (which also parses them)
+    assert without_ros_arguments(argv[:7]) == rclpy.utilities.remove_ros_args(argv[:7])
 
 
 def test_composed_lockstep_run_equals_batch_and_records_the_contract(tmp_path) -> None:
@@ -160,3 +169,21 @@ def test_a_section_that_reaches_no_node_stops_it(tmp_path) -> None:
     assert result.returncode == 2, result.stdout + result.stderr
     assert f"{params}:4: section '/**/ctrller' reaches no node" in result.stderr, result.stderr
     assert "did you mean '/**/controller'?" in result.stderr
+
+
+def test_a_file_that_is_not_yaml_and_arguments_rcl_cannot_parse_are_one_line_each(
+        tmp_path) -> None:
+    """The start-up checks of every node (gastro_ros.spin.init_or_exit), here before any node
+    is built: exit 2, one ``error:`` line, no traceback."""
+    params = tmp_path / 'broken.yaml'
+    params.write_text('/**/sim:\n  ros__parameters:\n    seed: [3\n')
+    for args, expected in (
+            (['--params-file', str(params)], f'error: {params}: not valid YAML at line 4'),
+            (['-p', 'seed:=[1,'], 'error: cannot parse the ROS arguments (')):
+        result = run_to_completion(
+            ['ros2', 'run', 'gastro_sim', 'graph', '--nodes', 'sim', '--ros-args', *args],
+            env=isolated_ros_env(), timeout_s=120.0)
+        assert result.returncode == 2, result.stdout + result.stderr
+        assert 'Traceback' not in result.stderr, result.stderr
+        lines = [line for line in result.stderr.splitlines() if line.startswith('error: ')]
+        assert len(lines) == 1 and lines[0].startswith(expected), result.stderr
