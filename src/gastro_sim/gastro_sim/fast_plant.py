@@ -27,7 +27,6 @@ gastro_sim's README, "Speed".
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -42,6 +41,7 @@ from gastro_sim.plant_kernel import (
     member_constants,
     orifice_rate,
     plant_rhs,
+    rispa_slopes,
 )
 
 __all__ = [
@@ -141,14 +141,8 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
     jcc = np.empty(c)
     jcl = np.empty(c)
     for m in range(members):
-        k_cp, c_cp, r_ref = scalar[0, m, 0], scalar[1, m, 0], scalar[2, m, 0]
-        k_f, c_f, eps_f = scalar[3, m, 0], scalar[4, m, 0], scalar[5, m, 0]
-        sigma, f_c, eps_v = scalar[6, m, 0], scalar[7, m, 0], scalar[8, m, 0]
-        k_stop, c_stop, tau = scalar[9, m, 0], scalar[10, m, 0], scalar[11, m, 0]
-        stiffening, slope = scalar[12, m, 0], scalar[13, m, 0]
-        x_min, neutral, x_max = scalar[14, m, 0], scalar[15, m, 0], scalar[16, m, 0]
-        k_cl, eps_cl, crit = scalar[17, m, 0], scalar[18, m, 0], scalar[19, m, 0]
-        span = x_max - neutral
+        k_cp, c_cp = scalar[0, m, 0], scalar[1, m, 0]
+        tau, crit = scalar[11, m, 0], scalar[19, m, 0]
         for j in range(c):
             jcc[j] = fill[m, j]
             jcl[j] = fill[m, j]
@@ -161,37 +155,11 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
         j_sx = 1.0 / tau
         j_ss = -1.0 / tau
         for i in range(n):
-            mass, k_t, k_conduit = rispa[0, m, i], rispa[1, m, i], rispa[2, m, i]
-            k_ve, c_t, area0 = rispa[3, m, i], rispa[4, m, i], rispa[5, m, i]
+            inv_m = 1.0 / rispa[0, m, i]
             l_sub, l_diag, l_sup = rispa[6, m, i], rispa[7, m, i], rispa[8, m, i]
-            radius, food_w0 = rispa[9, m, i], rispa[10, m, i]
-            closure_gap = rispa[12, m, i]
-            inv_m = 1.0 / mass
-            x = y[m, i]
-            v = y[m, n + i]
-            h = y[m, 3 * n + i]
-            chamber = y[m, 4 * n + 2 * c + channel_of[i]]
-            d = x - neutral
-            d_plus = max(d, 0.0)
-            in_contact = 1.0 if (x > x_max) or (x < x_min) else 0.0
-            free_radius = radius - d
-            ratio = r_ref / free_radius
-            weight = food_w0 * (ratio * ratio)
-            weight_slope = 2.0 * weight / free_radius
-            smooth = math.sqrt(d * d + eps_f * eps_f)
-            food_elastic = k_f * 0.5 * (d + smooth)
-            food_elastic_slope = k_f * 0.5 * (1.0 + d / smooth)
-            gap = d - closure_gap
-            gap_root = math.sqrt(gap * gap + eps_cl * eps_cl)
-            dfdx = (-area0 * slope / span * chamber
-                    - k_t - k_conduit
-                    - k_t * stiffening * (d_plus * d_plus) / (span * span)
-                    - k_ve
-                    - k_stop * in_contact
-                    - weight_slope * (food_elastic + c_f * v)
-                    - weight * food_elastic_slope
-                    - k_cl * 0.5 * (1.0 + gap / gap_root))
-            dfdv = -c_t - c_stop * in_contact - weight * c_f
+            # the plant's one set of slopes (plant_kernel.rispa_slopes, as the dense step's)
+            dfdx, dfdv, area, jhv, j_hh = rispa_slopes(m, i, y[m], rispa, scalar, channel_of,
+                                                       n, c)
             jvx = (-k_cp * l_diag) * inv_m + dfdx * inv_m
             jvv = (-c_cp * l_diag) * inv_m + dfdv * inv_m
             j_vx[i] = jvx
@@ -199,13 +167,9 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
             j_vx_sup[i] = (-k_cp * l_sup) * inv_m
             jvv_sub = (-c_cp * l_sub) * inv_m
             jvv_sup = (-c_cp * l_sup) * inv_m
-            j_vs = k_ve * inv_m
-            j_vpc[i] = area0 * (1.0 - slope * d / span) * inv_m
-            speed = math.sqrt(v * v + eps_v * eps_v) - eps_v
-            speed_slope = v / math.sqrt(v * v + eps_v * eps_v)
-            jhv = sigma * (1.0 - speed_slope * h / f_c)
+            j_vs = rispa[3, m, i] * inv_m
+            j_vpc[i] = area * inv_m
             j_hv[i] = jhv
-            j_hh = -sigma * speed / f_c
             sd = 1.0 - a * j_ss
             hd = 1.0 - a * j_hh
             s_den[i] = sd

@@ -42,7 +42,14 @@ import scipy.linalg
 
 from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
-from gastro_sim.plant_kernel import member_constants, orifice_rate, plant_rhs
+from gastro_sim.plant_kernel import (
+    FORCE_TERMS,
+    member_constants,
+    orifice_rate,
+    plant_rhs,
+    rispa_forces,
+    rispa_slopes,
+)
 
 __all__ = [
     'PlantInputs',
@@ -274,47 +281,22 @@ class TruthPlant:
         return area * y[self._pc][p.channel_of_rispa]
 
     def forces(self, y: np.ndarray, inputs: PlantInputs) -> dict[str, np.ndarray]:
-        """Each force on each RiSPA (N), for the debug output and the tests."""
+        """Each force on each RiSPA (N), for the debug output and the tests: those
+        :func:`gastro_sim.plant_kernel.plant_rhs` sums (:func:`~gastro_sim.plant_kernel.
+        rispa_forces`, the one source), the spring's and the stops' two parts added up."""
+        del inputs                      # (no force depends on them: they drive the pressures)
+        rispa, scalar, _, _, channel_of = self._kernel_constants
+        state = np.ascontiguousarray(y, dtype=float)
+        n, c = self.layout.rispas, self.layout.channels
         p = self.params
-        x, v, s, h = y[self._x], y[self._v], y[self._s], y[self._h]
-        chamber = y[self._pc][p.channel_of_rispa]
-        span = p.max_m - p.neutral_m
-        d = x - p.neutral_m
-        d_plus = np.maximum(d, 0.0)
-        area = p.area0_m2 * (1.0 - p.area_slope * d / span)
-        penetration = np.maximum(x - p.max_m, 0.0) + np.minimum(x - p.min_m, 0.0)
-        in_contact = penetration != 0.0
-        weight = self._food_weight(d)
-        smooth = np.sqrt(d * d + p.food_smoothing_m ** 2)
-        return {
-            'pneumatic': area * chamber,
-            'spring': (-(p.stiffness_n_per_m + p.conduit_stiffness_n_per_m) * d
-                       - p.stiffness_n_per_m * p.stiffening * d_plus ** 3 / (3.0 * span ** 2)),
-            'viscoelastic': -p.viscoelastic_stiffness_n_per_m * (x - s),
-            'friction': -h,
-            'damping': -p.damping_ns_per_m * v,
-            'stops': (-p.stop_stiffness_n_per_m * penetration
-                      - p.stop_damping_ns_per_m * v * in_contact),
-            'coupling': (-p.coupling_stiffness_n_per_m * (p.coupling_laplacian @ x)
-                         - p.coupling_damping_ns_per_m * (p.coupling_laplacian @ v)),
-            'food': -weight * (p.food_stiffness_n_per_m * 0.5 * (d + smooth)
-                               + p.food_damping_ns_per_m * v),
-            'closure': -self._closure(d)[0],
-            'rest': p.rest_force_n.copy(),
-        }
-
-    def _closure(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The closure contact force (N, pushing back) and its slope in x."""
-        p = self.params
-        gap = d - p.closure_gap_m
-        root = np.sqrt(gap * gap + p.closure_smoothing_m ** 2)
-        return (p.closure_stiffness_n_per_m * 0.5 * (gap + root),
-                p.closure_stiffness_n_per_m * 0.5 * (1.0 + gap / root))
-
-    def _food_weight(self, d: np.ndarray) -> np.ndarray:
-        p = self.params
-        free_radius = p.lumen_radius_m - d
-        return p.food_weight0 * (p.food_reference_radius_m / free_radius) ** 2
+        z = np.ascontiguousarray(p.coupling_stiffness_n_per_m * state[self._x]
+                                 + p.coupling_damping_ns_per_m * state[self._v])
+        terms = np.array([rispa_forces(0, i, state, rispa, scalar, channel_of, z, n, c)
+                          for i in range(n)]).T
+        named = dict(zip(FORCE_TERMS, terms))
+        named['spring'] = named['spring'] + named.pop('stiffening')
+        named['stops'] = named.pop('stop_spring') + named.pop('stop_damper')
+        return named
 
     def rhs(self, y: np.ndarray, inputs: PlantInputs) -> np.ndarray:
         """dy/dt: :func:`gastro_sim.plant_kernel.plant_rhs`, the right-hand side the simulator's
@@ -328,11 +310,6 @@ class TruthPlant:
         plant_rhs(0, np.ascontiguousarray(y, dtype=float), rispa, scalar, fill, orifice,
                   channel_of, packed, self._scratch, dy)
         return dy
-
-    def _smooth_speed(self, v: np.ndarray) -> np.ndarray:
-        # |v| with a rounded corner that is exactly 0 at rest: keeps the Jacobian continuous.
-        eps = self.params.velocity_smoothing_m_per_s
-        return np.sqrt(v * v + eps * eps) - eps
 
     def linear_jacobian(self, inputs: PlantInputs) -> np.ndarray:
         """The part of the Jacobian that does not depend on the state (built once per input)."""
@@ -370,40 +347,21 @@ class TruthPlant:
         """
         p = self.params
         rows = self._rows
-        x, v, h = y[self._x], y[self._v], y[self._h]
-        chamber = y[self._pc][p.channel_of_rispa]
-        span = p.max_m - p.neutral_m
-        d = x - p.neutral_m
-        d_plus = np.maximum(d, 0.0)
-        in_contact = (x > p.max_m) | (x < p.min_m)
-        weight = self._food_weight(d)
-        weight_slope = 2.0 * weight / (p.lumen_radius_m - d)
-        smooth = np.sqrt(d * d + p.food_smoothing_m ** 2)
-        food_elastic = p.food_stiffness_n_per_m * 0.5 * (d + smooth)
-        food_elastic_slope = p.food_stiffness_n_per_m * 0.5 * (1.0 + d / smooth)
+        rispa, scalar, _, _, channel_of = self._kernel_constants
+        state = np.ascontiguousarray(y, dtype=float)
+        n, c = self.layout.rispas, self.layout.channels
+        # the plant's one set of slopes (plant_kernel.rispa_slopes, as the structured step's)
+        dfdx, dfdv, area, dhdv, dhdh = np.array([
+            rispa_slopes(0, i, state, rispa, scalar, channel_of, n, c) for i in range(n)]).T
         inv_m = 1.0 / p.mass_kg
-        dfdx = (-p.area0_m2 * p.area_slope / span * chamber
-                - p.stiffness_n_per_m - p.conduit_stiffness_n_per_m
-                - p.stiffness_n_per_m * p.stiffening * d_plus ** 2 / span ** 2
-                - p.viscoelastic_stiffness_n_per_m
-                - p.stop_stiffness_n_per_m * in_contact
-                - weight_slope * (food_elastic + p.food_damping_ns_per_m * v)
-                - weight * food_elastic_slope
-                - self._closure(d)[1])
-        dfdv = (-p.damping_ns_per_m - p.stop_damping_ns_per_m * in_contact
-                - weight * p.food_damping_ns_per_m)
         jac = (self.linear_jacobian(inputs) if linear_part is None else linear_part).copy()
         xs, vs, hs = self._x.start, self._v.start, self._h.start
         jac[vs + rows, xs + rows] += dfdx * inv_m
         jac[vs + rows, vs + rows] += dfdv * inv_m
-        jac[vs + rows, self._pc.start + p.channel_of_rispa] = (
-            p.area0_m2 * (1.0 - p.area_slope * d / span) * inv_m)
+        jac[vs + rows, self._pc.start + p.channel_of_rispa] = area * inv_m
         if p.friction_force_n > 0.0:
-            eps = p.velocity_smoothing_m_per_s
-            speed_slope = v / np.sqrt(v * v + eps * eps)
-            sigma = p.friction_stiffness_n_per_m
-            jac[hs + rows, vs + rows] = sigma * (1.0 - speed_slope * h / p.friction_force_n)
-            jac[hs + rows, hs + rows] = -sigma * self._smooth_speed(v) / p.friction_force_n
+            jac[hs + rows, vs + rows] = dhdv
+            jac[hs + rows, hs + rows] = dhdh
         if p.orifice:
             on = p.orifice_gain_per_s > 0.0
             line_pressure = inputs.line_is_pressure

@@ -1,12 +1,13 @@
 """The truth plant's right-hand side, written once on plain arrays (pure; numba-compiled).
 
 :func:`plant_rhs` is dy/dt of one rig (see :mod:`gastro_sim.plant` for the physics, the state
-and the forces); :func:`orifice_rate` is the ISO 6358 chamber filling and its slopes. Both are
-compiled by numba when it is there (``GASTRO_NUMBA=0`` turns it off) and run interpreted
-otherwise: the same source. The simulator's structured ROS2 step
+and the forces): the sum of :func:`rispa_forces`, each force on one RiSPA; :func:`rispa_slopes`
+is the state-dependent part of its Jacobian; :func:`orifice_rate` is the ISO 6358 chamber
+filling and its slopes. All are compiled by numba when it is there (``GASTRO_NUMBA=0`` turns it
+off) and run interpreted otherwise: the same source. The simulator's structured ROS2 step
 (:func:`gastro_sim.fast_plant.ros2_step_members_loops`) calls them inside its compiled loop, and
-:class:`gastro_sim.plant.TruthPlant` (the dense reference step, the tests against scipy's Radau,
-the finite-difference check of the Jacobian) calls them from Python: one plant, not two.
+:class:`gastro_sim.plant.TruthPlant` (its forces, its dense Jacobian and reference step, the
+tests against scipy's Radau and finite differences) calls them from Python: one plant, not two.
 
 The constants of a rig are two arrays (:func:`member_constants`): per RiSPA (rows ``R_*``) and
 per rig (``S_*``); :class:`gastro_sim.fast_plant.PlantArrays` stacks them across members.
@@ -22,6 +23,7 @@ from gastro_description.kernels import compiled_or_python
 
 __all__ = [
     'ATMOSPHERE_PA',
+    'FORCE_TERMS',
     'ORIFICE_LAMINAR_RATIO',
     'PlantStructureError',
     'RISPA_ROWS',
@@ -29,6 +31,8 @@ __all__ = [
     'member_constants',
     'orifice_rate',
     'plant_rhs',
+    'rispa_forces',
+    'rispa_slopes',
 ]
 
 #: Standard reference atmosphere (ISO 8778, ANR): converts gauge to absolute pressure.
@@ -114,6 +118,107 @@ def _orifice_rate(line_pa: float, chamber_pa: float, gain_per_s: float,
 orifice_rate = compiled_or_python(_orifice_rate, inline=True)
 
 
+#: the forces :func:`rispa_forces` gives, in its order (N, signed: a push toward larger x is
+#: positive); :func:`plant_rhs` sums them in this order
+FORCE_TERMS = ('pneumatic', 'spring', 'stiffening', 'viscoelastic', 'friction', 'damping',
+               'stop_spring', 'stop_damper', 'coupling', 'food', 'closure', 'rest')
+
+
+def _rispa_forces(m: int, i: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
+                  channel_of: np.ndarray, z: np.ndarray, n: int, c: int) -> tuple:
+    """Each force on RiSPA ``i`` of member ``m`` at ``state`` (:data:`FORCE_TERMS`, N).
+
+    ``z`` (n,): every RiSPA's ``k_cp x + c_cp v`` (what the coupling Laplacian acts on).
+    """
+    k_f, c_f, eps_f = scalar[S_KF, m, 0], scalar[S_CF, m, 0], scalar[S_EPSF, m, 0]
+    r_ref = scalar[S_RREF, m, 0]
+    k_stop, c_stop = scalar[S_KSTOP, m, 0], scalar[S_CSTOP, m, 0]
+    stiffening, slope = scalar[S_STIFFENING, m, 0], scalar[S_SLOPE, m, 0]
+    x_min, neutral, x_max = scalar[S_MIN, m, 0], scalar[S_NEUTRAL, m, 0], scalar[S_MAX, m, 0]
+    k_cl, eps_cl = scalar[S_KCL, m, 0], scalar[S_EPSCL, m, 0]
+    span = x_max - neutral
+    k_t, k_conduit = rispa[R_STIFF, m, i], rispa[R_CONDUIT, m, i]
+    k_ve, c_t, area0 = rispa[R_VE, m, i], rispa[R_DAMP, m, i], rispa[R_AREA, m, i]
+    xs = state[i]
+    vs = state[n + i]
+    ds_ = xs - neutral
+    dps = max(ds_, 0.0)
+    penetration = max(xs - x_max, 0.0) + min(xs - x_min, 0.0)
+    smooth_s = math.sqrt(ds_ * ds_ + eps_f * eps_f)
+    coupling = rispa[R_LDIAG, m, i] * z[i]
+    if i > 0:
+        coupling += rispa[R_LSUB, m, i] * z[i - 1]
+    if i < n - 1:
+        coupling += rispa[R_LSUP, m, i] * z[i + 1]
+    ratio_s = r_ref / (rispa[R_RADIUS, m, i] - ds_)
+    gap_s = ds_ - rispa[R_GAP, m, i]
+    return (area0 * (1.0 - slope * ds_ / span) * state[4 * n + 2 * c + channel_of[i]],
+            -(k_t + k_conduit) * ds_,
+            -(k_t * stiffening * (dps * dps * dps) / (3.0 * (span * span))),
+            -(k_ve * (xs - state[2 * n + i])),
+            -state[3 * n + i],
+            -(c_t * vs),
+            -(k_stop * penetration),
+            -(c_stop * vs * (1.0 if penetration != 0.0 else 0.0)),
+            -coupling,
+            -(rispa[R_FOOD, m, i] * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s)
+                                                            + c_f * vs)),
+            -(k_cl * 0.5 * (gap_s + math.sqrt(gap_s * gap_s + eps_cl * eps_cl))),
+            rispa[R_REST, m, i])
+
+
+rispa_forces = compiled_or_python(_rispa_forces, inline=True)
+
+
+def _rispa_slopes(m: int, i: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
+                  channel_of: np.ndarray, n: int, c: int) -> tuple:
+    """The state-dependent Jacobian entries of RiSPA ``i`` of member ``m`` at ``state``: the
+    sum of :func:`rispa_forces` (less the coupling, which is linear) differentiated by x and by
+    v, by the chamber pressure (the effective area), and the friction row's
+    dh'/dv and dh'/dh. Returns (df/dx, df/dv, df/dp_chamber, dh'/dv, dh'/dh)."""
+    r_ref, k_f, c_f = scalar[S_RREF, m, 0], scalar[S_KF, m, 0], scalar[S_CF, m, 0]
+    eps_f, sigma, f_c = scalar[S_EPSF, m, 0], scalar[S_SIGMA, m, 0], scalar[S_FC, m, 0]
+    eps_v, k_stop, c_stop = scalar[S_EPSV, m, 0], scalar[S_KSTOP, m, 0], scalar[S_CSTOP, m, 0]
+    stiffening, slope = scalar[S_STIFFENING, m, 0], scalar[S_SLOPE, m, 0]
+    x_min, neutral, x_max = scalar[S_MIN, m, 0], scalar[S_NEUTRAL, m, 0], scalar[S_MAX, m, 0]
+    k_cl, eps_cl = scalar[S_KCL, m, 0], scalar[S_EPSCL, m, 0]
+    span = x_max - neutral
+    k_t, k_conduit = rispa[R_STIFF, m, i], rispa[R_CONDUIT, m, i]
+    k_ve, c_t, area0 = rispa[R_VE, m, i], rispa[R_DAMP, m, i], rispa[R_AREA, m, i]
+    x = state[i]
+    v = state[n + i]
+    h = state[3 * n + i]
+    chamber = state[4 * n + 2 * c + channel_of[i]]
+    d = x - neutral
+    d_plus = max(d, 0.0)
+    in_contact = 1.0 if (x > x_max) or (x < x_min) else 0.0
+    free_radius = rispa[R_RADIUS, m, i] - d
+    ratio = r_ref / free_radius
+    weight = rispa[R_FOOD, m, i] * (ratio * ratio)
+    weight_slope = 2.0 * weight / free_radius
+    smooth = math.sqrt(d * d + eps_f * eps_f)
+    food_elastic = k_f * 0.5 * (d + smooth)
+    food_elastic_slope = k_f * 0.5 * (1.0 + d / smooth)
+    gap = d - rispa[R_GAP, m, i]
+    gap_root = math.sqrt(gap * gap + eps_cl * eps_cl)
+    dfdx = (-area0 * slope / span * chamber
+            - k_t - k_conduit
+            - k_t * stiffening * (d_plus * d_plus) / (span * span)
+            - k_ve
+            - k_stop * in_contact
+            - weight_slope * (food_elastic + c_f * v)
+            - weight * food_elastic_slope
+            - k_cl * 0.5 * (1.0 + gap / gap_root))
+    dfdv = -c_t - c_stop * in_contact - weight * c_f
+    # |v| with a rounded corner that is exactly 0 at rest keeps the Jacobian continuous
+    root = math.sqrt(v * v + eps_v * eps_v)
+    return (dfdx, dfdv, area0 * (1.0 - slope * d / span),
+            sigma * (1.0 - v / root * h / f_c), -sigma * (root - eps_v) / f_c)
+
+
+rispa_slopes = compiled_or_python(_rispa_slopes, inline=True)
+
+
 def _plant_rhs(m: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
                fill: np.ndarray, orifice: np.ndarray, channel_of: np.ndarray,
                inputs: np.ndarray, z: np.ndarray, f: np.ndarray) -> None:
@@ -126,52 +231,23 @@ def _plant_rhs(m: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
     """
     n = rispa.shape[2]
     c = fill.shape[1]
-    k_cp, c_cp, r_ref = scalar[S_KCP, m, 0], scalar[S_CCP, m, 0], scalar[S_RREF, m, 0]
-    k_f, c_f, eps_f = scalar[S_KF, m, 0], scalar[S_CF, m, 0], scalar[S_EPSF, m, 0]
+    k_cp, c_cp = scalar[S_KCP, m, 0], scalar[S_CCP, m, 0]
     sigma, f_c, eps_v = scalar[S_SIGMA, m, 0], scalar[S_FC, m, 0], scalar[S_EPSV, m, 0]
-    k_stop, c_stop, tau = scalar[S_KSTOP, m, 0], scalar[S_CSTOP, m, 0], scalar[S_TAU, m, 0]
-    stiffening, slope = scalar[S_STIFFENING, m, 0], scalar[S_SLOPE, m, 0]
-    x_min, neutral, x_max = scalar[S_MIN, m, 0], scalar[S_NEUTRAL, m, 0], scalar[S_MAX, m, 0]
-    k_cl, eps_cl, crit = scalar[S_KCL, m, 0], scalar[S_EPSCL, m, 0], scalar[S_B, m, 0]
-    span = x_max - neutral
+    tau, crit = scalar[S_TAU, m, 0], scalar[S_B, m, 0]
     for i in range(n):
         z[i] = k_cp * state[i] + c_cp * state[n + i]
     for i in range(n):
-        mass, k_t, k_conduit = rispa[R_MASS, m, i], rispa[R_STIFF, m, i], rispa[R_CONDUIT, m, i]
-        k_ve, c_t, area0 = rispa[R_VE, m, i], rispa[R_DAMP, m, i], rispa[R_AREA, m, i]
-        l_sub, l_diag, l_sup = rispa[R_LSUB, m, i], rispa[R_LDIAG, m, i], rispa[R_LSUP, m, i]
-        radius, food_w0 = rispa[R_RADIUS, m, i], rispa[R_FOOD, m, i]
-        rest_force, closure_gap = rispa[R_REST, m, i], rispa[R_GAP, m, i]
+        (pneumatic, spring, stiffening, viscoelastic, friction, damping, stop_spring,
+         stop_damper, coupling, food, closure, rest) = rispa_forces(
+            m, i, state, rispa, scalar, channel_of, z, n, c)
+        total = (pneumatic + spring + stiffening + viscoelastic + friction + damping
+                 + stop_spring + stop_damper + coupling + food + closure + rest)
         xs = state[i]
         vs = state[n + i]
-        ss = state[2 * n + i]
         hs = state[3 * n + i]
-        ds_ = xs - neutral
-        dps = max(ds_, 0.0)
-        penetration = max(xs - x_max, 0.0) + min(xs - x_min, 0.0)
-        smooth_s = math.sqrt(ds_ * ds_ + eps_f * eps_f)
-        coupling = l_diag * z[i]
-        if i > 0:
-            coupling += l_sub * z[i - 1]
-        if i < n - 1:
-            coupling += l_sup * z[i + 1]
-        ratio_s = r_ref / (radius - ds_)
-        gap_s = ds_ - closure_gap
-        total = (area0 * (1.0 - slope * ds_ / span) * state[4 * n + 2 * c + channel_of[i]]
-                 - (k_t + k_conduit) * ds_
-                 - k_t * stiffening * (dps * dps * dps) / (3.0 * (span * span))
-                 - k_ve * (xs - ss)
-                 - hs
-                 - c_t * vs
-                 - k_stop * penetration
-                 - c_stop * vs * (1.0 if penetration != 0.0 else 0.0)
-                 - coupling
-                 - food_w0 * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s) + c_f * vs)
-                 - k_cl * 0.5 * (gap_s + math.sqrt(gap_s * gap_s + eps_cl * eps_cl))
-                 + rest_force)
         f[i] = vs
-        f[n + i] = total / mass
-        f[2 * n + i] = (xs - ss) / tau
+        f[n + i] = total / rispa[R_MASS, m, i]
+        f[2 * n + i] = (xs - state[2 * n + i]) / tau
         f[3 * n + i] = sigma * (vs - (math.sqrt(vs * vs + eps_v * eps_v) - eps_v) * hs / f_c)
     for j in range(c):
         pp = state[4 * n + j]
