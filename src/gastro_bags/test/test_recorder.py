@@ -323,12 +323,21 @@ def test_sim_time_nothing_stamped_before_the_first_clock(env, graph, tmp_path):
           's), none dropped, no log_time 0')
 
 
-def _closed_splits(bag: Path) -> list[str]:
+def _metadata(bag: Path) -> dict:
     try:
-        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        return yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     except (OSError, yaml.YAMLError, KeyError, TypeError):
-        return []  # not written yet (or being replaced: the rename is atomic, the read is not)
-    return list(info['relative_file_paths'])
+        return {}  # not written yet (or being replaced: the rename is atomic, the read is not)
+
+
+def _closed_splits(bag: Path) -> list[str]:
+    return list(_metadata(bag).get('relative_file_paths', []))
+
+
+def _closed_count(bag: Path, topic: str) -> int:
+    """Messages of ``topic`` in the closed splits, as metadata.yaml lists them."""
+    return sum(t['message_count'] for t in _metadata(bag).get('topics_with_message_count', [])
+               if t['topic_metadata']['name'] == topic)
 
 
 def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
@@ -339,7 +348,12 @@ def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     process = recorder(env, bag, 'split_duration_s:=1.0').start()
     try:
         assert graph.wait_recorder(process), process.output()
-        assert wait_for(lambda: len(_closed_splits(bag)) >= 2, timeout_s=60.0,
+        # Two splits closed after the recorder took displacements: splits holding only what
+        # came before the match (diagnostics, run info) would leave nothing to check. A
+        # loaded machine can close two of those before discovery ends (seen: 2.5 s).
+        matched_at = len(_closed_splits(bag))
+        assert wait_for(lambda: len(_closed_splits(bag)) >= matched_at + 2
+                        and _closed_count(bag, DISPLACEMENT) > 0, timeout_s=60.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
             process.output()
         os.killpg(process.process.pid, signal.SIGKILL)
