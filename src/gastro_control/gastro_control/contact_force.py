@@ -59,6 +59,8 @@ __all__ = [
 
 #: ``in_contact`` when the estimate exceeds this many standard deviations (see the module doc)
 CONTACT_Z = 5.0
+#: samples per cutoff period below which the sensor filter model runs substeps per tick
+FILTER_SAMPLES_PER_CUTOFF = 2.5
 #: the envelope's spread on Table 3's k and c for a channel the rig file has not identified
 _NOMINAL_SPREAD = 0.30
 
@@ -187,9 +189,15 @@ class ContactForceEstimator:
         self._lag_sd = field('lag_sd_s')
         self._noise = field('noise_sd_m')
         self._area_sd = field('area_sd_ratio')
+        # The sensor filters at its own rate, which can be far above a slow tick's: where the
+        # tick cannot represent the cutoff (fewer than FILTER_SAMPLES_PER_CUTOFF samples per
+        # cutoff period; at or past Nyquist there is no digital filter at all), the model
+        # filter runs that many substeps per tick on the tick's value.
+        self._filter_substeps = max(1, math.ceil(FILTER_SAMPLES_PER_CUTOFF * sensor.cutoff_hz
+                                                 * self._dt))
         if sensor.cutoff_hz > 0.0:
-            self._sos = signal.butter(sensor.order, sensor.cutoff_hz, fs=1.0 / self._dt,
-                                      output='sos')
+            self._sos = signal.butter(sensor.order, sensor.cutoff_hz,
+                                      fs=self._filter_substeps / self._dt, output='sos')
         else:
             self._sos = None
         self._noise_gain_position, self._noise_gain_rate = self._noise_gains()
@@ -228,13 +236,14 @@ class ContactForceEstimator:
         if self._sos is None:
             return value
         # each biquad in transposed direct form II, every channel at once
-        signal_in = value
-        for section, (b0, b1, b2, _, a1, a2) in enumerate(self._sos):
-            z1, z2 = self._sos_state[:, section, 0], self._sos_state[:, section, 1]
-            out = b0 * signal_in + z1
-            self._sos_state[:, section, 0] = b1 * signal_in - a1 * out + z2
-            self._sos_state[:, section, 1] = b2 * signal_in - a2 * out
-            signal_in = out
+        for _substep in range(self._filter_substeps):
+            signal_in = value
+            for section, (b0, b1, b2, _, a1, a2) in enumerate(self._sos):
+                z1, z2 = self._sos_state[:, section, 0], self._sos_state[:, section, 1]
+                out = b0 * signal_in + z1
+                self._sos_state[:, section, 0] = b1 * signal_in - a1 * out + z2
+                self._sos_state[:, section, 1] = b2 * signal_in - a2 * out
+                signal_in = out
         return signal_in
 
     def _noise_gains(self) -> tuple[float, float]:

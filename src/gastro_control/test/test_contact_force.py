@@ -134,3 +134,30 @@ def test_a_wrong_input_is_refused_by_name() -> None:
         estimator.update(0.0, DT, np.zeros(2), np.zeros(1))
     with pytest.raises(ValueError, match='dt >= 0'):
         estimator.update(0.0, -DT, np.zeros(1), np.zeros(1))
+
+
+@pytest.mark.parametrize('tick_hz', [20.0, 18.4])
+def test_a_tick_slower_than_twice_the_sensor_cutoff_still_recovers_the_force(tick_hz) -> None:
+    # A controller at 20 Hz (or a loaded one whose first ticks came at 18.4 Hz) beside a
+    # sensor filtering at 10 Hz at its own rate: the tick cannot hold that filter as a digital
+    # one (it crashed the controller: scipy refused a cutoff at or past Nyquist). The same
+    # scipy-integrated channel, sampled at the tick, must still give the squeeze's force.
+    times, commands, measured = _simulate(_squeeze, 40.0, noise_sd_m=2e-5)
+    tick_dt = 1.0 / tick_hz
+    picked = np.unique(np.round(np.arange(0.0, 40.0, tick_dt) / DT).astype(int))
+    picked = picked[picked < len(times)]
+    estimator = ContactForceEstimator((MODEL,), nominal_dt_s=tick_dt,
+                                      sensor=SensorFilter(10.0, 2))
+    forces = []
+    previous = 0.0
+    for i in picked:
+        out = estimator.update(times[i], times[i] - previous, np.array([commands[i]]),
+                               np.array([measured[i]]))
+        previous = times[i]
+        forces.append(out.force_n[0])
+    forces = np.array(forces)
+    at = times[picked]
+    plateau = (at > 18.0) & (at < 30.0)
+    free = (at > 8.0) & (at < 13.5)
+    assert np.median(np.abs(forces[plateau] - 0.8)) < 0.1
+    assert np.median(np.abs(forces[free])) < 0.1
