@@ -13,9 +13,12 @@ so ``F`` is the pneumatic force less the bellows' own. Three things make that us
 * **The sensor's filter.** The displacement arrives through the sensors node's Butterworth
   low-pass ``H``; the pneumatic force is passed through the same ``H`` so that both sides carry
   the same lag (the nonlinear terms are small and taken on the filtered displacement).
-* **Noise.** The difference is low-passed once more (first order, ``bandwidth_hz``); the rate
-  ``dd/dt`` is the backward difference under the same low-pass, so the rate's noise passes two
-  stages (falling as 1/f beyond the bandwidth, where a single stage would pass it flat).
+* **Noise.** Every term of the balance passes two first-order low-pass stages
+  (``bandwidth_hz``): the rate ``dd/dt`` is the backward difference under the first, the
+  pressure and spring terms pass the first as well, and their difference the second. So the
+  rate's noise falls as 1/f beyond the bandwidth, and every term carries the same lag: a rate
+  term one stage behind the others reads the ring's own motion as force (``0.6 c |dd/dt|`` at
+  1.5 Hz, where FH-SDRE chatters on the identified simulated rig: 0.2-0.7 N).
 * **Honesty.** Every estimate comes with its standard deviation: the measured displacement
   noise through the estimator's own filters (their noise gain for white noise, an upper bound
   for the filtered readings the sensors node publishes), the identified model's 95 %
@@ -214,6 +217,7 @@ class ContactForceEstimator:
         self._last_y = np.full(n, np.nan)
         self._last_valid_t = np.full(n, -np.inf)
         self._rate = np.zeros(n)
+        self._static = np.zeros(n)
         self._force = np.zeros(n)
         self._sos_state = (None if self._sos is None
                            else np.zeros((n, self._sos.shape[0], 2)))
@@ -254,7 +258,7 @@ class ContactForceEstimator:
         impulse = np.zeros(steps)
         impulse[0] = 1.0
         low_pass = ([1.0 - keep], [1.0, -keep])
-        position = signal.lfilter(*low_pass, impulse)
+        position = signal.lfilter(*low_pass, signal.lfilter(*low_pass, impulse))
         # the rate is low-passed, and then again inside the force balance: two stages
         rate = signal.lfilter(*low_pass, signal.lfilter(
             *low_pass, np.diff(impulse, prepend=0.0) / self._dt))
@@ -315,7 +319,12 @@ class ContactForceEstimator:
         raw_rate = np.where(advancing, (y - self._last_y) / np.maximum(step, 1e-12), 0.0)
         self._rate = np.where(advancing, keep * self._rate + (1.0 - keep) * raw_rate,
                               np.where(fresh, 0.0, self._rate))
-        balance = pneumatic_seen - spring - self._c * self._rate
+        # the static terms pass the first low-pass too, so that every term of the balance has
+        # passed the same two stages (the rate's first stage is its own): a rate term one stage
+        # behind the pressure and the spring reads the ring's motion as force
+        self._static = np.where(advancing, keep * self._static + (1.0 - keep) * (
+            pneumatic_seen - spring), np.where(fresh, 0.0, self._static))
+        balance = self._static - self._c * self._rate
         self._force = np.where(advancing, keep * self._force + (1.0 - keep) * balance,
                                np.where(fresh, 0.0, self._force))
         self._started = self._started | valid
