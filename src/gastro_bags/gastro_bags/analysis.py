@@ -37,7 +37,11 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
   the next (a hold capped at the gap threshold below); **mean contact force** is its time
   average over the window, with the force clipped at 0; **time above the threshold** sums the
   holds above ``contact_threshold_n``; **RMSE outside contact** takes the measurements whose
-  latest force sample is at or below the threshold.
+  latest recorded force sample is at or below the contact level ``contact_level_n``
+  (:data:`gastro_control.metrics.CONTACT_LEVEL_N`, 0.05 N by default), against the recorded
+  (unshaped) reference: the project's one definition (the admittance bench in batch and graph
+  uses it too; :mod:`gastro_control.metrics` says why the recorded force and why not the
+  threshold). ``samples_outside`` counts them.
 * **Stale time**: from /diagnostics, the time a status spends in the ``condition`` ``stale``
   (summed over statuses); beside it the **sensor gap time** measured on the displacement
   stamps themselves: the time by which gaps between samples exceed a threshold, the larger of
@@ -55,6 +59,7 @@ import numpy as np
 
 from gastro_bags.bagdata import BagData, DiagnosticRecord, ReferenceMessages, Series
 from gastro_control.metrics import (
+    CONTACT_LEVEL_N,
     channel_windows,
     control_norm,
     control_rms,
@@ -72,6 +77,7 @@ from gastro_description.diagnostics import (
 from gastro_description.rig import Rig
 
 __all__ = [
+    'CONTACT_LEVEL_N',
     'AnalysisError',
     'ChannelFigures',
     'ContactFigures',
@@ -103,6 +109,10 @@ class ContactFigures:
     peak_force_n: float
     time_above_s: float
     rmse_outside_contact_mm: float
+    #: the recorded force at or below which a measurement counts as outside contact (N)
+    contact_level_n: float = math.nan
+    #: the measurements outside contact (those the RMSE outside contact takes)
+    samples_outside: int = 0
 
 
 @dataclass(frozen=True)
@@ -176,6 +186,9 @@ class RunFigures:
     wave: WaveFigures
     diagnostics: DiagnosticFigures
     run_info: Mapping[str, object] = field(default_factory=dict)
+    #: per segment with a contact force on every channel: the mean of its channels' contact
+    #: figures (as the tracking figures add up; threshold, level and counts as the channels')
+    segment_contact: Mapping[str, ContactFigures] = field(default_factory=dict)
 
     @property
     def duration_s(self) -> float:
@@ -191,6 +204,10 @@ class RunTraces:
     reference_m: Mapping[str, np.ndarray]
     effort_stamps_s: Mapping[str, np.ndarray]
     effort_n: Mapping[str, np.ndarray]
+    #: per channel with ``<ch>/contact_force``: the recorded force's stamps (s) and values (N)
+    #: over the window
+    contact_stamps_s: Mapping[str, np.ndarray] = field(default_factory=dict)
+    contact_force_n: Mapping[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -428,8 +445,12 @@ def _command_force(commands: Series, vacuum: Series, area_m2: float
 
 def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                 resample_hz: float = 20.0, label: str | None = None,
-                contact_threshold_n: float = 0.5) -> RunAnalysis:
+                contact_threshold_n: float = 0.5,
+                contact_level_n: float = CONTACT_LEVEL_N) -> RunAnalysis:
     """All figures of one run (see the module docstring for every definition)."""
+    if not 0.0 <= contact_level_n <= contact_threshold_n:
+        raise AnalysisError(f'contact level {contact_level_n!r} N: must lie in 0 .. the '
+                            f'threshold ({contact_threshold_n!r} N)')
     present, start_s, t0, t1 = _analysis_window(data, rig.channel_names, transient_s)
     onsets = {name: _wave_onset(data, name, start_s, t1) for name in present}
     windows = channel_windows(onsets, start_s=start_s, end_s=t1, transient_s=transient_s)
@@ -443,6 +464,7 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
         figures, grids, trace = _analyze_channel(data, rig, name, t0, t1, resample_hz,
                                                  use_state=use_state,
                                                  contact_threshold_n=contact_threshold_n,
+                                                 contact_level_n=contact_level_n,
                                                  onset_s=onsets[name], window=windows[name])
         channel_figures.append(figures)
         measured_grids.append(grids[0])
@@ -482,9 +504,38 @@ def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
         run_info={'controller': info.controller, 'preset': info.preset,
                   'reference': info.reference, 'seed': info.seed,
                   'git_revision': info.git_revision, 'started_at': info.started_at,
-                  'parameters': dict(info.parameters), 'extra': dict(info.extra)})
+                  'parameters': dict(info.parameters), 'extra': dict(info.extra)},
+        segment_contact=_segment_contact(channel_figures, rig))
+    contact_t, contact_f = {}, {}
+    for name in present:
+        force = data.contact_force.get(name)
+        if force is not None:
+            inside = (force.stamps_s >= t0) & (force.stamps_s <= t1)
+            contact_t[name], contact_f[name] = force.stamps_s[inside], force.values[inside]
     return RunAnalysis(figures, RunTraces(traces['t'], traces['y'], traces['r'],
-                                          traces['ut'], traces['u']))
+                                          traces['ut'], traces['u'], contact_t, contact_f))
+
+
+def _segment_contact(channels: Sequence[ChannelFigures], rig: Rig
+                     ) -> dict[str, ContactFigures]:
+    """Per segment whose every channel has contact figures: their means."""
+    found = {}
+    for segment in rig.segments:
+        mine = [c.contact for c in channels if c.segment == segment.name]
+        if not mine or any(contact is None for contact in mine):
+            continue
+
+        def mean(key: str, mine=mine) -> float:
+            values = [getattr(contact, key) for contact in mine]
+            return float(np.mean(values)) if all(map(math.isfinite, values)) else math.nan
+        found[segment.name] = ContactFigures(
+            threshold_n=mine[0].threshold_n, samples=sum(c.samples for c in mine),
+            mean_force_n=mean('mean_force_n'), peak_force_n=max(c.peak_force_n for c in mine),
+            time_above_s=mean('time_above_s'),
+            rmse_outside_contact_mm=mean('rmse_outside_contact_mm'),
+            contact_level_n=mine[0].contact_level_n,
+            samples_outside=sum(c.samples_outside for c in mine))
+    return found
 
 
 def _wave_onset(data: BagData, name: str, start_s: float, end_s: float) -> float:
@@ -533,6 +584,7 @@ def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: flo
 
 def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
                      resample_hz: float, *, use_state: bool, contact_threshold_n: float = 0.5,
+                     contact_level_n: float = CONTACT_LEVEL_N,
                      onset_s: float = math.nan, window: tuple[float, float] | None = None
                      ) -> tuple[ChannelFigures, tuple[np.ndarray, np.ndarray], tuple]:
     """One channel's figures, its (measured, reference) grids for the wave, its traces.
@@ -582,15 +634,15 @@ def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
         period_s=math.nan, reference_period_s=math.nan, window_s=window, wave_onset_s=onset_s,
         sensor_gap_s=float(np.sum(np.clip(gaps - gap_threshold, 0.0, None))),
         contact=_contact_figures(data.contact_force.get(name), t0, t1, gap_threshold,
-                                 contact_threshold_n, stamps[covered], measured[covered],
-                                 reference[covered]))
+                                 contact_threshold_n, contact_level_n, stamps[covered],
+                                 measured[covered], reference[covered]))
     trace = (stamps, measured, reference, effort_stamps, effort if has_effort else np.zeros(0))
     return figures, (measured_grid, reference_grid), trace
 
 
 def _contact_figures(force: Series | None, t0: float, t1: float, gap_threshold_s: float,
-                     threshold_n: float, stamps: np.ndarray, measured: np.ndarray,
-                     reference: np.ndarray) -> ContactFigures | None:
+                     threshold_n: float, level_n: float, stamps: np.ndarray,
+                     measured: np.ndarray, reference: np.ndarray) -> ContactFigures | None:
     if force is None:
         return None
     inside = (force.stamps_s >= t0) & (force.stamps_s <= t1) & np.isfinite(force.values)
@@ -599,14 +651,15 @@ def _contact_figures(force: Series | None, t0: float, t1: float, gap_threshold_s
         return None
     hold = np.minimum(np.diff(np.append(times, t1)), gap_threshold_s)
     latest = np.searchsorted(times, stamps, side='right') - 1
-    outside = (latest >= 0) & (values[np.maximum(latest, 0)] <= threshold_n)
+    outside = (latest >= 0) & (values[np.maximum(latest, 0)] <= level_n)
     return ContactFigures(
         threshold_n=threshold_n, samples=int(times.size),
         mean_force_n=float(np.sum(values * hold) / np.sum(hold)),
         peak_force_n=float(values.max()),
         time_above_s=float(np.sum(hold[values > threshold_n])),
         rmse_outside_contact_mm=(rmse(measured[outside], reference[outside]) * 1e3
-                                 if outside.any() else math.nan))
+                                 if outside.any() else math.nan),
+        contact_level_n=level_n, samples_outside=int(outside.sum()))
 
 
 def _food_volume_ml(data: BagData) -> float | None:

@@ -14,9 +14,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from gastro_bags.analysis import AnalysisError, RunAnalysis, analyze_run
+from gastro_bags.analysis import CONTACT_LEVEL_N, AnalysisError, RunAnalysis, analyze_run
 from gastro_bags.bagdata import BagReadError, load_bag
 from gastro_bags.report import (
+    contact_comparison_table,
     contact_table,
     definitions,
     food_table,
@@ -48,10 +49,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--markdown', type=Path, default=None, help='write Markdown tables')
     parser.add_argument('--plots', type=Path, default=None, metavar='DIR',
                         help='write tracking.png (Fig. 8), sawtooth.png (Fig. 9), '
-                             'effort_vs_food.png (Fig. 10)')
+                             'effort_vs_food.png (Fig. 10), contact.png (contact force '
+                             'traces, where the bags have <ch>/contact_force)')
     parser.add_argument('--contact-threshold', type=float, default=0.5, metavar='N',
-                        help='contact force above which a channel counts as in contact '
-                             '(default 0.5 N)')
+                        help='contact force whose time above is counted (default 0.5 N)')
+    parser.add_argument('--contact-level', type=float, default=CONTACT_LEVEL_N, metavar='N',
+                        help='recorded contact force at or below which a measurement counts as '
+                             f'outside contact (default {CONTACT_LEVEL_N:g} N)')
     parser.add_argument('--no-paper', action='store_true',
                         help="leave the paper's rows out of Table 4")
     return parser
@@ -67,7 +71,8 @@ def _analyse(arguments: argparse.Namespace) -> list[RunAnalysis]:
         data = load_bag(bag, channels=rig.channel_names, namespace=arguments.namespace)
         analyses.append(analyze_run(data, rig, transient_s=arguments.transient,
                                     label=labels[index] if labels else None,
-                                    contact_threshold_n=arguments.contact_threshold))
+                                    contact_threshold_n=arguments.contact_threshold,
+                                    contact_level_n=arguments.contact_level))
     return analyses
 
 
@@ -92,6 +97,9 @@ def main(args: Sequence[str] | None = None) -> int:
         contact = contact_table(runs)
         if contact is not None:
             tables.append(contact)
+        compared = contact_comparison_table(runs)
+        if compared is not None:
+            tables.append(compared)
         lines = definitions(runs)
         outputs = {'text': None, 'markdown': arguments.markdown, 'csv': arguments.csv}
         for kind, target in outputs.items():
@@ -117,7 +125,12 @@ def main(args: Sequence[str] | None = None) -> int:
 
 
 def _plots(analyses: list[RunAnalysis], arguments: argparse.Namespace) -> None:
-    from gastro_bags.plots import effort_figure, sawtooth_figure, tracking_figure
+    from gastro_bags.plots import (
+        contact_figure,
+        effort_figure,
+        sawtooth_figure,
+        tracking_figure,
+    )
     rig = load_rig(arguments.rig)
     directory: Path = arguments.plots
     plain = [a for a in analyses if a.figures.reference_shape != 'sawtooth'
@@ -130,6 +143,7 @@ def _plots(analyses: list[RunAnalysis], arguments: argparse.Namespace) -> None:
         sawtooth_figure(sawtooth, directory / 'sawtooth.png')
     if food:
         effort_figure(food, directory / 'effort_vs_food.png')
+    contact_figure(analyses, rig, directory / 'contact.png')
 
 
 if __name__ == '__main__':

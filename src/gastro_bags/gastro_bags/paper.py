@@ -14,12 +14,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 __all__ = [
+    'ADMITTANCE_ANCHOR',
     'FOOD_VOLUMES_ML',
     'HUMAN_MRI',
     'LUMEN_VOLUME_ML',
     'PAPER_CONTROLLERS',
     'SAWTOOTH_RMSE_MM',
     'TABLE4',
+    'ContactAnchor',
     'PaperRow',
     'controller_key',
 ]
@@ -65,3 +67,25 @@ _ALIASES = {'fh-sdre': 'fh_sdre', 'fhsdre': 'fh_sdre', 'sdre': 'fh_sdre', 'fh_sd
 def controller_key(name: str) -> str:
     """The paper's key for a controller name as gastro writes it ('fh_sdre', 'FH-SDRE', ...)."""
     return _ALIASES.get(name.strip().lower(), name.strip().lower())
+
+
+@dataclass(frozen=True)
+class ContactAnchor:
+    """A published contact result: changes (%) against the same law without admittance."""
+
+    source: str
+    mean_force_change_pct: tuple[float, float]
+    time_above_change_pct: tuple[float, float]
+
+    def text(self) -> str:
+        (f0, f1), (t0, t1) = self.mean_force_change_pct, self.time_above_change_pct
+        return (f'anchor ({self.source}): mean contact force {f0:+g}..{f1:+g} %, '
+                f'time above the threshold {t0:+g}..{t1:+g} %')
+
+
+#: the anchor of issue 27: the same group's follow-up (Soft Robotics 2025, "admittance-controlled
+#: FT-SDRE"), on an irregular gelatin sample, a regular gelatin sample and an air-filled latex
+#: balloon, against the same FT-SDRE without admittance (no tracking figure published)
+ADMITTANCE_ANCHOR = ContactAnchor(source='Soft Robotics 2025, admittance FT-SDRE against FT-SDRE',
+                                  mean_force_change_pct=(-38.0, -11.0),
+                                  time_above_change_pct=(-39.0, -35.0))

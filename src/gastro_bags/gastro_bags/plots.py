@@ -3,6 +3,8 @@
 * :func:`tracking_figure` - Fig. 8: per segment (PA, MA, TA) and the whole antrum, measured
   displacement of every channel against the reference (dashed), one colour per run.
 * :func:`sawtooth_figure` - Fig. 9: one panel per run, every channel against the reference.
+* :func:`contact_figure` - the recorded contact force of every channel with
+  ``<ch>/contact_force``, one panel per segment, one colour per run, the threshold dashed.
 * :func:`effort_figure` - Fig. 10(b): mean control norm against food volume per controller,
   error bars = sample standard deviation over the repeats.
 """
@@ -23,7 +25,7 @@ from gastro_bags.report import group_runs  # noqa: E402
 from gastro_control.metrics import CONTROL_NORM_DEFINITION  # noqa: E402
 from gastro_description.rig import Rig  # noqa: E402
 
-__all__ = ['effort_figure', 'sawtooth_figure', 'tracking_figure']
+__all__ = ['contact_figure', 'effort_figure', 'sawtooth_figure', 'tracking_figure']
 
 COLOURS = ('tab:blue', 'tab:green', 'black', 'tab:orange', 'tab:purple', 'tab:brown')
 
@@ -110,6 +112,45 @@ def effort_figure(runs: Sequence[RunFigures], path: str | Path) -> Path:
     axis.grid(alpha=0.3, axis='y')
     figure.text(0.01, 0.01, CONTROL_NORM_DEFINITION, fontsize=7)
     figure.tight_layout(rect=(0, 0.04, 1, 1))
+    return _save(figure, path)
+
+
+def contact_figure(analyses: Sequence[RunAnalysis], rig: Rig, path: str | Path) -> Path | None:
+    """The contact force traces: one panel per segment with a recorded contact force, every
+    run's channels in the run's colour (line style per channel), the threshold dashed; None
+    when no run recorded a contact force."""
+    segments = [segment.name for segment in rig.segments
+                if any(c.segment == segment.name and c.name in a.traces.contact_stamps_s
+                       for a in analyses for c in rig.channels)]
+    if not segments:
+        return None
+    figure, axes = plt.subplots(len(segments), 1, figsize=(10, 2.6 * len(segments)),
+                                sharex=True, squeeze=False)
+    styles = ('-', '--', ':', '-.')
+    for axis, segment in zip(axes[:, 0], segments):
+        channels = [c.name for c in rig.channels if c.segment == segment]
+        threshold = None
+        for colour, analysis in zip(COLOURS * 10, analyses):
+            start = analysis.figures.window_s[0]
+            for style, channel in zip(styles * 4, channels):
+                if channel not in analysis.traces.contact_stamps_s:
+                    continue
+                axis.step(analysis.traces.contact_stamps_s[channel] - start,
+                          analysis.traces.contact_force_n[channel], where='post', color=colour,
+                          linestyle=style, linewidth=0.9,
+                          label=f'{analysis.figures.label} {channel}')
+                contact = next(c.contact for c in analysis.figures.channels
+                               if c.channel == channel)
+                threshold = contact.threshold_n if contact is not None else threshold
+        if threshold is not None:
+            axis.axhline(threshold, color='r', linestyle='--', linewidth=0.8,
+                         label=f'threshold {threshold:g} N')
+        axis.set_title(rig.segment(segment).label, loc='left', fontsize=10)
+        axis.set_ylabel('contact force (N)')
+        axis.grid(alpha=0.3)
+        axis.legend(loc='upper right', fontsize=7, ncol=2)
+    axes[-1, 0].set_xlabel('time in the analysed window (s)')
+    figure.tight_layout()
     return _save(figure, path)
 
 

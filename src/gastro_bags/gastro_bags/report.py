@@ -18,13 +18,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from gastro_bags.analysis import RunFigures
-from gastro_bags.paper import SAWTOOTH_RMSE_MM, TABLE4, controller_key
+from gastro_bags.paper import ADMITTANCE_ANCHOR, SAWTOOTH_RMSE_MM, TABLE4, controller_key
 from gastro_control.metrics import CONTROL_NORM_DEFINITION, RMSE_DEFINITION
 
 __all__ = [
     'Group',
     'Table',
     'channel_windows',
+    'contact_comparison_table',
     'contact_table',
     'definitions',
     'food_table',
@@ -256,23 +257,64 @@ def channel_windows(run: RunFigures) -> str:
 
 
 def contact_table(runs: Sequence[RunFigures]) -> Table | None:
-    """Per run and channel with a contact_force topic: mean and peak force, time above the
-    threshold, RMSE outside contact beside the whole window's."""
-    headers = ('Run', 'Channel', 'Mean force (N)', 'Peak (N)', 'Threshold (N)',
+    """Per run, segment (the mean of its channels, as Table 4 adds up) and channel with a
+    contact_force topic: mean and peak force, time above the threshold, RMSE outside contact
+    beside the whole window's."""
+    headers = ('Run', 'Segment / channel', 'Mean force (N)', 'Peak (N)', 'Threshold (N)',
                'Time above (s)', 'RMSE outside contact (mm)', 'RMSE (mm)')
     rows = []
     for run in runs:
+        for segment, contact in run.segment_contact.items():
+            rows.append((run.label, segment.upper(), *_contact_cells(contact),
+                         f'{run.segment_rmse_mm.get(segment, math.nan):.3f}'))
         for channel in run.channels:
-            contact = channel.contact
-            if contact is None:
-                continue
-            rows.append((run.label, channel.channel, f'{contact.mean_force_n:.3f}',
-                         f'{contact.peak_force_n:.3f}', f'{contact.threshold_n:g}',
-                         f'{contact.time_above_s:.1f}',
-                         f'{contact.rmse_outside_contact_mm:.3f}', f'{channel.rmse_mm:.3f}'))
+            if channel.contact is not None:
+                rows.append((run.label, channel.channel, *_contact_cells(channel.contact),
+                             f'{channel.rmse_mm:.3f}'))
     if not rows:
         return None
     return Table('Contact (channels with <ch>/contact_force)', headers, tuple(rows))
+
+
+def _contact_cells(contact) -> tuple[str, ...]:
+    return (f'{contact.mean_force_n:.3f}', f'{contact.peak_force_n:.3f}',
+            f'{contact.threshold_n:g}', f'{contact.time_above_s:.2f}',
+            f'{contact.rmse_outside_contact_mm:.3f}')
+
+
+def _change_pct(base: float, value: float) -> str:
+    if not (math.isfinite(base) and math.isfinite(value)) or base == 0.0:
+        return 'n/a'
+    return f'{(value - base) / base * 100:+.0f} %'
+
+
+def contact_comparison_table(runs: Sequence[RunFigures]) -> Table | None:
+    """Each later run's contact figures per segment as changes against the first run's (the
+    law alone, say, against it with admittance), beside the anchor's published changes; None
+    unless two runs have contact figures on a common segment."""
+    with_contact = [run for run in runs if run.segment_contact]
+    if len(with_contact) < 2:
+        return None
+    base = with_contact[0]
+    anchor = ADMITTANCE_ANCHOR
+    (f0, f1), (t0, t1) = anchor.mean_force_change_pct, anchor.time_above_change_pct
+    headers = ('Run', f'against {base.label}', 'Segment', 'Mean force', 'Time above',
+               'RMSE outside contact', 'Anchor: mean force', 'Anchor: time above')
+    rows = []
+    for run in with_contact[1:]:
+        for segment, contact in run.segment_contact.items():
+            before = base.segment_contact.get(segment)
+            if before is None:
+                continue
+            rows.append((run.label, base.label, segment.upper(),
+                         _change_pct(before.mean_force_n, contact.mean_force_n),
+                         _change_pct(before.time_above_s, contact.time_above_s),
+                         _change_pct(before.rmse_outside_contact_mm,
+                                     contact.rmse_outside_contact_mm),
+                         f'{f0:+g}..{f1:+g} %', f'{t0:+g}..{t1:+g} %'))
+    if not rows:
+        return None
+    return Table(f'Contact against the first run ({anchor.text()})', headers, tuple(rows))
 
 
 def definitions(runs: Sequence[RunFigures]) -> list[str]:
@@ -286,6 +328,13 @@ def definitions(runs: Sequence[RunFigures]) -> list[str]:
                      f'{rate}; {channel_windows(run)}{window_shortfall(run)}')
     lines.append('peak occlusion = max (y - 6 mm neutral) / segment radius; wave speed from '
                  'adjacent-channel cross-correlation (see gastro_bags.analysis)')
+    contacts = [c.contact for run in runs for c in run.channels if c.contact is not None]
+    if contacts:
+        lines.append(f'contact: mean force = the recorded <ch>/contact_force held sample to '
+                     f'sample, clipped at 0, time-averaged; time above = held time over '
+                     f'{contacts[0].threshold_n:g} N; outside contact = measurements whose latest '
+                     f'recorded force is at or below {contacts[0].contact_level_n:g} N (see '
+                     f'gastro_bags.analysis); a segment = the mean of its channels')
     return lines
 
 

@@ -171,18 +171,11 @@ def test_real_nodes_reply_refuse_and_latch(console, env, tmp_path):
     async def body():
         client = await _client(console)
         try:
-            wanted = ('wave_stop', 'controller', 'estop', 'estop_release')
-            seen: dict = {}
-
             async def all_available() -> bool:
                 state = await (await client.get('/api/state')).json()
-                seen.update({a: state['availability'][a] for a in wanted})
-                return all(seen[a]['available'] for a in wanted)
-            # on failure: why each control was unavailable, and each node's last lines (a
-            # list's repr is cut short by pytest)
-            assert await _wait_until(all_available, 60.0), '\n'.join(
-                [f'{a}: {seen.get(a)}' for a in wanted]
-                + [line for n in nodes for line in n.output().splitlines()[-15:]])
+                wanted = ('wave_stop', 'controller', 'estop', 'estop_release')
+                return all(state['availability'][a]['available'] for a in wanted)
+            assert await _wait_until(all_available, 60.0), [n.output() for n in nodes]
             state = await (await client.get('/api/state')).json()
             assert state['availability']['record_start'] == {
                 'available': False, 'reason': 'node /gastro/recorder is not running'}
@@ -279,3 +272,62 @@ def test_a_port_in_use_is_one_line(env, tmp_path):
                              'port:=70000'], env=env, timeout_s=60.0)
     assert bad.returncode == 2 and '-p port:=70000: must be in 0 .. 65535' in bad.stderr, \
         bad.stderr
+
+
+def test_the_contact_force_reaches_the_websocket_live(console, env, tmp_path):
+    # the sensors node on the register-level fakes, ma1 with a force sensor on a fake ADS1115
+    # whose bridge volts follow a control file: <ch>/contact_force over DDS -> the console's
+    # bridge -> the WebSocket frames the page plots (static/console.js 'contact-plot')
+    import json
+    from pathlib import Path
+
+    import yaml
+
+    from gastro_description.rig import default_rig_file
+    document = yaml.safe_load(Path(default_rig_file()).read_text())
+    document['/**']['ros__parameters']['rig']['channels']['ma1']['force_sensor'] = {
+        'adc_address': 72, 'positive': 'ain0', 'negative': 'gnd', 'full_scale_v': 4.096,
+        'rate_sps': 860, 'newtons_per_volt': 2.0, 'zero_v': 0.5}
+    rig_file = tmp_path / 'rig_with_force.yaml'
+    rig_file.write_text(yaml.safe_dump(document))
+    control = tmp_path / 'bus.json'
+    control.write_text(json.dumps({'force_n': {'ma1': 1.25}}))
+    sensors = NodeProcess('gastro_sensors', 'sensors', *NS, '-p', f'rig_file:={rig_file}',
+                          '-p', 'rate_hz:=50.0', '-p', f'bus:=fake:control_file={control}',
+                          env=env, log_path=tmp_path / 'sensors.log')
+
+    async def body():
+        client = await _client(console)
+        try:
+            layout = await (await client.get('/api/layout')).json()
+            assert 'ma1' in layout['channels']
+            ws = await client.ws_connect('/ws')
+            assert (await ws.receive_json(timeout=10))['type'] == 'layout'
+
+            async def latest_contact(wanted: float, timeout_s: float) -> dict:
+                deadline = time.monotonic() + timeout_s
+                frame = {}
+                while time.monotonic() < deadline:
+                    frame = await ws.receive_json(timeout=10)
+                    values = [v for v in frame.get('lines', {}).get('ma1/contact', ())
+                              if v is not None]
+                    if values and abs(values[-1] - wanted) <= 1e-3:
+                        return frame
+                raise AssertionError(f'ma1/contact never read {wanted} N: '
+                                     f'{frame.get("lines", {}).get("ma1/contact")}; '
+                                     f'{sensors.output()[-2000:]}')
+            frame = await latest_contact(1.25, 60.0)
+            # a channel without a force sensor (nor an estimator running) draws nothing
+            assert all(v is None for v in frame['lines'].get('pa1/contact', ()))
+            # live: the console follows the force as it changes
+            control.write_text(json.dumps({'force_n': {'ma1': 0.5}}))
+            await latest_contact(0.5, 30.0)
+            await ws.close()
+        finally:
+            await client.close()
+
+    sensors.start()
+    try:
+        asyncio.run(body())
+    finally:
+        sensors.stop()

@@ -18,6 +18,16 @@ Pure module (no rclpy). Definitions (printed beside every figure by the analysis
   hold and its figures would measure resting, not tracking. In a run where some channel's
   reference moves, a channel whose reference never leaves its hold has no window and no
   figures; in a run where none moves (a hold, a regulation test) every channel has the run's.
+* **Outside contact**: a measurement whose latest recorded contact force is at or below
+  :data:`CONTACT_LEVEL_N` (0.05 N); the tracking RMSE outside contact takes those, against the
+  unshaped reference. One definition for the bag analysis and the simulator's benches, from
+  the recorded force: an operator's analysis has only that, never the true force to test for
+  zero. Not the force threshold: a ring that yields to a sample (the admittance laws engage at
+  half the threshold) is in contact below it, and counting its yield as tracking error charges
+  the admittance for doing its job. 0.05 N is a tenth of the default 0.5 N threshold, 200
+  codes of the ADS1115 force channel of docs/contact.md and well above a strain-gauge bridge's
+  mN noise; a contact-force estimate whose free-motion error is larger makes free motion count
+  as contact (fewer measurements outside contact, which the figures count).
 """
 
 from __future__ import annotations
@@ -27,8 +37,16 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+#: the recorded contact force (N) at or below which a measurement is outside contact (the
+#: module docstring says why this level)
+CONTACT_LEVEL_N = 0.05
+OUTSIDE_CONTACT_DEFINITION = ('outside contact = measurements whose latest recorded contact '
+                              'force is at or below the contact level (gastro_control.metrics)')
+
 __all__ = [
+    'CONTACT_LEVEL_N',
     'CONTROL_NORM_DEFINITION',
+    'OUTSIDE_CONTACT_DEFINITION',
     'RMSE_DEFINITION',
     'WAVE_ONSET_TOLERANCE_M',
     'WINDOW_DEFINITION',

@@ -33,6 +33,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,8 @@ ROOT = Path(__file__).resolve().parents[3]
 SAMPLES = ('gelatin_regular', 'gelatin_irregular', 'balloon')
 #: issue 27's goals, as changes against the law alone: mean force, time above, RMSE outside
 GOALS = (-0.40, -0.40, 0.10)
+GRAPH_FORCE = {'sensor': 'the sim node\'s force sensors (ADS1115 codes)',
+               'estimate': 'the contact_force node (the estimate)'}
 ANCHOR = 'anchor (Soft Robotics 2025, FT-SDRE): mean force -11..-38 %, time above -35..-39 %'
 
 
@@ -152,90 +155,138 @@ def _sim_file(sample: str, out: Path) -> Path:
     return path
 
 
-def graph_run(rig_file: str | None, sample: str, law: str, out: Path, *,
-              duration_s: float) -> Path:
-    """One lockstep graph run; the bag's path."""
+#: a force sensor on every channel for ``--graph --force sensor``: a bridge amplifier's 0.5 V
+#: zero and 2 N/V on an ADS1115 input (4.096 V range: -9.2..7.2 N, 0.25 mN a code), four
+#: inputs to a chip; the sim node reads them as the sensors node would (gastro_sim.force_sensor)
+FORCE_SENSOR = {'negative': 'gnd', 'full_scale_v': 4.096, 'rate_sps': 860,
+                'newtons_per_volt': 2.0, 'zero_v': 0.5}
+
+
+def force_sensor_rig_file(base: str | None, out: Path) -> Path:
+    """``base`` (the installed rig file by default) with a ``force_sensor`` on every channel."""
+    import yaml
+
+    from gastro_description.rig import default_rig_file
+
+    source = Path(base or default_rig_file())
+    document = yaml.safe_load(source.read_text(encoding='utf-8'))
+    channels = document['/**']['ros__parameters']['rig']['channels']
+    for index, name in enumerate(channels['names']):
+        channels[name]['force_sensor'] = {'adc_address': 0x48 + index // 4,
+                                          'positive': f'ain{index % 4}', **FORCE_SENSOR}
+    path = out / f'{source.stem}_force_sensors.yaml'
+    path.write_text(yaml.safe_dump(document, sort_keys=False), encoding='utf-8')
+    load_rig(path)      # refused here, with its key, rather than by three nodes at once
+    return path
+
+
+def _run_graph(command: list[str]) -> None:
+    subprocess.run(command, check=True, env=os.environ.copy())
+
+
+def graph_run(sample: str, law: str, out: Path, *, duration_s: float, force: str,
+              rig_file: str | None, run: Callable[[list[str]], None] = _run_graph) -> Path:
+    """One lockstep graph run; the bag's path. ``force``: ``sensor`` (``rig_file`` has a
+    force sensor on every channel: the sim node publishes ``<ch>/contact_force`` as the sensors
+    node does, and reads the same file, whose plant is the shipped one) or ``estimate`` (the
+    ``contact_force`` node on ``rig_file``, an identified one; the sim on the shipped rig).
+    ``run`` runs the ``scripts/launch.sh`` command (and raises if it fails)."""
     config = load_sim_config()
-    bag = out / f'{sample}_{law}_bag'
-    params = out / f'{sample}_{law}.yaml'
+    bag = out / f'{sample}_{law}_{force}_bag'
+    params = out / f'{sample}_{law}_{force}.yaml'
     rig_line = f'    rig_file: "{rig_file}"\n' if rig_file else ''
-    params.write_text(
-        '/**/sim:\n  ros__parameters:\n'
-        f'    sim_file: "{_sim_file(sample, out)}"\n    max_duration_s: {duration_s}\n'
-        f'/**/controller:\n  ros__parameters:\n    controller: "{law}"\n{rig_line}'
-        '/**/contact_force:\n  ros__parameters:\n'
-        f'    sensor_filter_cutoff_hz: {config.sensor.filter_cutoff_hz}\n'
-        f'    sensor_filter_order: {config.sensor.filter_order}\n{rig_line}'
-        f'/**/recorder:\n  ros__parameters:\n    output: "{bag}"\n', encoding='utf-8')
+    text = ('/**/sim:\n  ros__parameters:\n'
+            f'    sim_file: "{_sim_file(sample, out)}"\n    max_duration_s: {duration_s}\n'
+            + (rig_line if force == 'sensor' else '')
+            + f'/**/controller:\n  ros__parameters:\n    controller: "{law}"\n{rig_line}'
+            f'/**/recorder:\n  ros__parameters:\n    output: "{bag}"\n')
+    nodes = ['gastro_bags:recorder', 'gastro_sim:sim', 'gastro_sequencer:sequencer',
+             'gastro_control:controller']
+    if force == 'estimate':
+        text += ('/**/contact_force:\n  ros__parameters:\n'
+                 f'    sensor_filter_cutoff_hz: {config.sensor.filter_cutoff_hz}\n'
+                 f'    sensor_filter_order: {config.sensor.filter_order}\n{rig_line}')
+        nodes.append('gastro_control:contact_force')
+    params.write_text(text, encoding='utf-8')
     command = [str(ROOT / 'scripts' / 'launch.sh'), '--ready', 'recorder',
                '--params', str(ROOT / 'config' / 'sim_graph.yaml'), '--params', str(params),
-               '--until', 'sim', '--log-dir', str(out / f'{sample}_{law}_log'), '--',
-               'gastro_bags:recorder', 'gastro_sim:sim', 'gastro_sequencer:sequencer',
-               'gastro_control:controller', 'gastro_control:contact_force']
-    subprocess.run(command, check=True, env=os.environ.copy())
+               '--until', 'sim', '--log-dir', str(out / f'{sample}_{law}_{force}_log'), '--',
+               *nodes]
+    run(command)
     return bag
 
 
-def bag_figures(bag: Path, rig, *, skip_s: float, channels: list[str] | None = None
-                ) -> dict[str, tuple[float, float, float]]:
-    """Per channel the sample touched (or each of ``channels``): (mean force, time above,
-    RMSE outside contact)."""
+def true_contact_force(bag: Path, namespace: str, channels: tuple[str, ...]) -> dict:
+    """The simulator's true push per channel from ``sim/contact_force``, as analysis series."""
     from gastro_bags.bag_reader import BagFiles
-    from gastro_bags.bagdata import load_bag
+    from gastro_bags.bagdata import Series
     from gastro_bags.typesupport import jazzy_typestore
 
-    data = load_bag(bag, channels=rig.channel_names)
     typestore = jazzy_typestore()
+    topic = f'{namespace}/sim/contact_force'
     stamps, forces = [], []
-    topic = f'{data.namespace}/sim/contact_force'
     for _, _, raw in BagFiles(bag).messages({topic}):
         msg = typestore.deserialize_cdr(raw, 'sensor_msgs/msg/JointState')
         stamps.append(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
-        forces.append(np.asarray(msg.effort, dtype=float))
+        forces.append([msg.effort[list(msg.name).index(name)] for name in channels])
     if not stamps:
         raise SystemExit(f'{bag}: no {topic}')
-    stamps = np.asarray(stamps)
-    forces = np.asarray(forces)
-    start = stamps[0] + skip_s
-    reference = data.reference
+    stamps, forces = np.asarray(stamps), np.asarray(forces, dtype=float)
+    return {name: Series(stamps, forces[:, j]) for j, name in enumerate(channels)}
+
+
+def bag_figures(bag: Path, rig, *, skip_s: float, force: str,
+                channels: list[str] | None = None) -> dict[str, tuple[float, float, float]]:
+    """Per channel the sample touched (or each of ``channels``): (mean force, time above,
+    RMSE outside contact), by ``gastro_bags.analysis`` on the bag. ``sensor``: from the
+    recorded ``<ch>/contact_force`` (the measured force, what an operator's analysis has);
+    ``estimate``: the recorded force is the estimate, so the simulator's true push
+    (``sim/contact_force``) stands in its place, as a force sensor beside it would."""
+    from dataclasses import replace
+
+    from gastro_bags.analysis import analyze_run
+    from gastro_bags.bagdata import load_bag
+
+    data = load_bag(bag, channels=rig.channel_names)
+    if force == 'estimate':
+        data = replace(data, contact_force=true_contact_force(bag, data.namespace,
+                                                              rig.channel_names))
+    missing = [name for name in rig.channel_names if name not in data.contact_force]
+    if missing:
+        raise SystemExit(f'{bag}: no contact force recorded for {", ".join(missing)}')
+    threshold = rig.admittance.force_threshold_n
+    figures = analyze_run(data, rig, transient_s=skip_s, contact_threshold_n=threshold).figures
     found = {}
-    for j, name in enumerate(rig.channel_names):
-        series = data.displacement[name]
-        inside = series.stamps_s >= start
-        t, measured = series.stamps_s[inside], series.values[inside]
-        # the force and the reference's first point at each displacement stamp
-        index = np.clip(np.searchsorted(stamps, t), 0, stamps.size - 1)
-        exact = np.abs(stamps[index] - t) < 1e-6
-        force = np.maximum(forces[index, j], 0.0)
-        column = reference.joint_names.index(name)
-        ref = np.interp(t, reference.stamps_s, reference.positions_m[:, 0, column])
-        keep = exact & np.isfinite(measured)
-        force, error = force[keep], (measured - ref)[keep]
-        if (name not in channels) if channels is not None else not (force > 0.0).any():
-            continue
-        dt = float(np.median(np.diff(t[keep])))
-        outside = force <= 0.0
-        found[name] = (float(np.mean(force)),
-                       float(np.sum(force > rig.admittance.force_threshold_n) * dt),
-                       float(np.sqrt(np.mean(error[outside] ** 2)) * 1e3) if outside.any()
-                       else math.nan)
+    for channel in figures.channels:
+        contact = channel.contact
+        if contact is None:
+            raise SystemExit(f'{bag}: {channel.channel}: no contact force in the window')
+        wanted = (channel.channel in channels) if channels is not None else \
+            contact.peak_force_n > 0.0
+        if wanted:
+            found[channel.channel] = (contact.mean_force_n, contact.time_above_s,
+                                      contact.rmse_outside_contact_mm)
     return found
 
 
 def graph_compare(rig, rig_file: str | None, sample: str, law: str, out: Path, *,
-                  duration_s: float, skip_s: float
+                  duration_s: float, skip_s: float, force: str,
+                  run: Callable[[list[str]], None] = _run_graph
                   ) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """:func:`compare` in the node graph: two lockstep runs (their bags reused when there)."""
     figures: dict[str, dict[str, tuple[float, float, float]]] = {}
     for name in (law, f'admittance_{law}'):
-        bag = out / f'{sample}_{name}_bag'
+        bag = out / f'{sample}_{name}_{force}_bag'
         if not (bag / 'metadata.yaml').is_file():
-            bag = graph_run(rig_file, sample, name, out, duration_s=duration_s)
+            bag = graph_run(sample, name, out, duration_s=duration_s, force=force,
+                            rig_file=rig_file, run=run)
         # the channels the sample touches under the law alone, for both runs
-        figures[name] = bag_figures(bag, rig, skip_s=skip_s,
+        figures[name] = bag_figures(bag, rig, skip_s=skip_s, force=force,
                                     channels=list(figures[law]) if figures else None)
     alone, shaped = figures[law], figures[f'admittance_{law}']
     channels = list(alone)
+    if not channels:
+        raise SystemExit(f'{sample}: {law} alone never touched the sample in the graph')
     return (np.mean([alone[n] for n in channels], axis=0),
             np.mean([shaped[n] for n in channels], axis=0), channels)
 
@@ -264,6 +315,13 @@ def main(argv: list[str] | None = None) -> int:
         args.rig_file = args.identify
     rig_file = str(Path(args.rig_file).resolve()) if args.rig_file else None
     rig = load_rig(rig_file)
+    graph_rig_file = rig_file
+    if args.graph:
+        out = Path(args.graph).resolve()
+        out.mkdir(parents=True, exist_ok=True)
+        if args.force == 'sensor':
+            graph_rig_file = str(force_sensor_rig_file(rig_file, out))
+            rig = load_rig(graph_rig_file)
     identified = sum(channel.identified is not None for channel in rig.channels)
     settings = rig.admittance
     print(f'admittance (rig file {rig.source}): threshold {settings.force_threshold_n:g} N, '
@@ -278,17 +336,17 @@ def main(argv: list[str] | None = None) -> int:
     for sample in args.samples:
         for law in args.laws:
             if args.graph:
-                out = Path(args.graph).resolve()
-                out.mkdir(parents=True, exist_ok=True)
                 alone, shaped, channels = graph_compare(
-                    rig, rig_file, sample, law, out, duration_s=args.duration, skip_s=args.skip)
+                    rig, graph_rig_file, sample, law, out, duration_s=args.duration,
+                    skip_s=args.skip, force=args.force)
             else:
                 alone, shaped, channels = compare(rig, sample, law, duration_s=args.duration,
                                                   skip_s=args.skip, force=args.force)
             rows.append((sample, law, alone, shaped, channels))
             print(table_lines(rows[-1:], settings.force_threshold_n)[-3], flush=True)
-    print(('graph (lockstep, each node its own process; the contact_force node feeds the '
-           'controller):\n' if args.graph else '')
+    print((f'graph (lockstep, each node its own process; the controller fed '
+           f'<ch>/contact_force from {GRAPH_FORCE[args.force]}; figures by gastro_bags '
+           'analysis from the bags):\n' if args.graph else '')
           + '\n'.join(table_lines(rows, settings.force_threshold_n)))
     return 0 if all(goals_met(alone, shaped) for _, _, alone, shaped, _ in rows) else 1
 

@@ -18,6 +18,7 @@ from typing import Protocol
 import numpy as np
 
 from gastro_control.metrics import (
+    CONTACT_LEVEL_N,
     channel_windows,
     control_norm,
     control_rms,
@@ -88,13 +89,17 @@ class BatchResult:
     contact_force_n: np.ndarray | None = None
 
     def contact_figures(self, *, threshold_n: float, skip_s: float = 0.0,
-                        contact_level_n: float = 0.0, channels: Sequence[str] | None = None
+                        contact_level_n: float = CONTACT_LEVEL_N,
+                        channels: Sequence[str] | None = None
                         ) -> dict[str, tuple[float, float, float]]:
         """Per channel the sample touches (or each of ``channels``), over the window after
-        ``skip_s``: (mean contact
-        force (N, time average), time above ``threshold_n`` (s), tracking RMSE outside
-        contact (mm: the samples whose force is at or below ``contact_level_n``, against the
-        unshaped reference)), from :attr:`contact_force_n`."""
+        ``skip_s``: (mean contact force (N, time average), time above ``threshold_n`` (s),
+        tracking RMSE outside contact (mm, against the unshaped reference)), from
+        :attr:`contact_force_n` (what a force sensor on the sensed RiSPA measures).
+
+        Outside contact is where the force is at or below ``contact_level_n``: the definition
+        of :mod:`gastro_bags.analysis` (its docstring says why; an operator's analysis has
+        only the recorded force, never a true zero to test against)."""
         if self.contact_force_n is None:
             raise BatchError('this run recorded no contact force')
         inside = self.t_s >= self.t_s[0] + skip_s - 1e-9
@@ -102,8 +107,7 @@ class BatchResult:
         found = {}
         for j, name in enumerate(self.channel_names):
             force = np.maximum(self.contact_force_n[inside, j], 0.0)
-            if (name not in channels) if channels is not None else \
-                    not (force > contact_level_n).any():
+            if (name not in channels) if channels is not None else not (force > 0.0).any():
                 continue
             outside = force <= contact_level_n
             error = (self.measured_m[inside, j] - self.reference_m[inside, j])[outside]

@@ -7,7 +7,11 @@ Thin shell over :class:`gastro_sim.simulator.Simulator`. Topics (relative, run i
 * publishes ``<ch>/displacement`` (Range, sensor QoS, metres, stamped at the measurement, the
   same fields as gastro_sensors), ``/clock``, ``sim/true_state`` (JointState: the channels'
   sensed RiSPAs first, then the unsensed RiSPAs as ``rispa<i>``; position m, velocity m/s,
-  effort = the true pneumatic force N) and ``/diagnostics``.
+  effort = the true pneumatic force N) and ``/diagnostics``; with a sample in the lumen
+  ``sim/contact_force`` (JointState effort: its true push on each channel's sensed RiSPA, N);
+  where the rig file gives a channel a ``force_sensor``, ``<ch>/contact_force``
+  (WrenchStamped, as the sensors node publishes it: the true push read through the sensor's
+  calibration and its ADS1115's 16-bit code, :mod:`gastro_sim.force_sensor`).
 
 Modes (parameter ``mode``):
 
@@ -36,6 +40,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import rclpy
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -69,9 +74,15 @@ from gastro_ros.parameters import ParameterSpec, declare_parameters
 from gastro_ros.qos import COMMAND_QOS, REFERENCE_QOS, SENSOR_QOS, STATE_QOS, publisher_events
 from gastro_ros.spin import NodeStartupError, declare_rig, spin_node
 from gastro_ros.stamps import ns_to_s, s_to_ns
-from gastro_ros.topics import displacement_topic, pressure_cmd_topic, vacuum_cmd_topic
+from gastro_ros.topics import (
+    contact_force_topic,
+    displacement_topic,
+    pressure_cmd_topic,
+    vacuum_cmd_topic,
+)
 from gastro_sim.config import PLANTS, SimConfig, SimConfigError, load_sim_config
 from gastro_sim.faults import REGULATOR_FAILURE_MODES, FaultError, Faults, parse_channel_list
+from gastro_sim.force_sensor import measured_force_n
 from gastro_sim.simulator import CommandError, Simulator
 
 __all__ = ['MODES', 'PARAMETERS', 'SimNode', 'main']
@@ -211,6 +222,10 @@ class SimNode(Node):
         # <ch>/contact_force, measured or estimated, never this)
         self._contact_pub = (self.create_publisher(JointState, 'sim/contact_force', STATE_QOS)
                              if self._config.contact.sample != 'none' else None)
+        # the rig file's force sensors, read as the sensors node reads them (in its place)
+        self._force_sensors = [(j, channel.force_sensor, self.create_publisher(
+            WrenchStamped, contact_force_topic(channel.name), SENSOR_QOS))
+            for j, channel in enumerate(self._rig.channels) if channel.force_sensor is not None]
         self._range_templates = [self._range_template(name) for name in self._names]
         # 14 commands arrive per step: take them as one burst (see BurstSubscriptions), and in
         # lockstep wait for the rest of the step's commands right there.
@@ -510,14 +525,26 @@ class SimNode(Node):
         assert self._sim is not None
         measurement = self._sim.measure()
         stamp_ns = _stamp_ns(stamp_s)
+        truth = self._sim.true_state()
+        sensed = [c.sensed_rispa - 1 for c in self._rig.channels]
+        # the force sensors before the displacements: a controller that ticks on a measurement
+        # set has its step's force then (the sensors node's sweep reads both alike)
+        if self._force_sensors:
+            stamp = WrenchStamped().header.stamp
+            stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+            for j, sensor, publisher in self._force_sensors:
+                message = WrenchStamped()
+                message.header.stamp = stamp
+                message.header.frame_id = f'{self._names[j]}_force'
+                message.wrench.force.x = measured_force_n(
+                    sensor, float(truth.contact_force_n[sensed[j]]))
+                publisher.publish(message)
         # Serialized here (see gastro_ros.cdr): 8 messages per lockstep step.
         for j, publisher in enumerate(self._range_pubs):
             if not measurement.available[j]:
                 continue
             publisher.publish(encode_range(
                 stamp_ns, range_m=float(measurement.position_m[j]), **self._range_templates[j]))
-        truth = self._sim.true_state()
-        sensed = [c.sensed_rispa - 1 for c in self._rig.channels]
         others = [i for i in range(len(truth.position_m)) if i not in sensed]
         order = sensed + others
         self._true_pub.publish(encode_joint_state(
