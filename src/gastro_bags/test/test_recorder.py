@@ -54,6 +54,7 @@ class Graph:
         self.references = 0
         self.big_references = 0
         self.big_after = big_reference_after_s
+        self._big: JointTrajectory | None = None
         self.started = time.monotonic()
         self.timer = self.node.create_timer(0.005, self._tick)
 
@@ -66,16 +67,11 @@ class Graph:
         self.published += 1
         self.published_at.append(time.monotonic())
         if self.published % 5 == 0:
-            points = 1
-            if self.big_after is not None and time.monotonic() - self.started > self.big_after:
-                points = 400  # ~70 kB per message: MB/s into the bag
-                self.big_references += 1
-            trajectory = JointTrajectory(joint_names=['pa1'] * 7)
+            big = self.big_after is not None and time.monotonic() - self.started > self.big_after
+            trajectory = self._big_trajectory() if big else JointTrajectory(
+                joint_names=['pa1'] * 7, points=[self._point()])
+            self.big_references += big
             trajectory.header.stamp = message.header.stamp
-            trajectory.points = [JointTrajectoryPoint(positions=[0.006] * 7,
-                                                      velocities=[0.0] * 7,
-                                                      accelerations=[0.0] * 7)
-                                 for _ in range(points)]
             self.reference.publish(trajectory)
             self.references += 1
         if self.published % 100 == 0:
@@ -84,6 +80,26 @@ class Graph:
             array.status = [DiagnosticStatus(name='fake', message='ok')]
             self.diagnostics.publish(array)
             self.outside.publish(String(data='not recorded'))
+
+    def arm_big_references(self, *, after_s: float) -> None:
+        """Big references from ``after_s`` on: armed once the recorder is there, since its
+        start-up can take longer than that at load and a big one would then be its first."""
+        self.started = time.monotonic()
+        self.big_after = after_s
+
+    @staticmethod
+    def _point() -> JointTrajectoryPoint:
+        return JointTrajectoryPoint(positions=[0.006] * 7, velocities=[0.0] * 7,
+                                    accelerations=[0.0] * 7)
+
+    def _big_trajectory(self) -> JointTrajectory:
+        # One message larger than the 1.5 MB file limit (10,000 points, ~1.75 MB): the first
+        # one the recorder writes fills its "disk", whatever the publishing rate. Smaller ones
+        # had to add up within one 1 s split, which a fake starved at load 28 never managed.
+        if self._big is None:
+            self._big = JointTrajectory(joint_names=['pa1'] * 7,
+                                        points=[self._point() for _ in range(10_000)])
+        return self._big
 
     def spin(self, seconds: float):
         deadline = time.monotonic() + seconds
@@ -102,12 +118,12 @@ class Graph:
                         timeout_s=timeout_s, spin=lambda t: self.executor.spin_once(
                             timeout_sec=t))
 
-    def fill_until(self, predicate, *, big_references: int = 400,
+    def fill_until(self, predicate, *, big_references: int = 20,
                    timeout_s: float = 600.0) -> bool:
-        """Spin until ``predicate()``, or until ``big_references`` more big references (~70 kB
-        each: 400 are ~28 MB, ~19x the 1.5 MB limit) were sent without it: bounded by data, not
-        by wall time, since on a loaded machine this node's 5 ms timer runs late
-        (``timeout_s`` only stops a run that sends nothing at all)."""
+        """Spin until ``predicate()``, or until ``big_references`` more big references (each
+        one past the 1.5 MB limit on its own) were sent without it: bounded by data, not by wall
+        time, since on a loaded machine this node's 5 ms timer runs late (``timeout_s`` only
+        stops a run that sends nothing at all)."""
         limit = self.big_references + big_references
         deadline = time.monotonic() + timeout_s
         while not predicate():
@@ -238,7 +254,10 @@ def test_wall_time_receive_stamps_are_the_middlewares_not_the_poll(env, graph, t
     process = recorder(env, bag, 'poll_period_s:=0.05', log=tmp_path / 'recorder.log').start()
     try:
         assert graph.wait_recorder(process), process.output()
-        graph.spin(1.5)
+        # 300 displacements (1.5 s at 200 Hz), counted: at load the fake's timer runs late
+        first = graph.published
+        assert wait_for(lambda: graph.published - first >= 300, timeout_s=120.0,
+                        spin=lambda t: graph.spin(t))
     finally:
         code = process.stop(signal.SIGINT)
     assert code == 0, process.output()
@@ -281,7 +300,11 @@ def test_sim_time_nothing_stamped_before_the_first_clock(env, graph, tmp_path):
         # matched both ways with /clock = 0 on the wire: all of this must be held
         assert wait_for(lambda: 'recording /clock ' in process.output(), timeout_s=30.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t))
-        graph.spin(1.0)
+        # 150 displacements on /clock = 0 (bounded by data: at load 37 this fake's 5 ms timer
+        # sent fewer than 100 in 1 s)
+        matched = graph.published
+        assert wait_for(lambda: graph.published >= matched + 150, timeout_s=120.0,
+                        spin=lambda t: graph.executor.spin_once(timeout_sec=t))
         held_before = graph.published
         sim_ns[0] = start_ns
         assert wait_for(lambda: 'clock started at' in process.output(), timeout_s=30.0,
@@ -323,12 +346,21 @@ def test_sim_time_nothing_stamped_before_the_first_clock(env, graph, tmp_path):
           's), none dropped, no log_time 0')
 
 
-def _closed_splits(bag: Path) -> list[str]:
+def _metadata(bag: Path) -> dict:
     try:
-        info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        return yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     except (OSError, yaml.YAMLError, KeyError, TypeError):
-        return []  # not written yet (or being replaced: the rename is atomic, the read is not)
-    return list(info['relative_file_paths'])
+        return {}  # not written yet (or being replaced: the rename is atomic, the read is not)
+
+
+def _closed_splits(bag: Path) -> list[str]:
+    return list(_metadata(bag).get('relative_file_paths', []))
+
+
+def _closed_count(bag: Path, topic: str) -> int:
+    """Messages of ``topic`` in the closed splits, as metadata.yaml lists them."""
+    return sum(t['message_count'] for t in _metadata(bag).get('topics_with_message_count', [])
+               if t['topic_metadata']['name'] == topic)
 
 
 def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
@@ -339,7 +371,12 @@ def test_sigkill_loses_at_most_the_open_split(env, graph, tmp_path):
     process = recorder(env, bag, 'split_duration_s:=1.0').start()
     try:
         assert graph.wait_recorder(process), process.output()
-        assert wait_for(lambda: len(_closed_splits(bag)) >= 2, timeout_s=60.0,
+        # Two splits closed after the recorder took displacements: splits holding only what
+        # came before the match (diagnostics, run info) would leave nothing to check. A
+        # loaded machine can close two of those before discovery ends (seen: 2.5 s).
+        matched_at = len(_closed_splits(bag))
+        assert wait_for(lambda: len(_closed_splits(bag)) >= matched_at + 2
+                        and _closed_count(bag, DISPLACEMENT) > 0, timeout_s=60.0,
                         spin=lambda t: graph.executor.spin_once(timeout_sec=t)), \
             process.output()
         os.killpg(process.process.pid, signal.SIGKILL)
@@ -462,13 +499,13 @@ def _call(fake: Graph, client, request):
 
 
 def test_disk_full_without_restart_stops_cleanly_keeping_closed_splits(env, tmp_path):
-    fake = Graph(env, big_reference_after_s=3.0)
+    fake = Graph(env)
     bag = tmp_path / 'bag'
     process = _prlimit_recorder(env, bag, tmp_path / 'log', 'restart_on_failure:=false')
     try:
         process.start()
         assert fake.wait_recorder(process)
-        fake.started = time.monotonic()  # big messages from 3 s after the recorder is there
+        fake.arm_big_references(after_s=3.0)
         assert fake.fill_until(lambda: not process.running()), \
             f'the recorder did not stop after {fake.big_references} big references'
     finally:
@@ -543,7 +580,7 @@ def test_disk_full_records_again_into_a_new_bag(env, tmp_path):
     # /diagnostics until acknowledged, and bag-2's run info says what it continues
     from std_srvs.srv import Trigger
 
-    fake = Graph(env, big_reference_after_s=3.0)
+    fake = Graph(env)
     statuses = _recorder_statuses(fake)
     acknowledge = fake.node.create_client(Trigger, '/gastro/recorder/acknowledge')
     bag = tmp_path / 'bag'
@@ -551,7 +588,7 @@ def test_disk_full_records_again_into_a_new_bag(env, tmp_path):
     try:
         process.start()
         assert fake.wait_recorder(process)
-        fake.started = time.monotonic()
+        fake.arm_big_references(after_s=3.0)
         assert fake.fill_until(lambda: any(name == Status.RECORDER and level == 2 for
                                            name, level, _, _ in statuses)), \
             process.output()[-2000:]
@@ -562,7 +599,11 @@ def test_disk_full_records_again_into_a_new_bag(env, tmp_path):
         assert wait_for(lambda: any(name == Status.RECORDER and level == 0
                                     for name, level, _, _ in statuses[count:]), timeout_s=10.0,
                         spin=lambda t: fake.spin(t))
-        fake.spin(2.5)  # splits closed in the new bag
+        # splits closed in the new bag, holding what the checks below count on (bounded by
+        # data: at load 30 this fake's 5 ms timer published 22 displacements in 2.5 s)
+        assert wait_for(lambda: any(_closed_count(b, DISPLACEMENT) > 50
+                                    for b in tmp_path.glob('bag-*')), timeout_s=120.0,
+                        spin=lambda t: fake.spin(t)), process.output()[-2000:]
         after = [(name, level, message) for name, level, message, _ in statuses[count:]]
         # recording again, and the interruption an ERROR until someone acknowledges it
         assert (Status.RECORDER_INTERRUPTION, 2,

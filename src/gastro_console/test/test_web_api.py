@@ -171,11 +171,18 @@ def test_real_nodes_reply_refuse_and_latch(console, env, tmp_path):
     async def body():
         client = await _client(console)
         try:
+            wanted = ('wave_stop', 'controller', 'estop', 'estop_release')
+            seen: dict = {}
+
             async def all_available() -> bool:
                 state = await (await client.get('/api/state')).json()
-                wanted = ('wave_stop', 'controller', 'estop', 'estop_release')
-                return all(state['availability'][a]['available'] for a in wanted)
-            assert await _wait_until(all_available, 60.0), [n.output() for n in nodes]
+                seen.update({a: state['availability'][a] for a in wanted})
+                return all(seen[a]['available'] for a in wanted)
+            # on failure: why each control was unavailable, and each node's last lines (a
+            # list's repr is cut short by pytest)
+            assert await _wait_until(all_available, 60.0), '\n'.join(
+                [f'{a}: {seen.get(a)}' for a in wanted]
+                + [line for n in nodes for line in n.output().splitlines()[-15:]])
             state = await (await client.get('/api/state')).json()
             assert state['availability']['record_start'] == {
                 'available': False, 'reason': 'node /gastro/recorder is not running'}

@@ -13,9 +13,12 @@ so ``F`` is the pneumatic force less the bellows' own. Three things make that us
 * **The sensor's filter.** The displacement arrives through the sensors node's Butterworth
   low-pass ``H``; the pneumatic force is passed through the same ``H`` so that both sides carry
   the same lag (the nonlinear terms are small and taken on the filtered displacement).
-* **Noise.** The difference is low-passed once more (first order, ``bandwidth_hz``); the rate
-  ``dd/dt`` is the backward difference under the same low-pass, so the rate's noise passes two
-  stages (falling as 1/f beyond the bandwidth, where a single stage would pass it flat).
+* **Noise.** Every term of the balance passes two first-order low-pass stages
+  (``bandwidth_hz``): the rate ``dd/dt`` is the backward difference under the first, the
+  pressure and spring terms pass the first as well, and their difference the second. So the
+  rate's noise falls as 1/f beyond the bandwidth, and every term carries the same lag: a rate
+  term one stage behind the others reads the ring's own motion as force (``0.6 c |dd/dt|`` at
+  1.5 Hz, where FH-SDRE chatters on the identified simulated rig: 0.2-0.7 N).
 * **Honesty.** Every estimate comes with its standard deviation: the measured displacement
   noise through the estimator's own filters (their noise gain for white noise, an upper bound
   for the filtered readings the sensors node publishes), the identified model's 95 %
@@ -59,6 +62,8 @@ __all__ = [
 
 #: ``in_contact`` when the estimate exceeds this many standard deviations (see the module doc)
 CONTACT_Z = 5.0
+#: samples per cutoff period below which the sensor filter model runs substeps per tick
+FILTER_SAMPLES_PER_CUTOFF = 2.5
 #: the envelope's spread on Table 3's k and c for a channel the rig file has not identified
 _NOMINAL_SPREAD = 0.30
 
@@ -187,9 +192,15 @@ class ContactForceEstimator:
         self._lag_sd = field('lag_sd_s')
         self._noise = field('noise_sd_m')
         self._area_sd = field('area_sd_ratio')
+        # The sensor filters at its own rate, which can be far above a slow tick's: where the
+        # tick cannot represent the cutoff (fewer than FILTER_SAMPLES_PER_CUTOFF samples per
+        # cutoff period; at or past Nyquist there is no digital filter at all), the model
+        # filter runs that many substeps per tick on the tick's value.
+        self._filter_substeps = max(1, math.ceil(FILTER_SAMPLES_PER_CUTOFF * sensor.cutoff_hz
+                                                 * self._dt))
         if sensor.cutoff_hz > 0.0:
-            self._sos = signal.butter(sensor.order, sensor.cutoff_hz, fs=1.0 / self._dt,
-                                      output='sos')
+            self._sos = signal.butter(sensor.order, sensor.cutoff_hz,
+                                      fs=self._filter_substeps / self._dt, output='sos')
         else:
             self._sos = None
         self._noise_gain_position, self._noise_gain_rate = self._noise_gains()
@@ -206,6 +217,7 @@ class ContactForceEstimator:
         self._last_y = np.full(n, np.nan)
         self._last_valid_t = np.full(n, -np.inf)
         self._rate = np.zeros(n)
+        self._static = np.zeros(n)
         self._force = np.zeros(n)
         self._sos_state = (None if self._sos is None
                            else np.zeros((n, self._sos.shape[0], 2)))
@@ -228,13 +240,14 @@ class ContactForceEstimator:
         if self._sos is None:
             return value
         # each biquad in transposed direct form II, every channel at once
-        signal_in = value
-        for section, (b0, b1, b2, _, a1, a2) in enumerate(self._sos):
-            z1, z2 = self._sos_state[:, section, 0], self._sos_state[:, section, 1]
-            out = b0 * signal_in + z1
-            self._sos_state[:, section, 0] = b1 * signal_in - a1 * out + z2
-            self._sos_state[:, section, 1] = b2 * signal_in - a2 * out
-            signal_in = out
+        for _substep in range(self._filter_substeps):
+            signal_in = value
+            for section, (b0, b1, b2, _, a1, a2) in enumerate(self._sos):
+                z1, z2 = self._sos_state[:, section, 0], self._sos_state[:, section, 1]
+                out = b0 * signal_in + z1
+                self._sos_state[:, section, 0] = b1 * signal_in - a1 * out + z2
+                self._sos_state[:, section, 1] = b2 * signal_in - a2 * out
+                signal_in = out
         return signal_in
 
     def _noise_gains(self) -> tuple[float, float]:
@@ -245,7 +258,7 @@ class ContactForceEstimator:
         impulse = np.zeros(steps)
         impulse[0] = 1.0
         low_pass = ([1.0 - keep], [1.0, -keep])
-        position = signal.lfilter(*low_pass, impulse)
+        position = signal.lfilter(*low_pass, signal.lfilter(*low_pass, impulse))
         # the rate is low-passed, and then again inside the force balance: two stages
         rate = signal.lfilter(*low_pass, signal.lfilter(
             *low_pass, np.diff(impulse, prepend=0.0) / self._dt))
@@ -306,7 +319,12 @@ class ContactForceEstimator:
         raw_rate = np.where(advancing, (y - self._last_y) / np.maximum(step, 1e-12), 0.0)
         self._rate = np.where(advancing, keep * self._rate + (1.0 - keep) * raw_rate,
                               np.where(fresh, 0.0, self._rate))
-        balance = pneumatic_seen - spring - self._c * self._rate
+        # the static terms pass the first low-pass too, so that every term of the balance has
+        # passed the same two stages (the rate's first stage is its own): a rate term one stage
+        # behind the pressure and the spring reads the ring's motion as force
+        self._static = np.where(advancing, keep * self._static + (1.0 - keep) * (
+            pneumatic_seen - spring), np.where(fresh, 0.0, self._static))
+        balance = self._static - self._c * self._rate
         self._force = np.where(advancing, keep * self._force + (1.0 - keep) * balance,
                                np.where(fresh, 0.0, self._force))
         self._started = self._started | valid

@@ -32,14 +32,15 @@ def _command(t):
     return 45000.0 * math.sin(2 * math.pi * 0.05 * t) + 15000.0
 
 
-def _simulate(force_of_t, duration_s: float, *, noise_sd_m: float, seed: int = 3):
+def _simulate(force_of_t, duration_s: float, *, noise_sd_m: float, seed: int = 3,
+              command=_command):
     """The channel as an ODE (no mass: its pole is far beyond 200 Hz), integrated by Radau."""
     m = MODEL
     tau1 = 0.5 * (m.lag_s + math.sqrt(m.lag_s ** 2 - 4 * m.lag_product_s2))
     tau2 = m.lag_product_s2 / tau1
 
     def effective(t):
-        u = _command(t - m.dead_time_s) if t >= m.dead_time_s else 0.0
+        u = command(t - m.dead_time_s) if t >= m.dead_time_s else 0.0
         return u if u >= 0.0 else m.vacuum_gain * u
 
     def rhs(t, state):
@@ -60,7 +61,7 @@ def _simulate(force_of_t, duration_s: float, *, noise_sd_m: float, seed: int = 3
     zi = signal.sosfilt_zi(sos) * displacement[0]
     measured = signal.sosfilt(sos, displacement, zi=zi)[0]
     measured = measured + np.random.default_rng(seed).normal(0.0, noise_sd_m, measured.shape)
-    return times, np.array([_command(t) for t in times]), measured
+    return times, np.array([command(t) for t in times]), measured
 
 
 def _estimate(times, commands, measured, *, noise_sd_m: float):
@@ -107,6 +108,25 @@ def test_free_motion_never_reads_as_contact() -> None:
     assert np.std(forces[settled]) == pytest.approx(np.median(sds[settled]), rel=0.2)
 
 
+def test_a_fast_motion_is_not_read_as_force() -> None:
+    # A law that chatters (FH-SDRE on the identified simulated rig swings its command by
+    # +-40 kPa at ~1.5 Hz): the damper's force c dd/dt is then large and fast. Every term of the
+    # balance has to pass the same filters, or the motion reads as force (a rate term one
+    # low-pass stage behind the pressure left an error of ~0.6 c |dd/dt| here).
+    def chatter(t):
+        return _command(t) + 30000.0 * math.sin(2 * math.pi * 1.5 * t)
+
+    times, commands, measured = _simulate(lambda t: 0.0, 30.0, noise_sd_m=2e-5, seed=5,
+                                          command=chatter)
+    forces, sds, contact = _estimate(times, commands, measured, noise_sd_m=2e-5)
+    settled = times > 8.0
+    rate = np.gradient(measured, DT)[settled]
+    # the motion is fast: the damper alone carries over 1.5 N (rms) of the balance
+    assert MODEL.damping_ns_per_m * np.sqrt(np.mean(rate ** 2)) > 1.5
+    assert np.sqrt(np.mean(forces[settled] ** 2)) < 0.1
+    assert not contact[settled].any()
+
+
 def test_a_missing_reading_restarts_its_channel_without_a_spike() -> None:
     estimator = ContactForceEstimator((MODEL, MODEL), nominal_dt_s=DT,
                                       sensor=SensorFilter(0.0, 2))
@@ -134,3 +154,30 @@ def test_a_wrong_input_is_refused_by_name() -> None:
         estimator.update(0.0, DT, np.zeros(2), np.zeros(1))
     with pytest.raises(ValueError, match='dt >= 0'):
         estimator.update(0.0, -DT, np.zeros(1), np.zeros(1))
+
+
+@pytest.mark.parametrize('tick_hz', [20.0, 18.4])
+def test_a_tick_slower_than_twice_the_sensor_cutoff_still_recovers_the_force(tick_hz) -> None:
+    # A controller at 20 Hz (or a loaded one whose first ticks came at 18.4 Hz) beside a
+    # sensor filtering at 10 Hz at its own rate: the tick cannot hold that filter as a digital
+    # one (it crashed the controller: scipy refused a cutoff at or past Nyquist). The same
+    # scipy-integrated channel, sampled at the tick, must still give the squeeze's force.
+    times, commands, measured = _simulate(_squeeze, 40.0, noise_sd_m=2e-5)
+    tick_dt = 1.0 / tick_hz
+    picked = np.unique(np.round(np.arange(0.0, 40.0, tick_dt) / DT).astype(int))
+    picked = picked[picked < len(times)]
+    estimator = ContactForceEstimator((MODEL,), nominal_dt_s=tick_dt,
+                                      sensor=SensorFilter(10.0, 2))
+    forces = []
+    previous = 0.0
+    for i in picked:
+        out = estimator.update(times[i], times[i] - previous, np.array([commands[i]]),
+                               np.array([measured[i]]))
+        previous = times[i]
+        forces.append(out.force_n[0])
+    forces = np.array(forces)
+    at = times[picked]
+    plateau = (at > 18.0) & (at < 30.0)
+    free = (at > 8.0) & (at < 13.5)
+    assert np.median(np.abs(forces[plateau] - 0.8)) < 0.1
+    assert np.median(np.abs(forces[free])) < 0.1
