@@ -67,15 +67,17 @@ class Listener:
     def spin(self, timeout_s: float) -> None:
         self.executor.spin_once(timeout_sec=timeout_s)
 
-    def wait(self, predicate, timeout_s: float = 15.0) -> bool:
+    def wait(self, predicate, timeout_s: float = 60.0) -> bool:
+        # a condition wait returns as soon as it holds: the bound only ends a run that hangs
+        # (at load 25-30, `ros2 run` took over 15 s to print its first line)
         return wait_for(predicate, timeout_s=timeout_s, spin=self.spin)
 
     def set(self, name: str, value) -> tuple[bool, str]:
-        assert self.wait(lambda: self.set_parameters.service_is_ready(), 15.0)
+        assert self.wait(lambda: self.set_parameters.service_is_ready())
         request = SetParameters.Request(parameters=[Parameter(name, value=value)
                                                     .to_parameter_msg()])
         future = self.set_parameters.call_async(request)
-        assert self.wait(future.done, 10.0)
+        assert self.wait(future.done)
         result = future.result().results[0]
         return result.successful, result.reason
 
