@@ -7,7 +7,6 @@ SHELL := /bin/bash
 PYTHON ?= python3
 VENV ?= .venv
 VENV_STAMP := $(VENV)/.gastro-installed
-BUILD_STAMP := install/.gastro-built
 ENV := source scripts/env.sh &&
 PYTEST_ARGS ?=
 
@@ -23,15 +22,10 @@ $(VENV_STAMP): requirements.txt constraints.txt
 
 venv: $(VENV_STAMP)
 
-# colcon decides itself what changed; --symlink-install keeps the Python sources live.
-# flock: several shells building one tree at once must not interleave install/setup.*.
-LOCK := $(shell command -v flock >/dev/null 2>&1 && echo flock .colcon.lock)
+# scripts/build.sh: colcon build (--symlink-install keeps the Python sources live), skipped
+# when nothing colcon reads changed; then numba's kernels compiled into (or loaded from) their cache.
 build: $(VENV_STAMP)
-	$(ENV) $(LOCK) colcon --log-base log build --symlink-install --event-handlers console_cohesion- summary- \
-		--base-paths src
-	@# compile the simulator's numba kernels into their cache once, not in the first test
-	$(ENV) python -c "from gastro_sim.ensemble_batch import warm_up; warm_up()"
-	@touch $(BUILD_STAMP)
+	$(ENV) scripts/build.sh
 
 test: build
 	$(ENV) scripts/run_tests.sh $(PYTEST_ARGS)
