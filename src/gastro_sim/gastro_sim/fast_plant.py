@@ -32,13 +32,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gastro_description.kernels import load_numba, numpy_rounding_jit
+from gastro_description.kernels import drop_stale_cache, load_numba, numpy_rounding_jit
+from gastro_sim import plant_kernel
 from gastro_sim.plant import ROS2_GAMMA, PlantLayout, PlantParameters
 from gastro_sim.plant_kernel import (
     R_REST,
     R_STIFF,
+    S_B,
+    S_CCP,
+    S_KCP,
+    S_TAU,
     PlantStructureError,
     member_constants,
+    member_scalars,
     orifice_rate,
     plant_rhs,
     rispa_slopes,
@@ -141,8 +147,9 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
     jcc = np.empty(c)
     jcl = np.empty(c)
     for m in range(members):
-        k_cp, c_cp = scalar[0, m, 0], scalar[1, m, 0]
-        tau, crit = scalar[11, m, 0], scalar[19, m, 0]
+        k = member_scalars(scalar, m)
+        k_cp, c_cp = k[S_KCP], k[S_CCP]
+        tau, crit = k[S_TAU], k[S_B]
         for j in range(c):
             jcc[j] = fill[m, j]
             jcl[j] = fill[m, j]
@@ -158,8 +165,8 @@ def ros2_step_members_loops(y: np.ndarray, h_s: float, rispa: np.ndarray, scalar
             inv_m = 1.0 / rispa[0, m, i]
             l_sub, l_diag, l_sup = rispa[6, m, i], rispa[7, m, i], rispa[8, m, i]
             # the plant's one set of slopes (plant_kernel.rispa_slopes, as the dense step's)
-            dfdx, dfdv, area, jhv, j_hh = rispa_slopes(m, i, y[m], rispa, scalar, channel_of,
-                                                       n, c)
+            dfdx, dfdv, area, jhv, j_hh = rispa_slopes(k, m, i, y, rispa, channel_of, n,
+                                                       c)
             jvx = (-k_cp * l_diag) * inv_m + dfdx * inv_m
             jvv = (-c_cp * l_diag) * inv_m + dfdv * inv_m
             j_vx[i] = jvx
@@ -240,6 +247,8 @@ def _compile():
     if numba is None:
         return None
     step = numpy_rounding_jit(numba)(ros2_step_members_loops)
+    # numba's cache looks at this file only: the plant's one source, inlined, counts too
+    drop_stale_cache(step, sources=[plant_kernel.__file__])
     # Load (or compile, once per machine: ~6 s of CPU) the signature the simulator uses now,
     # at import, so no simulated step (a node's first lockstep step) pays for it.
     step.compile('f8[:, ::1](f8[:, ::1], f8, f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], '

@@ -44,7 +44,20 @@ from gastro_description.rig import Rig
 from gastro_sim.config import SimConfig
 from gastro_sim.plant_kernel import (
     FORCE_TERMS,
+    R_AREA,
+    R_CONDUIT,
+    R_DAMP,
+    R_FOOD,
+    R_GAP,
+    R_LDIAG,
+    R_LSUB,
+    R_LSUP,
+    R_RADIUS,
+    R_REST,
+    R_STIFF,
+    R_VE,
     member_constants,
+    member_scalars,
     orifice_rate,
     plant_rhs,
     rispa_forces,
@@ -285,14 +298,20 @@ class TruthPlant:
         :func:`gastro_sim.plant_kernel.plant_rhs` sums (:func:`~gastro_sim.plant_kernel.
         rispa_forces`, the one source), the spring's and the stops' two parts added up."""
         del inputs                      # (no force depends on them: they drive the pressures)
-        rispa, scalar, _, _, channel_of = self._kernel_constants
-        state = np.ascontiguousarray(y, dtype=float)
-        n, c = self.layout.rispas, self.layout.channels
-        p = self.params
-        z = np.ascontiguousarray(p.coupling_stiffness_n_per_m * state[self._x]
-                                 + p.coupling_damping_ns_per_m * state[self._v])
-        terms = np.array([rispa_forces(0, i, state, rispa, scalar, channel_of, z, n, c)
-                          for i in range(n)]).T
+        rispa, scalar, _, _, _ = self._kernel_constants
+        k = member_scalars(scalar, 0)
+        rows = rispa[:, 0, :]
+        x, v, s, h = (y[block] for block in (self._x, self._v, self._s, self._h))
+        chamber = y[self._pc][self.params.channel_of_rispa]
+        # the Laplacian's row times k_cp x + c_cp v, summed as plant_rhs sums it
+        z = self.params.coupling_stiffness_n_per_m * x + self.params.coupling_damping_ns_per_m * v
+        coupling = rows[R_LDIAG] * z
+        coupling[1:] += rows[R_LSUB, 1:] * z[:-1]
+        coupling[:-1] += rows[R_LSUP, :-1] * z[1:]
+        terms = np.array([rispa_forces(
+            k, x[i], v[i], s[i], h[i], chamber[i], coupling[i], *rows[
+                [R_STIFF, R_CONDUIT, R_VE, R_DAMP, R_AREA, R_RADIUS, R_FOOD, R_REST, R_GAP], i])
+            for i in range(len(x))]).T
         named = dict(zip(FORCE_TERMS, terms))
         named['spring'] = named['spring'] + named.pop('stiffening')
         named['stops'] = named.pop('stop_spring') + named.pop('stop_damper')
@@ -351,8 +370,9 @@ class TruthPlant:
         state = np.ascontiguousarray(y, dtype=float)
         n, c = self.layout.rispas, self.layout.channels
         # the plant's one set of slopes (plant_kernel.rispa_slopes, as the structured step's)
+        k, rows_of_y = member_scalars(scalar, 0), state[None, :]
         dfdx, dfdv, area, dhdv, dhdh = np.array([
-            rispa_slopes(0, i, state, rispa, scalar, channel_of, n, c) for i in range(n)]).T
+            rispa_slopes(k, 0, i, rows_of_y, rispa, channel_of, n, c) for i in range(n)]).T
         inv_m = 1.0 / p.mass_kg
         jac = (self.linear_jacobian(inputs) if linear_part is None else linear_part).copy()
         xs, vs, hs = self._x.start, self._v.start, self._h.start

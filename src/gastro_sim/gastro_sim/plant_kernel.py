@@ -29,6 +29,7 @@ __all__ = [
     'RISPA_ROWS',
     'SCALARS',
     'member_constants',
+    'member_scalars',
     'orifice_rate',
     'plant_rhs',
     'rispa_forces',
@@ -118,77 +119,86 @@ def _orifice_rate(line_pa: float, chamber_pa: float, gain_per_s: float,
 orifice_rate = compiled_or_python(_orifice_rate, inline=True)
 
 
+def _member_scalars(scalar: np.ndarray, m: int) -> tuple:
+    """Member ``m``'s per-rig constants (``S_*``) as a tuple, read once: the per-RiSPA functions
+    below take it (compiled, a tuple's entries stay in registers; read from the array inside
+    the RiSPA loop they would be loaded again after every store to an output array)."""
+    return (scalar[0, m, 0], scalar[1, m, 0], scalar[2, m, 0], scalar[3, m, 0],
+            scalar[4, m, 0], scalar[5, m, 0], scalar[6, m, 0], scalar[7, m, 0],
+            scalar[8, m, 0], scalar[9, m, 0], scalar[10, m, 0], scalar[11, m, 0],
+            scalar[12, m, 0], scalar[13, m, 0], scalar[14, m, 0], scalar[15, m, 0],
+            scalar[16, m, 0], scalar[17, m, 0], scalar[18, m, 0], scalar[19, m, 0])
+
+
+member_scalars = compiled_or_python(_member_scalars, inline=True)
+
+
 #: the forces :func:`rispa_forces` gives, in its order (N, signed: a push toward larger x is
 #: positive); :func:`plant_rhs` sums them in this order
 FORCE_TERMS = ('pneumatic', 'spring', 'stiffening', 'viscoelastic', 'friction', 'damping',
                'stop_spring', 'stop_damper', 'coupling', 'food', 'closure', 'rest')
 
 
-def _rispa_forces(m: int, i: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
-                  channel_of: np.ndarray, z: np.ndarray, n: int, c: int) -> tuple:
-    """Each force on RiSPA ``i`` of member ``m`` at ``state`` (:data:`FORCE_TERMS`, N).
+def _rispa_forces(k: tuple, x: float, v: float, s: float, h: float, chamber: float,
+                  coupling: float, k_t: float, k_conduit: float, k_ve: float, c_t: float,
+                  area0: float, radius: float, food_w0: float, rest_force: float,
+                  closure_gap: float) -> tuple:
+    """Each force on one RiSPA (:data:`FORCE_TERMS`, N): at displacement ``x``, velocity ``v``,
+    the viscoelastic branch at ``s``, the friction force ``h``, its chamber's pressure
+    ``chamber``; ``coupling``: the coupling Laplacian's row times every RiSPA's
+    ``k_cp x + c_cp v``; the RiSPA's constants (rows ``R_*``) and ``k``, the rig's
+    (:func:`member_scalars`).
 
-    ``z`` (n,): every RiSPA's ``k_cp x + c_cp v`` (what the coupling Laplacian acts on).
+    Plain floats in, a tuple out: compiled callers inline it with nothing to count (an array
+    handed to an inlined function is reference-counted at every call: measured, a third more
+    time for the whole plant step).
     """
-    k_f, c_f, eps_f = scalar[S_KF, m, 0], scalar[S_CF, m, 0], scalar[S_EPSF, m, 0]
-    r_ref = scalar[S_RREF, m, 0]
-    k_stop, c_stop = scalar[S_KSTOP, m, 0], scalar[S_CSTOP, m, 0]
-    stiffening, slope = scalar[S_STIFFENING, m, 0], scalar[S_SLOPE, m, 0]
-    x_min, neutral, x_max = scalar[S_MIN, m, 0], scalar[S_NEUTRAL, m, 0], scalar[S_MAX, m, 0]
-    k_cl, eps_cl = scalar[S_KCL, m, 0], scalar[S_EPSCL, m, 0]
-    span = x_max - neutral
-    k_t, k_conduit = rispa[R_STIFF, m, i], rispa[R_CONDUIT, m, i]
-    k_ve, c_t, area0 = rispa[R_VE, m, i], rispa[R_DAMP, m, i], rispa[R_AREA, m, i]
-    xs = state[i]
-    vs = state[n + i]
-    ds_ = xs - neutral
+    span = k[S_MAX] - k[S_NEUTRAL]
+    ds_ = x - k[S_NEUTRAL]
     dps = max(ds_, 0.0)
-    penetration = max(xs - x_max, 0.0) + min(xs - x_min, 0.0)
+    penetration = max(x - k[S_MAX], 0.0) + min(x - k[S_MIN], 0.0)
+    eps_f = k[S_EPSF]
     smooth_s = math.sqrt(ds_ * ds_ + eps_f * eps_f)
-    coupling = rispa[R_LDIAG, m, i] * z[i]
-    if i > 0:
-        coupling += rispa[R_LSUB, m, i] * z[i - 1]
-    if i < n - 1:
-        coupling += rispa[R_LSUP, m, i] * z[i + 1]
-    ratio_s = r_ref / (rispa[R_RADIUS, m, i] - ds_)
-    gap_s = ds_ - rispa[R_GAP, m, i]
-    return (area0 * (1.0 - slope * ds_ / span) * state[4 * n + 2 * c + channel_of[i]],
+    ratio_s = k[S_RREF] / (radius - ds_)
+    gap_s = ds_ - closure_gap
+    eps_cl = k[S_EPSCL]
+    return (area0 * (1.0 - k[S_SLOPE] * ds_ / span) * chamber,
             -(k_t + k_conduit) * ds_,
-            -(k_t * stiffening * (dps * dps * dps) / (3.0 * (span * span))),
-            -(k_ve * (xs - state[2 * n + i])),
-            -state[3 * n + i],
-            -(c_t * vs),
-            -(k_stop * penetration),
-            -(c_stop * vs * (1.0 if penetration != 0.0 else 0.0)),
+            -(k_t * k[S_STIFFENING] * (dps * dps * dps) / (3.0 * (span * span))),
+            -(k_ve * (x - s)),
+            -h,
+            -(c_t * v),
+            -(k[S_KSTOP] * penetration),
+            -(k[S_CSTOP] * v * (1.0 if penetration != 0.0 else 0.0)),
             -coupling,
-            -(rispa[R_FOOD, m, i] * (ratio_s * ratio_s) * (k_f * 0.5 * (ds_ + smooth_s)
-                                                            + c_f * vs)),
-            -(k_cl * 0.5 * (gap_s + math.sqrt(gap_s * gap_s + eps_cl * eps_cl))),
-            rispa[R_REST, m, i])
+            -(food_w0 * (ratio_s * ratio_s) * (k[S_KF] * 0.5 * (ds_ + smooth_s) + k[S_CF] * v)),
+            -(k[S_KCL] * 0.5 * (gap_s + math.sqrt(gap_s * gap_s + eps_cl * eps_cl))),
+            rest_force)
 
 
 rispa_forces = compiled_or_python(_rispa_forces, inline=True)
 
 
-def _rispa_slopes(m: int, i: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
+def _rispa_slopes(k: tuple, m: int, i: int, y: np.ndarray, rispa: np.ndarray,
                   channel_of: np.ndarray, n: int, c: int) -> tuple:
-    """The state-dependent Jacobian entries of RiSPA ``i`` of member ``m`` at ``state``: the
+    """The state-dependent Jacobian entries of RiSPA ``i`` of member ``m`` at its state
+    ``y[m]`` (``k``: its :func:`member_scalars`): the
     sum of :func:`rispa_forces` (less the coupling, which is linear) differentiated by x and by
     v, by the chamber pressure (the effective area), and the friction row's
     dh'/dv and dh'/dh. Returns (df/dx, df/dv, df/dp_chamber, dh'/dv, dh'/dh)."""
-    r_ref, k_f, c_f = scalar[S_RREF, m, 0], scalar[S_KF, m, 0], scalar[S_CF, m, 0]
-    eps_f, sigma, f_c = scalar[S_EPSF, m, 0], scalar[S_SIGMA, m, 0], scalar[S_FC, m, 0]
-    eps_v, k_stop, c_stop = scalar[S_EPSV, m, 0], scalar[S_KSTOP, m, 0], scalar[S_CSTOP, m, 0]
-    stiffening, slope = scalar[S_STIFFENING, m, 0], scalar[S_SLOPE, m, 0]
-    x_min, neutral, x_max = scalar[S_MIN, m, 0], scalar[S_NEUTRAL, m, 0], scalar[S_MAX, m, 0]
-    k_cl, eps_cl = scalar[S_KCL, m, 0], scalar[S_EPSCL, m, 0]
+    r_ref, k_f, c_f = k[S_RREF], k[S_KF], k[S_CF]
+    eps_f, sigma, f_c = k[S_EPSF], k[S_SIGMA], k[S_FC]
+    eps_v, k_stop, c_stop = k[S_EPSV], k[S_KSTOP], k[S_CSTOP]
+    stiffening, slope = k[S_STIFFENING], k[S_SLOPE]
+    x_min, neutral, x_max = k[S_MIN], k[S_NEUTRAL], k[S_MAX]
+    k_cl, eps_cl = k[S_KCL], k[S_EPSCL]
     span = x_max - neutral
     k_t, k_conduit = rispa[R_STIFF, m, i], rispa[R_CONDUIT, m, i]
     k_ve, c_t, area0 = rispa[R_VE, m, i], rispa[R_DAMP, m, i], rispa[R_AREA, m, i]
-    x = state[i]
-    v = state[n + i]
-    h = state[3 * n + i]
-    chamber = state[4 * n + 2 * c + channel_of[i]]
+    x = y[m, i]
+    v = y[m, n + i]
+    h = y[m, 3 * n + i]
+    chamber = y[m, 4 * n + 2 * c + channel_of[i]]
     d = x - neutral
     d_plus = max(d, 0.0)
     in_contact = 1.0 if (x > x_max) or (x < x_min) else 0.0
@@ -231,15 +241,25 @@ def _plant_rhs(m: int, state: np.ndarray, rispa: np.ndarray, scalar: np.ndarray,
     """
     n = rispa.shape[2]
     c = fill.shape[1]
-    k_cp, c_cp = scalar[S_KCP, m, 0], scalar[S_CCP, m, 0]
-    sigma, f_c, eps_v = scalar[S_SIGMA, m, 0], scalar[S_FC, m, 0], scalar[S_EPSV, m, 0]
-    tau, crit = scalar[S_TAU, m, 0], scalar[S_B, m, 0]
+    k = member_scalars(scalar, m)
+    k_cp, c_cp = k[S_KCP], k[S_CCP]
+    sigma, f_c, eps_v = k[S_SIGMA], k[S_FC], k[S_EPSV]
+    tau, crit = k[S_TAU], k[S_B]
     for i in range(n):
         z[i] = k_cp * state[i] + c_cp * state[n + i]
     for i in range(n):
+        coupling = rispa[R_LDIAG, m, i] * z[i]
+        if i > 0:
+            coupling += rispa[R_LSUB, m, i] * z[i - 1]
+        if i < n - 1:
+            coupling += rispa[R_LSUP, m, i] * z[i + 1]
         (pneumatic, spring, stiffening, viscoelastic, friction, damping, stop_spring,
          stop_damper, coupling, food, closure, rest) = rispa_forces(
-            m, i, state, rispa, scalar, channel_of, z, n, c)
+            k, state[i], state[n + i], state[2 * n + i], state[3 * n + i],
+            state[4 * n + 2 * c + channel_of[i]], coupling, rispa[R_STIFF, m, i],
+            rispa[R_CONDUIT, m, i], rispa[R_VE, m, i], rispa[R_DAMP, m, i],
+            rispa[R_AREA, m, i], rispa[R_RADIUS, m, i], rispa[R_FOOD, m, i],
+            rispa[R_REST, m, i], rispa[R_GAP, m, i])
         total = (pneumatic + spring + stiffening + viscoelastic + friction + damping
                  + stop_spring + stop_damper + coupling + food + closure + rest)
         xs = state[i]

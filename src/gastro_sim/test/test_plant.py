@@ -256,3 +256,31 @@ def test_rest_state_is_an_equilibrium_of_the_empty_rig() -> None:
     y = plant.rest_state()
     assert np.max(np.abs(plant.rhs(y, inputs(0.0)))) < 1e-9
     assert math.isclose(y[0], RIG.course.neutral_m)
+
+
+def test_the_reported_forces_are_what_accelerates_each_rispa() -> None:
+    # forces() hands rispa_forces each RiSPA's own state and constants: their sum over the mass
+    # is the velocity row of the right-hand side, and the pneumatic term is pressure x area
+    plant = make_plant(CONFIG.with_food(8e-5))
+    rng = np.random.default_rng(9)
+    lay = plant.layout
+    y = plant.rest_state()
+    y[lay.block('x')] += rng.uniform(-5e-3, 11e-3, lay.rispas)
+    y[lay.block('v')] = rng.normal(0.0, 1e-3, lay.rispas)
+    y[lay.block('s')] += rng.normal(0.0, 1e-3, lay.rispas)
+    y[lay.block('h')] = rng.normal(0.0, 0.03, lay.rispas)
+    y[lay.block('p_chamber')] = rng.uniform(-5e4, 1e5, lay.channels)
+    u = inputs(5e4)
+    forces = plant.forces(y, u)
+    total = sum(forces.values())
+    p = plant.params
+    assert np.allclose(total / p.mass_kg, plant.rhs(y, u)[lay.block('v')], rtol=1e-12,
+                       atol=1e-9 * np.abs(total).max() / p.mass_kg.min())
+    d = y[lay.block('x')] - p.neutral_m
+    area = p.area0_m2 * (1.0 - p.area_slope * d / (p.max_m - p.neutral_m))
+    assert np.allclose(forces['pneumatic'], area * y[lay.block('p_chamber')][p.channel_of_rispa],
+                       rtol=1e-14)
+    assert np.allclose(forces['coupling'], -(p.coupling_laplacian @ (
+        p.coupling_stiffness_n_per_m * y[lay.block('x')]
+        + p.coupling_damping_ns_per_m * y[lay.block('v')])), rtol=1e-12, atol=1e-12)
+    assert np.array_equal(forces['friction'], -y[lay.block('h')])
