@@ -942,8 +942,12 @@ class RecorderNode(Node):
         """Log, or print once the context is gone (at shutdown: logging would also try /rosout,
         whose publisher went with the context, and print "Failed to publish log message")."""
         if self.context.ok():
-            log = self.get_logger()
-            (log.warning if warning else log.info)(text)
+            # one call site per severity: rclpy refuses a second severity from the same line
+            # (ValueError "Logger severity cannot be changed between calls")
+            if warning:
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
         else:
             print(f'[{"WARN" if warning else "INFO"}] [recorder]: {text}', file=sys.stderr)
 

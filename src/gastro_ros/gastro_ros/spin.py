@@ -16,14 +16,27 @@ every callback right, and the ``SingleThreadedExecutor`` otherwise:
 
 Its ``spin()`` without a timeout never gives the GIL back in the PyPI rclpy 7.1.6 (measured:
 one timer callback, then 100 % of a core and no other thread runs), so :func:`spin_executor`
-spins it in slices of :data:`EVENTS_SPIN_SLICE_S`, as its ``spin_until_future_complete`` with a
-timeout, which serves timers (wall and sim time), subscriptions, services and guard conditions
-and raises ``ExternalShutdownException`` at shutdown as the other executor's ``spin`` does.
+spins either executor in slices of :data:`EVENTS_SPIN_SLICE_S`, as its
+``spin_until_future_complete`` with a timeout, which serves timers (wall and sim time),
+subscriptions, services and guard conditions; it raises ``ExternalShutdownException`` at
+shutdown as ``Executor.spin`` does.
+
+Stopping (Ctrl-C, SIGTERM): rclpy's own signal handler shuts the context down at once, from
+the signal, and Python raises KeyboardInterrupt in the main thread, both in the middle of
+whatever callback runs: a timer that publishes then fails ("publisher's context is invalid", or
+the KeyboardInterrupt itself), and the events executor logs ``[FATAL] Exception in 'timers'
+callback`` with a traceback (the exit code was right). :func:`init_or_exit` therefore starts
+rclpy without its signal handler and installs :func:`_on_stop_signal`: while the nodes spin
+(:func:`begin_spinning`) a signal only asks for the stop, which :func:`spin_executor` sees
+between callbacks (within :data:`EVENTS_SPIN_SLICE_S`); the nodes then shut down on a valid
+context (a node's ``on_shutdown`` can still publish). Before that (a node still being built) it
+raises KeyboardInterrupt as Python's handler does. A third signal ends the process at once.
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from typing import TypeVar
@@ -33,6 +46,7 @@ from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 from gastro_description.rig import Rig, RigDescriptionError, default_rig_file, load_rig
@@ -40,9 +54,9 @@ from gastro_ros.graph_parameters import DECLARED_DIR_ENV, write_declared
 from gastro_ros.parameter_files import parameter_problems, syntax_problems, value_source
 from gastro_ros.rclpy_private import RCLError
 
-__all__ = ['EVENTS_SPIN_SLICE_S', 'EXECUTOR_CHOICES', 'EXECUTOR_ENV', 'ExecutorChoiceError',
-           'NodeStartupError', 'check_command_line', 'declare_rig', 'executor_choice',
-           'init_or_exit',
+__all__ = ['EVENTS_SPIN_SLICE_S', 'EXECUTOR_CHOICES', 'EXECUTOR_ENV', 'STOP_SIGNALS',
+           'ExecutorChoiceError', 'NodeStartupError', 'begin_spinning', 'check_command_line',
+           'declare_rig', 'executor_choice', 'init_or_exit', 'stop_requested',
            'make_executor', 'never_run_entities', 'spin_executor', 'spin_node',
            'startup_error_line']
 
@@ -51,8 +65,13 @@ EXECUTOR_ENV = 'GASTRO_EXECUTOR'
 #: its values: ``auto`` (the events executor where it runs every callback right), ``events``
 #: (the same, said on purpose), ``single`` (rclpy's SingleThreadedExecutor everywhere)
 EXECUTOR_CHOICES = ('auto', 'events', 'single')
-#: wall time of one slice of an events executor's spin (s): how often it checks the context
-EVENTS_SPIN_SLICE_S = 0.5
+#: wall time of one slice of a spin (s): how often it checks the context and a stop request
+EVENTS_SPIN_SLICE_S = 0.1
+#: the signals that stop a node (see the module docstring)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+#: this process's stop state: whether its nodes spin, the stop signals received (appended by
+#: the handler: no lock a signal could find held)
+_stop_state: dict[str, object] = {'spinning': False, 'signals': []}
 
 NodeT = TypeVar('NodeT', bound=Node)
 
@@ -146,18 +165,50 @@ def make_executor(nodes: Sequence[Node], *, context: Context | None = None,
     return executor, line
 
 
+def stop_requested() -> bool:
+    """Whether a stop signal arrived since :func:`init_or_exit` installed the handler."""
+    return bool(_stop_state['signals'])
+
+
+def begin_spinning() -> None:
+    """From now on a stop signal asks :func:`spin_executor` to return instead of raising
+    KeyboardInterrupt (see the module docstring)."""
+    _stop_state['spinning'] = True
+
+
+def _on_stop_signal(signum: int, _frame: object) -> None:
+    signals = _stop_state['signals']
+    signals.append(signum)
+    if len(signals) >= 3:
+        # asked three times: the stop hangs; end the process as the signal's default does
+        signal.signal(signum, signal.SIG_DFL)
+        os.kill(os.getpid(), signum)
+    if not _stop_state['spinning']:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+def _install_stop_handlers() -> bool:
+    """Install :func:`_on_stop_signal` for :data:`STOP_SIGNALS`; False off the main thread
+    (Python allows handlers only there: rclpy's own then stay)."""
+    try:
+        for signum in STOP_SIGNALS:
+            signal.signal(signum, _on_stop_signal)
+    except ValueError:
+        return False
+    _stop_state['signals'] = []
+    _stop_state['spinning'] = False
+    return True
+
+
 def spin_executor(executor: Executor, context: Context | None = None) -> None:
-    """Spin ``executor`` until its context shuts down (raises ``ExternalShutdownException``
-    then, as ``Executor.spin`` does)."""
-    if isinstance(executor, Executor):
-        executor.spin()
-        return
+    """Spin ``executor`` until a stop signal (returns) or until its context shuts down (raises
+    ``ExternalShutdownException`` then, as ``Executor.spin`` does)."""
     context = context or rclpy.get_default_context()
-    never = Future()
-    while True:
+    while not stop_requested():
         if not context.ok():
             raise ExternalShutdownException()
-        executor.spin_until_future_complete(never, timeout_sec=EVENTS_SPIN_SLICE_S)
+        # a fresh future each slice: rclpy's executor adds a done-callback to it every call
+        executor.spin_until_future_complete(Future(), timeout_sec=EVENTS_SPIN_SLICE_S)
 
 
 def declare_rig(node: Node) -> Rig:
@@ -187,7 +238,8 @@ def init_or_exit(argv: Sequence[str]) -> int | None:
     """``rclpy.init(args=argv)`` after checking the parameter files' syntax; None once it is
     initialised, else the exit code (2) after one ``error:`` line on stderr, never a traceback.
 
-    Refused: a parameter file that is not YAML (file, line, column: checked before rcl reads it,
+    It also installs the stop-signal handlers (see the module docstring). Refused: a
+    parameter file that is not YAML (file, line, column: checked before rcl reads it,
     which would raise an RCLError naming neither), and ROS arguments rcl cannot parse (its
     message's first line). The start-up of :func:`spin_node` and of a process holding several
     nodes (``gastro_sim graph``).
@@ -196,8 +248,10 @@ def init_or_exit(argv: Sequence[str]) -> int | None:
     if problems:
         print(f'error: {"; ".join(problems)}', file=sys.stderr)
         return 2
+    own_handlers = _install_stop_handlers()
     try:
-        rclpy.init(args=list(argv))
+        rclpy.init(args=list(argv), signal_handler_options=(
+            SignalHandlerOptions.NO if own_handlers else None))
     except RCLError as exc:
         detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         print(f'error: cannot parse the ROS arguments ({detail})', file=sys.stderr)
@@ -227,6 +281,7 @@ def spin_node(node_factory: Callable[[], NodeT], args: Sequence[str] | None = No
         check_command_line(node, argv)
         executor, line = make_executor([node], context=node.context)
         node.get_logger().info(line)
+        begin_spinning()
         spin_executor(executor, node.context)
     except (NodeStartupError, ExecutorChoiceError, InvalidParameterTypeException,
             InvalidParameterValueException) as exc:

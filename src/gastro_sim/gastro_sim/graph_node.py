@@ -47,6 +47,7 @@ from gastro_ros.parameter_files import override_names, parameter_files
 from gastro_ros.spin import (
     ExecutorChoiceError,
     NodeStartupError,
+    begin_spinning,
     executor_choice,
     init_or_exit,
     make_executor,
@@ -215,12 +216,15 @@ def _spin_each(nodes: Sequence[Node], *, shared: bool = True) -> int:
         executors.append((executor, group))
         threads.append(threading.Thread(target=spin, args=(executor, group[0]),
                                         name=names, daemon=True))
+    # a stop signal now asks each spin to return (gastro_ros.spin); the context is shut down
+    # below, once no callback runs
+    begin_spinning()
     for thread in threads:
         thread.start()
     try:
         while any(thread.is_alive() for thread in threads):
             for thread in threads:
-                thread.join(timeout=0.2)   # short joins: the main thread takes Ctrl-C
+                thread.join(timeout=0.2)   # short joins: the main thread takes the signal
     finally:
         rclpy.try_shutdown()
         for thread in threads:
