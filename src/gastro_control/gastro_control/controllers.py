@@ -576,9 +576,9 @@ def controller_tick_loops(t_s: float, has_times: bool, has_offset: bool, fade: f
             error_mm = math.nan
         # the rate estimator (ErrorRateEstimator.update's one source)
         when = sample_times_s[i] if has_times else t_s
-        keep_spacing, keep_factor = error_rate_channel(
-            i, error_mm, when, rate_time_constant_s, last_error, last_time, rate_state,
-            keep_spacing, keep_factor)
+        last_error[i], last_time[i], rate_state[i], keep_spacing, keep_factor = \
+            error_rate_channel(error_mm, when, rate_time_constant_s, last_error[i],
+                               last_time[i], rate_state[i], keep_spacing, keep_factor)
         rate = rate_state[i]
         velocity_mm_s = ref_vel + rate
         velocity_estimate = velocity_mm_s / MM_PER_M

@@ -44,19 +44,21 @@ from gastro_description.kernels import compiled_or_python
 __all__ = ['ErrorRateEstimator', 'error_rate_channel', 'error_rate_loops']
 
 
-def _error_rate_channel(i: int, error: float, when_s: float, time_constant_s: float,
-                        last_error: np.ndarray, last_time: np.ndarray, rate: np.ndarray,
-                        keep_spacing_s: float, keep_factor: float) -> tuple[float, float]:
-    """Channel ``i``'s sample ``error`` (NaN = missing) taken at ``when_s``, in place on the
-    state arrays (last error, last sample time, rate: ``rate[i]`` is the new estimate).
+def _error_rate_channel(error: float, when_s: float, time_constant_s: float,
+                        last_error: float, last_time: float, rate: float,
+                        keep_spacing_s: float, keep_factor: float) -> tuple:
+    """One channel's sample ``error`` (NaN = missing) taken at ``when_s``, on its state (last
+    error, last sample time, rate): returns the state after it (the rate is the new estimate)
+    and ``keep_spacing_s``/``keep_factor`` updated, for the next channel (the last
+    exp(-spacing / tau) computed and its spacing: the channels nearly always share one
+    spacing, so one exponential a tick, not one a channel).
 
-    ``keep_spacing_s``/``keep_factor``: the last exp(-spacing / tau) computed and its spacing
-    (the channels nearly always share one spacing: one exponential a tick, not one a channel);
-    returns them updated, for the next channel.
+    Plain floats in and out: compiled callers inline it with no array to reference-count at
+    every call (the controller tick calls it once a channel).
     """
     valid = math.isfinite(error) and math.isfinite(when_s)
-    started = valid and math.isfinite(last_error[i])
-    spacing = when_s - last_time[i] if started else 0.0
+    started = valid and math.isfinite(last_error)
+    spacing = when_s - last_time if started else 0.0
     advancing = started and spacing > 0.0
     if advancing:
         if time_constant_s > 0.0:
@@ -66,17 +68,17 @@ def _error_rate_channel(i: int, error: float, when_s: float, time_constant_s: fl
             keep = keep_factor
         else:
             keep = 0.0
-        difference = (error - last_error[i]) / spacing
-        rate[i] = keep * rate[i] + (1.0 - keep) * difference
+        difference = (error - last_error) / spacing
+        rate = keep * rate + (1.0 - keep) * difference
     if not valid or not started:
-        rate[i] = 0.0
+        rate = 0.0
     if valid and (advancing or not started):
-        last_error[i] = error
-        last_time[i] = when_s
+        last_error = error
+        last_time = when_s
     if not valid:
-        last_error[i] = math.nan
-        last_time[i] = math.nan
-    return keep_spacing_s, keep_factor
+        last_error = math.nan
+        last_time = math.nan
+    return last_error, last_time, rate, keep_spacing_s, keep_factor
 
 
 #: :func:`_error_rate_channel`, compiled when kernels are on (numba calls it from the controller
@@ -90,8 +92,8 @@ def _error_rate_loops(error: np.ndarray, when_s: np.ndarray, time_constant_s: fl
     keep_spacing_s = math.nan
     keep_factor = 0.0
     for i in range(error.shape[0]):
-        keep_spacing_s, keep_factor = error_rate_channel(
-            i, error[i], when_s[i], time_constant_s, last_error, last_time, rate,
+        last_error[i], last_time[i], rate[i], keep_spacing_s, keep_factor = error_rate_channel(
+            error[i], when_s[i], time_constant_s, last_error[i], last_time[i], rate[i],
             keep_spacing_s, keep_factor)
 
 
