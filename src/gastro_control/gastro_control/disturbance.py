@@ -51,6 +51,7 @@ __all__ = [
     'displacement_spectrum',
     'displacement_sd_m',
     'estimate_disturbance',
+    'sensor_power_gain',
     'whitening_filter',
 ]
 
@@ -113,7 +114,7 @@ def displacement_spectrum(frequency_hz: np.ndarray, disturbance: ForceDisturbanc
     tau = disturbance.time_s
     force = 2.0 * disturbance.sd_n ** 2 * tau / (1.0 + (w * tau) ** 2)
     bellows = 1.0 / (k_n_per_m ** 2 * (1.0 + (w * time_constant_s) ** 2))
-    return force * bellows * _sensor_gain2(f, sensor)
+    return force * bellows * sensor_power_gain(f, sensor)
 
 
 def displacement_sd_m(disturbance: ForceDisturbance, *, k_n_per_m: float,
@@ -123,7 +124,9 @@ def displacement_sd_m(disturbance: ForceDisturbance, *, k_n_per_m: float,
     return disturbance.sd_n / k_n_per_m * math.sqrt(tau / (tau + big_t))
 
 
-def _sensor_gain2(f: np.ndarray, sensor: SensorFilter) -> np.ndarray:
+def sensor_power_gain(f: np.ndarray, sensor: SensorFilter) -> np.ndarray:
+    """|F(f)|^2 of the sensor's Butterworth low-pass (1 without one)."""
+    f = np.asarray(f, dtype=float)
     if sensor.cutoff_hz <= 0.0:
         return np.ones_like(f)
     # the analog Butterworth's |F|^2 (the band sits far below the digital filter's warping)
@@ -160,7 +163,7 @@ def estimate_disturbance(residual_m: np.ndarray, dt_s: float, *, k_n_per_m: floa
     if f.size < 10:
         raise DisturbanceError(f'only {f.size} periodogram ordinates below {band_hz:g} Hz: '
                                'the residual is too short')
-    sensor_gain2 = _sensor_gain2(f, sensor)
+    sensor_gain2 = sensor_power_gain(f, sensor)
     shape_fixed = sensor_gain2 / (k_n_per_m ** 2 * (1.0 + (2.0 * math.pi * f
                                                              * time_constant_s) ** 2))
 

@@ -20,7 +20,10 @@ support it. Definitions printed with the results:
   and the 2.5 / 97.5 % points of a moving-block bootstrap of the linearised fit (400
   replicates, circular blocks of twice that bandwidth): the residuals of a filtered sensor, a
   dead time and a lag are not white, and the plain s^2 (J^T J)^-1 would be several times too
-  narrow. The dead time stays in the covariance at its bound 0 (its column a central
+  narrow. The stated interval is at least the one the residual's modelled spectrum gives (the
+  first pass's disturbance fit, through the fit's weighting: a force correlated over seconds
+  outlasts the Newey-West window and the bootstrap's blocks); the optional terms are chosen on
+  the first two. The dead time stays in the covariance at its bound 0 (its column a central
   difference over one sample); a second pneumatic lag is kept only when its interval excludes
   0, else the path is refitted as a dead time and one lag (the two would trade).
 * **Sensor chain**: the low-pass the readings went through is modelled as the run recorded it
@@ -70,7 +73,9 @@ from gastro_control.disturbance import (
     DisturbanceError,
     DisturbanceFit,
     displacement_sd_m,
+    displacement_spectrum,
     estimate_disturbance,
+    sensor_power_gain,
     whitening_filter,
 )
 from gastro_control.sensor_figures import (
@@ -469,6 +474,52 @@ def _sandwich_half_widths(jac: np.ndarray, residuals: np.ndarray) -> np.ndarray:
     return np.maximum(sandwich, bootstrap)
 
 
+def _residual_psd(fit: DisturbanceFit, *, time_constant_s: float, sensor: SensorFilter,
+                  whitening: tuple[np.ndarray, np.ndarray] | None, dt_s: float,
+                  frequency_hz: np.ndarray) -> np.ndarray:
+    """Two-sided PSD (mm^2/Hz) of the fit's residual as the disturbance fit describes it: the
+    force through the bellows and the noise floor, both behind the sensor's low-pass, then
+    through the fit's weighting filter (when the fit is weighted)."""
+    psd = (displacement_spectrum(frequency_hz, fit.disturbance, k_n_per_m=1.0,
+                                 time_constant_s=time_constant_s, sensor=sensor)
+           + fit.noise_floor_m2_per_hz * sensor_power_gain(frequency_hz, sensor)) * 1e6
+    if whitening is not None:
+        _, response = signal.freqz(*whitening, worN=frequency_hz, fs=1.0 / dt_s)
+        psd = psd * np.abs(response) ** 2
+    return psd
+
+
+def _spectral_half_widths(jac: np.ndarray, parts: Sequence[tuple[int, int, object]],
+                          dt_s: float) -> np.ndarray:
+    """95 % half-widths from the residual's modelled spectrum (a parametric sandwich).
+
+    cov = (J^T J)^-1 J^T Sigma J (J^T J)^-1 with Sigma the residual's covariance as its
+    spectrum S says: J^T Sigma J = integral of conj(J(f)) J(f)^T S(f) df over the two-sided
+    band, J(f) each column's transform (zero-padded to twice its length). Where a slow
+    disturbance is correlated over seconds, the Newey-West window and the bootstrap's blocks
+    (a few seconds of a one-minute record) cut its long-run variance short: the static gain,
+    which the low frequencies carry, then gets an interval too narrow. ``parts``: per record
+    (first row, row after the last, its PSD function of frequency or None: left out).
+    """
+    p = jac.shape[1]
+    meat = np.zeros((p, p))
+    for start, stop, psd in parts:
+        if psd is None:
+            continue
+        block = jac[start:stop]
+        nfft = 2 * block.shape[0]
+        transform = np.fft.rfft(block, n=nfft, axis=0)
+        frequency = np.fft.rfftfreq(nfft, dt_s)
+        weight = np.full(frequency.size, 2.0)
+        weight[0] = 1.0
+        weight[-1] = 1.0            # nfft is even: the last ordinate is Nyquist's
+        scaled = transform * (weight * psd(frequency))[:, None]
+        meat += np.real(np.conj(transform).T @ scaled) / (nfft * dt_s)
+    bread = np.linalg.pinv(jac.T @ jac)
+    cov = bread @ meat @ bread
+    return Z95 * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
 def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
                 options: FitOptions = FitOptions()) -> ChannelFit:
     """Fit one channel over one or more runs (see the module docstring)."""
@@ -477,6 +528,9 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
 
     # per record, the filter that whitens its residual (set after the first pass; None: none)
     whitening: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(records)
+    # per record, the residual's spectrum as the first pass's disturbance fit describes it
+    # (a function of frequency, for the intervals; None until the first pass is done)
+    spectra: list[object] = [None] * len(records)
 
     def weighted(error: np.ndarray, index: int) -> np.ndarray:
         chosen = whitening[index]
@@ -541,7 +595,18 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         jac[:, dead] = ((residual(plus, free, start) - residual(minus, free, start))
                         / (plus[dead] - minus[dead]))
         widths[inner] = _sandwich_half_widths(jac[:, ~active], result.fun)
-        return full, widths, float(np.sum(result.fun ** 2))
+        # the stated intervals: also at least the residual's modelled spectrum's (the terms'
+        # choice above stays on the empirical ones: widened, the 95 % test dropped a
+        # viscoelastic branch that the held-out part wanted, NRMSE 0.74 -> 0.98 on the
+        # rig-like plant's ma1)
+        stated = widths.copy()
+        if any(spectrum is not None for spectrum in spectra):
+            bounds = np.concatenate([[0], np.cumsum(splits)])
+            parts = [(int(bounds[i]), int(bounds[i + 1]), spectra[i])
+                     for i in range(len(records))]
+            stated[inner] = np.maximum(widths[inner], _spectral_half_widths(
+                jac[:, ~active], parts, grid.dt_s))
+        return full, widths, float(np.sum(result.fun ** 2)), stated
 
     # A first pass without weights, then the fit's residual says how much slow disturbance the
     # record carries (gastro_control.disturbance): every fit after it weights the residual
@@ -561,14 +626,16 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
             continue
         slow = displacement_sd_m(found.disturbance, k_n_per_m=1.0,
                                  time_constant_s=first_params.time_constant_s)
-        if not slow > MATERIAL_DISTURBANCE * np.std(record.measured_m):
-            # a slow residual this small leaves the unweighted fit's sum of squares to the
-            # signal: weighting would only hand the fit to the high frequencies, where the
-            # model's small structural errors live (the sensor's white noise does not count)
-            continue
-        whitening[index] = whitening_filter(found, k_n_per_m=1.0,
-                                            time_constant_s=first_params.time_constant_s,
-                                            dt_s=grid.dt_s)
+        if slow > MATERIAL_DISTURBANCE * np.std(record.measured_m):
+            whitening[index] = whitening_filter(found, k_n_per_m=1.0,
+                                                time_constant_s=first_params.time_constant_s,
+                                                dt_s=grid.dt_s)
+        # (a slow residual below that leaves the unweighted fit's sum of squares to the
+        # signal: weighting would only hand the fit to the high frequencies, where the
+        # model's small structural errors live; the sensor's white noise does not count)
+        spectra[index] = (lambda f, found=found, chosen=whitening[index]: _residual_psd(
+            found, time_constant_s=first_params.time_constant_s, sensor=grid.sensor,
+            whitening=chosen, dt_s=grid.dt_s, frequency_hz=f))
     linear = solve((), first[0])
     # An optional term is kept when its fit lowers the sum of squares by > 2 % against the
     # linear model and its interval excludes 0; the terms that fail are dropped and the rest
@@ -603,7 +670,7 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
     if not chosen[0][4] - chosen[1][4] > 0.0 or complex_poles:
         kept = tuple(term for term in _OPTIONAL if chosen[0][_OPTIONAL[term][0]] > 0.0)
         chosen = solve(kept, chosen[0], second_lag=False)
-    full, widths, _ = chosen
+    full, _, _, widths = chosen
     supported = bool(full[7] > 0.0)
     params = ChannelModelParameters.from_vector(full)
     predicted = tuple(simulate_channel(params, r.command_pa, grid) for r in records)
@@ -921,7 +988,8 @@ def format_report(rig: Rig, identification: Identification) -> str:
                      f'{pm("lag_product_s2", 1e6, 0):>12} {pm("vacuum_gain", 1.0, 3):>11} '
                      f'{stiff:>13} {visco:>22} {fit.heldout_nrmse:>6.3f}'
                      + ('  POOR' if fit.poor else ''))
-    lines.append(f'+- = 95 % interval (the larger of Newey-West and a block bootstrap); k_t, '
+    lines.append(f'+- = 95 % interval (the largest of Newey-West, a block bootstrap and the '
+                 f'residual\'s modelled spectrum); k_t, '
                  f'c_t against each channel\'s effective area; held out: last '
                  f'{identification.holdout_fraction:.0%} of each run; {NRMSE_DEFINITION}')
     lines.append(f'{"channel":<7} {"noise rest um":>15} {"noise excited um":>17} '

@@ -16,17 +16,24 @@ sigma = half-width / 1.96, one draw per channel and parameter, seeded). Every ca
 runs the paper's sinusoid (the sequencer's ``paper`` preset, wave established) on every plant,
 and each run is the real controller core, the node's
 (:func:`gastro_control.controllers.make_controller`), ticking on :class:`IdentifiedPlants`, with
-the actuation's interlock between them: no loop of tune's own. The before / after figures on the
-nominal plant are the prediction ``tune`` prints: what the tuned gains should give on the rig
+the actuation's interlock between them: no loop of tune's own. The before / after RMSE over the
+ensemble's plants (``--prediction-repeats`` runs, the plants in turn) is the prediction ``tune``
+prints: what the tuned gains should give on a rig inside the identified intervals
 (``src/gastro_sim/bench/tune_predict.py`` checks it against a plant identify identified).
 
 Objective, minimised over a grid (then a finer grid around the best): the mean over the plants
-of (mean segment RMSE in mm + ``lambda`` x mean segment control norm). Robustness constraint: a
-candidate counts only if on **every** plant the loop stays stable and within the limits: its
-ringing (RMS of the measured displacement above ``ringing_hz`` = 1 Hz, 4th-order Butterworth
-high-pass run forward and back, max over channels) stays below ``--ringing-limit-mm``, no
-command saturates on more than 1 % of the ticks, nothing reaches the interlock, and the error
-stays below 3 mm. Gains searched (``--points`` per gain, a coarse grid then a finer one): what
+of (mean segment RMSE in mm + ``lambda`` x mean segment control norm). Every candidate meets the
+same noise, jitter and force draws on a plant (common random numbers), so candidates differ by
+their gains, not their luck. Robustness constraint: a candidate counts only if on **every**
+plant the loop stays stable and within the limits: its ringing (RMS of the bellows'
+displacement above ``ringing_hz`` = 1 Hz, 4th-order Butterworth high-pass run forward and back,
+max over channels; the loop's own: the same plant run without the noise, jitter and
+disturbance) stays below ``--ringing-limit-mm``, no command saturates on more than 1 % of the
+ticks, nothing reaches the interlock, and the error stays below 3 mm (these three with the
+noise). **tune never recommends gains its own prediction says are worse than the starting
+ones**: when the search's best predicts a higher mean RMSE or objective than the starting gains
+on the identified plant (and the starting gains meet the constraint), it says so and keeps
+them. Gains searched (``--points`` per gain, a coarse grid then a finer one): what
 the law's class declares (``TUNABLE``, :class:`gastro_control.laws.Tunable`): any law of the
 registry that declares some can be tuned (FH-SDRE and FL-LQR ``q_weight`` (Q = S = q I, R = I)
 and the error-rate filter ``velocity_filter_s``; PD ``kp_n_per_mm`` and ``kd_ns_per_mm``; PID
@@ -70,6 +77,7 @@ __all__ = [
     'TuneError',
     'main',
     'reference_arrays',
+    'judged_runs',
     'run_ensemble',
     'sample_plants',
     'tunable_laws',
@@ -79,7 +87,8 @@ __all__ = [
 RINGING_HZ = 1.0
 RINGING_DEFINITION = (f'ringing = RMS of the displacement above {RINGING_HZ:g} Hz (4th-order '
                       'Butterworth high-pass, forward and back) over the window, mm (tune: the '
-                      "bellows' own, without the sensor's noise; a bag: the measured one)")
+                      "bellows' own in the loop without the sensor's noise, jitter and "
+                      'disturbance; a bag: the measured one)')
 
 
 class TuneError(ValueError):
@@ -275,7 +284,9 @@ class IdentifiedPlants:
     rounding to the measured quantization step, and the float32 of ``sensor_msgs/Range``.
     When the rig file gives a channel's disturbance, its force (an Ornstein-Uhlenbeck process,
     :class:`gastro_control.disturbance.DisturbanceSource`, its own random stream) drives the
-    bellows beside the pressure: force / k_t, k_t against the channel's effective area.
+    bellows beside the pressure: force / k_t, k_t against the channel's effective area. The
+    random draws are per plant: the ``repeats`` copies of a plant (one per candidate) meet the
+    same noise, jitter and force.
     """
 
     def __init__(self, rig: Rig, plants: EnsemblePlants, repeats: int, *, dt_s: float,
@@ -335,16 +346,25 @@ class IdentifiedPlants:
             self.filter_state = (signal.sosfilt_zi(self.sos)[None, None, :, :]
                                  * y0[:, :, None, None])
         self.rng = np.random.default_rng(seed)
+        #: the random draws are made per plant and shared by its repeats (common random
+        #: numbers): every candidate gain set meets the same noise, jitter and force on a
+        #: plant, so two candidates' figures differ by their gains, not by their luck
+        self._repeats = repeats
+        self._per_plant_shape = plants.gain_m_per_pa.shape
         area = np.array([channel.effective_area_m2 for channel in rig.channels])
         #: metres of displacement per newton of force (1 / k_t)
         self.compliance_m_per_n = self.gain / area
-        sd = per_plant(plants.disturbance_sd_n) if noise else zero
-        self.disturbance = (DisturbanceSource(sd, per_plant(plants.disturbance_time_s),
+        sd = plants.disturbance_sd_n if noise else np.zeros(self._per_plant_shape)
+        self.disturbance = (DisturbanceSource(sd, plants.disturbance_time_s,
                                               dt_s=dt_s, rng=np.random.default_rng([seed, 1]))
                             if np.any(sd > 0.0) else None)
         #: the bellows' true position (before the sensor chain)
         self.position_m = y0.copy()
         self.measured = self.publish(y0)
+
+    def _normal(self) -> np.ndarray:
+        """One standard normal per plant and channel, the same for each repeat (N, C)."""
+        return np.tile(self.rng.standard_normal(self._per_plant_shape), (self._repeats, 1))
 
     def publish(self, position_m: np.ndarray) -> np.ndarray:
         """The reading of ``position_m`` through the sensor chain (advances its filter)."""
@@ -359,7 +379,7 @@ class IdentifiedPlants:
                 self.filter_state[:, :, section, 0] = z0
                 self.filter_state[:, :, section, 1] = z1
                 x = out
-        x = x + self.noise_sd * self.rng.standard_normal(x.shape)
+        x = x + self.noise_sd * self._normal()
         step = self.quantization
         x = np.where(step > 0.0, np.round(x / np.where(step > 0.0, step, 1.0)) * step, x)
         return x.astype(np.float32).astype(float)
@@ -369,7 +389,7 @@ class IdentifiedPlants:
         command = pressure_pa + self.vac_gain * vacuum_pa
         self.history = np.roll(self.history, 1, axis=0)
         self.history[0] = command
-        delay = self.delay + np.abs(self.rng.standard_normal(self.delay.shape)) * self.jitter
+        delay = self.delay + np.abs(self._normal()) * self.jitter
         delay = np.minimum(delay, self.max_delay)
         whole = np.floor(delay).astype(int)
         frac = delay - whole
@@ -383,7 +403,8 @@ class IdentifiedPlants:
         pressure_mean = 0.5 * (pressure_start + self.lag_state[..., 0])
         drive = self.gain * pressure_mean - self.stiff * np.maximum(self.d, 0.0) ** 3
         if self.disturbance is not None:
-            drive = drive + self.compliance_m_per_n * self.disturbance.step()
+            drive = drive + self.compliance_m_per_n * np.tile(self.disturbance.step(),
+                                                              (self._repeats, 1))
         self.mech_state = (np.einsum('ncij,ncj->nci', self.am, self.mech_state)
                            + self.bm * drive[..., None])
         self.d = self.mech_state[..., 0]
@@ -501,37 +522,28 @@ class TuneResult:
     candidates: int
     feasible_candidates: int
     #: the prediction: per channel, the mean RMSE (mm) of ``before`` / ``after`` over
-    #: ``prediction_repeats`` runs on plant 0 (the identified values), each with its own draw
+    #: ``prediction_repeats`` runs on the ensemble's plants in turn, each with its own draw
     #: of noise, jitter and disturbance; and the runs' sd around it
     predicted_before_mm: np.ndarray | None = None
     predicted_after_mm: np.ndarray | None = None
     predicted_before_sd_mm: np.ndarray | None = None
     predicted_after_sd_mm: np.ndarray | None = None
+    #: non-empty when the search's best was predicted worse than the starting gains, which
+    #: are then kept (``after`` is ``before``): says why
+    kept_start: str = ''
 
 
-def disturbance_ringing_mm(rig: Rig, plants: EnsemblePlants) -> np.ndarray:
-    """(P, C): the ringing (RINGING_DEFINITION) the disturbance alone gives the bellows.
+def _without_noise(plants: EnsemblePlants) -> EnsemblePlants:
+    """The same plants without the measured noise, quantization, jitter and disturbance (what
+    ``run_ensemble(..., noise=False)`` runs)."""
+    zero = np.zeros_like(plants.noise_sd_m)
+    return dataclasses.replace(plants, noise_sd_m=zero, quantization_m=zero, tick_jitter_s=zero,
+                               disturbance_sd_n=zero)
 
-    The force's displacement spectrum (gastro_control.disturbance) through the ringing's
-    high-pass, forward and back (|H|^4 of the 4th-order Butterworth), integrated over a
-    log-spaced grid to 100 Hz: what the bellows moves above 1 Hz with no loop at all.
-    """
-    from gastro_control.disturbance import ForceDisturbance, displacement_spectrum
 
-    area = np.array([channel.effective_area_m2 for channel in rig.channels])
-    f = np.geomspace(0.05, 100.0, 2000)
-    highpass4 = ((f / RINGING_HZ) ** 8 / (1.0 + (f / RINGING_HZ) ** 8)) ** 2
-    out = np.zeros(plants.gain_m_per_pa.shape)
-    for index in np.ndindex(*out.shape):
-        sd = float(plants.disturbance_sd_n[index])
-        if sd <= 0.0:
-            continue
-        spectrum = displacement_spectrum(
-            f, ForceDisturbance(sd, float(plants.disturbance_time_s[index])),
-            k_n_per_m=float(area[index[1]] / plants.gain_m_per_pa[index]),
-            time_constant_s=float(plants.time_constant_s[index]))
-        out[index] = math.sqrt(2.0 * float(np.trapezoid(spectrum * highpass4, f))) * MM_PER_M
-    return out
+def _joined(first: EnsemblePlants, second: EnsemblePlants) -> EnsemblePlants:
+    return EnsemblePlants(*[np.concatenate([getattr(first, name), getattr(second, name)])
+                            for name in first.__dataclass_fields__])
 
 
 def _score(rig: Rig, figures: LoopFigures, n_cfg: int, n_plant: int, lam: float,
@@ -571,27 +583,56 @@ def _candidates(controller: str, base: ControllerConfig, centre: tuple[float, ..
     return configs
 
 
+def judged_runs(rig: Rig, controller: str, configs: Sequence[ControllerConfig],
+                plants: EnsemblePlants, **loop) -> LoopFigures:
+    """:func:`run_ensemble`'s figures with the noise, but the ringing of the same plants
+    without the noise, jitter and disturbance (run beside them in one ensemble).
+
+    Ringing is the loop's own (RINGING_DEFINITION). Measured with the noise, the sensor's
+    noise the law passes to the bellows and the force's motion above 1 Hz counted as ringing:
+    under the identified rig-like plant's noise and force every gain set that tracked better
+    than a soft one (q 10, rate filter 3 s) failed the limit, some of which rang at 0.6-0.9 of
+    it without them. That cost is in the RMSE, which the objective weighs.
+    """
+    n_plant, channels = plants.count, len(rig.channels)
+    figures = run_ensemble(rig, controller, configs, _joined(plants, _without_noise(plants)),
+                           **loop)
+
+    def part(values: np.ndarray, quiet: bool) -> np.ndarray:
+        grouped = values.reshape(len(configs), 2, n_plant, channels)
+        return grouped[:, int(quiet)].reshape(len(configs) * n_plant, channels)
+
+    return LoopFigures(rmse_mm=part(figures.rmse_mm, False),
+                       control_norm=part(figures.control_norm, False),
+                       ringing_mm=part(figures.ringing_mm, True),
+                       saturated_fraction=part(figures.saturated_fraction, False),
+                       interlocked=part(figures.interlocked, False),
+                       max_error_mm=part(figures.max_error_mm, False))
+
+
 def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
                     base: ControllerConfig = ControllerConfig(), lam: float = 5e-4,
                     ringing_limit_mm: float = 0.02, duration_s: float = 50.0,
                     skip_s: float = 10.0, points: int = 5, sensor_filter_hz: float = 10.0,
                     sensor_filter_order: int = 2, seed: int = 0,
-                    prediction_repeats: int = 4) -> TuneResult:
+                    prediction_repeats: int = 8) -> TuneResult:
     """Grid search (coarse, then fine around the best) under the robustness constraint.
 
     Every candidate runs the real controller core on the identified plants with their measured
-    noise, quantization, tick jitter and disturbance (:func:`run_ensemble`). The prediction
-    ``tune`` prints is the mean RMSE of ``before`` and ``after`` over ``prediction_repeats``
-    runs on plant 0 (the identified values), each with its own random draws: a disturbance of
-    a correlation time near 1 s moves one 40 s window's RMSE by several per cent.
+    noise, quantization, tick jitter and disturbance (:func:`run_ensemble`), and once without
+    them for its ringing. The prediction ``tune`` prints is the mean RMSE of ``before`` and
+    ``after`` over ``prediction_repeats`` runs on the ensemble's plants in turn (plant 0, the
+    identified values, first), each with its own random draws (the same for both gain sets):
+    the rig is one plant inside the intervals, and a disturbance of a correlation time near
+    1 s moves one 40 s window's RMSE by several per cent. When that prediction says the
+    search's best is worse than ``base`` (mean segment RMSE or objective not lower) and ``base``
+    meets the constraint, ``base`` is kept and ``kept_start`` says why.
     """
     n_plant = plants.count
-    # The bellows' own motion above 1 Hz under the disturbance is no ringing of the loop: the
-    # limit is on what the loop adds to it (in quadrature)
-    ringing_limit_mm = np.sqrt(ringing_limit_mm ** 2 + disturbance_ringing_mm(rig, plants) ** 2)
     loop = dict(duration_s=duration_s, skip_s=skip_s, sensor_filter_hz=sensor_filter_hz,
                 sensor_filter_order=sensor_filter_order, seed=seed)
-    before = run_ensemble(rig, controller, [base], plants, **loop)
+
+    before = judged_runs(rig, controller, [base], plants, **loop)
     objective_before, feasible_before = _score(rig, before, 1, n_plant, lam, ringing_limit_mm)
     best_config, best_value = None, math.inf
     total = feasible_total = 0
@@ -599,7 +640,7 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
     tunables = _tunables(controller)
     for coarse in (True, False):
         configs = _candidates(controller, base, centre, coarse, points)
-        figures = run_ensemble(rig, controller, configs, plants, **loop)
+        figures = judged_runs(rig, controller, configs, plants, **loop)
         objective, feasible = _score(rig, figures, len(configs), n_plant, lam, ringing_limit_mm)
         total += len(configs)
         feasible_total += int(feasible.sum())
@@ -612,16 +653,42 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
     if best_config is None:
         raise TuneError(f'{controller}: no candidate keeps every sampled plant stable and within '
                         'the limits (widen the grid or relax --ringing-limit-mm)')
-    after = run_ensemble(rig, controller, [best_config], plants, **loop)
+    after = judged_runs(rig, controller, [best_config], plants, **loop)
     repeats = max(1, int(prediction_repeats))
-    prediction = run_ensemble(rig, controller, [base, best_config], plants.take([0] * repeats),
-                              **{**loop, 'seed': seed + 1}).rmse_mm
+    # The prediction: both gain sets on the ensemble's plants in turn (plant 0, the identified
+    # values, first), the same draws for both (common random numbers), fresh ones beside the
+    # search's. Over the plants, not on plant 0 alone: the rig is one plant inside the
+    # intervals, not their centre, and a soft loop leans on the feedforward from the identified
+    # model (on the rig-like plant, tuned q 10: plant 0 alone predicted MA 0.203 mm, the mean
+    # over 8 plants 0.224, measured 0.249, the mean of 3 runs)
+    predicted = run_ensemble(rig, controller, [base, best_config],
+                             plants.take([r % n_plant for r in range(repeats)]),
+                             **{**loop, 'seed': seed + 1})
+    prediction = predicted.rmse_mm
+    predicted_objective, _ = _score(rig, predicted, 2, repeats, lam, np.inf)
+    _, predicted_rmse = _segment_mean(rig, prediction.reshape(2, repeats, -1).mean(axis=1))
+    kept = ''
+    if best_config != base and feasible_before[0] and (
+            predicted_rmse[1] >= predicted_rmse[0]
+            or predicted_objective[1] >= predicted_objective[0]):
+        # never recommend what the prediction itself says is worse than the start
+        kept = (f'the starting gains are best: the prediction gives the search\'s best '
+                f'({_gain_text(controller, best_config)}) mean RMSE {predicted_rmse[1]:.4f} mm '
+                f'and objective {predicted_objective[1]:.4f} against the starting gains\' '
+                f'{predicted_rmse[0]:.4f} mm and {predicted_objective[0]:.4f}: kept')
+        best_config, best_value, after = base, float(objective_before[0]), before
+        prediction = np.concatenate([prediction[:repeats], prediction[:repeats]])
     return TuneResult(controller, base, best_config, before, after, float(objective_before[0]),
                       best_value, bool(feasible_before[0]), total, feasible_total,
                       predicted_before_mm=prediction[:repeats].mean(axis=0),
                       predicted_after_mm=prediction[repeats:].mean(axis=0),
                       predicted_before_sd_mm=prediction[:repeats].std(axis=0),
-                      predicted_after_sd_mm=prediction[repeats:].std(axis=0))
+                      predicted_after_sd_mm=prediction[repeats:].std(axis=0),
+                      kept_start=kept)
+
+
+def _gain_text(controller: str, config: ControllerConfig) -> str:
+    return ', '.join(f'{name} {getattr(config, name):.4g}' for name in _tuned_names(controller))
 
 
 def _sensor_filter(rig: Rig, cutoff_hz: float | None,
@@ -670,12 +737,14 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
                          for s in rig.segments))
     if not result.feasible_before:
         lines.append('before: NOT stable and within limits on every sampled plant')
-    lines.append(f'segment figures (the prediction; RMSE: the mean of the prediction runs) on '
-                 f'the nominal identified plant with its '
-                 f'measured noise, quantization, jitter and disturbance (where the rig file '
-                 f'gives them), the real controller core in the '
-                 f'loop; objective = mean over the '
-                 f'plants of (mean segment RMSE mm + {lam:g} x mean segment control norm)')
+    if result.kept_start:
+        lines.append(result.kept_start)
+    lines.append('segment figures: RMSE the prediction (the mean of the prediction runs on the '
+                 'ensemble\'s plants in turn, with the measured noise, quantization, jitter and '
+                 'disturbance where the rig file gives them, the real controller core in the '
+                 'loop); norm and ring on the nominal identified plant (ring without the noise); '
+                 f'objective = mean over the plants of (mean segment RMSE mm + {lam:g} x mean '
+                 'segment control norm)')
     return '\n'.join(lines)
 
 
@@ -709,8 +778,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                              "the rig file's header, else the sensors node's 10 Hz (named)")
     parser.add_argument('--sensor-filter-order', type=int, default=None)
     parser.add_argument('--seed', type=int, default=0)
-    parser.add_argument('--prediction-repeats', type=int, default=4,
-                        help='runs the predicted RMSE is the mean of (default 4)')
+    parser.add_argument('--prediction-repeats', type=int, default=8,
+                        help='runs the predicted RMSE is the mean of, on the ensemble\'s '
+                             'plants in turn (default 8)')
     parser.add_argument('--lambda', dest='lam', type=float, default=5e-4,
                         help='weight of the control norm (default 5e-4)')
     parser.add_argument('--ringing-limit-mm', type=float, default=0.02)

@@ -220,3 +220,31 @@ def test_a_random_force_is_identified_and_written_with_the_model(tmp_path):
     # motion is 15 % of the record's, is not: its intervals say so, +-50-75 ms here)
     for key in ('k_t_n_per_m', 'c_t_ns_per_m', 'disturbance_force_sd_n'):
         assert model.half_width(key) < 0.4 * truth[key], key
+
+
+def test_the_spectral_interval_is_the_exact_covariance_of_a_correlated_residual():
+    """The intervals' parametric sandwich against the exact one: least squares of two slow
+    regressors under an AR(1) residual (the exact sampled OU process), cov = B J^T Sigma J B
+    with Sigma_ij = s^2 phi^|i - j| built as a matrix, not from a spectrum."""
+    from gastro_control.identify import _spectral_half_widths
+
+    dt, n, sd, tau = 0.005, 3000, 0.3, 0.8
+    t = np.arange(n) * dt
+    jac = np.column_stack([np.sin(2 * np.pi * 0.1 * t), 1.0 - np.exp(-t / 2.0)])
+    phi = np.exp(-dt / tau)
+    lag = np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
+    sigma = sd ** 2 * phi ** lag
+    bread = np.linalg.inv(jac.T @ jac)
+    exact = 1.959963984540054 * np.sqrt(np.diag(bread @ jac.T @ sigma @ jac @ bread))
+
+    def psd(f):
+        # the sampled AR(1)'s two-sided spectrum, per Hz
+        return sd ** 2 * (1 - phi ** 2) * dt / np.abs(1 - phi * np.exp(-2j * np.pi * f * dt)) ** 2
+
+    got = _spectral_half_widths(jac, [(0, n, psd)], dt)
+    assert np.allclose(got, exact, rtol=0.02), (got, exact)
+    # white noise gives the plain s^2 (J^T J)^-1
+    white = _spectral_half_widths(jac, [(0, n, lambda f: np.full(f.shape, sd ** 2 * dt))], dt)
+    assert np.allclose(white, 1.959963984540054 * sd * np.sqrt(np.diag(bread)), rtol=1e-6)
+    # a part with no spectrum adds nothing
+    assert np.all(_spectral_half_widths(jac, [(0, n, None)], dt) == 0.0)

@@ -15,6 +15,7 @@ from gastro_control.controllers import make_controller
 from gastro_control.tune import (
     IdentifiedPlants,
     TuneError,
+    judged_runs,
     main,
     omitted_disturbances,
     reference_arrays,
@@ -239,3 +240,43 @@ def test_the_prediction_carries_the_identified_disturbance():
     alone = run_ensemble(plain, 'pd', [ControllerConfig()], sample_plants(plain, 1),
                          duration_s=12.0, skip_s=2.0, noise=False, keep_traces=True)
     assert np.array_equal(quiet.measured_m, alone.measured_m)
+
+
+def test_tune_keeps_the_starting_gains_when_its_prediction_says_they_are_best():
+    """With the control norm weighed heavily the search's best is a soft loop that tracks
+    worse than the starting gains: tune's own prediction says so, and it keeps them."""
+    rig = with_disturbance(identified_rig(), sd_n=0.3, time_s=0.8)
+    plants = sample_plants(rig, 1)
+    base = ControllerConfig()
+    loop = dict(plants=plants, duration_s=10.0, skip_s=2.0, points=3, prediction_repeats=2,
+                ringing_limit_mm=1.0)
+    result = tune_controller(rig, 'fh_sdre', lam=1.0, **loop)
+    assert result.after == base and 'starting gains are best' in result.kept_start
+    assert np.array_equal(result.predicted_after_mm, result.predicted_before_mm)
+    # what it turned down: the soft loop the norm prefers tracks worse on the same draws
+    soft = base.with_changes(q_weight=1.0, s_weight=1.0)
+    figures = run_ensemble(rig, 'fh_sdre', [base, soft], plants, duration_s=10.0, skip_s=2.0)
+    assert figures.rmse_mm[1].mean() > figures.rmse_mm[0].mean()
+
+
+def test_the_ringing_is_judged_without_the_noise_and_the_rest_with_it():
+    """judged_runs' figures against two separate runs: the RMSE, norm, saturation and error of
+    a run with the noise, the ringing of the run without it (noise=False), which leaves out
+    what the noise (here large) moves the bellows above 1 Hz."""
+    rig = with_disturbance(identified_rig(), sd_n=0.5, time_s=0.8)
+    rig = dataclasses.replace(rig, channels=tuple(
+        dataclasses.replace(channel, identified=dataclasses.replace(
+            channel.identified, noise_sd_m=5e-5)) for channel in rig.channels))
+    plants = sample_plants(rig, 2, seed=4)
+    configs = [ControllerConfig(), ControllerConfig().with_changes(q_weight=10.0, s_weight=10.0)]
+    loop = dict(duration_s=8.0, skip_s=2.0)
+    judged = judged_runs(rig, 'fh_sdre', configs, plants, **loop)
+    quiet = run_ensemble(rig, 'fh_sdre', configs, plants, noise=False, **loop)
+    noisy = run_ensemble(rig, 'fh_sdre', configs, plants, **loop)
+    assert np.allclose(judged.ringing_mm, quiet.ringing_mm, rtol=1e-9, atol=1e-12)
+    # the soft loop (q 10, rows 2-3) does not ring; with the noise its bellows moves above 1 Hz
+    assert np.all(noisy.ringing_mm[2:] > 2.0 * quiet.ringing_mm[2:])
+    # the other figures are a run with the noise (its own draws: near noisy's, not equal)
+    assert judged.rmse_mm[2:].mean() > 1.1 * quiet.rmse_mm[2:].mean()
+    assert judged.rmse_mm.mean() == pytest.approx(noisy.rmse_mm.mean(), rel=0.2)
+    assert not np.allclose(judged.rmse_mm, quiet.rmse_mm)
