@@ -209,10 +209,10 @@ def _sample_cases():
             yield shape, edge_s, established
 
 
-def _times() -> np.ndarray:
+def _times(grid_s: float = 0.005) -> np.ndarray:
     # before phase zero, before each lag, on ramps and edges, many periods on
     rng = np.random.default_rng(0)
-    return np.concatenate([rng.uniform(-30.0, 200.0, 2000), np.arange(0.0, 40.0, 0.005)])
+    return np.concatenate([rng.uniform(-30.0, 200.0, 2000), np.arange(0.0, 40.0, grid_s)])
 
 
 def _wave(shape, edge_s, established) -> TravellingWave:
@@ -236,7 +236,9 @@ def test_the_sample_is_the_evaluated_row(shape, edge_s, established, compiled,
     assert (waves.sample_kernel() is travelling_wave_loops) is not compiled or \
         not kernels_wanted()
     wave = _wave(shape, edge_s, established)
-    for t in _times():
+    # a 20 ms grid (25 samples on the shortest edge, 0.5 s) beside the 2000 random times: one
+    # evaluate call per time is what costs, 16 cases (the 5 ms grid took 2.5x as long)
+    for t in _times(grid_s=0.02):
         position, velocity, acceleration = wave.sample(float(t))
         row = wave.evaluate(np.array([t]))
         np.testing.assert_array_equal(position, row.position_m[0])

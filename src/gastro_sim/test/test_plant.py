@@ -101,8 +101,10 @@ def test_jacobian_matches_finite_differences() -> None:
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-5
 
 
-@pytest.mark.parametrize('stepper', sorted(STEPPERS))
-def test_rosenbrock_matches_radau_and_converges_with_order_two(stepper: str) -> None:
+@pytest.fixture(scope='module')
+def radau_run():
+    """A plant, a plan of inputs and Radau's states at the plan's segment ends: computed once
+    for both steppers (the reference is the same for each; Radau is the slow half of the test)."""
     plant = make_plant(CONFIG.with_food(8e-5))
     rng = np.random.default_rng(5)
     plan = [(inputs(rng.uniform(0, 1.5e5, CHANNELS), rng.uniform(-8e4, 0, CHANNELS),
@@ -110,7 +112,12 @@ def test_rosenbrock_matches_radau_and_converges_with_order_two(stepper: str) -> 
     # Full vacuum then full supply pressure: the stops at 0 and 18 mm are hit.
     plan += [(inputs(0.0, -9e4, line=False, rate=40.0), 2.0),
              (inputs(3e5, 0.0, line=True, rate=40.0), 1.6)]
-    reference = radau(plant, plant.rest_state(), plan)
+    return plant, plan, radau(plant, plant.rest_state(), plan)
+
+
+@pytest.mark.parametrize('stepper', sorted(STEPPERS))
+def test_rosenbrock_matches_radau_and_converges_with_order_two(stepper: str, radau_run) -> None:
+    plant, plan, reference = radau_run
     assert reference.min() < RIG.course.min_m + 1e-4      # the lower stop was reached
     assert reference.max() > RIG.course.max_m            # pressed into the upper stop
     ends = {h: integrate(plant, plant.rest_state(), plan, h, STEPPERS[stepper])
