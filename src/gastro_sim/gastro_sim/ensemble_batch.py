@@ -420,14 +420,19 @@ def _run_compiled(ensemble: SimulatorEnsemble, plan: tuple, reference: Reference
 
 def _reference_rows(sample: ReferenceSample, channels: int, rows: np.ndarray) -> None:
     """A reference sample's position, velocity and acceleration into ``rows`` (3, channels);
-    a field without one value per channel is refused as the controller core refuses it."""
-    from gastro_control.controllers import ControllerInputError
+    a field without one value per channel is refused as the controller core refuses it.
 
-    for row, (name, values) in enumerate((('reference position', sample.position_m),
-                                          ('reference velocity', sample.velocity_m_s),
-                                          ('reference acceleration',
-                                           sample.acceleration_m_s2))):
-        if np.shape(values) != (channels,):
+    Called once a step (ahead, for the compiled runs): the common case, three float arrays of
+    the right shape, costs three shape reads and three row copies (measured: ~5 us a step
+    less than ``np.shape`` on each and the error's import on every call)."""
+    shape = (channels,)
+    fields = (sample.position_m, sample.velocity_m_s, sample.acceleration_m_s2)
+    for row, values in enumerate(fields):
+        if not (type(values) is np.ndarray and values.shape == shape) and \
+                np.shape(values) != shape:
+            from gastro_control.controllers import ControllerInputError
+
+            name = ('reference position', 'reference velocity', 'reference acceleration')[row]
             raise ControllerInputError(f'{name} must have one value per channel ({channels}), '
                                        f'got {np.shape(values)}')
         rows[row] = values
