@@ -92,6 +92,17 @@ SLOW = {
         'reruns the shipped fit',
     'src/gastro_sim/test/test_sweep.py::test_pool_and_local_cluster_give_the_serial_table':
         'starts a process pool and a dask cluster',
+    # measured 2026-12-22 15:00-16:20 (per-test CPU time, the whole suite): 8-23 s of CPU each
+    'src/gastro_control/test/test_tune.py::test_the_prediction_carries_the_identified_disturbance':
+        '600 simulated seconds of the identified plant stepped from Python',
+    'src/gastro_sim/test/test_health_faults.py::test_a_clean_60_s_run_raises_no_flag':
+        'a simulated minute per law and wave',
+    'src/gastro_sim/test/test_health_faults.py::'
+    'test_hold_zeroes_the_flagged_channel_and_stop_zeroes_all':
+        'closed-loop runs with a fault, held and stopped',
+    'src/gastro_actuation/test/test_motion_check.py::'
+    'test_a_bellows_at_the_envelopes_corners_never_latches':
+        'a simulated run per corner of the envelope',
 }
 
 
