@@ -165,12 +165,13 @@ def measure(rate_hz: float, duration_s: float, env: dict[str, str], work: Path, 
 
     try:
         # warm-up: until commands flow (discovery, first reference), then measure
-        warm_until = clock.now().nanoseconds + int(30e9)
+        # a bound on start-up (imports, discovery, the first reference): minutes under load
+        warm_until = clock.now().nanoseconds + int(180e9)
         while not answered and clock.now().nanoseconds < warm_until:
             wait(0.05)
             take_all(True)
         if not answered:
-            raise RuntimeError(f'no command within 30 s at {rate_hz:g} Hz (see {work})')
+            raise RuntimeError(f'no command within 180 s at {rate_hz:g} Hz (see {work})')
         measured_stamps.clear()
         answered.clear()
         end = clock.now().nanoseconds + int(duration_s * 1e9)
