@@ -28,7 +28,13 @@ so ``F`` is the pneumatic force less the bellows' own. Three things make that us
   writes ``k`` for the rig file's nominal area), so every force here is the true one times
   ``A_nominal / A_true``; the pneumatic force's relative error is the rig file's
   ``health.area_uncertainty`` (a 95 % bound, so 1.96 sigma), a term no identification
-  narrows; only a force reference (a force sensor, a weight on the ring) would. ``in_contact`` is
+  narrows; only a force reference (a force sensor, a weight on the ring) would. Those
+  intervals do not state the model's error along a wave (on the identified simulated rig a
+  stiffness 12-18 % off there, while identify's k interval is 1 %): a channel without a
+  free-motion calibration adds the rig file's ``health.model_force_uncertainty`` on its spring
+  and damper forces (wide, honest); a calibrated one (:mod:`gastro_control.contact_calibration`)
+  gets the calibration's corrections in its balance and states the residual sd the calibration
+  measured, with the force scale on the contact force alone. ``in_contact`` is
   ``F > z sd`` with ``z`` = 5: one-sided Gaussian false-alarm probability 2.9e-7 per
   independent estimate; with the low-pass's correlation (about ``1 / (2 bandwidth)`` = 0.25 s)
   that is ~0.1 false contact per channel per day of running on a model inside its intervals.
@@ -54,6 +60,7 @@ from gastro_description.rig import Rig
 
 __all__ = [
     'CONTACT_Z',
+    'FEATURES',
     'ContactForceEstimate',
     'ContactForceEstimator',
     'ContactForceModel',
@@ -66,6 +73,13 @@ CONTACT_Z = 5.0
 FILTER_SAMPLES_PER_CUTOFF = 2.5
 #: the envelope's spread on Table 3's k and c for a channel the rig file has not identified
 _NOMINAL_SPREAD = 0.30
+#: what a free-motion calibration fits (each through the balance's two low-pass stages): an
+#: offset (N), the displacement d (m), the stiffening's d+^3 / D^2 (m), the rate (m/s), the
+#: pressure force's rate (N/s: a timing of the pressure path off by the coefficient, s);
+#: :attr:`ContactForceEstimator.features`. Not the pressure force itself: along a free wave it
+#: moves with k d, so a share of it is not told from a stiffness there, and under contact it
+#: would scale the contact force (the force scale no free run can fix)
+FEATURES = ('offset', 'displacement', 'stiffening', 'rate', 'pressure_force_rate')
 
 
 @dataclass(frozen=True)
@@ -91,19 +105,36 @@ class ContactForceModel:
     noise_sd_m: float = math.nan        # measured displacement noise (NaN: not measured)
     identified: bool = False
     area_sd_ratio: float = 0.0          # 1 sigma relative error of A p (the force scale)
+    #: 1 sigma relative error of the spring and damper forces where no free-motion calibration
+    #: measured the model's error (the rig file's health.model_force_uncertainty / 1.96)
+    model_sd_ratio: float = 0.0
+    #: the free-motion calibration (:mod:`gastro_control.contact_calibration`): corrections to
+    #: the balance, fitted where the true force is 0, and the held-out sd they leave
+    calibrated: bool = False
+    offset_correction_n: float = 0.0
+    stiffness_correction_n_per_m: float = 0.0
+    stiffening_correction_n_per_m: float = 0.0  # on d+^3 / D^2
+    damping_correction_ns_per_m: float = 0.0
+    timing_correction_s: float = 0.0            # on the rate of H[A p]
+    residual_sd_n: float = math.nan
 
 
-def contact_force_models(rig: Rig, *, default_noise_sd_m: float = 1.0e-4
-                         ) -> tuple[ContactForceModel, ...]:
+def contact_force_models(rig: Rig, *, default_noise_sd_m: float = 1.0e-4,
+                         calibration: object | None = None) -> tuple[ContactForceModel, ...]:
     """Each channel's model from the rig file: its identified section where it has one, with
     the 95 % half-widths as 1.96 sigma; else Table 3 with the envelope's +-30 %. A channel with
-    no measured noise takes ``default_noise_sd_m`` (the envelope's top, 0.1 mm: wide, safe)."""
+    no measured noise takes ``default_noise_sd_m`` (the envelope's top, 0.1 mm: wide, safe).
+    ``calibration``: a :class:`gastro_control.contact_calibration.ContactCalibration` of this
+    rig (a free-motion run): its channels get their corrections and measured residual sd."""
     models = []
     span = rig.course.max_m - rig.course.neutral_m
     for channel in rig.channels:
         common = dict(area_m2=channel.effective_area_m2, area_slope=rig.bellows.area_slope,
                       neutral_m=rig.course.neutral_m, span_m=span,
-                      area_sd_ratio=rig.health.area_uncertainty / 1.96)
+                      area_sd_ratio=rig.health.area_uncertainty / 1.96,
+                      model_sd_ratio=rig.health.model_force_uncertainty / 1.96)
+        if calibration is not None:
+            common.update(calibration.model_fields(channel.name))
         found = channel.identified
         if found is None:
             k, c = rig.rispa.k_t_n_per_m, rig.rispa.c_t_ns_per_m
@@ -158,7 +189,7 @@ class ContactForceEstimator:
 
     def __init__(self, models: tuple[ContactForceModel, ...], *, nominal_dt_s: float,
                  sensor: SensorFilter, bandwidth_hz: float = 2.0,
-                 max_gap_s: float = 1.0) -> None:
+                 max_gap_s: float = 1.0, track_features: bool = False) -> None:
         if not models:
             raise ValueError('no channel to estimate')
         if not (nominal_dt_s > 0.0 and bandwidth_hz > 0.0):
@@ -198,6 +229,17 @@ class ContactForceEstimator:
         # filter runs that many substeps per tick on the tick's value.
         self._filter_substeps = max(1, math.ceil(FILTER_SAMPLES_PER_CUTOFF * sensor.cutoff_hz
                                                  * self._dt))
+        self._model_sd = field('model_sd_ratio')
+        self._calibrated = np.array([m.calibrated for m in models], dtype=bool)
+        self._residual_sd = np.where(self._calibrated, field('residual_sd_n'), 0.0)
+        self._offset_fix = field('offset_correction_n')
+        self._stiffness_fix = field('stiffness_correction_n_per_m')
+        self._stiffening_fix = field('stiffening_correction_n_per_m')
+        self._c_balance = self._c + field('damping_correction_ns_per_m')
+        self._timing_fix = field('timing_correction_s')
+        #: keep the calibration's features (:attr:`features`), each through the balance's
+        #: two stages
+        self._track = bool(track_features)
         if sensor.cutoff_hz > 0.0:
             self._sos = signal.butter(sensor.order, sensor.cutoff_hz,
                                       fs=self._filter_substeps / self._dt, output='sos')
@@ -218,10 +260,15 @@ class ContactForceEstimator:
         self._last_valid_t = np.full(n, -np.inf)
         self._rate = np.zeros(n)
         self._static = np.zeros(n)
+        self._last_pneumatic = np.zeros(n)
         self._force = np.zeros(n)
         self._sos_state = (None if self._sos is None
                            else np.zeros((n, self._sos.shape[0], 2)))
         self._started = np.zeros(n, dtype=bool)
+        self._feature1 = np.zeros((n, len(FEATURES)))
+        self._feature2 = np.zeros((n, len(FEATURES)))
+        #: with ``track_features``: each channel's features after the last tick (NaN: none)
+        self.features = np.full((n, len(FEATURES)), np.nan)
 
     # --- the pieces ---------------------------------------------------------------------
 
@@ -313,8 +360,10 @@ class ContactForceEstimator:
         ve_keep = np.exp(-step / self._ve_time)
         self._viscoelastic = np.where(valid, d + (self._viscoelastic - d) * ve_keep,
                                       self._viscoelastic)
-        spring = self._k * (d + self._stiffening * extension ** 3 / (3.0 * self._span ** 2)) \
-            + self._ve_ratio * self._k * (d - self._viscoelastic)
+        cubic = extension ** 3 / self._span ** 2
+        spring = self._k * (d + self._stiffening * cubic / 3.0) \
+            + self._ve_ratio * self._k * (d - self._viscoelastic) \
+            + self._offset_fix + self._stiffness_fix * d + self._stiffening_fix * cubic
         keep = np.exp(-step / self._bandwidth_time_s)
         raw_rate = np.where(advancing, (y - self._last_y) / np.maximum(step, 1e-12), 0.0)
         self._rate = np.where(advancing, keep * self._rate + (1.0 - keep) * raw_rate,
@@ -322,22 +371,46 @@ class ContactForceEstimator:
         # the static terms pass the first low-pass too, so that every term of the balance has
         # passed the same two stages (the rate's first stage is its own): a rate term one stage
         # behind the pressure and the spring reads the ring's motion as force
+        pneumatic_rate = np.where(advancing, (pneumatic_seen - self._last_pneumatic)
+                                  / np.maximum(step, 1e-12), 0.0)
+        self._last_pneumatic = np.where(valid, pneumatic_seen, self._last_pneumatic)
         self._static = np.where(advancing, keep * self._static + (1.0 - keep) * (
-            pneumatic_seen - spring), np.where(fresh, 0.0, self._static))
-        balance = self._static - self._c * self._rate
+            pneumatic_seen - spring - self._timing_fix * pneumatic_rate),
+            np.where(fresh, 0.0, self._static))
+        balance = self._static - self._c_balance * self._rate
         self._force = np.where(advancing, keep * self._force + (1.0 - keep) * balance,
                                np.where(fresh, 0.0, self._force))
+        if self._track:
+            raw = np.column_stack([np.ones(self._count), d, cubic, self._rate, pneumatic_rate])
+            first = self._feature1 + (1.0 - keep)[:, None] * (raw - self._feature1)
+            first[:, 3] = self._rate          # the rate has passed its first stage already
+            go, restart = advancing[:, None], fresh[:, None]
+            self._feature1 = np.where(go, first, np.where(restart, 0.0, self._feature1))
+            self._feature2 = np.where(go, keep[:, None] * self._feature2 + (1.0 - keep)[:, None]
+                                      * self._feature1,
+                                      np.where(restart, 0.0, self._feature2))
         self._started = self._started | valid
         self._last_y = np.where(valid, y, self._last_y)
         self._last_valid_t = np.where(valid, t, self._last_valid_t)
 
+        # the model's own error: measured by a free-motion calibration where there is one
+        # (its held-out sd; the force scale then counts on the contact force alone: in free
+        # motion identify's k carries the same area); else a share of the spring and damper
+        # forces and the scale on the whole pressure force (wide: no run measured it)
+        # (the identified intervals of k, c and the timing are inside what it measured)
+        uncalibrated = ~self._calibrated
         sd = np.sqrt(
             (self._k * self._noise * self._noise_gain_position) ** 2
             + (self._c * self._noise * self._noise_gain_rate) ** 2
-            + (self._k_sd * np.abs(d)) ** 2
-            + (self._c_sd * np.abs(self._rate)) ** 2
-            + (self._area * self._lag_sd * np.abs(self._pressure_rate)) ** 2
-            + (self._area_sd * pneumatic_seen) ** 2)
+            + uncalibrated * ((self._k_sd * d) ** 2 + (self._c_sd * self._rate) ** 2
+                              + (self._area * self._lag_sd * self._pressure_rate) ** 2)
+            + self._residual_sd ** 2
+            + (self._area_sd * np.where(uncalibrated, pneumatic_seen,
+                                        np.maximum(self._force, 0.0))) ** 2
+            + uncalibrated * self._model_sd ** 2 * ((self._k * d) ** 2
+                                                    + (self._c * self._rate) ** 2))
         force = np.where(valid, self._force, np.nan)
+        if self._track:
+            self.features = np.where(valid[:, None], self._feature2, np.nan)
         return ContactForceEstimate(force_n=force, sd_n=np.where(valid, sd, np.nan),
                                     in_contact=valid & (self._force > CONTACT_Z * sd))

@@ -32,6 +32,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Range
 
 from gastro_control.channel_model import SensorFilter
+from gastro_control.contact_calibration import load_calibration
 from gastro_control.contact_force import CONTACT_Z, ContactForceEstimator, contact_force_models
 from gastro_description.diagnostics import Condition, Level, Status
 from gastro_ros.diagnostics import DiagnosticsReporter
@@ -62,6 +63,9 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('default_noise_sd_m', 1.0e-4, "displacement noise (m) assumed for a channel "
                   'whose rig file section gives no measured noise_sd_m', '1e-7 .. 1e-3',
                   low=1e-7, high=1e-3, read_only=True),
+    ParameterSpec('calibration_file', '', "the estimate's free-motion calibration "
+                  '(gastro_control.contact_calibration; empty: none, the estimate is wide)',
+                  'a path', read_only=True),
 )
 
 
@@ -76,8 +80,15 @@ class ContactForceNode(Node):
         self._period_s = 1.0 / float(values['rate_hz'])
         sensor = SensorFilter(float(values['sensor_filter_cutoff_hz']),
                               int(values['sensor_filter_order']))
+        calibration = (load_calibration(values['calibration_file'], self.rig)
+                       if values['calibration_file'] else None)
+        if calibration is not None and calibration.bandwidth_hz != float(values['bandwidth_hz']):
+            raise ValueError(f"{values['calibration_file']}: fitted at bandwidth_hz "
+                             f'{calibration.bandwidth_hz:g}, the node runs at '
+                             f"{values['bandwidth_hz']:g} Hz: calibrate again at that bandwidth")
         models = contact_force_models(self.rig,
-                                      default_noise_sd_m=float(values['default_noise_sd_m']))
+                                      default_noise_sd_m=float(values['default_noise_sd_m']),
+                                      calibration=calibration)
         self.estimator = ContactForceEstimator(models, nominal_dt_s=self._period_s,
                                                sensor=sensor,
                                                bandwidth_hz=float(values['bandwidth_hz']))

@@ -15,7 +15,10 @@ admittance law of a controller): the controller node feeds ``<ch>/contact_force`
 :class:`EstimateFedController` the contact-force estimate of
 :class:`gastro_control.contact_force.ContactForceEstimator` (batch runs, sweeps: what the
 ``contact_force`` node computes in a graph). A law with no force fed, or NaN, yields nothing:
-it then computes exactly what its inner law computes (no sample, or no contact sensed).
+it then computes exactly what its inner law computes (no sample, or no contact sensed). A
+force fed with its stated sd (an estimate) engages the yield at ``max(F_engage,``
+:data:`ENGAGE_SIGMA` ``sd)``, so an estimate's own error does not drive it; without one (a
+force sensor) at ``F_engage``.
 
 One class per inner law, one registry line each; another inner law is one more class line
 (:func:`admittance_law`) and its registry line.
@@ -42,6 +45,7 @@ __all__ = [
     'AdmittanceLaw',
     'AdmittancePdLaw',
     'AdmittanceSettingsMissing',
+    'ENGAGE_SIGMA',
     'EstimateFedController',
     'SensorFedController',
     'admittance_law',
@@ -53,10 +57,15 @@ __all__ = [
 (_P_ENGAGE, _P_STIFFNESS, _P_DAMPING, _P_MASS, _P_MAX_YIELD, _P_RATE_TIME,
  _OWN_PARAMS) = range(7)
 #: state (per channel): yield (m), its rate (m/s), the yield's rate as the controller's rate
-#: filter sees it (mm/s), the last tick's time (s; NaN: none), and the contact force fed for
-#: the next tick (N; NaN: none)
-(_S_YIELD, _S_RATE, _S_SEEN_RATE, _S_LAST_T, _S_FORCE, _OWN_STATE) = range(6)
+#: filter sees it (mm/s), the last tick's time (s; NaN: none), the contact force fed for the
+#: next tick (N; NaN: none) and its stated 1 sigma (N; NaN or 0: exact, a force sensor)
+(_S_YIELD, _S_RATE, _S_SEEN_RATE, _S_LAST_T, _S_FORCE, _S_FORCE_SD, _OWN_STATE) = range(7)
 _MM_PER_M = 1e3
+#: a force fed with its sd engages the yield at ``max(F_engage, ENGAGE_SIGMA sd)``: free
+#: motion, where the estimate is its own error, then yields at a one-sided Gaussian 0.13 % of
+#: independent estimates (the 2 Hz estimate decorrelates in ~0.25 s: a yield start about every
+#: 3 min per channel, each driven by a force just past the level, so a yield of micrometres)
+ENGAGE_SIGMA = 3.0
 
 
 class AdmittanceSettingsMissing(ValueError):
@@ -87,10 +96,16 @@ def _admittance_step(i: int, t_s: float, gain_e: float, gain_rate: float, params
     last_s = state[s + _S_LAST_T, i]
     dt = t_s - last_s if math.isfinite(last_s) and t_s > last_s else 0.0
     previous_mm = state[s + _S_YIELD, i] * _MM_PER_M
+    # the yield engages past the settings' level or past the force's own uncertainty, the
+    # higher (an estimate's error must not drive it; NaN compares False: no sd, the level)
+    engage = params[p + _P_ENGAGE, i]
+    uncertain = ENGAGE_SIGMA * state[s + _S_FORCE_SD, i]
+    if uncertain > engage:
+        engage = uncertain
     position, rate, acceleration = _yield_step(
         dt, state[s + _S_FORCE, i], ref_velocity_mm_s / _MM_PER_M, state[s + _S_YIELD, i],
         state[s + _S_RATE, i],
-        params[p + _P_ENGAGE, i], params[p + _P_STIFFNESS, i], params[p + _P_DAMPING, i],
+        engage, params[p + _P_STIFFNESS, i], params[p + _P_DAMPING, i],
         params[p + _P_MASS, i], params[p + _P_MAX_YIELD, i])
     state[s + _S_YIELD, i] = position
     state[s + _S_RATE, i] = rate
@@ -152,25 +167,32 @@ class AdmittanceLaw(SteppedLaw):
         own = np.zeros((_OWN_STATE, len(self._plant.blocks)))
         own[_S_LAST_T] = math.nan
         own[_S_FORCE] = math.nan
+        own[_S_FORCE_SD] = math.nan
         return np.ascontiguousarray(np.vstack([self.inner_law.initial_state(), own]))
 
     def reset(self) -> None:
         """Forget the inner law's state and the yield (the fed force is kept: it is an input)."""
         force = self.kernel_state[-_OWN_STATE + _S_FORCE].copy()
+        force_sd = self.kernel_state[-_OWN_STATE + _S_FORCE_SD].copy()
         self.inner_law.reset()              # (its clock, which this law shares)
         self.kernel_state[:] = self.initial_state()
         self.kernel_state[-_OWN_STATE + _S_FORCE] = force
+        self.kernel_state[-_OWN_STATE + _S_FORCE_SD] = force_sd
 
     def fill_table(self, t_s: float) -> None:
         self.inner_law.fill_table(t_s)
 
-    def feed_contact_force(self, force_n: np.ndarray) -> None:
-        """Each channel's contact force (N, outward; NaN: none known) for the next tick."""
+    def feed_contact_force(self, force_n: np.ndarray, sd_n: np.ndarray | None = None) -> None:
+        """Each channel's contact force (N, outward; NaN: none known) for the next tick, and
+        its stated 1 sigma (N; None or NaN: taken as exact, as a force sensor's)."""
+        count = self.kernel_state.shape[1]
         force = np.asarray(force_n, dtype=float)
-        if force.shape != (self.kernel_state.shape[1],):
-            raise ValueError(f'{self.name}: expected {self.kernel_state.shape[1]} contact '
-                             f'forces, got shape {force.shape}')
+        sd = np.full(count, np.nan) if sd_n is None else np.asarray(sd_n, dtype=float)
+        if force.shape != (count,) or sd.shape != (count,):
+            raise ValueError(f'{self.name}: expected {count} contact forces and sds, got '
+                             f'shapes {force.shape} and {sd.shape}')
         self.kernel_state[-_OWN_STATE + _S_FORCE] = force
+        self.kernel_state[-_OWN_STATE + _S_FORCE_SD] = sd
 
     @property
     def yield_m(self) -> np.ndarray:
@@ -205,12 +227,14 @@ AdmittanceFlLqrLaw = admittance_law(FeedbackLinearizationLaw, 'admittance_fl_lqr
 AdmittancePdLaw = admittance_law(PdLaw, 'admittance_pd', 'AdmittancePdLaw')
 
 
-def feed_contact_force(controller: object, force_n: np.ndarray) -> None:
-    """Feed ``force_n`` to every admittance law of ``controller`` (a
-    :class:`gastro_control.controllers.Controller`), so a switch between them keeps it."""
+def feed_contact_force(controller: object, force_n: np.ndarray,
+                       sd_n: np.ndarray | None = None) -> None:
+    """Feed ``force_n`` (and its 1 sigma ``sd_n``, None: exact) to every admittance law of
+    ``controller`` (a :class:`gastro_control.controllers.Controller`), so a switch between
+    them keeps it."""
     for law in controller.laws.values():
         if isinstance(law, AdmittanceLaw):
-            law.feed_contact_force(force_n)
+            law.feed_contact_force(force_n, sd_n)
 
 
 class EstimateFedController:
@@ -245,7 +269,7 @@ class EstimateFedController:
                **options: object) -> ChannelCommands:
         self.estimate = self.estimator.update(float(t_s), float(dt_s), self._command_pa,
                                               np.asarray(measured_position_m, dtype=float))
-        feed_contact_force(self.controller, self.estimate.force_n)
+        feed_contact_force(self.controller, self.estimate.force_n, self.estimate.sd_n)
         out = self.controller.update(t_s, dt_s, measured_position_m, reference,
                                      sample_times_s=sample_times_s, **options)
         self._command_pa = np.where(out.pressure_cmd_pa > 0.0, out.pressure_cmd_pa,
@@ -286,17 +310,21 @@ class SensorFedController:
 
 
 def estimate_fed(controller: object, *, step_s: float, sensor_filter_cutoff_hz: float = 10.0,
-                 sensor_filter_order: int = 2,
-                 bandwidth_hz: float = 2.0) -> EstimateFedController:
+                 sensor_filter_order: int = 2, bandwidth_hz: float = 2.0,
+                 calibration: object | None = None) -> EstimateFedController:
     """``controller`` fed the contact-force estimate of its rig (the rig file's identified
-    models where it has them, Table 3 elsewhere: :func:`contact_force_models`), ticking every
-    ``step_s``, with the sensors' low-pass the displacement arrives through (the
+    models where it has them, Table 3 elsewhere: :func:`contact_force_models`; ``calibration``
+    a free-motion calibration of them, :mod:`gastro_control.contact_calibration`), ticking
+    every ``step_s``, with the sensors' low-pass the displacement arrives through (the
     ``contact_force`` node's parameters of the same names)."""
     from gastro_control.channel_model import SensorFilter
     from gastro_control.contact_force import ContactForceEstimator, contact_force_models
 
+    if calibration is not None and calibration.bandwidth_hz != bandwidth_hz:
+        raise ValueError(f'the calibration was fitted at {calibration.bandwidth_hz:g} Hz, the '
+                         f'estimate runs at {bandwidth_hz:g} Hz: calibrate again')
     estimator = ContactForceEstimator(
-        contact_force_models(controller.rig), nominal_dt_s=step_s,
+        contact_force_models(controller.rig, calibration=calibration), nominal_dt_s=step_s,
         sensor=SensorFilter(sensor_filter_cutoff_hz, sensor_filter_order),
         bandwidth_hz=bandwidth_hz)
     return EstimateFedController(controller, estimator)

@@ -19,6 +19,7 @@ from gastro_control.admittance import yield_step
 from gastro_control.config import ControllerConfig
 from gastro_control.controllers import compiled, make_controller
 from gastro_control.law_admittance import (
+    ENGAGE_SIGMA,
     AdmittanceLaw,
     AdmittanceSettingsMissing,
     feed_contact_force,
@@ -173,6 +174,38 @@ def test_the_inner_law_tracks_the_shaped_reference() -> None:
         # 6.5 mm measured, 7 mm asked, the reference 7 mm - yield
         assert demand[0] == pytest.approx(-kp * (-0.5 + position * 1e3), rel=1e-9)
     assert position > 1e-4
+
+
+@pytest.mark.parametrize('sd_n', [math.nan, 0.05, 0.12, 0.2])
+def test_a_force_s_uncertainty_raises_the_engage_level(sd_n) -> None:
+    # An estimate fed with its sd engages at max(F_engage, ENGAGE_SIGMA sd): 0.25 N, 0.25 N,
+    # 0.36 N, 0.6 N here; a 0.5 N push then yields as yield_step says at that level (and not
+    # at all past its own level), in both engines
+    rig = load_rig()
+    settings = rig.admittance
+    level = max(settings.engage_force_n, ENGAGE_SIGMA * sd_n) if sd_n == sd_n else \
+        settings.engage_force_n
+    engines = [False] + ([True] if compiled() else [])
+    yields = []
+    for engine in engines:
+        controller = make_controller('admittance_pd', rig, compiled=engine)
+        channels = controller.channels
+        position = rate = 0.0
+        for k in range(400):
+            t = 0.005 * k
+            feed_contact_force(controller, np.full(channels, 0.5), np.full(channels, sd_n))
+            controller.update(t, 0.0 if k == 0 else 0.005, np.full(channels, 0.0065),
+                              _reference(t, channels), sample_times_s=np.full(channels, t))
+            if k:
+                position, rate, _ = yield_step(
+                    0.005, 0.5, 0.003 * math.cos(t), position, rate, level,
+                    settings.stiffness_n_per_m, settings.damping_ns_per_m, settings.mass_kg,
+                    settings.max_yield_m)
+            assert controller.active_law.yield_m[0] == pytest.approx(position, rel=1e-9,
+                                                                     abs=1e-15)
+        yields.append(controller.active_law.yield_m.copy())
+    assert (yields[0] > 1e-5).all() if level < 0.5 else (yields[0] == 0.0).all()
+    assert all(np.array_equal(yields[0], other) for other in yields[1:])
 
 
 def test_a_rig_without_the_admittance_section_is_refused_by_name() -> None:

@@ -11,6 +11,14 @@ from scipy import signal
 from scipy.integrate import solve_ivp
 
 from gastro_control.channel_model import SensorFilter
+from gastro_control.contact_calibration import (
+    CalibrationError,
+    ChannelCalibration,
+    ContactCalibration,
+    calibrate,
+    load_calibration,
+    write_calibration,
+)
 from gastro_control.contact_force import (
     ContactForceEstimator,
     ContactForceModel,
@@ -181,3 +189,73 @@ def test_a_tick_slower_than_twice_the_sensor_cutoff_still_recovers_the_force(tic
     free = (at > 8.0) & (at < 13.5)
     assert np.median(np.abs(forces[plateau] - 0.8)) < 0.1
     assert np.median(np.abs(forces[free])) < 0.1
+
+
+def _chatter(t):
+    return _command(t) + 30000.0 * math.sin(2 * math.pi * 1.5 * t)
+
+
+def _run(model, times, commands, measured):
+    estimator = ContactForceEstimator((model,), nominal_dt_s=DT, sensor=SensorFilter(10.0, 2))
+    out = [estimator.update(t, DT, np.array([u]), np.array([y]))
+           for t, u, y in zip(times, np.concatenate([[0.0], commands[:-1]]), measured)]
+    return (np.array([o.force_n[0] for o in out]), np.array([o.sd_n[0] for o in out]))
+
+
+def test_a_free_motion_calibration_takes_out_a_wrong_model_and_states_what_is_left() -> None:
+    # The estimator's model is off the way the identified simulated rig's is along the wave
+    # (its stiffness 15 % low, its damping 20 % high) and its dead time 10 ms short. A free run
+    # (the wave with a chatter, nothing pressing) calibrates it; another run (the plain wave,
+    # other noise, a known squeeze) checks it: the truth is the integrated channel's.
+    wrong = dataclasses.replace(MODEL, stiffness_n_per_m=0.85 * MODEL.stiffness_n_per_m,
+                                damping_ns_per_m=1.2 * MODEL.damping_ns_per_m,
+                                dead_time_s=0.01, noise_sd_m=2e-5)
+    times, commands, measured = _simulate(lambda t: 0.0, 40.0, noise_sd_m=2e-5, seed=5,
+                                          command=_chatter)
+    calibration = calibrate((wrong,), ('ch',), t_s=times, command_pa=commands[:, None],
+                            measured_m=measured[:, None], sensor=SensorFilter(10.0, 2))
+    calibrated = dataclasses.replace(wrong, **calibration.model_fields('ch'))
+    found = calibration.channels[0]
+    assert found.held_out_sd_n < 0.25 * found.uncorrected_sd_n
+
+    times, commands, measured = _simulate(_squeeze, 40.0, noise_sd_m=2e-5, seed=9)
+    raw, _ = _run(wrong, times, commands, measured)
+    forces, sds = _run(calibrated, times, commands, measured)
+    settled = times > 8.0
+    # free: no force now nor in the last second (the estimate's two stages lag it)
+    recent = np.array([_squeeze(t) + _squeeze(t - 0.5) + _squeeze(t - 1.0) for t in times])
+    free = settled & (recent == 0.0)
+    plateau = (times > 18.0) & (times < 30.0)
+    raw_rms = np.sqrt(np.mean(raw[free] ** 2))
+    rms = np.sqrt(np.mean(forces[free] ** 2))
+    assert rms < 0.25 * raw_rms, (rms, raw_rms)
+    assert np.median(np.abs(forces[plateau] - 0.8)) < 0.08
+    # its stated sd covers what is left: free, within 3 sd nearly everywhere, and not 10x wide
+    inside = np.abs(forces[free]) <= 3.0 * sds[free]
+    assert inside.mean() > 0.99, inside.mean()
+    assert np.median(sds[free]) < 3.0 * rms
+
+
+def test_a_calibration_file_reads_back_and_a_bad_one_is_refused_by_key_and_file(tmp_path) -> None:
+    rig = load_rig()
+    found = ChannelCalibration(corrections=(0.02, 120.0, -150.0, 30.0, 0.004),
+                               residual_sd_n=0.04, held_out_sd_n=0.04, fit_sd_n=0.03,
+                               uncorrected_sd_n=0.3, samples=4000)
+    calibration = ContactCalibration(channel_names=('ma1',), channels=(found,),
+                                     bandwidth_hz=2.0, source='a free run')
+    path = write_calibration(calibration, tmp_path / 'calibration.yaml')
+    assert load_calibration(path, rig) == calibration
+    models = contact_force_models(rig, calibration=calibration)
+    ma1 = rig.channel_names.index('ma1')
+    assert models[ma1].calibrated and models[ma1].stiffness_correction_n_per_m == 120.0
+    assert not any(m.calibrated for j, m in enumerate(models) if j != ma1)
+    text = path.read_text()
+    for broken, named in ((text.replace('ma1:', 'mx1:'), 'contact_calibration.channels.mx1'),
+                          (text.replace('residual_sd_n: 0.04', 'residual_sd_n: .nan'),
+                           'contact_calibration.channels.ma1.residual_sd_n'),
+                          (text.replace('      stiffness_correction_n_per_m: 120.0\n', ''),
+                           'contact_calibration.channels.ma1.stiffness_correction_n_per_m')):
+        path.write_text(broken)
+        with pytest.raises(CalibrationError, match=named) as caught:
+            load_calibration(path, rig)
+        assert str(path) in str(caught.value)

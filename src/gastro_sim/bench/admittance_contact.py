@@ -14,7 +14,11 @@ anchor (Soft Robotics 2025, admittance FT-SDRE against the same SDRE: mean conta
 
     python src/gastro_sim/bench/admittance_contact.py [--samples gelatin_regular ...]
         [--laws fh_sdre pd] [--duration 30] [--skip 10] [--rig-file identified_rig.yaml]
-        [--force estimate|sensor] [--graph OUT_DIR]
+        [--force estimate|sensor] [--calibrate] [--graph OUT_DIR]
+
+``--calibrate``: before the comparison, the law alone runs the wave on the empty lumen and the
+estimate is calibrated on that free-motion run (:mod:`gastro_control.contact_calibration`);
+the admittance runs are fed the calibrated estimate.
 
 ``--graph OUT_DIR``: the same comparison in the node graph (``scripts/launch.sh``: recorder, sim,
 sequencer, controller and the ``contact_force`` node, each its own process, lockstep): the
@@ -54,8 +58,8 @@ ANCHOR = 'anchor (Soft Robotics 2025, FT-SDRE): mean force -11..-38 %, time abov
 
 
 def contact_run(rig, sim_config, law: str, *, duration_s: float, skip_s: float,
-                admittance: bool, force: str = 'estimate', channels: list[str] | None = None
-                ) -> tuple[dict[str, tuple[float, float, float]], float]:
+                admittance: bool, force: str = 'estimate', channels: list[str] | None = None,
+                calibration=None) -> tuple[dict[str, tuple[float, float, float]], float]:
     """(per channel touched: mean force, time above, RMSE outside contact; wall seconds).
     ``force``: what the admittance law is fed, ``estimate`` or ``sensor`` (the simulator's
     true push, as a force sensor measures it)."""
@@ -66,7 +70,8 @@ def contact_run(rig, sim_config, law: str, *, duration_s: float, skip_s: float,
     elif admittance:
         controller = estimate_fed(controller, step_s=sim_config.step_s,
                                   sensor_filter_cutoff_hz=sim_config.sensor.filter_cutoff_hz,
-                                  sensor_filter_order=sim_config.sensor.filter_order)
+                                  sensor_filter_order=sim_config.sensor.filter_order,
+                                  calibration=calibration)
     reference = sequencer_reference(rig, preset='paper', wave_established=True)
     # the simulator runs the shipped rig (its plant derives from it); an identified rig file
     # changes the controller's and the estimate's model, never the plant
@@ -77,7 +82,7 @@ def contact_run(rig, sim_config, law: str, *, duration_s: float, skip_s: float,
 
 
 def compare(rig, sample: str, law: str, *, duration_s: float, skip_s: float,
-            seed: int | None = None, force: str = 'estimate'
+            seed: int | None = None, force: str = 'estimate', calibration=None
             ) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """The mean over the touched channels of (mean force, time above, RMSE outside), alone and
     with admittance, and the channels."""
@@ -89,7 +94,8 @@ def compare(rig, sample: str, law: str, *, duration_s: float, skip_s: float,
     # the channels the sample touches when the law presses on it alone, for both runs
     channels = list(alone)
     shaped, _ = contact_run(rig, config, law, duration_s=duration_s, skip_s=skip_s,
-                            admittance=True, force=force, channels=channels)
+                            admittance=True, force=force, channels=channels,
+                            calibration=calibration)
     return (np.mean([alone[name] for name in channels], axis=0),
             np.mean([shaped[name] for name in channels], axis=0), channels)
 
@@ -113,6 +119,34 @@ def table_lines(rows: list[tuple[str, str, np.ndarray, np.ndarray, list[str]]],
                  f'{GOALS[1] * 100:+.0f} %, RMSE outside contact <= {GOALS[2] * 100:+.0f} %')
     lines.append(ANCHOR)
     return lines
+
+
+def calibrate_free_motion(rig, law: str, *, duration_s: float):
+    """The estimate's free-motion calibration, as a lab does it: the law alone runs the wave
+    with the lumen empty (the true force is 0, so the estimate reads its own error), and
+    :func:`gastro_control.contact_calibration.calibrate` fits it. Nothing is read from the
+    simulator's parameters."""
+    from gastro_control.channel_model import SensorFilter
+    from gastro_control.contact_calibration import calibrate
+    from gastro_control.contact_force import contact_force_models
+
+    config = load_sim_config()
+    reference = sequencer_reference(rig, preset='paper', wave_established=True)
+    result = run_batch(load_rig(), config, make_controller(law, rig), reference,
+                       duration_s=duration_s)
+    command = np.where(result.pressure_cmd_pa > 0.0, result.pressure_cmd_pa,
+                       result.vacuum_cmd_pa)
+    calibration = calibrate(contact_force_models(rig), rig.channel_names, t_s=result.t_s,
+                            command_pa=command,
+                            measured_m=result.measured_m,
+                            sensor=SensorFilter(config.sensor.filter_cutoff_hz,
+                                                config.sensor.filter_order),
+                            source=f'{law} alone, empty lumen, {duration_s:g} s of the wave')
+    print(f'free-motion calibration ({calibration.source}): the estimate\'s free sd, N')
+    for name, found in zip(calibration.channel_names, calibration.channels):
+        print(f'  {name}: {found.uncorrected_sd_n:.3f} -> fitted {found.fit_sd_n:.3f}, '
+              f'held out {found.held_out_sd_n:.3f}', flush=True)
+    return calibration
 
 
 def identify_simulated_rig(out: Path) -> Path:
@@ -308,6 +342,9 @@ def main(argv: list[str] | None = None) -> int:
                              'identify) into RIG_FILE, unless it is there, and run on it')
     parser.add_argument('--rig-file', default=None,
                         help='rig file (an identified one gives the estimate its models)')
+    parser.add_argument('--calibrate', action='store_true',
+                        help='calibrate the estimate on a free-motion run of each law first '
+                             '(the law alone, the lumen empty) and feed the calibrated one')
     args = parser.parse_args(argv)
     if args.identify:
         if not Path(args.identify).is_file():
@@ -333,6 +370,7 @@ def main(argv: list[str] | None = None) -> int:
           + f'; {args.duration:g} s, figures after '
           f'{args.skip:g} s', flush=True)
     rows = []
+    calibrations = {}
     for sample in args.samples:
         for law in args.laws:
             if args.graph:
@@ -340,8 +378,12 @@ def main(argv: list[str] | None = None) -> int:
                     rig, graph_rig_file, sample, law, out, duration_s=args.duration,
                     skip_s=args.skip, force=args.force)
             else:
+                if args.calibrate and law not in calibrations:
+                    calibrations[law] = calibrate_free_motion(rig, law,
+                                                              duration_s=args.duration)
                 alone, shaped, channels = compare(rig, sample, law, duration_s=args.duration,
-                                                  skip_s=args.skip, force=args.force)
+                                                  skip_s=args.skip, force=args.force,
+                                                  calibration=calibrations.get(law))
             rows.append((sample, law, alone, shaped, channels))
             print(table_lines(rows[-1:], settings.force_threshold_n)[-3], flush=True)
     print((f'graph (lockstep, each node its own process; the controller fed '
