@@ -109,11 +109,10 @@ BENCHES = [
     ('Motion check over the envelope: false vents at its corners beside the time to vent a '
      'dead line or a stuck sensor (gastro_actuation, docs/safety.md)',
      [sys.executable, 'src/gastro_sim/bench/motion_check_envelope.py']),
-    ('Admittance on each sample preset: contact force and tracking against the same law alone, '
-     'fed the contact-force estimate on the simulated rig as identified, beside the goals and '
-     'the anchor (gastro_sim, docs/contact.md)',
+    ('Admittance on each sample preset fed the calibrated contact-force estimate (no force '
+     'sensor), beside the goals and the anchor (gastro_sim, docs/contact.md)',
      [sys.executable, 'src/gastro_sim/bench/admittance_contact.py', '--identify',
-      '{tmp}/identified_rig.yaml']),
+      '{tmp}/identified_rig.yaml', '--calibrate']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
     ('Health checks: false alarms per channel-day over the envelope (24 simulated hours) beside '
