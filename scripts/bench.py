@@ -113,6 +113,10 @@ BENCHES = [
      'sensor), beside the goals and the anchor (gastro_sim, docs/contact.md)',
      [sys.executable, 'src/gastro_sim/bench/admittance_contact.py', '--identify',
       '{tmp}/identified_rig.yaml', '--calibrate']),
+    ('Admittance on each sample preset, fed a force sensor (batch; the node graph: '
+     '`scripts/contact_demo.sh --graph`): contact force and tracking against the same law '
+     'alone, beside the goals and the anchor (gastro_sim, docs/contact.md)',
+     [sys.executable, 'src/gastro_sim/bench/admittance_contact.py', '--force', 'sensor']),
     ('Reference tick (gastro_sequencer)',
      [sys.executable, 'src/gastro_sequencer/bench/bench_reference.py']),
     ('Health checks: false alarms per channel-day over the envelope (24 simulated hours) beside '
