@@ -16,10 +16,10 @@ sigma = half-width / 1.96, one draw per channel and parameter, seeded). Every ca
 runs the paper's sinusoid (the sequencer's ``paper`` preset, wave established) on every plant,
 and each run is the real controller core, the node's
 (:func:`gastro_control.controllers.make_controller`), ticking on :class:`IdentifiedPlants`, with
-the actuation's interlock between them: no loop of tune's own. The before / after RMSE over the
-ensemble's plants (``--prediction-repeats`` runs, the plants in turn) is the prediction ``tune``
-prints: what the tuned gains should give on a rig inside the identified intervals
-(``src/gastro_sim/bench/tune_predict.py`` checks it against a plant identify identified).
+the actuation's interlock between them: no loop of tune's own. The before / after RMSE on the
+nominal identified plant (the mean of ``--prediction-repeats`` runs) is the prediction ``tune``
+prints: what the tuned gains should give on the rig (``src/gastro_sim/bench/tune_predict.py``
+checks it against a plant identify identified).
 
 Objective, minimised over a grid (then a finer grid around the best): the mean over the plants
 of (mean segment RMSE in mm + ``lambda`` x mean segment control norm). Every candidate meets the
@@ -522,7 +522,7 @@ class TuneResult:
     candidates: int
     feasible_candidates: int
     #: the prediction: per channel, the mean RMSE (mm) of ``before`` / ``after`` over
-    #: ``prediction_repeats`` runs on the ensemble's plants in turn, each with its own draw
+    #: ``prediction_repeats`` runs on plant 0 (the identified values), each with its own draw
     #: of noise, jitter and disturbance; and the runs' sd around it
     predicted_before_mm: np.ndarray | None = None
     predicted_after_mm: np.ndarray | None = None
@@ -621,10 +621,9 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
     Every candidate runs the real controller core on the identified plants with their measured
     noise, quantization, tick jitter and disturbance (:func:`run_ensemble`), and once without
     them for its ringing. The prediction ``tune`` prints is the mean RMSE of ``before`` and
-    ``after`` over ``prediction_repeats`` runs on the ensemble's plants in turn (plant 0, the
-    identified values, first), each with its own random draws (the same for both gain sets):
-    the rig is one plant inside the intervals, and a disturbance of a correlation time near
-    1 s moves one 40 s window's RMSE by several per cent. When that prediction says the
+    ``after`` over ``prediction_repeats`` runs on plant 0 (the identified values), each with
+    its own random draws (the same for both gain sets): a disturbance of a correlation time
+    near 1 s moves one 40 s window's RMSE by several per cent. When that prediction says the
     search's best is worse than ``base`` (mean segment RMSE or objective not lower) and ``base``
     meets the constraint, ``base`` is kept and ``kept_start`` says why.
     """
@@ -655,14 +654,11 @@ def tune_controller(rig: Rig, controller: str, *, plants: EnsemblePlants,
                         'the limits (widen the grid or relax --ringing-limit-mm)')
     after = judged_runs(rig, controller, [best_config], plants, **loop)
     repeats = max(1, int(prediction_repeats))
-    # The prediction: both gain sets on the ensemble's plants in turn (plant 0, the identified
-    # values, first), the same draws for both (common random numbers), fresh ones beside the
-    # search's. Over the plants, not on plant 0 alone: the rig is one plant inside the
-    # intervals, not their centre, and a soft loop leans on the feedforward from the identified
-    # model (on the rig-like plant, tuned q 10: plant 0 alone predicted MA 0.203 mm, the mean
-    # over 8 plants 0.224, measured 0.249, the mean of 3 runs)
-    predicted = run_ensemble(rig, controller, [base, best_config],
-                             plants.take([r % n_plant for r in range(repeats)]),
+    # The prediction: both gain sets on plant 0 (the identified values), the same draws for
+    # both (common random numbers), fresh ones beside the search's. (The mean over the
+    # ensemble's plants instead was measured too, on the rig-like plant: it over-predicted the
+    # paper's gains on TA, 0.142 against 0.102 mm, where the intervals' widest plants ring.)
+    predicted = run_ensemble(rig, controller, [base, best_config], plants.take([0] * repeats),
                              **{**loop, 'seed': seed + 1})
     prediction = predicted.rmse_mm
     predicted_objective, _ = _score(rig, predicted, 2, repeats, lam, np.inf)
@@ -740,7 +736,7 @@ def format_result(rig: Rig, result: TuneResult, lam: float) -> str:
     if result.kept_start:
         lines.append(result.kept_start)
     lines.append('segment figures: RMSE the prediction (the mean of the prediction runs on the '
-                 'ensemble\'s plants in turn, with the measured noise, quantization, jitter and '
+                 'nominal identified plant, with the measured noise, quantization, jitter and '
                  'disturbance where the rig file gives them, the real controller core in the '
                  'loop); norm and ring on the nominal identified plant (ring without the noise); '
                  f'objective = mean over the plants of (mean segment RMSE mm + {lam:g} x mean '
@@ -779,8 +775,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--sensor-filter-order', type=int, default=None)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--prediction-repeats', type=int, default=8,
-                        help='runs the predicted RMSE is the mean of, on the ensemble\'s '
-                             'plants in turn (default 8)')
+                        help='runs the predicted RMSE is the mean of (default 8)')
     parser.add_argument('--lambda', dest='lam', type=float, default=5e-4,
                         help='weight of the control norm (default 5e-4)')
     parser.add_argument('--ringing-limit-mm', type=float, default=0.02)

@@ -160,8 +160,8 @@ def main(argv: list[str] | None = None) -> int:
     within = np.mean([abs(r - 1.0) <= 0.25 for r in ratios])
     print(f'{within:.0%} of the segments predicted within 25 % of the measured RMSE; '
           f'{RMSE_DEFINITION}; {args.duration:g} s of the paper sinusoid, first {args.skip:g} s '
-          f'left out; predicted = the mean of tune\'s {args.repeats} prediction runs on its '
-          f'ensemble\'s plants in turn (runs sd: their spread per channel, segment mean); '
+          f'left out; predicted = the mean of tune\'s {args.repeats} prediction runs on the '
+          f'identified plant (runs sd: their spread per channel, segment mean); '
           f'measured: the mean of {args.measured_runs} runs of the true plant, its noise and '
           f'rest fluctuation drawn afresh per run; {time.monotonic() - begin:.0f} s')
     return 0
