@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # colcon build, skipped when nothing it reads changed since the last build of this tree; then
-# numba's kernels compiled into their cache (or loaded from it).
+# numba's kernels compiled into their cache (after a build: on every core) or loaded from it.
 #   scripts/build.sh        (make build runs it, in the gastro environment: scripts/env.sh)
 #
 # With --symlink-install the packages' Python sources and data files are symlinks into src/,
@@ -32,6 +32,8 @@ signature() {
 wanted="$(signature)"
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$wanted" ] && [ -f install/setup.bash ]; then
   echo "build: nothing colcon reads changed since the last build (scripts/build.sh), skipped"
+  # numba's kernels from their cache (a kernel whose source changed compiles again here)
+  python -c "from gastro_sim.ensemble_batch import warm_up; warm_up()"
 else
   rm -f "$stamp"
   # flock: several shells building one tree at once must not interleave install/setup.*
@@ -44,7 +46,18 @@ else
   # shellcheck disable=SC1091
   source install/setup.bash
   set -u
+  # numba's kernels compiled into their cache once, not in the first tests. A fresh clone has
+  # none: ~130 s of CPU, most of it one compiled run loop per registry law, which are
+  # independent: the shared kernels first, then the laws' loops on every core at once.
+  python -c "from gastro_sim.ensemble_batch import warm_up; warm_up(laws=())"
+  jobs="$(nproc)"
+  pids=()
+  for ((part = 0; part < jobs; part++)); do
+    python -c "from gastro_control.registry import LAW_NAMES
+from gastro_sim.ensemble_batch import warm_up
+warm_up(laws=LAW_NAMES[$part::$jobs])" &
+    pids+=("$!")
+  done
+  for pid in "${pids[@]}"; do wait "$pid"; done
 fi
-# compile the numba kernels into their cache once, not in the first test (loads it when warm)
-python -c "from gastro_sim.ensemble_batch import warm_up; warm_up()"
 echo "$wanted" > "$stamp"

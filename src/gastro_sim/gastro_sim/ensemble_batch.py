@@ -481,14 +481,16 @@ def compiled_runs() -> bool:
     return controllers.compiled() and fused_step() is not None
 
 
-def warm_up() -> bool:
+def warm_up(*, laws: Sequence[str] | None = None) -> bool:
     """Compile (or load from numba's cache) the simulator's kernels now: one step of one rig,
     and a batch run of two steps.
 
     ``make build`` calls it, so the first simulated step of a test, a node or a sweep does not
     pay the compile (~6 s of CPU for the plant and the fused step, ~4 s for the batch runners'
     compiled runs; the motion check, filter and controller tick compile at their modules'
-    import, ~1-3 s each). Returns whether the compiled kernels are in use.
+    import, ~1-3 s each). ``laws``: the registry laws whose compiled run loops to compile (every
+    law when None; ``()`` for the shared kernels only: ``scripts/build.sh`` compiles the laws'
+    loops in several processes at once). Returns whether the compiled kernels are in use.
     """
     # (importing the controllers compiles or loads the rig's own kernels the simulator runs)
     from gastro_control.controllers import make_controller
@@ -506,7 +508,7 @@ def warm_up() -> bool:
     # (one compiled run loop per law: every law of the registry)
     from gastro_control.registry import LAW_NAMES
 
-    for name in LAW_NAMES:
+    for name in LAW_NAMES if laws is None else laws:
         run_ensemble(rig, [config], partial(make_controller, name),
                      lambda t_s: ReferenceSample(t_s, hold, rest, rest),
                      duration_s=2 * config.step_s)
