@@ -103,6 +103,14 @@ SLOW = {
     'src/gastro_actuation/test/test_motion_check.py::'
     'test_a_bellows_at_the_envelopes_corners_never_latches':
         'a simulated run per corner of the envelope',
+    'src/gastro_control/test/test_fast_tick.py::'
+    'test_the_fast_tick_is_the_numpy_path_on_an_ensembles_wide_rig':
+        'every law compiled against numpy on a wide rig',
+    'src/gastro_control/test/test_health_bounds.py::'
+    'test_the_pressure_envelope_holds_every_path_inside_its_lag_and_delay':
+        'every path of the pressure envelope, per seed',
+    'src/gastro_sim/test/test_contact_health.py::test_squeezing_a_sample_holds_no_channel':
+        'closed-loop runs squeezing a sample',
 }
 
 
