@@ -111,6 +111,12 @@ SLOW = {
         'every path of the pressure envelope, per seed',
     'src/gastro_sim/test/test_contact_health.py::test_squeezing_a_sample_holds_no_channel':
         'closed-loop runs squeezing a sample',
+    'src/gastro_sim/test/test_health_adaptation.py::'
+    'test_a_mismatch_notice_lowers_the_gains_and_the_law_keeps_tracking':
+        'closed-loop runs with a mismatched plant, per law',
+    'src/gastro_sim/test/test_health_design.py::'
+    'test_a_quantized_noisy_plant_in_an_envelope_corner_raises_nothing_for_minutes':
+        'simulated minutes in an envelope corner',
 }
 
 
