@@ -69,6 +69,7 @@ import numpy as np
 from gastro_control.adaptation import GainAdaptation, scaled_config
 from gastro_control.contact_gate import ContactGate
 from gastro_control.model_bounds import ModelIntervals, PressureEnvelope, model_intervals
+from gastro_control.response_model import ResponseModel
 from gastro_control.runaway import STEP_S as RUNAWAY_STEP_S
 from gastro_control.runaway import RunawayCheck
 from gastro_description.rig import Rig
@@ -317,6 +318,11 @@ class HealthMonitor:
             area_uncertainty=self.intervals.area_uncertainty,
             unmodelled_force_n=s.unmodelled_force_n,
             threshold_sigma=s.threshold_sigma)
+        #: each channel's own healthy response, learned on line: a shortfall against it is a
+        #: leak or no response even where the envelope's bound covers it (response_model)
+        self.response = ResponseModel(count, hop_s=HOP_S, threshold_sigma=s.threshold_sigma,
+                                      prior_spread=s.model_force_uncertainty,
+                                      prior_offset_n=s.unmodelled_force_n)
         measured_noise = np.array([m.noise_sd_m if m is not None else math.nan
                                    for m in identified])
         quantization = np.array([m.quantization_m if m is not None else math.nan
@@ -390,6 +396,7 @@ class HealthMonitor:
         self._last_eval_t = None
         self._last_runaway_t = None
         self.runaway.reset()
+        self.response.reset()
         return cleared
 
     @property
@@ -657,6 +664,12 @@ class HealthMonitor:
         noise = np.where(np.isfinite(noise), noise, s.unmeasured_noise_m)
         noise = np.maximum(noise, self.quantization_m / math.sqrt(12.0))
         self._danger_noise, self._noise_lag = noise, lag
+        # the noise as measured, without the unmeasured-noise floor: the learned check's own
+        # scatter carries the noise's effect (measured), this term follows a burst at once
+        measured_noise = np.fmax(tracked_or_window, window_noise)
+        measured_noise = np.where(np.isfinite(measured_noise), measured_noise,
+                                  s.unmeasured_noise_m)
+        measured_noise = np.maximum(measured_noise, self.quantization_m / math.sqrt(12.0))
         with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             # the noise's correlation: the filtered signal moves together over ~NOISE_LAG_S
             sd_slope = noise * np.sqrt(lag / spread)
@@ -668,10 +681,12 @@ class HealthMonitor:
         residual = shown - commanded
         sd_force = np.hypot(self.c_ns_per_m * sd_slope,
                             self.k_n_per_m * (1.0 + self.stiffening) * sd_mean)
+        lag_term = area * self.lag_uncertainty_s * np.abs(p_slope)
         bound = (self.u_c * self.c_ns_per_m * np.abs(slope) + self.u_k * np.abs(spring)
                  + self.intervals.area_uncertainty * area * np.abs(p_mean)
-                 + area * self.lag_uncertainty_s * np.abs(p_slope)
-                 + s.unmodelled_force_n + z * sd_force)
+                 + lag_term + s.unmodelled_force_n + z * sd_force)
+        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
+            measured_sd_force = measured_noise / noise * sd_force
         r_range = (np.where(fresh, r, -np.inf).max(axis=0)
                    - np.where(fresh, r, np.inf).min(axis=0))
         frozen_band = np.spacing(np.float32(np.abs(r_mean) + self.neutral_m)).astype(float) * 4.0
@@ -705,6 +720,18 @@ class HealthMonitor:
                                              ~self.flagged, HOP_S)
         found['runaway'] = (candidates & excess & toward_limit) | fast_runaway
         short = candidates & ~excess
+        regressors = ResponseModel.regressors(self.c_ns_per_m * slope, commanded)
+        learned_error, learned_bound = self.response.judge(
+            regressors, residual, spring, lag_term, z * measured_sd_force, direction=direction,
+            judged=evaluable & ~found['stuck_sensor'] & ~chatter & ~nothing_commanded)
+        # short of the channel's own learned response beyond its bound, in the direction the
+        # commands push (gastro_control.response_model: a leak on a plant at the envelope's far
+        # side, which the envelope's bound covers)
+        with np.errstate(invalid='ignore'):
+            learned_short = (evaluable & ~found['stuck_sensor'] & ~chatter & ~nothing_commanded
+                             & self.response.learned & ~(candidates & excess)
+                             & (direction * learned_error < -learned_bound))
+        short = short | learned_short
         with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
             delivered = shown / commanded
         still = np.abs(slope) * duration <= z * noise
@@ -729,10 +756,19 @@ class HealthMonitor:
         # the tracker takes windows with no finding only (a fault must not teach it)
         quiet = evaluable & ~beyond & ~found['noise_burst'] & ~found['stuck_sensor']
         self.noise.update(window_noise, quiet, HOP_S)
+        # the learned response takes healthy windows only: nothing found, inside both bounds
+        with np.errstate(invalid='ignore'):
+            inside_learned = ~self.response.learned | (np.abs(learned_error) <= learned_bound)
+        healthy = (evaluable & ~chatter & ~beyond & inside_learned
+                   & ~np.logical_or.reduce([found[name] for name in FAULTS]))
+        self.response.observe(t_now, regressors, residual, healthy,
+                              suspect=evaluable & ~chatter & ~healthy)
         return self._confirm(t_now, found, {
             'residual': residual, 'bound': bound, 'shown': shown, 'commanded': commanded,
             'r_mean': r_mean, 'window_noise': window_noise, 'tracked': tracked,
-            'evaluable': evaluable, 'flips': flips, 'fast_runaway': fast_runaway})
+            'evaluable': evaluable, 'flips': flips, 'fast_runaway': fast_runaway,
+            'learned_short': learned_short & ~beyond, 'learned_error': learned_error,
+            'learned_bound': learned_bound})
 
     def _confirm(self, t_now: float, found: dict[str, np.ndarray],
                  figures: dict[str, np.ndarray]) -> list[tuple[str, ChannelHealth]]:
@@ -796,6 +832,12 @@ class HealthMonitor:
                     'wait for steady commands')
         if fault == 'runaway' and figures['fast_runaway'][j]:
             return self._runaway_detail(j)
+        if fault in ('no_response', 'leak') and figures['learned_short'][j]:
+            learned = figures['shown'][j] - figures['learned_error'][j]
+            return (f'bellows shows {figures["shown"][j]:.2f} N, commands give '
+                    f'{figures["commanded"][j]:.2f} N; its own healthy response (learned on '
+                    f'line) gives {learned:.2f} N +/- {figures["learned_bound"][j]:.2f} N at '
+                    f'{at_mm:.2f} mm')
         return (f'bellows shows {figures["shown"][j]:.2f} N, commands give '
                 f'{figures["commanded"][j]:.2f} N (model explains +/- '
                 f'{figures["bound"][j]:.2f} N) at {at_mm:.2f} mm')

@@ -29,14 +29,22 @@ run is the same as the monitor in the loop) then scans each run as the controlle
 see it: the readings quantized to the region's step, and the ticks late by up to the region's
 lateness (half the ticks late by a uniform 0..max; a late tick reads the latest sample before
 it, so samples repeat and spacing varies). Quantization and lateness act on the monitor's view
-only: the controller ran on time on the unquantized stream (stated, not hidden). A danger
-raised is a false alarm (no fault is injected); it is counted and cleared, and the scan goes on.
-Notices (noise burst) are counted apart: they are reported, never held.
+only: the controller ran on time on the unquantized stream (stated, not hidden). The clean
+runs are scanned without the contact gate (gastro_control.contact_gate; no sample is in the
+lumen): the gate only ever turns a short finding into a contact notice, so without it the false
+dangers counted are an upper bound of the node's, and the scan takes ~40 % less time (the gate
+runs the contact-force estimator on every tick). The fault runs keep it, as the node has it.
+A danger raised is a false alarm (no fault is injected); it is counted and cleared, and the scan
+goes on. Notices (noise burst) are counted apart: they are reported, never held.
 
 Then each fault (stuck sensor, regulator vented = no response, leak, regulator passing its
 supply = runaway) is injected on ma1 at 20 s in the named regions (FH-SDRE), and the time from
 the fault to the first danger on ma1 is printed beside the stated budget (stuck 2 s, no
-response and leak 3 s, runaway 1 s).
+response and leak 3 s, runaway 1 s). The wave is established at the start (``--fault-wave
+established``, every ring driven from 0 s, as the fault tests run it): the fault strikes a
+channel that has been running for 20 s, whose own response the monitor has learned
+(gastro_control.response_model). ``--fault-wave starting`` starts the wave at 0 s, as the clean
+runs do: ma1 is first driven at about 20 s, when the fault strikes, and nothing is learned.
 
 Calibrated, as a lab runs it (``--identified``): each named region's plant is excited with the
 exciter core and identified (gastro_sim.identify_truth.excite_simulator, gastro_control.identify,
@@ -185,7 +193,7 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
     """Dangers per column (counted and cleared per block), notices, true findings on channels
     the actuation had vented, and the first few texts."""
     tick, measured, pressure, vacuum, stamps = view
-    monitor = HealthMonitor(rig, reaction='report')
+    monitor = HealthMonitor(rig, reaction='report', contact_gate=False)
     scan.monitor = monitor
     dangers = np.zeros(len(rig.channel_names), dtype=int)
     notices = 0
@@ -212,6 +220,7 @@ def scan(rig, view, results) -> tuple[np.ndarray, int, int, list[str]]:
             monitor.reset()
     scan.peak = float(monitor.residual_peak.max())
     scan.runaway_peak = float(monitor.runaway.peak.max())
+    scan.learned_peak = float(monitor.response.peak.max())
     return dangers, notices, vented, texts
 
 
@@ -241,7 +250,7 @@ def identified_rig(rig, config, directory: Path, region: str):
 CLEAN_HEADER = (f'{"region":<7} {"rig":<10} {"noise":>6} {"quant":>5} {"dead":>4} {"lag":>5} '
                 f'{"k":>4} {"c":>4} {"food":>4} {"late":>4} {"filt":>4} {"noise run":>9} '
                 f'{"ch-days":>7} {"dangers":>7} {"per ch-day":>10} {"notices/ch-day":>14} '
-                f'{"vented":>6} {"peak d/bound":>12} {"runaway peak":>12}')
+                f'{"vented":>6} {"peak d/bound":>12} {"runaway peak":>12} {"learned peak":>12}')
 
 
 def clean_rows(rig_for, regions, base, duration_s: float, members: int, laws, reference, rng,
@@ -273,7 +282,7 @@ def clean_rows(rig_for, regions, base, duration_s: float, members: int, laws, re
               f'{"yes" if filtered else "no":>4} {noise_sd_mm(results):>7.4f}mm '
               f'{days:>7.2f} {int(dangers.sum()):>7d} {rate:>10.3f} '
               f'{notices / days:>14.3f} {vented:>6d} {scan.peak:>12.2f} '
-              f'{scan.runaway_peak:>12.2f}', flush=True)
+              f'{scan.runaway_peak:>12.2f} {scan.learned_peak:>12.2f}', flush=True)
     return total_days, total_dangers, total_vented, worst, all_texts
 
 
@@ -334,6 +343,11 @@ def main(argv: list[str] | None = None) -> int:
                         help='simulated hours of clean runs per identified region (default 0.5)')
     parser.add_argument('--fault-rigs', default='shipped,identified',
                         help='the rig files the faults run on (default shipped,identified)')
+    parser.add_argument('--fault-wave', choices=('established', 'starting'),
+                        default='established',
+                        help='the fault runs\' wave: established at 0 s (every ring driven '
+                             'from the start; default) or starting at 0 s (ma1 first driven at '
+                             'about the fault\'s time)')
     options = parser.parse_args(argv)
     rig = load_rig()
     base = load_sim_config()
@@ -394,8 +408,11 @@ def main(argv: list[str] | None = None) -> int:
         for text in texts:
             print(f'  false danger: {text}')
     print()
-    print(f'detection time of each fault on {CHANNEL} at {FAULT_AT_S:g} s (FH-SDRE), beside the '
-          'stated budget, on the rig file as shipped and on the one identify wrote:')
+    print(f'detection time of each fault on {CHANNEL} at {FAULT_AT_S:g} s (FH-SDRE, wave '
+          f'{options.fault_wave} at 0 s), beside the stated budget, on the rig file as shipped '
+          'and on the one identify wrote:')
+    fault_reference = sequencer_reference(
+        rig, wave='sinusoid', wave_established=options.fault_wave == 'established')
     print(FAULT_HEADER)
     print('-' * len(FAULT_HEADER))
     cases = good = 0
@@ -404,7 +421,8 @@ def main(argv: list[str] | None = None) -> int:
         for label, fault_rig in (('shipped', rig), ('identified', identified.get(region))):
             if fault_rig is None or label not in options.fault_rigs.split(','):
                 continue
-            n, g = fault_rows(fault_rig, region, values, filtered, base, reference, label)
+            n, g = fault_rows(fault_rig, region, values, filtered, base, fault_reference,
+                              label)
             cases += n
             good += g
     print(f'faults detected within budget and named as the fault: {good} of {cases}; '

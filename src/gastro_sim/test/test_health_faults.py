@@ -7,16 +7,12 @@ README) and must be flagged, with its own name, within the detection time the ch
 notice, 2 s). A clean 60 s run of each wave raises no flag at all. Every latency is printed so a
 regression shows.
 
-The runaway's 1 s holds on a calibrated rig: the danger checks of a rig file without measured
-noise assume 0.1 mm (wide and safe) and name it within ~1.25 s. Its case runs on the rig file
-with each channel's noise as the monitor measured it on a clean run (``_calibrated_rig``: the
-noise is measured here, never taken from the simulator's settings; the model stays Table 3's).
+Every case runs on the rig file as shipped: no measured noise (the danger checks assume at
+least 0.1 mm, wide and safe) and no identified intervals, the widest bounds the checks have, so
+the stated times hold without calibration (the runaway's 1 s included).
 """
 
 from __future__ import annotations
-
-import dataclasses
-import functools
 
 import numpy as np
 import pytest
@@ -30,7 +26,7 @@ from gastro_control.health import (
     MonitoredController,
     first_flags,
 )
-from gastro_description.rig import IdentifiedModel, load_rig
+from gastro_description.rig import load_rig
 from gastro_sim.batch import run_batch, sequencer_reference
 from gastro_sim.config import load_sim_config
 from gastro_sim.faults import Faults
@@ -62,10 +58,6 @@ CASES = {
 }
 
 
-#: the cases whose stated time holds on a calibrated rig only (see the module doc)
-CALIBRATED = {'regulator passes supply'}
-
-
 def _run(controller: str, *, faults=(), duration_s: float, reaction: str = 'report',
          wave: str = 'sinusoid', rig=RIG):
     monitor = HealthMonitor(rig, reaction=reaction)
@@ -76,35 +68,13 @@ def _run(controller: str, *, faults=(), duration_s: float, reaction: str = 'repo
     return monitor, result
 
 
-@functools.cache
-def _calibrated_rig():
-    """The rig file with each channel's noise as the monitor measured it over a clean 10 s run
-    (as identify would write it; the model stays Table 3's and the rig's statics)."""
-    monitor, _ = _run('fh_sdre', duration_s=10.0)
-    assert monitor.noise.acquired.all()
-    rispa = RIG.rispa
-
-    def measured(noise_m: float) -> IdentifiedModel:
-        return IdentifiedModel(
-            k_t_n_per_m=rispa.k_t_n_per_m, c_t_ns_per_m=rispa.c_t_ns_per_m,
-            stiffening=RIG.bellows.stiffening, vacuum_gain=1.0, dead_time_s=0.0,
-            lag_s=RIG.health.pressure_time_constant_s, lag_product_s2=0.0, offset_m=0.0,
-            viscoelastic_ratio=0.0, viscoelastic_time_constant_s=1.0,
-            noise_sd_m=float(noise_m), quantization_m=0.0)
-
-    return dataclasses.replace(RIG, channels=tuple(
-        dataclasses.replace(channel, identified=measured(noise))
-        for channel, noise in zip(RIG.channels, monitor.noise_sd_m)))
-
-
 @pytest.mark.parametrize('controller,case', [('fh_sdre', case) for case in CASES]
                          + [('pd', 'regulator vents'), ('pd', 'leak'),
                             ('pd', 'regulator passes supply')])
 def test_each_fault_is_flagged_by_name_in_time(case: str, controller: str) -> None:
     faults, expected = CASES[case]
-    rig = _calibrated_rig() if case in CALIBRATED else RIG
     monitor, _ = _run(controller, faults=[(FAULT_AT_S, faults)],
-                      duration_s=FAULT_AT_S + max(FLAG_WITHIN_S.values()) + 1.0, rig=rig)
+                      duration_s=FAULT_AT_S + max(FLAG_WITHIN_S.values()) + 1.0)
     first = first_flags(monitor.events)
     print(f'\n{case} ({controller}): flags {monitor.events}; expected {expected} on {CHANNEL}')
     assert set(first) == {CHANNEL}, f'flags on other channels: {monitor.events}'
