@@ -20,12 +20,12 @@ support it. Definitions printed with the results:
   and the 2.5 / 97.5 % points of a moving-block bootstrap of the linearised fit (400
   replicates, circular blocks of twice that bandwidth): the residuals of a filtered sensor, a
   dead time and a lag are not white, and the plain s^2 (J^T J)^-1 would be several times too
-  narrow. The stated interval is at least the one the residual's modelled spectrum gives (the
-  first pass's disturbance fit, through the fit's weighting: a force correlated over seconds
-  outlasts the Newey-West window and the bootstrap's blocks); the optional terms are chosen on
-  the first two. The dead time stays in the covariance at its bound 0 (its column a central
-  difference over one sample); a second pneumatic lag is kept only when its interval excludes
-  0, else the path is refitted as a dead time and one lag (the two would trade).
+  narrow. Where the fit is weighted (a material slow disturbance), the stated interval is at least
+  the one the fit's own residual spectrum gives (its disturbance fit, through the weighting: a
+  force correlated over seconds outlasts the Newey-West window and the bootstrap's blocks); the
+  optional terms are chosen on the first two. The dead time stays in the covariance at its bound 0
+  (its column a central difference over one sample); a second pneumatic lag is kept only when its
+  interval excludes 0, else the path is refitted as a dead time and one lag (the two would trade).
 * **Sensor chain**: the low-pass the readings went through is modelled as the run recorded it
   (the recorder's run info ``sensor_chain``), else estimated from the noise at rest, else the
   sensors node's defaults named as an assumption; ``--sensor-filter-hz`` states it
@@ -528,9 +528,9 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
 
     # per record, the filter that whitens its residual (set after the first pass; None: none)
     whitening: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(records)
-    # per record, the residual's spectrum as the first pass's disturbance fit describes it
-    # (a function of frequency, for the intervals; None until the first pass is done)
-    spectra: list[object] = [None] * len(records)
+    # whether the fit is weighted (a material slow disturbance: then the stated intervals are
+    # at least the residual's modelled spectrum's; set after the first pass)
+    weighted_fit = [False]
 
     def weighted(error: np.ndarray, index: int) -> np.ndarray:
         chosen = whitening[index]
@@ -600,10 +600,26 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
         # viscoelastic branch that the held-out part wanted, NRMSE 0.74 -> 0.98 on the
         # rig-like plant's ma1)
         stated = widths.copy()
-        if any(spectrum is not None for spectrum in spectra):
+        if weighted_fit[0]:
+            # the spectrum of this fit's own residual (the first pass's carries what that
+            # linear fit missed: on a plant without a random force its misfit read as one and
+            # widened the stiffness's interval 27-fold)
+            fitted = ChannelModelParameters.from_vector(full)
+            parts = []
             bounds = np.concatenate([[0], np.cumsum(splits)])
-            parts = [(int(bounds[i]), int(bounds[i + 1]), spectra[i])
-                     for i in range(len(records))]
+            for i, record in enumerate(records):
+                error = record.measured_m - simulate_channel(fitted, record.command_pa, grid)
+                try:
+                    found = estimate_disturbance(error, grid.dt_s, k_n_per_m=1.0,
+                                                 time_constant_s=fitted.time_constant_s,
+                                                 sensor=grid.sensor)
+                except DisturbanceError:
+                    parts.append((int(bounds[i]), int(bounds[i + 1]), None))
+                    continue
+                parts.append((int(bounds[i]), int(bounds[i + 1]), lambda f, found=found, i=i: (
+                    _residual_psd(found, time_constant_s=fitted.time_constant_s,
+                                  sensor=grid.sensor, whitening=whitening[i], dt_s=grid.dt_s,
+                                  frequency_hz=f))))
             stated[inner] = np.maximum(widths[inner], _spectral_half_widths(
                 jac[:, ~active], parts, grid.dt_s))
         return full, widths, float(np.sum(result.fun ** 2)), stated
@@ -630,12 +646,10 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
             whitening[index] = whitening_filter(found, k_n_per_m=1.0,
                                                 time_constant_s=first_params.time_constant_s,
                                                 dt_s=grid.dt_s)
+            weighted_fit[0] = True
         # (a slow residual below that leaves the unweighted fit's sum of squares to the
         # signal: weighting would only hand the fit to the high frequencies, where the
         # model's small structural errors live; the sensor's white noise does not count)
-        spectra[index] = (lambda f, found=found, chosen=whitening[index]: _residual_psd(
-            found, time_constant_s=first_params.time_constant_s, sensor=grid.sensor,
-            whitening=chosen, dt_s=grid.dt_s, frequency_hz=f))
     linear = solve((), first[0])
     # An optional term is kept when its fit lowers the sum of squares by > 2 % against the
     # linear model and its interval excludes 0; the terms that fail are dropped and the rest
