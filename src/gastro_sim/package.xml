@@ -15,6 +15,7 @@
   <exec_depend>gastro_sensors</exec_depend>
   <exec_depend>gastro_sequencer</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -38,7 +38,7 @@ Pure module (no rclpy); input is a :class:`~gastro_bags.bagdata.BagData`. Defini
   average over the window, with the force clipped at 0; **time above the threshold** sums the
   holds above ``contact_threshold_n``; **RMSE outside contact** takes the measurements whose
   latest recorded force sample is at or below the contact level ``contact_level_n``
-  (:data:`gastro_control.metrics.CONTACT_LEVEL_N`, 0.05 N by default), against the recorded
+  (:data:`gastro_control.metrics.OUTSIDE_CONTACT_MAX_N`, 0.05 N by default), against the recorded
   (unshaped) reference: the project's one definition (the admittance bench in batch and graph
   uses it too; :mod:`gastro_control.metrics` says why the recorded force and why not the
   threshold). ``samples_outside`` counts them.
@@ -59,7 +59,7 @@ import numpy as np
 
 from gastro_bags.bagdata import BagData, DiagnosticRecord, ReferenceMessages, Series
 from gastro_control.metrics import (
-    CONTACT_LEVEL_N,
+    OUTSIDE_CONTACT_MAX_N,
     channel_windows,
     control_norm,
     control_rms,
@@ -77,7 +77,7 @@ from gastro_description.diagnostics import (
 from gastro_description.rig import Rig
 
 __all__ = [
-    'CONTACT_LEVEL_N',
+    'OUTSIDE_CONTACT_MAX_N',
     'AnalysisError',
     'ChannelFigures',
     'ContactFigures',
@@ -446,7 +446,7 @@ def _command_force(commands: Series, vacuum: Series, area_m2: float
 def analyze_run(data: BagData, rig: Rig, *, transient_s: float = 0.0,
                 resample_hz: float = 20.0, label: str | None = None,
                 contact_threshold_n: float = 0.5,
-                contact_level_n: float = CONTACT_LEVEL_N) -> RunAnalysis:
+                contact_level_n: float = OUTSIDE_CONTACT_MAX_N) -> RunAnalysis:
     """All figures of one run (see the module docstring for every definition)."""
     if not 0.0 <= contact_level_n <= contact_threshold_n:
         raise AnalysisError(f'contact level {contact_level_n!r} N: must lie in 0 .. the '
@@ -584,7 +584,7 @@ def _channel_effort(data: BagData, name: str, area_m2: float, t0: float, t1: flo
 
 def _analyze_channel(data: BagData, rig: Rig, name: str, t0: float, t1: float,
                      resample_hz: float, *, use_state: bool, contact_threshold_n: float = 0.5,
-                     contact_level_n: float = CONTACT_LEVEL_N,
+                     contact_level_n: float = OUTSIDE_CONTACT_MAX_N,
                      onset_s: float = math.nan, window: tuple[float, float] | None = None
                      ) -> tuple[ChannelFigures, tuple[np.ndarray, np.ndarray], tuple]:
     """One channel's figures, its (measured, reference) grids for the wave, its traces.

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from gastro_bags.analysis import CONTACT_LEVEL_N, AnalysisError, RunAnalysis, analyze_run
+from gastro_bags.analysis import OUTSIDE_CONTACT_MAX_N, AnalysisError, RunAnalysis, analyze_run
 from gastro_bags.bagdata import BagReadError, load_bag
 from gastro_bags.report import (
     contact_comparison_table,
@@ -53,9 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
                              'traces, where the bags have <ch>/contact_force)')
     parser.add_argument('--contact-threshold', type=float, default=0.5, metavar='N',
                         help='contact force whose time above is counted (default 0.5 N)')
-    parser.add_argument('--contact-level', type=float, default=CONTACT_LEVEL_N, metavar='N',
+    parser.add_argument('--contact-level', type=float, default=OUTSIDE_CONTACT_MAX_N, metavar='N',
                         help='recorded contact force at or below which a measurement counts as '
-                             f'outside contact (default {CONTACT_LEVEL_N:g} N)')
+                             f'outside contact (default {OUTSIDE_CONTACT_MAX_N:g} N)')
     parser.add_argument('--no-paper', action='store_true',
                         help="leave the paper's rows out of Table 4")
     return parser

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from gastro_bags.analysis import CONTACT_LEVEL_N, AnalysisError, analyze_run
+from gastro_bags.analysis import OUTSIDE_CONTACT_MAX_N, AnalysisError, analyze_run
 from gastro_bags.bagdata import load_bag
 from gastro_description.rig import load_rig
 from gastro_testing.synthetic_bags import SyntheticRun, write_synthetic_bag
@@ -77,7 +77,7 @@ def test_a_ring_yielding_below_the_threshold_is_in_contact(tmp_path) -> None:
     write_synthetic_bag(bag, RIG, run)
     data = load_bag(bag, channels=RIG.channel_names)
     contact = {c.channel: c for c in analyze_run(data, RIG).figures.channels}['ma1'].contact
-    assert contact.contact_level_n == CONTACT_LEVEL_N == 0.05
+    assert contact.contact_level_n == OUTSIDE_CONTACT_MAX_N == 0.05
     assert contact.time_above_s == 0.0
     assert contact.rmse_outside_contact_mm == pytest.approx(0.0, abs=1e-5)
     assert contact.samples_outside == pytest.approx(500, abs=2)      # the 10 s without force

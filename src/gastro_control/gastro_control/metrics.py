@@ -19,7 +19,7 @@ Pure module (no rclpy). Definitions (printed beside every figure by the analysis
   reference moves, a channel whose reference never leaves its hold has no window and no
   figures; in a run where none moves (a hold, a regulation test) every channel has the run's.
 * **Outside contact**: a measurement whose latest recorded contact force is at or below
-  :data:`CONTACT_LEVEL_N` (0.05 N); the tracking RMSE outside contact takes those, against the
+  :data:`OUTSIDE_CONTACT_MAX_N` (0.05 N); the tracking RMSE outside contact takes those, against the
   unshaped reference. One definition for the bag analysis and the simulator's benches, from
   the recorded force: an operator's analysis has only that, never the true force to test for
   zero. Not the force threshold: a ring that yields to a sample (the admittance laws engage at
@@ -39,12 +39,12 @@ import numpy as np
 
 #: the recorded contact force (N) at or below which a measurement is outside contact (the
 #: module docstring says why this level)
-CONTACT_LEVEL_N = 0.05
+OUTSIDE_CONTACT_MAX_N = 0.05
 OUTSIDE_CONTACT_DEFINITION = ('outside contact = measurements whose latest recorded contact '
                               'force is at or below the contact level (gastro_control.metrics)')
 
 __all__ = [
-    'CONTACT_LEVEL_N',
+    'OUTSIDE_CONTACT_MAX_N',
     'CONTROL_NORM_DEFINITION',
     'OUTSIDE_CONTACT_DEFINITION',
     'RMSE_DEFINITION',

@@ -18,7 +18,7 @@ from typing import Protocol
 import numpy as np
 
 from gastro_control.metrics import (
-    CONTACT_LEVEL_N,
+    OUTSIDE_CONTACT_MAX_N,
     channel_windows,
     control_norm,
     control_rms,
@@ -89,7 +89,7 @@ class BatchResult:
     contact_force_n: np.ndarray | None = None
 
     def contact_figures(self, *, threshold_n: float, skip_s: float = 0.0,
-                        contact_level_n: float = CONTACT_LEVEL_N,
+                        contact_level_n: float = OUTSIDE_CONTACT_MAX_N,
                         channels: Sequence[str] | None = None
                         ) -> dict[str, tuple[float, float, float]]:
         """Per channel the sample touches (or each of ``channels``), over the window after
