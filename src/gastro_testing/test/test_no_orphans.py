@@ -59,6 +59,9 @@ def descendants():
                 fields = stat.read().rsplit(')', 1)[1].split()
             with open(f'/proc/{entry}/cmdline', 'rb') as cmdline:
                 command = cmdline.read().replace(b'\0', b' ').decode(errors='replace').strip()
+            if not command:  # exiting, or a process that cleared its title: name it anyway
+                with open(f'/proc/{entry}/comm') as comm:
+                    command = f'[{comm.read().strip()}] pid {entry} state {fields[0]}'
         except OSError:
             continue
         if fields[0] != 'Z':
