@@ -327,9 +327,9 @@ def test_readings_stamped_in_the_future_do_not_poison_the_channel(env, tmp_path)
     answered like ma2, which saw the same readings throughout (issue 25: ~12 s of commands
     down to -80 kPa after such a burst)."""
     # (the line by the force's sign: a channel back from refused readings takes its line at
-    # once, one that held its line holds it the rig's minimum dwell, so under the default rule
-    # the two may differ for up to 1 s where the reference's force crosses zero: a property
-    # of the lines, not of the timing tested here)
+    # once, one that held its line holds it the rig's minimum dwell (under every rule), so the
+    # two may differ for up to 1 s where the reference's force crosses zero: a property of the
+    # lines, not of the timing tested here)
     process = start_controller(env, tmp_path, '-p', 'rate_hz:=100.0', '-p',
                                'measurement_max_age_s:=0.5',  # a loaded test machine
                                '-p', 'health_reaction:=report', '-p', 'switching_rule:=force')
@@ -382,8 +382,16 @@ def test_readings_stamped_in_the_future_do_not_poison_the_channel(env, tmp_path)
         # both answered the same measurement)
         both = sorted(set(pa1) & set(ma2))
         assert sum(1 for stamp in both if ma2[stamp] != 0.0) >= 3
-        assert [pa1[stamp] for stamp in both] == pytest.approx([ma2[stamp] for stamp in both],
-                                                               abs=1.0)
+        # Where the reference's force crosses zero in this window (the wave's phase follows the
+        # wall clock: about 1 run in 10), one channel can still hold its line for the minimum
+        # dwell while the other has switched, and then exactly one of the two commands 0 (seen
+        # in a clone run: 6 of 27). Compared everywhere else, and that must be most of it: a
+        # pa1 left zeroed by the burst would be apart throughout.
+        apart = {stamp for stamp in both if (pa1[stamp] == 0.0) != (ma2[stamp] == 0.0)}
+        compared = [stamp for stamp in both if stamp not in apart]
+        assert len(compared) >= 0.6 * len(both), (len(compared), len(both))
+        assert [pa1[stamp] for stamp in compared] == pytest.approx(
+            [ma2[stamp] for stamp in compared], abs=1.0)
         assert wait_for(lambda: harness.diagnostic('controller: pa1').message == 'controlling',
                         timeout_s=5.0, spin=harness.spin)
     finally:
