@@ -550,6 +550,17 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
 
     x0 = _initial_guess(records, grid)
 
+    def residual_disturbance(params: ChannelModelParameters, record):
+        """The slow disturbance in ``record``'s residual under ``params``
+        (:mod:`gastro_control.disturbance`); None where the residual cannot tell one."""
+        error = record.measured_m - simulate_channel(params, record.command_pa, grid)
+        try:
+            return estimate_disturbance(error, grid.dt_s, k_n_per_m=1.0,
+                                        time_constant_s=params.time_constant_s,
+                                        sensor=grid.sensor)
+        except DisturbanceError:
+            return None
+
     def solve(terms: tuple[str, ...], start: np.ndarray, *, second_lag: bool = True):
         free = np.array([True] * 7 + [False] * 3)
         if not second_lag:
@@ -608,12 +619,8 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
             parts = []
             bounds = np.concatenate([[0], np.cumsum(splits)])
             for i, record in enumerate(records):
-                error = record.measured_m - simulate_channel(fitted, record.command_pa, grid)
-                try:
-                    found = estimate_disturbance(error, grid.dt_s, k_n_per_m=1.0,
-                                                 time_constant_s=fitted.time_constant_s,
-                                                 sensor=grid.sensor)
-                except DisturbanceError:
+                found = residual_disturbance(fitted, record)
+                if found is None:
                     parts.append((int(bounds[i]), int(bounds[i + 1]), None))
                     continue
                 parts.append((int(bounds[i]), int(bounds[i + 1]), lambda f, found=found, i=i: (
@@ -633,12 +640,8 @@ def fit_channel(records: Sequence[ChannelRecord], grid: ModelGrid, *,
     first = solve((), x0)
     first_params = ChannelModelParameters.from_vector(first[0])
     for index, record in enumerate(records):
-        error = record.measured_m - simulate_channel(first_params, record.command_pa, grid)
-        try:
-            found = estimate_disturbance(error, grid.dt_s, k_n_per_m=1.0,
-                                         time_constant_s=first_params.time_constant_s,
-                                         sensor=grid.sensor)
-        except DisturbanceError:
+        found = residual_disturbance(first_params, record)
+        if found is None:
             continue
         slow = displacement_sd_m(found.disturbance, k_n_per_m=1.0,
                                  time_constant_s=first_params.time_constant_s)
